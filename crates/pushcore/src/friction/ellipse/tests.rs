@@ -1,0 +1,2 @@
+use super::super::brute::{self, Rng};
+use super::*;

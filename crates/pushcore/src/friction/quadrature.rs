@@ -1,0 +1,242 @@
+//! Quadrature building blocks: Gauss-Legendre nodes, a fixed node set with
+//! the cancellation-free far-field kernel, and a stack-only adaptive
+//! Gauss-Legendre integrator.
+
+use super::FrictionIntegrals;
+use crate::Vec2;
+
+/// Gauss-Legendre nodes and weights on `[0, 1]` (Newton on the three-term
+/// recurrence; nodes and weights accurate to a few ulps for `n <= 100`).
+pub(crate) fn gauss_legendre_01(n: usize) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        // Initial guess (Tricomi), then Newton.
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (p, d) = legendre(n, x);
+            dp = d;
+            let dx = p / d;
+            x -= dx;
+            if dx.abs() <= 1e-17 {
+                break;
+            }
+        }
+        let (_, d) = legendre(n, x);
+        if d != 0.0 {
+            dp = d;
+        }
+        let w = 2.0 / ((1.0 - x * x) * dp * dp);
+        out.push((0.5 * (1.0 - x), 0.5 * w));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+/// `(P_n(x), P_n'(x))`.
+fn legendre(n: usize, x: f64) -> (f64, f64) {
+    let (mut p0, mut p1) = (1.0, x);
+    if n == 0 {
+        return (1.0, 0.0);
+    }
+    for k in 2..=n {
+        let k = k as f64;
+        let p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+    }
+    let nf = n as f64;
+    (p1, nf * (x * p1 - p0) / (x * x - 1.0))
+}
+
+/// A fixed set of quadrature nodes `p` (body frame, centroid at the origin)
+/// and signed weights, used for the far-i.r.c. branch. Stored as padded
+/// structure-of-arrays so that the kernel vectorises.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct NodeSet {
+    px: Vec<f64>,
+    py: Vec<f64>,
+    pp: Vec<f64>,
+    w: Vec<f64>,
+}
+
+const LANES: usize = 4;
+
+impl NodeSet {
+    pub(crate) fn push(&mut self, p: Vec2, w: f64) {
+        self.px.push(p.x);
+        self.py.push(p.y);
+        self.pp.push(p.norm_squared());
+        self.w.push(w);
+    }
+
+    /// Pad with zero-weight nodes at the origin to a multiple of the lane count.
+    pub(crate) fn finish(&mut self) {
+        while self.w.len() % LANES != 0 {
+            self.push(Vec2::zeros(), 0.0);
+        }
+    }
+
+    #[cfg(test)]
+    pub(crate) fn len(&self) -> usize {
+        self.w.len()
+    }
+
+    /// `I1 = sum w vhat_p`, and `I2` in cancellation-free form: with `k = p x v`,
+    /// `|v_p|^2 - |v|^2 = omega (2k + omega |p|^2)`, and `sum w k = 0` dropped
+    /// (exactly 0 in the centroid frame),
+    /// `I2 = sum w omega/|v_p| (|p|^2 - k (2k + omega |p|^2) / (|v| (|v_p| + |v|)))`.
+    /// Every term is O(omega), so I2 keeps its relative accuracy as omega -> 0.
+    /// Requires `v != 0`.
+    pub(crate) fn far_field(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
+        let (vx, vy) = (v.x, v.y);
+        let nv = v.norm();
+        let mut s1x = [0.0; LANES];
+        let mut s1y = [0.0; LANES];
+        let mut s2 = [0.0; LANES];
+        let chunks = self.w.len() / LANES;
+        for c in 0..chunks {
+            let r = c * LANES..(c + 1) * LANES;
+            let (px, py, pp, w) = (&self.px[r.clone()], &self.py[r.clone()], &self.pp[r.clone()], &self.w[r]);
+            for l in 0..LANES {
+                let k = px[l] * vy - py[l] * vx;
+                let vpx = vx - omega * py[l];
+                let vpy = vy + omega * px[l];
+                let nvp = (vpx * vpx + vpy * vpy).sqrt();
+                let sum = nvp + nv;
+                let d = 1.0 / (nvp * nv * sum); // 1/(|v_p||v|(|v_p|+|v|))
+                let inv_vp = nv * sum * d;
+                let e = nvp * d; // 1/(|v|(|v_p|+|v|))
+                let wi = w[l] * inv_vp;
+                s1x[l] += wi * vpx;
+                s1y[l] += wi * vpy;
+                s2[l] += wi * (pp[l] - k * (2.0 * k + omega * pp[l]) * e);
+            }
+        }
+        let i1 = Vec2::new(s1x.iter().sum(), s1y.iter().sum());
+        FrictionIntegrals { i1, i2: omega * s2.iter().sum::<f64>() }
+    }
+}
+
+/// Vector integrand values: `[I1x, I1y, I2]`.
+pub(crate) type V3 = [f64; 3];
+
+#[derive(Clone, Copy)]
+struct Panel {
+    a: f64,
+    b: f64,
+    /// Gauss value on each half.
+    left: V3,
+    right: V3,
+    err: f64,
+}
+
+/// Maximum number of panels of the adaptive integrator (kept on the stack).
+const MAX_PANELS: usize = 96;
+
+/// Globally adaptive Gauss-Legendre quadrature with a bisection error
+/// estimate: a panel's value is the sum of the rule on its two halves, its
+/// error the difference from the rule on the whole panel.
+#[derive(Clone, Debug)]
+pub(crate) struct Adaptive {
+    x: Vec<f64>,
+    w: Vec<f64>,
+}
+
+impl Adaptive {
+    pub(crate) fn new(n: usize) -> Self {
+        let gl = gauss_legendre_01(n);
+        Adaptive { x: gl.iter().map(|g| g.0).collect(), w: gl.iter().map(|g| g.1).collect() }
+    }
+
+    #[inline]
+    fn rule<F: FnMut(f64) -> V3>(&self, f: &mut F, a: f64, b: f64) -> V3 {
+        let h = b - a;
+        let mut s = [0.0; 3];
+        for (x, w) in self.x.iter().zip(&self.w) {
+            let v = f(a + h * x);
+            for k in 0..3 {
+                s[k] += w * v[k];
+            }
+        }
+        [s[0] * h, s[1] * h, s[2] * h]
+    }
+
+    /// Integrate `f` over the consecutive intervals of `breaks` until the
+    /// summed error estimate (norm `|dx| + |dy| + |dz| * zscale`) is below `tol`.
+    /// Returns the integral and the error estimate.
+    pub(crate) fn integrate<F: FnMut(f64) -> V3>(&self, mut f: F, breaks: &[f64], zscale: f64, tol: f64) -> (V3, f64) {
+        let norm = |a: &V3, b: &V3| (a[0] - b[0]).abs() + (a[1] - b[1]).abs() + (a[2] - b[2]).abs() * zscale;
+        let empty = Panel { a: 0.0, b: 0.0, left: [0.0; 3], right: [0.0; 3], err: 0.0 };
+        let mut panels = [empty; MAX_PANELS];
+        let mut n = 0;
+        let mut make = |f: &mut F, a: f64, b: f64, whole: V3| {
+            let m = 0.5 * (a + b);
+            let left = self.rule(f, a, m);
+            let right = self.rule(f, m, b);
+            let sum = [left[0] + right[0], left[1] + right[1], left[2] + right[2]];
+            Panel { a, b, left, right, err: norm(&whole, &sum) }
+        };
+        for ab in breaks.windows(2) {
+            let whole = self.rule(&mut f, ab[0], ab[1]);
+            panels[n] = make(&mut f, ab[0], ab[1], whole);
+            n += 1;
+        }
+        loop {
+            let (mut imax, mut emax, mut etot) = (0, 0.0, 0.0);
+            for (i, p) in panels[..n].iter().enumerate() {
+                etot += p.err;
+                if p.err > emax {
+                    emax = p.err;
+                    imax = i;
+                }
+            }
+            if etot <= tol || n + 1 > MAX_PANELS || emax == 0.0 {
+                let mut s = [0.0; 3];
+                for p in &panels[..n] {
+                    for k in 0..3 {
+                        s[k] += p.left[k] + p.right[k];
+                    }
+                }
+                return (s, etot);
+            }
+            let p = panels[imax];
+            let m = 0.5 * (p.a + p.b);
+            if !(m > p.a && m < p.b) {
+                // Panel cannot be split further in floating point.
+                panels[imax].err = 0.0;
+                continue;
+            }
+            panels[imax] = make(&mut f, p.a, m, p.left);
+            panels[n] = make(&mut f, m, p.b, p.right);
+            n += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_legendre_is_exact_for_polynomials() {
+        for n in [1, 2, 5, 8, 10, 16, 24, 40] {
+            let gl = gauss_legendre_01(n);
+            for deg in 0..2 * n {
+                let s: f64 = gl.iter().map(|(x, w)| w * x.powi(deg as i32)).sum();
+                let exact = 1.0 / (deg as f64 + 1.0);
+                assert!((s - exact).abs() < 4e-16, "n {n} deg {deg}: {s} vs {exact}");
+            }
+        }
+    }
+
+    #[test]
+    fn adaptive_handles_kinks() {
+        let q = Adaptive::new(10);
+        let (v, _) = q.integrate(|x| [x.abs().sqrt(), (x - 0.3).abs(), (1.0 / (1e-6 + x * x))], &[-1.0, 1.0], 1e-6, 1e-14);
+        let exact = [4.0 / 3.0, 0.3 * 0.3 / 2.0 + 1.3 * 1.3 / 2.0, 2.0 * (1e3f64).atan() * 1e3];
+        for k in 0..3 {
+            assert!(((v[k] - exact[k]) / exact[k]).abs() < 1e-10, "{k}: {} vs {}", v[k], exact[k]);
+        }
+    }
+}

@@ -1,0 +1,70 @@
+//! Contact geometry: the object pose implied by a contact, the state from
+//! the contract's contact coordinates, and the residuals of keeping contact.
+
+use super::idx::*;
+use super::NSTATE;
+use crate::geometry::{Curve, Finger, Object};
+use crate::{cross, perp, rotate, Error, Result, Vec2};
+use std::f64::consts::PI;
+
+/// Quantities at the contact for a state.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactGeometry {
+    /// Unit finger tangent (counter-clockwise) and outward normal at the contact:
+    /// the contact force on the object acts along `n`.
+    pub t: Vec2,
+    pub n: Vec2,
+    /// Contact point relative to the object's centroid, world axes (`R beta`).
+    pub r: Vec2,
+}
+
+/// Orientation making the object's tangent `beta'(s)` antiparallel to the
+/// finger's `alpha'(u)` (eq 6: opposite normals).
+pub fn contact_orientation(alpha1: Vec2, beta1: Vec2) -> f64 {
+    alpha1.y.atan2(alpha1.x) + PI - beta1.y.atan2(beta1.x)
+}
+
+/// The state for the contract's contact `(edge, s, u)` and velocities, with
+/// the finger's reference point at `finger_pos`. The normal velocity is the
+/// one that keeps contact: the object's material point at the contact moves
+/// along the normal as the finger does.
+pub fn initial_state(
+    finger: &Finger,
+    object: &Object,
+    edge: usize,
+    s: f64,
+    u: f64,
+    omega: f64,
+    v_t: f64,
+    finger_pos: Vec2,
+    finger_vel: Vec2,
+) -> Result<[f64; NSTATE]> {
+    let up = finger.param_from_u(u);
+    let fl = finger.local(up);
+    let bl = object.feature(edge)?.local(s);
+    let theta = crate::geometry::finger::wrap_angle(contact_orientation(fl.d1, bl.d1));
+    let rb = rotate(theta, bl.p);
+    let pos = finger_pos + fl.p - rb;
+    let t = fl.d1.normalize();
+    let n = fl.outward_normal();
+    let v_n = n.dot(&finger_vel) - omega * n.dot(&perp(rb));
+    let v = t * v_t + n * v_n;
+    let y = [up, s, theta, pos.x, pos.y, omega, v.x, v.y];
+    if y.iter().any(|x| !x.is_finite()) {
+        return Err(Error::invalid("contact", "does not define a finite initial state"));
+    }
+    Ok(y)
+}
+
+/// `(gap, tangency)`: the distance between the finger's and the object's
+/// contact points, and the sine of the angle between their tangents' lines,
+/// both zero while contact is kept.
+pub fn residuals(finger: &Finger, object: &Object, edge: usize, y: &[f64; NSTATE], finger_pos: Vec2) -> Result<(f64, f64)> {
+    let fl = finger.local(y[U]);
+    let bl = object.feature(edge)?.local(y[S]);
+    let pos = Vec2::new(y[X], y[Y]);
+    let gap = (finger_pos + fl.p - pos - rotate(y[THETA], bl.p)).norm();
+    let tb = rotate(y[THETA], bl.d1);
+    let tangency = cross(fl.d1.normalize(), tb.normalize());
+    Ok((gap, tangency))
+}

@@ -1,0 +1,93 @@
+//! The start of a push from rest (Section 2.3, (19)-(21)).
+//!
+//! At rest the Coulomb friction on each element opposes that element's
+//! acceleration `v_dot + omega_dot x p`, which is unknown. The friction
+//! integrals are homogeneous of degree 0, so they are the ordinary `I1`, `I2`
+//! evaluated at the "velocity" `(v_dot, omega_dot)`. We solve the fixed point
+//! `q = G(q)`, `q = (v_dot, omega_dot)`, where `G` is the general dynamics
+//! with the friction evaluated at `q`, by damped Newton's method from the
+//! frictionless solution (the paper's starting guess), with a
+//! central-difference Jacobian. The solution is unique: it is the minimiser
+//! of the strictly convex Gauss function `1/2 q.M q + mu eta g ∫|a_p| dA`
+//! under the contact constraint.
+
+use super::dynamics::Pusher;
+use super::idx::*;
+use super::NSTATE;
+use crate::{Error, Result, Vec2};
+
+/// Accelerations at the start of motion and the normal force per unit mass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InitialMotion {
+    pub v_dot: Vec2,
+    pub omega_dot: f64,
+    pub lambda: f64,
+}
+
+/// The friction terms `((mu g/A) R I1, (mu g/(A rho^2)) I2)` at the start of
+/// motion from rest, for [`Pusher::rates_general`].
+pub fn friction_at_rest(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<(Vec2, f64)> {
+    let m = solve(p, y, vf, af)?;
+    let len = p.object.radius();
+    if m.v_dot.norm() + m.omega_dot.abs() * len == 0.0 {
+        return Ok((Vec2::zeros(), 0.0));
+    }
+    Ok(p.friction_terms(y[THETA], m.v_dot, m.omega_dot))
+}
+
+pub fn solve(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<InitialMotion> {
+    let th = y[THETA];
+    let len = p.object.radius();
+    // G(q): accelerations when the friction acts against the field q.
+    let g = |q: [f64; 3]| -> Result<([f64; 3], f64)> {
+        let (vq, wq) = (Vec2::new(q[0], q[1]), q[2] / len);
+        let fr = if vq.norm() + wq.abs() * len == 0.0 { (Vec2::zeros(), 0.0) } else { p.friction_terms(th, vq, wq) };
+        let r = p.rates_general(y, vf, af, Some(fr))?;
+        Ok(([r.dy[VX], r.dy[VY], r.dy[OMEGA] * len], r.lambda))
+    };
+    // Frictionless start; q is scaled so that all three entries are m/s^2.
+    let r0 = p.rates_general(y, vf, af, Some((Vec2::zeros(), 0.0)))?;
+    let mut q = [r0.dy[VX], r0.dy[VY], r0.dy[OMEGA] * len];
+    let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let scale = norm(q);
+    if scale == 0.0 || r0.lambda <= 0.0 {
+        // No push (or a pull): nothing moves; the caller reads lambda.
+        return Ok(InitialMotion { v_dot: Vec2::zeros(), omega_dot: 0.0, lambda: r0.lambda });
+    }
+    let resid = |q: [f64; 3]| -> Result<([f64; 3], f64)> {
+        let (gq, lam) = g(q)?;
+        Ok(([q[0] - gq[0], q[1] - gq[1], q[2] - gq[2]], lam))
+    };
+    let (mut f, mut lam) = resid(q)?;
+    for _ in 0..60 {
+        if norm(f) <= 1e-14 * scale {
+            return Ok(InitialMotion { v_dot: Vec2::new(q[0], q[1]), omega_dot: q[2] / len, lambda: lam });
+        }
+        // Central differences: G is smooth away from q = 0, which the
+        // solution never is while the finger pushes.
+        let h = 1e-6 * norm(q).max(1e-3 * scale);
+        let mut jac = nalgebra::Matrix3::<f64>::identity();
+        for j in 0..3 {
+            let (mut qp, mut qm) = (q, q);
+            qp[j] += h;
+            qm[j] -= h;
+            let (gp, gm) = (g(qp)?.0, g(qm)?.0);
+            for i in 0..3 {
+                jac[(i, j)] -= (gp[i] - gm[i]) / (2.0 * h);
+            }
+        }
+        let rhs = nalgebra::Vector3::new(-f[0], -f[1], -f[2]);
+        let step = jac.lu().solve(&rhs).ok_or_else(|| Error::Numerical("initial motion: singular Newton step".into()))?;
+        let mut t = 1.0;
+        loop {
+            let qn = [q[0] + t * step[0], q[1] + t * step[1], q[2] + t * step[2]];
+            let (fn_, ln) = resid(qn)?;
+            if norm(fn_) < norm(f) || t < 1e-6 {
+                (q, f, lam) = (qn, fn_, ln);
+                break;
+            }
+            t *= 0.5;
+        }
+    }
+    Err(Error::Numerical(format!("initial motion from rest did not converge (residual {:.3e} m/s^2)", norm(f))))
+}

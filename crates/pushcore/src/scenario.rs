@@ -1,0 +1,391 @@
+//! Scenarios: the contract's input (`../shared/spec/interface.md`), parsed
+//! from a loosely typed tree with errors that name the offending field.
+//!
+//! Python dicts, JSON and TOML all arrive here as a [`Value`] tree; numbers
+//! may be NaN or infinite in the tree so that the error can say so and where.
+
+use crate::geometry::{Finger, Object, ObjectShape};
+use crate::integrate::Method;
+use crate::{Error, Result, Vec2};
+use std::collections::BTreeMap;
+
+/// A loosely typed input tree (what JSON, TOML and Python dicts have in common).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Null,
+    Bool(bool),
+    Num(f64),
+    Str(String),
+    List(Vec<Value>),
+    Map(BTreeMap<String, Value>),
+}
+
+impl From<&serde_json::Value> for Value {
+    fn from(v: &serde_json::Value) -> Self {
+        match v {
+            serde_json::Value::Null => Value::Null,
+            serde_json::Value::Bool(b) => Value::Bool(*b),
+            serde_json::Value::Number(n) => Value::Num(n.as_f64().unwrap_or(f64::NAN)),
+            serde_json::Value::String(s) => Value::Str(s.clone()),
+            serde_json::Value::Array(a) => Value::List(a.iter().map(Value::from).collect()),
+            serde_json::Value::Object(m) => Value::Map(m.iter().map(|(k, v)| (k.clone(), Value::from(v))).collect()),
+        }
+    }
+}
+
+impl Value {
+    fn kind(&self) -> &'static str {
+        match self {
+            Value::Null => "null",
+            Value::Bool(_) => "a boolean",
+            Value::Num(_) => "a number",
+            Value::Str(_) => "a string",
+            Value::List(_) => "a list",
+            Value::Map(_) => "a mapping",
+        }
+    }
+}
+
+/// How the finger accelerates: one piece of piecewise-constant acceleration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionPiece {
+    pub duration: f64,
+    pub acceleration: Vec2,
+}
+
+/// Which formulation of the dynamics to integrate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DynamicsPath {
+    /// The disk-polygon closed forms (24) when they apply, else the general system.
+    Auto,
+    /// Always the general system (7)-(10) through the boundary trait.
+    General,
+}
+
+/// The initial contact: object feature, its parameter `s`, and the finger
+/// reading `u` (contract coordinates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactSpec {
+    pub edge: usize,
+    pub s: f64,
+    pub u: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub finger: Finger,
+    pub object: Object,
+    pub support_friction: f64,
+    pub contact_friction: f64,
+    pub gravity: f64,
+    pub contact: ContactSpec,
+    /// `(omega, v_t)`; `None` means the object starts at rest relative to the
+    /// contact (omega = 0, v_t = 0, the normal velocity from the finger's).
+    pub object_velocity: Option<(f64, f64)>,
+    pub finger_velocity: Vec2,
+    pub finger_motion: Vec<MotionPiece>,
+    pub duration: f64,
+    pub sample_rate: f64,
+    pub method: Method,
+    pub dynamics: DynamicsPath,
+}
+
+/// Default integrator: DOPRI5 tight enough for 1e-8 in `u` and `s` over a
+/// one-second push (checked in the tests against RK4 at tiny steps).
+pub fn default_method() -> Method {
+    Method::Dopri5 { rtol: 1e-10, atol: 1e-13, h0: None, h_max: None }
+}
+
+const TOP_KEYS: &[&str] = &[
+    "finger", "object", "support_friction", "contact_friction", "gravity", "contact", "object_velocity",
+    "finger_velocity", "finger_motion", "duration", "sample_rate", "integrator", "dynamics",
+    // Used by other commands of the contract, or free-form notes: accepted, not used here.
+    "readings", "initial_estimate", "observer", "sensor", "name", "description", "comment",
+];
+
+impl Scenario {
+    pub fn from_json_str(text: &str) -> Result<Self> {
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| Error::invalid("scenario", format!("not valid JSON: {e}")))?;
+        Scenario::from_value(&Value::from(&v))
+    }
+
+    pub fn from_value(root: &Value) -> Result<Self> {
+        let top = Node::root(root).map_keys(TOP_KEYS)?;
+        let finger = parse_finger(&top.req("finger")?)?;
+        let object = parse_object(&top.req("object")?)?;
+        if matches!(finger, Finger::Line { .. }) && matches!(object.shape, ObjectShape::Polygon(_)) {
+            return Err(Error::invalid(
+                "finger.type",
+                "a line finger on a polygon touches along an edge or at a vertex, which this simulator does not handle yet; \
+                 use an ellipse object, or a disk or ellipse finger",
+            ));
+        }
+        let support_friction = top.opt_num("support_friction")?.unwrap_or(0.0);
+        nonneg(&top.path("support_friction"), support_friction)?;
+        let contact_friction = top.opt_num("contact_friction")?.unwrap_or(0.0);
+        nonneg(&top.path("contact_friction"), contact_friction)?;
+        if contact_friction > 0.0 {
+            return Err(Error::invalid(
+                "contact_friction",
+                "finger-object friction (rolling and sliding contact) is not implemented yet; use 0",
+            ));
+        }
+        let gravity = top.opt_num("gravity")?.unwrap_or(9.81);
+        nonneg(&top.path("gravity"), gravity)?;
+
+        let c = top.req("contact")?.map_keys(&["edge", "s", "u"])?;
+        let edge = match (&object.shape, c.opt("edge")) {
+            (ObjectShape::Polygon(_), None) => return Err(Error::invalid("contact.edge", "is required for a polygon object")),
+            (ObjectShape::Polygon(_), Some(e)) => e.index()?,
+            (ObjectShape::Ellipse { .. }, None) => 0,
+            (ObjectShape::Ellipse { .. }, Some(e)) => {
+                let i = e.index()?;
+                if i != 0 {
+                    return Err(Error::invalid("contact.edge", "an ellipse has one boundary feature: omit edge or give 0"));
+                }
+                0
+            }
+        };
+        let feature = object.feature(edge)?;
+        let s = c.req("s")?.num()?;
+        if let Some((lo, hi)) = crate::geometry::Curve::range(&feature) {
+            if !(s > lo && s < hi) {
+                return Err(Error::invalid(
+                    "contact.s",
+                    format!("must lie strictly inside edge {edge}, in ({lo:.6}, {hi:.6}), got {s}"),
+                ));
+            }
+        }
+        let u = c.req("u")?.num()?;
+
+        let object_velocity = match top.opt("object_velocity") {
+            None => None,
+            Some(n) => {
+                let n = n.map_keys(&["omega", "v_t"])?;
+                Some((n.opt_num("omega")?.unwrap_or(0.0), n.opt_num("v_t")?.unwrap_or(0.0)))
+            }
+        };
+        let finger_velocity = match top.opt("finger_velocity") {
+            None => Vec2::zeros(),
+            Some(n) => n.vec2()?,
+        };
+        let fm = top.req("finger_motion")?;
+        let pieces = fm.list()?;
+        if pieces.is_empty() {
+            return Err(Error::invalid("finger_motion", "must list at least one {duration, acceleration} piece"));
+        }
+        let mut finger_motion = Vec::with_capacity(pieces.len());
+        for p in pieces {
+            let p = p.map_keys(&["duration", "acceleration"])?;
+            let duration = p.req("duration")?.num()?;
+            if !(duration > 0.0) {
+                return Err(Error::invalid(p.path("duration"), format!("must be positive, got {duration}")));
+            }
+            let acceleration = p.req("acceleration")?.vec2()?;
+            finger_motion.push(MotionPiece { duration, acceleration });
+        }
+        let total: f64 = finger_motion.iter().map(|p| p.duration).sum();
+        let duration = top.opt_num("duration")?.unwrap_or(total);
+        if !(duration > 0.0) {
+            return Err(Error::invalid("duration", format!("must be positive, got {duration}")));
+        }
+        let sample_rate = top.opt_num("sample_rate")?.unwrap_or(100.0);
+        if !(sample_rate > 0.0) {
+            return Err(Error::invalid("sample_rate", format!("must be positive, got {sample_rate}")));
+        }
+        let method = match top.opt("integrator") {
+            None => default_method(),
+            Some(n) => parse_method(&n)?,
+        };
+        let dynamics = match top.opt("dynamics") {
+            None => DynamicsPath::Auto,
+            Some(n) => match n.str()? {
+                "auto" => DynamicsPath::Auto,
+                "general" => DynamicsPath::General,
+                other => return Err(Error::invalid("dynamics", format!("must be \"auto\" or \"general\", got {other:?}"))),
+            },
+        };
+        Ok(Scenario {
+            finger,
+            object,
+            support_friction,
+            contact_friction,
+            gravity,
+            contact: ContactSpec { edge, s, u },
+            object_velocity,
+            finger_velocity,
+            finger_motion,
+            duration,
+            sample_rate,
+            method,
+            dynamics,
+        })
+    }
+
+    /// Sample times `k / sample_rate`, `k = 0, 1, ...`, up to and including `duration`.
+    pub fn sample_times(&self) -> Vec<f64> {
+        let n = (self.duration * self.sample_rate * (1.0 + 1e-12)).floor() as usize;
+        (0..=n).map(|k| (k as f64 / self.sample_rate).min(self.duration)).collect()
+    }
+}
+
+fn parse_finger(n: &Node) -> Result<Finger> {
+    let m = n.map_keys(&["type", "radius", "a", "b", "angle", "normal"])?;
+    match m.req("type")?.str()? {
+        "disk" => Finger::disk(m.req("radius")?.num()?),
+        "ellipse" => Finger::ellipse(m.req("a")?.num()?, m.req("b")?.num()?, m.opt_num("angle")?.unwrap_or(0.0)),
+        "line" => Finger::line(m.req("normal")?.vec2()?),
+        other => Err(Error::invalid("finger.type", format!("must be \"disk\", \"ellipse\" or \"line\", got {other:?}"))),
+    }
+}
+
+/// Parses the `object` entry of a tree `{"object": {...}}` on its own (for
+/// `friction_integrals` and shape queries).
+pub fn parse_object_value(root: &Value) -> Result<Object> {
+    parse_object(&Node::root(root).req("object")?)
+}
+
+fn parse_object(n: &Node) -> Result<Object> {
+    let m = n.map_keys(&["type", "vertices", "a", "b", "mass"])?;
+    let mass = m.opt_num("mass")?.unwrap_or(1.0);
+    match m.req("type")?.str()? {
+        "polygon" => {
+            let vs = m.req("vertices")?;
+            let pts = vs.list()?.iter().map(|p| p.vec2()).collect::<Result<Vec<_>>>()?;
+            Object::polygon(&pts, mass)
+        }
+        "ellipse" => Object::ellipse(m.req("a")?.num()?, m.req("b")?.num()?, mass),
+        other => Err(Error::invalid("object.type", format!("must be \"polygon\" or \"ellipse\", got {other:?}"))),
+    }
+}
+
+fn parse_method(n: &Node) -> Result<Method> {
+    let m = n.map_keys(&["method", "dt", "rtol", "atol", "h_max"])?;
+    let method = m.opt("method").map(|x| x.str().map(str::to_owned)).transpose()?.unwrap_or_else(|| "dopri5".into());
+    let pos = |k: &str, default: Option<f64>| -> Result<Option<f64>> {
+        match m.opt_num(k)?.or(default) {
+            Some(x) if !(x > 0.0) => Err(Error::invalid(m.path(k), format!("must be positive, got {x}"))),
+            x => Ok(x),
+        }
+    };
+    match method.as_str() {
+        "rk4" => Ok(Method::Rk4 {
+            dt: pos("dt", None)?.ok_or_else(|| Error::invalid("integrator.dt", "is required for rk4"))?,
+        }),
+        "dopri5" => Ok(Method::Dopri5 {
+            rtol: pos("rtol", Some(1e-10))?.unwrap_or(1e-10),
+            atol: pos("atol", Some(1e-13))?.unwrap_or(1e-13),
+            h0: None,
+            h_max: pos("h_max", None)?,
+        }),
+        other => Err(Error::invalid("integrator.method", format!("must be \"rk4\" or \"dopri5\", got {other:?}"))),
+    }
+}
+
+fn nonneg(field: &str, x: f64) -> Result<()> {
+    if x >= 0.0 && x.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, format!("must be a finite non-negative number, got {x}")))
+    }
+}
+
+/// A position in the input tree, with its dotted path for error messages.
+struct Node<'a> {
+    v: &'a Value,
+    path: String,
+}
+
+impl<'a> Node<'a> {
+    fn root(v: &'a Value) -> Self {
+        Node { v, path: String::new() }
+    }
+
+    fn path(&self, key: &str) -> String {
+        if self.path.is_empty() {
+            key.to_owned()
+        } else {
+            format!("{}.{key}", self.path)
+        }
+    }
+
+    fn field(&self) -> &str {
+        if self.path.is_empty() {
+            "scenario"
+        } else {
+            &self.path
+        }
+    }
+
+    fn type_error(&self, want: &str) -> Error {
+        Error::invalid(self.field(), format!("must be {want}, got {}", self.v.kind()))
+    }
+
+    /// Checks this is a mapping with only known keys.
+    fn map_keys(&self, known: &[&str]) -> Result<Node<'a>> {
+        let Value::Map(m) = self.v else { return Err(self.type_error("a mapping")) };
+        for k in m.keys() {
+            if !known.contains(&k.as_str()) {
+                return Err(Error::invalid(self.path(k), format!("unknown field; expected one of {}", known.join(", "))));
+            }
+        }
+        Ok(Node { v: self.v, path: self.path.clone() })
+    }
+
+    fn opt(&self, key: &str) -> Option<Node<'a>> {
+        match self.v {
+            Value::Map(m) => m.get(key).filter(|v| !matches!(v, Value::Null)).map(|v| Node { v, path: self.path(key) }),
+            _ => None,
+        }
+    }
+
+    fn req(&self, key: &str) -> Result<Node<'a>> {
+        self.opt(key).ok_or_else(|| Error::invalid(self.path(key), "is required"))
+    }
+
+    fn opt_num(&self, key: &str) -> Result<Option<f64>> {
+        self.opt(key).map(|n| n.num()).transpose()
+    }
+
+    fn num(&self) -> Result<f64> {
+        match self.v {
+            Value::Num(x) if x.is_finite() => Ok(*x),
+            Value::Num(x) => Err(Error::invalid(self.field(), format!("must be a finite number, got {x}"))),
+            _ => Err(self.type_error("a number")),
+        }
+    }
+
+    fn index(&self) -> Result<usize> {
+        let x = self.num()?;
+        if x >= 0.0 && x.fract() == 0.0 && x < 1e9 {
+            Ok(x as usize)
+        } else {
+            Err(Error::invalid(self.field(), format!("must be a non-negative integer, got {x}")))
+        }
+    }
+
+    fn str(&self) -> Result<&'a str> {
+        match self.v {
+            Value::Str(s) => Ok(s),
+            _ => Err(self.type_error("a string")),
+        }
+    }
+
+    fn list(&self) -> Result<Vec<Node<'a>>> {
+        match self.v {
+            Value::List(items) => {
+                Ok(items.iter().enumerate().map(|(i, v)| Node { v, path: format!("{}[{i}]", self.field()) }).collect())
+            }
+            _ => Err(self.type_error("a list")),
+        }
+    }
+
+    fn vec2(&self) -> Result<Vec2> {
+        let items = self.list()?;
+        if items.len() != 2 {
+            return Err(Error::invalid(self.field(), format!("must be a list of 2 numbers, got {} items", items.len())));
+        }
+        Ok(Vec2::new(items[0].num()?, items[1].num()?))
+    }
+}

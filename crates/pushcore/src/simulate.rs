@@ -1,0 +1,317 @@
+//! The simulator: a scenario in, a sampled trajectory with events out, in the
+//! manner of `scipy.integrate.solve_ivp` (status, success, message).
+
+use crate::geometry::{Curve, Finger, ObjectShape};
+use crate::integrate::{integrate_segment, OdeSystem};
+use crate::mechanics::finger_motion::Piece;
+use crate::mechanics::idx::*;
+use crate::mechanics::{initial_state, FingerMotion, Pusher, Rates, NSTATE};
+use crate::scenario::{DynamicsPath, Scenario};
+use crate::{rotate, Error, Result, Vec2};
+
+/// Contact mode of the finger-object contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Frictionless,
+    Rolling,
+    Sliding,
+}
+
+impl Mode {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Frictionless => "frictionless",
+            Mode::Rolling => "rolling",
+            Mode::Sliding => "sliding",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventKind {
+    /// The normal force reached zero: inequality (5) fails.
+    ContactBreak,
+    /// The contact reached the end of its edge.
+    Vertex,
+    /// Another part of the object touched the finger.
+    SecondContact,
+    ModeChange,
+    /// The push reached `duration`.
+    End,
+}
+
+impl EventKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::ContactBreak => "contact_break",
+            EventKind::Vertex => "vertex",
+            EventKind::SecondContact => "second_contact",
+            EventKind::ModeChange => "mode_change",
+            EventKind::End => "end",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event {
+    pub t: f64,
+    pub kind: EventKind,
+    /// Contact edge (polygon) at the event, `None` for an ellipse.
+    pub edge: Option<usize>,
+    /// For `vertex`: the vertex reached; for `second_contact`: the edge that touched.
+    pub feature: Option<usize>,
+    /// Contract contact coordinates at the event.
+    pub u: f64,
+    pub s: f64,
+}
+
+/// Integration statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stats {
+    pub n_rhs: usize,
+    pub n_steps: usize,
+    pub n_rejected: usize,
+}
+
+/// A sampled push: one entry per sample time in every column.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trajectory {
+    pub t: Vec<f64>,
+    pub u: Vec<f64>,
+    pub s: Vec<f64>,
+    /// Contact edge, -1 for an ellipse object.
+    pub edge: Vec<i64>,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub theta: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    pub omega: Vec<f64>,
+    pub finger_x: Vec<f64>,
+    pub finger_y: Vec<f64>,
+    pub normal_force: Vec<f64>,
+    pub tangential_force: Vec<f64>,
+    pub mode: Vec<Mode>,
+    pub events: Vec<Event>,
+    /// 0: reached `duration`; 1: stopped by an event; -1: integration failed.
+    pub status: i32,
+    pub message: String,
+    pub stats: Stats,
+}
+
+impl Trajectory {
+    pub fn success(&self) -> bool {
+        self.status >= 0
+    }
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// Event function indices.
+const EV_BREAK: usize = 0;
+const EV_START_VERTEX: usize = 1;
+const EV_END_VERTEX: usize = 2;
+const EV_SECOND: usize = 3;
+
+/// The ODE system of one piece of finger motion.
+struct PushSystem<'a> {
+    pusher: &'a Pusher<'a>,
+    piece: Piece,
+    /// Edges that can touch the finger other than through the contact's own
+    /// vertices (non-convex polygons only), and the centroid-frame vertices.
+    others: &'a [usize],
+    vertices: &'a [Vec2],
+    range: Option<(f64, f64)>,
+    last: Option<(f64, [f64; NSTATE], Rates)>,
+}
+
+impl PushSystem<'_> {
+    fn rates(&mut self, t: f64, y: &[f64; NSTATE]) -> Result<Rates> {
+        if let Some((tl, yl, r)) = &self.last {
+            if *tl == t && yl == y {
+                return Ok(*r);
+            }
+        }
+        let (_, vf, af) = self.piece.at(t);
+        let r = self.pusher.rates(y, vf, af)?;
+        self.last = Some((t, *y, r));
+        Ok(r)
+    }
+
+    /// Smallest clearance between the finger and the edges in `others`, in
+    /// the finger's normalised frame, and the edge attaining it.
+    fn second_clearance(&self, t: f64, y: &[f64; NSTATE]) -> (f64, usize) {
+        let (pf, _, _) = self.piece.at(t);
+        let pos = Vec2::new(y[X], y[Y]) - pf;
+        let n = self.vertices.len();
+        let w = |i: usize| pos + rotate(y[THETA], self.vertices[i % n]);
+        let mut best = (f64::INFINITY, usize::MAX);
+        for &j in self.others {
+            let c = self.pusher.finger.segment_clearance(w(j), w(j + 1));
+            if c < best.0 {
+                best = (c, j);
+            }
+        }
+        best
+    }
+}
+
+impl OdeSystem<NSTATE> for PushSystem<'_> {
+    fn rhs(&mut self, t: f64, y: &[f64; NSTATE], dy: &mut [f64; NSTATE]) -> Result<()> {
+        *dy = self.rates(t, y)?.dy;
+        Ok(())
+    }
+
+    fn n_events(&self) -> usize {
+        4
+    }
+
+    fn events(&mut self, t: f64, y: &[f64; NSTATE], out: &mut [f64]) {
+        // A failed evaluation shows as a break: the integrator then stops on
+        // it and the rhs reports the failure.
+        let at_rest = y[VX] == 0.0 && y[VY] == 0.0 && y[OMEGA] == 0.0;
+        out[EV_BREAK] = match self.rates(t, y) {
+            // Resting contact with no push is not a break.
+            Ok(r) if at_rest && r.lambda == 0.0 => 1.0,
+            Ok(r) => r.lambda,
+            Err(_) => -1.0,
+        };
+        let (lo, hi) = self.range.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        out[EV_START_VERTEX] = if lo.is_finite() { y[S] - lo } else { 1.0 };
+        out[EV_END_VERTEX] = if hi.is_finite() { hi - y[S] } else { 1.0 };
+        out[EV_SECOND] = if self.others.is_empty() { 1.0 } else { self.second_clearance(t, y).0 };
+    }
+}
+
+/// Simulates a push. `Err` only for a scenario that turns out invalid when
+/// set up (the object overlapping the finger elsewhere, say); numerical
+/// failures come back as a trajectory with `status == -1`.
+pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
+    let finger = &sc.finger;
+    let object = &sc.object;
+    let edge = sc.contact.edge;
+    let fast = sc.dynamics == DynamicsPath::Auto;
+    let pusher = Pusher::new(finger, object, edge, sc.support_friction, sc.gravity, fast)?;
+    let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
+    let (omega0, vt0) = sc.object_velocity.unwrap_or((0.0, 0.0));
+    let (pf0, vf0, _) = motion.at(0.0);
+    let mut y = initial_state(finger, object, edge, sc.contact.s, sc.contact.u, omega0, vt0, pf0, vf0)?;
+
+    let (vertices, others) = match &object.shape {
+        ObjectShape::Polygon(p) if !p.is_convex && !matches!(finger, Finger::Line { .. }) => {
+            let n = p.vertices.len();
+            // Edges next to the contact edge at a convex vertex can only reach
+            // the finger through that vertex (a vertex event), so skip them.
+            let others: Vec<usize> = (0..n)
+                .filter(|&j| {
+                    j != edge
+                        && !(j == (edge + n - 1) % n && p.convex_vertex[edge])
+                        && !(j == (edge + 1) % n && p.convex_vertex[(edge + 1) % n])
+                })
+                .collect();
+            (p.vertices.clone(), others)
+        }
+        _ => (Vec::new(), Vec::new()),
+    };
+    let range = pusher.feature.range();
+    let sample_times = sc.sample_times();
+    let mut tr = Trajectory::default();
+    let mut next_sample = 0usize;
+    let mut t = 0.0;
+
+    for (k, piece) in motion.pieces.iter().enumerate() {
+        let mut sys = PushSystem { pusher: &pusher, piece: *piece, others: &others, vertices: &vertices, range, last: None };
+        if k == 0 && !others.is_empty() {
+            let (c, j) = sys.second_clearance(0.0, &y);
+            if c <= 0.0 {
+                return Err(Error::invalid(
+                    "contact",
+                    format!("the object overlaps or touches the finger away from the contact (edge {j})"),
+                ));
+            }
+        }
+        let last = k + 1 == motion.pieces.len();
+        let hi = sample_times.partition_point(|&ts| if last { ts <= piece.t1 } else { ts <= piece.t1 * (1.0 + 1e-14) });
+        let times = &sample_times[next_sample.min(hi)..hi];
+        let seg = match integrate_segment(&mut sys, &sc.method, piece.t0, y, piece.t1, times) {
+            Ok(seg) => seg,
+            Err(e) => {
+                tr.status = -1;
+                tr.message = format!("integration failed at or after t = {t:.9} s: {e}");
+                return Ok(tr);
+            }
+        };
+        tr.stats.n_rhs += seg.n_rhs;
+        tr.stats.n_steps += seg.n_steps;
+        tr.stats.n_rejected += seg.n_rejected;
+        for (ts, ys) in &seg.samples {
+            push_sample(&mut tr, &mut sys, *ts, ys, sc)?;
+        }
+        next_sample += seg.samples.len();
+        (t, y) = seg.end;
+        if let Some(ev) = seg.event {
+            let (kind, feature) = match ev.index {
+                EV_BREAK => {
+                    // A failed evaluation at the event shows as a break; say so.
+                    if let Err(e) = sys.rates(t, &y) {
+                        tr.status = -1;
+                        tr.message = format!("integration failed at t = {t:.9} s: {e}");
+                        return Ok(tr);
+                    }
+                    (EventKind::ContactBreak, None)
+                }
+                EV_START_VERTEX => (EventKind::Vertex, Some(edge)),
+                EV_END_VERTEX => (EventKind::Vertex, Some((edge + 1) % vertices_len(sc))),
+                _ => (EventKind::SecondContact, Some(sys.second_clearance(t, &y).1)),
+            };
+            tr.events.push(event(sc, kind, t, &y, feature));
+            tr.status = 1;
+            tr.message = format!("stopped at t = {t:.9} s: {}", kind.as_str());
+            return Ok(tr);
+        }
+    }
+    tr.events.push(event(sc, EventKind::End, t, &y, None));
+    tr.status = 0;
+    tr.message = "the push reached its duration".into();
+    Ok(tr)
+}
+
+fn vertices_len(sc: &Scenario) -> usize {
+    match &sc.object.shape {
+        ObjectShape::Polygon(p) => p.vertices.len(),
+        ObjectShape::Ellipse { .. } => 1,
+    }
+}
+
+fn edge_out(sc: &Scenario) -> Option<usize> {
+    matches!(sc.object.shape, ObjectShape::Polygon(_)).then_some(sc.contact.edge)
+}
+
+fn event(sc: &Scenario, kind: EventKind, t: f64, y: &[f64; NSTATE], feature: Option<usize>) -> Event {
+    Event { t, kind, edge: edge_out(sc), feature, u: sc.finger.sensor_u(y[U]), s: y[S] }
+}
+
+fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: &[f64; NSTATE], sc: &Scenario) -> Result<()> {
+    let (pf, _, _) = sys.piece.at(t);
+    let lambda = sys.rates(t, y).map(|r| r.lambda).unwrap_or(f64::NAN);
+    tr.t.push(t);
+    tr.u.push(sc.finger.sensor_u(y[U]));
+    tr.s.push(y[S]);
+    tr.edge.push(edge_out(sc).map_or(-1, |e| e as i64));
+    tr.x.push(y[X]);
+    tr.y.push(y[Y]);
+    tr.theta.push(y[THETA]);
+    tr.vx.push(y[VX]);
+    tr.vy.push(y[VY]);
+    tr.omega.push(y[OMEGA]);
+    tr.finger_x.push(pf.x);
+    tr.finger_y.push(pf.y);
+    tr.normal_force.push(if lambda.is_finite() { lambda * sc.object.mass.mass } else { 0.0 });
+    tr.tangential_force.push(0.0);
+    tr.mode.push(Mode::Frictionless);
+    Ok(())
+}

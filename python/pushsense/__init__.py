@@ -1,0 +1,30 @@
+"""pushsense: pose and motion of a pushed planar object from fingertip contact.
+
+A translating finger pushes a planar object of known shape across a table
+with Coulomb support friction; the only sensing is where the contact sits on
+the fingertip. This package simulates such pushes (a Rust core, `pushcore`)
+and, in later releases, estimates the object's pose from the contact.
+
+    import pushsense as ps
+    traj = ps.simulate("examples/disk_polygon.json")
+    traj.u, traj.s, traj.events
+
+Units are SI, angles radians, polygons counter-clockwise.
+"""
+
+from ._core import __version__
+from .friction import friction_integrals, object_properties
+from .scenario import Scenario, load_scenario
+from .simulate import simulate, simulate_many
+from .trajectory import Trajectory
+
+__all__ = [
+    "Scenario",
+    "Trajectory",
+    "friction_integrals",
+    "load_scenario",
+    "object_properties",
+    "simulate",
+    "simulate_many",
+    "__version__",
+]

@@ -1,0 +1,86 @@
+"""Plots of a push: the scene (finger and object outlines every 0.1 s, as in
+the seed paper's Figures 9 and 11) and panels of u, s and omega over time."""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Union
+
+import numpy as np
+
+from .scenario import Scenario
+from .trajectory import Trajectory
+
+
+def _finger_outline(finger: dict, size: float) -> np.ndarray:
+    kind = finger["type"]
+    t = np.linspace(0.0, 2.0 * math.pi, 97)
+    if kind == "disk":
+        r = finger["radius"]
+        return np.c_[r * np.cos(t), r * np.sin(t)]
+    if kind == "ellipse":
+        a, b, ang = finger["a"], finger["b"], finger.get("angle", 0.0)
+        p = np.c_[a * np.cos(t), b * np.sin(t)]
+        c, s = math.cos(ang), math.sin(ang)
+        return p @ np.array([[c, s], [-s, c]])
+    n = np.asarray(finger["normal"], float)
+    n = n / np.linalg.norm(n)
+    tan = np.array([-n[1], n[0]])
+    return np.array([-size * tan, size * tan])
+
+
+def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.PathLike], every: float = 0.1) -> None:
+    """Writes the scene and the u, s, omega panels to `path` (PNG, PDF, SVG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sc = scenario.to_dict()
+    outline = np.asarray(scenario._core.object_outline(128), float)
+    size = float(np.max(np.linalg.norm(outline, axis=1)))
+    fo = _finger_outline(sc["finger"], 1.5 * size)
+
+    fig = plt.figure(figsize=(11, 6.5))
+    gs = fig.add_gridspec(3, 2, width_ratios=[1.25, 1.0])
+    ax = fig.add_subplot(gs[:, 0])
+    n = len(traj)
+    if n:
+        step = max(1, int(round(every / max(traj.t[1] - traj.t[0], 1e-12)))) if n > 1 else 1
+        idx = list(range(0, n, step))
+        if idx[-1] != n - 1:
+            idx.append(n - 1)
+        cmap = plt.get_cmap("viridis")
+        for j, i in enumerate(idx):
+            col = cmap(j / max(len(idx) - 1, 1))
+            c, s = math.cos(traj.theta[i]), math.sin(traj.theta[i])
+            body = outline @ np.array([[c, s], [-s, c]]) + [traj.x[i], traj.y[i]]
+            body = np.vstack([body, body[:1]])
+            ax.plot(body[:, 0] * 100, body[:, 1] * 100, color=col, lw=1.0)
+            f = fo + [traj.finger_x[i], traj.finger_y[i]]
+            ax.plot(f[:, 0] * 100, f[:, 1] * 100, color=col, lw=0.8, ls="--")
+        ax.plot(traj.x * 100, traj.y * 100, "k:", lw=0.8, label="centroid path")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (cm)")
+    ax.set_ylabel("y (cm)")
+    ax.set_title(f"{sc['finger']['type']} finger, {sc['object']['type']} object, every {every:g} s")
+    ax.legend(loc="best", fontsize=8)
+
+    u_label = "u (rad)" if sc["finger"]["type"] != "line" else "u (m)"
+    for k, (key, label) in enumerate([("u", u_label), ("s", "s (m)"), ("omega", "omega (rad/s)")]):
+        a = fig.add_subplot(gs[k, 1])
+        a.plot(traj.t, getattr(traj, key), lw=1.2)
+        a.set_ylabel(label)
+        for ev in traj.events:
+            if ev["kind"] != "end":
+                a.axvline(ev["t"], color="r", lw=0.8, ls="--")
+                if k == 0:
+                    a.annotate(ev["kind"], (ev["t"], a.get_ylim()[1]), fontsize=7, color="r", ha="right", va="top")
+        if k == 2:
+            a.set_xlabel("t (s)")
+        a.grid(alpha=0.3)
+    fig.suptitle(traj.message, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

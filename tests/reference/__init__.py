@@ -1,0 +1,14 @@
+"""Independent reference implementations used to test pushsense.
+
+Nothing here imports pushsense.  The formulations are deliberately different
+from the seed paper's closed forms (eqs 7-10 and the polar closed form of
+(18)):
+
+* :mod:`reference.friction` -- adaptive two-dimensional Gauss quadrature of
+  the support-friction integrals I1, I2 (brute force, ~1e-14).
+* :mod:`reference.fastfriction` -- cheaper fixed rules for the simulator,
+  checked against the brute force.
+* :mod:`reference.geometry` -- shapes, support functions, contact set-up.
+* :mod:`reference.simulator` -- Newton-Euler with a Lagrange multiplier on a
+  support-function gap constraint, integrated by scipy's DOP853.
+"""

@@ -1,0 +1,485 @@
+"""Brute-force support-friction integrals, by adaptive 2-D Gauss quadrature.
+
+    I1 = integral over the object of vhat_p dA          (a 2-vector)
+    I2 = integral over the object of p x vhat_p dA      (a scalar)
+
+with v_p = v + omega x p, p measured from the centroid, everything in the
+object's centroid frame.  This module is deliberately *not* the seed paper's
+polar closed form: it integrates over two-dimensional patches (triangles
+mapped from the unit square by the Duffy map, curved fans, polar rectangles,
+an inscribed square plus a ring for the ellipse) with tensor Gauss-Legendre
+rules and batch-adaptive bisection until two levels agree.
+
+Numerical points:
+
+* The integrand is written as vhat_p = u0 + delta_p with u0 = v/|v| (0 when
+  v = 0).  The u0 part is integrated exactly (A u0 for I1; 0 for I2 because p
+  is measured from the centroid), and delta_p is computed without
+  cancellation, so that I2 keeps full relative accuracy when the
+  instantaneous rotation centre c = (-v_y/omega, v_x/omega) is far away
+  (|omega| R/|v| -> 0).
+* The only singular point of the integrand is c, where the direction jumps.
+  Patches that contain c, or lie close to it, are replaced by (signed) fans
+  of triangles with apex c, and the Duffy collapse is put at c: in those
+  coordinates the direction is smooth (constant along each ray).
+* Two different decompositions are available (method "A" and "B"); the
+  self-checks compare them.
+
+Cost: ~5-100 ms per call.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from .shapes import EllipseShape, PolygonShape, make_shape
+
+__all__ = ["brute_friction_integrals", "friction_integrals_shape", "irc"]
+
+
+@lru_cache(maxsize=None)
+def _gl01(n):
+    x, w = np.polynomial.legendre.leggauss(n)
+    return (x + 1.0) / 2.0, w / 2.0
+
+
+def _rot90(W):
+    """J W, the counter-clockwise quarter turn of vectors in the last axis."""
+    out = np.empty_like(W)
+    out[..., 0] = -W[..., 1]
+    out[..., 1] = W[..., 0]
+    return out
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def irc(v, omega):
+    """Instantaneous rotation centre (-v_y/omega, v_x/omega), or None if omega == 0."""
+    if omega == 0:
+        return None
+    return np.array([-v[1] / omega, v[0] / omega])
+
+
+class _Integrand:
+    """delta_p = vhat_p - u0, evaluated robustly."""
+
+    def __init__(self, v, omega):
+        self.v = np.asarray(v, dtype=float).reshape(2)
+        self.om = float(omega)
+        self.speed = math.hypot(self.v[0], self.v[1])
+        self.u0 = self.v / self.speed if self.speed > 0 else np.zeros(2)
+        self.sgn = 1.0 if self.om > 0 else (-1.0 if self.om < 0 else 0.0)
+        self.c = irc(self.v, self.om)
+
+    def delta(self, P, W):
+        """P: points (..., 2) about the centroid.  W: p - c along the ray (any
+        positive multiple) when known exactly, else None."""
+        u0 = self.u0
+        if W is not None and self.om != 0.0:
+            n = np.hypot(W[..., 0], W[..., 1])
+            n = np.where(n > 0, n, np.inf)
+            vh = self.sgn * _rot90(W) / n[..., None]
+            return vh - u0
+        if self.speed == 0.0:
+            if self.om == 0.0:
+                return np.zeros_like(P)
+            n = np.hypot(P[..., 0], P[..., 1])
+            n = np.where(n > 0, n, np.inf)
+            return self.sgn * _rot90(P) / n[..., None]
+        # v != 0: vhat = (u0 + e)/|u0 + e|, e = omega J p / |v|
+        e = (self.om / self.speed) * _rot90(P)
+        q = u0 + e
+        nq = np.hypot(q[..., 0], q[..., 1])
+        m1 = (2.0 * (e[..., 0] * u0[0] + e[..., 1] * u0[1])
+              + e[..., 0] ** 2 + e[..., 1] ** 2) / (nq + 1.0)     # |u0+e| - 1
+        with np.errstate(invalid="ignore", divide="ignore"):
+            d = (e - u0 * m1[..., None]) / nq[..., None]
+        d = np.where((nq > 0)[..., None], d, -u0)
+        return d
+
+
+# ---------------------------------------------------------------------------
+# patch families: map reference coords (X, Y) in a rectangle to body points
+# ---------------------------------------------------------------------------
+
+class _TriDuffy:
+    """Triangle (P0, P1, P2), Duffy map collapsed at P0:
+    p = P0 + X (P1 - P0) + X Y (P2 - P1), Jacobian X det(P1-P0, P2-P1).
+    apex=True: P0 is the singular point c, the direction of p - c is that of
+    (P1 - P0) + Y (P2 - P1), independent of X; the integrand is then a
+    polynomial of degree <= 2 in X (3 Gauss points are exact) and only Y is
+    refined."""
+
+    def __init__(self, apex):
+        self.apex = apex
+        self.split = "y" if apex else "xy"
+        self.rule = (3, 16) if apex else (10, 10)
+
+    def map(self, prm, X, Y):
+        P0, P1, P2 = prm[:, 0, None, :], prm[:, 1, None, :], prm[:, 2, None, :]
+        D1 = P1 - P0
+        D2 = P2 - P1
+        dirn = D1 + Y[..., None] * D2
+        P = P0 + X[..., None] * dirn
+        det = _cross(D1[:, 0], D2[:, 0])[:, None]
+        J = X * det
+        return P, (dirn if self.apex else None), J
+
+
+class _EllFanC:
+    """Ellipse as the (signed) fan of curved triangles from the point c:
+    p = c + X (beta(t) - c), t = Y; Jacobian X (beta - c) x beta'."""
+    split = "y"
+    rule = (3, 16)
+
+    def __init__(self, a, b):
+        self.a, self.b = a, b
+
+    def map(self, prm, X, Y):
+        c = prm[:, None, :]
+        ct, st = np.cos(Y), np.sin(Y)
+        beta = np.stack([self.a * ct, self.b * st], axis=-1)
+        dbeta = np.stack([-self.a * st, self.b * ct], axis=-1)
+        W = beta - c
+        P = c + X[..., None] * W
+        J = X * _cross(W, dbeta)
+        return P, W, J
+
+
+class _EllFanO:
+    """Ellipse as the fan from its centre: p = X beta(t), t = Y; Jacobian X a b."""
+    split = "xy"
+    rule = (12, 12)
+
+    def __init__(self, a, b):
+        self.a, self.b = a, b
+
+    def map(self, prm, X, Y):
+        P = np.stack([self.a * X * np.cos(Y), self.b * X * np.sin(Y)], axis=-1)
+        J = X * (self.a * self.b)
+        return P, None, J
+
+
+class _PolarDuffy:
+    """Ellipse in disk-polar parameters (rho, phi) -> (a rho cos phi, b rho sin phi),
+    a parameter-space triangle (S, Q1, Q2) Duffy-collapsed at S (the preimage
+    of c or a point next to it).  Genuinely 2-D: the direction is not constant
+    along X in these coordinates."""
+    split = "xy"
+    rule = (12, 12)
+
+    def __init__(self, a, b, c):
+        self.a, self.b, self.c = a, b, c
+
+    def map(self, prm, X, Y):
+        S, Q1, Q2 = prm[:, 0, None, :], prm[:, 1, None, :], prm[:, 2, None, :]
+        D1 = Q1 - S
+        D2 = Q2 - Q1
+        rp = S + X[..., None] * (D1 + Y[..., None] * D2)
+        rho, phi = rp[..., 0], rp[..., 1]
+        P = np.stack([self.a * rho * np.cos(phi), self.b * rho * np.sin(phi)], axis=-1)
+        det = _cross(D1[:, 0], D2[:, 0])[:, None]
+        J = X * det * (self.a * self.b) * rho
+        W = None if self.c is None else P - self.c
+        return P, W, J
+
+
+class _PolarRect:
+    """Ellipse in disk-polar parameters, rho = X, phi = Y; Jacobian a b rho."""
+    split = "xy"
+    rule = (12, 12)
+
+    def __init__(self, a, b):
+        self.a, self.b = a, b
+
+    def map(self, prm, X, Y):
+        P = np.stack([self.a * X * np.cos(Y), self.b * X * np.sin(Y)], axis=-1)
+        return P, None, (self.a * self.b) * X
+
+
+class _Ring:
+    """Unit disk minus the square [-1/2, 1/2]^2, mapped to the ellipse.
+    phi = X (within one side of the square), lambda = Y in [0, 1]:
+    r = (1 - lambda) sigma(phi) + lambda, sigma = 1/(2 max(|cos|, |sin|))."""
+    split = "xy"
+    rule = (12, 12)
+
+    def __init__(self, a, b):
+        self.a, self.b = a, b
+
+    def map(self, prm, X, Y):
+        ct, st = np.cos(X), np.sin(X)
+        sig = 0.5 / np.maximum(np.abs(ct), np.abs(st))
+        r = (1.0 - Y) * sig + Y
+        P = np.stack([self.a * r * ct, self.b * r * st], axis=-1)
+        J = (self.a * self.b) * r * (1.0 - sig)
+        return P, None, J
+
+
+# ---------------------------------------------------------------------------
+# batch-adaptive driver
+# ---------------------------------------------------------------------------
+
+def _eval(fam, prm, rect, integ):
+    nx, ny = fam.rule
+    gx, wx = _gl01(nx)
+    gy, wy = _gl01(ny)
+    x0, x1, y0, y1 = rect[:, 0:1], rect[:, 1:2], rect[:, 2:3], rect[:, 3:4]
+    GX = np.repeat(gx, ny)[None, :]
+    GY = np.tile(gy, nx)[None, :]
+    WW = (np.repeat(wx, ny) * np.tile(wy, nx))[None, :]
+    X = x0 + (x1 - x0) * GX
+    Y = y0 + (y1 - y0) * GY
+    w = WW * (x1 - x0) * (y1 - y0)
+    P, W, J = fam.map(prm, X, Y)
+    d = integ.delta(P, W)
+    jw = J * w
+    out = np.empty((len(rect), 3))
+    out[:, 0] = np.sum(jw * d[..., 0], axis=1)
+    out[:, 1] = np.sum(jw * d[..., 1], axis=1)
+    out[:, 2] = np.sum(jw * _cross(P, d), axis=1)
+    area = np.abs(np.sum(jw, axis=1))
+    return out, area
+
+
+def _children(fam, prm, rect):
+    x0, x1, y0, y1 = rect.T
+    ym = 0.5 * (y0 + y1)
+    if fam.split == "y":
+        ch = np.stack([np.stack([x0, x1, y0, ym], 1), np.stack([x0, x1, ym, y1], 1)], 1)
+        k = 2
+    else:
+        xm = 0.5 * (x0 + x1)
+        ch = np.stack([np.stack([x0, xm, y0, ym], 1), np.stack([xm, x1, y0, ym], 1),
+                       np.stack([x0, xm, ym, y1], 1), np.stack([xm, x1, ym, y1], 1)], 1)
+        k = 4
+    return np.repeat(prm, k, axis=0), ch.reshape(-1, 4), k
+
+
+def _adapt(fam, prm, rect, integ, R, tol, floor, stats, maxlev=64):
+    total = np.zeros(3)
+    prm = np.asarray(prm, float)
+    rect = np.asarray(rect, float)
+    if len(rect) == 0:
+        return total
+    Q, area = _eval(fam, prm, rect, integ)
+    lev = 0
+    while len(rect):
+        cp, cr, k = _children(fam, prm, rect)
+        Qc, ac = _eval(fam, cp, cr, integ)
+        Qs = Qc.reshape(-1, k, 3).sum(axis=1)
+        err = np.abs(Q[:, 0] - Qs[:, 0]) + np.abs(Q[:, 1] - Qs[:, 1]) + np.abs(Q[:, 2] - Qs[:, 2]) / R
+        ok = err <= tol * area + floor
+        lev += 1
+        if lev >= maxlev:
+            ok[:] = True
+            stats["unconverged"] += int(np.sum(err > tol * area + floor))
+        total += Qs[ok].sum(axis=0)
+        stats["elements"] += len(rect)
+        stats["maxlev"] = max(stats["maxlev"], lev)
+        stats["errsum"] += float(np.sum(err[ok]))
+        bad = np.repeat(~ok, k)
+        prm, rect = cp[bad], cr[bad]
+        Q, area = Qc[bad], ac[bad]
+    return total
+
+
+# ---------------------------------------------------------------------------
+# decompositions
+# ---------------------------------------------------------------------------
+
+def _apex_rects(c, A, B):
+    """Initial rects for the apex triangle (c, A, B), split at the foot of the
+    perpendicular from c onto AB (where the direction turns fastest)."""
+    d = B - A
+    L2 = d @ d
+    eta0 = ((c - A) @ d) / L2 if L2 > 0 else 0.0
+    if 1e-12 < eta0 < 1 - 1e-12:
+        return [[0.0, 1.0, 0.0, eta0], [0.0, 1.0, eta0, 1.0]]
+    return [[0.0, 1.0, 0.0, 1.0]]
+
+
+def _seg_dist(c, A, B):
+    d = B - A
+    t = np.clip(((c - A) @ d) / (d @ d), 0.0, 1.0)
+    q = A + t * d - c
+    return math.hypot(q[0], q[1])
+
+
+def _classify_triangles(tris, c, kappa=1.0):
+    """Split triangle list into smooth ones and apex-fan triangles (c, Pi, Pj),
+    signed, for those containing or near c."""
+    smooth, apex, apex_rects = [], [], []
+    for T in tris:
+        if c is None:
+            smooth.append(T)
+            continue
+        P0, P1, P2 = T
+        area2 = _cross(P1 - P0, P2 - P0)
+        sc = max(np.max(np.abs(T - c)), 1e-300)
+        o = [_cross(T[(i + 1) % 3] - T[i], c - T[i]) * np.sign(area2) for i in range(3)]
+        inside = all(oi >= -1e-13 * sc * sc for oi in o)
+        near = inside
+        if not inside:
+            diam = max(np.hypot(*(P1 - P0)), np.hypot(*(P2 - P1)), np.hypot(*(P0 - P2)))
+            dist = min(_seg_dist(c, T[i], T[(i + 1) % 3]) for i in range(3))
+            near = dist <= kappa * diam
+        if near:
+            for i in range(3):
+                A, B = T[i], T[(i + 1) % 3]
+                if _cross(A - c, B - A) == 0.0:
+                    continue
+                for r in _apex_rects(c, A, B):
+                    apex.append([c, A, B])
+                    apex_rects.append(r)
+        else:
+            smooth.append(T)
+    return smooth, apex, apex_rects
+
+
+def _poly_parts(shape: PolygonShape, c, method):
+    V = shape.vertices
+    n = len(V)
+    if method == "A":
+        tris = list(shape.triangulate())
+        return _classify_triangles(tris, c)
+    # method B
+    if c is not None and math.hypot(*c) <= 20.0 * shape.R:
+        apex, rects = [], []
+        for i in range(n):
+            A, B = V[i], V[(i + 1) % n]
+            if _cross(A - c, B - A) == 0.0:
+                continue
+            for r in _apex_rects(c, A, B):
+                apex.append([c, A, B])
+                rects.append(r)
+        return [], apex, rects
+    O = np.zeros(2)
+    tris = [np.array([O, V[i], V[(i + 1) % n]]) for i in range(n)
+            if _cross(V[i], V[(i + 1) % n]) != 0.0]
+    return _classify_triangles(tris, c)
+
+
+def _poly_integral(shape, integ, method, tol, floor, stats):
+    c = integ.c
+    smooth, apex, arects = _poly_parts(shape, c, method)
+    tot = np.zeros(3)
+    if smooth:
+        sm = np.array(smooth)
+        tot += _adapt(_TriDuffy(False), sm, np.tile([0.0, 1.0, 0.0, 1.0], (len(sm), 1)),
+                      integ, shape.R, tol, floor, stats)
+    if apex:
+        tot += _adapt(_TriDuffy(True), np.array(apex), np.array(arects),
+                      integ, shape.R, tol, floor, stats)
+    return tot
+
+
+def _closest_t(shape: EllipseShape, c):
+    a, b = shape.a, shape.b
+    t = np.linspace(0, 2 * np.pi, 721)
+    d2 = (a * np.cos(t) - c[0]) ** 2 + (b * np.sin(t) - c[1]) ** 2
+    t0 = t[np.argmin(d2)]
+    for _ in range(30):   # Newton on d/dt |beta - c|^2 / 2
+        ct, st = math.cos(t0), math.sin(t0)
+        g = (a * ct - c[0]) * (-a * st) + (b * st - c[1]) * (b * ct)
+        h = (a * st) ** 2 + (b * ct) ** 2 + (a * ct - c[0]) * (-a * ct) + (b * st - c[1]) * (-b * st)
+        if h <= 0:
+            break
+        dt = g / h
+        t0 -= dt
+        if abs(dt) < 1e-16:
+            break
+    return t0
+
+
+def _ell_integral(shape: EllipseShape, integ, method, tol, floor, stats):
+    a, b, R = shape.a, shape.b, shape.R
+    c = integ.c
+    if method == "A":
+        if c is not None and math.hypot(*c) <= 4.0 * R:
+            t0 = _closest_t(shape, c)
+            brk = t0 + np.linspace(0, 2 * np.pi, 9)
+            rect = np.array([[0.0, 1.0, brk[i], brk[i + 1]] for i in range(8)])
+            prm = np.tile(c, (8, 1))
+            return _adapt(_EllFanC(a, b), prm, rect, integ, R, tol, floor, stats)
+        brk = np.linspace(0, 2 * np.pi, 9)
+        rect = np.array([[0.0, 1.0, brk[i], brk[i + 1]] for i in range(8)])
+        return _adapt(_EllFanO(a, b), np.zeros((8, 1)), rect, integ, R, tol, floor, stats)
+    # method B: disk-polar parameters with the Duffy collapse at c's preimage,
+    # or an inscribed square plus a ring when c is near the centre
+    if c is None:
+        rho_c = np.inf
+    else:
+        cd = np.array([c[0] / a, c[1] / b])
+        rho_c = math.hypot(cd[0], cd[1])
+    if rho_c > 2.0:
+        brk = np.linspace(0, 2 * np.pi, 5)
+        rect = np.array([[x0, x1, brk[i], brk[i + 1]] for i in range(4) for (x0, x1) in ((0, .5), (.5, 1))])
+        return _adapt(_PolarRect(a, b), np.zeros((len(rect), 1)), rect, integ, R, tol, floor, stats)
+    if rho_c >= 0.25:
+        phi_c = math.atan2(cd[1], cd[0])
+        rs = min(rho_c, 1.0)
+        tris = []
+        for (r0, r1) in ((0.0, rs), (rs, 1.0)):
+            if r1 - r0 <= 0:
+                continue
+            for (p0, p1, ps) in ((phi_c, phi_c + np.pi, phi_c), (phi_c + np.pi, phi_c + 2 * np.pi, phi_c + 2 * np.pi)):
+                # rectangle corners; singular corner S = (rs, ps)
+                corners = [(r0, p0), (r1, p0), (r1, p1), (r0, p1)]
+                k = [i for i, q in enumerate(corners) if q[0] == rs and q[1] == ps][0]
+                S = np.array(corners[k])
+                C1 = np.array(corners[(k + 1) % 4])
+                C2 = np.array(corners[(k + 2) % 4])
+                C3 = np.array(corners[(k + 3) % 4])
+                tris.append([S, C1, C2])
+                tris.append([S, C2, C3])
+        tris = np.array(tris)
+        # make the parameter-space orientation positive (Jacobian sign)
+        for T in tris:
+            if _cross(T[1] - T[0], T[2] - T[1]) < 0:
+                T[[1, 2]] = T[[2, 1]]
+        rect = np.tile([0.0, 1.0, 0.0, 1.0], (len(tris), 1))
+        return _adapt(_PolarDuffy(a, b, c), tris, rect, integ, R, tol, floor, stats)
+    # c' well inside: square [-1/2,1/2]^2 (a parallelogram -> polygon engine) + ring
+    sq = PolygonShape.__new__(PolygonShape)
+    sq.vertices = np.array([[0.5 * a, -0.5 * b], [0.5 * a, 0.5 * b], [-0.5 * a, 0.5 * b], [-0.5 * a, -0.5 * b]])
+    sq.R = R
+    sq.n = 4
+    sq.triangulate = lambda: np.array([sq.vertices[[0, 1, 2]], sq.vertices[[0, 2, 3]]])
+    tot = _poly_integral(sq, integ, "A", tol, floor, stats)
+    q = np.pi / 4
+    rect = []
+    for k in range(4):
+        lo, hi = -q + k * np.pi / 2, q + k * np.pi / 2
+        mid = 0.5 * (lo + hi)
+        rect += [[lo, mid, 0.0, 1.0], [mid, hi, 0.0, 1.0]]
+    rect = np.array(rect)
+    tot += _adapt(_Ring(a, b), np.zeros((len(rect), 1)), rect, integ, R, tol, floor, stats)
+    return tot
+
+
+def friction_integrals_shape(shape, v, omega, *, method="A", tol=1e-14, return_stats=False):
+    integ = _Integrand(v, omega)
+    stats = {"elements": 0, "maxlev": 0, "unconverged": 0, "errsum": 0.0}
+    floor = 1e-19 * shape.area
+    if integ.speed == 0.0 and integ.om == 0.0:
+        raise ValueError("v and omega both zero: direction field undefined")
+    if isinstance(shape, PolygonShape):
+        tot = _poly_integral(shape, integ, method, tol, floor, stats)
+    else:
+        tot = _ell_integral(shape, integ, method, tol, floor, stats)
+    I1 = shape.area * integ.u0 + tot[:2]
+    I2 = float(tot[2])
+    if return_stats:
+        return I1, I2, stats
+    return I1, I2
+
+
+def brute_friction_integrals(obj: dict, v, omega, *, method="A", tol=1e-14):
+    """I1 (shape (2,)), I2 for a contract `object` dict, centroid-frame v, omega."""
+    shape = make_shape(obj)
+    return friction_integrals_shape(shape, v, omega, method=method, tol=tol)
