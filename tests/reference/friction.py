@@ -416,34 +416,39 @@ def _ell_integral(shape: EllipseShape, integ, method, tol, floor, stats):
     else:
         cd = np.array([c[0] / a, c[1] / b])
         rho_c = math.hypot(cd[0], cd[1])
-    if rho_c > 2.0:
-        brk = np.linspace(0, 2 * np.pi, 5)
+    if rho_c > 1.0:
+        # c outside: no singular point in the domain; the quadtree refines
+        # towards c's nearest boundary point (a point, not a line)
+        phi0 = 0.0 if c is None else math.atan2(cd[1], cd[0])
+        brk = phi0 + np.linspace(0, 2 * np.pi, 5)
         rect = np.array([[x0, x1, brk[i], brk[i + 1]] for i in range(4) for (x0, x1) in ((0, .5), (.5, 1))])
         return _adapt(_PolarRect(a, b), np.zeros((len(rect), 1)), rect, integ, R, tol, floor, stats)
     if rho_c >= 0.25:
+        # a small box around c' (touching the rim when c' is close to it),
+        # Duffy-collapsed at c'; the rest as a grid of polar rectangles
         phi_c = math.atan2(cd[1], cd[0])
         rs = min(rho_c, 1.0)
+        h = min(1.0 - rs, 0.2)
+        if h <= 0.0:
+            h = 0.1
+        hp = h / rs
+        r_lo, r_hi = rs - h, min(rs + h, 1.0)
+        box = [np.array(q) for q in ((r_lo, phi_c - hp), (r_hi, phi_c - hp),
+                                      (r_hi, phi_c + hp), (r_lo, phi_c + hp))]
+        S = np.array([rs, phi_c])
         tris = []
-        for (r0, r1) in ((0.0, rs), (rs, 1.0)):
-            if r1 - r0 <= 0:
-                continue
-            for (p0, p1, ps) in ((phi_c, phi_c + np.pi, phi_c), (phi_c + np.pi, phi_c + 2 * np.pi, phi_c + 2 * np.pi)):
-                # rectangle corners; singular corner S = (rs, ps)
-                corners = [(r0, p0), (r1, p0), (r1, p1), (r0, p1)]
-                k = [i for i, q in enumerate(corners) if q[0] == rs and q[1] == ps][0]
-                S = np.array(corners[k])
-                C1 = np.array(corners[(k + 1) % 4])
-                C2 = np.array(corners[(k + 2) % 4])
-                C3 = np.array(corners[(k + 3) % 4])
+        for i in range(4):
+            C1, C2 = box[i], box[(i + 1) % 4]
+            if _cross(C1 - S, C2 - C1) > 1e-15:
                 tris.append([S, C1, C2])
-                tris.append([S, C2, C3])
-        tris = np.array(tris)
-        # make the parameter-space orientation positive (Jacobian sign)
-        for T in tris:
-            if _cross(T[1] - T[0], T[2] - T[1]) < 0:
-                T[[1, 2]] = T[[2, 1]]
-        rect = np.tile([0.0, 1.0, 0.0, 1.0], (len(tris), 1))
-        return _adapt(_PolarDuffy(a, b, c), tris, rect, integ, R, tol, floor, stats)
+        tot = _adapt(_PolarDuffy(a, b, c), np.array(tris), np.tile([0.0, 1.0, 0.0, 1.0], (len(tris), 1)),
+                     integ, R, tol, floor, stats)
+        rb = [0.0, r_lo, r_hi, 1.0]
+        pb = [phi_c - np.pi, phi_c - hp, phi_c + hp, phi_c + np.pi]
+        rect = [[rb[i], rb[i + 1], pb[j], pb[j + 1]] for i in range(3) for j in range(3)
+                if rb[i + 1] > rb[i] and not (i == 1 and j == 1)]
+        tot += _adapt(_PolarRect(a, b), np.zeros((len(rect), 1)), np.array(rect), integ, R, tol, floor, stats)
+        return tot
     # c' well inside: square [-1/2,1/2]^2 (a parallelogram -> polygon engine) + ring
     sq = PolygonShape.__new__(PolygonShape)
     sq.vertices = np.array([[0.5 * a, -0.5 * b], [0.5 * a, 0.5 * b], [-0.5 * a, 0.5 * b], [-0.5 * a, -0.5 * b]])

@@ -90,10 +90,13 @@ pub struct Scenario {
     pub dynamics: DynamicsPath,
 }
 
-/// Default integrator: DOPRI5 tight enough for 1e-8 in `u` and `s` over a
-/// one-second push (checked in the tests against RK4 at tiny steps).
+/// Default tolerances of DOPRI5: tight enough for 1e-8 in `u` and `s` over a
+/// one-second push (tests/test_accuracy.py checks it against rtol 1e-13).
+pub const DEFAULT_RTOL: f64 = 1e-9;
+pub const DEFAULT_ATOL: f64 = 1e-12;
+
 pub fn default_method() -> Method {
-    Method::Dopri5 { rtol: 1e-10, atol: 1e-13, h0: None, h_max: None }
+    Method::Dopri5 { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, h0: None, h_max: None }
 }
 
 const TOP_KEYS: &[&str] = &[
@@ -274,8 +277,8 @@ fn parse_method(n: &Node) -> Result<Method> {
             dt: pos("dt", None)?.ok_or_else(|| Error::invalid("integrator.dt", "is required for rk4"))?,
         }),
         "dopri5" => Ok(Method::Dopri5 {
-            rtol: pos("rtol", Some(1e-10))?.unwrap_or(1e-10),
-            atol: pos("atol", Some(1e-13))?.unwrap_or(1e-13),
+            rtol: pos("rtol", Some(DEFAULT_RTOL))?.unwrap_or(DEFAULT_RTOL),
+            atol: pos("atol", Some(DEFAULT_ATOL))?.unwrap_or(DEFAULT_ATOL),
             h0: None,
             h_max: pos("h_max", None)?,
         }),

@@ -1,7 +1,9 @@
 //! The simulator: a scenario in, a sampled trajectory with events out, in the
 //! manner of `scipy.integrate.solve_ivp` (status, success, message).
 
+use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, ObjectShape};
+use crate::mechanics::contact::contact_orientation;
 use crate::integrate::{integrate_segment, OdeSystem};
 use crate::mechanics::finger_motion::Piece;
 use crate::mechanics::idx::*;
@@ -71,6 +73,11 @@ pub struct Stats {
     pub n_rhs: usize,
     pub n_steps: usize,
     pub n_rejected: usize,
+    /// Largest distance (m) between the integrated pose and the pose the
+    /// contact `(u, s)` implies, over the samples (orientation differences
+    /// counted at the object's radius): how well (7)-(8) and the rigid-body
+    /// motion stayed consistent. The reported pose is the contact's.
+    pub max_drift: f64,
 }
 
 /// A sampled push: one entry per sample time in every column.
@@ -298,13 +305,21 @@ fn event(sc: &Scenario, kind: EventKind, t: f64, y: &[f64; NSTATE], feature: Opt
 fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: &[f64; NSTATE], sc: &Scenario) -> Result<()> {
     let (pf, _, _) = sys.piece.at(t);
     let lambda = sys.rates(t, y).map(|r| r.lambda).unwrap_or(f64::NAN);
+    // The pose implied by the contact (eq 6 and the coincidence of the
+    // contact points), on the integrated orientation's branch.
+    let fl = sc.finger.local(y[U]);
+    let bl = sys.pusher.feature.local(y[S]);
+    let th = y[THETA] + wrap_angle(contact_orientation(fl.d1, bl.d1) - y[THETA]);
+    let pos = pf + fl.p - rotate(th, bl.p);
+    let drift = ((th - y[THETA]).abs() * sc.object.radius()).max((pos - Vec2::new(y[X], y[Y])).norm());
+    tr.stats.max_drift = tr.stats.max_drift.max(drift);
     tr.t.push(t);
     tr.u.push(sc.finger.sensor_u(y[U]));
     tr.s.push(y[S]);
     tr.edge.push(edge_out(sc).map_or(-1, |e| e as i64));
-    tr.x.push(y[X]);
-    tr.y.push(y[Y]);
-    tr.theta.push(y[THETA]);
+    tr.x.push(pos.x);
+    tr.y.push(pos.y);
+    tr.theta.push(th);
     tr.vx.push(y[VX]);
     tr.vy.push(y[VY]);
     tr.omega.push(y[OMEGA]);

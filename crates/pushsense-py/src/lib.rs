@@ -153,6 +153,7 @@ fn trajectory_dict<'py>(py: Python<'py>, tr: &Trajectory) -> PyResult<Bound<'py,
     st.set_item("n_rhs", tr.stats.n_rhs)?;
     st.set_item("n_steps", tr.stats.n_steps)?;
     st.set_item("n_rejected", tr.stats.n_rejected)?;
+    st.set_item("max_drift", tr.stats.max_drift)?;
     d.set_item("stats", st)?;
     Ok(d)
 }

@@ -60,11 +60,12 @@ pub fn adapt(f: &dyn Fn(f64) -> V3, a: f64, b: f64, tol: f64, gl: &[(f64, f64)])
         let l = rule(f, a, m, gl);
         let r = rule(f, m, b, gl);
         let err: f64 = (0..3).map(|k| (l[k] + r[k] - whole[k]).abs()).sum();
-        if err <= tol || depth >= 60 || !(m > a && m < b) {
+        let size: f64 = (0..3).map(|k| l[k].abs() + r[k].abs()).sum();
+        if err <= tol || err <= 1e-15 * size || depth >= 45 || !(m > a && m < b) {
             return [l[0] + r[0], l[1] + r[1], l[2] + r[2]];
         }
-        let l = rec(f, a, m, l, 0.5 * tol, gl, depth + 1);
-        let r = rec(f, m, b, r, 0.5 * tol, gl, depth + 1);
+        let l = rec(f, a, m, l, (0.5 * tol).max(1e-300), gl, depth + 1);
+        let r = rec(f, m, b, r, (0.5 * tol).max(1e-300), gl, depth + 1);
         [l[0] + r[0], l[1] + r[1], l[2] + r[2]]
     }
     let whole = rule(f, a, b, gl);
@@ -149,27 +150,37 @@ fn tri_plain(t: &[Vec2; 3], v: Vec2, omega: f64) -> V3 {
     s
 }
 
-/// Brute-force `[I1x, I1y, I2]` over a simple CCW polygon.
+/// Brute-force `[I1x, I1y, I2]` over a simple CCW polygon: ear clipping,
+/// then each triangle split at the i.r.c. when it contains it, subdivided
+/// 4-fold while the i.r.c. is near, plain Duffy Gauss when it is far.
 pub fn polygon(poly: &[Vec2], v: Vec2, omega: f64) -> V3 {
     let r = poly.iter().map(|p| p.norm()).fold(0.0, f64::max);
-    let tol = 1e-16 * r * r;
+    let tol = 1e-15 * r * r;
     let c = if omega != 0.0 { Some(Vec2::new(-v.y / omega, v.x / omega)) } else { None };
     let mut out = [0.0; 3];
     for t in ear_clip(poly) {
-        let diam = (t[0] - t[1]).norm().max((t[1] - t[2]).norm()).max((t[2] - t[0]).norm());
-        let near = c.map(|c| {
-            let inside = (0..3).all(|i| cross(t[(i + 1) % 3] - t[i], c - t[i]) >= 0.0);
-            let dist = (0..3).map(|i| dist_point_segment(c, t[i], t[(i + 1) % 3])).fold(f64::INFINITY, f64::min);
-            inside || dist < 1.5 * diam
-        });
-        match (c, near) {
-            (Some(c), Some(true)) => {
-                for i in 0..3 {
-                    add(&mut out, tri_at_point(c, t[i], t[(i + 1) % 3], v, omega, tol), 1.0);
-                }
-            }
-            _ => add(&mut out, tri_plain(&t, v, omega), 1.0),
+        add(&mut out, tri_rec(&t, c, v, omega, tol, 0), 1.0);
+    }
+    out
+}
+
+fn tri_rec(t: &[Vec2; 3], c: Option<Vec2>, v: Vec2, omega: f64, tol: f64, depth: u32) -> V3 {
+    let Some(c) = c else { return tri_plain(t, v, omega) };
+    let diam = (t[0] - t[1]).norm().max((t[1] - t[2]).norm()).max((t[2] - t[0]).norm());
+    let inside = (0..3).all(|i| cross(t[(i + 1) % 3] - t[i], c - t[i]) >= 0.0);
+    let dist = (0..3).map(|i| dist_point_segment(c, t[i], t[(i + 1) % 3])).fold(f64::INFINITY, f64::min);
+    let mut out = [0.0; 3];
+    if inside || (dist < 1.5 * diam && depth >= 40) {
+        for i in 0..3 {
+            add(&mut out, tri_at_point(c, t[i], t[(i + 1) % 3], v, omega, tol), 1.0);
         }
+    } else if dist < 1.5 * diam {
+        let m = [(t[0] + t[1]) * 0.5, (t[1] + t[2]) * 0.5, (t[2] + t[0]) * 0.5];
+        for sub in [[t[0], m[0], m[2]], [m[0], t[1], m[1]], [m[2], m[1], t[2]], [m[0], m[1], m[2]]] {
+            add(&mut out, tri_rec(&sub, Some(c), v, omega, 0.25 * tol, depth + 1), 1.0);
+        }
+    } else {
+        out = tri_plain(t, v, omega);
     }
     out
 }
@@ -179,7 +190,7 @@ pub fn polygon(poly: &[Vec2], v: Vec2, omega: f64) -> V3 {
 /// far, about the i.r.c. otherwise (over its cone of tangents when outside).
 pub fn ellipse(a: f64, b: f64, v: Vec2, omega: f64) -> V3 {
     let r = a.max(b);
-    let tol = 1e-16 * r * r;
+    let tol = 1e-15 * r * r;
     let gr = gauss_legendre_01(24);
     let gphi = gauss_legendre_01(12);
     let two_pi = 2.0 * std::f64::consts::PI;

@@ -45,7 +45,6 @@ impl EllipseRegion {
                 far.push(Vec2::new(a * rho * c, b * rho * s), a * b * wr * rho * 2.0 * PI / nphi as f64);
             }
         }
-        far.finish();
         EllipseRegion { a, b, radius: a.max(b), area: PI * a * b, far, adaptive: Adaptive::new(ADAPT_POINTS) }
     }
 

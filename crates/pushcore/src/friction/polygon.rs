@@ -75,7 +75,6 @@ impl PolygonRegion {
                 }
             }
         }
-        far.finish();
         PolygonRegion { edges, area, radius, far }
     }
 

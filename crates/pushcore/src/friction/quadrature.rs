@@ -50,36 +50,41 @@ fn legendre(n: usize, x: f64) -> (f64, f64) {
 }
 
 /// A fixed set of quadrature nodes `p` (body frame, centroid at the origin)
-/// and signed weights, used for the far-i.r.c. branch. Stored as padded
-/// structure-of-arrays so that the kernel vectorises.
+/// and signed weights, used for the far-i.r.c. branch. Structure of arrays,
+/// padded to a multiple of `CHUNK`, so that the kernel vectorises.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct NodeSet {
     px: Vec<f64>,
     py: Vec<f64>,
     pp: Vec<f64>,
     w: Vec<f64>,
+    len: usize,
 }
 
-const LANES: usize = 4;
+const CHUNK: usize = 16;
 
 impl NodeSet {
+    /// Add a node; padding nodes sit at the origin with zero weight.
     pub(crate) fn push(&mut self, p: Vec2, w: f64) {
-        self.px.push(p.x);
-        self.py.push(p.y);
-        self.pp.push(p.norm_squared());
-        self.w.push(w);
-    }
-
-    /// Pad with zero-weight nodes at the origin to a multiple of the lane count.
-    pub(crate) fn finish(&mut self) {
-        while self.w.len() % LANES != 0 {
-            self.push(Vec2::zeros(), 0.0);
+        if self.len == self.w.len() {
+            for _ in 0..CHUNK {
+                self.px.push(0.0);
+                self.py.push(0.0);
+                self.pp.push(0.0);
+                self.w.push(0.0);
+            }
         }
+        let i = self.len;
+        self.px[i] = p.x;
+        self.py[i] = p.y;
+        self.pp[i] = p.norm_squared();
+        self.w[i] = w;
+        self.len += 1;
     }
 
     #[cfg(test)]
     pub(crate) fn len(&self) -> usize {
-        self.w.len()
+        self.len
     }
 
     /// `I1 = sum w vhat_p`, and `I2` in cancellation-free form: with `k = p x v`,
@@ -91,26 +96,28 @@ impl NodeSet {
     pub(crate) fn far_field(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
         let (vx, vy) = (v.x, v.y);
         let nv = v.norm();
-        let mut s1x = [0.0; LANES];
-        let mut s1y = [0.0; LANES];
-        let mut s2 = [0.0; LANES];
-        let chunks = self.w.len() / LANES;
-        for c in 0..chunks {
-            let r = c * LANES..(c + 1) * LANES;
-            let (px, py, pp, w) = (&self.px[r.clone()], &self.py[r.clone()], &self.pp[r.clone()], &self.w[r]);
-            for l in 0..LANES {
-                let k = px[l] * vy - py[l] * vx;
+        let (mut s1x, mut s1y, mut s2) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+        let it = self.px.chunks_exact(CHUNK).zip(self.py.chunks_exact(CHUNK)).zip(self.pp.chunks_exact(CHUNK)).zip(self.w.chunks_exact(CHUNK));
+        for (((px, py), pp), w) in it {
+            // Pass 1 (vectorises): per-node w/|v_p| and the I2 bracket.
+            let mut a = [0.0; CHUNK];
+            let mut t = [0.0; CHUNK];
+            for l in 0..CHUNK {
                 let vpx = vx - omega * py[l];
                 let vpy = vy + omega * px[l];
                 let nvp = (vpx * vpx + vpy * vpy).sqrt();
                 let sum = nvp + nv;
                 let d = 1.0 / (nvp * nv * sum); // 1/(|v_p||v|(|v_p|+|v|))
-                let inv_vp = nv * sum * d;
-                let e = nvp * d; // 1/(|v|(|v_p|+|v|))
-                let wi = w[l] * inv_vp;
-                s1x[l] += wi * vpx;
-                s1y[l] += wi * vpy;
-                s2[l] += wi * (pp[l] - k * (2.0 * k + omega * pp[l]) * e);
+                let k = px[l] * vy - py[l] * vx;
+                a[l] = w[l] * nv * sum * d; // w/|v_p|
+                t[l] = pp[l] - k * (2.0 * k + omega * pp[l]) * (nvp * d);
+            }
+            // Pass 2: sums, four partial sums each.
+            for l in 0..CHUNK {
+                let j = l % 4;
+                s1x[j] += a[l] * (vx - omega * py[l]);
+                s1y[j] += a[l] * (vy + omega * px[l]);
+                s2[j] += a[l] * t[l];
             }
         }
         let i1 = Vec2::new(s1x.iter().sum(), s1y.iter().sum());
@@ -234,7 +241,7 @@ mod tests {
     fn adaptive_handles_kinks() {
         let q = Adaptive::new(10);
         let (v, _) = q.integrate(|x| [x.abs().sqrt(), (x - 0.3).abs(), (1.0 / (1e-6 + x * x))], &[-1.0, 1.0], 1e-6, 1e-14);
-        let exact = [4.0 / 3.0, 0.3 * 0.3 / 2.0 + 1.3 * 1.3 / 2.0, 2.0 * (1e3f64).atan() * 1e3];
+        let exact = [4.0 / 3.0, 0.7 * 0.7 / 2.0 + 1.3 * 1.3 / 2.0, 2.0 * (1e3f64).atan() * 1e3];
         for k in 0..3 {
             assert!(((v[k] - exact[k]) / exact[k]).abs() < 1e-10, "{k}: {} vs {}", v[k], exact[k]);
         }

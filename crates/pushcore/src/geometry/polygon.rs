@@ -68,10 +68,12 @@ impl Polygon {
         let scale = vertices.iter().map(|v| v.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
         let tol = 1e-12 * scale;
         for i in 0..n {
-            let (a, b, c) = (vertices[i], vertices[(i + 1) % n], vertices[(i + 2) % n]);
-            if (b - a).norm() <= tol {
+            if (vertices[(i + 1) % n] - vertices[i]).norm() <= tol {
                 return Err(Error::invalid(field, format!("vertices {i} and {} coincide (zero-length edge)", (i + 1) % n)));
             }
+        }
+        for i in 0..n {
+            let (a, b, c) = (vertices[i], vertices[(i + 1) % n], vertices[(i + 2) % n]);
             let (e1, e2) = (b - a, c - b);
             if cross(e1, e2).abs() <= 1e-12 * e1.norm() * e2.norm() {
                 return Err(Error::invalid(
@@ -131,8 +133,11 @@ impl Polygon {
 }
 
 /// Mass properties (density 1) through parry: its convex-polygon formula, or
-/// an ear-clipping triangulation summed triangle by triangle (the sum applies
-/// the parallel-axis shift to each triangle).
+/// for a non-convex polygon an ear-clipping triangulation whose triangles are
+/// each taken as a convex polygon and summed (the sum applies the
+/// parallel-axis shift). parry 0.25's `from_triangle` gives wrong inertias for
+/// some triangles (its `from_trimesh` carries a TODO to that effect), which
+/// the shoelace test below caught, so it is not used.
 fn parry_mass(vertices: &[Vec2], convex: bool) -> Option<ParryMass> {
     let pts: Vec<Point<f64>> = vertices.iter().map(|v| Point::new(v.x, v.y)).collect();
     if convex {
@@ -140,7 +145,7 @@ fn parry_mass(vertices: &[Vec2], convex: bool) -> Option<ParryMass> {
     }
     let mesh = TriMesh::from_polygon(pts)?;
     let v = mesh.vertices();
-    let parts = mesh.indices().iter().map(|t| ParryMass::from_triangle(1.0, &v[t[0] as usize], &v[t[1] as usize], &v[t[2] as usize]));
+    let parts = mesh.indices().iter().map(|t| ParryMass::from_convex_polygon(1.0, &[v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]]));
     Some(parts.sum())
 }
 
@@ -186,6 +191,16 @@ mod tests {
             v(&[(0.0, 0.0), (0.04, 0.0), (0.05, 0.03), (0.01, 0.05)]),
             v(&[(0.0, 0.0), (0.06, 0.0), (0.06, 0.04), (0.03, 0.01), (0.0, 0.04)]),
             v(&[(0.0, 0.0), (0.05, 0.0), (0.05, 0.01), (0.01, 0.01), (0.01, 0.05), (0.0, 0.05)]),
+            // A star with a reflex vertex and obtuse ear triangles.
+            v(&[
+                (0.03125, 0.0),
+                (0.019484056308085425, 0.02443223382712593),
+                (-0.006953779186134823, 0.030466497255681988),
+                (-0.028155277121950595, 0.013558866847423695),
+                (-0.0281552771219506, -0.013558866847423688),
+                (-0.00869222398266854, -0.03808312156960249),
+                (0.013395288711808725, -0.01679716075614908),
+            ]),
         ];
         for s in &shapes {
             let poly = Polygon::new(s, "v").unwrap();

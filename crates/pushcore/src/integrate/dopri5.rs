@@ -12,6 +12,8 @@
 //!   coefficients, equal to the last column of scipy's `RK45.P`) for sample
 //!   times and event location (no extra evaluations).
 
+#![allow(clippy::needless_range_loop)] // several arrays indexed together
+
 use super::{check_state, Counted, FiredEvent, OdeSystem, Run, Segment, MAX_STEPS};
 use crate::error::{Error, Result};
 
@@ -188,7 +190,7 @@ pub(crate) fn integrate<const N: usize, S: OdeSystem<N>>(
         let last = t + 1.01 * h > t1;
         if last {
             h = t1 - t;
-        } else if !(h >= H_MIN_REL * h_scale.max(t.abs())) {
+        } else if h.is_nan() || h < H_MIN_REL * h_scale.max(t.abs()) {
             return Err(Error::Numerical(format!("DOPRI5: step size underflow, h = {h:e} at t = {t:e}")));
         }
         let tb = if last { t1 } else { t + h };

@@ -154,6 +154,9 @@ impl Events {
         F: FnMut(&mut Counted<'a, S>, f64) -> Result<[f64; N]>,
     {
         let Events { n, g_a, g_b, g_t, scratch } = self;
+        // Brent's final bracket is `tol + 4 eps |t|` wide: ask for less so
+        // the total stays within EVENT_TIME_TOL (while |t| < ~1000 s).
+        let tol = (EVENT_TIME_TOL - 4.0 * f64::EPSILON * ta.abs().max(tb.abs())).max(0.0);
         let mut best: Option<(usize, f64)> = None;
         let mut have_g_t = false;
         for i in 0..*n {
@@ -185,7 +188,7 @@ impl Events {
                 g_a[i],
                 hi,
                 g_hi,
-                EVENT_TIME_TOL,
+                tol,
             )?;
             match best {
                 Some((_, t_best)) if ti >= t_best - EVENT_TIME_TOL => {}

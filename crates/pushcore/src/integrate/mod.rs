@@ -165,7 +165,8 @@ pub struct Segment<const N: usize> {
     /// Accepted steps (RK4: grid steps taken, including a step cut short by
     /// an event).
     pub n_steps: usize,
-    /// Rejected steps (always 0 for RK4).
+    /// Rejected steps, all of them (Hairer's `NREJCT` leaves out those before
+    /// the first accepted step); always 0 for RK4.
     pub n_rejected: usize,
 }
 

@@ -8,6 +8,8 @@
 //! stage: 3 extra right-hand-side evaluations, and exact for the discrete map
 //! (the step of size `t_k+1 - t_k` reproduces the grid state bit for bit).
 
+#![allow(clippy::needless_range_loop)] // several arrays indexed together
+
 use super::{check_state, Counted, OdeSystem, Run, Segment, FiredEvent, MAX_STEPS};
 use crate::error::{Error, Result};
 
@@ -60,7 +62,7 @@ pub(crate) fn integrate<const N: usize, S: OdeSystem<N>>(
         return Ok(seg);
     }
     let n_grid = (t1 - t0) / dt;
-    if !(n_grid <= MAX_STEPS as f64) {
+    if n_grid > MAX_STEPS as f64 {
         return Err(Error::invalid(
             "method.dt",
             format!("dt = {dt} needs {n_grid:.3e} steps for [{t0}, {t1}], more than {MAX_STEPS}"),
@@ -80,7 +82,7 @@ pub(crate) fn integrate<const N: usize, S: OdeSystem<N>>(
             tb = t1;
         }
         let h = tb - t;
-        if !(h > 0.0) {
+        if h <= 0.0 {
             return Err(Error::Numerical(format!("RK4 step underflow: dt = {dt:e} does not advance t = {t:e}")));
         }
         let yb = step(&mut run.sys, t, &y, &k1, h)?;

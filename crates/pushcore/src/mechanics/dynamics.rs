@@ -190,3 +190,213 @@ fn kinematics(a1: Vec2, a2: Vec2, rb1: Vec2, rb2: Vec2, w: Vec2, omega: f64) -> 
     let den = a1b1 * c1 + a1sq * c2;
     ((-a1b1 * a1b1 * omega + c2 * a1w) / den, -(a1sq * a1b1 * omega + c1 * a1w) / den)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::object::Feature;
+    use crate::mechanics::initial_state;
+
+    /// A small deterministic generator (tests only).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, a: f64, b: f64) -> f64 {
+            a + (b - a) * self.next()
+        }
+    }
+
+    fn heptagon() -> Object {
+        let r = [0.03, 0.034, 0.028, 0.036, 0.03, 0.026, 0.033];
+        let v: Vec<Vec2> = (0..7)
+            .map(|k| {
+                let a = 2.0 * std::f64::consts::PI * k as f64 / 7.0 + 0.2;
+                Vec2::new(r[k] * a.cos(), r[k] * a.sin())
+            })
+            .collect();
+        Object::polygon(&v, 0.1).unwrap()
+    }
+
+    fn random_state(rng: &mut Lcg, f: &Finger, o: &Object, edge: usize) -> ([f64; NSTATE], Vec2, Vec2) {
+        let feat = o.feature(edge).unwrap();
+        let s = match feat.range() {
+            Some((lo, hi)) => rng.range(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)),
+            None => rng.range(-3.0, 3.0),
+        };
+        let vf = Vec2::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
+        let af = Vec2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
+        let y = initial_state(f, o, edge, s, rng.range(-3.0, 3.0), rng.range(-2.0, 2.0), rng.range(-0.05, 0.05), Vec2::new(0.01, -0.02), vf).unwrap();
+        (y, vf, af)
+    }
+
+    fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
+        let scale = a.iter().chain(b).map(|x| x.abs()).fold(1e-300, f64::max);
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * scale)
+    }
+
+    #[test]
+    fn disk_polygon_fast_path_matches_general_system() {
+        let f = Finger::disk(0.01).unwrap();
+        let o = heptagon();
+        let mut rng = Lcg(7);
+        for mu in [0.0, 0.3] {
+            for k in 0..200 {
+                let edge = k % 7;
+                let (y, vf, af) = random_state(&mut rng, &f, &o, edge);
+                let fast = Pusher::new(&f, &o, edge, mu, 9.81, true).unwrap();
+                let gen = Pusher::new(&f, &o, edge, mu, 9.81, false).unwrap();
+                assert!(fast.uses_fast_path() && !gen.uses_fast_path());
+                let (a, b) = (fast.rates(&y, vf, af).unwrap(), gen.rates(&y, vf, af).unwrap());
+                assert!(close(&a.dy, &b.dy, 1e-12), "mu {mu} edge {edge}: {:?} vs {:?}", a.dy, b.dy);
+                assert!((a.lambda - b.lambda).abs() <= 1e-12 * (a.lambda.abs() + 1.0));
+            }
+        }
+    }
+
+    /// The paper's eliminated form: (9) as corrected in equations.md and (10),
+    /// with Gamma of (11) written through I1, I2 (17).
+    fn paper_9_10(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> (f64, Vec2) {
+        let fl = p.finger.local(y[U]);
+        let bl = p.feature.local(y[S]);
+        let th = y[THETA];
+        let (rb, rb1) = (rotate(th, bl.p), rotate(th, bl.d1));
+        let (a1, a2) = (fl.d1, fl.d2);
+        let (v, w) = (Vec2::new(y[VX], y[VY]), y[OMEGA]);
+        let (udot, sdot) = p.contact_rates(y, vf);
+        let mp = p.object.mass;
+        let rho2 = mp.rho * mp.rho;
+        let fi = p.object.friction_integrals(rotate(-th, v), w);
+        let bb = bl.d1.dot(&bl.p);
+        // Gamma = R beta' x (I2 z) + (beta'.beta) R I1.
+        let gamma = Vec2::new(rb1.y, -rb1.x) * fi.i2 + rotate(th, fi.i1) * bb;
+        let mug = p.k * mp.area;
+        let lhs = a1.dot(&rb) + rho2 * a1.dot(&rb1) / bb;
+        let rhs = udot * cross(a2, vf - v) + cross(a1, af) - (udot * a2.dot(&rb) + a1.dot(&(perp(rb) * w + rb1 * sdot))) * w
+            + mug * cross(a1, gamma) / (mp.area * bb);
+        let wdot = rhs / lhs;
+        let vdot = (perp(rb1) * (rho2 * wdot) - gamma * (mug / mp.area)) / bb;
+        (wdot, vdot)
+    }
+
+    #[test]
+    fn general_system_agrees_with_the_papers_eqs_9_and_10() {
+        let fingers = [Finger::disk(0.01).unwrap(), Finger::ellipse(0.015, 0.009, 0.3).unwrap(), Finger::line(Vec2::new(0.2, 1.0)).unwrap()];
+        let objects = [heptagon(), Object::ellipse(0.03, 0.015, 0.2).unwrap()];
+        let mut rng = Lcg(11);
+        let mut checked = 0;
+        for f in &fingers {
+            for o in &objects {
+                if matches!(f, Finger::Line { .. }) && matches!(o.shape, ObjectShape::Polygon(_)) {
+                    continue;
+                }
+                for k in 0..60 {
+                    let edge = k % o.n_features();
+                    let (y, vf, af) = random_state(&mut rng, f, o, edge);
+                    let p = Pusher::new(f, o, edge, 0.3, 9.81, false).unwrap();
+                    let bl = p.feature.local(y[S]);
+                    // (9)-(10) divide by beta'.beta; stay away from its zero.
+                    if bl.d1.dot(&bl.p).abs() < 0.05 * bl.d1.norm() * bl.p.norm() {
+                        continue;
+                    }
+                    let r = p.rates(&y, vf, af).unwrap();
+                    let (wdot, vdot) = paper_9_10(&p, &y, vf, af);
+                    assert!(close(&[r.dy[OMEGA] * 0.03, r.dy[VX], r.dy[VY]], &[wdot * 0.03, vdot.x, vdot.y], 1e-10), "{:?} vs {wdot} {vdot:?}", r.dy);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 150);
+    }
+
+    #[test]
+    fn normal_through_centroid_needs_no_special_case() {
+        // A rectangle pushed at the foot of the perpendicular from its centroid:
+        // beta'.beta = 0. It translates without turning, and the rates are
+        // continuous through s = 0.
+        let o = Object::polygon(&[Vec2::new(-0.02, -0.01), Vec2::new(0.02, -0.01), Vec2::new(0.02, 0.01), Vec2::new(-0.02, 0.01)], 1.0).unwrap();
+        let f = Finger::disk(0.01).unwrap();
+        for fast in [true, false] {
+            let p = Pusher::new(&f, &o, 0, 0.3, 9.81, fast).unwrap();
+            let at = |s: f64| {
+                let y = initial_state(&f, &o, 0, s, std::f64::consts::FRAC_PI_2, 0.0, 0.0, Vec2::zeros(), Vec2::new(0.0, 0.05)).unwrap();
+                p.rates(&y, Vec2::new(0.0, 0.05), Vec2::new(0.0, 0.3)).unwrap()
+            };
+            let r0 = at(0.0);
+            assert!(r0.dy[OMEGA].abs() < 1e-12, "omega_dot {}", r0.dy[OMEGA]);
+            assert!((r0.dy[VY] - 0.3).abs() < 1e-12 && r0.dy[VX].abs() < 1e-12);
+            let r1 = at(1e-12);
+            assert!(close(&r0.dy, &r1.dy, 1e-6));
+        }
+    }
+
+    #[test]
+    fn motion_does_not_depend_on_the_mass() {
+        let f = Finger::ellipse(0.015, 0.009, 0.3).unwrap();
+        let (o1, o2) = (Object::ellipse(0.03, 0.015, 0.01).unwrap(), Object::ellipse(0.03, 0.015, 50.0).unwrap());
+        let mut rng = Lcg(3);
+        for _ in 0..20 {
+            let (y, vf, af) = random_state(&mut rng, &f, &o1, 0);
+            let r1 = Pusher::new(&f, &o1, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af).unwrap();
+            let r2 = Pusher::new(&f, &o2, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af).unwrap();
+            assert_eq!(r1, r2);
+        }
+    }
+
+    #[test]
+    fn start_from_rest_solves_the_friction_fixed_point() {
+        let f = Finger::disk(0.01).unwrap();
+        let o = heptagon();
+        for edge in 0..7 {
+            let feat = o.feature(edge).unwrap();
+            let (lo, hi) = feat.range().unwrap();
+            for s in [lo * 0.7, 0.3 * lo + 0.7 * hi, 0.0] {
+                let y = initial_state(&f, &o, edge, s, 1.2, 0.0, 0.0, Vec2::zeros(), Vec2::zeros()).unwrap();
+                let af = Vec2::new(1.2f64.cos(), 1.2f64.sin()) * 0.25;
+                let p = Pusher::new(&f, &o, edge, 0.3, 9.81, true).unwrap();
+                let r = p.rates(&y, Vec2::zeros(), af).unwrap();
+                assert!(r.lambda > 0.0);
+                // Friction evaluated at the accelerations found reproduces them.
+                let fr = p.friction_terms(y[THETA], Vec2::new(r.dy[VX], r.dy[VY]), r.dy[OMEGA]);
+                let again = p.rates_general(&y, Vec2::zeros(), af, Some(fr)).unwrap();
+                assert!(close(&again.dy, &r.dy, 1e-11), "{:?} vs {:?}", again.dy, r.dy);
+                // Just after the start, the velocity's friction equals it (continuity).
+                let eps = 1e-9;
+                let mut y2 = y;
+                (y2[VX], y2[VY], y2[OMEGA]) = (r.dy[VX] * eps, r.dy[VY] * eps, r.dy[OMEGA] * eps);
+                let r2 = p.rates(&y2, af * eps, af).unwrap();
+                assert!(close(&r2.dy[5..], &r.dy[5..], 1e-6));
+                // And friction slows the start compared with no friction.
+                let p0 = Pusher::new(&f, &o, edge, 0.0, 9.81, true).unwrap();
+                let r0 = p0.rates(&y, Vec2::zeros(), af).unwrap();
+                assert!(r.lambda > r0.lambda);
+            }
+        }
+    }
+
+    #[test]
+    fn feature_kinematics_of_an_ellipse_match_curvature_form() {
+        // (14)-(15): with unit-speed curves, u_dot = (omega + k_b t.w)/(k_a + k_b).
+        let f = Finger::ellipse(0.02, 0.01, 0.4).unwrap();
+        let o = Object::ellipse(0.03, 0.015, 1.0).unwrap();
+        let mut rng = Lcg(5);
+        for _ in 0..50 {
+            let (y, vf, _) = random_state(&mut rng, &f, &o, 0);
+            let p = Pusher::new(&f, &o, 0, 0.0, 9.81, true).unwrap();
+            let (udot, sdot) = p.contact_rates(&y, vf);
+            let fl = f.local(y[U]);
+            let Feature::Ellipse { .. } = p.feature else { panic!() };
+            let bl = p.feature.local(y[S]);
+            let (ka, kb) = (fl.curvature(), bl.curvature());
+            let rb = rotate(y[THETA], bl.p);
+            let w = Vec2::new(y[VX], y[VY]) + perp(rb) * y[OMEGA] - vf;
+            let t = fl.d1.normalize();
+            let ud = (y[OMEGA] + kb * t.dot(&w)) / (ka + kb);
+            let sd = (-y[OMEGA] + ka * t.dot(&w)) / (ka + kb);
+            assert!((udot * fl.d1.norm() - ud).abs() < 1e-12 * (1.0 + ud.abs()));
+            assert!((sdot * bl.d1.norm() - sd).abs() < 1e-12 * (1.0 + sd.abs()));
+        }
+    }
+}

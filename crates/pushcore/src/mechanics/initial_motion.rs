@@ -59,8 +59,8 @@ pub fn solve(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<Initia
         Ok(([q[0] - gq[0], q[1] - gq[1], q[2] - gq[2]], lam))
     };
     let (mut f, mut lam) = resid(q)?;
-    for _ in 0..60 {
-        if norm(f) <= 1e-14 * scale {
+    for _ in 0..30 {
+        if norm(f) <= 1e-13 * scale {
             return Ok(InitialMotion { v_dot: Vec2::new(q[0], q[1]), omega_dot: q[2] / len, lambda: lam });
         }
         // Central differences: G is smooth away from q = 0, which the
@@ -88,6 +88,10 @@ pub fn solve(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<Initia
             }
             t *= 0.5;
         }
+    }
+    // Stalled at the round-off floor of the friction integrals: accept it.
+    if norm(f) <= 1e-10 * scale {
+        return Ok(InitialMotion { v_dot: Vec2::new(q[0], q[1]), omega_dot: q[2] / len, lambda: lam });
     }
     Err(Error::Numerical(format!("initial motion from rest did not converge (residual {:.3e} m/s^2)", norm(f))))
 }

@@ -61,3 +61,61 @@ fn explore() {
     }
     println!("worst {worst:.3e}");
 }
+
+#[test]
+fn explore_switch() {
+    let mut rng = Rng(11);
+    for trial in 0..12 {
+        let poly = star(&mut rng, 3 + trial % 9, trial % 3 == 0);
+        let reg = PolygonRegion::new(&poly);
+        let r = reg.radius();
+        for &k in &[1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 12.0] {
+            let th = rng.range(0.0, 6.3);
+            let c = Vec2::new(th.cos(), th.sin()) * (k * r);
+            let omega = 1.0;
+            let v = v_for_irc(c, omega);
+            let want = brute::polygon(&poly, v, omega);
+            let near = reg.about_irc(c, 1.0);
+            let far = reg.far.far_field(v, omega);
+            println!("n {:2} k {k:4} near {:.2e} far {:.2e}", poly.len(), err(&reg, near, want), err(&reg, far, want));
+        }
+    }
+}
+
+#[test]
+fn explore_far_rule() {
+    let mut rng = Rng(5);
+    for &(ns, nu) in &[(6usize, 8usize), (7, 9), (8, 10), (6, 10), (8, 8)] {
+        let (gs, gu) = (gauss_legendre_01(ns), gauss_legendre_01(nu));
+        let mut worst = [0.0f64; 3];
+        for trial in 0..30 {
+            let mut poly = star(&mut rng, 3 + trial % 12, trial % 3 == 0);
+            if trial % 5 == 4 {
+                poly = centre(&[Vec2::new(-2.0, -0.1), Vec2::new(2.0, -0.1), Vec2::new(2.0, 0.1), Vec2::new(-2.0, 0.1)]);
+            }
+            let reg = PolygonRegion::new(&poly);
+            let r = reg.radius();
+            let mut far = NodeSet::default();
+            let n = poly.len();
+            for i in 0..n {
+                let (a, b) = (poly[i], poly[(i + 1) % n]);
+                for &(s, ws) in &gs {
+                    for &(u, wu) in &gu {
+                        far.push((a + (b - a) * u) * s, ws * wu * s * cross(a, b));
+                    }
+                }
+            }
+
+            for (j, &k) in [2.5, 3.0, 4.0].iter().enumerate() {
+                for dir in 0..4 {
+                    let th = if dir == 0 { let p = poly.iter().max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap(); p.y.atan2(p.x) } else { rng.range(0.0, 6.3) };
+                    let c = Vec2::new(th.cos(), th.sin()) * (k * r * 1.0000001);
+                    let v = v_for_irc(c, 1.0);
+                    let want = brute::polygon(&poly, v, 1.0);
+                    worst[j] = worst[j].max(err(&reg, far.far_field(v, 1.0), want));
+                }
+            }
+        }
+        println!("rule {ns}x{nu}: k=2.5 {:.2e} k=3 {:.2e} k=4 {:.2e}", worst[0], worst[1], worst[2]);
+    }
+}
