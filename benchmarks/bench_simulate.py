@@ -357,12 +357,14 @@ def bench_batch(n, repeats):
     out = {"n": n, "repeats": repeats, "prepare_s": t_prep, "parallel_s": tp, "serial_s": ts,
            "parallel_per_s": n / tp, "serial_per_s": n / ts, "speedup": speedup, "cpu_count": ncpu,
            "efficiency": speedup / ncpu, "parallel_all_s": par, "serial_all_s": ser,
-           "failed_draws": failed, "n_failed_draws": len(failed), "n_draws": n + len(failed)}
+           "failed_draws": failed, "n_failed_draws": len(failed), "n_draws": n + len(failed),
+           "speedup_min_over_min": min(ser) / min(par), "efficiency_min_over_min": min(ser) / min(par) / ncpu}
     md = table(["batch", "wall (median)", "pushes / s", "per push"], [
         [f"simulate_many({n}, parallel=False)", fmt_t(ts), f"{n / ts:,.0f}", fmt_t(ts / n)],
         [f"simulate_many({n}, parallel=True)", fmt_t(tp), f"{n / tp:,.0f}", fmt_t(tp / n)],
     ])
-    md += (f"\n\nSpeed-up {speedup:.2f}x on os.cpu_count() = {ncpu}: efficiency {100 * speedup / ncpu:.0f}% of linear. "
+    md += (f"\n\nSpeed-up {speedup:.2f}x on os.cpu_count() = {ncpu}: efficiency {100 * speedup / ncpu:.0f}% of linear "
+           f"(least-disturbed repeats, min/min: {min(ser) / min(par):.2f}x, {100 * min(ser) / min(par) / ncpu:.0f}%). "
            "Scenarios parsed beforehand; the times include turning the results into numpy trajectories.")
     if failed:
         md += (f"\n\n{len(failed)} of {n + len(failed)} draws failed in pushsense and were replaced by new draws; "

@@ -247,17 +247,40 @@ def _eval(fam, prm, rect, integ):
 
 
 def _children(fam, prm, rect):
+    """Bisect each rectangle: along y only for the apex families; otherwise
+    along the physically longer side (both when the aspect ratio is < 2), so
+    that thin patches do not multiply across their width."""
     x0, x1, y0, y1 = rect.T
+    xm = 0.5 * (x0 + x1)
     ym = 0.5 * (y0 + y1)
+    K = len(rect)
     if fam.split == "y":
-        ch = np.stack([np.stack([x0, x1, y0, ym], 1), np.stack([x0, x1, ym, y1], 1)], 1)
-        k = 2
+        mode = np.full(K, 1)
     else:
-        xm = 0.5 * (x0 + x1)
-        ch = np.stack([np.stack([x0, xm, y0, ym], 1), np.stack([xm, x1, y0, ym], 1),
-                       np.stack([x0, xm, ym, y1], 1), np.stack([xm, x1, ym, y1], 1)], 1)
-        k = 4
-    return np.repeat(prm, k, axis=0), ch.reshape(-1, 4), k
+        X = np.stack([x0, x1, xm, xm], 1)
+        Y = np.stack([ym, ym, y0, y1], 1)
+        P, _, _ = fam.map(prm, X, Y)
+        Lx = np.hypot(*(P[:, 1] - P[:, 0]).T)
+        Ly = np.hypot(*(P[:, 3] - P[:, 2]).T)
+        mode = np.where(Lx > 2 * Ly, 0, np.where(Ly > 2 * Lx, 1, 2))
+    ch, par = [], []
+    for m in (0, 1, 2):
+        sel = np.nonzero(mode == m)[0]
+        if len(sel) == 0:
+            continue
+        a0, a1, b0, b1, am, bm = x0[sel], x1[sel], y0[sel], y1[sel], xm[sel], ym[sel]
+        if m == 0:
+            parts = [(a0, am, b0, b1), (am, a1, b0, b1)]
+        elif m == 1:
+            parts = [(a0, a1, b0, bm), (a0, a1, bm, b1)]
+        else:
+            parts = [(a0, am, b0, bm), (am, a1, b0, bm), (a0, am, bm, b1), (am, a1, bm, b1)]
+        for q in parts:
+            ch.append(np.stack(q, 1))
+            par.append(sel)
+    ch = np.concatenate(ch)
+    par = np.concatenate(par)
+    return prm[par], ch, par
 
 
 def _adapt(fam, prm, rect, integ, R, tol, floor, stats, maxlev=64):
@@ -269,9 +292,10 @@ def _adapt(fam, prm, rect, integ, R, tol, floor, stats, maxlev=64):
     Q, area = _eval(fam, prm, rect, integ)
     lev = 0
     while len(rect):
-        cp, cr, k = _children(fam, prm, rect)
+        cp, cr, par = _children(fam, prm, rect)
         Qc, ac = _eval(fam, cp, cr, integ)
-        Qs = Qc.reshape(-1, k, 3).sum(axis=1)
+        Qs = np.zeros_like(Q)
+        np.add.at(Qs, par, Qc)
         err = np.abs(Q[:, 0] - Qs[:, 0]) + np.abs(Q[:, 1] - Qs[:, 1]) + np.abs(Q[:, 2] - Qs[:, 2]) / R
         ok = err <= tol * area + floor
         lev += 1
@@ -282,7 +306,7 @@ def _adapt(fam, prm, rect, integ, R, tol, floor, stats, maxlev=64):
         stats["elements"] += len(rect)
         stats["maxlev"] = max(stats["maxlev"], lev)
         stats["errsum"] += float(np.sum(err[ok]))
-        bad = np.repeat(~ok, k)
+        bad = ~ok[par]
         prm, rect = cp[bad], cr[bad]
         Q, area = Qc[bad], ac[bad]
     return total

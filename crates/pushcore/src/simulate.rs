@@ -123,6 +123,17 @@ const EV_BREAK: usize = 0;
 const EV_START_VERTEX: usize = 1;
 const EV_END_VERTEX: usize = 2;
 const EV_SECOND: usize = 3;
+const EV_REST: usize = 4;
+
+/// Below this speed (m/s, rotation counted at the object's radius) a
+/// decelerating object is taken to have stopped. Friction makes the
+/// dynamics stiff like 1/speed near rest, so an explicit method can only
+/// approach a stop geometrically; the threshold ends that approach with a
+/// position error below 1e-13 m.
+const REST_SPEED: f64 = 1e-10;
+/// After a start from rest, the rest event is armed this much later (s), once
+/// the object has sped up past REST_SPEED.
+const REST_ARMING: f64 = 1e-3;
 
 /// The ODE system of one piece of finger motion.
 struct PushSystem<'a> {
@@ -133,6 +144,8 @@ struct PushSystem<'a> {
     others: &'a [usize],
     vertices: &'a [Vec2],
     range: Option<(f64, f64)>,
+    /// The rest event is inactive before this time.
+    armed_after: f64,
     last: Option<(f64, [f64; NSTATE], Rates)>,
 }
 
@@ -174,16 +187,15 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
     }
 
     fn n_events(&self) -> usize {
-        4
+        5
     }
 
     fn events(&mut self, t: f64, y: &[f64; NSTATE], out: &mut [f64]) {
         // A failed evaluation shows as a break: the integrator then stops on
         // it and the rhs reports the failure.
-        let at_rest = y[VX] == 0.0 && y[VY] == 0.0 && y[OMEGA] == 0.0;
         out[EV_BREAK] = match self.rates(t, y) {
             // Resting contact with no push is not a break.
-            Ok(r) if at_rest && r.lambda == 0.0 => 1.0,
+            Ok(r) if at_rest(y) && r.lambda == 0.0 => 1.0,
             Ok(r) => r.lambda,
             Err(_) => -1.0,
         };
@@ -191,6 +203,12 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
         out[EV_START_VERTEX] = if lo.is_finite() { y[S] - lo } else { 1.0 };
         out[EV_END_VERTEX] = if hi.is_finite() { hi - y[S] } else { 1.0 };
         out[EV_SECOND] = if self.others.is_empty() { 1.0 } else { self.second_clearance(t, y).0 };
+        out[EV_REST] = if t < self.armed_after {
+            1.0
+        } else {
+            let w = y[OMEGA] * self.pusher.object.radius();
+            (y[VX] * y[VX] + y[VY] * y[VY] + w * w).sqrt() - REST_SPEED
+        };
     }
 }
 
@@ -231,7 +249,8 @@ pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
     let mut t = 0.0;
 
     for (k, piece) in motion.pieces.iter().enumerate() {
-        let mut sys = PushSystem { pusher: &pusher, piece: *piece, others: &others, vertices: &vertices, range, last: None };
+        let mut sys =
+            PushSystem { pusher: &pusher, piece: *piece, others: &others, vertices: &vertices, range, armed_after: 0.0, last: None };
         if k == 0 && !others.is_empty() {
             let (c, j) = sys.second_clearance(0.0, &y);
             if c <= 0.0 {
@@ -243,24 +262,50 @@ pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
         }
         let last = k + 1 == motion.pieces.len();
         let hi = sample_times.partition_point(|&ts| if last { ts <= piece.t1 } else { ts <= piece.t1 * (1.0 + 1e-14) });
-        let times = &sample_times[next_sample.min(hi)..hi];
-        let seg = match integrate_segment(&mut sys, &sc.method, piece.t0, y, piece.t1, times) {
-            Ok(seg) => seg,
-            Err(e) => {
-                tr.status = -1;
-                tr.message = format!("integration failed at or after t = {t:.9} s: {e}");
-                return Ok(tr);
+        // One piece may take several runs: the object can come to rest on
+        // the way (the rest event) and start again from rest.
+        let mut t0 = piece.t0;
+        loop {
+            sys.armed_after = if at_rest(&y) { t0 + REST_ARMING } else { t0 };
+            let times = &sample_times[next_sample.min(hi)..hi];
+            let seg = match integrate_segment(&mut sys, &sc.method, t0, y, piece.t1, times) {
+                Ok(seg) => seg,
+                Err(e) => {
+                    tr.status = -1;
+                    tr.message = format!("integration failed at or after t = {t:.9} s: {e}");
+                    return Ok(tr);
+                }
+            };
+            tr.stats.n_rhs += seg.n_rhs;
+            tr.stats.n_steps += seg.n_steps;
+            tr.stats.n_rejected += seg.n_rejected;
+            for (ts, ys) in &seg.samples {
+                push_sample(&mut tr, &mut sys, *ts, ys, sc)?;
             }
-        };
-        tr.stats.n_rhs += seg.n_rhs;
-        tr.stats.n_steps += seg.n_steps;
-        tr.stats.n_rejected += seg.n_rejected;
-        for (ts, ys) in &seg.samples {
-            push_sample(&mut tr, &mut sys, *ts, ys, sc)?;
-        }
-        next_sample += seg.samples.len();
-        (t, y) = seg.end;
-        if let Some(ev) = seg.event {
+            next_sample += seg.samples.len();
+            (t, y) = seg.end;
+            let Some(ev) = seg.event else { break };
+            if ev.index == EV_REST {
+                // Friction has stopped the object (to REST_SPEED): it rests
+                // exactly, and either the finger pushes on from rest or it
+                // moves away (contact breaks).
+                (y[VX], y[VY], y[OMEGA]) = (0.0, 0.0, 0.0);
+                sys.last = None;
+                match sys.rates(t, &y) {
+                    Ok(r) if r.lambda >= 0.0 => {
+                        t0 = t;
+                        continue;
+                    }
+                    Ok(_) => {
+                        return Ok(stop(tr, sc, EventKind::ContactBreak, t, &y, None));
+                    }
+                    Err(e) => {
+                        tr.status = -1;
+                        tr.message = format!("integration failed at t = {t:.9} s: {e}");
+                        return Ok(tr);
+                    }
+                }
+            }
             let (kind, feature) = match ev.index {
                 EV_BREAK => {
                     // A failed evaluation at the event shows as a break; say so.
@@ -275,16 +320,24 @@ pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
                 EV_END_VERTEX => (EventKind::Vertex, Some((edge + 1) % vertices_len(sc))),
                 _ => (EventKind::SecondContact, Some(sys.second_clearance(t, &y).1)),
             };
-            tr.events.push(event(sc, kind, t, &y, feature));
-            tr.status = 1;
-            tr.message = format!("stopped at t = {t:.9} s: {}", kind.as_str());
-            return Ok(tr);
+            return Ok(stop(tr, sc, kind, t, &y, feature));
         }
     }
     tr.events.push(event(sc, EventKind::End, t, &y, None));
     tr.status = 0;
     tr.message = "the push reached its duration".into();
     Ok(tr)
+}
+
+fn stop(mut tr: Trajectory, sc: &Scenario, kind: EventKind, t: f64, y: &[f64; NSTATE], feature: Option<usize>) -> Trajectory {
+    tr.events.push(event(sc, kind, t, y, feature));
+    tr.status = 1;
+    tr.message = format!("stopped at t = {t:.9} s: {}", kind.as_str());
+    tr
+}
+
+fn at_rest(y: &[f64; NSTATE]) -> bool {
+    y[VX] == 0.0 && y[VY] == 0.0 && y[OMEGA] == 0.0
 }
 
 fn vertices_len(sc: &Scenario) -> usize {

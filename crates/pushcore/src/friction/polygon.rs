@@ -7,12 +7,14 @@ use crate::{cross, perp, Vec2};
 
 /// Switch radius in units of `R`: the closed form is used for `|c| <= KAPPA R`.
 ///
-/// The closed form's rounding error grows like `eps (|c|/R)^2` (the signed
-/// edge triangles about a far i.r.c. cancel), the far rule's truncation
-/// error falls like `(2 KAPPA)^(-2n)`; at 5 both are below `1e-14`.
-pub const POLYGON_KAPPA: f64 = 5.0;
+/// The closed form's rounding error grows like `eps (|c|/R)^2 P R / A`
+/// (the signed edge triangles about a far i.r.c. cancel), the far rule's
+/// truncation error falls geometrically in `|c|/R`. At 3.5 both are below
+/// about `3e-14` (measured against brute force, thin shapes included).
+pub const POLYGON_KAPPA: f64 = 3.5;
 
-/// Gauss-Legendre points per Duffy-collapsed fan triangle (radial x along the edge).
+/// Gauss-Legendre points per Duffy-collapsed fan triangle of the far rule
+/// (radial, along the edge).
 pub const POLYGON_FAR_RULE: (usize, usize) = (7, 9);
 
 /// Edges with `|d| <= D_TINY R` (i.r.c. on the edge's line) contribute `O(d)`

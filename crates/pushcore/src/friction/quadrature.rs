@@ -61,7 +61,7 @@ pub(crate) struct NodeSet {
     len: usize,
 }
 
-const CHUNK: usize = 16;
+const CHUNK: usize = 4;
 
 impl NodeSet {
     /// Add a node; padding nodes sit at the origin with zero weight.
@@ -94,34 +94,74 @@ impl NodeSet {
     /// Every term is O(omega), so I2 keeps its relative accuracy as omega -> 0.
     /// Requires `v != 0`.
     pub(crate) fn far_field(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of the x86_64 baseline, always available.
+        unsafe {
+            self.far_field_sse2(v, omega)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self.far_field_scalar(v, omega)
+        }
+    }
+
+    /// Portable version of the far-field kernel.
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    pub(crate) fn far_field_scalar(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
         let (vx, vy) = (v.x, v.y);
         let nv = v.norm();
-        let (mut s1x, mut s1y, mut s2) = ([0.0; 4], [0.0; 4], [0.0; 4]);
-        let it = self.px.chunks_exact(CHUNK).zip(self.py.chunks_exact(CHUNK)).zip(self.pp.chunks_exact(CHUNK)).zip(self.w.chunks_exact(CHUNK));
-        for (((px, py), pp), w) in it {
-            // Pass 1 (vectorises): per-node w/|v_p| and the I2 bracket.
-            let mut a = [0.0; CHUNK];
-            let mut t = [0.0; CHUNK];
-            for l in 0..CHUNK {
-                let vpx = vx - omega * py[l];
-                let vpy = vy + omega * px[l];
-                let nvp = (vpx * vpx + vpy * vpy).sqrt();
-                let sum = nvp + nv;
-                let d = 1.0 / (nvp * nv * sum); // 1/(|v_p||v|(|v_p|+|v|))
-                let k = px[l] * vy - py[l] * vx;
-                a[l] = w[l] * nv * sum * d; // w/|v_p|
-                t[l] = pp[l] - k * (2.0 * k + omega * pp[l]) * (nvp * d);
-            }
-            // Pass 2: sums, four partial sums each.
-            for l in 0..CHUNK {
-                let j = l % 4;
-                s1x[j] += a[l] * (vx - omega * py[l]);
-                s1y[j] += a[l] * (vy + omega * px[l]);
-                s2[j] += a[l] * t[l];
-            }
+        let (mut s1x, mut s1y, mut s2) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        for i in 0..self.w.len() {
+            let (px, py, pp, w) = (self.px[i], self.py[i], self.pp[i], self.w[i]);
+            let vpx = vx - omega * py;
+            let vpy = vy + omega * px;
+            let nvp = (vpx * vpx + vpy * vpy).sqrt();
+            let sum = nvp + nv;
+            let d = 1.0 / (nvp * nv * sum); // 1/(|v_p||v|(|v_p|+|v|))
+            let k = px * vy - py * vx;
+            let a = w * nv * sum * d; // w/|v_p|
+            let t = pp - k * (2.0 * k + omega * pp) * (nvp * d);
+            let j = i % 2;
+            s1x[j] += a * vpx;
+            s1y[j] += a * vpy;
+            s2[j] += a * t;
         }
-        let i1 = Vec2::new(s1x.iter().sum(), s1y.iter().sum());
-        FrictionIntegrals { i1, i2: omega * s2.iter().sum::<f64>() }
+        FrictionIntegrals { i1: Vec2::new(s1x[0] + s1x[1], s1y[0] + s1y[1]), i2: omega * (s2[0] + s2[1]) }
+    }
+
+    /// The same kernel, two nodes per SSE2 register (baseline on x86_64;
+    /// the compiler's cost model declines to vectorise sqrt and div itself).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "sse2")]
+    fn far_field_sse2(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
+        use std::arch::x86_64::*;
+        let nv = v.norm();
+        let (vx, vy, om, nvv, one, two) =
+            (_mm_set1_pd(v.x), _mm_set1_pd(v.y), _mm_set1_pd(omega), _mm_set1_pd(nv), _mm_set1_pd(1.0), _mm_set1_pd(2.0));
+        let (mut s1x, mut s1y, mut s2) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
+        let n = self.w.len();
+        let mut i = 0;
+        while i + 2 <= n {
+            let px = _mm_set_pd(self.px[i + 1], self.px[i]);
+            let py = _mm_set_pd(self.py[i + 1], self.py[i]);
+            let pp = _mm_set_pd(self.pp[i + 1], self.pp[i]);
+            let w = _mm_set_pd(self.w[i + 1], self.w[i]);
+            let vpx = _mm_sub_pd(vx, _mm_mul_pd(om, py));
+            let vpy = _mm_add_pd(vy, _mm_mul_pd(om, px));
+            let nvp = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(vpx, vpx), _mm_mul_pd(vpy, vpy)));
+            let sum = _mm_add_pd(nvp, nvv);
+            let d = _mm_div_pd(one, _mm_mul_pd(_mm_mul_pd(nvp, nvv), sum));
+            let k = _mm_sub_pd(_mm_mul_pd(px, vy), _mm_mul_pd(py, vx));
+            let a = _mm_mul_pd(_mm_mul_pd(w, _mm_mul_pd(nvv, sum)), d);
+            let br = _mm_add_pd(_mm_mul_pd(two, k), _mm_mul_pd(om, pp));
+            let t = _mm_sub_pd(pp, _mm_mul_pd(_mm_mul_pd(k, br), _mm_mul_pd(nvp, d)));
+            s1x = _mm_add_pd(s1x, _mm_mul_pd(a, vpx));
+            s1y = _mm_add_pd(s1y, _mm_mul_pd(a, vpy));
+            s2 = _mm_add_pd(s2, _mm_mul_pd(a, t));
+            i += 2;
+        }
+        let h = |x: __m128d| _mm_cvtsd_f64(x) + _mm_cvtsd_f64(_mm_unpackhi_pd(x, x));
+        FrictionIntegrals { i1: Vec2::new(h(s1x), h(s1y)), i2: omega * h(s2) }
     }
 }
 

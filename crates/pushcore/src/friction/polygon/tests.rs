@@ -85,10 +85,11 @@ fn explore_switch() {
 #[test]
 fn explore_far_rule() {
     let mut rng = Rng(5);
-    for &(ns, nu) in &[(6usize, 8usize), (7, 9), (8, 10), (6, 10), (8, 8)] {
-        let (gs, gu) = (gauss_legendre_01(ns), gauss_legendre_01(nu));
+    for graded in [false, true] {
+        let gs = gauss_legendre_01(7);
         let mut worst = [0.0f64; 3];
-        for trial in 0..30 {
+        let mut nn = 0;
+        for trial in 0..40 {
             let mut poly = star(&mut rng, 3 + trial % 12, trial % 3 == 0);
             if trial % 5 == 4 {
                 poly = centre(&[Vec2::new(-2.0, -0.1), Vec2::new(2.0, -0.1), Vec2::new(2.0, 0.1), Vec2::new(-2.0, 0.1)]);
@@ -100,22 +101,26 @@ fn explore_far_rule() {
             for i in 0..n {
                 let (a, b) = (poly[i], poly[(i + 1) % n]);
                 for &(s, ws) in &gs {
-                    for &(u, wu) in &gu {
+                    let nu = if graded { (17.5 / (7.0 / s).ln()).ceil() as usize } else { 9 };
+                    for &(u, wu) in &gauss_legendre_01(nu) {
                         far.push((a + (b - a) * u) * s, ws * wu * s * cross(a, b));
                     }
                 }
             }
-
-            for (j, &k) in [2.5, 3.0, 4.0].iter().enumerate() {
+            nn = far.len() / n;
+            for (j, &k) in [3.0, 3.5, 4.0].iter().enumerate() {
                 for dir in 0..4 {
                     let th = if dir == 0 { let p = poly.iter().max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap(); p.y.atan2(p.x) } else { rng.range(0.0, 6.3) };
                     let c = Vec2::new(th.cos(), th.sin()) * (k * r * 1.0000001);
                     let v = v_for_irc(c, 1.0);
                     let want = brute::polygon(&poly, v, 1.0);
-                    worst[j] = worst[j].max(err(&reg, far.far_field(v, 1.0), want));
+                    let e = err(&reg, far.far_field(v, 1.0), want);
+                    let en = err(&reg, reg.about_irc(c, 1.0), want);
+                    worst[j] = worst[j].max(e);
+                    if !graded { println!("near k {k} {en:.2e}"); }
                 }
             }
         }
-        println!("rule {ns}x{nu}: k=2.5 {:.2e} k=3 {:.2e} k=4 {:.2e}", worst[0], worst[1], worst[2]);
+        println!("rule graded={graded} ({nn} nodes per triangle): k=3 {:.2e} k=3.5 {:.2e} k=4 {:.2e}", worst[0], worst[1], worst[2]);
     }
 }
