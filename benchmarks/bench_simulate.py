@@ -37,7 +37,12 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+# Keep OpenBLAS (loaded with numpy/scipy) from spinning threads that would
+# compete with rayon's in the simulate_many measurement.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
