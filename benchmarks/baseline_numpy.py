@@ -290,7 +290,8 @@ class DiskPolygonPush:
 
 
 def simulate(sc, method="DOP853", rtol=1e-10, atol=1e-13):
-    """Convenience: `(t, u, s, theta, nfev)` for a scenario dict or path."""
+    """Convenience: `(t, Y, nfev)` for a scenario dict or path; the rows of
+    `Y` are u, s, theta, x, y, omega, v_x, v_y at the sample times `t`."""
     if not isinstance(sc, dict):
         sc = json.loads(Path(sc).read_text())
     p = DiskPolygonPush(sc)

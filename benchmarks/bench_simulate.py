@@ -9,9 +9,11 @@
     the trivial eq (16).
 (b) The benchmark push (`benchmarks/push7.json`: disk r = 1 cm, 7-gon, from
     rest, 0.8 s, support friction 0.3) in process: RK4 dt = 0.01 (the
-    paper's) and the default accuracy (DOPRI5 rtol 1e-10, atol 1e-13), each
-    with its real-time factor (0.8 s / wall time) and its error against a
-    tight reference (DOPRI5 rtol 1e-13, atol 1e-16), max over the 81 samples.
+    paper's) and the default accuracy (its tolerances identified and
+    printed), plus DOPRI5 rtol 1e-10, atol 1e-13 when that is not the
+    default; each with its real-time factor (0.8 s / time) and its error
+    against a tight reference (DOPRI5 rtol 1e-13, atol 1e-16), max over the
+    81 samples.
 (c) The numpy/scipy baseline (`benchmarks/baseline_numpy.py`) on the same
     push, its rtol tuned so that its error matches the default's, and the
     speed ratio.
@@ -19,10 +21,13 @@
     varied a little): pushes per second parallel and serial, the speed-up and
     the efficiency relative to linear speed-up on os.cpu_count() cores.
 
-Times are medians over repeats (time.perf_counter); each repeat runs the call
-enough times to last `--min-time` seconds. The machine is shared and noisy:
-compare ratios taken in the same run. Prints markdown tables and writes
-everything to results.json.
+Times are medians over repeats (time.perf_counter, and time.process_time
+for the CPU time of this process); each repeat runs the call enough times to
+last 0.2 s (0.05 s with --quick), and the repeats of the things compared are
+taken round-robin. The machine is shared and noisy: compare ratios taken in
+the same run; where other jobs hold the cores, CPU time is the better guess
+at an idle machine's wall time. Prints markdown tables and writes everything
+to results.json.
 """
 
 from __future__ import annotations
@@ -100,14 +105,20 @@ def timeit_many(fns, repeats, min_time):
             number = max(2 * number, int(number * 1.2 * min_time / max(dt, 1e-9)))
         numbers[k] = number
     per = {k: [] for k in fns}
+    cpu = {k: [] for k in fns}
     for _ in range(repeats):
         for k, fn in fns.items():
             n = numbers[k]
-            t0 = time.perf_counter()
+            c0, t0 = time.process_time(), time.perf_counter()
             for _ in range(n):
                 fn()
             per[k].append((time.perf_counter() - t0) / n)
+            cpu[k].append((time.process_time() - c0) / n)
+    # cpu_median_s: CPU time of this process per call (time.process_time);
+    # on a machine shared with other jobs it is the better estimate of the
+    # wall time an idle machine would give (single-threaded calls only).
     return {k: {"median_s": statistics.median(v), "min_s": min(v), "max_s": max(v),
+                "cpu_median_s": statistics.median(cpu[k]),
                 "repeats": repeats, "calls_per_repeat": numbers[k]} for k, v in per.items()}
 
 
@@ -196,21 +207,21 @@ def bench_friction(repeats, min_time):
             err = float(np.abs(np.asarray(I1) - B1).sum() / P.area + abs(I2 - B2) / (P.area * P.R))
             ent[name] = {
                 "python_call_s": full["median_s"],
+                "python_call_cpu_s": full["cpu_median_s"],
                 "core_call_s": core["median_s"],
                 "translation_call_s": trans["median_s"],
                 "integral_est_s": max(core["median_s"] - trans["median_s"], 0.0),
                 "baseline_numpy_s": base["median_s"],
                 "baseline_vs_pushsense_err": err,
             }
-            rows.append([f"{n}-gon", name.replace("irc_", "i.r.c. at "), fmt_t(full["median_s"]), fmt_t(core["median_s"]),
-                         fmt_t(trans["median_s"]), fmt_t(ent[name]["integral_est_s"]), fmt_t(base["median_s"]),
-                         f"{err:.0e}"])
+            rows.append([f"{n}-gon", name.replace("irc_", "i.r.c. at "), fmt_t(full["median_s"]), fmt_t(full["cpu_median_s"]),
+                         fmt_t(core["median_s"]), fmt_t(trans["median_s"]), fmt_t(base["median_s"]), f"{err:.0e}"])
         res[str(n)] = ent
     # A no-op call from Python into the extension, for scale: a bad argument
     # rejected at once is not representative; use a Python builtin instead.
     res["python_builtin_call_s"] = timeit(lambda: abs(1.0), repeats, min_time)["median_s"]
-    md = table(["object", "state", "ps.friction_integrals", "_core direct", "same call, omega = 0 (overhead)",
-                "integral (difference)", "numpy baseline", "baseline diff"], rows)
+    md = table(["object", "state", "ps.friction_integrals, wall", "CPU", "_core.friction_integrals", "same call at omega = 0",
+                "numpy baseline (prebuilt polygon)", "baseline vs pushsense"], rows)
     return res, md
 
 
@@ -229,17 +240,35 @@ def wrapped(a, b):
     return float(np.abs((d + np.pi) % (2 * np.pi) - np.pi).max())
 
 
-def bench_push(repeats, min_time, quick):
+def identify_default(sc):
+    """The default integrator's tolerances, found by matching the default
+    trajectory bit for bit against explicit DOPRI5 settings (the binding does
+    not expose them); None if none matches."""
+    d = ps.simulate(sc)
+    for rtol, atol in [(1e-9, 1e-12), (1e-10, 1e-13), (1e-8, 1e-11), (1e-11, 1e-14)]:
+        e = ps.simulate(dict(sc, integrator={"method": "dopri5", "rtol": rtol, "atol": atol}))
+        if np.array_equal(d.u, e.u) and np.array_equal(d.s, e.s) and d.stats == e.stats:
+            return {"method": "dopri5", "rtol": rtol, "atol": atol}
+    return None
+
+
+def bench_push(repeats, min_time):
     sc = json.loads(PUSH7.read_text())
     dur = float(sc["duration"])
     ref = ps.simulate(dict(sc, integrator=REF_INTEGRATOR))
     assert ref.status == 0, ref.message
     out = {"reference": {"integrator": REF_INTEGRATOR, "stats": ref.stats}}
+    default_tol = identify_default(sc)
+    out["default_integrator"] = default_tol
+    dlabel = (f"DOPRI5 rtol {default_tol['rtol']:g}, atol {default_tol['atol']:g}" if default_tol else "integrator not identified")
     cases = [
         ("rk4_dt0.01", "pushsense, RK4 dt = 0.01 (paper's)", dict(sc, integrator=RK4)),
-        ("default", "pushsense, default (DOPRI5 rtol 1e-10, atol 1e-13)", dict(sc)),
+        ("default", f"pushsense, default ({dlabel})", dict(sc)),
         ("general_default", "pushsense, general path (7)-(10), default accuracy", dict(sc, dynamics="general")),
     ]
+    if not (default_tol and default_tol["rtol"] == 1e-10):
+        cases.append(("dopri5_1e-10", "pushsense, DOPRI5 rtol 1e-10, atol 1e-13",
+                      dict(sc, integrator={"method": "dopri5", "rtol": 1e-10, "atol": 1e-13})))
     fns = {}
     for key, label, d in cases:
         scn = ps.Scenario(d)
@@ -282,17 +311,19 @@ def bench_push(repeats, min_time, quick):
         o = out[key]
         w = tm[key]["median_s"]
         n_rhs = o["stats"].get("n_rhs")
-        o.update(wall_s=w, wall_core_dict_s=tm[key + "/core_dict"]["median_s"], wall_from_dict_s=tm[key + "/from_dict"]["median_s"],
-                 realtime_factor=dur / w, us_per_rhs=w / n_rhs * 1e6 if n_rhs else None, timing=tm[key])
-        rows.append([label, fmt_t(w), f"{dur / w:,.0f}x", f"{o['err_u']:.1e}", f"{o['err_s']:.1e}",
+        c = tm[key]["cpu_median_s"]
+        o.update(wall_s=w, cpu_s=c, wall_core_dict_s=tm[key + "/core_dict"]["median_s"], wall_from_dict_s=tm[key + "/from_dict"]["median_s"],
+                 realtime_factor=dur / w, realtime_factor_cpu=dur / c, us_per_rhs=w / n_rhs * 1e6 if n_rhs else None, timing=tm[key])
+        rows.append([label, fmt_t(w), f"{dur / w:,.0f}x", fmt_t(c), f"{dur / c:,.0f}x", f"{o['err_u']:.1e}", f"{o['err_s']:.1e}",
                      n_rhs, f"{w / n_rhs * 1e6:.2f} us" if n_rhs else "", fmt_t(o["wall_from_dict_s"])])
     best = {}
     for method, c in chosen.items():
         w = tm["baseline/" + method]["median_s"]
-        best[method] = dict(c, wall_s=w, us_per_rhs=w / c["nfev"] * 1e6, realtime_factor=dur / w,
+        cp = tm["baseline/" + method]["cpu_median_s"]
+        best[method] = dict(c, wall_s=w, cpu_s=cp, us_per_rhs=w / c["nfev"] * 1e6, realtime_factor=dur / w,
                             matched=c["err_u"] <= target_u and c["err_s"] <= target_s, timing=tm["baseline/" + method])
         rows.append([f"numpy/scipy baseline, {method} rtol {c['rtol']:g} atol {c['atol']:g}", fmt_t(w),
-                     f"{dur / w:,.1f}x", f"{c['err_u']:.1e}", f"{c['err_s']:.1e}", c["nfev"],
+                     f"{dur / w:,.1f}x", fmt_t(cp), f"{dur / cp:,.1f}x", f"{c['err_u']:.1e}", f"{c['err_s']:.1e}", c["nfev"],
                      f"{best[method]['us_per_rhs']:.1f} us", ""])
     out["baseline_matched"] = best
     fast_m = min(best, key=lambda m: best[m]["wall_s"])
@@ -300,15 +331,17 @@ def bench_push(repeats, min_time, quick):
     out["baseline_fastest_method"] = fast_m
     out["speed_ratio_baseline_over_default"] = fast["wall_s"] / out["default"]["wall_s"]
     out["speed_ratio_baseline_per_rhs_over_default"] = fast["us_per_rhs"] / out["default"]["us_per_rhs"]
-    md = table(["run (0.8 s push, 7-gon)", "wall (median)", "real-time factor", "max err u (rad)", "max err s (m)",
-                "RHS evals", "per RHS", "ps.simulate(dict)"], rows)
+    out["speed_ratio_baseline_over_default_cpu"] = fast["cpu_s"] / out["default"]["cpu_s"]
+    md = table(["run (0.8 s push, 7-gon)", "wall (median)", "real-time factor", "CPU time", "real-time factor (CPU)",
+                "max err u (rad)", "max err s (m)", "RHS evals", "wall per RHS", "ps.simulate(dict), wall"], rows)
     md += ("\n\nErrors: max over the 81 samples against pushsense DOPRI5 rtol 1e-13, atol 1e-16 "
            f"({ref.stats.get('n_rhs')} RHS). Wall: `ps.simulate(Scenario)` on a pre-parsed scenario; the last column parses the dict too."
            f"\nBaseline at its tightest (DOP853 rtol 1e-13, {agree['nfev']} RHS) vs that reference: max |du| = {agree['u']:.1e} rad, "
            f"|ds| = {agree['s']:.1e} m, |dtheta| = {agree['theta']:.1e} rad (mod 2 pi), |dx| = {agree['x']:.1e} m, "
            f"|domega| = {agree['omega']:.1e} rad/s."
            f"\nSpeed ratio at equal accuracy: baseline ({fast_m}, rtol {fast['rtol']:g}) / pushsense default = "
-           f"{out['speed_ratio_baseline_over_default']:.0f}x (per RHS evaluation: {out['speed_ratio_baseline_per_rhs_over_default']:.0f}x)."
+           f"{out['speed_ratio_baseline_over_default']:.0f}x wall, {out['speed_ratio_baseline_over_default_cpu']:.0f}x CPU time "
+           f"(per RHS evaluation: {out['speed_ratio_baseline_per_rhs_over_default']:.0f}x)."
            + ("" if fast["matched"] else " The baseline did not reach the default's error on the rtol grid: compare the errors."))
     return out, md
 
@@ -340,6 +373,13 @@ def batch_scenarios(n, seed=0):
     return good, failed
 
 
+def _cpu():
+    """User + system CPU seconds of this process, all threads."""
+    import resource
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
 def bench_batch(n, repeats):
     t0 = time.perf_counter()
     scs, failed = batch_scenarios(n)
@@ -348,29 +388,38 @@ def bench_batch(n, repeats):
     a = ps.simulate_many(scs[:50], parallel=True)
     b = ps.simulate_many(scs[:50], parallel=False)
     assert all(np.array_equal(x.u, y.u) and np.array_equal(x.s, y.s) for x, y in zip(a, b)), "parallel != serial"
-    par, ser = [], []
+    par, ser, cpu_par, cpu_ser = [], [], [], []
     for _ in range(repeats):  # interleaved, so drifting load hits both alike
-        t0 = time.perf_counter()
-        ps.simulate_many(scs, parallel=True)
-        par.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        ps.simulate_many(scs, parallel=False)
-        ser.append(time.perf_counter() - t0)
+        for parallel, wall, cpu in ((True, par, cpu_par), (False, ser, cpu_ser)):
+            c0, t0 = _cpu(), time.perf_counter()
+            ps.simulate_many(scs, parallel=parallel)
+            wall.append(time.perf_counter() - t0)
+            cpu.append(_cpu() - c0)
     tp, ts = statistics.median(par), statistics.median(ser)
+    # CPU time (all threads of this process) tells contention from overhead:
+    # cores_obtained = CPU / wall of the parallel run (at most cpu_count), and
+    # work_inflation = parallel CPU / serial CPU (1 = no parallel overhead).
+    cores = statistics.median(c / w for c, w in zip(cpu_par, par))
+    inflation = statistics.median(cpu_par) / statistics.median(cpu_ser)
     ncpu = os.cpu_count() or 1
     speedup = ts / tp
     out = {"n": n, "repeats": repeats, "prepare_s": t_prep, "parallel_s": tp, "serial_s": ts,
            "parallel_per_s": n / tp, "serial_per_s": n / ts, "speedup": speedup, "cpu_count": ncpu,
            "efficiency": speedup / ncpu, "parallel_all_s": par, "serial_all_s": ser,
            "failed_draws": failed, "n_failed_draws": len(failed), "n_draws": n + len(failed),
-           "speedup_min_over_min": min(ser) / min(par), "efficiency_min_over_min": min(ser) / min(par) / ncpu}
+           "speedup_min_over_min": min(ser) / min(par), "efficiency_min_over_min": min(ser) / min(par) / ncpu,
+           "parallel_cpu_s": cpu_par, "serial_cpu_s": cpu_ser, "parallel_cores_obtained": cores,
+           "parallel_work_inflation": inflation, "loadavg": os.getloadavg()}
     md = table(["batch", "wall (median)", "pushes / s", "per push"], [
         [f"simulate_many({n}, parallel=False)", fmt_t(ts), f"{n / ts:,.0f}", fmt_t(ts / n)],
         [f"simulate_many({n}, parallel=True)", fmt_t(tp), f"{n / tp:,.0f}", fmt_t(tp / n)],
     ])
     md += (f"\n\nSpeed-up {speedup:.2f}x on os.cpu_count() = {ncpu}: efficiency {100 * speedup / ncpu:.0f}% of linear "
            f"(least-disturbed repeats, min/min: {min(ser) / min(par):.2f}x, {100 * min(ser) / min(par) / ncpu:.0f}%). "
-           "Scenarios parsed beforehand; the times include turning the results into numpy trajectories.")
+           "Scenarios parsed beforehand; the times include turning the results into numpy trajectories."
+           f"\nCPU time / wall time of the parallel runs: {cores:.2f} cores obtained of {ncpu}; parallel CPU time / serial CPU time "
+           f"= {inflation:.2f} (1.00 = no parallel overhead). Load average {os.getloadavg()[0]:.2f}: with other jobs on the "
+           "machine the speed-up measures the cores that were free, not pushsense.")
     if failed:
         md += (f"\n\n{len(failed)} of {n + len(failed)} draws failed in pushsense and were replaced by new draws; "
                f"first: s = {failed[0]['contact']['s']!r}, a = {failed[0]['finger_motion'][0]['acceleration']!r}: {failed[0]['message']}")
@@ -399,9 +448,11 @@ def main(argv=None):
     print(md)
     print(f"\nA Python builtin call (abs(1.0)) costs {fmt_t(res['friction_integrals']['python_builtin_call_s'])} here. "
           "Each call parses the object dict and builds the polygon (with its far-field rule) in Rust; "
-          "the omega = 0 column is that overhead plus the trivial eq (16).\n", flush=True)
+          "the omega = 0 column is that overhead plus the trivial eq (16), so the integral itself (0.1-10 us, see "
+          "`cargo bench -p pushcore --bench friction`) is lost in the noise of the call. 'baseline vs pushsense' is "
+          "|dI1|/A + |dI2|/(A R).\n", flush=True)
 
-    res["push"], md = bench_push(repeats, min_time, args.quick)
+    res["push"], md = bench_push(repeats, min_time)
     print("## (b), (c) one 0.8 s push in process (7-gon, from rest, support friction 0.3)\n")
     print(md + "\n", flush=True)
 
@@ -409,22 +460,26 @@ def main(argv=None):
     print("## (d) simulate_many\n")
     print(md + "\n")
 
-    p = res["push"]
+    p, b = res["push"], res["batch"]
     res["targets"] = {
         "default_push_realtime_factor_ge_1000": p["default"]["realtime_factor"] >= 1000,
+        "default_push_realtime_factor_cpu_ge_1000": p["default"]["realtime_factor_cpu"] >= 1000,
         "default_push_ge_100x_faster_than_baseline": p["speed_ratio_baseline_over_default"] >= 100,
-        "simulate_many_efficiency_ge_80pct": res["batch"]["efficiency"] >= 0.8,
+        "simulate_many_efficiency_ge_80pct": b["efficiency"] >= 0.8,
+        "simulate_many_measurable": b["parallel_cores_obtained"] >= 0.9 * b["cpu_count"],
     }
     res["machine"]["loadavg_end"] = os.getloadavg()
     res["total_run_s"] = time.perf_counter() - t_start
     print("## Targets (from this run)\n")
     print(table(["target", "measured", "met"], [
-        ["default-accuracy push >= 1,000x real time", f"{p['default']['realtime_factor']:,.0f}x",
+        ["default-accuracy push >= 1,000x real time", f"{p['default']['realtime_factor']:,.0f}x wall, {p['default']['realtime_factor_cpu']:,.0f}x CPU time",
          "met" if res["targets"]["default_push_realtime_factor_ge_1000"] else "not met"],
-        ["default push >= 100x faster than numpy/scipy at equal accuracy", f"{p['speed_ratio_baseline_over_default']:.0f}x",
+        ["default push >= 100x faster than numpy/scipy at equal accuracy", f"{p['speed_ratio_baseline_over_default']:.0f}x wall, {p['speed_ratio_baseline_over_default_cpu']:.0f}x CPU time",
          "met" if res["targets"]["default_push_ge_100x_faster_than_baseline"] else "not met"],
-        ["simulate_many >= 80% of linear speed-up", f"{100 * res['batch']['efficiency']:.0f}% ({res['batch']['speedup']:.2f}x on {res['batch']['cpu_count']})",
-         "met" if res["targets"]["simulate_many_efficiency_ge_80pct"] else "not met"],
+        ["simulate_many >= 80% of linear speed-up", f"{100 * b['efficiency']:.0f}% ({b['speedup']:.2f}x on {b['cpu_count']}; "
+         f"{b['parallel_cores_obtained']:.2f} cores obtained)",
+         "met" if res["targets"]["simulate_many_efficiency_ge_80pct"] else
+         ("not met" if b["parallel_cores_obtained"] >= 0.9 * b["cpu_count"] else "not met as measured; not measurable while other jobs hold the cores")],
     ]))
     print(f"\nload average at end {res['machine']['loadavg_end'][0]:.2f}; total {res['total_run_s']:.0f} s; figures in {args.out}")
     Path(args.out).write_text(json.dumps(res, indent=1) + "\n")

@@ -67,9 +67,10 @@ def irc(v, omega):
 class _Integrand:
     """delta_p = vhat_p - u0, evaluated robustly."""
 
-    def __init__(self, v, omega):
+    def __init__(self, v, omega, R=None):
         self.v = np.asarray(v, dtype=float).reshape(2)
         self.om = float(omega)
+        self.R = R
         self.speed = math.hypot(self.v[0], self.v[1])
         self.u0 = self.v / self.speed if self.speed > 0 else np.zeros(2)
         self.sgn = 1.0 if self.om > 0 else (-1.0 if self.om < 0 else 0.0)
@@ -90,7 +91,14 @@ class _Integrand:
             n = np.hypot(P[..., 0], P[..., 1])
             n = np.where(n > 0, n, np.inf)
             return self.sgn * _rot90(P) / n[..., None]
-        # v != 0: vhat = (u0 + e)/|u0 + e|, e = omega J p / |v|
+        if self.R is not None and abs(self.om) * self.R >= self.speed:
+            # rotation centre within R of the centroid: no cancellation to fear,
+            # and omega/|v| may be huge; normalise v + omega J p directly
+            vp = self.v + self.om * _rot90(P)
+            n = np.hypot(vp[..., 0], vp[..., 1])
+            n = np.where(n > 0, n, np.inf)
+            return vp / n[..., None] - u0
+        # c far away: vhat = (u0 + e)/|u0 + e|, e = omega J p / |v|, without cancellation
         e = (self.om / self.speed) * _rot90(P)
         q = u0 + e
         nq = np.hypot(q[..., 0], q[..., 1])
@@ -224,8 +232,7 @@ class _Ring:
 # batch-adaptive driver
 # ---------------------------------------------------------------------------
 
-def _eval(fam, prm, rect, integ):
-    nx, ny = fam.rule
+def _eval(fam, prm, rect, integ, nx, ny):
     gx, wx = _gl01(nx)
     gy, wy = _gl01(ny)
     x0, x1, y0, y1 = rect[:, 0:1], rect[:, 1:2], rect[:, 2:3], rect[:, 3:4]
@@ -246,69 +253,57 @@ def _eval(fam, prm, rect, integ):
     return out, area
 
 
-def _children(fam, prm, rect):
-    """Bisect each rectangle: along y only for the apex families; otherwise
-    along the physically longer side (both when the aspect ratio is < 2), so
-    that thin patches do not multiply across their width."""
-    x0, x1, y0, y1 = rect.T
-    xm = 0.5 * (x0 + x1)
-    ym = 0.5 * (y0 + y1)
-    K = len(rect)
-    if fam.split == "y":
-        mode = np.full(K, 1)
-    else:
-        X = np.stack([x0, x1, xm, xm], 1)
-        Y = np.stack([ym, ym, y0, y1], 1)
-        P, _, _ = fam.map(prm, X, Y)
-        Lx = np.hypot(*(P[:, 1] - P[:, 0]).T)
-        Ly = np.hypot(*(P[:, 3] - P[:, 2]).T)
-        mode = np.where(Lx > 2 * Ly, 0, np.where(Ly > 2 * Lx, 1, 2))
-    ch, par = [], []
-    for m in (0, 1, 2):
-        sel = np.nonzero(mode == m)[0]
-        if len(sel) == 0:
-            continue
-        a0, a1, b0, b1, am, bm = x0[sel], x1[sel], y0[sel], y1[sel], xm[sel], ym[sel]
-        if m == 0:
-            parts = [(a0, am, b0, b1), (am, a1, b0, b1)]
-        elif m == 1:
-            parts = [(a0, a1, b0, bm), (a0, a1, bm, b1)]
-        else:
-            parts = [(a0, am, b0, bm), (am, a1, b0, bm), (a0, am, bm, b1), (am, a1, bm, b1)]
-        for q in parts:
-            ch.append(np.stack(q, 1))
-            par.append(sel)
-    ch = np.concatenate(ch)
-    par = np.concatenate(par)
-    return prm[par], ch, par
-
-
 def _adapt(fam, prm, rect, integ, R, tol, floor, stats, maxlev=64):
+    """Batch-adaptive tensor Gauss.  Each rectangle is integrated with an
+    (n, n) rule and with the rule refined in x alone and in y alone; the two
+    differences estimate the error in each direction separately (so that a
+    patch under-resolved across its width cannot pass by being bisected along
+    its length).  Accepted: Q_x + Q_y - Q_lo.  Otherwise the rectangle is
+    bisected along the direction(s) with the larger error."""
     total = np.zeros(3)
     prm = np.asarray(prm, float)
     rect = np.asarray(rect, float)
-    if len(rect) == 0:
-        return total
-    Q, area = _eval(fam, prm, rect, integ)
+    nx, ny = fam.rule
+    nx2, ny2 = (nx if fam.split == "y" else nx + nx // 2), ny + ny // 2
     lev = 0
     while len(rect):
-        cp, cr, par = _children(fam, prm, rect)
-        Qc, ac = _eval(fam, cp, cr, integ)
-        Qs = np.zeros_like(Q)
-        np.add.at(Qs, par, Qc)
-        err = np.abs(Q[:, 0] - Qs[:, 0]) + np.abs(Q[:, 1] - Qs[:, 1]) + np.abs(Q[:, 2] - Qs[:, 2]) / R
+        Qlo, area = _eval(fam, prm, rect, integ, nx, ny)
+        Qy, _ = _eval(fam, prm, rect, integ, nx, ny2)
+        ey = np.abs(Qy[:, 0] - Qlo[:, 0]) + np.abs(Qy[:, 1] - Qlo[:, 1]) + np.abs(Qy[:, 2] - Qlo[:, 2]) / R
+        if fam.split == "y":
+            Qx, ex = Qlo, np.zeros_like(ey)
+        else:
+            Qx, _ = _eval(fam, prm, rect, integ, nx2, ny)
+            ex = np.abs(Qx[:, 0] - Qlo[:, 0]) + np.abs(Qx[:, 1] - Qlo[:, 1]) + np.abs(Qx[:, 2] - Qlo[:, 2]) / R
+        err = ex + ey
         ok = err <= tol * area + floor
         lev += 1
         if lev >= maxlev:
+            stats["unconverged"] += int(np.sum(~ok))
             ok[:] = True
-            stats["unconverged"] += int(np.sum(err > tol * area + floor))
-        total += Qs[ok].sum(axis=0)
+        total += (Qx[ok] + Qy[ok] - Qlo[ok]).sum(axis=0)
         stats["elements"] += len(rect)
         stats["maxlev"] = max(stats["maxlev"], lev)
         stats["errsum"] += float(np.sum(err[ok]))
-        bad = ~ok[par]
-        prm, rect = cp[bad], cr[bad]
-        Q, area = Qc[bad], ac[bad]
+        bad = ~ok
+        sx = (ex > 0.2 * err) & bad
+        sy = (ey > 0.2 * err) & bad
+        x0, x1, y0, y1 = rect.T
+        xm, ym = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+        ch, cp = [], []
+        for sel, parts in (
+                (sx & ~sy, ((x0, xm, y0, y1), (xm, x1, y0, y1))),
+                (sy & ~sx, ((x0, x1, y0, ym), (x0, x1, ym, y1))),
+                (sx & sy, ((x0, xm, y0, ym), (xm, x1, y0, ym), (x0, xm, ym, y1), (xm, x1, ym, y1)))):
+            if not np.any(sel):
+                continue
+            for q in parts:
+                ch.append(np.stack([z[sel] for z in q], 1))
+                cp.append(prm[sel])
+        if not ch:
+            break
+        rect = np.concatenate(ch)
+        prm = np.concatenate(cp)
     return total
 
 
@@ -492,7 +487,7 @@ def _ell_integral(shape: EllipseShape, integ, method, tol, floor, stats):
 
 
 def friction_integrals_shape(shape, v, omega, *, method="A", tol=1e-14, return_stats=False):
-    integ = _Integrand(v, omega)
+    integ = _Integrand(v, omega, shape.R)
     stats = {"elements": 0, "maxlev": 0, "unconverged": 0, "errsum": 0.0}
     floor = 1e-19 * shape.area
     if integ.speed == 0.0 and integ.om == 0.0:

@@ -2,9 +2,11 @@
 //! (about 6.5 x 5.6 cm) from rest for 0.8 s with support friction 0.3
 //! (`benchmarks/push7.json`, shared with `benchmarks/bench_simulate.py`).
 //!
-//! * `default`: the default integrator (DOPRI5, rtol 1e-10, atol 1e-13);
+//! * `default`: the default integrator (`scenario::default_method()`: DOPRI5,
+//!   rtol 1e-9, atol 1e-12 at the time of writing; printed when the bench runs);
+//! * `dopri5_1e-10`: DOPRI5 with rtol 1e-10, atol 1e-13, for comparison;
 //! * `rk4_dt0.01`: the paper's fixed-step RK4 with dt = 0.01 s;
-//! * `general/...`: the same two through the general system (7)-(10)
+//! * `general/{default,rk4_dt0.01}`: those two through the general system (7)-(10)
 //!   (`"dynamics": "general"`) instead of the disk-polygon closed forms (24);
 //! * `batch200/{serial,parallel}`: `batch::simulate_serial` and
 //!   `batch::simulate_many` (rayon, all cores) on 200 variations of the push
@@ -40,10 +42,12 @@ fn scenario(extra: &str) -> Scenario {
 fn bench_push(c: &mut Criterion) {
     let cases = [
         ("default", r#"{}"#),
+        ("dopri5_1e-10", r#"{"integrator": {"method": "dopri5", "rtol": 1e-10, "atol": 1e-13}}"#),
         ("rk4_dt0.01", r#"{"integrator": {"method": "rk4", "dt": 0.01}}"#),
         ("general/default", r#"{"dynamics": "general"}"#),
         ("general/rk4_dt0.01", r#"{"dynamics": "general", "integrator": {"method": "rk4", "dt": 0.01}}"#),
     ];
+    eprintln!("default integrator: {:?}", pushcore::scenario::default_method());
     let mut g = c.benchmark_group("push7_0.8s");
     g.sample_size(20).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     g.throughput(Throughput::Elements(1));

@@ -61,7 +61,7 @@ pub fn adapt(f: &dyn Fn(f64) -> V3, a: f64, b: f64, tol: f64, gl: &[(f64, f64)])
         let r = rule(f, m, b, gl);
         let err: f64 = (0..3).map(|k| (l[k] + r[k] - whole[k]).abs()).sum();
         let size: f64 = (0..3).map(|k| l[k].abs() + r[k].abs()).sum();
-        if err <= tol || err <= 1e-15 * size || depth >= 45 || !(m > a && m < b) {
+        if !(err > tol) || err <= 1e-12 * size || depth >= 40 || !(m > a && m < b) {
             return [l[0] + r[0], l[1] + r[1], l[2] + r[2]];
         }
         let l = rec(f, a, m, l, (0.5 * tol).max(1e-300), gl, depth + 1);
@@ -239,9 +239,14 @@ pub fn ellipse(a: f64, b: f64, v: Vec2, omega: f64) -> V3 {
             let (_, r2) = chord(e);
             ray(e, 0.0, r2.max(0.0))
         };
+        // Break at the boundary tangent through the nearest image point,
+        // where the chord has a near-kink when c is close to the boundary.
+        let wc = Vec2::new(c.x / a, c.y / b);
+        let tdir = if wc.norm() > 0.0 { let t = perp(wc); Vec2::new(a * t.x, b * t.y) } else { Vec2::new(1.0, 0.0) };
+        let base = tdir.y.atan2(tdir.x);
         let mut out = [0.0; 3];
         for k in 0..8 {
-            let (lo, hi) = (two_pi * k as f64 / 8.0, two_pi * (k + 1) as f64 / 8.0);
+            let (lo, hi) = (base + two_pi * k as f64 / 8.0, base + two_pi * (k + 1) as f64 / 8.0);
             add(&mut out, adapt(&f, lo, hi, tol / 8.0, &gphi), 1.0);
         }
         out

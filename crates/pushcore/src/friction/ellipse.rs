@@ -20,7 +20,7 @@ const ADAPT_POINTS: usize = 10;
 /// Target of the adaptive error estimate, relative to `A` (for `I1`) and
 /// `A R` (for `I2`). The estimate is pessimistic (it bounds the unrefined
 /// rule), so the delivered error is far smaller.
-const ADAPT_TOL: f64 = 1e-12;
+const ADAPT_TOL: f64 = 1e-14;
 
 /// The ellipse `(a cos t, b sin t)` of uniform pressure, centred at the origin.
 #[derive(Clone, Debug)]
@@ -55,6 +55,10 @@ impl EllipseRegion {
     /// `I2 = sign ab ∫ c.n (rho2^2 - rho1^2)/2 + |Me| (rho2^3 - rho1^3)/3`,
     /// `n = Me/|Me|`, `theta = psi - psi0` measured from the direction to the centre.
     fn about_irc(&self, c: Vec2, sign: f64) -> FrictionIntegrals {
+        self.about_irc_tol(c, sign, ADAPT_TOL)
+    }
+
+    fn about_irc_tol(&self, c: Vec2, sign: f64, tol: f64) -> FrictionIntegrals {
         let (a, b) = (self.a, self.b);
         let wc = Vec2::new(c.x / a, c.y / b);
         let r2 = wc.norm_squared();
@@ -67,7 +71,7 @@ impl EllipseRegion {
             let nm = m.norm();
             (m / nm, nm)
         };
-        let tol = ADAPT_TOL * PI;
+        let tol = tol * PI;
         let zscale = 1.0 / self.radius;
         let (val, _err): (V3, f64) = if r2 <= 1.0 {
             // Inside: rho1 = 0, rho2 = r cos + S, S^2 = cos^2 + (1 - r^2) sin^2.

@@ -100,6 +100,9 @@ impl PolygonRegion {
                 continue;
             }
             let (na, nb) = (a.norm(), b.norm());
+            if na == 0.0 || nb == 0.0 {
+                continue; // i.r.c. at a vertex: degenerate triangle
+            }
             let (ta, tb) = (a.dot(&e), b.dot(&e));
             let s = na + nb;
             let t = ta + tb;
