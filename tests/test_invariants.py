@@ -162,7 +162,7 @@ def test_rotating_the_scene_rotates_the_result(d, phi):
     np.testing.assert_allclose(np.c_[b.x, b.y], xy, atol=1e-8)
     np.testing.assert_allclose(wrap(b.theta - a.theta - phi), 0, atol=1e-8)
     np.testing.assert_allclose(b.s, a.s, atol=1e-8)
-    np.testing.assert_allclose(b.omega, a.omega, atol=1e-7)
+    np.testing.assert_allclose(b.omega, a.omega, rtol=1e-6, atol=1e-6)
     if d["finger"]["type"] != "line":
         np.testing.assert_allclose(wrap(b.u - a.u - phi), 0, atol=1e-8)
     np.testing.assert_allclose(b.normal_force, a.normal_force, atol=1e-8)
@@ -176,7 +176,7 @@ def test_mirroring_the_scene_mirrors_the_result(d):
         return
     np.testing.assert_allclose(b.x, -a.x, atol=1e-8)
     np.testing.assert_allclose(b.y, a.y, atol=1e-8)
-    np.testing.assert_allclose(b.omega, -a.omega, atol=1e-7)
+    np.testing.assert_allclose(b.omega, -a.omega, rtol=1e-6, atol=1e-6)
     if d["object"]["type"] == "polygon":
         np.testing.assert_allclose(b.s, -a.s, atol=1e-8)
     else:

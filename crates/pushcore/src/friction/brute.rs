@@ -151,8 +151,8 @@ fn tri_plain(t: &[Vec2; 3], v: Vec2, omega: f64) -> V3 {
 }
 
 /// Brute-force `[I1x, I1y, I2]` over a simple CCW polygon: ear clipping,
-/// then each triangle split at the i.r.c. when it contains it, subdivided
-/// 4-fold while the i.r.c. is near, plain Duffy Gauss when it is far.
+/// then each triangle split at the i.r.c. when it contains it or nearly so,
+/// subdivided 4-fold while the i.r.c. is near, plain Duffy Gauss when far.
 pub fn polygon(poly: &[Vec2], v: Vec2, omega: f64) -> V3 {
     let r = poly.iter().map(|p| p.norm()).fold(0.0, f64::max);
     let tol = 1e-15 * r * r;
@@ -170,7 +170,7 @@ fn tri_rec(t: &[Vec2; 3], c: Option<Vec2>, v: Vec2, omega: f64, tol: f64, depth:
     let inside = (0..3).all(|i| cross(t[(i + 1) % 3] - t[i], c - t[i]) >= 0.0);
     let dist = (0..3).map(|i| dist_point_segment(c, t[i], t[(i + 1) % 3])).fold(f64::INFINITY, f64::min);
     let mut out = [0.0; 3];
-    if inside || (dist < 1.5 * diam && depth >= 40) {
+    if inside || dist < 0.25 * diam || (dist < 1.5 * diam && depth >= 40) {
         for i in 0..3 {
             add(&mut out, tri_at_point(c, t[i], t[(i + 1) % 3], v, omega, tol), 1.0);
         }

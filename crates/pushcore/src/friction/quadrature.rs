@@ -217,7 +217,7 @@ impl Adaptive {
         let empty = Panel { a: 0.0, b: 0.0, left: [0.0; 3], right: [0.0; 3], err: 0.0 };
         let mut panels = [empty; MAX_PANELS];
         let mut n = 0;
-        let mut make = |f: &mut F, a: f64, b: f64, whole: V3| {
+        let make = |f: &mut F, a: f64, b: f64, whole: V3| {
             let m = 0.5 * (a + b);
             let left = self.rule(f, a, m);
             let right = self.rule(f, m, b);
@@ -274,6 +274,19 @@ mod tests {
                 let exact = 1.0 / (deg as f64 + 1.0);
                 assert!((s - exact).abs() < 4e-16, "n {n} deg {deg}: {s} vs {exact}");
             }
+        }
+    }
+
+    #[test]
+    fn far_field_kernels_agree() {
+        let mut set = NodeSet::default();
+        for i in 0..37 {
+            let t = i as f64 * 0.7;
+            set.push(Vec2::new(t.cos(), 0.5 * t.sin()) * (0.1 + 0.02 * i as f64), 0.01 + 0.001 * i as f64);
+        }
+        for (v, w) in [(Vec2::new(0.3, -1.0), 0.2), (Vec2::new(-2.0, 0.1), -1e-9), (Vec2::new(1.0, 1.0), 1e-300)] {
+            let (x, y) = (set.far_field(v, w), set.far_field_scalar(v, w));
+            assert!((x.i1 - y.i1).norm() < 1e-15 && (x.i2 - y.i2).abs() <= 1e-14 * y.i2.abs(), "{x:?} vs {y:?}");
         }
     }
 
