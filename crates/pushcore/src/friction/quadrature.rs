@@ -18,7 +18,12 @@ pub(crate) fn gauss_legendre_01(n: usize) -> Vec<(f64, f64)> {
             dp = d;
             let dx = p / d;
             x -= dx;
-            if dx.abs() <= 1e-17 {
+            // Quadratic convergence: once the step is 1e-14, one more step
+            // reaches round-off (a fixed 1e-17 test was rarely met, so most
+            // nodes ran all 100 iterations).
+            if dx.abs() <= 1e-14 {
+                let (p, d) = legendre(n, x);
+                x -= p / d;
                 break;
             }
         }
