@@ -77,3 +77,30 @@ pub(crate) fn normalize(v: Vec2, omega: f64, r: f64) -> Result<(Vec2, f64), Fric
     let inv = 1.0 / s;
     Ok((v * inv, omega * inv))
 }
+
+/// The dispatch shared by every region: rest and non-finite input
+/// ([`normalize`]), pure translation (eq 16), the form about the i.r.c.
+/// `near(c, sign(omega))` for `|c| <= kappa r`, else the far-field rule.
+#[inline]
+pub(crate) fn dispatch(
+    v: Vec2,
+    omega: f64,
+    r: f64,
+    area: f64,
+    kappa: f64,
+    near: impl FnOnce(Vec2, f64) -> FrictionIntegrals,
+    far: impl FnOnce(Vec2, f64) -> FrictionIntegrals,
+) -> FrictionIntegrals {
+    let (v, omega) = match normalize(v, omega, r) {
+        Ok(x) => x,
+        Err(res) => return res,
+    };
+    if omega == 0.0 {
+        return FrictionIntegrals { i1: v.normalize() * area, i2: 0.0 };
+    }
+    if v.norm() <= kappa * r * omega.abs() {
+        near(Vec2::new(-v.y / omega, v.x / omega), omega.signum())
+    } else {
+        far(v, omega)
+    }
+}

@@ -2,7 +2,7 @@
 //! i.r.c. when it is near, a fixed Gauss rule when it is far.
 
 use super::quadrature::{gauss_legendre_01, NodeSet};
-use super::{normalize, FrictionIntegrals, SupportRegion};
+use super::{dispatch, FrictionIntegrals, SupportRegion};
 use crate::{cross, perp, Vec2};
 
 /// Switch radius in units of `R`: the closed form is used for `|c| <= KAPPA R`.
@@ -142,19 +142,7 @@ impl SupportRegion for PolygonRegion {
     /// Closed form about the i.r.c. for `|c| <= KAPPA R` (includes `v = 0`),
     /// else the far Gauss rule; exact eq (16) for `omega = 0`.
     fn friction_integrals(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
-        let (v, omega) = match normalize(v, omega, self.radius) {
-            Ok(x) => x,
-            Err(r) => return r,
-        };
-        if omega == 0.0 {
-            return FrictionIntegrals { i1: v.normalize() * self.area, i2: 0.0 };
-        }
-        if v.norm() <= POLYGON_KAPPA * self.radius * omega.abs() {
-            let c = Vec2::new(-v.y / omega, v.x / omega);
-            self.about_irc(c, omega.signum())
-        } else {
-            self.far.far_field(v, omega)
-        }
+        dispatch(v, omega, self.radius, self.area, POLYGON_KAPPA, |c, sign| self.about_irc(c, sign), |v, w| self.far.far_field(v, w))
     }
 
     fn area(&self) -> f64 {
