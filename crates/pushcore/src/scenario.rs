@@ -91,9 +91,13 @@ pub struct Scenario {
 }
 
 /// Default tolerances of DOPRI5: tight enough for 1e-8 in `u` and `s` over a
-/// one-second push (tests/test_accuracy.py checks it against rtol 1e-13).
+/// one-second push (tests/test_accuracy.py checks it against rtol 1e-13;
+/// observed 2e-10 to 8e-10). The absolute floor 1e-9 (m, rad, m/s, rad/s)
+/// matters at the start from rest, where the velocities are tiny: a 1e-12
+/// floor there doubled the step count for no accuracy that the 1e-8
+/// contract asks for.
 pub const DEFAULT_RTOL: f64 = 1e-9;
-pub const DEFAULT_ATOL: f64 = 1e-12;
+pub const DEFAULT_ATOL: f64 = 1e-9;
 
 pub fn default_method() -> Method {
     Method::Dopri5 { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, h0: None, h_max: None }

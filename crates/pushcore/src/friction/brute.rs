@@ -61,7 +61,7 @@ pub fn adapt(f: &dyn Fn(f64) -> V3, a: f64, b: f64, tol: f64, gl: &[(f64, f64)])
         let r = rule(f, m, b, gl);
         let err: f64 = (0..3).map(|k| (l[k] + r[k] - whole[k]).abs()).sum();
         let size: f64 = (0..3).map(|k| l[k].abs() + r[k].abs()).sum();
-        if !(err > tol) || err <= 1e-12 * size || depth >= 40 || !(m > a && m < b) {
+        if err.is_nan() || err <= tol || err <= 1e-12 * size || depth >= 40 || !(m > a && m < b) {
             return [l[0] + r[0], l[1] + r[1], l[2] + r[2]];
         }
         let l = rec(f, a, m, l, (0.5 * tol).max(1e-300), gl, depth + 1);

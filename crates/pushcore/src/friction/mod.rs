@@ -16,17 +16,24 @@
 //!
 //! For `omega != 0` the instantaneous rotation centre (i.r.c.) is
 //! `c = (-v_y/omega, v_x/omega)` and, with `q = p - c`,
-//! `vhat_p = sign(omega) perp(q)/|q|`. Near the body (`|c| <= KAPPA R`,
-//! `R` the body's radius about the centroid) the integrals are evaluated
-//! about the i.r.c. (eq 18: closed form for polygons, a one-dimensional
-//! polar integral for ellipses). Far from it (including `omega -> 0`) those
-//! forms cancel catastrophically (the error grows like `(|c|/R)^2` and worse),
-//! so a fixed smooth quadrature in body coordinates with a cancellation-free
-//! `I2` is used instead.
+//! `vhat_p = sign(omega) perp(q)/|q|`, `p x vhat_p = sign(omega)(|q| + c.q/|q|)`.
 //!
-//! Accuracy, measured as `|dI1|/A + |dI2|/(A R)` over the whole range of
-//! `|omega| R / |v|`, i.r.c. inside, on the boundary and outside: about
-//! `1e-14` for polygons, `1e-12` for ellipses (see the tests).
+//! Switch: near the body (`|c| <= KAPPA R`, `R` the largest distance of the
+//! boundary from the centroid) the integrals are evaluated about the i.r.c.
+//! (eq 18: closed form for polygons, a one-dimensional polar integral for
+//! ellipses). Those forms sum signed pieces of size `~|c|` that cancel to
+//! `~R`, so their rounding error grows with `|c|/R` (at
+//! `|omega| R/|v| ~ 1e-4` the torque has the wrong sign). Beyond the switch
+//! (including `omega -> 0`) a fixed Gauss rule in body coordinates is used,
+//! with `I2` in a cancellation-free form (`quadrature::NodeSet::far_field`);
+//! there the integrand is analytic on the body and the rule converges
+//! geometrically. `KAPPA` (`POLYGON_KAPPA`, `ELLIPSE_KAPPA`) balances the two.
+//!
+//! Accuracy, as `|dI1|/A + |dI2|/(A R)` against independent brute-force
+//! quadrature over `|omega| R/|v|` from 0 through 1e-12..1e4 and pure
+//! rotation, i.r.c. inside, at a vertex, on an edge, on and near the
+//! boundary, outside: below 3e-14 for polygons (convex and not), below
+//! 1e-14 for ellipses of aspect ratio up to 10 (2e-13 at 100).
 
 mod ellipse;
 mod polygon;

@@ -246,8 +246,8 @@ impl Adaptive {
             if etot <= tol || n + 1 > MAX_PANELS || emax == 0.0 {
                 let mut s = [0.0; 3];
                 for p in &panels[..n] {
-                    for k in 0..3 {
-                        s[k] += p.left[k] + p.right[k];
+                    for (k, sk) in s.iter_mut().enumerate() {
+                        *sk += p.left[k] + p.right[k];
                     }
                 }
                 return (s, etot);

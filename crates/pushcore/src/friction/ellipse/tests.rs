@@ -158,22 +158,3 @@ fn switch_consistency() {
     println!("ellipse: worst switch mismatch {worst:.2e}");
 }
 
-#[test]
-#[ignore]
-fn explore_thin() {
-    let mut rng = Rng(31);
-    for (a, b) in [(10.0, 0.1), (1.0, 0.01), (0.01, 1.0)] {
-        let reg = EllipseRegion::new(a, b);
-        let mut worst: f64 = 0.0;
-        for (what, v, omega) in cases(&mut rng, a, b) {
-            let t0 = std::time::Instant::now();
-            let got = reg.friction_integrals(v, omega);
-            let tm = t0.elapsed();
-            let want = brute::ellipse(a, b, v, omega);
-            let e = err(&reg, got, want);
-            worst = worst.max(e);
-            println!("{a}x{b} {what}: err {e:.2e} time {tm:?}");
-        }
-        println!("{a}x{b} worst {worst:.2e}");
-    }
-}

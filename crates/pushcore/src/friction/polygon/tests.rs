@@ -122,11 +122,7 @@ fn agrees_with_brute_force() {
         let reg = PolygonRegion::new(&poly);
         for (what, v, omega) in cases(&mut rng, &poly, reg.radius()) {
             let got = reg.friction_integrals(v, omega);
-            let t0 = std::time::Instant::now();
             let want = brute::polygon(&poly, v, omega);
-            if t0.elapsed().as_secs_f64() > 0.5 {
-                println!("slow brute: {}-gon {what} {:?}", poly.len(), t0.elapsed());
-            }
             let e = err(&reg, got, want);
             assert!(e < 1e-12, "{}-gon, {what}: v {v:?} omega {omega}: {got:?} vs {want:?}, err {e:e}", poly.len());
             if e > worst.0 {
