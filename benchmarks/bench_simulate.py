@@ -245,7 +245,7 @@ def identify_default(sc):
     trajectory bit for bit against explicit DOPRI5 settings (the binding does
     not expose them); None if none matches."""
     d = ps.simulate(sc)
-    for rtol, atol in [(1e-9, 1e-12), (1e-10, 1e-13), (1e-8, 1e-11), (1e-11, 1e-14)]:
+    for rtol, atol in [(1e-9, 1e-9), (1e-9, 1e-12), (1e-10, 1e-13), (1e-8, 1e-11), (1e-11, 1e-14)]:
         e = ps.simulate(dict(sc, integrator={"method": "dopri5", "rtol": rtol, "atol": atol}))
         if np.array_equal(d.u, e.u) and np.array_equal(d.s, e.s) and d.stats == e.stats:
             return {"method": "dopri5", "rtol": rtol, "atol": atol}
