@@ -9,13 +9,15 @@ use crate::{cross, perp, Vec2};
 ///
 /// The closed form's rounding error grows like `eps (|c|/R)^2 P R / A`
 /// (the signed edge triangles about a far i.r.c. cancel), the far rule's
-/// truncation error falls geometrically in `|c|/R`. At 3.5 both are below
-/// about `3e-14` (measured against brute force, thin shapes included).
-pub const POLYGON_KAPPA: f64 = 3.5;
+/// truncation error falls geometrically in `|c|/R`. At 4.5 with the 6 x 8
+/// rule both stay near 1e-14 (worst 1.0e-14 against the independent brute
+/// force of tests/reference on 150 random polygons with the i.r.c. at 3 to
+/// 20 R); 3.5 with 7 x 9 was as accurate but 30% slower per push.
+pub const POLYGON_KAPPA: f64 = 4.5;
 
 /// Gauss-Legendre points per Duffy-collapsed fan triangle of the far rule
 /// (radial, along the edge).
-pub const POLYGON_FAR_RULE: (usize, usize) = (7, 9);
+pub const POLYGON_FAR_RULE: (usize, usize) = (6, 8);
 
 /// Edges with `|d| <= D_TINY R` (i.r.c. on the edge's line) contribute `O(d)`
 /// at most and are skipped: this keeps `t/|d|` finite.
