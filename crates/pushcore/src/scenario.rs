@@ -99,6 +99,9 @@ pub struct Scenario {
 pub const DEFAULT_RTOL: f64 = 1e-9;
 pub const DEFAULT_ATOL: f64 = 1e-9;
 
+/// Largest number of samples a trajectory may ask for (memory guard).
+pub const MAX_SAMPLES: f64 = 1e7;
+
 pub fn default_method() -> Method {
     Method::Dopri5 { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, h0: None, h_max: None }
 }
@@ -201,10 +204,24 @@ impl Scenario {
         if !(sample_rate > 0.0) {
             return Err(Error::invalid("sample_rate", format!("must be positive, got {sample_rate}")));
         }
+        if duration * sample_rate > MAX_SAMPLES {
+            return Err(Error::invalid(
+                "sample_rate",
+                format!("{sample_rate} Hz over {duration} s asks for more than {MAX_SAMPLES:.0} samples"),
+            ));
+        }
         let method = match top.opt("integrator") {
             None => default_method(),
             Some(n) => parse_method(&n)?,
         };
+        if let Method::Rk4 { dt } = method {
+            if duration / dt > crate::integrate::MAX_STEPS as f64 {
+                return Err(Error::invalid(
+                    "integrator.dt",
+                    format!("{dt} s over {duration} s needs more than {} steps", crate::integrate::MAX_STEPS),
+                ));
+            }
+        }
         let dynamics = match top.opt("dynamics") {
             None => DynamicsPath::Auto,
             Some(n) => match n.str()? {
