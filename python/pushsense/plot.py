@@ -68,7 +68,8 @@ def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.Pa
     ax.legend(loc="best", fontsize=8)
 
     u_label = "u (rad)" if sc["finger"]["type"] != "line" else "u (m)"
-    for k, (key, label) in enumerate([("u", u_label), ("s", "s (m)"), ("omega", "omega (rad/s)")]):
+    s_label = "s (rad)" if sc["object"]["type"] == "ellipse" else "s (m)"
+    for k, (key, label) in enumerate([("u", u_label), ("s", s_label), ("omega", "omega (rad/s)")]):
         a = fig.add_subplot(gs[k, 1])
         a.plot(traj.t, getattr(traj, key), lw=1.2)
         a.set_ylabel(label)
