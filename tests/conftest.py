@@ -31,6 +31,16 @@ def scenario(**changes):
     return d
 
 
+@pytest.fixture(scope="module")
+def ps():
+    """The library under test: a failed import fails the test, never skips it."""
+    try:
+        import pushsense
+    except ImportError as exc:
+        pytest.fail(f"pushsense is not importable: {exc}")
+    return pushsense
+
+
 @pytest.fixture
 def base():
     return scenario()

@@ -33,15 +33,6 @@ SETTINGS = settings(max_examples=50, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
 
-@pytest.fixture(scope="module")
-def ps():
-    try:
-        import pushsense
-    except ImportError as exc:  # the library is the thing under test: fail, do not skip
-        pytest.fail(f"pushsense is not importable: {exc}")
-    return pushsense
-
-
 def _measure(obj, got, ref):
     sh = make_shape(obj)
     I1, I2 = got

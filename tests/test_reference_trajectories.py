@@ -35,15 +35,6 @@ CASES = [(pair, mu, moving) for pair in PAIRS for mu in (0.0, 0.3) for moving in
 IDS = [f"{p}-mu{mu}-{'moving' if mv else 'rest'}" for p, mu, mv in CASES]
 
 
-@pytest.fixture(scope="module")
-def ps():
-    try:
-        import pushsense
-    except ImportError as exc:  # the library is the thing under test: fail, do not skip
-        pytest.fail(f"pushsense is not importable: {exc}")
-    return pushsense
-
-
 @functools.lru_cache(maxsize=None)
 def _reference(pair, mu, moving):
     return reference_simulate(scenario(pair, mu, moving))

@@ -67,21 +67,6 @@ impl Finger {
         }
     }
 
-    /// Whether the sensor reading is an angle (wrapped to (-pi, pi]).
-    pub fn u_is_angle(&self) -> bool {
-        !matches!(self, Finger::Line { .. })
-    }
-
-    /// The largest distance of the boundary from the reference point
-    /// (infinite for a line).
-    pub fn extent(&self) -> f64 {
-        match *self {
-            Finger::Disk { radius } => radius,
-            Finger::Ellipse { a, b, .. } => a.max(b),
-            Finger::Line { .. } => f64::INFINITY,
-        }
-    }
-
     /// Signed clearance of a segment `[p, q]` (finger frame) from a disk or
     /// ellipse finger, in the finger's normalised frame (the ellipse mapped to
     /// the unit disk): it has the sign of the true gap and vanishes exactly at

@@ -1,22 +1,10 @@
-//! Contact geometry: the object pose implied by a contact, the state from
-//! the contract's contact coordinates, and the residuals of keeping contact.
+//! Contact geometry: the object pose implied by a contact, and the state
+//! from the contract's contact coordinates.
 
-use super::idx::*;
 use super::NSTATE;
 use crate::geometry::{Curve, Finger, Object};
-use crate::{cross, perp, rotate, Error, Result, Vec2};
+use crate::{perp, rotate, Error, Result, Vec2};
 use std::f64::consts::PI;
-
-/// Quantities at the contact for a state.
-#[derive(Clone, Copy, Debug)]
-pub struct ContactGeometry {
-    /// Unit finger tangent (counter-clockwise) and outward normal at the contact:
-    /// the contact force on the object acts along `n`.
-    pub t: Vec2,
-    pub n: Vec2,
-    /// Contact point relative to the object's centroid, world axes (`R beta`).
-    pub r: Vec2,
-}
 
 /// Orientation making the object's tangent `beta'(s)` antiparallel to the
 /// finger's `alpha'(u)` (eq 6: opposite normals).
@@ -54,17 +42,4 @@ pub fn initial_state(
         return Err(Error::invalid("contact", "does not define a finite initial state"));
     }
     Ok(y)
-}
-
-/// `(gap, tangency)`: the distance between the finger's and the object's
-/// contact points, and the sine of the angle between their tangents' lines,
-/// both zero while contact is kept.
-pub fn residuals(finger: &Finger, object: &Object, edge: usize, y: &[f64; NSTATE], finger_pos: Vec2) -> Result<(f64, f64)> {
-    let fl = finger.local(y[U]);
-    let bl = object.feature(edge)?.local(y[S]);
-    let pos = Vec2::new(y[X], y[Y]);
-    let gap = (finger_pos + fl.p - pos - rotate(y[THETA], bl.p)).norm();
-    let tb = rotate(y[THETA], bl.d1);
-    let tangency = cross(fl.d1.normalize(), tb.normalize());
-    Ok((gap, tangency))
 }

@@ -66,14 +66,6 @@ impl<'a> Pusher<'a> {
         self.fast.is_some()
     }
 
-    /// Unit finger tangent and outward normal (the force direction) and the
-    /// contact point relative to the centroid (`R beta`), at state `y`.
-    pub fn geometry(&self, y: &[f64; NSTATE]) -> super::ContactGeometry {
-        let fl = self.finger.local(y[U]);
-        let t = fl.d1.normalize();
-        super::ContactGeometry { t, n: Vec2::new(t.y, -t.x), r: rotate(y[THETA], self.feature.local(y[S]).p) }
-    }
-
     /// State derivatives at `y` for finger velocity `vf` and acceleration `af`.
     /// At rest (`v = 0`, `omega = 0`) the friction direction is that of the
     /// unknown accelerations, solved by [`initial_motion::solve`] (19)-(21).

@@ -4,14 +4,15 @@
 //! finger's boundary parameter at the contact, the object's (edge `s` or
 //! ellipse angle), the object's world pose and velocities. `u` and `s` follow
 //! the contact kinematics (7)-(8); the pose follows the velocities, so the
-//! gap and tangency residuals measure how well the two stay consistent.
+//! drift between the integrated pose and the contact's measures how well the
+//! two stay consistent (`Stats::max_drift`).
 
 pub mod contact;
 pub mod dynamics;
 pub mod finger_motion;
 pub mod initial_motion;
 
-pub use contact::{initial_state, residuals, ContactGeometry};
+pub use contact::initial_state;
 pub use dynamics::{Pusher, Rates};
 pub use finger_motion::FingerMotion;
 
