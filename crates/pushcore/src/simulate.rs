@@ -216,6 +216,19 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
 /// set up (the object overlapping the finger elsewhere, say); numerical
 /// failures come back as a trajectory with `status == -1`.
 pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
+    simulate_at(sc, &sc.sample_times())
+}
+
+/// As [`simulate`], sampled at `sample_times` (ascending, within
+/// `[0, duration]`) instead of the scenario's `sample_rate`. Used by the
+/// observers, which need the state at the reading times only.
+pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
+    if let Some(w) = sample_times.windows(2).position(|w| !(w[0] <= w[1])) {
+        return Err(Error::invalid("sample_times", format!("must be ascending (entry {})", w + 1)));
+    }
+    if sample_times.first().is_some_and(|&t| !(t >= 0.0)) || sample_times.last().is_some_and(|&t| !(t <= sc.duration)) {
+        return Err(Error::invalid("sample_times", "must lie within [0, duration]"));
+    }
     let finger = &sc.finger;
     let object = &sc.object;
     let edge = sc.contact.edge;
@@ -243,7 +256,6 @@ pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
         _ => (Vec::new(), Vec::new()),
     };
     let range = pusher.feature.range();
-    let sample_times = sc.sample_times();
     let mut tr = Trajectory::default();
     let mut next_sample = 0usize;
     let mut t = 0.0;
