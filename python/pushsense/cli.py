@@ -43,6 +43,8 @@ def _simulate(args: argparse.Namespace) -> int:
         from .plot import plot_trajectory
 
         plot_trajectory(traj, sc, args.plot)
+    for w in traj.warnings:
+        print(f"pushsense: warning: {w}", file=sys.stderr)
     if not traj.success:
         print(f"pushsense: {traj.message}", file=sys.stderr)
         return 1

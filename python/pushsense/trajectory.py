@@ -47,7 +47,15 @@ class Trajectory:
     tangential_force: np.ndarray
     mode: np.ndarray
 
-    def __init__(self, arrays: Dict[str, Any], events: List[dict], status: int, message: str, stats: dict | None = None):
+    def __init__(
+        self,
+        arrays: Dict[str, Any],
+        events: List[dict],
+        status: int,
+        message: str,
+        stats: dict | None = None,
+        warnings: List[str] | None = None,
+    ):
         for k in ARRAYS:
             a = np.asarray(arrays[k])
             if k == "mode":
@@ -61,10 +69,11 @@ class Trajectory:
         self.status = int(status)
         self.message = str(message)
         self.stats = dict(stats or {})
+        self.warnings = [str(w) for w in (warnings or [])]
 
     @classmethod
     def _from_core(cls, d: dict) -> "Trajectory":
-        return cls(d, d["events"], d["status"], d["message"], d.get("stats"))
+        return cls(d, d["events"], d["status"], d["message"], d.get("stats"), d.get("warnings"))
 
     @property
     def success(self) -> bool:
@@ -82,7 +91,7 @@ class Trajectory:
     def to_dict(self) -> dict:
         """Plain JSON-able data."""
         d: Dict[str, Any] = {k: getattr(self, k).tolist() for k in ARRAYS}
-        d.update(events=self.events, status=self.status, success=self.success, message=self.message, stats=self.stats)
+        d.update(events=self.events, status=self.status, success=self.success, message=self.message, stats=self.stats, warnings=self.warnings)
         return d
 
     def to_json(self) -> str:
@@ -97,7 +106,8 @@ class Trajectory:
             p.write_text(self.to_json() + "\n", encoding="utf-8")
         elif suffix == ".csv":
             buf = io.StringIO()
-            buf.write("# " + json.dumps({"events": self.events, "status": self.status, "message": self.message}) + "\n")
+            head = {"events": self.events, "status": self.status, "message": self.message, "warnings": self.warnings}
+            buf.write("# " + json.dumps(head) + "\n")
             w = csv.writer(buf, lineterminator="\n")
             w.writerow(ARRAYS)
             cols = [getattr(self, k) for k in ARRAYS]
@@ -111,6 +121,7 @@ class Trajectory:
                 events=np.array(json.dumps(self.events)),
                 status=np.array(self.status),
                 message=np.array(self.message),
+                warnings=np.array(json.dumps(self.warnings)),
             )
         else:
             raise ValueError(f"output: unknown suffix {suffix!r}; use .json, .csv or .npz")
@@ -121,6 +132,7 @@ class Trajectory:
         p = Path(path)
         if p.suffix.lower() == ".npz":
             z = np.load(p)
-            return cls({k: z[k] for k in ARRAYS}, json.loads(str(z["events"])), int(z["status"]), str(z["message"]))
+            warnings = json.loads(str(z["warnings"])) if "warnings" in z.files else []
+            return cls({k: z[k] for k in ARRAYS}, json.loads(str(z["events"])), int(z["status"]), str(z["message"]), None, warnings)
         d = json.loads(p.read_text(encoding="utf-8"))
-        return cls(d, d["events"], d["status"], d["message"], d.get("stats"))
+        return cls(d, d["events"], d["status"], d["message"], d.get("stats"), d.get("warnings"))

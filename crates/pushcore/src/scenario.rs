@@ -135,12 +135,6 @@ impl Scenario {
         nonneg(&top.path("support_friction"), support_friction)?;
         let contact_friction = top.opt_num("contact_friction")?.unwrap_or(0.0);
         nonneg(&top.path("contact_friction"), contact_friction)?;
-        if contact_friction > 0.0 {
-            return Err(Error::invalid(
-                "contact_friction",
-                "finger-object friction (rolling and sliding contact) is not implemented yet; use 0",
-            ));
-        }
         let gravity = top.opt_num("gravity")?.unwrap_or(9.81);
         nonneg(&top.path("gravity"), gravity)?;
 

@@ -7,6 +7,7 @@ use crate::mechanics::contact::contact_orientation;
 use crate::integrate::{integrate_segment, OdeSystem};
 use crate::mechanics::finger_motion::Piece;
 use crate::mechanics::idx::*;
+use crate::mechanics::contact_friction::{remove_slip, ContactMode, ZERO_SLIP};
 use crate::mechanics::{initial_state, FingerMotion, Pusher, Rates, NSTATE};
 use crate::scenario::{DynamicsPath, Scenario};
 use crate::{rotate, Error, Result, Vec2};
@@ -20,6 +21,14 @@ pub enum Mode {
 }
 
 impl Mode {
+    pub fn of(m: ContactMode) -> Mode {
+        match m {
+            ContactMode::Frictionless => Mode::Frictionless,
+            ContactMode::Rolling => Mode::Rolling,
+            ContactMode::Sliding { .. } => Mode::Sliding,
+        }
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             Mode::Frictionless => "frictionless",
@@ -65,6 +74,8 @@ pub struct Event {
     /// Contract contact coordinates at the event.
     pub u: f64,
     pub s: f64,
+    /// For `mode_change`: the new mode.
+    pub mode: Option<Mode>,
 }
 
 /// Integration statistics.
@@ -103,6 +114,9 @@ pub struct Trajectory {
     /// 0: reached `duration`; 1: stopped by an event; -1: integration failed.
     pub status: i32,
     pub message: String,
+    /// Conditions worth a user's attention that did not stop the run (the
+    /// Theorem 8 case of an unobservable sliding contact).
+    pub warnings: Vec<String>,
     pub stats: Stats,
 }
 
@@ -124,6 +138,12 @@ const EV_START_VERTEX: usize = 1;
 const EV_END_VERTEX: usize = 2;
 const EV_SECOND: usize = 3;
 const EV_REST: usize = 4;
+/// Rolling: the force reaches the cone edge; sliding: the slip reaches zero.
+const EV_MODE: usize = 5;
+/// Mode changes closer together than this (s), several in a row, mean that
+/// no mode is consistent: the run stops with a message instead of chattering.
+const CHATTER_WINDOW: f64 = 1e-9;
+const CHATTER_COUNT: usize = 4;
 
 /// Below this speed (m/s, rotation counted at the object's radius) a
 /// decelerating object is taken to have stopped. Friction makes the
@@ -146,6 +166,10 @@ struct PushSystem<'a> {
     range: Option<(f64, f64)>,
     /// The rest event is inactive before this time.
     armed_after: f64,
+    mode: ContactMode,
+    /// A sliding run that starts from zero slip: its slip event is inactive
+    /// at this time (the slip is zero there by construction).
+    slip_from: f64,
     last: Option<(f64, [f64; NSTATE], Rates)>,
 }
 
@@ -157,7 +181,7 @@ impl PushSystem<'_> {
             }
         }
         let (_, vf, af) = self.piece.at(t);
-        let r = self.pusher.rates(y, vf, af)?;
+        let r = self.pusher.rates(y, vf, af, self.mode)?;
         self.last = Some((t, *y, r));
         Ok(r)
     }
@@ -187,17 +211,29 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
     }
 
     fn n_events(&self) -> usize {
-        5
+        6
     }
 
     fn events(&mut self, t: f64, y: &[f64; NSTATE], out: &mut [f64]) {
         // A failed evaluation shows as a break: the integrator then stops on
         // it and the rhs reports the failure.
-        out[EV_BREAK] = match self.rates(t, y) {
+        let rates = self.rates(t, y);
+        out[EV_BREAK] = match rates {
             // Resting contact with no push is not a break.
             Ok(r) if at_rest(y) && r.lambda == 0.0 => 1.0,
             Ok(r) => r.lambda,
             Err(_) => -1.0,
+        };
+        out[EV_MODE] = match (self.mode, rates) {
+            (ContactMode::Frictionless, _) | (_, Err(_)) => 1.0,
+            // Resting contact with no push: no force, no cone to leave.
+            (ContactMode::Rolling, Ok(r)) if r.lambda == 0.0 && r.tau == 0.0 => 1.0,
+            (ContactMode::Rolling, Ok(r)) => self.pusher.mu_c * r.lambda - r.tau.abs(),
+            (ContactMode::Sliding { .. }, _) if t <= self.slip_from => 1.0,
+            (ContactMode::Sliding { sigma }, _) => {
+                let (_, vf, _) = self.piece.at(t);
+                -sigma * self.pusher.slip(y, vf)
+            }
         };
         let (lo, hi) = self.range.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
         out[EV_START_VERTEX] = if lo.is_finite() { y[S] - lo } else { 1.0 };
@@ -233,7 +269,7 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
     let object = &sc.object;
     let edge = sc.contact.edge;
     let fast = sc.dynamics == DynamicsPath::Auto;
-    let pusher = Pusher::new(finger, object, edge, sc.support_friction, sc.gravity, fast)?;
+    let pusher = Pusher::new(finger, object, edge, sc.support_friction, sc.gravity, fast)?.with_contact_friction(sc.contact_friction)?;
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
     let (omega0, vt0) = sc.object_velocity.unwrap_or((0.0, 0.0));
     let (pf0, vf0, _) = motion.at(0.0);
@@ -259,10 +295,29 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
     let mut tr = Trajectory::default();
     let mut next_sample = 0usize;
     let mut t = 0.0;
+    let mut mode: Option<ContactMode> = None;
+    let mut recent_changes: Vec<f64> = Vec::new();
+
+    macro_rules! fail {
+        ($t:expr, $e:expr) => {{
+            tr.status = -1;
+            tr.message = format!("integration failed at t = {:.9} s: {}", $t, $e);
+            return Ok(tr);
+        }};
+    }
 
     for (k, piece) in motion.pieces.iter().enumerate() {
-        let mut sys =
-            PushSystem { pusher: &pusher, piece: *piece, others: &others, vertices: &vertices, range, armed_after: 0.0, last: None };
+        let mut sys = PushSystem {
+            pusher: &pusher,
+            piece: *piece,
+            others: &others,
+            vertices: &vertices,
+            range,
+            armed_after: 0.0,
+            mode: mode.unwrap_or(ContactMode::Frictionless),
+            slip_from: f64::NEG_INFINITY,
+            last: None,
+        };
         if k == 0 && !others.is_empty() {
             let (c, j) = sys.second_clearance(0.0, &y);
             if c <= 0.0 {
@@ -272,21 +327,42 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
                 ));
             }
         }
+        // The mode at the start and wherever the finger's acceleration
+        // jumps (a rolling force can leave the cone there): decided afresh
+        // unless the contact slides with a real slip.
+        let (_, vf, af) = piece.at(piece.t0);
+        let redecide = match mode {
+            None => true,
+            Some(ContactMode::Frictionless) => false,
+            Some(ContactMode::Sliding { .. }) => pusher.slip(&y, vf).abs() <= ZERO_SLIP,
+            Some(ContactMode::Rolling) => true,
+        };
+        if redecide {
+            if pusher.mu_c > 0.0 && pusher.slip(&y, vf).abs() <= ZERO_SLIP {
+                remove_slip(&pusher, &mut y, vf);
+            }
+            let new = match pusher.mode_for_state(&y, vf, af) {
+                Ok((m, _)) => m,
+                Err(e) => fail!(piece.t0, e),
+            };
+            if mode.is_some_and(|m| m != new) {
+                tr.events.push(mode_event(sc, piece.t0, &y, new));
+            }
+            set_mode(&mut sys, &mut tr, new, piece.t0, &y, vf);
+            mode = Some(new);
+        }
         let last = k + 1 == motion.pieces.len();
         let hi = sample_times.partition_point(|&ts| if last { ts <= piece.t1 } else { ts <= piece.t1 * (1.0 + 1e-14) });
         // One piece may take several runs: the object can come to rest on
-        // the way (the rest event) and start again from rest.
+        // the way (the rest event) and start again from rest, and the contact
+        // mode can change.
         let mut t0 = piece.t0;
         loop {
             sys.armed_after = if at_rest(&y) { t0 + REST_ARMING } else { t0 };
             let times = &sample_times[next_sample.min(hi)..hi];
             let seg = match integrate_segment(&mut sys, &sc.method, t0, y, piece.t1, times) {
                 Ok(seg) => seg,
-                Err(e) => {
-                    tr.status = -1;
-                    tr.message = format!("integration failed at or after t = {t:.9} s: {e}");
-                    return Ok(tr);
-                }
+                Err(e) => fail!(t, format!("(or after) {e}")),
             };
             tr.stats.n_rhs += seg.n_rhs;
             tr.stats.n_steps += seg.n_steps;
@@ -297,34 +373,65 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
             next_sample += seg.samples.len();
             (t, y) = seg.end;
             let Some(ev) = seg.event else { break };
+            let (_, vf, af) = sys.piece.at(t);
             if ev.index == EV_REST {
                 // Friction has stopped the object (to REST_SPEED): it rests
                 // exactly, and either the finger pushes on from rest or it
                 // moves away (contact breaks).
                 (y[VX], y[VY], y[OMEGA]) = (0.0, 0.0, 0.0);
                 sys.last = None;
-                match sys.rates(t, &y) {
-                    Ok(r) if r.lambda >= 0.0 => {
+                match pusher.mode_for_state(&y, vf, af) {
+                    Ok((m, r)) if r.lambda >= 0.0 => {
+                        if m != sys.mode {
+                            tr.events.push(mode_event(sc, t, &y, m));
+                        }
+                        set_mode(&mut sys, &mut tr, m, t, &y, vf);
+                        mode = Some(m);
                         t0 = t;
                         continue;
                     }
-                    Ok(_) => {
-                        return Ok(stop(tr, sc, EventKind::ContactBreak, t, &y, None));
-                    }
-                    Err(e) => {
-                        tr.status = -1;
-                        tr.message = format!("integration failed at t = {t:.9} s: {e}");
-                        return Ok(tr);
-                    }
+                    Ok(_) => return Ok(stop(tr, sc, EventKind::ContactBreak, t, &y, None)),
+                    Err(e) => fail!(t, e),
                 }
+            }
+            if ev.index == EV_MODE {
+                let new = match sys.mode {
+                    ContactMode::Rolling => match sys.rates(t, &y) {
+                        Ok(r) => ContactMode::Sliding { sigma: r.tau.signum() },
+                        Err(e) => fail!(t, e),
+                    },
+                    _ => {
+                        // The slip reached zero (to the event tolerance).
+                        remove_slip(&pusher, &mut y, vf);
+                        match pusher.resolve_mode(&y, vf, af) {
+                            // Sliding on, the same way, across zero slip is
+                            // not consistent: a tie, which goes to rolling.
+                            Ok((m, _)) if m == sys.mode => ContactMode::Rolling,
+                            Ok((m, _)) => m,
+                            Err(e) => fail!(t, e),
+                        }
+                    }
+                };
+                recent_changes.push(t);
+                if recent_changes.len() >= CHATTER_COUNT && t - recent_changes[recent_changes.len() - CHATTER_COUNT] <= CHATTER_WINDOW {
+                    tr.status = -1;
+                    tr.message = format!(
+                        "the contact mode chatters at t = {t:.9} s: neither rolling nor sliding is consistent \
+                         (a Painleve-type case of contact friction)"
+                    );
+                    return Ok(tr);
+                }
+                tr.events.push(mode_event(sc, t, &y, new));
+                set_mode(&mut sys, &mut tr, new, t, &y, vf);
+                mode = Some(new);
+                t0 = t;
+                continue;
             }
             let (kind, feature) = match ev.index {
                 EV_BREAK => {
                     // A failed evaluation at the event shows as a break; say so.
                     if let Err(e) = sys.rates(t, &y) {
-                        tr.status = -1;
-                        tr.message = format!("integration failed at t = {t:.9} s: {e}");
-                        return Ok(tr);
+                        fail!(t, e);
                     }
                     (EventKind::ContactBreak, None)
                 }
@@ -339,6 +446,31 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
     tr.status = 0;
     tr.message = "the push reached its duration".into();
     Ok(tr)
+}
+
+/// Enter `mode` at time `t`: a sliding run that starts from zero slip does
+/// not test its slip event at `t`; the first sliding on an edge where
+/// Theorem 8's observability fails is reported.
+fn set_mode(sys: &mut PushSystem, tr: &mut Trajectory, mode: ContactMode, t: f64, y: &[f64; NSTATE], vf: Vec2) {
+    sys.mode = mode;
+    sys.last = None;
+    sys.slip_from = if mode.is_sliding() && sys.pusher.slip(y, vf).abs() <= ZERO_SLIP { t } else { f64::NEG_INFINITY };
+    if mode.is_sliding() && sys.pusher.theorem8_distance().is_some_and(|d| d <= THEOREM8_TOL) && tr.warnings.is_empty() {
+        tr.warnings.push(format!(
+            "sliding from t = {t:.6} s with tan(phi) = mu_c = (r + h)/rho for the contact edge: \
+             by Theorem 8 the pose is not locally observable from the contact while it slides"
+        ));
+    }
+}
+
+/// `|mu_c - (r+h)/rho|` relative to `(r+h)/rho` below which Theorem 8's
+/// degenerate case is reported.
+const THEOREM8_TOL: f64 = 1e-6;
+
+fn mode_event(sc: &Scenario, t: f64, y: &[f64; NSTATE], mode: ContactMode) -> Event {
+    let mut e = event(sc, EventKind::ModeChange, t, y, None);
+    e.mode = Some(Mode::of(mode));
+    e
 }
 
 fn stop(mut tr: Trajectory, sc: &Scenario, kind: EventKind, t: f64, y: &[f64; NSTATE], feature: Option<usize>) -> Trajectory {
@@ -364,12 +496,12 @@ fn edge_out(sc: &Scenario) -> Option<usize> {
 }
 
 fn event(sc: &Scenario, kind: EventKind, t: f64, y: &[f64; NSTATE], feature: Option<usize>) -> Event {
-    Event { t, kind, edge: edge_out(sc), feature, u: sc.finger.sensor_u(y[U]), s: y[S] }
+    Event { t, kind, edge: edge_out(sc), feature, u: sc.finger.sensor_u(y[U]), s: y[S], mode: None }
 }
 
 fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: &[f64; NSTATE], sc: &Scenario) -> Result<()> {
     let (pf, _, _) = sys.piece.at(t);
-    let lambda = sys.rates(t, y).map(|r| r.lambda).unwrap_or(f64::NAN);
+    let (lambda, tau) = sys.rates(t, y).map(|r| (r.lambda, r.tau)).unwrap_or((f64::NAN, f64::NAN));
     // The pose implied by the contact (eq 6 and the coincidence of the
     // contact points), on the integrated orientation's branch.
     let fl = sc.finger.local(y[U]);
@@ -391,7 +523,7 @@ fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: &[f64; NSTA
     tr.finger_x.push(pf.x);
     tr.finger_y.push(pf.y);
     tr.normal_force.push(if lambda.is_finite() { lambda * sc.object.mass.mass } else { 0.0 });
-    tr.tangential_force.push(0.0);
-    tr.mode.push(Mode::Frictionless);
+    tr.tangential_force.push(if tau.is_finite() { tau * sc.object.mass.mass } else { 0.0 });
+    tr.mode.push(Mode::of(sys.mode));
     Ok(())
 }

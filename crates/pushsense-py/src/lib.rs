@@ -144,11 +144,15 @@ fn trajectory_dict<'py>(py: Python<'py>, tr: &Trajectory) -> PyResult<Bound<'py,
         }
         ed.set_item("u", e.u)?;
         ed.set_item("s", e.s)?;
+        if let Some(m) = e.mode {
+            ed.set_item("mode", m.as_str())?;
+        }
         events.append(ed)?;
     }
     d.set_item("events", events)?;
     d.set_item("status", tr.status)?;
     d.set_item("message", &tr.message)?;
+    d.set_item("warnings", &tr.warnings)?;
     let st = PyDict::new(py);
     st.set_item("n_rhs", tr.stats.n_rhs)?;
     st.set_item("n_steps", tr.stats.n_steps)?;

@@ -12,7 +12,20 @@
 //! is `|alpha'| (1 + a^2/rho^2)` with `a` the tangential offset of the contact
 //! from the centroid: never zero, so `beta'.beta = 0` needs no special case.
 //! Eliminating `lambda` again gives back (9)-(10) (checked in the tests).
+//!
+//! Contact friction (Section 5) keeps this form: the contact force per unit
+//! mass is `F = lambda n + tau t` (`n` the unit normal into the object, `t`
+//! the unit finger tangent `alpha'/|alpha'|`).
+//! - Sliding (44): `tau = sigma mu_c lambda`, one unknown as before; its
+//!   coefficient `|alpha'| (1 + (b^2 - sigma mu_c a b)/rho^2)` (`a`, `b` the
+//!   normal and tangential offsets of the contact from the centroid) can
+//!   vanish: the Painleve inconsistency, reported as an error.
+//! - Rolling (34): `tau` is a second unknown, fixed by the time derivative of
+//!   the no-slip condition `alpha' . w = 0` (`w` the slip velocity of the
+//!   object's material point). The 2x2 system is the contact's inverse
+//!   inertia (a Delassus matrix), positive definite, so always solvable.
 
+use super::contact_friction::ContactMode;
 use super::idx::*;
 use super::initial_motion;
 use super::NSTATE;
@@ -27,6 +40,9 @@ pub struct Rates {
     /// Normal contact force per unit object mass (m/s^2); negative means the
     /// finger would have to pull, so contact breaks (inequality (5)).
     pub lambda: f64,
+    /// Tangential contact force per unit object mass (m/s^2) along the unit
+    /// finger tangent `alpha'/|alpha'|`; zero without contact friction.
+    pub tau: f64,
 }
 
 /// A finger pushing one feature of an object, with support friction `mu`
@@ -37,6 +53,8 @@ pub struct Pusher<'a> {
     pub object: &'a Object,
     pub feature: Feature<'a>,
     pub edge: usize,
+    /// Contact friction coefficient `mu_c`.
+    pub mu_c: f64,
     /// `mu g / A`: support friction per unit mass per unit area.
     k: f64,
     rho2: f64,
@@ -51,7 +69,8 @@ struct DiskEdge {
 }
 
 impl<'a> Pusher<'a> {
-    /// `fast_path`: use (24) when the finger is a disk and the object a polygon.
+    /// `fast_path`: use (24) and (42) when the finger is a disk and the object
+    /// a polygon. Contact friction is off; see [`Pusher::with_contact_friction`].
     pub fn new(finger: &'a Finger, object: &'a Object, edge: usize, mu: f64, g: f64, fast_path: bool) -> Result<Self> {
         let feature = object.feature(edge)?;
         let fast = match (finger, &object.shape, fast_path) {
@@ -59,7 +78,26 @@ impl<'a> Pusher<'a> {
             _ => None,
         };
         let mp = object.mass;
-        Ok(Pusher { finger, object, feature, edge, k: mu * g / mp.area, rho2: mp.rho * mp.rho, fast })
+        Ok(Pusher { finger, object, feature, edge, mu_c: 0.0, k: mu * g / mp.area, rho2: mp.rho * mp.rho, fast })
+    }
+
+    /// The same pusher with contact friction coefficient `mu_c >= 0`.
+    pub fn with_contact_friction(mut self, mu_c: f64) -> Result<Self> {
+        if !(mu_c.is_finite() && mu_c >= 0.0) {
+            return Err(Error::invalid("contact_friction", format!("must be finite and >= 0, got {mu_c}")));
+        }
+        self.mu_c = mu_c;
+        Ok(self)
+    }
+
+    /// `rho^2`, the squared radius of gyration about the centroid.
+    pub fn rho2(&self) -> f64 {
+        self.rho2
+    }
+
+    /// `(r, h)` of the disk-polygon fast path, if it applies.
+    pub fn disk_edge(&self) -> Option<(f64, f64)> {
+        self.fast.map(|de| (de.r, de.h))
     }
 
     pub fn uses_fast_path(&self) -> bool {
@@ -69,19 +107,21 @@ impl<'a> Pusher<'a> {
     /// State derivatives at `y` for finger velocity `vf` and acceleration `af`.
     /// At rest (`v = 0`, `omega = 0`) the friction direction is that of the
     /// unknown accelerations, solved by [`initial_motion::solve`] (19)-(21).
-    pub fn rates(&self, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<Rates> {
+    pub fn rates(&self, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode: ContactMode) -> Result<Rates> {
         let v = Vec2::new(y[VX], y[VY]);
         let omega = y[OMEGA];
         let at_rest = v.norm() + omega.abs() * self.object.radius() == 0.0;
         let r = if at_rest {
-            let fr = initial_motion::friction_at_rest(self, y, vf, af)?;
-            self.rates_general(y, vf, af, Some(fr))?
-        } else if let Some(de) = self.fast {
-            self.rates_disk_polygon(de, y, vf, af)
+            let fr = initial_motion::friction_at_rest(self, y, vf, af, mode)?;
+            self.rates_general(y, vf, af, Some(fr), mode)?
         } else {
-            self.rates_general(y, vf, af, None)?
+            match (self.fast, mode) {
+                (Some(de), ContactMode::Frictionless) => self.rates_disk_polygon(de, y, vf, af),
+                (Some(de), ContactMode::Rolling) => self.rates_disk_polygon_rolling(de, y, vf, af),
+                _ => self.rates_general(y, vf, af, None, mode)?,
+            }
         };
-        if r.dy.iter().all(|x| x.is_finite()) && r.lambda.is_finite() {
+        if r.dy.iter().all(|x| x.is_finite()) && r.lambda.is_finite() && r.tau.is_finite() {
             Ok(r)
         } else {
             Err(Error::Numerical(format!("non-finite state derivative at state {y:?}")))
@@ -109,9 +149,25 @@ impl<'a> Pusher<'a> {
         (rotate(theta, fi.i1) * self.k, fi.i2 * self.k / self.rho2)
     }
 
+    /// Slip velocity `t . w` (m/s) of the object's material point at the
+    /// contact relative to the finger, along the unit finger tangent `t`.
+    pub fn slip(&self, y: &[f64; NSTATE], vf: Vec2) -> f64 {
+        let fl = self.finger.local(y[U]);
+        let rb = rotate(y[THETA], self.feature.local(y[S]).p);
+        let w = Vec2::new(y[VX], y[VY]) + perp(rb) * y[OMEGA] - vf;
+        fl.d1.dot(&w) / fl.d1.norm()
+    }
+
     /// The general system. `friction` overrides the friction terms (used by
     /// the initial-motion solver, where they depend on the accelerations).
-    pub fn rates_general(&self, y: &[f64; NSTATE], vf: Vec2, af: Vec2, friction: Option<(Vec2, f64)>) -> Result<Rates> {
+    pub fn rates_general(
+        &self,
+        y: &[f64; NSTATE],
+        vf: Vec2,
+        af: Vec2,
+        friction: Option<(Vec2, f64)>,
+        mode: ContactMode,
+    ) -> Result<Rates> {
         let fl = self.finger.local(y[U]);
         let bl = self.feature.local(y[S]);
         let (th, omega) = (y[THETA], y[OMEGA]);
@@ -130,15 +186,52 @@ impl<'a> Pusher<'a> {
         let (f1, f2) = friction.unwrap_or_else(|| self.friction_terms(th, v, omega));
         let a1n = a1.norm();
         let n = Vec2::new(a1.y, -a1.x) / a1n;
+        let t = a1 / a1n;
         let a1rb = a1.dot(&rb);
-        let torque_arm = cross(rb, n) / self.rho2;
-        let lambda = (kk - cross(a1, f1) - a1rb * f2) / (a1n - a1rb * torque_arm);
-        let vdot = n * lambda - f1;
-        let wdot = lambda * torque_arm - f2;
+        // Normal equation (13) with F = lambda n + tau t:
+        //   cn lambda + ct tau = bn, the coefficients per unit force.
+        let coef_n = |d: Vec2| -cross(a1, d) - a1rb * cross(rb, d) / self.rho2;
+        let bn = kk - cross(a1, f1) - a1rb * f2;
+        let (lambda, tau) = match mode {
+            ContactMode::Frictionless => (bn / coef_n(n), 0.0),
+            ContactMode::Sliding { sigma } => {
+                let c = coef_n(n + t * (sigma * self.mu_c));
+                // The frictionless coefficient is >= |alpha'|; a small one
+                // means the sliding hypothesis has no (or no unique) solution.
+                if c <= PAINLEVE_TOL * a1n {
+                    return Err(Error::Numerical(format!(
+                        "sliding contact is inconsistent (Painleve): the normal force coefficient \
+                         1 + (b^2 - sigma mu_c a b)/rho^2 = {:.3e} is not positive at s = {}",
+                        c / a1n,
+                        y[S]
+                    )));
+                }
+                let lambda = bn / c;
+                (lambda, sigma * self.mu_c * lambda)
+            }
+            ContactMode::Rolling => {
+                // d/dt (alpha'.w) = 0 with w_dot = v_dot + omega_dot perp(R beta)
+                //   - omega^2 R beta + omega s_dot perp(R beta') - a_F.
+                let p = a1.dot(&perp(rb));
+                let coef_t = |d: Vec2| a1.dot(&d) + p * cross(rb, d) / self.rho2;
+                let bt = a1.dot(&(rb * (omega * omega) - perp(rb1) * (omega * sdot) + af)) - udot * a2.dot(&w)
+                    + a1.dot(&f1)
+                    + p * f2;
+                let m = nalgebra::Matrix2::new(coef_n(n), coef_n(t), coef_t(n), coef_t(t));
+                let sol = m
+                    .lu()
+                    .solve(&nalgebra::Vector2::new(bn, bt))
+                    .ok_or_else(|| Error::Numerical("rolling contact: singular contact inertia".into()))?;
+                (sol[0], sol[1])
+            }
+        };
+        let force = n * lambda + t * tau;
+        let vdot = force - f1;
+        let wdot = cross(rb, force) / self.rho2 - f2;
         let mut dy = [0.0; NSTATE];
         (dy[U], dy[S], dy[THETA], dy[X], dy[Y]) = (udot, sdot, omega, v.x, v.y);
         (dy[OMEGA], dy[VX], dy[VY]) = (wdot, vdot.x, vdot.y);
-        Ok(Rates { dy, lambda })
+        Ok(Rates { dy, lambda, tau })
     }
 
     /// The disk-polygon system (24) with (25) `Gamma = s R I1 + I2 N`, `u` the
@@ -165,9 +258,42 @@ impl<'a> Pusher<'a> {
         let mut dy = [0.0; NSTATE];
         (dy[U], dy[S], dy[THETA], dy[X], dy[Y]) = (omega, tv - omega * rh, omega, v.x, v.y);
         (dy[OMEGA], dy[VX], dy[VY]) = (wdot, vdot.x, vdot.y);
-        Rates { dy, lambda }
+        Rates { dy, lambda, tau: 0.0 }
+    }
+
+    /// The disk-polygon system under rolling contact (42) with (38)'s
+    /// friction term `(mu g/A) int R(beta - p) x vhat_p dp
+    /// = R beta x (k R I1) - k I2`, `R beta = h N - s T` (41); then `v_dot`
+    /// from the derivative (39) of the no-slip condition, with the state's
+    /// `s_dot`. The contact force follows from Newton's law.
+    fn rates_disk_polygon_rolling(&self, de: DiskEdge, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Rates {
+        let (u, s, th, omega) = (y[U], y[S], y[THETA], y[OMEGA]);
+        let v = Vec2::new(y[VX], y[VY]);
+        let (su, cu) = u.sin_cos();
+        let t = Vec2::new(-su, cu);
+        let nn = Vec2::new(-cu, -su);
+        let rh = de.r + de.h;
+        let sdot = t.dot(&(v - vf)) - omega * rh;
+        let (f1, i2k) = self.friction_terms(th, v, omega);
+        let rb = nn * de.h - t * s;
+        let d = s * s + de.h * de.h + self.rho2;
+        let friction = cross(rb, f1) - i2k * self.rho2;
+        let wdot = (de.r * s * omega * omega + friction - de.h * af.dot(&t) - s * af.dot(&nn)) / d;
+        // (39): a_F = v_dot + omega_dot perp(R beta) - omega^2 R beta
+        //   + omega s_dot perp(R beta'), with R beta' = -T and perp(T) = N.
+        let vdot = af - perp(rb) * wdot + rb * (omega * omega) + nn * (omega * sdot);
+        let force = vdot + f1;
+        let mut dy = [0.0; NSTATE];
+        (dy[U], dy[S], dy[THETA], dy[X], dy[Y]) = (omega, sdot, omega, v.x, v.y);
+        (dy[OMEGA], dy[VX], dy[VY]) = (wdot, vdot.x, vdot.y);
+        Rates { dy, lambda: -nn.dot(&force), tau: t.dot(&force) }
     }
 }
+
+/// A sliding normal-force coefficient below this fraction of the
+/// frictionless one (which is >= 1 in these units) counts as the Painleve
+/// inconsistency: the force needed would exceed 1e9 times the frictionless one.
+const PAINLEVE_TOL: f64 = 1e-9;
 
 /// (7)-(8): `(u_dot, s_dot)` from the finger's `alpha', alpha''`, the
 /// object's `R beta', R beta''` and the relative velocity
@@ -189,45 +315,7 @@ mod tests {
     use crate::geometry::object::Feature;
     use crate::mechanics::initial_state;
 
-    /// A small deterministic generator (tests only).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn range(&mut self, a: f64, b: f64) -> f64 {
-            a + (b - a) * self.next()
-        }
-    }
-
-    fn heptagon() -> Object {
-        let r = [0.03, 0.034, 0.028, 0.036, 0.03, 0.026, 0.033];
-        let v: Vec<Vec2> = (0..7)
-            .map(|k| {
-                let a = 2.0 * std::f64::consts::PI * k as f64 / 7.0 + 0.2;
-                Vec2::new(r[k] * a.cos(), r[k] * a.sin())
-            })
-            .collect();
-        Object::polygon(&v, 0.1).unwrap()
-    }
-
-    fn random_state(rng: &mut Lcg, f: &Finger, o: &Object, edge: usize) -> ([f64; NSTATE], Vec2, Vec2) {
-        let feat = o.feature(edge).unwrap();
-        let s = match feat.range() {
-            Some((lo, hi)) => rng.range(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)),
-            None => rng.range(-3.0, 3.0),
-        };
-        let vf = Vec2::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
-        let af = Vec2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
-        let y = initial_state(f, o, edge, s, rng.range(-3.0, 3.0), rng.range(-2.0, 2.0), rng.range(-0.05, 0.05), Vec2::new(0.01, -0.02), vf).unwrap();
-        (y, vf, af)
-    }
-
-    fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
-        let scale = a.iter().chain(b).map(|x| x.abs()).fold(1e-300, f64::max);
-        a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * scale)
-    }
+    use crate::mechanics::test_util::*;
 
     #[test]
     fn disk_polygon_fast_path_matches_general_system() {
@@ -241,7 +329,7 @@ mod tests {
                 let fast = Pusher::new(&f, &o, edge, mu, 9.81, true).unwrap();
                 let gen = Pusher::new(&f, &o, edge, mu, 9.81, false).unwrap();
                 assert!(fast.uses_fast_path() && !gen.uses_fast_path());
-                let (a, b) = (fast.rates(&y, vf, af).unwrap(), gen.rates(&y, vf, af).unwrap());
+                let (a, b) = (fast.rates(&y, vf, af, ContactMode::Frictionless).unwrap(), gen.rates(&y, vf, af, ContactMode::Frictionless).unwrap());
                 assert!(close(&a.dy, &b.dy, 1e-12), "mu {mu} edge {edge}: {:?} vs {:?}", a.dy, b.dy);
                 assert!((a.lambda - b.lambda).abs() <= 1e-12 * (a.lambda.abs() + 1.0));
             }
@@ -293,7 +381,7 @@ mod tests {
                     if bl.d1.dot(&bl.p).abs() < 0.05 * bl.d1.norm() * bl.p.norm() {
                         continue;
                     }
-                    let r = p.rates(&y, vf, af).unwrap();
+                    let r = p.rates(&y, vf, af, ContactMode::Frictionless).unwrap();
                     let (wdot, vdot) = paper_9_10(&p, &y, vf, af);
                     assert!(close(&[r.dy[OMEGA] * 0.03, r.dy[VX], r.dy[VY]], &[wdot * 0.03, vdot.x, vdot.y], 1e-10), "{:?} vs {wdot} {vdot:?}", r.dy);
                     checked += 1;
@@ -314,7 +402,7 @@ mod tests {
             let p = Pusher::new(&f, &o, 0, 0.3, 9.81, fast).unwrap();
             let at = |s: f64| {
                 let y = initial_state(&f, &o, 0, s, std::f64::consts::FRAC_PI_2, 0.0, 0.0, Vec2::zeros(), Vec2::new(0.0, 0.05)).unwrap();
-                p.rates(&y, Vec2::new(0.0, 0.05), Vec2::new(0.0, 0.3)).unwrap()
+                p.rates(&y, Vec2::new(0.0, 0.05), Vec2::new(0.0, 0.3), ContactMode::Frictionless).unwrap()
             };
             let r0 = at(0.0);
             assert!(r0.dy[OMEGA].abs() < 1e-12, "omega_dot {}", r0.dy[OMEGA]);
@@ -331,8 +419,8 @@ mod tests {
         let mut rng = Lcg(3);
         for _ in 0..20 {
             let (y, vf, af) = random_state(&mut rng, &f, &o1, 0);
-            let r1 = Pusher::new(&f, &o1, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af).unwrap();
-            let r2 = Pusher::new(&f, &o2, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af).unwrap();
+            let r1 = Pusher::new(&f, &o1, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af, ContactMode::Frictionless).unwrap();
+            let r2 = Pusher::new(&f, &o2, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af, ContactMode::Frictionless).unwrap();
             assert_eq!(r1, r2);
         }
     }
@@ -348,21 +436,21 @@ mod tests {
                 let y = initial_state(&f, &o, edge, s, 1.2, 0.0, 0.0, Vec2::zeros(), Vec2::zeros()).unwrap();
                 let af = Vec2::new(1.2f64.cos(), 1.2f64.sin()) * 0.25;
                 let p = Pusher::new(&f, &o, edge, 0.3, 9.81, true).unwrap();
-                let r = p.rates(&y, Vec2::zeros(), af).unwrap();
+                let r = p.rates(&y, Vec2::zeros(), af, ContactMode::Frictionless).unwrap();
                 assert!(r.lambda > 0.0);
                 // Friction evaluated at the accelerations found reproduces them.
                 let fr = p.friction_terms(y[THETA], Vec2::new(r.dy[VX], r.dy[VY]), r.dy[OMEGA]);
-                let again = p.rates_general(&y, Vec2::zeros(), af, Some(fr)).unwrap();
+                let again = p.rates_general(&y, Vec2::zeros(), af, Some(fr), ContactMode::Frictionless).unwrap();
                 assert!(close(&again.dy, &r.dy, 1e-11), "{:?} vs {:?}", again.dy, r.dy);
                 // Just after the start, the velocity's friction equals it (continuity).
                 let eps = 1e-9;
                 let mut y2 = y;
                 (y2[VX], y2[VY], y2[OMEGA]) = (r.dy[VX] * eps, r.dy[VY] * eps, r.dy[OMEGA] * eps);
-                let r2 = p.rates(&y2, af * eps, af).unwrap();
+                let r2 = p.rates(&y2, af * eps, af, ContactMode::Frictionless).unwrap();
                 assert!(close(&r2.dy[5..], &r.dy[5..], 1e-6));
                 // And friction slows the start compared with no friction.
                 let p0 = Pusher::new(&f, &o, edge, 0.0, 9.81, true).unwrap();
-                let r0 = p0.rates(&y, Vec2::zeros(), af).unwrap();
+                let r0 = p0.rates(&y, Vec2::zeros(), af, ContactMode::Frictionless).unwrap();
                 assert!(r.lambda > r0.lambda);
             }
         }

@@ -11,6 +11,7 @@
 //! of the strictly convex Gauss function `1/2 q.M q + mu eta g ∫|a_p| dA`
 //! under the contact constraint.
 
+use super::contact_friction::ContactMode;
 use super::dynamics::Pusher;
 use super::idx::*;
 use super::NSTATE;
@@ -26,8 +27,8 @@ pub struct InitialMotion {
 
 /// The friction terms `((mu g/A) R I1, (mu g/(A rho^2)) I2)` at the start of
 /// motion from rest, for [`Pusher::rates_general`].
-pub fn friction_at_rest(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<(Vec2, f64)> {
-    let m = solve(p, y, vf, af)?;
+pub fn friction_at_rest(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode: ContactMode) -> Result<(Vec2, f64)> {
+    let m = solve(p, y, vf, af, mode)?;
     let len = p.object.radius();
     if m.v_dot.norm() + m.omega_dot.abs() * len == 0.0 {
         return Ok((Vec2::zeros(), 0.0));
@@ -35,18 +36,20 @@ pub fn friction_at_rest(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Re
     Ok(p.friction_terms(y[THETA], m.v_dot, m.omega_dot))
 }
 
-pub fn solve(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<InitialMotion> {
+/// The fixed point for the contact mode `mode` (the finger contact's force
+/// law: frictionless, rolling or sliding on one side of the cone).
+pub fn solve(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode: ContactMode) -> Result<InitialMotion> {
     let th = y[THETA];
     let len = p.object.radius();
     // G(q): accelerations when the friction acts against the field q.
     let g = |q: [f64; 3]| -> Result<([f64; 3], f64)> {
         let (vq, wq) = (Vec2::new(q[0], q[1]), q[2] / len);
         let fr = if vq.norm() + wq.abs() * len == 0.0 { (Vec2::zeros(), 0.0) } else { p.friction_terms(th, vq, wq) };
-        let r = p.rates_general(y, vf, af, Some(fr))?;
+        let r = p.rates_general(y, vf, af, Some(fr), mode)?;
         Ok(([r.dy[VX], r.dy[VY], r.dy[OMEGA] * len], r.lambda))
     };
     // Frictionless start; q is scaled so that all three entries are m/s^2.
-    let r0 = p.rates_general(y, vf, af, Some((Vec2::zeros(), 0.0)))?;
+    let r0 = p.rates_general(y, vf, af, Some((Vec2::zeros(), 0.0)), mode)?;
     let mut q = [r0.dy[VX], r0.dy[VY], r0.dy[OMEGA] * len];
     let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
     let scale = norm(q);

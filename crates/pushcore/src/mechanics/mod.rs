@@ -8,11 +8,15 @@
 //! two stay consistent (`Stats::max_drift`).
 
 pub mod contact;
+pub mod contact_friction;
 pub mod dynamics;
 pub mod finger_motion;
 pub mod initial_motion;
+#[cfg(test)]
+pub(crate) mod test_util;
 
 pub use contact::initial_state;
+pub use contact_friction::ContactMode;
 pub use dynamics::{Pusher, Rates};
 pub use finger_motion::FingerMotion;
 
