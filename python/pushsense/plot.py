@@ -30,6 +30,23 @@ def _finger_outline(finger: dict, size: float) -> np.ndarray:
     return np.array([-size * tan, size * tan])
 
 
+MODE_COLOURS = {"rolling": "tab:green", "sliding": "tab:orange"}
+
+
+def mode_spans(traj: Trajectory) -> list:
+    """`(t0, t1, mode)` intervals of constant contact mode, from the first
+    sample's mode and the `mode_change` events."""
+    if len(traj) == 0:
+        return []
+    spans, t0, mode = [], float(traj.t[0]), str(traj.mode[0])
+    for ev in traj.events:
+        if ev["kind"] == "mode_change":
+            spans.append((t0, float(ev["t"]), mode))
+            t0, mode = float(ev["t"]), str(ev["mode"])
+    spans.append((t0, float(traj.t[-1]), mode))
+    return [sp for sp in spans if sp[1] > sp[0] or len(spans) == 1]
+
+
 def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.PathLike], every: float = 0.1) -> None:
     """Writes the scene and the u, s, omega panels to `path` (PNG, PDF, SVG)."""
     import matplotlib
@@ -42,8 +59,14 @@ def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.Pa
     size = float(np.max(np.linalg.norm(outline, axis=1)))
     fo = _finger_outline(sc["finger"], 1.5 * size)
 
-    fig = plt.figure(figsize=(11, 6.5))
-    gs = fig.add_gridspec(3, 2, width_ratios=[1.25, 1.0])
+    mu_c = float(sc.get("contact_friction", 0.0))
+    panels = [("u", "u (rad)" if sc["finger"]["type"] != "line" else "u (m)"),
+              ("s", "s (rad)" if sc["object"]["type"] == "ellipse" else "s (m)"),
+              ("omega", "omega (rad/s)")]
+    if mu_c > 0:
+        panels.append(("force", "contact force (N)"))
+    fig = plt.figure(figsize=(11, 6.5 if mu_c == 0 else 8.0))
+    gs = fig.add_gridspec(len(panels), 2, width_ratios=[1.25, 1.0])
     ax = fig.add_subplot(gs[:, 0])
     n = len(traj)
     if n:
@@ -67,18 +90,32 @@ def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.Pa
     ax.set_title(f"{sc['finger']['type']} finger, {sc['object']['type']} object, every {every:g} s")
     ax.legend(loc="best", fontsize=8)
 
-    u_label = "u (rad)" if sc["finger"]["type"] != "line" else "u (m)"
-    s_label = "s (rad)" if sc["object"]["type"] == "ellipse" else "s (m)"
-    for k, (key, label) in enumerate([("u", u_label), ("s", s_label), ("omega", "omega (rad/s)")]):
+    spans = mode_spans(traj)
+    for k, (key, label) in enumerate(panels):
         a = fig.add_subplot(gs[k, 1])
-        a.plot(traj.t, getattr(traj, key), lw=1.2)
+        if key == "force":
+            a.plot(traj.t, traj.normal_force, lw=1.2, label="normal")
+            a.plot(traj.t, traj.tangential_force, lw=1.2, label="tangential")
+            a.plot(traj.t, mu_c * traj.normal_force, "k:", lw=0.8, label="cone edges")
+            a.plot(traj.t, -mu_c * traj.normal_force, "k:", lw=0.8)
+            a.legend(loc="best", fontsize=7)
+        else:
+            a.plot(traj.t, getattr(traj, key), lw=1.2)
         a.set_ylabel(label)
+        for t0, t1, mode in spans:
+            if mode in MODE_COLOURS:
+                a.axvspan(t0, t1, color=MODE_COLOURS[mode], alpha=0.25, lw=0, label=None)
         for ev in traj.events:
-            if ev["kind"] != "end":
+            if ev["kind"] not in ("end", "mode_change"):
                 a.axvline(ev["t"], color="r", lw=0.8, ls="--")
                 if k == 0:
                     a.annotate(ev["kind"], (ev["t"], a.get_ylim()[1]), fontsize=7, color="r", ha="right", va="top")
-        if k == 2:
+        if k == 0 and any(m in MODE_COLOURS for _, _, m in spans):
+            from matplotlib.patches import Patch
+
+            seen = sorted({m for _, _, m in spans if m in MODE_COLOURS})
+            a.legend(handles=[Patch(color=MODE_COLOURS[m], alpha=0.4, label=m) for m in seen], loc="best", fontsize=7)
+        if k == len(panels) - 1:
             a.set_xlabel("t (s)")
         a.grid(alpha=0.3)
     fig.suptitle(traj.message, fontsize=9)
