@@ -347,6 +347,51 @@ def bench_push(repeats, min_time):
 
 
 # ---------------------------------------------------------------------------
+# (e) contact friction: rolling and sliding against frictionless
+# ---------------------------------------------------------------------------
+
+CONTACT_CASES = [
+    ("frictionless", "frictionless contact (mu_c = 0)", 0.0),
+    ("rolling", "rolling throughout (mu_c = 0.5)", 0.5),
+    ("sliding", "sliding, with a short roll (mu_c = 0.005)", 0.005),
+]
+
+
+def bench_contact_modes(repeats, min_time):
+    """The benchmark push with finger friction: time and accuracy of the
+    rolling and sliding runs as ratios to the frictionless one, same run."""
+    sc = json.loads(PUSH7.read_text())
+    dur = float(sc["duration"])
+    out, fns, rows = {}, {}, []
+    for key, label, mu in CONTACT_CASES:
+        d = dict(sc, contact_friction=mu)
+        ref = ps.simulate(dict(d, integrator=REF_INTEGRATOR))
+        scn = ps.Scenario(d)
+        tr = ps.simulate(scn)
+        assert tr.status == 0 and ref.status == 0, (tr.message, ref.message)
+        eu, es = errors(tr.u, tr.s, ref)
+        changes = [e for e in tr.events if e["kind"] == "mode_change"]
+        share = {m: float(np.mean(tr.mode == m)) for m in ("frictionless", "rolling", "sliding")}
+        out[key] = {"label": label, "contact_friction": mu, "err_u": eu, "err_s": es, "stats": tr.stats,
+                    "mode_changes": [(e["t"], e["mode"]) for e in changes], "mode_share": share}
+        fns[key] = (lambda scn=scn: ps.simulate(scn))
+    tm = timeit_many(fns, repeats, min_time)
+    base = tm["frictionless"]["median_s"]
+    for key, label, mu in CONTACT_CASES:
+        o = out[key]
+        w = tm[key]["median_s"]
+        o.update(wall_s=w, realtime_factor=dur / w, ratio_to_frictionless=w / base, timing=tm[key])
+        modes = ", ".join(f"{m} {100 * f:.0f}%" for m, f in o["mode_share"].items() if f > 0)
+        rows.append([label, fmt_t(w), f"{dur / w:,.0f}x", f"{w / base:.2f}", f"{o['err_u']:.1e}", f"{o['err_s']:.1e}",
+                     o["stats"]["n_rhs"], len(o["mode_changes"]), modes])
+    md = table(["run (0.8 s push, 7-gon)", "wall (median)", "real-time factor", "time / frictionless",
+                "max err u (rad)", "max err s (m)", "RHS evals", "mode changes", "samples per mode"], rows)
+    md += ("\n\nErrors against the same push at DOPRI5 rtol 1e-13, atol 1e-16. Rolling uses the disk-polygon "
+           "closed form (42); sliding the general path with the cone-edge force.")
+    return out, md
+
+
+# ---------------------------------------------------------------------------
 # (d) batches
 # ---------------------------------------------------------------------------
 
@@ -431,6 +476,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="fewer repeats, shorter timings, a 200-push batch")
     ap.add_argument("--out", default=str(HERE / "results.json"))
     ap.add_argument("--batch", type=int, default=None, help="pushes in the simulate_many batch (default 1000; 200 with --quick)")
+    ap.add_argument("--only", choices=["contact"], help="run one section only (contact: rolling and sliding pushes)")
     args = ap.parse_args(argv)
     repeats, min_time = (5, 0.05) if args.quick else (9, 0.2)
     n_batch = args.batch or (200 if args.quick else 1000)
@@ -442,6 +488,12 @@ def main(argv=None):
     print(f"{m.get('cpu_model', '?')}, os.cpu_count() = {m['cpu_count']}, {m.get('mem_total_gib', '?')} GiB, "
           f"Python {m['python']}, numpy {m['numpy']}, scipy {m.get('scipy', '?')}, pushsense {m['pushsense']}, "
           f"load average at start {m['loadavg_start'][0]:.2f}\n", flush=True)
+
+    if args.only == "contact":
+        res["contact_modes"], md = bench_contact_modes(repeats, min_time)
+        print("## (e) contact friction: rolling and sliding pushes\n")
+        print(md)
+        return 0
 
     res["friction_integrals"], md = bench_friction(repeats, min_time)
     print("## (a) friction_integrals from Python (time per call)\n")
@@ -459,6 +511,10 @@ def main(argv=None):
     res["batch"], md = bench_batch(n_batch, 3 if args.quick else 5)
     print("## (d) simulate_many\n")
     print(md + "\n")
+
+    res["contact_modes"], md = bench_contact_modes(repeats, min_time)
+    print("## (e) contact friction: rolling and sliding pushes\n")
+    print(md + "\n", flush=True)
 
     p, b = res["push"], res["batch"]
     res["targets"] = {

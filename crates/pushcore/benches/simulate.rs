@@ -8,6 +8,9 @@
 //! * `rk4_dt0.01`: the paper's fixed-step RK4 with dt = 0.01 s;
 //! * `general/{default,rk4_dt0.01}`: those two through the general system (7)-(10)
 //!   (`"dynamics": "general"`) instead of the disk-polygon closed forms (24);
+//! * `rolling/default`, `sliding/default`: the push with finger friction,
+//!   `contact_friction` 0.5 (rolls throughout, fast path (42)) and 0.005
+//!   (slides 99% of the time, two mode changes, general path);
 //! * `batch200/{serial,parallel}`: `batch::simulate_serial` and
 //!   `batch::simulate_many` (rayon, all cores) on 200 variations of the push
 //!   (s and the finger acceleration varied a little), default accuracy: the
@@ -46,6 +49,8 @@ fn bench_push(c: &mut Criterion) {
         ("rk4_dt0.01", r#"{"integrator": {"method": "rk4", "dt": 0.01}}"#),
         ("general/default", r#"{"dynamics": "general"}"#),
         ("general/rk4_dt0.01", r#"{"dynamics": "general", "integrator": {"method": "rk4", "dt": 0.01}}"#),
+        ("rolling/default", r#"{"contact_friction": 0.5}"#),
+        ("sliding/default", r#"{"contact_friction": 0.005}"#),
     ];
     eprintln!("default integrator: {:?}", pushcore::scenario::default_method());
     let mut g = c.benchmark_group("push7_0.8s");

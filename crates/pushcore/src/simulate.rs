@@ -341,14 +341,14 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
             if pusher.mu_c > 0.0 && pusher.slip(&y, vf).abs() <= ZERO_SLIP {
                 remove_slip(&pusher, &mut y, vf);
             }
-            let new = match pusher.mode_for_state(&y, vf, af) {
-                Ok((m, _)) => m,
+            let (new, r) = match pusher.mode_for_state(&y, vf, af) {
+                Ok(x) => x,
                 Err(e) => fail!(piece.t0, e),
             };
             if mode.is_some_and(|m| m != new) {
                 tr.events.push(mode_event(sc, piece.t0, &y, new));
             }
-            set_mode(&mut sys, &mut tr, new, piece.t0, &y, vf);
+            set_mode(&mut sys, &mut tr, new, piece.t0, &y, vf, Some(r));
             mode = Some(new);
         }
         let last = k + 1 == motion.pieces.len();
@@ -385,7 +385,7 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
                         if m != sys.mode {
                             tr.events.push(mode_event(sc, t, &y, m));
                         }
-                        set_mode(&mut sys, &mut tr, m, t, &y, vf);
+                        set_mode(&mut sys, &mut tr, m, t, &y, vf, Some(r));
                         mode = Some(m);
                         t0 = t;
                         continue;
@@ -395,9 +395,9 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
                 }
             }
             if ev.index == EV_MODE {
-                let new = match sys.mode {
+                let (new, rates) = match sys.mode {
                     ContactMode::Rolling => match sys.rates(t, &y) {
-                        Ok(r) => ContactMode::Sliding { sigma: r.tau.signum() },
+                        Ok(r) => (ContactMode::Sliding { sigma: r.tau.signum() }, None),
                         Err(e) => fail!(t, e),
                     },
                     _ => {
@@ -406,8 +406,8 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
                         match pusher.resolve_mode(&y, vf, af) {
                             // Sliding on, the same way, across zero slip is
                             // not consistent: a tie, which goes to rolling.
-                            Ok((m, _)) if m == sys.mode => ContactMode::Rolling,
-                            Ok((m, _)) => m,
+                            Ok((m, _)) if m == sys.mode => (ContactMode::Rolling, None),
+                            Ok((m, r)) => (m, Some(r)),
                             Err(e) => fail!(t, e),
                         }
                     }
@@ -422,7 +422,7 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
                     return Ok(tr);
                 }
                 tr.events.push(mode_event(sc, t, &y, new));
-                set_mode(&mut sys, &mut tr, new, t, &y, vf);
+                set_mode(&mut sys, &mut tr, new, t, &y, vf, rates);
                 mode = Some(new);
                 t0 = t;
                 continue;
@@ -450,10 +450,11 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
 
 /// Enter `mode` at time `t`: a sliding run that starts from zero slip does
 /// not test its slip event at `t`; the first sliding on an edge where
-/// Theorem 8's observability fails is reported.
-fn set_mode(sys: &mut PushSystem, tr: &mut Trajectory, mode: ContactMode, t: f64, y: &[f64; NSTATE], vf: Vec2) {
+/// Theorem 8's observability fails is reported. `rates`: the new mode's
+/// rates at `(t, y)` if known (a start from rest solves a fixed point).
+fn set_mode(sys: &mut PushSystem, tr: &mut Trajectory, mode: ContactMode, t: f64, y: &[f64; NSTATE], vf: Vec2, rates: Option<Rates>) {
     sys.mode = mode;
-    sys.last = None;
+    sys.last = rates.map(|r| (t, *y, r));
     sys.slip_from = if mode.is_sliding() && sys.pusher.slip(y, vf).abs() <= ZERO_SLIP { t } else { f64::NEG_INFINITY };
     if mode.is_sliding() && sys.pusher.theorem8_distance().is_some_and(|d| d <= THEOREM8_TOL) && tr.warnings.is_empty() {
         tr.warnings.push(format!(
