@@ -11,4 +11,7 @@ from the seed paper's closed forms (eqs 7-10 and the polar closed form of
 * :mod:`reference.geometry` -- shapes, support functions, contact set-up.
 * :mod:`reference.simulator` -- Newton-Euler with a Lagrange multiplier on a
   support-function gap constraint, integrated by scipy's DOP853.
+* :mod:`reference.contact_friction` -- the same with Coulomb friction at the
+  finger contact: a no-slip multiplier while rolling, T = +-mu_c N while
+  sliding, mode changes as solve_ivp events.
 """

@@ -94,3 +94,73 @@ def contact_report(sc, ref):
                 worst = min(worst, float(np.min(dist)))
         rep["second_contact_margin"] = worst
     return rep
+
+
+# ---------------------------------------------------------------------------
+# finger-contact friction (tests/test_contact_friction.py)
+# ---------------------------------------------------------------------------
+# Found with reference.contact_friction.  Pentagon edge 0 spans s in
+# [-0.0423, 0.0377] m; its sliding normal-force coefficient can vanish
+# (Painleve) only for mu_c >= 2 rho / h = 2.19, far above the values here.
+# Each entry: pair, contact, contact_friction, finger_motion, optional
+# finger_velocity / object_velocity; support friction 0.3, 0.8 s at 100 Hz.
+
+HALF_PI = 1.5707963267948966
+
+CF_CASES = {
+    # |T/N| stays in [0.18, 0.38] < 0.6
+    "disk_polygon-rolling": dict(
+        pair="disk_polygon", contact={"edge": 0, "s": -0.01, "u": HALF_PI}, contact_friction=0.6,
+        finger_motion=[{"duration": 0.8, "acceleration": [0.1, 0.3]}]),
+    # slides on the T < 0 side from rest; slip >= 17 mm/s after the start
+    "disk_polygon-sliding": dict(
+        pair="disk_polygon", contact={"edge": 0, "s": -0.015, "u": HALF_PI}, contact_friction=0.15,
+        finger_motion=[{"duration": 0.8, "acceleration": [0.2, 0.3]}]),
+    # rolls until |T| = mu N, slides, the finger's x-acceleration reverses at
+    # 0.4 s and the slip dies out: rolls again
+    "disk_polygon-roll_slide_roll": dict(
+        pair="disk_polygon", contact={"edge": 0, "s": 0.0, "u": HALF_PI}, contact_friction=0.1,
+        finger_motion=[{"duration": 0.4, "acceleration": [0.05, 0.3]},
+                       {"duration": 0.4, "acceleration": [-0.2, 0.3]}]),
+    # the rolling force leaves the cone exactly at the finger switch (0.4 s)
+    "disk_polygon-switch_slide": dict(
+        pair="disk_polygon", contact={"edge": 0, "s": -0.01, "u": HALF_PI}, contact_friction=0.4,
+        finger_motion=[{"duration": 0.4, "acceleration": [0.1, 0.3]},
+                       {"duration": 0.4, "acceleration": [0.5, 0.4]}]),
+    # slides with T < 0, sticks, then slides the other way (T > 0)
+    "disk_polygon-slide_roll_slide": dict(
+        pair="disk_polygon", contact={"edge": 0, "s": -0.025, "u": HALF_PI}, contact_friction=0.1,
+        finger_motion=[{"duration": 0.8, "acceleration": [0.15, 0.3]}]),
+    # moving start at 5 cm/s with zero slip (object moving with the finger)
+    "disk_polygon-moving_rolling": dict(
+        pair="disk_polygon", contact={"edge": 0, "s": -0.01, "u": HALF_PI}, contact_friction=0.6,
+        finger_velocity=[0.0, 0.05], object_velocity={"omega": 0.0, "v_t": 0.0},
+        finger_motion=[{"duration": 0.8, "acceleration": [0.1, 0.2]}]),
+    # |T/N| in [0.13, 0.21] < 0.4
+    "ellipse_polygon-rolling": dict(
+        pair="ellipse_polygon", contact={"edge": 0, "s": -0.003, "u": 1.7}, contact_friction=0.4,
+        finger_motion=[{"duration": 0.8, "acceleration": [-0.03, 0.3]}]),
+    # slides from rest; slip >= 10 mm/s after the start
+    "ellipse_polygon-sliding": dict(
+        pair="ellipse_polygon", contact={"edge": 0, "s": -0.015, "u": 1.7}, contact_friction=0.3,
+        finger_motion=[{"duration": 0.8, "acceleration": [0.1, 0.3]}]),
+    # rolls, slides across the finger switch at 0.45 s, rolls again
+    "ellipse_polygon-roll_slide_roll": dict(
+        pair="ellipse_polygon", contact={"edge": 0, "s": -0.003, "u": 1.7}, contact_friction=0.25,
+        finger_motion=[{"duration": 0.45, "acceleration": [0.0, 0.3]},
+                       {"duration": 0.35, "acceleration": [-0.15, 0.3]}]),
+}
+
+CF_NAMES = list(CF_CASES)
+
+
+def cf_scenario(name, **changes):
+    """Contract scenario dict for a contact-friction case."""
+    spec = copy.deepcopy(CF_CASES[name])
+    pair = spec.pop("pair")
+    sc = copy.deepcopy(BASE[pair])
+    sc.update({"support_friction": 0.3, "gravity": 9.81, "duration": 0.8, "sample_rate": 100,
+               "finger_velocity": [0.0, 0.0], "object_velocity": {"omega": 0.0, "v_t": 0.0}})
+    sc.update(spec)
+    sc.update(copy.deepcopy(changes))
+    return sc

@@ -1,4 +1,4 @@
-"""Self-checks of the reference (run: cd tests && python -m reference.selfcheck [friction|sim|all]).
+"""Self-checks of the reference (run: cd tests && python -m reference.selfcheck [friction|sim|extras|contact|all]).
 
 Friction: analytic values (pure rotation of a square and a disk, eq 16),
 decomposition A vs B, tolerance refinement, symmetries, homogeneity, the
@@ -7,6 +7,8 @@ fast evaluator vs the brute force, and an independent 1-D polar quadrature
 Simulator: residuals (gap, tangency, point mismatch), rtol convergence,
 Baumgarte independence, Radau vs DOP853, brute-force vs fast friction,
 energy balance, mass independence, u - theta = const for the disk.
+Contact friction: the same sensitivities for the rolling / sliding cases,
+with the mode-change times, and the from-rest fixed point against V(h).
 """
 from __future__ import annotations
 
@@ -257,6 +259,51 @@ def check_extras():
     return out
 
 
+def check_contact(names=None):
+    """Finger-contact friction cases: sensitivity of u, s, theta and of the
+    mode-change times (max |du|, |ds|, |dtheta| / max |dt_change|) to rtol,
+    the Baumgarte gains and the friction quadrature; the from-rest fixed point
+    against the second-order estimate (4 V(h) - V(2h)) / 2h."""
+    from .contact_friction import ContactFrictionModel, reference_simulate_cf
+    from .scenarios import CF_NAMES, cf_scenario
+    from .simulator import sample_times
+    from . import friction as bf
+    rows = []
+    for name in names or CF_NAMES:
+        sc = cf_scenario(name)
+        t0 = time.time()
+        ref = reference_simulate_cf(sc)
+        row = {"case": name, "time": round(time.time() - t0, 2), "nfev": ref["nfev"],
+               "modes": [c["side_to"] for c in ref["mode_changes"]],
+               "changes": [round(c["t"], 12) for c in ref["mode_changes"]]}
+
+        def dmax(r):
+            d = max(float(np.max(np.abs(r[k] - ref[k]))) for k in ("u", "s", "theta"))
+            a, b = r["mode_change_times"], ref["mode_change_times"]
+            dt = float(np.max(np.abs(a - b), initial=0.0)) if len(a) == len(b) else np.inf
+            return f"{d:.1e}/{dt:.1e}"
+
+        row["rtol1e-10"] = dmax(reference_simulate_cf(sc, rtol=1e-10, atol=1e-12))
+        row["rtol1e-13"] = dmax(reference_simulate_cf(sc, rtol=1e-13, atol=1e-15))
+        row["baumgarte5"] = dmax(reference_simulate_cf(sc, baumgarte=5.0))
+        row["baumgarte80"] = dmax(reference_simulate_cf(sc, baumgarte=80.0))
+        row["slip baumgarte0"] = dmax(reference_simulate_cf(sc, slip_baumgarte=0.0))
+        model = ContactFrictionModel(sc)
+        shape = model.shape
+        model.fric = lambda vb, om: bf.friction_integrals_shape(shape, vb, om, method="B", tol=1e-14)
+        row["brute friction"] = dmax(model.run(sample_times(sc)))
+        if not any(sc["finger_velocity"]):
+            for h in (1e-4, 1e-5):
+                r = reference_simulate_cf(sc, t_eval=np.array([0.0, h, 2 * h]), rtol=1e-13, atol=1e-22)
+                ex = np.array([r["ax"][0], r["ay"][0], r["omega_dot"][0]])
+                est = (4 * np.array([r["vx"][1], r["vy"][1], r["omega"][1]])
+                       - np.array([r["vx"][2], r["vy"][2], r["omega"][2]])) / (2 * h)
+                row[f"rest accel h={h:g}"] = f"{np.max(np.abs(est - ex)) / np.abs(ex).max():.1e}"
+        rows.append(row)
+        print(row, flush=True)
+    return rows
+
+
 if __name__ == "__main__":
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
     if what in ("friction", "all"):
@@ -267,3 +314,5 @@ if __name__ == "__main__":
     if what in ("extras", "all"):
         for k, v in check_extras().items():
             print(f"{k:80s} {v:.2e}")
+    if what in ("contact", "all"):
+        check_contact(sys.argv[2:] or None)
