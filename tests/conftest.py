@@ -4,6 +4,12 @@ import copy
 import math
 
 import pytest
+from hypothesis import settings
+
+# The same examples on every machine and every run (CI included): a failure
+# is reproducible, and a pass does not depend on a local example database.
+settings.register_profile("pushsense", derandomize=True, database=None)
+settings.load_profile("pushsense")
 
 BASE = {
     "finger": {"type": "disk", "radius": 0.01},

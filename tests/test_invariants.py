@@ -174,16 +174,18 @@ def test_mirroring_the_scene_mirrors_the_result(d):
     a, b = run(d), run(mirrored(d))
     if a is None or b is None:
         return
-    np.testing.assert_allclose(b.x, -a.x, atol=1e-8)
-    np.testing.assert_allclose(b.y, a.y, atol=1e-8)
+    # Two independent integrations, each accurate to about 1e-8 (the default
+    # tolerance), need not mirror each other closer than their sum.
+    np.testing.assert_allclose(b.x, -a.x, atol=5e-8)
+    np.testing.assert_allclose(b.y, a.y, atol=5e-8)
     np.testing.assert_allclose(b.omega, -a.omega, rtol=1e-6, atol=1e-6)
     if d["object"]["type"] == "polygon":
-        np.testing.assert_allclose(b.s, -a.s, atol=1e-8)
+        np.testing.assert_allclose(b.s, -a.s, atol=5e-8)
     else:
-        np.testing.assert_allclose(wrap(b.s - (math.pi - a.s)), 0, atol=1e-8)
+        np.testing.assert_allclose(wrap(b.s - (math.pi - a.s)), 0, atol=5e-8)
     # Orientation: the mirrored body frame is the reflected one, so theta -> -theta
     # up to the constant the reflection of the vertex axes adds.
-    np.testing.assert_allclose(wrap((b.theta - b.theta[0]) + (a.theta - a.theta[0])), 0, atol=1e-8)
+    np.testing.assert_allclose(wrap((b.theta - b.theta[0]) + (a.theta - a.theta[0])), 0, atol=5e-8)
 
 
 @pytest.mark.parametrize("pair", ["disk-polygon", "ellipse-ellipse"])
