@@ -15,15 +15,21 @@ Units are SI, angles radians, polygons counter-clockwise.
 from ._core import __version__
 from .friction import friction_integrals, object_properties
 from .scenario import Scenario, load_scenario
+from .sensor import Calibration, SenseResult, SensorParams, calibrate, sense
 from .simulate import simulate, simulate_many
 from .trajectory import Trajectory
 
 __all__ = [
+    "Calibration",
     "Scenario",
+    "SenseResult",
+    "SensorParams",
     "Trajectory",
+    "calibrate",
     "friction_integrals",
     "load_scenario",
     "object_properties",
+    "sense",
     "simulate",
     "simulate_many",
     "__version__",

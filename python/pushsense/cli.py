@@ -1,6 +1,8 @@
 """The `pushsense` command.
 
     pushsense simulate SCENARIO [-o OUT] [--plot FILE]
+    pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE] [--seed N] [--calibration CAL]
+    pushsense calibrate [--sensor PARAMS] [-o CAL.json] [--seed N]
 
 Bad input prints its message (naming the field) on stderr and exits with 2.
 """
@@ -29,6 +31,17 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("scenario", help="scenario file (.json or .toml)")
     s.add_argument("-o", "--output", help="output file: .json, .csv or .npz (JSON on stdout without it)")
     s.add_argument("--plot", metavar="FILE", help="also draw the scene and u, s, omega panels (PNG, PDF, SVG)")
+    e = sub.add_parser("sense", help="simulate a push and what the fingertip sensor reports")
+    e.add_argument("scenario", help="scenario file (.json or .toml)")
+    e.add_argument("--sensor", metavar="PARAMS", help="sensor parameters (.json or .toml); defaults otherwise")
+    e.add_argument("-o", "--output", help="output file: .json, .csv or .npz (JSON on stdout without it)")
+    e.add_argument("--plot", metavar="FILE", help="also draw reported against true contact")
+    e.add_argument("--seed", type=int, default=0, help="random seed of the sensor's noise (default 0)")
+    e.add_argument("--calibration", metavar="CAL", help="a saved calibration (.json) or 'nominal'; default: calibrate on the simulated bench")
+    c = sub.add_parser("calibrate", help="calibrate the fingertip sensor on the simulated bench")
+    c.add_argument("--sensor", metavar="PARAMS", help="sensor parameters (.json or .toml)")
+    c.add_argument("-o", "--output", help="calibration file (.json; stdout without it)")
+    c.add_argument("--seed", type=int, default=0)
     return p
 
 
@@ -56,6 +69,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         if args.command == "simulate":
             return _simulate(args)
+        if args.command == "sense":
+            from .sensor import sense_command
+
+            return sense_command(args.scenario, args.sensor, args.output, args.plot, args.seed, args.calibration)
+        if args.command == "calibrate":
+            from .sensor import calibrate_command
+
+            return calibrate_command(args.sensor, args.output, args.seed)
     except ValueError as e:
         print(f"pushsense: {e}", file=sys.stderr)
         return 2

@@ -1,0 +1,422 @@
+"""What the fingertip sensor reports during a push: `sense`, its result, and
+the static readings the paper's accuracy figures are about."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ..scenario import Scenario, load_scenario
+from ..simulate import simulate
+from ..trajectory import Trajectory
+from . import beam, model
+from .calibration import Calibration, CalibrationLike, load_calibration
+from .contact_friction import friction_bias
+from .params import ParamsLike, SensorParams, load_params, read_mapping
+
+SourceLike = Union[Trajectory, Scenario, Mapping[str, Any], str, os.PathLike]
+SeedLike = Union[int, np.random.SeedSequence, np.random.Generator, None]
+
+#: The arrays of a result that `pushsense sense` writes (the contract's).
+ARRAYS = ("t", "u", "valid", "u_true")
+_MAX_FORCE = 1e9  # N; beyond this a trajectory is not a push
+_MAX_SAMPLES = 1e7  # as the simulator's guard
+
+
+class SenseResult:
+    """The sensor's readings over a push, one entry per sample.
+
+    `t` (s), `u` (rad, in (-pi, pi]: the contact's polar angle as the sensor
+    reports it; an invalid sample holds the last valid reading, or before
+    the first, the angle of whatever force was measured), `valid` (bool: the
+    measured force was above `params.force_threshold` and no channel
+    saturated), `u_true` (rad: the true contact angle at `t`).
+
+    Diagnostics: `force` (`(n, 2)`, N, the calibrated estimate of the force
+    on the finger), `force_true` (the contact force on the finger),
+    `voltage` (the ADC's two voltages), `friction_bias` (`atan2(T, N)`: the
+    part of `u - u_true` that contact friction explains), `params`,
+    `calibration`, `trajectory` (when the push was simulated or given),
+    `status` and `message` (the push's).
+    """
+
+    def __init__(self, arrays: Mapping[str, np.ndarray], params: SensorParams, calibration: Calibration,
+                 trajectory: Optional[Trajectory] = None, status: int = 0, message: str = ""):
+        self.t = np.asarray(arrays["t"], float)
+        self.u = np.asarray(arrays["u"], float)
+        self.valid = np.asarray(arrays["valid"], bool)
+        self.u_true = np.asarray(arrays["u_true"], float)
+        self.force = np.asarray(arrays["force"], float)
+        self.force_true = np.asarray(arrays["force_true"], float)
+        self.voltage = np.asarray(arrays["voltage"], float)
+        self.friction_bias = np.asarray(arrays["friction_bias"], float)
+        self.params = params
+        self.calibration = calibration
+        self.trajectory = trajectory
+        self.status = int(status)
+        self.message = str(message)
+
+    @property
+    def success(self) -> bool:
+        return self.status >= 0
+
+    @property
+    def error(self) -> np.ndarray:
+        """`u - u_true` (rad), wrapped to (-pi, pi]."""
+        return model.wrap(self.u - self.u_true)
+
+    def stats(self) -> Dict[str, Any]:
+        """Error statistics over the valid samples (rad): `mean` (signed),
+        `std` (sample), `mean_abs`, `max_abs`, `rms`, and the counts. The
+        error figures are None when no sample is valid."""
+        e = self.error[self.valid]
+        out: Dict[str, Any] = {"n": int(len(self.t)), "n_valid": int(e.size)}
+        if e.size == 0:
+            out.update(mean=None, std=None, mean_abs=None, max_abs=None, rms=None)
+            return out
+        out.update(
+            mean=float(np.mean(e)),
+            std=float(np.std(e, ddof=1)) if e.size > 1 else 0.0,
+            mean_abs=float(np.mean(np.abs(e))),
+            max_abs=float(np.max(np.abs(e))),
+            rms=float(np.sqrt(np.mean(e**2))),
+        )
+        return out
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def __getitem__(self, key: str) -> Any:
+        return getattr(self, key)
+
+    def __repr__(self) -> str:
+        return f"SenseResult({len(self)} samples at {self.params.sample_rate:g} Hz, {int(self.valid.sum())} valid)"
+
+    def to_dict(self, full: bool = False) -> dict:
+        """`{"t", "u", "valid", "u_true"}` as lists; `full` adds the
+        diagnostics, the parameters, the calibration and the error stats."""
+        d: Dict[str, Any] = {k: getattr(self, k).tolist() for k in ARRAYS}
+        if full:
+            d.update(
+                force=self.force.tolist(), force_true=self.force_true.tolist(), voltage=self.voltage.tolist(),
+                friction_bias=self.friction_bias.tolist(), params=self.params.to_dict(),
+                calibration=self.calibration.to_dict(), stats=self.stats(), status=self.status, message=self.message,
+            )
+        return d
+
+    def to_json(self, full: bool = False) -> str:
+        return json.dumps(self.to_dict(full), indent=1)
+
+    def save(self, path: Union[str, os.PathLike], full: bool = False) -> None:
+        """Writes `.json` (`to_dict(full)`), `.csv` (the four columns) or
+        `.npz` (every array), by the suffix."""
+        p = Path(path)
+        suffix = p.suffix.lower()
+        if suffix == ".json":
+            p.write_text(self.to_json(full) + "\n", encoding="utf-8")
+        elif suffix == ".csv":
+            buf = io.StringIO()
+            w = csv.writer(buf, lineterminator="\n")
+            w.writerow(ARRAYS)
+            for t, u, ok, u_true in zip(self.t, self.u, self.valid, self.u_true):
+                w.writerow([repr(float(t)), repr(float(u)), "true" if ok else "false", repr(float(u_true))])
+            p.write_text(buf.getvalue(), encoding="utf-8")
+        elif suffix == ".npz":
+            np.savez(p, t=self.t, u=self.u, valid=self.valid, u_true=self.u_true, force=self.force,
+                     force_true=self.force_true, voltage=self.voltage, friction_bias=self.friction_bias)
+        else:
+            raise ValueError(f"output: unknown suffix {suffix!r}; use .json, .csv or .npz")
+
+
+def sense(
+    source: SourceLike,
+    params: ParamsLike = None,
+    seed: SeedLike = 0,
+    calibration: CalibrationLike = None,
+    *,
+    scenario: Optional[Union[Scenario, Mapping[str, Any], str, os.PathLike]] = None,
+    settled: bool = True,
+) -> SenseResult:
+    """Simulates what the fingertip sensor reports during a push.
+
+    `source` is a scenario (dict, JSON/TOML path, `Scenario`; it is simulated
+    at the sensor's sampling rate) or a trajectory (a `Trajectory`, a dict of
+    its arrays `t, u, normal_force, tangential_force` and optionally
+    `finger_x, finger_y`, or a `.npz`/JSON file of one; it is interpolated
+    to the sensor's sample times `t0 + k / sample_rate`). For a trajectory,
+    `scenario` (optional) gives the finger's shape (a disk otherwise) and
+    its acceleration (from `finger_motion`; otherwise from second
+    differences of the finger's position; zero without it or with fewer
+    than 3 samples).
+
+    `params`: `SensorParams`, a dict, a JSON/TOML path, or None (a
+    scenario's `sensor` key, else the defaults). `calibration`: a
+    `Calibration`, its dict or JSON path, `"nominal"` (the datasheet map),
+    or None (calibrate on the simulated bench, seeded from `seed`). `seed`:
+    an int, a `SeedSequence` or a numpy `Generator`; the same seed gives
+    the same readings. `settled`: the beam has settled under the first
+    sample's load (else it starts unloaded and rings).
+    """
+    inp = _inputs(source, params, scenario)
+    p = inp["params"]
+    rng_cal, rng_run = _rngs(seed)
+    cal = load_calibration(calibration, p, rng_cal)
+    arrays = _read(p, cal, inp["finger"], inp["t"], inp["u"], inp["normal"], inp["tangential"], inp["acc"],
+                   rng_run, settled)
+    arrays["friction_bias"] = friction_bias(inp["normal"], inp["tangential"])
+    return SenseResult(arrays, p, cal, inp.get("trajectory"), inp.get("status", 0), inp.get("message", ""))
+
+
+def static_readings(
+    angle: float,
+    force: float = 0.3,
+    n: int = 1000,
+    params: ParamsLike = None,
+    calibration: CalibrationLike = None,
+    seed: SeedLike = 0,
+) -> SenseResult:
+    """`n` readings of a static load: a push of `force` (N) on the disk's rim
+    at polar angle `angle` (rad), along the normal, the finger still, the
+    beam settled, at the run's temperature (`params.temperature_change`
+    from the calibration's)."""
+    p = load_params(params)
+    if not (isinstance(n, int) and 1 <= n <= _MAX_SAMPLES):
+        raise ValueError(f"n: must be a positive integer up to {_MAX_SAMPLES:.0e}, got {n!r}")
+    if not (isinstance(angle, (int, float)) and math.isfinite(angle)):
+        raise ValueError(f"angle: must be a finite angle (rad), got {angle!r}")
+    if not (isinstance(force, (int, float)) and 0 <= force <= _MAX_FORCE):
+        raise ValueError(f"force: must be a force from 0 to {_MAX_FORCE:.0e} N, got {force!r}")
+    rng_cal, rng_run = _rngs(seed)
+    cal = load_calibration(calibration, p, rng_cal)
+    t = np.arange(n) / p.sample_rate
+    u = np.full(n, float(angle))
+    normal = np.full(n, float(force))
+    zero = np.zeros(n)
+    arrays = _read(p, cal, {"type": "disk"}, t, u, normal, zero, np.zeros((n, 2)), rng_run, True)
+    arrays["friction_bias"] = zero
+    return SenseResult(arrays, p, cal, message="static load")
+
+
+def static_accuracy(
+    params: ParamsLike = None,
+    *,
+    angles: Sequence[float] = tuple(math.radians(7.5 + 45.0 * k) for k in range(8)),
+    forces: Sequence[float] = (0.3, 1.0),
+    n: int = 1000,
+    calibration: CalibrationLike = None,
+    seed: SeedLike = 0,
+) -> Dict[str, Any]:
+    """The paper's static test: after calibration, `n` readings at each
+    angle (rad; by default 8, none on a calibration angle) and load (N).
+    Returns the worst `|mean error|` and worst `std` (rad) over them and one
+    row per case (`angle`, `force`, `mean`, `std`, `n_valid`)."""
+    p = load_params(params)
+    rng_cal, rng_run = _rngs(seed)
+    cal = load_calibration(calibration, p, rng_cal)
+    rows = []
+    for f in forces:
+        for a in angles:
+            r = static_readings(a, f, n, p, cal, rng_run)
+            s = r.stats()
+            rows.append({"angle": float(a), "force": float(f), "mean": s["mean"], "std": s["std"],
+                         "n_valid": s["n_valid"]})
+    means = [abs(r["mean"]) if r["mean"] is not None else math.inf for r in rows]
+    stds = [r["std"] if r["std"] is not None else math.inf for r in rows]
+    return {"max_abs_mean": max(means), "max_std": max(stds), "n": n, "rows": rows,
+            "calibration": cal.report}
+
+
+def sense_command(
+    scenario: Union[str, os.PathLike],
+    sensor: Optional[Union[str, os.PathLike]] = None,
+    output: Optional[Union[str, os.PathLike]] = None,
+    plot: Optional[Union[str, os.PathLike]] = None,
+    seed: int = 0,
+    calibration: Optional[Union[str, os.PathLike]] = None,
+) -> int:
+    """`pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE]
+    [--seed N] [--calibration CAL.json]`: writes `{"t", "u", "valid",
+    "u_true"}` (JSON on stdout without `-o`). Returns the exit status: 0,
+    or 1 when the push's integration failed (bad input raises ValueError,
+    which the CLI turns into exit 2)."""
+    r = sense(scenario, sensor, seed=seed, calibration=calibration)
+    if output:
+        r.save(output)
+    else:
+        sys.stdout.write(r.to_json() + "\n")
+    if plot:
+        from .plot import plot_sensed
+
+        plot_sensed(r, plot)
+    if not r.success:
+        print(f"pushsense: {r.message}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def calibrate_command(
+    sensor: Optional[Union[str, os.PathLike]] = None,
+    output: Optional[Union[str, os.PathLike]] = None,
+    seed: int = 0,
+) -> int:
+    """`pushsense calibrate [--sensor PARAMS] [-o CAL.json] [--seed N]`: runs
+    the simulated bench and writes the calibration (JSON on stdout without
+    `-o`), for `pushsense sense --calibration CAL.json`. Returns 0."""
+    from .calibration import calibrate
+
+    cal = calibrate(load_params(sensor), seed=seed)
+    if output:
+        cal.save(output)
+    else:
+        sys.stdout.write(json.dumps(cal.to_dict(), indent=1) + "\n")
+    return 0
+
+
+# --- internals ------------------------------------------------------------------
+
+
+def _rngs(seed: SeedLike) -> Tuple[np.random.Generator, np.random.Generator]:
+    """Two independent streams, the bench calibration's and the run's; a
+    Generator is used for both, in turn."""
+    if isinstance(seed, np.random.Generator):
+        return seed, seed
+    if isinstance(seed, bool) or not (seed is None or isinstance(seed, (int, np.integer, np.random.SeedSequence))):
+        raise ValueError(f"seed: must be a non-negative integer, a SeedSequence or a Generator, got {seed!r}")
+    try:
+        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+    except (ValueError, TypeError) as e:
+        raise ValueError(f"seed: {e}") from None
+    a, b = ss.spawn(2)
+    return np.random.default_rng(a), np.random.default_rng(b)
+
+
+def _read(p: SensorParams, cal: Calibration, finger: Mapping, t: np.ndarray, u: np.ndarray, normal: np.ndarray,
+          tangential: np.ndarray, acc: np.ndarray, rng: np.random.Generator, settled: bool) -> Dict[str, np.ndarray]:
+    """The measurement chain for one run of samples."""
+    n_hat, t_hat = model.contact_frame(u, finger)
+    f_contact = -(normal[:, None] * n_hat + tangential[:, None] * t_hat)  # on the finger
+    f_tip = model.tip_force(p, f_contact, acc)
+    y = beam.bend(p, f_tip, settled)
+    volts, saturated = model.adc_voltages(p, y, t - t[0], rng)
+    f_hat = cal.apply(volts)
+    if not (np.all(np.isfinite(volts)) and np.all(np.isfinite(f_hat))):
+        raise ValueError("sensor: these parameters overflow the measurement chain (non-finite voltages or forces)")
+    u_raw = model.contact_angle(f_hat, finger)
+    valid = (np.hypot(f_hat[:, 0], f_hat[:, 1]) >= p.force_threshold) & ~saturated
+    # Hold the last valid reading; before the first, the raw angle.
+    last = np.maximum.accumulate(np.where(valid, np.arange(len(valid)), -1))
+    u_out = np.where(last >= 0, u_raw[np.maximum(last, 0)], u_raw)
+    return {"t": t, "u": u_out, "valid": valid, "u_true": model.wrap(u), "force": f_hat, "force_true": f_contact,
+            "voltage": volts}
+
+
+def _is_trajectory_mapping(d: Mapping[str, Any]) -> bool:
+    return "t" in d and "u" in d and "finger" not in d
+
+
+def _inputs(source: SourceLike, params: ParamsLike, scenario: Any) -> Dict[str, Any]:
+    if isinstance(source, Trajectory):
+        return _from_trajectory(source, params, scenario)
+    if isinstance(source, Mapping) and _is_trajectory_mapping(source):
+        return _from_trajectory(source, params, scenario)
+    if isinstance(source, (str, os.PathLike)):
+        path = Path(source)
+        if path.suffix.lower() == ".npz":
+            return _from_trajectory(Trajectory.load(path), params, scenario)
+        d = read_mapping(path, "scenario")
+        if _is_trajectory_mapping(d):
+            return _from_trajectory(d, params, scenario)
+        source = d
+    if scenario is not None:
+        raise ValueError("scenario: only for a trajectory source (a scenario source is its own scenario)")
+    sc = load_scenario(source)
+    sd = sc.to_dict()
+    finger = model.check_finger(sd.get("finger"))
+    p = load_params(params if params is not None else sd.get("sensor"))
+    tr = simulate(sc.replace(sample_rate=p.sample_rate))
+    if len(tr) == 0:
+        raise ValueError(f"scenario: the push produced no samples ({tr.message})")
+    acc = finger_acceleration(sd, tr.t)
+    return {"params": p, "finger": finger, "t": tr.t, "u": np.unwrap(tr.u), "normal": tr.normal_force,
+            "tangential": tr.tangential_force, "acc": acc, "trajectory": tr, "status": tr.status,
+            "message": tr.message}
+
+
+def _from_trajectory(tr: Any, params: ParamsLike, scenario: Any) -> Dict[str, Any]:
+    sd = load_scenario(scenario).to_dict() if scenario is not None else None
+    finger = model.check_finger(sd.get("finger") if sd else None)
+    p = load_params(params if params is not None or sd is None else sd.get("sensor"))
+
+    def column(key: str, required: bool = True) -> Optional[np.ndarray]:
+        try:
+            v = tr[key]
+        except (KeyError, AttributeError, TypeError):
+            if required:
+                raise ValueError(f"trajectory.{key}: missing") from None
+            return None
+        try:
+            a = np.asarray(v, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"trajectory.{key}: must be an array of numbers") from None
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"trajectory.{key}: must be finite")
+        return a
+
+    t = column("t")
+    cols = {k: column(k) for k in ("u", "normal_force", "tangential_force")}
+    fx, fy = column("finger_x", False), column("finger_y", False)
+    if len(t) == 0:
+        raise ValueError("trajectory.t: no samples")
+    for k, a in list(cols.items()) + [("finger_x", fx), ("finger_y", fy)]:
+        if a is not None and len(a) != len(t):
+            raise ValueError(f"trajectory.{k}: {len(a)} samples for {len(t)} times")
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("trajectory.t: must be strictly increasing")
+    for k in ("normal_force", "tangential_force"):
+        if np.any(np.abs(cols[k]) > _MAX_FORCE):
+            raise ValueError(f"trajectory.{k}: beyond {_MAX_FORCE:.0e} N")
+    span = (t[-1] - t[0]) * p.sample_rate
+    if span > _MAX_SAMPLES:
+        raise ValueError(f"sensor.sample_rate: {p.sample_rate:g} Hz over {t[-1] - t[0]:g} s asks for more than "
+                         f"{_MAX_SAMPLES:.0e} samples")
+    n = int(math.floor(span * (1.0 + 1e-12))) + 1
+    ts = t[0] + np.arange(n) / p.sample_rate
+    ts[-1] = min(ts[-1], t[-1])
+    u = np.interp(ts, t, np.unwrap(cols["u"]))
+    normal = np.interp(ts, t, cols["normal_force"])
+    tangential = np.interp(ts, t, cols["tangential_force"])
+    if sd is not None:
+        acc = finger_acceleration(sd, ts)
+    elif fx is not None and fy is not None and len(t) >= 3:
+        # Second differences, exact for the piecewise-quadratic motion away from the pieces' ends.
+        a = np.c_[[np.gradient(np.gradient(x, t, edge_order=2), t, edge_order=2) for x in (fx, fy)]].T
+        acc = np.c_[np.interp(ts, t, a[:, 0]), np.interp(ts, t, a[:, 1])]
+    else:
+        acc = np.zeros((n, 2))
+    if not np.all(np.isfinite(acc)):
+        raise ValueError("trajectory.finger_x: its second differences (the finger's acceleration) are not finite")
+    out: Dict[str, Any] = {"params": p, "finger": finger, "t": ts, "u": u, "normal": normal, "tangential": tangential,
+                           "acc": acc}
+    if isinstance(tr, Trajectory):
+        out.update(trajectory=tr, status=tr.status, message=tr.message)
+    return out
+
+
+def finger_acceleration(scenario: Mapping[str, Any], t: np.ndarray) -> np.ndarray:
+    """The finger's acceleration `(n, 2)` at times `t` from a scenario's
+    `finger_motion` (piecewise constant from t = 0, zero after the last
+    piece; at a boundary, the next piece's)."""
+    pieces = scenario.get("finger_motion") or []
+    if not pieces:
+        return np.zeros((len(t), 2))
+    ends = np.cumsum([float(m["duration"]) for m in pieces])
+    acc = np.array([[float(c) for c in m["acceleration"]] for m in pieces] + [[0.0, 0.0]])
+    return acc[np.searchsorted(ends, np.asarray(t, float), side="right")]
