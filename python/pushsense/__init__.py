@@ -14,6 +14,7 @@ Units are SI, angles radians, polygons counter-clockwise.
 
 from ._core import __version__
 from .friction import friction_integrals, object_properties
+from .observe import GHOObserver, ObserveResult, observe
 from .scenario import Scenario, load_scenario
 from .sensor import Calibration, SenseResult, SensorParams, calibrate, sense
 from .simulate import simulate, simulate_many
@@ -21,6 +22,8 @@ from .trajectory import Trajectory
 
 __all__ = [
     "Calibration",
+    "GHOObserver",
+    "ObserveResult",
     "Scenario",
     "SenseResult",
     "SensorParams",
@@ -28,6 +31,7 @@ __all__ = [
     "calibrate",
     "friction_integrals",
     "load_scenario",
+    "observe",
     "object_properties",
     "sense",
     "simulate",

@@ -3,6 +3,8 @@
     pushsense simulate SCENARIO [-o OUT] [--plot FILE]
     pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE] [--seed N] [--calibration CAL]
     pushsense calibrate [--sensor PARAMS] [-o CAL.json] [--seed N]
+    pushsense observe PROBLEM [-o OUT] [--plot FILE] [--truth TRAJ]
+    pushsense reproduce table1|table2 [--tests N] [--seed S] [-o OUT.json]
 
 Bad input prints its message (naming the field) on stderr and exits with 2.
 """
@@ -38,6 +40,16 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--plot", metavar="FILE", help="also draw reported against true contact")
     e.add_argument("--seed", type=int, default=0, help="random seed of the sensor's noise (default 0)")
     e.add_argument("--calibration", metavar="CAL", help="a saved calibration (.json) or 'nominal'; default: calibrate on the simulated bench")
+    ob = sub.add_parser("observe", help="the GHO observer: pose and motion from dense contact readings")
+    ob.add_argument("problem", help="problem file (.json or .toml): a scenario without contact, with readings")
+    ob.add_argument("-o", "--output", help="output file (.json; stdout without it)")
+    ob.add_argument("--plot", metavar="FILE", help="also draw the estimates (and the truth, with --truth) over time")
+    ob.add_argument("--truth", metavar="TRAJ", help="a trajectory (from pushsense simulate) to draw against the estimates")
+    rp = sub.add_parser("reproduce", help="rerun the seed paper's experiments beside its figures")
+    rp.add_argument("table", choices=["table1", "table2"], help="table1: GHO, known edge; table2: GHO, unknown edge")
+    rp.add_argument("--tests", type=int, default=200, help="tests per row (default 200)")
+    rp.add_argument("--seed", type=int, default=0, help="seed of the random tests (default 0)")
+    rp.add_argument("-o", "--output", help="write every test's result as JSON")
     c = sub.add_parser("calibrate", help="calibrate the fingertip sensor on the simulated bench")
     c.add_argument("--sensor", metavar="PARAMS", help="sensor parameters (.json or .toml)")
     c.add_argument("-o", "--output", help="calibration file (.json; stdout without it)")
@@ -64,11 +76,37 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _observe(args: argparse.Namespace) -> int:
+    import json
+
+    from .observe import observe
+
+    res = observe(args.problem)
+    if args.output:
+        res.save(args.output)
+    else:
+        sys.stdout.write(json.dumps(res.to_dict(), indent=1) + "\n")
+    if args.plot:
+        from .plot import plot_observation
+        from .trajectory import Trajectory
+
+        truth = Trajectory.load(args.truth) if args.truth else None
+        plot_observation(res, args.plot, truth)
+    return 0
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "simulate":
             return _simulate(args)
+        if args.command == "observe":
+            return _observe(args)
+        if args.command == "reproduce":
+            from .reproduce_gho import reproduce
+
+            reproduce(args.table, tests=args.tests, seed=args.seed, out=args.output)
+            return 0
         if args.command == "sense":
             from .sensor import sense_command
 

@@ -122,3 +122,36 @@ def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.Pa
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def plot_observation(res, path: Union[str, os.PathLike], truth: "Trajectory | None" = None) -> None:
+    """Estimates against the state over time, as the paper's Figures 10 and
+    12: u (with the readings), s, omega and v_t; the truth drawn when a
+    trajectory of the same push is given."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = [("u", "u (rad)"), ("s", "s (m)"), ("omega", "omega (rad/s)"), ("v_t", "v_T (m/s)")]
+    fig, axes = plt.subplots(len(keys), 1, figsize=(8, 8.5), sharex=True)
+    for a, (key, label) in zip(axes, keys):
+        a.plot(res.t, getattr(res, key), lw=1.4, label="estimate")
+        if key == "u":
+            a.plot(res.t, res.readings_u, "k.", ms=2, label="readings")
+        if truth is not None and len(truth):
+            if key == "v_t":
+                y = -np.sin(truth.u) * truth.vx + np.cos(truth.u) * truth.vy
+            else:
+                y = getattr(truth, key)
+            a.plot(truth.t, y, "k--", lw=1.0, label="state")
+        a.set_ylabel(label)
+        a.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    axes[-1].set_xlabel("t (s)")
+    f = res.final
+    fig.suptitle(f"GHO observer ({res.model}), edge {f['edge']}: s = {f['s']:.4g} m, "
+                 f"converged = {f['converged']}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

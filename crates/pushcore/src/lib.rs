@@ -16,6 +16,7 @@ pub mod friction;
 pub mod geometry;
 pub mod integrate;
 pub mod mechanics;
+pub mod observe;
 pub mod scenario;
 pub mod simulate;
 

@@ -3,7 +3,7 @@
 //! errors naming the field), numpy arrays out, pushcore errors to Python
 //! exceptions in one place, and the GIL released around the numerical work.
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::PyArray1;
 use pushcore::scenario::{Scenario, Value};
 use pushcore::simulate::Trajectory;
 use pushcore::{batch, Vec2};
@@ -13,8 +13,10 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod observe;
+
 /// The one mapping from core errors to Python exceptions.
-fn to_py(e: pushcore::Error) -> PyErr {
+pub(crate) fn to_py(e: pushcore::Error) -> PyErr {
     match e {
         pushcore::Error::Invalid { .. } => PyValueError::new_err(e.to_string()),
         pushcore::Error::Numerical(_) => PyRuntimeError::new_err(e.to_string()),
@@ -23,7 +25,7 @@ fn to_py(e: pushcore::Error) -> PyErr {
 
 /// Runs core code, turning a panic (a bug) into RuntimeError rather than
 /// letting `PanicException` (which `except Exception` misses) escape.
-fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
+pub(crate) fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
     catch_unwind(AssertUnwindSafe(f)).map_err(|p| {
         let msg = p
             .downcast_ref::<String>()
@@ -81,8 +83,8 @@ fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
 
 /// A validated scenario (see `pushsense.Scenario` for the Python class).
 #[pyclass(module = "pushsense._core", name = "CoreScenario", frozen)]
-struct CoreScenario {
-    inner: Scenario,
+pub(crate) struct CoreScenario {
+    pub(crate) inner: Scenario,
 }
 
 #[pyfunction]
@@ -244,6 +246,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add_function(wrap_pyfunction!(friction_integrals, m)?)?;
     m.add_function(wrap_pyfunction!(object_properties, m)?)?;
+    m.add_class::<observe::CoreGho>()?;
+    m.add_function(wrap_pyfunction!(observe::make_gho, m)?)?;
+    m.add_function(wrap_pyfunction!(observe::observe_readings, m)?)?;
+    m.add_function(wrap_pyfunction!(observe::gho_table_tests, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,267 @@
+//! The batch observer: readings in, estimates out, with the contact edge
+//! known or searched for (Section 6.1).
+//!
+//! Unknown edge: one hypothesis per edge, all run in parallel (rayon). Each
+//! corrects for the convergence period (at most half the readings' span),
+//! then runs open loop; its estimate
+//! "tracks" while its predicted contact stays within `track_tol` of the
+//! reading. The hypothesis that tracks longest wins (ties: the smaller RMS
+//! of `u_hat - u` while tracking), and it is then run again with the
+//! correction on throughout to give the reported estimates. Every
+//! hypothesis's fate is reported.
+
+use super::gho::{Estimate, Gho, GhoConfig};
+use super::model::DiskPolygon;
+use crate::geometry::finger::wrap_angle;
+use crate::geometry::{Finger, Object, ObjectShape};
+use crate::mechanics::FingerMotion;
+use crate::{Error, Result};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// What is known besides the readings.
+#[derive(Clone, Debug)]
+pub struct ObserveSpec {
+    pub finger: Finger,
+    pub object: Arc<Object>,
+    pub support_friction: f64,
+    pub gravity: f64,
+    /// The finger's motion from the first reading on (times relative to it).
+    pub motion: FingerMotion,
+    pub t: Vec<f64>,
+    pub u: Vec<f64>,
+    pub edge: Option<usize>,
+    /// `(s, omega, v_t)`; `s` outside an edge hypothesis's range is replaced
+    /// by that edge's midpoint.
+    pub estimate: Option<(f64, f64, f64)>,
+    pub cfg: GhoConfig,
+    /// Unknown edge: how long each hypothesis corrects (s).
+    pub convergence_period: f64,
+    /// `|u_hat - u|` (rad) beyond which an open-loop hypothesis has lost the
+    /// contact, and within which a final open-loop replay counts as converged.
+    pub track_tol: f64,
+    /// Length (s) of the final window that decides `converged`.
+    pub window: f64,
+    pub parallel: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fate {
+    /// Its estimate left the edge (or the finite numbers) during convergence.
+    OutOfRange,
+    /// Open loop, it lost the contact at `lost_at`.
+    Lost,
+    /// It tracked to the last reading.
+    Tracked,
+}
+
+impl Fate {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Fate::OutOfRange => "out_of_range",
+            Fate::Lost => "lost",
+            Fate::Tracked => "tracked",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hypothesis {
+    pub edge: usize,
+    pub fate: Fate,
+    /// Time (from the first reading) it tracked open loop.
+    pub tracked_for: f64,
+    pub lost_at: Option<f64>,
+    pub rms: f64,
+    /// The estimate at the end of the convergence period.
+    pub estimate: Estimate,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObserveOutput {
+    pub edge: usize,
+    pub estimates: Vec<Estimate>,
+    pub converged: bool,
+    /// Unknown edge: every hypothesis, in edge order.
+    pub hypotheses: Vec<Hypothesis>,
+    pub n_ill_conditioned: usize,
+}
+
+impl ObserveSpec {
+    fn validate(&self) -> Result<()> {
+        if self.t.len() != self.u.len() {
+            return Err(Error::invalid("readings", format!("t and u differ in length ({} and {})", self.t.len(), self.u.len())));
+        }
+        if self.t.len() < 2 {
+            return Err(Error::invalid("readings", "needs at least two readings"));
+        }
+        for (i, (&t, &u)) in self.t.iter().zip(&self.u).enumerate() {
+            if !(t.is_finite() && u.is_finite()) {
+                return Err(Error::invalid(&format!("readings[{i}]"), format!("must be finite, got t = {t}, u = {u}")));
+            }
+            if i > 0 && !(t > self.t[i - 1]) {
+                return Err(Error::invalid(&format!("readings.t[{i}]"), "must increase strictly"));
+            }
+        }
+        if !matches!(self.finger, Finger::Disk { .. }) || !matches!(self.object.shape, ObjectShape::Polygon(_)) {
+            return Err(Error::invalid("finger.type", "the GHO observer is built for a disk finger pushing a polygon"));
+        }
+        for (name, v) in [("observer.convergence_period", self.convergence_period), ("observer.track_tol", self.track_tol), ("observer.window", self.window)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid(name, format!("must be finite and > 0, got {v}")));
+            }
+        }
+        Ok(())
+    }
+
+    fn n_edges(&self) -> usize {
+        self.object.n_features()
+    }
+
+    /// An observer on `edge` started at the first reading.
+    fn start(&self, edge: usize) -> Result<Gho> {
+        let sys = DiskPolygon::new(&self.finger, self.object.clone(), edge, self.support_friction, self.gravity)?;
+        let (lo, hi) = sys.s_range;
+        let (_, vf, _) = self.motion.at(0.0);
+        let u0 = self.u[0];
+        // Defaults: mid-edge, not turning, moving with the finger along T.
+        let vft = -u0.sin() * vf.x + u0.cos() * vf.y;
+        let (s, w, vt) = self.estimate.unwrap_or((0.5 * (lo + hi), 0.0, vft));
+        let s = if s > lo && s < hi { s } else { 0.5 * (lo + hi) };
+        Gho::new(sys, self.cfg, self.motion.clone(), 0.0, u0, s, w, vt)
+    }
+}
+
+/// Runs `obs` over the readings from index 1 (times relative to the first).
+fn run(obs: &mut Gho, spec: &ObserveSpec) -> Result<Vec<Estimate>> {
+    let t0 = spec.t[0];
+    let mut out = Vec::with_capacity(spec.t.len());
+    out.push(obs.estimate());
+    for i in 1..spec.t.len() {
+        out.push(obs.update(spec.t[i] - t0, spec.u[i])?);
+    }
+    Ok(out)
+}
+
+/// Open-loop replay of the last `window` from the estimate at its start:
+/// does the model explain the readings there without correction?
+fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> {
+    let n = est.len();
+    let t_end = spec.t[n - 1] - spec.t[0];
+    let i0 = spec.t[..n].partition_point(|&t| t - spec.t[0] < t_end - spec.window);
+    if i0 + 2 > n {
+        return Ok(false);
+    }
+    let mut obs = spec.start(edge)?;
+    let e0 = est[i0];
+    obs = Gho::new(obs.sys.clone(), GhoConfig { zeta: 0.0, ..spec.cfg }, spec.motion.clone(), e0.t, e0.u, e0.s, e0.omega, e0.v_t)?;
+    for i in i0 + 1..n {
+        let e = obs.update(spec.t[i] - spec.t[0], spec.u[i])?;
+        if wrap_angle(e.u - spec.u[i]).abs() > spec.track_tol {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// The observer over all readings.
+pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
+    spec.validate()?;
+    let edge = match spec.edge {
+        Some(e) => {
+            if e >= spec.n_edges() {
+                return Err(Error::invalid("contact.edge", format!("must be < {}, got {e}", spec.n_edges())));
+            }
+            e
+        }
+        None => {
+            let hyps: Vec<Result<Hypothesis>> = if spec.parallel {
+                (0..spec.n_edges()).into_par_iter().map(|e| hypothesis(spec, e)).collect()
+            } else {
+                (0..spec.n_edges()).map(|e| hypothesis(spec, e)).collect()
+            };
+            let hyps = hyps.into_iter().collect::<Result<Vec<_>>>()?;
+            let best = hyps
+                .iter()
+                .filter(|h| h.fate != Fate::OutOfRange)
+                .min_by(|a, b| b.tracked_for.total_cmp(&a.tracked_for).then(a.rms.total_cmp(&b.rms)).then(a.edge.cmp(&b.edge)));
+            let Some(best) = best else {
+                // Every hypothesis left its edge: report the least bad one.
+                let e = hyps.iter().min_by(|a, b| a.rms.total_cmp(&b.rms)).map_or(0, |h| h.edge);
+                let mut out = known(spec, e)?;
+                out.converged = false;
+                out.hypotheses = hyps;
+                return Ok(out);
+            };
+            let e = best.edge;
+            let mut out = known(spec, e)?;
+            out.hypotheses = hyps;
+            return Ok(out);
+        }
+    };
+    known(spec, edge)
+}
+
+fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
+    let mut obs = spec.start(edge)?;
+    let est = run(&mut obs, spec)?;
+    let conv = converged(spec, edge, &est)?;
+    Ok(ObserveOutput { edge, estimates: est, converged: conv, hypotheses: Vec::new(), n_ill_conditioned: obs.stats.n_ill_conditioned })
+}
+
+fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
+    let mut obs = spec.start(edge)?;
+    let (lo, hi) = obs.sys.s_range;
+    let t0 = spec.t[0];
+    // Short readings: keep at least half of them for the open-loop test,
+    // which is what tells the edges apart (closed loop, every edge tracks).
+    let span = spec.t[spec.t.len() - 1] - t0;
+    let period = spec.convergence_period.min(0.5 * span);
+    let mut switch: Option<(f64, Estimate)> = None;
+    let (mut sum2, mut n) = (0.0, 0usize);
+    let mut last = obs.estimate();
+    for i in 1..spec.t.len() {
+        let t = spec.t[i] - t0;
+        let e = match obs.update(t, spec.u[i]) {
+            Ok(e) => e,
+            // A hypothesis whose estimate blows up is out of range, not an error.
+            Err(Error::Numerical(_)) => return Ok(Hypothesis { edge, fate: Fate::OutOfRange, tracked_for: 0.0, lost_at: None, rms: f64::INFINITY, estimate: last }),
+            Err(e) => return Err(e),
+        };
+        last = e;
+        match switch {
+            None => {
+                if t >= period {
+                    switch = Some((t, e));
+                    obs.correcting = false;
+                    if !(e.s >= lo && e.s <= hi) {
+                        return Ok(Hypothesis { edge, fate: Fate::OutOfRange, tracked_for: 0.0, lost_at: None, rms: f64::INFINITY, estimate: e });
+                    }
+                }
+            }
+            Some((ts, es)) => {
+                let d = wrap_angle(e.u - spec.u[i]);
+                if d.abs() > spec.track_tol || !(e.s >= lo && e.s <= hi) {
+                    let rms = if n > 0 { (sum2 / n as f64).sqrt() } else { d.abs() };
+                    return Ok(Hypothesis { edge, fate: Fate::Lost, tracked_for: t - ts, lost_at: Some(t), rms, estimate: es });
+                }
+                sum2 += d * d;
+                n += 1;
+            }
+        }
+    }
+    match switch {
+        Some((ts, es)) => {
+            let t_end = spec.t[spec.t.len() - 1] - t0;
+            let rms = if n > 0 { (sum2 / n as f64).sqrt() } else { 0.0 };
+            Ok(Hypothesis { edge, fate: Fate::Tracked, tracked_for: t_end - ts, lost_at: None, rms, estimate: es })
+        }
+        // The readings end before the convergence period: rank by the
+        // innovation at the end.
+        None => {
+            let d = wrap_angle(last.u - spec.u[spec.u.len() - 1]).abs();
+            let fate = if last.s >= lo && last.s <= hi { Fate::Tracked } else { Fate::OutOfRange };
+            Ok(Hypothesis { edge, fate, tracked_for: 0.0, lost_at: None, rms: d, estimate: last })
+        }
+    }
+}

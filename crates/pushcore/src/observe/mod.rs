@@ -1,0 +1,15 @@
+//! The observers of Section 4: the Gauthier-Hammouri-Othman observer for the
+//! disk-polygon system (known and unknown contact edge).
+
+pub mod batch;
+pub mod gho;
+pub mod jet;
+pub mod model;
+pub mod tables;
+
+pub use batch::{observe, Fate, Hypothesis, ObserveOutput, ObserveSpec};
+pub use gho::{Estimate, Gho, GhoConfig, GhoStats};
+pub use model::{DiskPolygon, ObserverModel};
+
+#[cfg(test)]
+mod tests;

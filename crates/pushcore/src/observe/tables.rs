@@ -1,0 +1,326 @@
+//! The paper's GHO experiments (Section 6.1, Tables 1 and 2) as a protocol.
+//!
+//! One test, from a seed:
+//! - a random convex polygon: the hull of 4-9 points at radii 2-5 cm, redrawn
+//!   until it has >= 3 edges of >= 1 cm, and one of its edges at random;
+//! - the unit disk (r = 1 cm) at 5 cm/s along +y, accelerating along +y at
+//!   `a_F` (0 or 2.5 cm/s^2), support friction 0.3;
+//! - the state: `u` uniform in [80, 100] degrees, `s` uniform on the middle
+//!   80% of the edge, `omega` in [-1, 1] rad/s, `v_T` in [-0.4, 0.4] cm/s
+//!   (frictionless); rolling: contact friction 10 and `v_T = v_FT + omega h`
+//!   (no slip);
+//! - the estimate drawn over the same ranges (independently);
+//! - the true push simulated at 100 Hz (the paper's rate) for up to 2.2 s; a
+//!   push that ends (vertex, contact break, second contact) before 1 s, or
+//!   that slides in the rolling group, is redrawn from the same seed stream,
+//!   and the redraws are counted; a push that ends later is observed until
+//!   it ends, and counts as a failure if the observer has not succeeded by
+//!   then;
+//! - the observer (zeta 10, the paper's duty cycle) fed the true contact.
+//!
+//! Success: from some time on, for 0.2 s, every estimate is negligibly far
+//! from the truth (|du| <= 1e-3 rad, |ds| <= 0.5 mm, |domega| <= 0.01 rad/s,
+//! |dv_T| <= 0.2 mm/s); its convergence time is the start of that window.
+//! Failure: no success by 2 s, or an estimate leaving its range (s off the
+//! edge, |omega| > 2 rad/s, |v_T| > 2 cm/s) three times.
+//!
+//! Unknown edge (Table 2): [`batch::observe`] with one hypothesis per edge
+//! and a convergence period of 0.9 s (the order of Table 1's times); success
+//! as above for the chosen edge's estimate; failures split into wrong point
+//! (right edge), wrong edge, and divergence (every hypothesis out of range).
+
+use super::batch::{self, Fate, ObserveSpec};
+use super::gho::{Gho, GhoConfig};
+use super::model::{DiskPolygon, ObserverModel};
+use crate::geometry::{Curve, Finger, Object};
+use crate::mechanics::FingerMotion;
+use crate::scenario::{MotionPiece, Scenario};
+use crate::simulate::{simulate_at, Mode};
+use crate::{Result, Vec2};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// SplitMix64: a small, portable generator so that a seed means the same
+/// test on every machine.
+struct Rng(u64);
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        z ^ (z >> 31)
+    }
+    fn uniform(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TableConfig {
+    pub model: ObserverModel,
+    /// Finger acceleration along its velocity (m/s^2).
+    pub a_f: f64,
+    pub unknown_edge: bool,
+    pub zeta: f64,
+    pub duty: Option<(f64, f64)>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    Success,
+    /// No success by the horizon, or a variable out of range repeatedly.
+    Failure,
+    /// Unknown edge: the right edge, a wrong contact point.
+    WrongPoint,
+    WrongEdge,
+    /// Unknown edge: every hypothesis left its range.
+    Divergence,
+}
+
+impl Outcome {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Success => "success",
+            Outcome::Failure => "failure",
+            Outcome::WrongPoint => "wrong_point",
+            Outcome::WrongEdge => "wrong_edge",
+            Outcome::Divergence => "divergence",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TestResult {
+    pub seed: u64,
+    pub outcome: Outcome,
+    /// Convergence time (s) of a success.
+    pub time: Option<f64>,
+    pub n_vertices: usize,
+    pub edge: usize,
+    pub chosen_edge: Option<usize>,
+    /// Redrawn pushes before this one (ended early or slid).
+    pub redraws: usize,
+}
+
+const HORIZON: f64 = 2.0;
+const WINDOW: f64 = 0.2;
+const RATE: f64 = 100.0;
+/// Pushes that end sooner are redrawn (s).
+const MIN_PUSH: f64 = 1.0;
+
+struct Drawn {
+    sc: Scenario,
+    est: (f64, f64, f64),
+    n_vertices: usize,
+}
+
+fn random_polygon(rng: &mut Rng) -> Vec<Vec2> {
+    loop {
+        let n = 4 + rng.below(6);
+        let pts: Vec<Vec2> = (0..n)
+            .map(|_| {
+                let (a, r) = (rng.uniform(0.0, std::f64::consts::TAU), rng.uniform(0.02, 0.05));
+                Vec2::new(r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let hull = convex_hull(&pts);
+        let ok = hull.len() >= 3 && (0..hull.len()).all(|i| (hull[(i + 1) % hull.len()] - hull[i]).norm() >= 0.01);
+        if ok {
+            return hull;
+        }
+    }
+}
+
+/// Andrew's monotone chain, counter-clockwise, collinear points dropped.
+fn convex_hull(p: &[Vec2]) -> Vec<Vec2> {
+    let mut pts = p.to_vec();
+    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    let cross = |o: Vec2, a: Vec2, b: Vec2| (a - o).perp(&(b - o));
+    let mut lower: Vec<Vec2> = Vec::new();
+    for &q in &pts {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= 1e-12 {
+            lower.pop();
+        }
+        lower.push(q);
+    }
+    let mut upper: Vec<Vec2> = Vec::new();
+    for &q in pts.iter().rev() {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= 1e-12 {
+            upper.pop();
+        }
+        upper.push(q);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
+}
+
+fn draw(cfg: &TableConfig, rng: &mut Rng) -> Result<Drawn> {
+    let verts = random_polygon(rng);
+    let n = verts.len();
+    let edge = rng.below(n);
+    let object = Object::polygon(&verts, 0.1)?;
+    let finger = Finger::disk(0.01)?;
+    let (lo, hi) = object.feature(edge)?.range().unwrap_or((-0.01, 0.01));
+    let m = 0.1 * (hi - lo);
+    let u = rng.uniform(80f64.to_radians(), 100f64.to_radians());
+    let s = rng.uniform(lo + m, hi - m);
+    let w = rng.uniform(-1.0, 1.0);
+    let vf = Vec2::new(0.0, 0.05);
+    let sys = DiskPolygon::new(&finger, Arc::new(object.clone()), edge, 0.3, 9.81)?;
+    let vft = -u.sin() * vf.x + u.cos() * vf.y;
+    let (mu_c, vt) = match cfg.model {
+        ObserverModel::Frictionless => (0.0, rng.uniform(-0.004, 0.004)),
+        ObserverModel::Rolling => (10.0, vft + w * sys.h),
+    };
+    let est_s = rng.uniform(lo + m, hi - m);
+    let est_w = rng.uniform(-1.0, 1.0);
+    let est_vt = rng.uniform(-0.004, 0.004);
+    let sc = Scenario {
+        finger,
+        object,
+        support_friction: 0.3,
+        contact_friction: mu_c,
+        gravity: 9.81,
+        contact: crate::scenario::ContactSpec { edge, s, u },
+        object_velocity: Some((w, vt)),
+        finger_velocity: vf,
+        finger_motion: vec![MotionPiece { duration: HORIZON + WINDOW, acceleration: Vec2::new(0.0, cfg.a_f) }],
+        duration: HORIZON + WINDOW,
+        sample_rate: RATE,
+        method: crate::scenario::default_method(),
+        dynamics: crate::scenario::DynamicsPath::Auto,
+    };
+    Ok(Drawn { sc, est: (est_s, est_w, est_vt), n_vertices: n })
+}
+
+/// Runs one test.
+pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
+    let mut rng = Rng(seed.wrapping_mul(0x2545F4914F6CDD1D) ^ 0x5851F42D4C957F2D);
+    let mut redraws = 0;
+    let (d, tr) = loop {
+        let d = draw(cfg, &mut rng)?;
+        let tr = simulate_at(&d.sc, &d.sc.sample_times())?;
+        let slid = tr.mode.iter().any(|m| *m == Mode::Sliding);
+        let lasted = tr.t.last().copied().unwrap_or(0.0);
+        if tr.status >= 0 && lasted >= MIN_PUSH && !slid {
+            break (d, tr);
+        }
+        redraws += 1;
+    };
+    let sc = &d.sc;
+    let object = Arc::new(sc.object.clone());
+    let edge = sc.contact.edge;
+    let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
+    let gcfg = GhoConfig { model: cfg.model, zeta: cfg.zeta, duty: cfg.duty, ..GhoConfig::default() };
+    let truth_vt: Vec<f64> = (0..tr.t.len()).map(|i| -tr.u[i].sin() * tr.vx[i] + tr.u[i].cos() * tr.vy[i]).collect();
+    let base = TestResult { seed, outcome: Outcome::Failure, time: None, n_vertices: d.n_vertices, edge, chosen_edge: None, redraws };
+
+    let (estimates, chosen) = if cfg.unknown_edge {
+        let spec = ObserveSpec {
+            finger: sc.finger.clone(),
+            object: object.clone(),
+            support_friction: sc.support_friction,
+            gravity: sc.gravity,
+            motion: motion.clone(),
+            t: tr.t.clone(),
+            u: tr.u.clone(),
+            edge: None,
+            estimate: Some(d.est),
+            cfg: gcfg,
+            convergence_period: 0.9,
+            track_tol: 2e-3,
+            window: WINDOW,
+            parallel: false,
+        };
+        let out = batch::observe(&spec)?;
+        if out.hypotheses.iter().all(|h| h.fate == Fate::OutOfRange) {
+            return Ok(TestResult { outcome: Outcome::Divergence, chosen_edge: Some(out.edge), ..base });
+        }
+        if out.edge != edge {
+            return Ok(TestResult { outcome: Outcome::WrongEdge, chosen_edge: Some(out.edge), ..base });
+        }
+        (out.estimates, Some(out.edge))
+    } else {
+        let sys = DiskPolygon::new(&sc.finger, object.clone(), edge, sc.support_friction, sc.gravity)?;
+        let mut obs = Gho::new(sys, gcfg, motion.clone(), 0.0, tr.u[0], d.est.0, d.est.1, d.est.2)?;
+        let mut est = vec![obs.estimate()];
+        for i in 1..tr.t.len() {
+            match obs.update(tr.t[i], tr.u[i]) {
+                Ok(e) => est.push(e),
+                Err(_) => break,
+            }
+        }
+        (est, None)
+    };
+    // Success window and range exits.
+    let (lo, hi) = object.feature(edge)?.range().unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+    let mut run_start: Option<f64> = None;
+    let mut exits = 0;
+    let mut outside = false;
+    for (i, e) in estimates.iter().enumerate() {
+        let t = tr.t[i];
+        let out = !(e.s >= lo && e.s <= hi) || e.omega.abs() > 2.0 || e.v_t.abs() > 0.02;
+        if out && !outside {
+            exits += 1;
+        }
+        outside = out;
+        if exits >= 3 {
+            break;
+        }
+        let close = (e.u - tr.u[i]).abs() <= 1e-3
+            && (e.s - tr.s[i]).abs() <= 5e-4
+            && (e.omega - tr.omega[i]).abs() <= 0.01
+            && (e.v_t - truth_vt[i]).abs() <= 2e-4;
+        if close {
+            let t0 = *run_start.get_or_insert(t);
+            if t - t0 >= WINDOW - 1e-9 && t0 <= HORIZON {
+                return Ok(TestResult { outcome: Outcome::Success, time: Some(t0), chosen_edge: chosen, ..base });
+            }
+        } else {
+            run_start = None;
+        }
+        if t > HORIZON + WINDOW {
+            break;
+        }
+    }
+    let outcome = if cfg.unknown_edge { Outcome::WrongPoint } else { Outcome::Failure };
+    Ok(TestResult { outcome, chosen_edge: chosen, ..base })
+}
+
+/// Runs tests `seeds` (in parallel when asked); results in seed order.
+pub fn run_tests(cfg: &TableConfig, seeds: &[u64], parallel: bool) -> Result<Vec<TestResult>> {
+    let r: Vec<Result<TestResult>> =
+        if parallel { seeds.par_iter().map(|&s| run_test(cfg, s)).collect() } else { seeds.iter().map(|&s| run_test(cfg, s)).collect() };
+    r.into_iter().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    #[ignore]
+    fn explore() {
+        let n: u64 = std::env::var("NTESTS").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
+        for (model, unknown) in [(ObserverModel::Frictionless, false), (ObserverModel::Rolling, false), (ObserverModel::Frictionless, true), (ObserverModel::Rolling, true)] {
+            for duty in [None, Some((0.1, 0.04))] {
+                let cfg = TableConfig { model, a_f: 0.0, unknown_edge: unknown, zeta: 10.0, duty };
+                let t = std::time::Instant::now();
+                let seeds: Vec<u64> = (0..n).collect();
+                let r = run_tests(&cfg, &seeds, true).unwrap();
+                let ok = r.iter().filter(|x| x.outcome == Outcome::Success).count();
+                let tm: f64 = r.iter().filter_map(|x| x.time).sum::<f64>() / ok.max(1) as f64;
+                let redraws: usize = r.iter().map(|x| x.redraws).sum();
+                let mut kinds = std::collections::BTreeMap::new();
+                for x in &r { *kinds.entry(x.outcome.as_str()).or_insert(0) += 1; }
+                eprintln!("{model:?} unknown={unknown} duty={duty:?}: {ok}/{n} avg {tm:.3} s, redraws {redraws}, {kinds:?}, {:.2} s", t.elapsed().as_secs_f64());
+            }
+        }
+    }
+}

@@ -1,0 +1,99 @@
+use super::*;
+use crate::mechanics::FingerMotion;
+use crate::scenario::Scenario;
+use crate::simulate::{simulate_at, Trajectory};
+use crate::Vec2;
+
+/// A disk (r = 1 cm) pushing a 6-gon from a moving state, with support
+/// friction 0.3 and the given contact friction.
+fn scenario(mu_c: f64, s: f64, omega: f64, v_t: f64, accel: [f64; 2]) -> Scenario {
+    let text = format!(
+        r#"{{"finger": {{"type": "disk", "radius": 0.01}},
+            "object": {{"type": "polygon", "vertices": [[0.03, 0.0], [0.02, 0.025], [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]], "mass": 0.2}},
+            "support_friction": 0.3, "contact_friction": {mu_c}, "gravity": 9.81,
+            "contact": {{"edge": 3, "s": {s}, "u": 1.5}},
+            "object_velocity": {{"omega": {omega}, "v_t": {v_t}}},
+            "finger_velocity": [0.0, 0.05],
+            "finger_motion": [{{"duration": 0.6, "acceleration": [{}, {}]}}],
+            "duration": 0.6, "sample_rate": 1000, "integrator": {{"method": "dopri5", "rtol": 1e-12, "atol": 1e-14}}}}"#,
+        accel[0], accel[1]
+    );
+    Scenario::from_json_str(&text).unwrap()
+}
+
+fn truth(sc: &Scenario) -> Trajectory {
+    let tr = simulate_at(sc, &sc.sample_times()).unwrap();
+    assert_eq!(tr.status, 0, "{}", tr.message);
+    tr
+}
+
+const H_MAX: f64 = 2.5e-4;
+
+fn v_t(tr: &Trajectory, i: usize) -> f64 {
+    let u = tr.u[i];
+    -u.sin() * tr.vx[i] + u.cos() * tr.vy[i]
+}
+
+fn run(sc: &Scenario, tr: &Trajectory, cfg: GhoConfig, start: (f64, f64, f64)) -> Vec<Estimate> {
+    let sys = DiskPolygon::new(&sc.finger, std::sync::Arc::new(sc.object.clone()), sc.contact.edge, sc.support_friction, sc.gravity).unwrap();
+    let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
+    let mut obs = Gho::new(sys, cfg, motion, tr.t[0], tr.u[0], start.0, start.1, start.2).unwrap();
+    let mut out = vec![obs.estimate()];
+    for i in 1..tr.t.len() {
+        out.push(obs.update(tr.t[i], tr.u[i]).unwrap());
+    }
+    out
+}
+
+/// Zero gain and the true initial state: the observer is a copy of the
+/// system, so it reproduces the simulator (this catches sign errors in (32)
+/// and (43)).
+#[test]
+fn zero_gain_copy_reproduces_the_simulator() {
+    for (model, mu_c) in [(ObserverModel::Frictionless, 0.0), (ObserverModel::Rolling, 5.0)] {
+        for accel in [[0.0, 0.0], [0.02, 0.025]] {
+            let sc = scenario(mu_c, -0.004, 0.3, if mu_c > 0.0 { 0.0 } else { 0.004 }, accel);
+            let mut sc = sc;
+            if mu_c > 0.0 {
+                // Rolling: the object's velocity must have no slip; v_T = v_FT + omega h.
+                let sys = DiskPolygon::new(&sc.finger, std::sync::Arc::new(sc.object.clone()), 3, 0.3, 9.81).unwrap();
+                let vft = -(1.5f64).sin() * 0.0 + (1.5f64).cos() * 0.05;
+                sc.object_velocity = Some((0.3, vft + 0.3 * sys.h));
+            }
+            let tr = truth(&sc);
+            if mu_c > 0.0 {
+                assert!(tr.mode.iter().all(|m| m.as_str() == "rolling"));
+            }
+            let cfg = GhoConfig { model, zeta: 0.0, duty: None, h_max: H_MAX };
+            let est = run(&sc, &tr, cfg, (tr.s[0], tr.omega[0], v_t(&tr, 0)));
+            let mut worst = [0.0f64; 4];
+            for (i, e) in est.iter().enumerate() {
+                worst[0] = worst[0].max((e.u - tr.u[i]).abs());
+                worst[1] = worst[1].max((e.s - tr.s[i]).abs());
+                worst[2] = worst[2].max((e.omega - tr.omega[i]).abs());
+                worst[3] = worst[3].max((e.v_t - v_t(&tr, i)).abs());
+            }
+            assert!(worst[0] < 1e-9 && worst[1] < 1e-11 && worst[2] < 1e-8 && worst[3] < 1e-10, "{model:?} {accel:?}: {worst:?}");
+        }
+    }
+}
+
+/// From a wrong estimate on the right edge the estimate converges.
+#[test]
+fn converges_from_a_perturbed_estimate() {
+    for (model, mu_c) in [(ObserverModel::Frictionless, 0.0), (ObserverModel::Rolling, 5.0)] {
+        let mut sc = scenario(mu_c, -0.004, 0.3, 0.004, [0.0, 0.025]);
+        sc.duration = 0.6;
+        if mu_c > 0.0 {
+            let sys = DiskPolygon::new(&sc.finger, std::sync::Arc::new(sc.object.clone()), 3, 0.3, 9.81).unwrap();
+            sc.object_velocity = Some((0.3, (1.5f64).cos() * 0.05 + 0.3 * sys.h));
+        }
+        let tr = truth(&sc);
+        let cfg = GhoConfig { model, ..GhoConfig::default() };
+        let est = run(&sc, &tr, cfg, (tr.s[0] + 0.006, tr.omega[0] - 0.4, v_t(&tr, 0) - 0.002));
+        let n = tr.t.len() - 1;
+        let e = est[n];
+        assert!((e.s - tr.s[n]).abs() < 1e-4, "{model:?}: s {} vs {}", e.s, tr.s[n]);
+        assert!((e.omega - tr.omega[n]).abs() < 1e-2, "{model:?}: omega {} vs {}", e.omega, tr.omega[n]);
+    }
+}

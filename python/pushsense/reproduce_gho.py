@@ -1,0 +1,122 @@
+"""`pushsense reproduce table1` and `table2`: the seed paper's GHO
+experiments (Section 6.1), run by the protocol in
+`crates/pushcore/src/observe/tables.rs` (documented in the README), printed
+beside the paper's figures and written as JSON."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from typing import Dict, List, Optional
+
+from . import _core
+
+# The paper's rows: (type, a_F in m/s^2, tests, successes, ratio, avg time).
+PAPER_TABLE1 = [
+    ("frictionless", 0.0, 50, 42, 0.84, 0.776),
+    ("frictionless", 0.025, 50, 44, 0.88, 0.738),
+    ("rolling", 0.0, 500, 457, 0.914, 0.965),
+    ("rolling", 0.025, 500, 456, 0.912, 0.939),
+]
+# Table 2 adds the failures: wrong point (right edge), wrong edge, divergence.
+PAPER_TABLE2 = [
+    ("frictionless", 0.0, 50, 26, 0.52, 0.733, 9, 8, 7),
+    ("frictionless", 0.025, 50, 26, 0.52, 0.760, 9, 9, 6),
+    ("rolling", 0.0, 500, 294, 0.588, 0.893, 32, 122, 52),
+    ("rolling", 0.025, 500, 287, 0.574, 0.891, 35, 129, 49),
+]
+PAPER_DUTY = (0.1, 0.04)
+
+
+class Progress:
+    """A one-line progress bar on stderr."""
+
+    def __init__(self, total: int, label: str, stream=sys.stderr):
+        self.total, self.label, self.stream, self.done, self.t0 = total, label, stream, 0, time.perf_counter()
+
+    def advance(self, n: int) -> None:
+        self.done += n
+        frac = self.done / max(self.total, 1)
+        bar = "#" * int(30 * frac)
+        el = time.perf_counter() - self.t0
+        self.stream.write(f"\r{self.label} [{bar:<30}] {self.done}/{self.total} {el:6.1f} s")
+        self.stream.flush()
+        if self.done >= self.total:
+            self.stream.write("\n")
+
+
+def run_row(model: str, a_f: float, unknown: bool, tests: int, seed: int, zeta: float = 10.0,
+            duty=PAPER_DUTY, progress: Optional[Progress] = None, chunk: int = 16) -> List[dict]:
+    """`tests` tests of one row; seeds `seed * 1_000_003 + k` so rows differ."""
+    seeds = [seed * 1_000_003 + k for k in range(tests)]
+    out: List[dict] = []
+    for i in range(0, tests, chunk):
+        out.extend(_core.gho_table_tests(model, a_f, unknown, zeta, duty, seeds[i:i + chunk], True))
+        if progress:
+            progress.advance(len(seeds[i:i + chunk]))
+    return out
+
+
+def summarize(results: List[dict]) -> Dict[str, float]:
+    n = len(results)
+    ok = [r for r in results if r["outcome"] == "success"]
+    times = [r["time"] for r in ok]
+    count = lambda k: sum(r["outcome"] == k for r in results)
+    return {
+        "tests": n,
+        "successes": len(ok),
+        "ratio": len(ok) / n if n else 0.0,
+        "avg_time": sum(times) / len(times) if times else float("nan"),
+        "wrong_point": count("wrong_point"),
+        "wrong_edge": count("wrong_edge"),
+        "divergence": count("divergence"),
+        "failures": count("failure"),
+        "redraws": sum(r["redraws"] for r in results),
+    }
+
+
+def reproduce(table: str, tests: int = 200, seed: int = 0, out: Optional[str] = None, stream=sys.stdout,
+              zeta: float = 10.0, duty=PAPER_DUTY) -> dict:
+    """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it."""
+    if table not in ("table1", "table2"):
+        raise ValueError(f"table: must be table1 or table2, got {table!r}")
+    if tests < 1:
+        raise ValueError(f"--tests: must be at least 1, got {tests}")
+    unknown = table == "table2"
+    paper = PAPER_TABLE2 if unknown else PAPER_TABLE1
+    rows = []
+    t0 = time.perf_counter()
+    for k, row in enumerate(paper):
+        model, a_f = row[0], row[1]
+        prog = Progress(tests, f"{table} {model:>12} a_F {100 * a_f:.1f} cm/s^2")
+        res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog)
+        rows.append({"model": model, "a_f": a_f, "paper": row, "ours": summarize(res), "tests": res})
+    wall = time.perf_counter() - t0
+    _print(table, rows, stream, wall)
+    result = {"table": table, "tests_per_row": tests, "seed": seed, "zeta": zeta, "duty_cycle": duty,
+              "wall_s": wall, "rows": rows}
+    if out:
+        with open(out, "w", encoding="utf-8") as f:
+            json.dump(result, f, indent=1)
+            f.write("\n")
+    return result
+
+
+def _print(table: str, rows: List[dict], stream, wall: float) -> None:
+    unknown = table == "table2"
+    title = "Table 2: unknown contact edge" if unknown else "Table 1: known contact edge"
+    stream.write(f"\n{title} (paper | pushsense), {wall:.1f} s\n\n")
+    head = "| type | a_F (cm/s^2) | tests | successes | ratio | avg time (s) |"
+    if unknown:
+        head += " wrong point | wrong edge | divergence |"
+    stream.write(head + "\n|" + "---|" * (head.count("|") - 1) + "\n")
+    for r in rows:
+        p, o = r["paper"], r["ours"]
+        line = (f"| {r['model']} | {100 * r['a_f']:.1f} | {p[2]} \\| {o['tests']} | {p[3]} \\| {o['successes']} | "
+                f"{100 * p[4]:.1f}% \\| **{100 * o['ratio']:.1f}%** | {p[5]:.3f} \\| {o['avg_time']:.3f} |")
+        if unknown:
+            line += f" {p[6]} \\| {o['wrong_point']} | {p[7]} \\| {o['wrong_edge']} | {p[8]} \\| {o['divergence']} |"
+        stream.write(line + "\n")
+    redraws = sum(r["ours"]["redraws"] for r in rows)
+    stream.write(f"\nPushes redrawn because they ended (vertex, contact break) or slid before 2.2 s: {redraws}.\n")

@@ -1,0 +1,196 @@
+"""The GHO observer (Section 4.1): an exact copy of the system at zero gain,
+convergence from perturbed estimates, streaming equals batch, the unknown
+edge search, no NaN at singular Jacobians, and bad input."""
+
+import copy
+import math
+import pathlib
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import pushsense as ps
+from test_contract import run_cli
+
+HEXAGON = [[0.03, 0.0], [0.02, 0.025], [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]]
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples" / "observe"
+TIGHT = {"method": "dopri5", "rtol": 1e-12, "atol": 1e-14}
+
+
+def push(vertices=HEXAGON, edge=3, s=-0.004, u=1.5, omega=0.3, v_t=0.004, mu_c=0.0, a=0.025, duration=0.8, rate=100,
+         integrator=None):
+    sc = {
+        "finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "vertices": vertices, "mass": 0.2},
+        "support_friction": 0.3, "contact_friction": mu_c, "gravity": 9.81,
+        "contact": {"edge": edge, "s": s, "u": u},
+        "object_velocity": {"omega": omega, "v_t": v_t},
+        "finger_velocity": [0.0, 0.05],
+        "finger_motion": [{"duration": duration, "acceleration": [0.0, a]}],
+        "duration": duration, "sample_rate": rate,
+    }
+    if integrator:
+        sc["integrator"] = integrator
+    return sc
+
+
+def problem_of(sc, tr, edge=None, **extra):
+    p = {k: v for k, v in sc.items() if k not in ("contact", "object_velocity", "sample_rate", "duration", "integrator")}
+    p["readings"] = {"t": tr.t.tolist(), "u": tr.u.tolist()}
+    if edge is not None:
+        p["contact"] = {"edge": edge}
+    p.update(extra)
+    return p
+
+
+def v_t_of(tr):
+    return -np.sin(tr.u) * tr.vx + np.cos(tr.u) * tr.vy
+
+
+def rolling_v_t(sc):
+    """No slip at the start: v_T = v_FT + omega h (41)."""
+    props = ps.object_properties(sc["object"])
+    v = np.asarray(props["outline"], float)
+    e = sc["contact"]["edge"]
+    a, b = v[e], v[(e + 1) % len(v)]
+    t = (b - a) / np.linalg.norm(b - a)
+    h = abs(a[0] * t[1] - a[1] * t[0])
+    u = sc["contact"]["u"]
+    return math.cos(u) * 0.05 + sc["object_velocity"]["omega"] * h
+
+
+@pytest.mark.parametrize("model", ["frictionless", "rolling"])
+def test_zero_gain_copy_reproduces_the_simulator(model):
+    """With zero gain and the true initial state the observer is the system
+    itself: this catches sign errors in (32) and (43)."""
+    sc = push(mu_c=0.0 if model == "frictionless" else 5.0, rate=500, integrator=TIGHT)
+    if model == "rolling":
+        sc["object_velocity"]["v_t"] = rolling_v_t(sc)
+    tr = ps.simulate(sc)
+    assert tr.status == 0 and set(tr.mode) == {"frictionless" if model == "frictionless" else "rolling"}
+    est = {"s": float(tr.s[0]), "omega": float(tr.omega[0]), "v_t": float(v_t_of(tr)[0])}
+    r = ps.observe(problem_of(sc, tr, edge=3, initial_estimate=est), zeta=0.0, h_max=5e-4)
+    assert r.model == model
+    np.testing.assert_allclose(r.u, tr.u, atol=1e-9)
+    np.testing.assert_allclose(r.s, tr.s, atol=1e-10)
+    np.testing.assert_allclose(r.omega, tr.omega, atol=1e-8)
+    np.testing.assert_allclose(r.v_t, v_t_of(tr), atol=1e-10)
+
+
+def star(radii, phase):
+    n = len(radii)
+    return [[r * math.cos(2 * math.pi * k / n + phase), r * math.sin(2 * math.pi * k / n + phase)] for k, r in enumerate(radii)]
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(5, 8), spread=st.floats(0.0, 0.004), phase=st.floats(0, 6.28), frac=st.floats(0.35, 0.65),
+       ds=st.floats(-0.004, 0.004), dw=st.floats(-0.3, 0.3), model=st.sampled_from(["frictionless", "rolling"]))
+def test_converges_from_a_perturbed_estimate(n, spread, phase, frac, ds, dw, model):
+    radii = [0.03 + spread * math.sin(3.1 * k + 1) for k in range(n)]
+    verts = star(radii, phase)
+    props = ps.object_properties({"type": "polygon", "vertices": verts})
+    v = np.asarray(props["outline"], float)
+    # The edge whose outward normal points down (-y): the finger below pushes up.
+    normals = [np.array([v[(i + 1) % n][1] - v[i][1], v[i][0] - v[(i + 1) % n][0]]) for i in range(n)]
+    edge = int(np.argmin([nn[1] / np.linalg.norm(nn) for nn in normals]))
+    a, b = v[edge], v[(edge + 1) % n]
+    t = (b - a) / np.linalg.norm(b - a)
+    lo, hi = a @ t, b @ t
+    s0 = lo + frac * (hi - lo)
+    sc = push(vertices=verts, edge=edge, s=float(s0), u=math.pi / 2, omega=0.2, v_t=0.0,
+              mu_c=0.0 if model == "frictionless" else 5.0, duration=1.0)
+    if model == "rolling":
+        sc["object_velocity"]["v_t"] = rolling_v_t(sc)
+    tr = ps.simulate(sc)
+    if tr.status != 0:
+        return  # the push itself ended (a vertex): nothing to observe
+    est = {"s": float(np.clip(s0 + ds, lo, hi)), "omega": 0.2 + dw, "v_t": float(v_t_of(tr)[0]) + 0.001}
+    r = ps.observe(problem_of(sc, tr, edge=edge, initial_estimate=est))
+    assert abs(r.s[-1] - tr.s[-1]) < 2e-4, (r.s[-1], tr.s[-1])
+    assert abs(r.omega[-1] - tr.omega[-1]) < 5e-3
+    assert r.converged
+
+
+def test_streaming_equals_batch():
+    sc = push()
+    tr = ps.simulate(sc)
+    p = problem_of(sc, tr, edge=3, initial_estimate={"s": 0.0, "omega": 0.0, "v_t": 0.0})
+    batch = ps.observe(p)
+    obs = ps.GHOObserver(p)
+    rows = [obs.estimate] + [obs.update(t, u) for t, u in zip(tr.t[1:], tr.u[1:])]
+    for k in ("t", "u", "s", "omega", "v_t"):
+        np.testing.assert_array_equal(np.array([getattr(e, k) for e in rows]), getattr(batch, k))
+    # And the array form of the stream.
+    obs2 = ps.GHOObserver(p)
+    many = obs2.update_many(tr.t[1:], tr.u[1:])
+    np.testing.assert_array_equal(many["s"], batch.s[1:])
+    assert obs2.state["n_updates"] == len(tr.t) - 1
+
+
+def test_unknown_edge_is_found_and_every_hypothesis_reported():
+    p = ps.observe(EXAMPLES / "hexagon_unknown_edge.json")
+    truth = ps.Trajectory.load(EXAMPLES / "hexagon_unknown_edge_truth.json")
+    assert p.final["edge"] == 3 and p.converged
+    assert abs(p.final["s"] - truth.s[-1]) < 1e-4
+    fates = {h["edge"]: h["fate"] for h in p.hypotheses}
+    assert sorted(fates) == list(range(6)) and fates[3] == "tracked"
+    best = max(p.hypotheses, key=lambda h: h["tracked_for"])
+    assert best["edge"] == 3
+    # Serial and parallel searches agree exactly.
+    q = ps.observe(EXAMPLES / "hexagon_unknown_edge.json", parallel=False)
+    np.testing.assert_array_equal(p.s, q.s)
+    assert p.hypotheses == q.hypotheses
+
+
+def test_singular_jacobian_gives_no_nan():
+    """At s = 0, omega = 0 with the finger along the normal, d chi loses rank
+    (d L_f omega has no s, omega components there): the correction falls back
+    to a truncated pseudo-inverse, and nothing is NaN."""
+    sc = push(s=0.0005, omega=0.0, v_t=0.0, u=math.pi / 2, a=0.0)
+    tr = ps.simulate(sc)
+    r = ps.observe(problem_of(sc, tr, edge=3, initial_estimate={"s": 0.0, "omega": 0.0, "v_t": 0.0}))
+    for k in ("u", "s", "omega", "v_t"):
+        assert np.all(np.isfinite(getattr(r, k)))
+
+
+def test_command_writes_estimates_and_plot(tmp_path):
+    out, png = tmp_path / "o.json", tmp_path / "o.png"
+    res = run_cli("observe", str(EXAMPLES / "hexagon_rolling_known_edge.json"), "-o", str(out), "--plot", str(png),
+                  "--truth", str(EXAMPLES / "hexagon_rolling_known_edge_truth.json"))
+    assert res.returncode == 0, res.stderr
+    import json
+
+    d = json.loads(out.read_text())
+    assert set(d["final"]) == {"edge", "s", "omega", "v_t", "converged"} and d["model"] == "rolling"
+    assert {"t", "edge", "s", "omega", "v_t"} <= set(d)
+    assert png.stat().st_size > 10000
+
+
+BAD = [
+    (lambda p: p.pop("readings"), "readings"),
+    (lambda p: p["readings"].update(t=[0.0, 0.0]), "readings"),
+    (lambda p: p["readings"].update(u=[1.0]), "readings"),
+    (lambda p: p["readings"]["u"].__setitem__(1, float("nan")), "readings"),
+    (lambda p: p.update(finger={"type": "line", "normal": [0, 1]}), "finger.type"),
+    (lambda p: p.update(object={"type": "ellipse", "a": 0.03, "b": 0.02}), "object.type"),
+    (lambda p: p.update(contact={"edge": 9}), "contact.edge"),
+    (lambda p: p.update(contact={"edge": 1, "s": 0.0}), "contact"),
+    (lambda p: p.update(observer={"model": "sliding"}), "observer.model"),
+    (lambda p: p.update(observer={"gain": 3}), "observer"),
+    (lambda p: p.update(observer={"zeta": -1}), "observer.zeta"),
+    (lambda p: p.update(observer={"duty_cycle": {"period": 0.1, "off": 0.2}}), "observer.duty_cycle"),
+    (lambda p: p.update(initial_estimate={"s": "x"}), "initial_estimate.s"),
+    (lambda p: p.update(support_friction=-1), "support_friction"),
+]
+
+
+@pytest.mark.parametrize("change, field", BAD, ids=[f for _, f in BAD])
+def test_bad_problems_name_the_field(change, field):
+    p = {"finger": {"type": "disk", "radius": 0.01}, "object": {"type": "polygon", "vertices": HEXAGON},
+         "finger_velocity": [0, 0.05], "finger_motion": [{"duration": 1.0, "acceleration": [0, 0]}],
+         "readings": {"t": [0.0, 0.01, 0.02], "u": [1.5, 1.5, 1.5]}, "contact": {"edge": 3}}
+    change(p)
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        ps.observe(p)
