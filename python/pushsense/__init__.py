@@ -38,3 +38,12 @@ __all__ = [
     "simulate_many",
     "__version__",
 ]
+
+
+def __getattr__(name):
+    # `pushsense.observability` imports sympy (about 0.3 s): loaded on first use.
+    if name == "observability":
+        import importlib
+
+        return importlib.import_module(".observability", __name__)
+    raise AttributeError(f"module 'pushsense' has no attribute {name!r}")

@@ -459,7 +459,8 @@ fn set_mode(sys: &mut PushSystem, tr: &mut Trajectory, mode: ContactMode, t: f64
     if mode.is_sliding() && sys.pusher.theorem8_distance().is_some_and(|d| d <= THEOREM8_TOL) && tr.warnings.is_empty() {
         tr.warnings.push(format!(
             "sliding from t = {t:.6} s with tan(phi) = mu_c = (r + h)/rho for the contact edge: \
-             by Theorem 8 the pose is not locally observable from the contact while it slides"
+             the paper's proof of local observability (Theorem 8) does not apply while it slides \
+             (the rank condition still holds through higher Lie derivatives; see pushsense.observability)"
         ));
     }
 }
