@@ -36,6 +36,7 @@
 //! 1e-14 for ellipses of aspect ratio up to 10 (2e-13 at 100).
 
 mod ellipse;
+mod jet;
 mod polygon;
 mod quadrature;
 
@@ -43,6 +44,7 @@ mod quadrature;
 mod brute;
 
 pub use ellipse::EllipseRegion;
+pub use jet::{FrictionJet, JetStatus};
 pub use polygon::PolygonRegion;
 
 use crate::Vec2;

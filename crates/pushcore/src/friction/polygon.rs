@@ -152,5 +152,7 @@ impl SupportRegion for PolygonRegion {
     }
 }
 
+mod jet;
+
 #[cfg(test)]
 mod tests;

@@ -5,6 +5,8 @@
 use super::FrictionIntegrals;
 use crate::Vec2;
 
+mod far_jet;
+
 /// Gauss-Legendre nodes and weights on `[0, 1]` (Newton on the three-term
 /// recurrence; nodes and weights accurate to a few ulps for `n <= 100`).
 pub(crate) fn gauss_legendre_01(n: usize) -> Vec<(f64, f64)> {
