@@ -18,111 +18,288 @@
 //! `alpha = r a = (-omega X, V - omega Y, X V)`,
 //! `beta = r b = (V - omega Y, omega X, omega |p|^2 - Y V)` (so `beta_0 = alpha_1`,
 //! `beta_1 = -alpha_0`) every entry is a short polynomial over `r^3` or `r^5`.
-//! Entries that are `O(omega)` with summands linear in `p` at `omega = 0`
-//! (`dI1_perp/domega` and two of `d^2 I1/dv domega`) sum to multiples of
+//! Two summed entries are `O(omega)` with summands linear in `p` at
+//! `omega = 0`, `J_12 = dI1_perp/domega` and `T_112 = d^2 I1_perp/dv_perp domega`
+//! (index 1 along `t0`): at leading order they sum to multiples of
 //! `sum w p = 0` (exactly 0 in the centroid frame, as `far_field` drops
-//! `sum w p x v`) at leading order: they are summed as the difference from
-//! the `omega = 0` summand, with the factor `omega` explicit (as `I2` in
-//! `far_field`), so they keep their relative accuracy as `omega -> 0`. With
+//! `sum w p x v`), so they are summed as the difference from the
+//! `omega = 0` summand, with the factor `omega` explicit (as `I2` in
+//! `far_field`), and keep their relative accuracy as `omega -> 0`
+//! (the other `O(omega)` entries carry an explicit `alpha_0 = -omega X`). With
 //! `r - V = omega delta`, `delta = (omega |p|^2 - 2 V Y)/(r + V)`:
 //! `E3 = ((V - omega Y)/r^3 - 1/V^2)/omega = -Y/r^3 + V rho3`,
 //! `E5 = ((V - omega Y)^2/r^5 - 1/V^3)/omega = (omega Y^2 - 2 V Y)/r^5 + V^2 rho5`,
 //! `rho_n = (r^-n - V^-n)/omega = -delta (r^(n-1) + ... + V^(n-1))/(r V)^n`
 //! `= -delta (1 + s + ... + s^(n-1))/(r^n V)`, `s = r/V`.
+//!
+//! Only the entries without a `vhat` index are summed (3 of the Jacobian,
+//! 4 of the tensor); the rest follow from Euler's relations, exact for the
+//! rule term by term (each `|u|` is homogeneous of degree 1 in `q`): with
+//! `q = (V, 0, omega)` in the frame, `J_i0 = -omega J_i2 / V` and
+//! `T_ij0 = -(J_ij + omega T_ij2)/V`. In the far field `|omega| R < V/4.5`,
+//! so these recursions damp rather than amplify rounding.
 
 use super::NodeSet;
 use crate::friction::jet::{symmetric3, Tensor3};
 use crate::Vec2;
+use std::ops::{Add, Mul, Sub};
+
+/// The arithmetic of the node kernel, on one node (`f64`) or two (SSE2).
+trait Lane: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
+    fn splat(x: f64) -> Self;
+    fn sqrt(self) -> Self;
+    fn recip(self) -> Self;
+}
+
+impl Lane for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn recip(self) -> Self {
+        1.0 / self
+    }
+}
+
+/// Frame constants: `vhat = (cx, cy)`, `V = |v|`, `1/V`, `omega`.
+#[derive(Clone, Copy)]
+struct Frame<L> {
+    cx: L,
+    cy: L,
+    vv: L,
+    iv: L,
+    w: L,
+}
+
+/// Running sums: `J11, J22, sum w X E3` (negated), the tensor sums
+/// `111` (negated), `112`, `122`, `222`, and `sum w Y E5`.
+#[derive(Clone, Copy)]
+struct Sums<L>([L; 8]);
+
+/// One node (or two) into the sums (module documentation; `m = -alpha_0`).
+#[inline(always)]
+fn node<L: Lane>(f: &Frame<L>, px: L, py: L, pp: L, wt: L, s: &mut Sums<L>) {
+    let (one, two) = (L::splat(1.0), L::splat(2.0));
+    let x = px * f.cx + py * f.cy;
+    let y = py * f.cx - px * f.cy;
+    let m = f.w * x;
+    let a1 = f.vv - f.w * y;
+    let a2 = x * f.vv;
+    let b2 = f.w * pp - y * f.vv;
+    let r = (a1 * a1 + m * m).sqrt();
+    let rv = r + f.vv;
+    let q = (r * rv).recip();
+    let ir = rv * q;
+    let delta = (b2 - y * f.vv) * (r * q);
+    let ir2 = ir * ir;
+    let ir3 = ir2 * ir;
+    let ir5 = ir3 * ir2;
+    let sr = r * f.iv;
+    let nd3 = delta * ((sr + one) * sr + one) * ir3 * f.iv; // -rho3
+    let nd5 = delta * ((((sr + one) * sr + one) * sr + one) * sr + one) * ir5 * f.iv; // -rho5
+    let ne3 = y * ir3 + f.vv * nd3; // -E3
+    let e5 = (f.w * y - two * f.vv) * y * ir5 - f.vv * f.vv * nd5;
+    let (w3, w5) = (wt * ir3, wt * ir5);
+    let a11 = a1 * a1;
+    let s = &mut s.0;
+    s[0] = s[0] + w3 * a11;
+    s[1] = s[1] + w3 * a2 * a2;
+    s[2] = s[2] + wt * x * ne3;
+    s[3] = s[3] + w5 * a11 * m;
+    s[4] = s[4] + w5 * (a11 * f.w * pp + two * m * a1 * a2);
+    s[5] = s[5] + w5 * a2 * (two * a1 * b2 + m * a2);
+    s[6] = s[6] + w5 * a2 * a2 * b2;
+    s[7] = s[7] + wt * y * e5;
+}
 
 impl NodeSet {
     /// `(dI/dq, d^2 I/dq^2)` of the far rule at `(v, omega)`, `v != 0`.
     pub(crate) fn far_field_jet(&self, v: Vec2, omega: f64) -> ([[f64; 3]; 3], Tensor3) {
+        #[cfg(target_arch = "x86_64")]
+        let s = self.far_sums_sse2(v, omega);
+        #[cfg(not(target_arch = "x86_64"))]
+        let s = self.far_sums_scalar(v, omega);
+        assemble(v, omega, s)
+    }
+
+    /// The sums, one node at a time.
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    fn far_sums_scalar(&self, v: Vec2, omega: f64) -> [f64; 8] {
         let vv = v.norm();
-        let (cx, cy) = (v.x / vv, v.y / vv); // vhat
-        let (iv, w) = (1.0 / vv, omega);
-        let (mut j00, mut j11, mut j02, mut j22, mut sxe3) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let mut t = [0.0; 10]; // 000 001 011 111 002 012 112 022 122 222
-        let (mut sxe5, mut sye5) = (0.0, 0.0);
+        let f = Frame { cx: v.x / vv, cy: v.y / vv, vv, iv: 1.0 / vv, w: omega };
+        let mut s = Sums([0.0; 8]);
         for i in 0..self.len {
-            let (px, py, pp, wt) = (self.px[i], self.py[i], self.pp[i], self.w[i]);
-            let x = px * cx + py * cy;
-            let y = py * cx - px * cy;
-            let a0 = -w * x;
-            let a1 = vv - w * y;
-            let a2 = x * vv;
-            let b2 = w * pp - y * vv;
-            let r = (a1 * a1 + a0 * a0).sqrt();
-            let q = 1.0 / (r * (r + vv));
-            let ir = (r + vv) * q;
-            let delta = (w * pp - 2.0 * vv * y) * (r * q);
-            let ir2 = ir * ir;
-            let ir3 = ir2 * ir;
-            let ir5 = ir3 * ir2;
-            let s = r * iv;
-            let rho3 = -delta * (s * s + s + 1.0) * ir3 * iv;
-            let rho5 = -delta * (((s + 1.0) * s + 1.0) * s * s + s + 1.0) * ir5 * iv;
-            let e3 = -y * ir3 + vv * rho3;
-            let e5 = (w * y * y - 2.0 * vv * y) * ir5 + vv * vv * rho5;
-            let (w3, w5) = (wt * ir3, wt * ir5);
-            j00 += w3 * a0 * a0;
-            j11 += w3 * a1 * a1;
-            j02 += w3 * a0 * a2;
-            j22 += w3 * a2 * a2;
-            sxe3 += wt * x * e3;
-            let (a00, a11, a01) = (a0 * a0, a1 * a1, a0 * a1);
-            t[0] += w5 * a00 * a1;
-            t[1] += w5 * a0 * (2.0 * a11 - a00);
-            t[2] += w5 * a1 * (a11 - 2.0 * a00);
-            t[3] += w5 * a11 * a0;
-            t[4] += w5 * (a00 * b2 + 2.0 * a01 * a2);
-            t[5] += w5 * (a01 * b2 - a00 * a2);
-            t[6] += w5 * (a11 * w * pp - 2.0 * a01 * a2);
-            t[7] += w5 * a2 * (2.0 * a0 * b2 + a1 * a2);
-            t[8] += w5 * a2 * (2.0 * a1 * b2 - a0 * a2);
-            t[9] += w5 * a2 * a2 * b2;
-            sxe5 += wt * x * e5;
-            sye5 += wt * y * e5;
+            node(&f, self.px[i], self.py[i], self.pp[i], self.w[i], &mut s);
         }
-        // Frame entries (0 = along vhat, 1 = along t0, 2 = omega).
-        let jf = [[j00, -w * w * sxe3, j02], [-w * w * sxe3, j11, w * vv * sxe3], [j02, w * vv * sxe3, j22]];
-        let tf = symmetric3(|i, j, k| match (i, j, k) {
-            (0, 0, 0) => -3.0 * t[0],
-            (0, 0, 1) => -t[1],
-            (0, 1, 1) => -t[2],
-            (1, 1, 1) => 3.0 * t[3],
-            (0, 0, 2) => -t[4],
-            (0, 1, 2) => -(t[5] + w * vv * sxe5),
-            (1, 1, 2) => -(t[6] - w * vv * sye5),
-            (0, 2, 2) => -t[7],
-            (1, 2, 2) => -t[8],
-            _ => -3.0 * t[9],
-        });
-        // Back to body axes: q = Q q_frame, Q = [vhat | t0 | e_omega].
-        let qm = [[cx, -cy, 0.0], [cy, cx, 0.0], [0.0, 0.0, 1.0]];
-        let mut jac = [[0.0; 3]; 3];
-        for a in 0..3 {
-            for b in a..3 {
-                let mut x = 0.0;
-                for i in 0..3 {
-                    for j in 0..3 {
-                        x += qm[a][i] * qm[b][j] * jf[i][j];
-                    }
-                }
-                jac[a][b] = x;
-                jac[b][a] = x;
-            }
+        s.0
+    }
+
+    /// The sums, two nodes per SSE2 register (baseline on x86_64).
+    #[cfg(target_arch = "x86_64")]
+    fn far_sums_sse2(&self, v: Vec2, omega: f64) -> [f64; 8] {
+        use sse2::F2;
+        let vv = v.norm();
+        let f = Frame { cx: F2::splat(v.x / vv), cy: F2::splat(v.y / vv), vv: F2::splat(vv), iv: F2::splat(1.0 / vv), w: F2::splat(omega) };
+        let mut s = Sums([F2::splat(0.0); 8]);
+        // The arrays are padded to a multiple of 4 with zero-weight nodes.
+        let n = self.w.len();
+        let mut i = 0;
+        while i + 2 <= n {
+            let ld = |a: &[f64]| F2::new(a[i], a[i + 1]);
+            node(&f, ld(&self.px), ld(&self.py), ld(&self.pp), ld(&self.w), &mut s);
+            i += 2;
         }
-        let tens = symmetric3(|a, b, c| {
+        s.0.map(F2::sum)
+    }
+}
+
+/// Frame entries from the sums (Euler's relations for those with a `vhat`
+/// index), rotated back to body axes.
+fn assemble(v: Vec2, w: f64, s: [f64; 8]) -> ([[f64; 3]; 3], Tensor3) {
+    let vv = v.norm();
+    let iv = 1.0 / vv;
+    let (cx, cy) = (v.x * iv, v.y * iv);
+    // Frame indices: 0 along vhat, 1 along t0, 2 omega.
+    let j11 = s[0];
+    let j22 = s[1];
+    let j12 = -w * vv * s[2];
+    let j02 = -w * j22 * iv;
+    let j01 = -w * j12 * iv;
+    let j00 = -w * j02 * iv;
+    let t111 = -3.0 * s[3];
+    let t112 = -(s[4] - w * vv * s[7]);
+    let t122 = -s[5];
+    let t222 = -3.0 * s[6];
+    let t022 = -(j22 + w * t222) * iv;
+    let t012 = -(j12 + w * t122) * iv;
+    let t011 = -(j11 + w * t112) * iv;
+    let t002 = -(j02 + w * t022) * iv;
+    let t001 = -(j01 + w * t012) * iv;
+    let t000 = -(j00 + w * t002) * iv;
+    let jf = [[j00, j01, j02], [j01, j11, j12], [j02, j12, j22]];
+    let tf = symmetric3(|i, j, k| match (i, j, k) {
+        (0, 0, 0) => t000,
+        (0, 0, 1) => t001,
+        (0, 1, 1) => t011,
+        (1, 1, 1) => t111,
+        (0, 0, 2) => t002,
+        (0, 1, 2) => t012,
+        (1, 1, 2) => t112,
+        (0, 2, 2) => t022,
+        (1, 2, 2) => t122,
+        _ => t222,
+    });
+    // Body axes: q = Q q_frame, Q = [vhat | t0 | e_omega].
+    let qm = [[cx, -cy, 0.0], [cy, cx, 0.0], [0.0, 0.0, 1.0]];
+    let mut jac = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
             let mut x = 0.0;
-            for i in 0..3 {
-                for j in 0..3 {
-                    for k in 0..3 {
-                        x += qm[a][i] * qm[b][j] * qm[c][k] * tf[i][j][k];
-                    }
+            for (i, qa) in qm[a].iter().enumerate() {
+                for (j, qb) in qm[b].iter().enumerate() {
+                    x += qa * qb * jf[i][j];
                 }
             }
-            x
-        });
-        (jac, tens)
+            jac[a][b] = x;
+            jac[b][a] = x;
+        }
+    }
+    let tens = symmetric3(|a, b, c| {
+        let mut x = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                for k in 0..3 {
+                    x += qm[a][i] * qm[b][j] * qm[c][k] * tf[i][j][k];
+                }
+            }
+        }
+        x
+    });
+    (jac, tens)
+}
+
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    use super::Lane;
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Mul, Sub};
+
+    /// Two `f64` lanes. SAFETY (every `unsafe` below): SSE2 is part of the
+    /// x86_64 baseline, always available; the intrinsics touch no memory.
+    #[derive(Clone, Copy)]
+    pub(super) struct F2(__m128d);
+
+    impl F2 {
+        #[inline(always)]
+        pub(super) fn new(lo: f64, hi: f64) -> Self {
+            unsafe { F2(_mm_set_pd(hi, lo)) }
+        }
+        #[inline(always)]
+        pub(super) fn sum(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(self.0) + _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)) }
+        }
+    }
+
+    impl Add for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn add(self, o: F2) -> F2 {
+            unsafe { F2(_mm_add_pd(self.0, o.0)) }
+        }
+    }
+    impl Sub for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn sub(self, o: F2) -> F2 {
+            unsafe { F2(_mm_sub_pd(self.0, o.0)) }
+        }
+    }
+    impl Mul for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn mul(self, o: F2) -> F2 {
+            unsafe { F2(_mm_mul_pd(self.0, o.0)) }
+        }
+    }
+    impl Lane for F2 {
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { F2(_mm_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe { F2(_mm_sqrt_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn recip(self) -> Self {
+            unsafe { F2(_mm_div_pd(_mm_set1_pd(1.0), self.0)) }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The SSE2 and portable sums agree (same formulas, pairwise order).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn far_jet_kernels_agree() {
+        let mut set = NodeSet::default();
+        for i in 0..37 {
+            let t = i as f64 * 0.7;
+            set.push(Vec2::new(t.cos(), 0.5 * t.sin()) * (0.1 + 0.02 * i as f64), 0.01 + 0.001 * i as f64);
+        }
+        for (v, w) in [(Vec2::new(0.3, -1.0), 0.2), (Vec2::new(-2.0, 0.1), -1e-9), (Vec2::new(1.0, 1.0), 0.0)] {
+            let (x, y) = (set.far_sums_sse2(v, w), set.far_sums_scalar(v, w));
+            for k in 0..8 {
+                assert!((x[k] - y[k]).abs() <= 1e-14 * (y[k].abs() + 1e-300), "{k}: {} vs {}", x[k], y[k]);
+            }
+        }
     }
 }
