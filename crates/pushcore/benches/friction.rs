@@ -1,7 +1,8 @@
 //! Support-friction integrals I1, I2 (eq 18): one call per iteration.
 //! Names: `friction/<n>gon/irc_inside`, `friction/<n>gon/irc_outside` (far
 //! branch), `friction/<n>gon/irc_near_outside` (closed form, i.r.c. outside),
-//! and the same for `friction/ellipse_<a>x<b>`.
+//! and the same for `friction/ellipse_<a>x<b>`; `friction_jet/7gon/<case>`
+//! is the polygon jet (values, gradient and Hessian) on the same cases.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use pushcore::friction::{EllipseRegion, PolygonRegion, SupportRegion};
@@ -49,6 +50,10 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| reg.friction_integrals(black_box(v), black_box(w)))
             });
         }
+    }
+    let reg = PolygonRegion::new(&ngon(7));
+    for (name, v, w) in cases() {
+        c.bench_function(&format!("friction_jet/7gon/{name}"), |b| b.iter(|| reg.friction_jet(black_box(v), black_box(w))));
     }
     for (a, bb) in [(1.0, 1.0), (1.5, 0.5)] {
         let reg = EllipseRegion::new(a, bb);
