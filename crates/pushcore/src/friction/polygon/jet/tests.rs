@@ -269,6 +269,10 @@ fn rel_err3(got: &[Matrix3<f64>; 3], want: &[Matrix3<f64>; 3], r: f64) -> f64 {
     num / den
 }
 
+fn fmt_worst(w: &std::collections::BTreeMap<&str, f64>) -> String {
+    w.iter().map(|(k, e)| format!("{k} {e:.1e}")).collect::<Vec<_>>().join(", ")
+}
+
 fn all_finite(j: &FrictionJet) -> bool {
     ivec(j.value).iter().all(|x| x.is_finite()) && j.grad.iter().all(|x| x.is_finite()) && j.hess.iter().all(|m| m.iter().all(|x| x.is_finite()))
 }
@@ -292,7 +296,7 @@ fn values_are_bitwise_friction_integrals() {
 #[test]
 fn gradient_matches_finite_differences() {
     let mut rng = Rng(2);
-    let mut worst = (0.0f64, "");
+    let mut worst = std::collections::BTreeMap::<&str, f64>::new();
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
         let r = reg.radius();
@@ -301,23 +305,18 @@ fn gradient_matches_finite_differences() {
             let jet = reg.friction_jet(v, w);
             let fd = fd_grad(&reg, q, step(&poly, r, v, w));
             let e = rel_err2(&jet.grad, &fd, r);
-            if std::env::var("JET_DEBUG").is_ok() {
-                let c = if w != 0.0 { perp(v) / w } else { Vec2::zeros() };
-                println!("DBG grad {e:.2e} {what} n{} |c|/R {:.3} dist/R {:.2e} h {:.1e} wR {:.2e}", poly.len(), c.norm() / r, boundary_distance(&poly, c) / r, step(&poly, r, v, w)[0], w * r);
-            }
             assert!(e < 2e-8, "{}-gon {what} v {v:?} w {w}: err {e:e}\n{}\nvs FD\n{}", poly.len(), jet.grad, fd);
-            if e > worst.0 {
-                worst = (e, what);
-            }
+            let slot = worst.entry(what).or_insert(0.0);
+            *slot = slot.max(e);
         }
     }
-    println!("polygon jet: worst gradient error vs Richardson FD {:.2e} ({})", worst.0, worst.1);
+    println!("polygon jet: worst gradient error vs Richardson FD, by case: {}", fmt_worst(&worst));
 }
 
 #[test]
 fn hessian_matches_finite_differences_of_gradient() {
     let mut rng = Rng(3);
-    let mut worst = (0.0f64, "");
+    let mut worst = std::collections::BTreeMap::<&str, f64>::new();
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
         let r = reg.radius();
@@ -326,17 +325,12 @@ fn hessian_matches_finite_differences_of_gradient() {
             let jet = reg.friction_jet(v, w);
             let fd = fd_hess(&reg, q, step(&poly, r, v, w));
             let e = rel_err3(&jet.hess, &fd, r);
-            if std::env::var("JET_DEBUG").is_ok() {
-                let c = if w != 0.0 { perp(v) / w } else { Vec2::zeros() };
-                println!("DBG hess {e:.2e} {what} n{} |c|/R {:.3} dist/R {:.2e} h {:.1e} wR {:.2e}", poly.len(), c.norm() / r, boundary_distance(&poly, c) / r, step(&poly, r, v, w)[0], w * r);
-            }
             assert!(e < 2e-8, "{}-gon {what} v {v:?} w {w}: err {e:e}\n{:?}\nvs FD\n{:?}", poly.len(), jet.hess, fd);
-            if e > worst.0 {
-                worst = (e, what);
-            }
+            let slot = worst.entry(what).or_insert(0.0);
+            *slot = slot.max(e);
         }
     }
-    println!("polygon jet: worst Hessian error vs Richardson FD of the gradient {:.2e} ({})", worst.0, worst.1);
+    println!("polygon jet: worst Hessian error vs Richardson FD of the gradient, by case: {}", fmt_worst(&worst));
 }
 
 /// Degree 0: `grad q = 0`, `hess[i] q = -grad` row `i`; scaling `q` by `s`
@@ -515,7 +509,6 @@ fn small_omega_keeps_relative_accuracy() {
                 for i in 0..2 {
                     let want = w * jet.hess[i][(2, 2)];
                     let got = jet.grad[(i, 2)];
-                    println!("dI1/domega rel eps {eps:e}: {:.2e}", ((got - want) / want).abs());
                     assert!(((got - want) / want).abs() < 10.0 * eps + 1e-12, "eps {eps}: dI1/domega {got} vs {want}");
                     assert_eq!(got, jet.grad[(2, i)]);
                 }
@@ -525,7 +518,6 @@ fn small_omega_keeps_relative_accuracy() {
                     for m in 0..3 {
                         // Changes by O(omega R/|v|) relative, from the previous eps.
                         let e = (ratio[m] - p[m]).abs() / scale;
-                        println!("ratio change eps {eps:e}: {e:.2e}");
                         assert!(e < 10.0 * pe + 1e-11, "eps {eps}: {ratio:?} vs {p:?}");
                     }
                 }
