@@ -4,7 +4,7 @@
 //!
 //! About the i.r.c. (`omega != 0`, `c = perp(v)/omega`): the dissipation
 //! potential is `Phi = |omega| J0(c)`, `J0(c) = ∫_B |p - c| dA`, so with
-//! `M = d^2 J0/dc^2`, `T0 = d^3 J0/dc^3`, `B = dc/dq omega = [R90 | -c]`
+//! `M = d^2 J0/dc^2`, `T0 = d^3 J0/dc^3`, `B = omega dc/dq = [R90 | -c]`
 //! (2 x 3; `R90 v = perp(v)`) and `N = B^T M B` (perspective-function rules):
 //!
 //! ```text
@@ -49,7 +49,7 @@ use crate::{cross, Vec2};
 
 /// Distance from the boundary, in units of `R`, within which the i.r.c. is
 /// reported as on it ([`JetStatus::IrcOnBoundary`]: Hessian near-singular).
-pub const ON_BOUNDARY: f64 = 1e-12;
+const ON_BOUNDARY: f64 = 1e-12;
 
 /// `(M, T0, on_boundary)`: second and third derivatives of `J0` in `c`.
 type IrcDerivatives = ([[f64; 2]; 2], [[[f64; 2]; 2]; 2], bool);
@@ -94,7 +94,7 @@ impl PolygonRegion {
 
     /// `M`, `T0` of `J0` at `c`: edge line integrals (module documentation),
     /// and whether `c` is on the boundary (within `ON_BOUNDARY R`).
-    pub(super) fn irc_derivatives(&self, c: Vec2) -> IrcDerivatives {
+    fn irc_derivatives(&self, c: Vec2) -> IrcDerivatives {
         let tiny = D_TINY * self.radius;
         let near = ON_BOUNDARY * self.radius;
         let mut m = [[0.0; 2]; 2];
