@@ -45,7 +45,8 @@
 use super::{asinh_diff, PolygonRegion, D_TINY, POLYGON_KAPPA};
 use crate::friction::jet::{symmetric3, FrictionJet, JetStatus, Tensor3};
 use crate::friction::{normalize, SupportRegion};
-use crate::{cross, Vec2};
+use crate::friction::quadrature::NodeSet;
+use crate::{cross, perp, Vec2};
 
 /// Distance from the boundary, in units of `R`, within which the i.r.c. is
 /// reported as on it ([`JetStatus::IrcOnBoundary`]: Hessian near-singular).
@@ -59,7 +60,8 @@ impl PolygonRegion {
     /// their exact gradient and Hessian in `q = (v_x, v_y, omega)`, for any
     /// `(v, omega)` with `|v| + |omega| R > 0`. Same regime switch as the
     /// values: edge line integrals about the i.r.c. for `|c| <= KAPPA R`, the
-    /// analytically differentiated far rule beyond (and for `omega = 0`).
+    /// analytically differentiated far rule beyond, the region's moments for
+    /// `omega = 0` (where the far rule's summands are polynomials).
     ///
     /// ```
     /// use pushcore::friction::{PolygonRegion, SupportRegion};
@@ -82,7 +84,12 @@ impl PolygonRegion {
             Err(res) => return FrictionJet::filled(res, 0.0, JetStatus::Rest),
         };
         let inv_s = 1.0 / v.x.abs().max(v.y.abs()).max(omega.abs() * self.radius);
-        if wn != 0.0 && vn.norm() <= POLYGON_KAPPA * self.radius * wn.abs() {
+        if wn == 0.0 {
+            // Pure translation (eq 16): the jet from the region's moments.
+            let (sxx, sxy, sxxy) = self.frame_moments(vn / vn.norm());
+            let (jac, tens) = NodeSet::translation_jet(vn, self.area, sxx, sxy, sxxy);
+            FrictionJet::from_normalized(value, &jac, &tens, inv_s, JetStatus::Smooth)
+        } else if vn.norm() <= POLYGON_KAPPA * self.radius * wn.abs() {
             let (jac, tens, on_boundary) = self.irc_jet(Vec2::new(-vn.y / wn, vn.x / wn), wn);
             let status = if on_boundary { JetStatus::IrcOnBoundary } else { JetStatus::Smooth };
             FrictionJet::from_normalized(value, &jac, &tens, inv_s, status)
@@ -90,6 +97,24 @@ impl PolygonRegion {
             let (jac, tens) = self.far.far_field_jet(vn, wn);
             FrictionJet::from_normalized(value, &jac, &tens, inv_s, JetStatus::Smooth)
         }
+    }
+
+    /// `∫ X^2`, `∫ X Y`, `∫ X^2 Y` over the region, `X = p.vh`,
+    /// `Y = p.perp(vh)`: signed triangles `(0, a, b)`, with
+    /// `∫ x_i x_j x_l = k/60 (3 a_i a_j a_l + (a_i a_j b_l + 2 perms) + (a_i b_j b_l + 2 perms) + 3 b_i b_j b_l)`.
+    fn frame_moments(&self, vh: Vec2) -> (f64, f64, f64) {
+        let t0 = perp(vh);
+        let n = self.edges.len();
+        let (mut sxx, mut sxy, mut sxxy) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            let (a, b) = (self.edges[i].p, self.edges[(i + 1) % n].p);
+            let k = cross(a, b);
+            let (xa, ya, xb, yb) = (a.dot(&vh), a.dot(&t0), b.dot(&vh), b.dot(&t0));
+            sxx += k * (xa * xa + xa * xb + xb * xb) / 12.0;
+            sxy += k * (2.0 * xa * ya + xa * yb + xb * ya + 2.0 * xb * yb) / 24.0;
+            sxxy += k * (3.0 * xa * xa * ya + xa * xa * yb + 2.0 * xa * xb * ya + xb * xb * ya + 2.0 * xa * xb * yb + 3.0 * xb * xb * yb) / 60.0;
+        }
+        (sxx, sxy, sxxy)
     }
 
     /// `M`, `T0` of `J0` at `c`: edge line integrals (module documentation),

@@ -127,6 +127,17 @@ impl NodeSet {
         assemble(v, omega, s)
     }
 
+    /// The jet at `omega = 0` from the moments of the region in the frame of
+    /// `vhat` (`X = p.vhat`, `Y = p.perp(vhat)`): `area`, `∫ X^2`, `∫ X Y`,
+    /// `∫ X^2 Y`. There the summands are polynomial in `p` (the far rule sums
+    /// them exactly): `J_11 = A/V`, `J_22 = ∫X^2/V`, `T_122 = 2 ∫XY/V^2`,
+    /// `T_222 = 3 ∫X^2Y/V^2`, the rest by Euler's relations.
+    pub(crate) fn translation_jet(v: Vec2, area: f64, sxx: f64, sxy: f64, sxxy: f64) -> ([[f64; 3]; 3], Tensor3) {
+        let vv = v.norm();
+        let (iv, iv2) = (1.0 / vv, 1.0 / (vv * vv));
+        assemble(v, 0.0, [area * iv, sxx * iv, 0.0, 0.0, 0.0, -2.0 * sxy * iv2, -sxxy * iv2, 0.0])
+    }
+
     /// The sums, one node at a time.
     #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
     fn far_sums_scalar(&self, v: Vec2, omega: f64) -> [f64; 8] {

@@ -583,6 +583,30 @@ fn irc_exactly_on_vertex_or_edge_is_finite() {
     }
 }
 
+/// Pure translation: the moment formulas give the far rule's jet at
+/// `omega = 0` (the rule is exact there), and the limit `omega -> 0`.
+#[test]
+fn translation_jet_is_the_far_rule_at_zero_omega() {
+    let mut rng = Rng(7);
+    for poly in polygons() {
+        let reg = PolygonRegion::new(&poly);
+        let r = reg.radius();
+        for _ in 0..4 {
+            let t = rng.range(0.0, 6.3);
+            let v = Vec2::new(t.cos(), t.sin());
+            let v = v / v.x.abs().max(v.y.abs());
+            let jet = reg.friction_jet(v, 0.0);
+            let (jac, tens) = reg.far.far_field_jet(v, 0.0);
+            let m = Matrix3::from_fn(|i, j| jac[i][j]);
+            let t3 = [0, 1, 2].map(|i| Matrix3::from_fn(|j, k| tens[i][j][k]));
+            assert!(rel_err2(&jet.grad, &m, r) < 1e-14, "{}\nvs\n{m}", jet.grad);
+            assert!(rel_err3(&jet.hess, &t3, r) < 1e-14, "{:?}\nvs\n{t3:?}", jet.hess);
+            let tiny = reg.friction_jet(v, 1e-13 / r);
+            assert!(rel_err2(&tiny.grad, &jet.grad, r) < 1e-12 && rel_err3(&tiny.hess, &jet.hess, r) < 1e-12);
+        }
+    }
+}
+
 #[test]
 fn rest_and_non_finite() {
     let reg = PolygonRegion::new(&polygons()[0]);
