@@ -50,6 +50,7 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--tests", type=int, default=200, help="tests per row (default 200)")
     rp.add_argument("--seed", type=int, default=0, help="seed of the random tests (default 0)")
     rp.add_argument("-o", "--output", help="write every test's result as JSON")
+    rp.add_argument("--restarts", type=int, default=4, help="observers per edge (default 4; 1 is the paper's single observer)")
     c = sub.add_parser("calibrate", help="calibrate the fingertip sensor on the simulated bench")
     c.add_argument("--sensor", metavar="PARAMS", help="sensor parameters (.json or .toml)")
     c.add_argument("-o", "--output", help="calibration file (.json; stdout without it)")
@@ -105,7 +106,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.command == "reproduce":
             from .reproduce_gho import reproduce
 
-            reproduce(args.table, tests=args.tests, seed=args.seed, out=args.output)
+            reproduce(args.table, tests=args.tests, seed=args.seed, out=args.output, restarts=args.restarts)
             return 0
         if args.command == "sense":
             from .sensor import sense_command

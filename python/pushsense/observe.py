@@ -19,6 +19,12 @@ Observer options (`observer: {...}` or keyword arguments):
 `h_max` (largest RK4 step, 2e-3 s), and for an unknown edge
 `convergence_period` (0.9 s), `track_tol` (2e-3 rad), `window` (0.2 s,
 also the final window that decides `converged`) and `parallel` (True).
+Beyond the paper: `restarts` (4): a known edge is observed by a bank of that
+many observers (the given estimate and points along the edge), the reported
+estimate being the member whose open-loop predictions explain the readings
+best so far (1: the paper's single observer); `guard` (True) keeps the
+estimate in a generous box so that a nearly singular Jacobian cannot throw
+it to infinity (False: the paper's plain observer).
 """
 
 from __future__ import annotations
@@ -45,6 +51,8 @@ DEFAULTS = {
     "track_tol": 2e-3,
     "window": 0.2,
     "parallel": True,
+    "restarts": 4,
+    "guard": True,
 }
 OPTION_KEYS = {"model", *DEFAULTS}
 # Length (s) over which the finger's motion is set up; readings beyond it
@@ -143,6 +151,13 @@ def _options(p: dict, kwargs: dict) -> dict:
         except (TypeError, ValueError):
             raise ValueError(f"observer.{k}: must be a number, got {out[k]!r}") from None
     out["parallel"] = bool(out["parallel"])
+    out["guard"] = bool(out["guard"])
+    try:
+        out["restarts"] = int(out["restarts"])
+    except (TypeError, ValueError):
+        raise ValueError(f"observer.restarts: must be an integer >= 1, got {out['restarts']!r}") from None
+    if out["restarts"] < 1:
+        raise ValueError(f"observer.restarts: must be an integer >= 1, got {out['restarts']}")
     return out
 
 
@@ -266,7 +281,8 @@ def observe(problem: Any, **options: Any) -> ObserveResult:
     pr = _prepare(problem, options)
     o = pr.options
     d = _core.observe_readings(pr.core, pr.t, pr.u, pr.edge, pr.estimate, o["model"], o["zeta"], o["duty_cycle"],
-                               o["h_max"], o["convergence_period"], o["track_tol"], o["window"], o["parallel"])
+                               o["h_max"], o["convergence_period"], o["track_tol"], o["window"], o["parallel"],
+                               o["guard"], o["restarts"])
     return ObserveResult(d, pr.u, o["model"])
 
 
@@ -274,7 +290,8 @@ class GHOObserver:
     """A streaming GHO observer on a known edge: feed it `update(t, u)` as
     the sensor reports (100 to 2000 Hz). Between readings it integrates the
     model with RK4, the reading interpolated linearly, so a stream and
-    `observe` on the same readings give the same numbers.
+    `observe(..., restarts=1)` on the same readings give the same numbers
+    (a stream is one observer, not a bank).
 
     `problem` needs what `observe` needs except the readings; pass the first
     reading as `t0`, `u0` (or give `readings` with at least one).
@@ -302,7 +319,7 @@ class GHOObserver:
         self.edge = pr.edge
         self.model = o["model"]
         self._g = _core.make_gho(pr.core, pr.edge, float(pr.t[0]), float(pr.u[0]), s, w, vt, o["model"], o["zeta"],
-                                 o["duty_cycle"], o["h_max"])
+                                 o["duty_cycle"], o["h_max"], o["guard"])
 
     def update(self, t: float, u: float) -> Estimate:
         """Advances to the reading `(t, u)`; returns the estimate there."""

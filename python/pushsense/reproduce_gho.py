@@ -47,12 +47,12 @@ class Progress:
 
 
 def run_row(model: str, a_f: float, unknown: bool, tests: int, seed: int, zeta: float = 10.0,
-            duty=PAPER_DUTY, progress: Optional[Progress] = None, chunk: int = 16) -> List[dict]:
+            duty=PAPER_DUTY, progress: Optional[Progress] = None, chunk: int = 16, restarts: int = 4) -> List[dict]:
     """`tests` tests of one row; seeds `seed * 1_000_003 + k` so rows differ."""
     seeds = [seed * 1_000_003 + k for k in range(tests)]
     out: List[dict] = []
     for i in range(0, tests, chunk):
-        out.extend(_core.gho_table_tests(model, a_f, unknown, zeta, duty, seeds[i:i + chunk], True))
+        out.extend(_core.gho_table_tests(model, a_f, unknown, zeta, duty, seeds[i:i + chunk], True, True, restarts))
         if progress:
             progress.advance(len(seeds[i:i + chunk]))
     return out
@@ -77,7 +77,7 @@ def summarize(results: List[dict]) -> Dict[str, float]:
 
 
 def reproduce(table: str, tests: int = 200, seed: int = 0, out: Optional[str] = None, stream=sys.stdout,
-              zeta: float = 10.0, duty=PAPER_DUTY) -> dict:
+              zeta: float = 10.0, duty=PAPER_DUTY, restarts: int = 4) -> dict:
     """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it."""
     if table not in ("table1", "table2"):
         raise ValueError(f"table: must be table1 or table2, got {table!r}")
@@ -90,12 +90,12 @@ def reproduce(table: str, tests: int = 200, seed: int = 0, out: Optional[str] = 
     for k, row in enumerate(paper):
         model, a_f = row[0], row[1]
         prog = Progress(tests, f"{table} {model:>12} a_F {100 * a_f:.1f} cm/s^2")
-        res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog)
+        res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts)
         rows.append({"model": model, "a_f": a_f, "paper": row, "ours": summarize(res), "tests": res})
     wall = time.perf_counter() - t0
     _print(table, rows, stream, wall)
     result = {"table": table, "tests_per_row": tests, "seed": seed, "zeta": zeta, "duty_cycle": duty,
-              "wall_s": wall, "rows": rows}
+              "restarts": restarts, "wall_s": wall, "rows": rows}
     if out:
         with open(out, "w", encoding="utf-8") as f:
             json.dump(result, f, indent=1)

@@ -32,7 +32,7 @@ pub struct CoreGho {
 /// `t0` is the time of the first reading: the scenario's finger motion is
 /// taken to start then.
 #[pyfunction]
-#[pyo3(signature = (scenario, edge, t0, u0, s, omega, v_t, model, zeta, duty, h_max))]
+#[pyo3(signature = (scenario, edge, t0, u0, s, omega, v_t, model, zeta, duty, h_max, guard = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn make_gho(
     scenario: &CoreScenario,
@@ -46,13 +46,14 @@ pub fn make_gho(
     zeta: f64,
     duty: Option<(f64, f64)>,
     h_max: f64,
+    guard: bool,
 ) -> PyResult<CoreGho> {
     let sc = &scenario.inner;
     let model = model_of(model)?;
     let inner = guarded(|| {
         let sys = DiskPolygon::new(&sc.finger, Arc::new(sc.object.clone()), edge, sc.support_friction, sc.gravity)?;
         let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
-        let mut g = Gho::new(sys, GhoConfig { model, zeta, duty, h_max }, motion, 0.0, u0, s, omega, v_t)?;
+        let mut g = Gho::new(sys, GhoConfig { model, zeta, duty, h_max, guard }, motion, 0.0, u0, s, omega, v_t)?;
         g.time_offset = t0;
         Ok::<_, pushcore::Error>(g)
     })?
@@ -127,7 +128,7 @@ fn estimates_dict<'py>(py: Python<'py>, est: &[Estimate]) -> PyResult<Bound<'py,
 
 /// The batch observer (GIL released). `edge=None` searches all edges.
 #[pyfunction]
-#[pyo3(signature = (scenario, t, u, edge, estimate, model, zeta, duty, h_max, convergence_period, track_tol, window, parallel))]
+#[pyo3(signature = (scenario, t, u, edge, estimate, model, zeta, duty, h_max, convergence_period, track_tol, window, parallel, guard = true, restarts = 1))]
 #[allow(clippy::too_many_arguments)]
 pub fn observe_readings<'py>(
     py: Python<'py>,
@@ -144,6 +145,8 @@ pub fn observe_readings<'py>(
     track_tol: f64,
     window: f64,
     parallel: bool,
+    guard: bool,
+    restarts: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sc = &scenario.inner;
     let t = t.as_slice()?.to_vec();
@@ -158,11 +161,12 @@ pub fn observe_readings<'py>(
         u: u.as_slice()?.to_vec(),
         edge,
         estimate,
-        cfg: GhoConfig { model: model_of(model)?, zeta, duty, h_max },
+        cfg: GhoConfig { model: model_of(model)?, zeta, duty, h_max, guard },
         convergence_period,
         track_tol,
         window,
         parallel,
+        restarts: restarts.max(1),
     };
     let out = py.detach(|| guarded(|| observe(&spec)))?.map_err(to_py)?;
     let shifted: Vec<Estimate> = out.estimates.iter().map(|e| e.shifted(t0)).collect();
@@ -188,7 +192,7 @@ pub fn observe_readings<'py>(
 
 /// Tests of the Table 1/2 protocol for the given seeds (GIL released).
 #[pyfunction]
-#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true))]
+#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = 1))]
 pub fn gho_table_tests<'py>(
     py: Python<'py>,
     model: &str,
@@ -198,8 +202,10 @@ pub fn gho_table_tests<'py>(
     duty: Option<(f64, f64)>,
     seeds: Vec<u64>,
     parallel: bool,
+    guard: bool,
+    restarts: usize,
 ) -> PyResult<Bound<'py, PyList>> {
-    let cfg = TableConfig { model: model_of(model)?, a_f, unknown_edge, zeta, duty };
+    let cfg = TableConfig { model: model_of(model)?, a_f, unknown_edge, zeta, duty, guard, restarts: restarts.max(1) };
     let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
     let out = PyList::empty(py);
     for r in &res {

@@ -100,6 +100,15 @@ impl Object {
 
     /// Support-friction integrals I1, I2 (eq 18) in the centroid frame.
     #[inline]
+    /// `I1`, `I2` with their exact gradient and Hessian in `(v_x, v_y,
+    /// omega)` (body frame); `None` for an ellipse (no jet yet).
+    pub fn friction_jet(&self, v: Vec2, omega: f64) -> Option<crate::friction::FrictionJet> {
+        match &self.region {
+            Region::Polygon(r) => Some(r.friction_jet(v, omega)),
+            Region::Ellipse(_) => None,
+        }
+    }
+
     pub fn friction_integrals(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
         match &self.region {
             Region::Polygon(r) => r.friction_integrals(v, omega),

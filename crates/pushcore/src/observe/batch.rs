@@ -43,6 +43,12 @@ pub struct ObserveSpec {
     /// Length (s) of the final window that decides `converged`.
     pub window: f64,
     pub parallel: bool,
+    /// Beyond the paper: a bank of this many observers on the edge, started
+    /// from the given estimate and from points spread along the edge; the
+    /// reported estimate at each reading is the member whose prediction has
+    /// explained the readings best so far (see [`bank`]). 1: the paper's
+    /// single observer.
+    pub restarts: usize,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -203,10 +209,72 @@ pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
 }
 
 fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
-    let mut obs = spec.start(edge)?;
-    let est = run(&mut obs, spec)?;
+    let (est, n_ill) = if spec.restarts > 1 { bank(spec, edge)? } else {
+        let mut obs = spec.start(edge)?;
+        let est = run(&mut obs, spec)?;
+        (est, obs.stats.n_ill_conditioned)
+    };
     let conv = converged(spec, edge, &est)?;
-    Ok(ObserveOutput { edge, estimates: est, converged: conv, hypotheses: Vec::new(), n_ill_conditioned: obs.stats.n_ill_conditioned })
+    Ok(ObserveOutput { edge, estimates: est, converged: conv, hypotheses: Vec::new(), n_ill_conditioned: n_ill })
+}
+
+/// Time constant (s) of the bank's score: the innovation's squares,
+/// exponentially forgotten.
+const BANK_MEMORY: f64 = 0.3;
+
+/// A bank of `spec.restarts` observers on one edge: member 0 starts from the
+/// given estimate, the others at `s` spread evenly along the edge (same
+/// `omega`, `v_t`). Each member's score is the exponentially forgotten sum
+/// of its squared innovation `(u_hat - u)^2` at the readings where it runs
+/// open loop (the duty cycle's off phases; every reading without a duty
+/// cycle), since closed loop every member tracks `u`. The estimate reported
+/// at each reading is that of the member with the lowest score then (ties:
+/// the lower index), so the result is deterministic, serial or parallel.
+fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
+    let first = spec.start(edge)?;
+    let (lo, hi) = first.sys.s_range;
+    let e0 = first.estimate();
+    let n = spec.restarts;
+    let starts: Vec<f64> = (0..n).map(|k| if k == 0 { e0.s } else { lo + (hi - lo) * (k as f64 - 0.5) / (n - 1) as f64 }).collect();
+    let member = |k: usize| -> Result<(Vec<Estimate>, Vec<f64>, usize)> {
+        let base = spec.start(edge)?;
+        let mut obs = Gho::new(base.sys.clone(), spec.cfg, spec.motion.clone(), 0.0, spec.u[0], starts[k], e0.omega, e0.v_t)?;
+        let mut est = vec![obs.estimate()];
+        let mut score = vec![0.0];
+        let t0 = spec.t[0];
+        let mut acc = 0.0;
+        for i in 1..spec.t.len() {
+            let (t, dt) = (spec.t[i] - t0, spec.t[i] - spec.t[i - 1]);
+            let e = match obs.update(t, spec.u[i]) {
+                Ok(e) => e,
+                // A member that blows up is out of the running.
+                Err(Error::Numerical(_)) => {
+                    let last = *est.last().unwrap_or(&e0);
+                    est.resize(spec.t.len(), last);
+                    score.resize(spec.t.len(), f64::INFINITY);
+                    return Ok((est, score, obs.stats.n_ill_conditioned));
+                }
+                Err(e) => return Err(e),
+            };
+            acc *= (-dt / BANK_MEMORY).exp();
+            if !obs.correcting_at(t) {
+                let d = wrap_angle(e.u - spec.u[i]);
+                acc += d * d;
+            }
+            est.push(e);
+            score.push(acc);
+        }
+        Ok((est, score, obs.stats.n_ill_conditioned))
+    };
+    let members: Vec<Result<(Vec<Estimate>, Vec<f64>, usize)>> =
+        if spec.parallel { (0..n).into_par_iter().map(member).collect() } else { (0..n).map(member).collect() };
+    let members = members.into_iter().collect::<Result<Vec<_>>>()?;
+    let mut out = Vec::with_capacity(spec.t.len());
+    for i in 0..spec.t.len() {
+        let best = (0..n).min_by(|&a, &b| members[a].1[i].total_cmp(&members[b].1[i]).then(a.cmp(&b))).unwrap_or(0);
+        out.push(members[best].0[i]);
+    }
+    Ok((out, members.iter().map(|m| m.2).sum()))
 }
 
 fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {

@@ -37,11 +37,19 @@ pub struct GhoConfig {
     pub duty: Option<(f64, f64)>,
     /// Largest RK4 step (s).
     pub h_max: f64,
+    /// Beyond the paper: keep the estimate in a generous box after every step
+    /// (`s` within half an edge length beyond the edge, `|omega| <= 10
+    /// rad/s`, `|v_T| <= 0.5 m/s`), so that the high gain near a singular
+    /// `d chi` cannot throw it to infinity (it did, in 1 test of 5, within
+    /// 0.2 s). `false` gives the paper's plain observer (30). (Truncating or
+    /// saturating the correction instead was tried and made it worse: it
+    /// creates false equilibria where drift and capped correction cancel.)
+    pub guard: bool,
 }
 
 impl Default for GhoConfig {
     fn default() -> Self {
-        GhoConfig { model: ObserverModel::Frictionless, zeta: 10.0, duty: None, h_max: 2e-3 }
+        GhoConfig { model: ObserverModel::Frictionless, zeta: 10.0, duty: None, h_max: 2e-3, guard: true }
     }
 }
 
@@ -213,7 +221,22 @@ impl Gho {
         SVector::zeros()
     }
 
-    fn correcting_at(&self, t: f64) -> bool {
+    /// Guarded observer: the estimate kept in the box of [`GhoConfig::guard`].
+    fn project(&self, x: &mut [f64; 4]) {
+        if !self.cfg.guard {
+            return;
+        }
+        let (lo, hi) = self.sys.s_range;
+        let m = 0.5 * (hi - lo);
+        if m.is_finite() {
+            x[1] = x[1].clamp(lo - m, hi + m);
+        }
+        x[2] = x[2].clamp(-10.0, 10.0);
+        x[3] = x[3].clamp(-0.5, 0.5);
+    }
+
+    /// Whether the correction acts at `t` (on, and not in a duty-cycle pause).
+    pub fn correcting_at(&self, t: f64) -> bool {
         if !self.correcting {
             return false;
         }
@@ -275,6 +298,7 @@ impl Gho {
                 for j in 0..4 {
                     x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
                 }
+                self.project(&mut x);
                 self.stats.n_steps += 1;
             }
             a = b;

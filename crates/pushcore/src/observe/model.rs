@@ -143,6 +143,11 @@ impl DiskPolygon {
         if self.k == 0.0 {
             return [Jet::constant(0.0); 3];
         }
+        if N == 0 {
+            // Values only: the plain integrals (cheaper than the jet).
+            let fi = self.object.friction_integrals(Vec2::new(vb[0].v, vb[1].v), w.v);
+            return [Jet::constant(fi.i1.x), Jet::constant(fi.i1.y), Jet::constant(fi.i2)];
+        }
         friction_jet(&self.object, vb, w)
     }
 
@@ -158,68 +163,17 @@ impl DiskPolygon {
 }
 
 /// The friction integrals and their exact first and second derivatives in
-/// `q = (v_x, v_y, omega)` (body frame), composed with jets of `q`.
+/// `q = (v_x, v_y, omega)` (body frame, [`Object::friction_jet`]), composed
+/// with jets of `q`. The object is a polygon (checked on construction).
 pub fn friction_jet<const N: usize>(object: &Object, vb: [Jet<N>; 2], w: Jet<N>) -> [Jet<N>; 3] {
     let q = [vb[0], vb[1], w];
-    let fj = interim_friction_jet(object, Vec2::new(vb[0].v, vb[1].v), w.v);
-    [
-        Jet::compose(&q, fj.i1.x, &fj.d_i1[0], &fj.h_i1[0]),
-        Jet::compose(&q, fj.i1.y, &fj.d_i1[1], &fj.h_i1[1]),
-        Jet::compose(&q, fj.i2, &fj.d_i2, &fj.h_i2),
-    ]
-}
-
-/// Values, gradients and Hessians of `I1`, `I2` in `q = (v_x, v_y, omega)`.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct FrictionJet {
-    pub i1: Vec2,
-    pub i2: f64,
-    pub d_i1: [[f64; 3]; 2],
-    pub h_i1: [[[f64; 3]; 3]; 2],
-    pub d_i2: [f64; 3],
-    pub h_i2: [[f64; 3]; 3],
-}
-
-/// INTERIM (development only, replaced by the exact kernel before landing):
-/// central differences of the integrals.
-fn interim_friction_jet(object: &Object, v: Vec2, w: f64) -> FrictionJet {
-    let r = object.radius();
-    let scale = v.norm().max(w.abs() * r);
-    if scale == 0.0 {
-        return FrictionJet::default();
-    }
-    let f = |q: [f64; 3]| {
-        let fi = object.friction_integrals(Vec2::new(q[0], q[1]), q[2]);
-        [fi.i1.x, fi.i1.y, fi.i2]
+    let Some(fj) = object.friction_jet(Vec2::new(vb[0].v, vb[1].v), w.v) else {
+        return [Jet::constant(0.0); 3];
     };
-    let q0 = [v.x, v.y, w];
-    let step = [1e-4 * scale, 1e-4 * scale, 1e-4 * scale / r];
-    let grad = |q: [f64; 3]| {
-        let mut g = [[0.0; 3]; 3];
-        for a in 0..3 {
-            let (mut qp, mut qm) = (q, q);
-            qp[a] += step[a];
-            qm[a] -= step[a];
-            let (fp, fm) = (f(qp), f(qm));
-            for c in 0..3 {
-                g[c][a] = (fp[c] - fm[c]) / (2.0 * step[a]);
-            }
-        }
-        g
-    };
-    let g0 = grad(q0);
-    let mut hs = [[[0.0; 3]; 3]; 3];
-    for b in 0..3 {
-        let (mut qp, mut qm) = (q0, q0);
-        qp[b] += step[b];
-        qm[b] -= step[b];
-        let (gp, gm) = (grad(qp), grad(qm));
-        for c in 0..3 {
-            for a in 0..3 {
-                hs[c][a][b] = (gp[c][a] - gm[c][a]) / (2.0 * step[b]);
-            }
-        }
-    }
-    let v0 = f(q0);
-    FrictionJet { i1: Vec2::new(v0[0], v0[1]), i2: v0[2], d_i1: [g0[0], g0[1]], h_i1: [hs[0], hs[1]], d_i2: g0[2], h_i2: hs[2] }
+    let vals = [fj.value.i1.x, fj.value.i1.y, fj.value.i2];
+    std::array::from_fn(|i| {
+        let d: [f64; 3] = std::array::from_fn(|j| fj.grad[(i, j)]);
+        let h: [[f64; 3]; 3] = std::array::from_fn(|j| std::array::from_fn(|k| fj.hess[i][(j, k)]));
+        Jet::compose(&q, vals[i], &d, &h)
+    })
 }

@@ -30,7 +30,7 @@
 //! (right edge), wrong edge, and divergence (every hypothesis out of range).
 
 use super::batch::{self, Fate, ObserveSpec};
-use super::gho::{Gho, GhoConfig};
+use super::gho::GhoConfig;
 use super::model::{DiskPolygon, ObserverModel};
 use crate::geometry::{Curve, Finger, Object};
 use crate::mechanics::FingerMotion;
@@ -67,6 +67,9 @@ pub struct TableConfig {
     pub unknown_edge: bool,
     pub zeta: f64,
     pub duty: Option<(f64, f64)>,
+    pub guard: bool,
+    /// Observers per edge ([`ObserveSpec::restarts`]); 1 is the paper's.
+    pub restarts: usize,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -217,7 +220,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     let object = Arc::new(sc.object.clone());
     let edge = sc.contact.edge;
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
-    let gcfg = GhoConfig { model: cfg.model, zeta: cfg.zeta, duty: cfg.duty, ..GhoConfig::default() };
+    let gcfg = GhoConfig { model: cfg.model, zeta: cfg.zeta, duty: cfg.duty, guard: cfg.guard, ..GhoConfig::default() };
     let truth_vt: Vec<f64> = (0..tr.t.len()).map(|i| -tr.u[i].sin() * tr.vx[i] + tr.u[i].cos() * tr.vy[i]).collect();
     let base = TestResult { seed, outcome: Outcome::Failure, time: None, n_vertices: d.n_vertices, edge, chosen_edge: None, redraws };
 
@@ -237,6 +240,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
             track_tol: 2e-3,
             window: WINDOW,
             parallel: false,
+            restarts: cfg.restarts,
         };
         let out = batch::observe(&spec)?;
         if out.hypotheses.iter().all(|h| h.fate == Fate::OutOfRange) {
@@ -247,17 +251,32 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
         }
         (out.estimates, Some(out.edge))
     } else {
-        let sys = DiskPolygon::new(&sc.finger, object.clone(), edge, sc.support_friction, sc.gravity)?;
-        let mut obs = Gho::new(sys, gcfg, motion.clone(), 0.0, tr.u[0], d.est.0, d.est.1, d.est.2)?;
-        let mut est = vec![obs.estimate()];
-        for i in 1..tr.t.len() {
-            match obs.update(tr.t[i], tr.u[i]) {
-                Ok(e) => est.push(e),
-                Err(_) => break,
-            }
-        }
-        (est, None)
+        let spec = ObserveSpec {
+            finger: sc.finger.clone(),
+            object: object.clone(),
+            support_friction: sc.support_friction,
+            gravity: sc.gravity,
+            motion: motion.clone(),
+            t: tr.t.clone(),
+            u: tr.u.clone(),
+            edge: Some(edge),
+            estimate: Some(d.est),
+            cfg: gcfg,
+            convergence_period: 0.9,
+            track_tol: 2e-3,
+            window: WINDOW,
+            parallel: false,
+            restarts: cfg.restarts,
+        };
+        (batch::observe(&spec)?.estimates, None)
     };
+    if std::env::var("GHO_DEBUG").is_ok() {
+        let (lo, hi) = object.feature(edge)?.range().unwrap_or((0.0, 0.0));
+        eprintln!("seed {seed}: n {} edge {edge} range ({lo:.4}, {hi:.4}) h {:.4} end {:.2}", d.n_vertices, DiskPolygon::new(&sc.finger, object.clone(), edge, 0.3, 9.81)?.h, tr.t[tr.t.len()-1]);
+        for (i, e) in estimates.iter().enumerate().step_by(10) {
+            eprintln!("  t {:.2} u {:+.4}/{:+.4} s {:+.4}/{:+.4} w {:+.3}/{:+.3} vt {:+.4}/{:+.4}", tr.t[i], e.u, tr.u[i], e.s, tr.s[i], e.omega, tr.omega[i], e.v_t, truth_vt[i]);
+        }
+    }
     // Success window and range exits.
     let (lo, hi) = object.feature(edge)?.range().unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
     let mut run_start: Option<f64> = None;
@@ -310,7 +329,7 @@ mod tests {
         let n: u64 = std::env::var("NTESTS").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
         for (model, unknown) in [(ObserverModel::Frictionless, false), (ObserverModel::Rolling, false), (ObserverModel::Frictionless, true), (ObserverModel::Rolling, true)] {
             for duty in [None, Some((0.1, 0.04))] {
-                let cfg = TableConfig { model, a_f: 0.0, unknown_edge: unknown, zeta: 10.0, duty };
+                let cfg = TableConfig { model, a_f: 0.0, unknown_edge: unknown, zeta: 10.0, duty, guard: true, restarts: 1 };
                 let t = std::time::Instant::now();
                 let seeds: Vec<u64> = (0..n).collect();
                 let r = run_tests(&cfg, &seeds, true).unwrap();
@@ -320,6 +339,25 @@ mod tests {
                 let mut kinds = std::collections::BTreeMap::new();
                 for x in &r { *kinds.entry(x.outcome.as_str()).or_insert(0) += 1; }
                 eprintln!("{model:?} unknown={unknown} duty={duty:?}: {ok}/{n} avg {tm:.3} s, redraws {redraws}, {kinds:?}, {:.2} s", t.elapsed().as_secs_f64());
+            }
+        }
+    }
+}
+#[cfg(test)]
+mod debug {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn failures() {
+        let cfg = TableConfig { model: ObserverModel::Frictionless, a_f: 0.0, unknown_edge: false, zeta: 10.0, duty: Some((0.1, 0.04)), guard: true, restarts: 1 };
+        let mut shown = 0;
+        for seed in 0..40 {
+            std::env::remove_var("GHO_DEBUG");
+            let r = run_test(&cfg, seed).unwrap();
+            if r.outcome != Outcome::Success && shown < 4 {
+                std::env::set_var("GHO_DEBUG", "1");
+                let _ = run_test(&cfg, seed).unwrap();
+                shown += 1;
             }
         }
     }

@@ -64,7 +64,7 @@ fn zero_gain_copy_reproduces_the_simulator() {
             if mu_c > 0.0 {
                 assert!(tr.mode.iter().all(|m| m.as_str() == "rolling"));
             }
-            let cfg = GhoConfig { model, zeta: 0.0, duty: None, h_max: H_MAX };
+            let cfg = GhoConfig { model, zeta: 0.0, duty: None, h_max: H_MAX, guard: true };
             let est = run(&sc, &tr, cfg, (tr.s[0], tr.omega[0], v_t(&tr, 0)));
             let mut worst = [0.0f64; 4];
             for (i, e) in est.iter().enumerate() {
