@@ -119,4 +119,4 @@ def _print(table: str, rows: List[dict], stream, wall: float) -> None:
             line += f" {p[6]} \\| {o['wrong_point']} | {p[7]} \\| {o['wrong_edge']} | {p[8]} \\| {o['divergence']} |"
         stream.write(line + "\n")
     redraws = sum(r["ours"]["redraws"] for r in rows)
-    stream.write(f"\nPushes redrawn because they ended (vertex, contact break) or slid before 2.2 s: {redraws}.\n")
+    stream.write(f"\nPushes redrawn because they ended (vertex, contact break) within 1 s or slid (rolling rows): {redraws}.\n")

@@ -15,8 +15,10 @@
 //! these Lie derivatives, as in the paper.
 //!
 //! Integration: classical RK4 between readings, in steps of at most
-//! `h_max`, with the reading interpolated linearly between samples; a
-//! stream of `update(t, u)` calls and one batch call give identical numbers.
+//! `h_max` (split at the finger's acceleration jumps), with the reading
+//! interpolated linearly between samples, and the gain `[d chi]^-1 K`
+//! evaluated once per step (its start); a stream of `update(t, u)` calls and
+//! one batch call give identical numbers.
 
 use super::jet::Jet;
 use super::model::{DiskPolygon, ObserverModel};
@@ -152,12 +154,15 @@ impl Gho {
         std::array::from_fn(|i| f[i].v + inp[i])
     }
 
-    /// Drift plus input, and the correction `[d chi]^-1 K e` for the output
-    /// error `e = u_hat - u`, from one jet evaluation.
-    fn drift_and_correction(&mut self, x: &[f64; 4], t: f64, e: f64, piece: &Piece) -> ([f64; 4], [f64; 4]) {
-        let (_, vf, af) = piece.at(t);
+    /// The correction's gain `[d chi]^-1 K` at `x` (the correction is this
+    /// times the output error `e = u_hat - u`), from one jet evaluation of
+    /// the drift.
+    fn gain(&mut self, x: &[f64; 4], t: f64, piece: &Piece) -> [f64; 4] {
+        let (_, vf, _) = piece.at(t);
         let z = self.cfg.zeta;
-        let inp = self.sys.input(self.cfg.model, x, af);
+        if z == 0.0 {
+            return [0.0; 4];
+        }
         match self.cfg.model {
             ObserverModel::Frictionless => {
                 let xs: [Jet<4>; 4] = std::array::from_fn(|i| Jet::var(x[i], i));
@@ -172,9 +177,9 @@ impl Gho {
                     // d(L_f^2 omega)_j = sum_i H_ji f_i + sum_i (df_i/dx_j) (dL_f omega)_i.
                     m[(3, j)] = (0..4).map(|i| lf.h[j][i] * fv[i] + f[i].g[j] * lf.g[i]).sum();
                 }
-                let k = SVector::<f64, 4>::new(4.0 * z, 6.0 * z * z, 4.0 * z.powi(3), z.powi(4)) * e;
+                let k = SVector::<f64, 4>::new(4.0 * z, 6.0 * z * z, 4.0 * z.powi(3), z.powi(4));
                 let d = self.solve(m, k);
-                (std::array::from_fn(|i| fv[i] + inp[i]), [d[0], d[1], d[2], d[3]])
+                [d[0], d[1], d[2], d[3]]
             }
             ObserverModel::Rolling => {
                 let xs: [Jet<3>; 4] = [Jet::var(x[0], 0), Jet::var(x[1], 1), Jet::var(x[2], 2), Jet::constant(0.0)];
@@ -188,9 +193,9 @@ impl Gho {
                 for j in 0..3 {
                     m[(2, j)] = lf.g[j];
                 }
-                let k = SVector::<f64, 4>::new(3.0 * z, 3.0 * z * z, z.powi(3), 0.0) * e;
+                let k = SVector::<f64, 4>::new(3.0 * z, 3.0 * z * z, z.powi(3), 0.0);
                 let d = self.solve(m, k);
-                (std::array::from_fn(|i| if i < 3 { f[i].v + inp[i] } else { 0.0 }), [d[0], d[1], d[2], 0.0])
+                [d[0], d[1], d[2], 0.0]
             }
         }
     }
@@ -199,6 +204,18 @@ impl Gho {
     /// ill-conditioned (counted); never NaN.
     fn solve(&mut self, m: SMatrix<f64, 4, 4>, k: SVector<f64, 4>) -> SVector<f64, 4> {
         if m.iter().all(|v| v.is_finite()) {
+            // Fast path: LU, accepted when its pivots show no near-singularity
+            // (a cheap lower bound of the condition number).
+            let lu = m.lu();
+            let u = lu.u();
+            let (pmax, pmin) = (0..4).fold((0.0f64, f64::INFINITY), |(a, b), i| (a.max(u[(i, i)].abs()), b.min(u[(i, i)].abs())));
+            if pmin > 0.0 && pmax / pmin <= 1e-4 * MAX_COND {
+                if let Some(sol) = lu.solve(&k) {
+                    if sol.iter().all(|v| v.is_finite()) {
+                        return sol;
+                    }
+                }
+            }
             let svd = m.svd(true, true);
             let smax = svd.singular_values.max();
             let smin = svd.singular_values.min();
@@ -249,16 +266,15 @@ impl Gho {
         }
     }
 
-    fn rhs(&mut self, x: &[f64; 4], t: f64, u_meas: f64, piece: &Piece) -> [f64; 4] {
-        let mut dx = if self.correcting_at(t) {
-            let (mut dx, c) = self.drift_and_correction(x, t, wrap_angle(x[0] - u_meas), piece);
+    /// The observer's right-hand side with the correction gain `gain`.
+    fn rhs(&mut self, x: &[f64; 4], t: f64, u_meas: f64, piece: &Piece, gain: &[f64; 4]) -> [f64; 4] {
+        let mut dx = self.drift_and_input(x, t, piece);
+        if self.correcting_at(t) {
+            let e = wrap_angle(x[0] - u_meas);
             for i in 0..4 {
-                dx[i] -= c[i];
+                dx[i] -= gain[i] * e;
             }
-            dx
-        } else {
-            self.drift_and_input(x, t, piece)
-        };
+        }
         if self.cfg.model == ObserverModel::Rolling {
             dx[3] = 0.0;
         }
@@ -291,10 +307,14 @@ impl Gho {
                 let tb = if i + 1 == n { b } else { a + (b - a) * (i + 1) as f64 / n as f64 };
                 let h = tb - ta;
                 let tm = ta + 0.5 * h;
-                let k1 = self.rhs(&x, ta, meas(ta), &piece);
-                let k2 = self.rhs(&axpy(&x, 0.5 * h, &k1), tm, meas(tm), &piece);
-                let k3 = self.rhs(&axpy(&x, 0.5 * h, &k2), tm, meas(tm), &piece);
-                let k4 = self.rhs(&axpy(&x, h, &k3), tb, meas(tb), &piece);
+                // The gain [d chi]^-1 K (the costly part: a second-order jet
+                // of the drift) is evaluated once per step, at its start;
+                // the drift and the output error at every stage.
+                let gain = if self.correcting { self.gain(&x, ta, &piece) } else { [0.0; 4] };
+                let k1 = self.rhs(&x, ta, meas(ta), &piece, &gain);
+                let k2 = self.rhs(&axpy(&x, 0.5 * h, &k1), tm, meas(tm), &piece, &gain);
+                let k3 = self.rhs(&axpy(&x, 0.5 * h, &k2), tm, meas(tm), &piece, &gain);
+                let k4 = self.rhs(&axpy(&x, h, &k3), tb, meas(tb), &piece, &gain);
                 for j in 0..4 {
                     x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
                 }

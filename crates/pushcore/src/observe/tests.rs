@@ -97,3 +97,17 @@ fn converges_from_a_perturbed_estimate() {
         assert!((e.omega - tr.omega[n]).abs() < 1e-2, "{model:?}: omega {} vs {}", e.omega, tr.omega[n]);
     }
 }
+
+#[test]
+#[ignore]
+fn probe_observer_cost() {
+    let mut sc = scenario(0.0, -0.004, 0.3, 0.004, [0.0, 0.025]);
+    sc.sample_rate = 2000.0;
+    let tr = truth(&sc);
+    let t = std::time::Instant::now();
+    let n = 20;
+    for _ in 0..n {
+        let _ = run(&sc, &tr, GhoConfig::default(), (0.0, 0.0, 0.0));
+    }
+    eprintln!("{:.2} us per sample", t.elapsed().as_secs_f64() / (n * tr.t.len()) as f64 * 1e6);
+}
