@@ -144,6 +144,40 @@ def test_unknown_edge_is_found_and_every_hypothesis_reported():
     assert p.hypotheses == q.hypotheses
 
 
+def test_sensor_stream_with_stated_noise():
+    """The fingertip sensor's stream at 2000 Hz (default sensor: about 0.2
+    degree of noise plus a calibration bias) feeds the observer directly:
+    readings flagged invalid are dropped, the stated noise widens the
+    tracking tolerance and lowers the default gain."""
+    sc = push(rate=2000, duration=1.2)
+    r = ps.sense(sc, seed=3)
+    tr = r.trajectory
+    noise = math.radians(0.5)
+    p = problem_of(sc, tr, edge=3, initial_estimate={"s": 0.0, "omega": 0.0, "v_t": 0.0})
+    p["readings"] = {"t": r.t.tolist(), "u": r.u.tolist(), "valid": r.valid.tolist(), "noise": noise}
+    o = ps.observe(p)
+    assert o.converged
+    assert abs(o.s[-1] - tr.s[-1]) < 2e-4 and abs(o.omega[-1] - tr.omega[-1]) < 0.02
+    assert abs(o.u[-1] - tr.u[-1]) < math.radians(1.0)
+    # Invalid readings are dropped, whatever they hold.
+    bad = r.valid.copy()
+    bad[100:400] = False
+    u = r.u.copy()
+    u[100:400] = 3.0
+    q = copy.deepcopy(p)
+    q["readings"].update(u=u.tolist(), valid=bad.tolist())
+    kept = copy.deepcopy(p)
+    kept["readings"] = {"t": np.delete(r.t, range(100, 400)).tolist(), "u": np.delete(r.u, range(100, 400)).tolist(),
+                        "noise": noise}
+    np.testing.assert_array_equal(ps.observe(q).s, ps.observe(kept).s)
+    # The stated noise sets the defaults; explicit options win.
+    from pushsense.observe import _options
+    o = _options(p, {})
+    assert o["zeta"] == 3.0 and o["track_tol"] == pytest.approx(4 * noise)
+    o = _options({**p, "observer": {"zeta": 10.0, "track_tol": 1e-3}}, {})
+    assert o["zeta"] == 10.0 and o["track_tol"] == 1e-3
+
+
 def test_singular_jacobian_gives_no_nan():
     """At s = 0, omega = 0 with the finger along the normal, d chi loses rank
     (d L_f omega has no s, omega components there): the correction falls back
@@ -183,6 +217,9 @@ BAD = [
     (lambda p: p.update(observer={"duty_cycle": {"period": 0.1, "off": 0.2}}), "observer.duty_cycle"),
     (lambda p: p.update(initial_estimate={"s": "x"}), "initial_estimate.s"),
     (lambda p: p.update(support_friction=-1), "support_friction"),
+    (lambda p: p["readings"].update(noise=-0.1), "readings.noise"),
+    (lambda p: p["readings"].update(valid=[True]), "readings.valid"),
+    (lambda p: p["readings"].update(bias=0.1), "readings"),
 ]
 
 

@@ -7,7 +7,10 @@ pushed by a disk.
 
 A *problem* is a scenario without `contact` and `object_velocity`, with
 `readings: {"t": [...], "u": [...]}` (u the contact's polar angle on the disk,
-radians), optionally `contact: {"edge": i}` when the contact edge is known,
+radians; optionally `"valid": [...]`, a sensor's flags, invalid readings
+dropped, and `"noise"`, the readings' standard deviation in rad, which
+widens the tracking tolerance to 4 of them and lowers the default gain to
+3), optionally `contact: {"edge": i}` when the contact edge is known,
 `initial_estimate: {"s", "omega", "v_t"}` and `observer: {...}` options.
 `finger_velocity` and `finger_motion` describe the finger from the first
 reading on. The model is the frictionless one, (32), when `contact_friction`
@@ -58,6 +61,8 @@ OPTION_KEYS = {"model", *DEFAULTS}
 # Length (s) over which the finger's motion is set up; readings beyond it
 # are refused by the core.
 STREAM_HORIZON = 1e4
+READING_KEYS = {"t", "u", "valid", "noise"}
+NOISY_ZETA = 3.0
 PROBLEM_ONLY = ("readings", "initial_estimate", "observer", "contact", "object_velocity", "sample_rate", "duration")
 
 
@@ -83,12 +88,14 @@ def _readings(p: dict) -> tuple[np.ndarray, np.ndarray]:
     r = p.get("readings")
     if r is None:
         raise ValueError("readings: required, as {\"t\": [...], \"u\": [...]}")
+    valid = None
     if isinstance(r, Mapping):
-        if set(r) - {"t", "u", "noise"}:
-            raise ValueError(f"readings: unknown keys {sorted(set(r) - {'t', 'u', 'noise'})}")
+        if set(r) - READING_KEYS:
+            raise ValueError(f"readings: unknown keys {sorted(set(r) - READING_KEYS)}; known: {sorted(READING_KEYS)}")
         if "t" not in r or "u" not in r:
             raise ValueError("readings: needs both t and u")
         t, u = r["t"], r["u"]
+        valid = r.get("valid")
     elif isinstance(r, (list, tuple)):
         try:
             t, u = [x["t"] for x in r], [x["u"] for x in r]
@@ -103,6 +110,13 @@ def _readings(p: dict) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError("readings: t and u must be numbers") from None
     if len(t) != len(u):
         raise ValueError(f"readings: t and u differ in length ({len(t)} and {len(u)})")
+    if valid is not None:
+        # A sensor's stream (`pushsense sense`): readings flagged invalid
+        # (too little contact force) are dropped.
+        valid = np.asarray(valid).ravel()
+        if len(valid) != len(t) or valid.dtype.kind not in "biu":
+            raise ValueError("readings.valid: must be booleans, one per reading")
+        t, u = t[valid.astype(bool)], u[valid.astype(bool)]
     if len(t) < 2:
         raise ValueError("readings: needs at least two readings")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(u))):
@@ -110,6 +124,19 @@ def _readings(p: dict) -> tuple[np.ndarray, np.ndarray]:
     if np.any(np.diff(t) <= 0):
         raise ValueError("readings.t: must increase strictly")
     return t, u
+
+
+def _noise(p: dict) -> float:
+    """The readings' stated noise (std of u, rad), 0 if not stated."""
+    r = p.get("readings")
+    x = r.get("noise", 0.0) if isinstance(r, Mapping) else 0.0
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        raise ValueError(f"readings.noise: must be a number (rad), got {x!r}") from None
+    if not (math.isfinite(x) and x >= 0):
+        raise ValueError(f"readings.noise: must be finite and >= 0 (rad), got {x}")
+    return x
 
 
 def _options(p: dict, kwargs: dict) -> dict:
@@ -150,6 +177,16 @@ def _options(p: dict, kwargs: dict) -> dict:
             out[k] = float(out[k])
         except (TypeError, ValueError):
             raise ValueError(f"observer.{k}: must be a number, got {out[k]!r}") from None
+    # Stated reading noise: the tracking tolerance (edge search, `converged`)
+    # is at least 4 standard deviations, unless set explicitly.
+    noise = _noise(p)
+    if "track_tol" not in o:
+        out["track_tol"] = max(out["track_tol"], 4.0 * noise)
+    # Noisy readings: a lower gain filters them (on the Table 1 protocol at
+    # 0.5 degree and 2000 Hz, zeta 3 succeeds in 89% of tests, zeta 10 in
+    # 58%), unless zeta is set explicitly.
+    if noise > 0 and "zeta" not in o:
+        out["zeta"] = NOISY_ZETA
     out["parallel"] = bool(out["parallel"])
     out["guard"] = bool(out["guard"])
     try:

@@ -192,7 +192,7 @@ pub fn observe_readings<'py>(
 
 /// Tests of the Table 1/2 protocol for the given seeds (GIL released).
 #[pyfunction]
-#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = 1))]
+#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = 1, rate = 100.0, noise = 0.0, bias = 0.0))]
 pub fn gho_table_tests<'py>(
     py: Python<'py>,
     model: &str,
@@ -204,8 +204,16 @@ pub fn gho_table_tests<'py>(
     parallel: bool,
     guard: bool,
     restarts: usize,
+    rate: f64,
+    noise: f64,
+    bias: f64,
 ) -> PyResult<Bound<'py, PyList>> {
-    let cfg = TableConfig { model: model_of(model)?, a_f, unknown_edge, zeta, duty, guard, restarts: restarts.max(1) };
+    for (name, v) in [("rate", rate), ("noise", noise), ("bias", bias)] {
+        if !v.is_finite() || (name != "bias" && v < 0.0) || (name == "rate" && v <= 0.0) {
+            return Err(PyValueError::new_err(format!("{name}: must be finite{}, got {v}", if name == "bias" { "" } else { " and positive" })));
+        }
+    }
+    let cfg = TableConfig { model: model_of(model)?, a_f, unknown_edge, zeta, duty, guard, restarts: restarts.max(1), rate, noise, bias };
     let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
     let out = PyList::empty(py);
     for r in &res {

@@ -57,6 +57,12 @@ impl Rng {
     fn below(&mut self, n: usize) -> usize {
         (self.next_u64() % n as u64) as usize
     }
+    /// Standard normal (Box-Muller).
+    fn gauss(&mut self) -> f64 {
+        let u1 = self.uniform(f64::MIN_POSITIVE, 1.0);
+        let u2 = self.uniform(0.0, 1.0);
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,6 +76,14 @@ pub struct TableConfig {
     pub guard: bool,
     /// Observers per edge ([`ObserveSpec::restarts`]); 1 is the paper's.
     pub restarts: usize,
+    /// Reading rate (Hz): the paper's 100; a strain-gauge finger's 2000.
+    pub rate: f64,
+    /// The sensor's angular error: Gaussian noise (std, rad) and a constant
+    /// bias (rad) added to the true contact angle. With either above zero,
+    /// success asks for the pose only: `s` within 1 mm and the orientation
+    /// (`u`) within 1 degree, for 0.2 s.
+    pub noise: f64,
+    pub bias: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -111,7 +125,6 @@ pub struct TestResult {
 
 const HORIZON: f64 = 2.0;
 const WINDOW: f64 = 0.2;
-const RATE: f64 = 100.0;
 /// Pushes that end sooner are redrawn (s).
 const MIN_PUSH: f64 = 1.0;
 
@@ -195,7 +208,7 @@ fn draw(cfg: &TableConfig, rng: &mut Rng) -> Result<Drawn> {
         finger_velocity: vf,
         finger_motion: vec![MotionPiece { duration: HORIZON + WINDOW, acceleration: Vec2::new(0.0, cfg.a_f) }],
         duration: HORIZON + WINDOW,
-        sample_rate: RATE,
+        sample_rate: cfg.rate,
         method: crate::scenario::default_method(),
         dynamics: crate::scenario::DynamicsPath::Auto,
     };
@@ -217,6 +230,12 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
         redraws += 1;
     };
     let sc = &d.sc;
+    // The readings: the true contact plus the sensor's error, from a stream
+    // of its own (the same pushes at every noise level).
+    let mut nrng = Rng(seed ^ 0xA0761D6478BD642F);
+    let u_meas: Vec<f64> = tr.u.iter().map(|&u| u + cfg.bias + cfg.noise * nrng.gauss()).collect();
+    let noisy = cfg.noise > 0.0 || cfg.bias != 0.0;
+    let track_tol = 2e-3f64.max(4.0 * cfg.noise + cfg.bias.abs());
     let object = Arc::new(sc.object.clone());
     let edge = sc.contact.edge;
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
@@ -232,12 +251,12 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
             gravity: sc.gravity,
             motion: motion.clone(),
             t: tr.t.clone(),
-            u: tr.u.clone(),
+            u: u_meas.clone(),
             edge: None,
             estimate: Some(d.est),
             cfg: gcfg,
             convergence_period: 0.9,
-            track_tol: 2e-3,
+            track_tol,
             window: WINDOW,
             parallel: false,
             restarts: cfg.restarts,
@@ -258,12 +277,12 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
             gravity: sc.gravity,
             motion: motion.clone(),
             t: tr.t.clone(),
-            u: tr.u.clone(),
+            u: u_meas.clone(),
             edge: Some(edge),
             estimate: Some(d.est),
             cfg: gcfg,
             convergence_period: 0.9,
-            track_tol: 2e-3,
+            track_tol,
             window: WINDOW,
             parallel: false,
             restarts: cfg.restarts,
@@ -292,10 +311,14 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
         if exits >= 3 {
             break;
         }
-        let close = (e.u - tr.u[i]).abs() <= 1e-3
-            && (e.s - tr.s[i]).abs() <= 5e-4
-            && (e.omega - tr.omega[i]).abs() <= 0.01
-            && (e.v_t - truth_vt[i]).abs() <= 2e-4;
+        let close = if noisy {
+            (e.s - tr.s[i]).abs() <= 1e-3 && (e.u - tr.u[i]).abs() <= 1f64.to_radians()
+        } else {
+            (e.u - tr.u[i]).abs() <= 1e-3
+                && (e.s - tr.s[i]).abs() <= 5e-4
+                && (e.omega - tr.omega[i]).abs() <= 0.01
+                && (e.v_t - truth_vt[i]).abs() <= 2e-4
+        };
         if close {
             let t0 = *run_start.get_or_insert(t);
             if t - t0 >= WINDOW - 1e-9 && t0 <= HORIZON {
@@ -329,7 +352,7 @@ mod tests {
         let n: u64 = std::env::var("NTESTS").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
         for (model, unknown) in [(ObserverModel::Frictionless, false), (ObserverModel::Rolling, false), (ObserverModel::Frictionless, true), (ObserverModel::Rolling, true)] {
             for duty in [None, Some((0.1, 0.04))] {
-                let cfg = TableConfig { model, a_f: 0.0, unknown_edge: unknown, zeta: 10.0, duty, guard: true, restarts: 1 };
+                let cfg = TableConfig { model, a_f: 0.0, unknown_edge: unknown, zeta: 10.0, duty, guard: true, restarts: 1, rate: 100.0, noise: 0.0, bias: 0.0 };
                 let t = std::time::Instant::now();
                 let seeds: Vec<u64> = (0..n).collect();
                 let r = run_tests(&cfg, &seeds, true).unwrap();
@@ -349,7 +372,7 @@ mod debug {
     #[test]
     #[ignore]
     fn failures() {
-        let cfg = TableConfig { model: ObserverModel::Frictionless, a_f: 0.0, unknown_edge: false, zeta: 10.0, duty: Some((0.1, 0.04)), guard: true, restarts: 1 };
+        let cfg = TableConfig { model: ObserverModel::Frictionless, a_f: 0.0, unknown_edge: false, zeta: 10.0, duty: Some((0.1, 0.04)), guard: true, restarts: 1, rate: 100.0, noise: 0.0, bias: 0.0 };
         let mut shown = 0;
         for seed in 0..40 {
             std::env::remove_var("GHO_DEBUG");
