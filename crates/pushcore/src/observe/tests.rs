@@ -2,7 +2,6 @@ use super::*;
 use crate::mechanics::FingerMotion;
 use crate::scenario::Scenario;
 use crate::simulate::{simulate_at, Trajectory};
-use crate::Vec2;
 
 /// A disk (r = 1 cm) pushing a 6-gon from a moving state, with support
 /// friction 0.3 and the given contact friction.
