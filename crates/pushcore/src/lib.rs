@@ -6,15 +6,19 @@
 //! `friction` (the support-friction integrals I1, I2 of eq 18) ->
 //! `mechanics` (contact kinematics and pushing dynamics, eqs 7-10, 19-21, 24) ->
 //! `integrate` (RK4 and DOPRI5 with dense output and events) ->
-//! `scenario` / `simulate` / `batch` (the public simulator).
+//! `scenario` / `simulate` / `batch` (the public simulator) ->
+//! `locate` (the initial-pose observer, Section 4.2) ->
+//! `experiments` (the paper's studies, e.g. Table 3).
 //!
 //! Units are SI, angles radians, polygons counter-clockwise, `f64` throughout.
 
 pub mod batch;
 pub mod error;
+pub mod experiments;
 pub mod friction;
 pub mod geometry;
 pub mod integrate;
+pub mod locate;
 pub mod mechanics;
 pub mod scenario;
 pub mod simulate;

@@ -1,0 +1,458 @@
+//! The locate problem: a scenario without `contact.edge` / `contact.s`, with
+//! the initial finger contact `contact.u`, the `readings` taken during the
+//! push and optional `observer` settings. Parsed from the same loosely typed
+//! tree as a scenario, with errors naming the field.
+
+use crate::geometry::finger::wrap_angle;
+use crate::geometry::{Curve, Finger, ObjectShape};
+use crate::scenario::{parse_object_value, Scenario, Value};
+use crate::{Error, Result};
+use std::collections::BTreeMap;
+
+/// One finger-contact reading: the sensor's `u` at time `t` (s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reading {
+    pub t: f64,
+    pub u: f64,
+}
+
+/// The observer's settings (the problem's `observer` key).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Starting guesses per boundary feature: per polygon edge, or on the
+    /// whole ellipse. `None`: the paper's 3 per edge and 10 on an ellipse.
+    pub guesses: Option<usize>,
+    /// Newton's tolerance on the misfit `|u(t1; s0) - u1|` (the units of `u`:
+    /// rad, or m for a line finger). `None`: [`DEFAULT_TOLERANCE`].
+    pub tolerance: Option<f64>,
+    /// Standard deviation of the reading noise (units of `u`), 0 for exact
+    /// readings. Sets how well a pose must explain the readings to count.
+    pub noise: f64,
+    /// Two poses whose occupied regions differ by at most this (m) are the
+    /// same pose (duplicates, or twins under a symmetry of the object).
+    pub pose_tolerance: f64,
+    /// Newton iterations per guess (and Gauss-Newton iterations per candidate).
+    pub max_iterations: usize,
+    /// Evaluate the guesses and candidates on all cores (rayon). The result is
+    /// identical either way.
+    pub parallel: bool,
+    /// A precompiled table file (see [`super::table`]) to start from instead
+    /// of the guesses.
+    pub table: Option<String>,
+}
+
+/// Default Newton tolerance on the shooting misfit, in the units of `u`.
+/// The default integrator is accurate to about 1e-9 in `u`, so this sits a
+/// decade above the simulation's own error.
+pub const DEFAULT_TOLERANCE: f64 = 1e-8;
+/// Default `pose_tolerance` (m): 10 um.
+pub const DEFAULT_POSE_TOLERANCE: f64 = 1e-5;
+pub const DEFAULT_MAX_ITERATIONS: usize = 30;
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            guesses: None,
+            tolerance: None,
+            noise: 0.0,
+            pose_tolerance: DEFAULT_POSE_TOLERANCE,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            parallel: true,
+            table: None,
+        }
+    }
+}
+
+impl Options {
+    /// The Newton tolerance in force.
+    pub fn tol(&self) -> f64 {
+        self.tolerance.unwrap_or(DEFAULT_TOLERANCE)
+    }
+
+    /// A pose explains `k` readings when its residual (the RMS misfit over
+    /// them) is at most this: ten times Newton's tolerance, or with reading
+    /// noise `sigma` the residual at which the sum of squared misfits reaches
+    /// the 99.9% point of `sigma^2 chi^2` with `k - 1` degrees of freedom
+    /// (one fitted parameter; one degree for `k = 1`), whichever is larger.
+    /// For two readings that is 2.4 sigma, for six 1.9 sigma.
+    pub fn accept(&self, k: usize) -> f64 {
+        let k = k.max(1);
+        let nu = (k.max(2) - 1) as f64;
+        (10.0 * self.tol()).max(self.noise * (chi2_999(nu) / k as f64).sqrt())
+    }
+
+    /// Parses an `observer` mapping; `None` gives the defaults.
+    pub fn from_value(v: Option<&Value>) -> Result<Options> {
+        let mut o = Options::default();
+        let Some(v) = v else { return Ok(o) };
+        if matches!(v, Value::Null) {
+            return Ok(o);
+        }
+        let m = map(v, "observer", OBSERVER_KEYS)?;
+        if let Some(x) = opt(m, "guesses") {
+            let n = index(x, "observer.guesses")?;
+            if !(1..=10_000).contains(&n) {
+                return Err(Error::invalid("observer.guesses", format!("must be between 1 and 10000, got {n}")));
+            }
+            o.guesses = Some(n);
+        }
+        if let Some(x) = opt(m, "tolerance") {
+            o.tolerance = Some(positive(x, "observer.tolerance")?);
+        }
+        if let Some(x) = opt(m, "noise") {
+            let s = num(x, "observer.noise")?;
+            if s < 0.0 {
+                return Err(Error::invalid("observer.noise", format!("must be >= 0, got {s}")));
+            }
+            o.noise = s;
+        }
+        if let Some(x) = opt(m, "pose_tolerance") {
+            o.pose_tolerance = positive(x, "observer.pose_tolerance")?;
+        }
+        if let Some(x) = opt(m, "max_iterations") {
+            let n = index(x, "observer.max_iterations")?;
+            if !(1..=1000).contains(&n) {
+                return Err(Error::invalid("observer.max_iterations", format!("must be between 1 and 1000, got {n}")));
+            }
+            o.max_iterations = n;
+        }
+        if let Some(x) = opt(m, "parallel") {
+            o.parallel = match x {
+                Value::Bool(b) => *b,
+                other => return Err(Error::invalid("observer.parallel", format!("must be true or false, got {}", kind(other)))),
+            };
+        }
+        if let Some(x) = opt(m, "table") {
+            o.table = match x {
+                Value::Str(s) if !s.is_empty() => Some(s.clone()),
+                other => return Err(Error::invalid("observer.table", format!("must be a file path, got {}", kind(other)))),
+            };
+        }
+        Ok(o)
+    }
+}
+
+/// The 99.9% point of the chi-square distribution with `nu` degrees of
+/// freedom, by the Wilson-Hilferty cube-root approximation (within 3% of
+/// the exact value for `nu = 1`, 1% from `nu = 5`).
+pub fn chi2_999(nu: f64) -> f64 {
+    let z = 3.090_232_306; // the standard normal's 99.9% point
+    let c = 2.0 / (9.0 * nu);
+    nu * (1.0 - c + z * c.sqrt()).powi(3)
+}
+
+const OBSERVER_KEYS: &[&str] = &["guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table"];
+
+/// A parsed locate problem.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// The push, with a placeholder initial contact (edge 0 / the first
+    /// searched edge, mid-edge) that the observer replaces by each guess.
+    pub scenario: Scenario,
+    /// The initial finger contact (the contract's `u`).
+    pub u0: f64,
+    /// The readings, in time order, `0 < t_1 < ... <= duration`.
+    pub readings: Vec<Reading>,
+    /// Search only this edge (`contact.edge` given); `None`: every feature.
+    pub edge: Option<usize>,
+    pub options: Options,
+}
+
+impl Problem {
+    pub fn from_json_str(text: &str) -> Result<Problem> {
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| Error::invalid("problem", format!("not valid JSON: {e}")))?;
+        Problem::from_value(&Value::from(&v))
+    }
+
+    pub fn from_value(root: &Value) -> Result<Problem> {
+        let Value::Map(top) = root else {
+            return Err(Error::invalid("problem", format!("must be a mapping, got {}", kind(root))));
+        };
+        let readings = parse_readings(top.get("readings").filter(|v| !matches!(v, Value::Null)))?;
+        let options = Options::from_value(top.get("observer"))?;
+
+        // The contact: u only (and optionally the edge to search).
+        let contact = match top.get("contact") {
+            None | Some(Value::Null) => return Err(Error::invalid("contact", "is required (with the initial finger contact contact.u)")),
+            Some(c) => map(c, "contact", &["edge", "s", "u"])?,
+        };
+        if opt(contact, "s").is_some() {
+            return Err(Error::invalid(
+                "contact.s",
+                "is what locate finds: give only contact.u (and contact.edge to search a single edge)",
+            ));
+        }
+        let object = parse_object_value(root)?;
+        let edge = match opt(contact, "edge") {
+            None => None,
+            Some(e) => {
+                let i = index(e, "contact.edge")?;
+                match &object.shape {
+                    ObjectShape::Polygon(p) if i >= p.edges.len() => {
+                        return Err(Error::invalid("contact.edge", format!("must be an edge index in 0..{}, got {i}", p.edges.len())))
+                    }
+                    ObjectShape::Ellipse { .. } if i != 0 => {
+                        return Err(Error::invalid("contact.edge", "an ellipse has one boundary feature: omit edge or give 0"))
+                    }
+                    ObjectShape::Polygon(_) => Some(i),
+                    ObjectShape::Ellipse { .. } => None,
+                }
+            }
+        };
+        // A placeholder contact that the scenario parser accepts: the middle
+        // of the (first searched) edge, or s = 0 on an ellipse.
+        let e0 = edge.unwrap_or(0);
+        let s_mid = match object.feature(e0)?.range() {
+            Some((lo, hi)) => 0.5 * (lo + hi),
+            None => 0.0,
+        };
+        let mut c = BTreeMap::new();
+        if let Some(u) = contact.get("u") {
+            c.insert("u".to_string(), u.clone());
+        }
+        c.insert("s".to_string(), Value::Num(s_mid));
+        if matches!(object.shape, ObjectShape::Polygon(_)) {
+            c.insert("edge".to_string(), Value::Num(e0 as f64));
+        }
+        let mut sc = top.clone();
+        sc.insert("contact".to_string(), Value::Map(c));
+        let scenario = Scenario::from_value(&Value::Map(sc))?;
+
+        for (k, r) in readings.iter().enumerate() {
+            if r.t > scenario.duration * (1.0 + 1e-12) {
+                return Err(Error::invalid(
+                    format!("readings[{k}].t"),
+                    format!("{} s is after the end of the push (duration {} s)", r.t, scenario.duration),
+                ));
+            }
+        }
+        let u0 = scenario.contact.u;
+        Ok(Problem { scenario, u0, readings, edge, options })
+    }
+
+    /// Whether `u` is an angle (disk or ellipse finger): misfits are wrapped.
+    pub fn u_is_angle(&self) -> bool {
+        !matches!(self.scenario.finger, Finger::Line { .. })
+    }
+
+    /// `u_predicted - u_measured`, wrapped to (-pi, pi] for an angle.
+    pub fn misfit(&self, predicted: f64, measured: f64) -> f64 {
+        if self.u_is_angle() {
+            wrap_angle(predicted - measured)
+        } else {
+            predicted - measured
+        }
+    }
+
+    /// The reading times.
+    pub fn times(&self) -> Vec<f64> {
+        self.readings.iter().map(|r| r.t).collect()
+    }
+
+    /// The features searched: every edge of a polygon (or the one given), the
+    /// single feature (index 0) of an ellipse.
+    pub fn features(&self) -> Vec<usize> {
+        match (&self.scenario.object.shape, self.edge) {
+            (ObjectShape::Polygon(_), Some(e)) => vec![e],
+            (ObjectShape::Polygon(p), None) => (0..p.edges.len()).collect(),
+            (ObjectShape::Ellipse { .. }, _) => vec![0],
+        }
+    }
+
+    /// Guesses per feature in force (3 per edge, 10 on an ellipse by default).
+    pub fn guesses_per_feature(&self) -> usize {
+        self.options.guesses.unwrap_or(match self.scenario.object.shape {
+            ObjectShape::Polygon(_) => 3,
+            ObjectShape::Ellipse { .. } => 10,
+        })
+    }
+}
+
+/// `readings`: a list `[{"t": .., "u": ..}, ...]`, or (the observe format)
+/// a mapping `{"t": [...], "u": [...]}`.
+fn parse_readings(v: Option<&Value>) -> Result<Vec<Reading>> {
+    let Some(v) = v else {
+        return Err(Error::invalid("readings", "is required: a list of {\"t\": ..., \"u\": ...} taken during the push"));
+    };
+    let mut out = Vec::new();
+    match v {
+        Value::List(items) => {
+            for (k, it) in items.iter().enumerate() {
+                let f = format!("readings[{k}]");
+                let m = map(it, &f, &["t", "u"])?;
+                let t = num(req(m, "t", &format!("{f}.t"))?, &format!("{f}.t"))?;
+                let u = num(req(m, "u", &format!("{f}.u"))?, &format!("{f}.u"))?;
+                out.push(Reading { t, u });
+            }
+        }
+        Value::Map(_) => {
+            let m = map(v, "readings", &["t", "u"])?;
+            let ts = list_nums(req(m, "t", "readings.t")?, "readings.t")?;
+            let us = list_nums(req(m, "u", "readings.u")?, "readings.u")?;
+            if ts.len() != us.len() {
+                return Err(Error::invalid("readings.u", format!("has {} entries, readings.t has {}", us.len(), ts.len())));
+            }
+            out = ts.into_iter().zip(us).map(|(t, u)| Reading { t, u }).collect();
+        }
+        other => return Err(Error::invalid("readings", format!("must be a list of {{\"t\", \"u\"}} readings, got {}", kind(other)))),
+    }
+    if out.is_empty() {
+        return Err(Error::invalid("readings", "needs at least one reading taken after the start"));
+    }
+    if out.len() > 100_000 {
+        return Err(Error::invalid("readings", format!("at most 100000 readings, got {}", out.len())));
+    }
+    for (k, r) in out.iter().enumerate() {
+        if !(r.t > 0.0) {
+            return Err(Error::invalid(
+                format!("readings[{k}].t"),
+                format!("must be > 0 (the contact at t = 0 is contact.u), got {}", r.t),
+            ));
+        }
+        if k > 0 && !(r.t > out[k - 1].t) {
+            return Err(Error::invalid(format!("readings[{k}].t"), format!("must be later than readings[{}].t", k - 1)));
+        }
+    }
+    Ok(out)
+}
+
+fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Num(_) => "a number",
+        Value::Str(_) => "a string",
+        Value::List(_) => "a list",
+        Value::Map(_) => "a mapping",
+    }
+}
+
+fn map<'a>(v: &'a Value, field: &str, known: &[&str]) -> Result<&'a BTreeMap<String, Value>> {
+    let Value::Map(m) = v else { return Err(Error::invalid(field, format!("must be a mapping, got {}", kind(v)))) };
+    for k in m.keys() {
+        if !known.contains(&k.as_str()) {
+            return Err(Error::invalid(format!("{field}.{k}"), format!("unknown field; expected one of {}", known.join(", "))));
+        }
+    }
+    Ok(m)
+}
+
+fn opt<'a>(m: &'a BTreeMap<String, Value>, key: &str) -> Option<&'a Value> {
+    m.get(key).filter(|v| !matches!(v, Value::Null))
+}
+
+fn req<'a>(m: &'a BTreeMap<String, Value>, key: &str, field: &str) -> Result<&'a Value> {
+    opt(m, key).ok_or_else(|| Error::invalid(field, "is required"))
+}
+
+fn num(v: &Value, field: &str) -> Result<f64> {
+    match v {
+        Value::Num(x) if x.is_finite() => Ok(*x),
+        Value::Num(x) => Err(Error::invalid(field, format!("must be a finite number, got {x}"))),
+        other => Err(Error::invalid(field, format!("must be a number, got {}", kind(other)))),
+    }
+}
+
+fn positive(v: &Value, field: &str) -> Result<f64> {
+    let x = num(v, field)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::invalid(field, format!("must be > 0, got {x}")))
+    }
+}
+
+fn index(v: &Value, field: &str) -> Result<usize> {
+    let x = num(v, field)?;
+    if x >= 0.0 && x.fract() == 0.0 && x < 1e9 {
+        Ok(x as usize)
+    } else {
+        Err(Error::invalid(field, format!("must be a non-negative integer, got {x}")))
+    }
+}
+
+fn list_nums(v: &Value, field: &str) -> Result<Vec<f64>> {
+    match v {
+        Value::List(items) => items.iter().enumerate().map(|(i, x)| num(x, &format!("{field}[{i}]"))).collect(),
+        other => Err(Error::invalid(field, format!("must be a list of numbers, got {}", kind(other)))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(extra: &str) -> Result<Problem> {
+        let base = r#"{
+            "finger": {"type": "disk", "radius": 0.01},
+            "object": {"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.05, 0.03], [0.01, 0.05]]},
+            "support_friction": 0.3,
+            "contact": {"u": 1.5707963267948966},
+            "finger_motion": [{"duration": 0.8, "acceleration": [0.0, 0.25]}],
+            "readings": [{"t": 0.4, "u": 1.6}, {"t": 0.8, "u": 1.7}]
+        }"#;
+        let mut v: serde_json::Value = serde_json::from_str(base).unwrap();
+        let e: serde_json::Value = serde_json::from_str(extra).unwrap();
+        for (k, x) in e.as_object().unwrap() {
+            v[k] = x.clone();
+        }
+        Problem::from_value(&Value::from(&v))
+    }
+
+    fn err(extra: &str) -> String {
+        problem(extra).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn parses_a_problem_and_its_defaults() {
+        let p = problem("{}").unwrap();
+        assert_eq!(p.readings.len(), 2);
+        assert_eq!(p.features(), vec![0, 1, 2, 3]);
+        assert_eq!(p.guesses_per_feature(), 3);
+        assert_eq!(p.options, Options::default());
+        let p = problem(r#"{"readings": {"t": [0.2, 0.5], "u": [1.6, 1.65]}, "observer": {"guesses": 5, "parallel": false}}"#).unwrap();
+        assert_eq!(p.readings[1], Reading { t: 0.5, u: 1.65 });
+        assert_eq!(p.guesses_per_feature(), 5);
+        assert!(!p.options.parallel);
+        let p = problem(r#"{"contact": {"u": 1.5, "edge": 2}}"#).unwrap();
+        assert_eq!(p.features(), vec![2]);
+    }
+
+    #[test]
+    fn chi_square_points_and_acceptance() {
+        // Exact 99.9% points: 10.828 (1), 20.515 (5), 29.588 (10).
+        for (nu, q) in [(1.0, 10.828), (5.0, 20.515), (10.0, 29.588)] {
+            assert!((chi2_999(nu) / q - 1.0).abs() < 0.04, "{nu}: {}", chi2_999(nu));
+        }
+        let o = Options { noise: 1e-3, ..Options::default() };
+        assert!((o.accept(2) / 1e-3 - 2.36).abs() < 0.02);
+        assert!((o.accept(6) / 1e-3 - 1.86).abs() < 0.02);
+        assert_eq!(Options::default().accept(3), 1e-7);
+    }
+
+    #[test]
+    fn bad_problems_name_the_field() {
+        assert!(err(r#"{"readings": []}"#).starts_with("readings:"));
+        assert!(err(r#"{"readings": null}"#).starts_with("readings:"));
+        assert!(err(r#"{"readings": [{"t": 0.0, "u": 1.0}]}"#).starts_with("readings[0].t:"));
+        assert!(err(r#"{"readings": [{"t": 0.5, "u": 1.0}, {"t": 0.4, "u": 1.0}]}"#).starts_with("readings[1].t:"));
+        assert!(err(r#"{"readings": [{"t": 0.9, "u": 1.0}]}"#).starts_with("readings[0].t:"));
+        assert!(err(r#"{"readings": [{"t": 0.5}]}"#).starts_with("readings[0].u:"));
+        assert!(err(r#"{"readings": [{"t": 0.5, "u": "x"}]}"#).starts_with("readings[0].u:"));
+        assert!(err(r#"{"readings": [{"t": 0.5, "u": 1, "w": 2}]}"#).starts_with("readings[0].w:"));
+        assert!(err(r#"{"readings": {"t": [0.5], "u": [1, 2]}}"#).starts_with("readings.u:"));
+        assert!(err(r#"{"contact": {"u": 1.5, "s": 0.0}}"#).starts_with("contact.s:"));
+        assert!(err(r#"{"contact": {"u": 1.5, "edge": 7}}"#).starts_with("contact.edge:"));
+        assert!(err(r#"{"contact": {"edge": 1}}"#).starts_with("contact.u:"));
+        assert!(err(r#"{"contact": null}"#).starts_with("contact:"));
+        assert!(err(r#"{"observer": {"guesses": 0}}"#).starts_with("observer.guesses:"));
+        assert!(err(r#"{"observer": {"tolerance": -1}}"#).starts_with("observer.tolerance:"));
+        assert!(err(r#"{"observer": {"noise": -1}}"#).starts_with("observer.noise:"));
+        assert!(err(r#"{"observer": {"parallel": 1}}"#).starts_with("observer.parallel:"));
+        assert!(err(r#"{"observer": {"table": 3}}"#).starts_with("observer.table:"));
+        assert!(err(r#"{"observer": {"colour": 3}}"#).starts_with("observer.colour:"));
+        assert!(err(r#"{"finger": {"type": "disk", "radius": -1}}"#).starts_with("finger.radius:"));
+        assert!(err(r#"{"object": {"type": "ellipse", "a": 0.02}}"#).starts_with("object.b:"));
+    }
+}

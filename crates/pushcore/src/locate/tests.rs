@@ -1,0 +1,213 @@
+//! Round trips (simulate, read the contact, locate, recover the pose),
+//! infeasible starts, symmetric twins against true ambiguities, parallel
+//! against serial, the table against shooting.
+
+use super::*;
+use crate::scenario::{Scenario, Value};
+use crate::simulate::simulate_at;
+use serde_json::json;
+
+fn hexagon() -> serde_json::Value {
+    let r = [0.03, 0.034, 0.028, 0.036, 0.03, 0.026];
+    let v: Vec<[f64; 2]> = (0..6)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / 6.0 + 0.2;
+            [r[k] * a.cos(), r[k] * a.sin()]
+        })
+        .collect();
+    json!({"type": "polygon", "vertices": v, "mass": 0.1})
+}
+
+/// A push with its true contact, and the locate problem built from its
+/// simulated readings at `times` (with `noise` added, deterministically).
+fn round_trip(mut sc: serde_json::Value, times: &[f64], noise: &[f64]) -> (Scenario, Problem) {
+    let scen = Scenario::from_value(&Value::from(&sc)).unwrap();
+    let tr = simulate_at(&scen, times).unwrap();
+    assert_eq!(tr.status, 0, "{}", tr.message);
+    let readings: Vec<serde_json::Value> =
+        times.iter().zip(&tr.u).enumerate().map(|(k, (t, u))| json!({"t": t, "u": u + noise.get(k).copied().unwrap_or(0.0)})).collect();
+    let u = sc["contact"]["u"].clone();
+    sc["contact"] = json!({"u": u});
+    sc["readings"] = json!(readings);
+    let p = Problem::from_value(&Value::from(&sc)).unwrap();
+    (scen, p)
+}
+
+fn true_pose(sc: &Scenario) -> Pose {
+    candidates::initial_pose(sc, sc.contact.edge, sc.contact.s, sc.contact.u).unwrap()
+}
+
+fn hex_push() -> serde_json::Value {
+    json!({
+        "finger": {"type": "disk", "radius": 0.01}, "object": hexagon(), "support_friction": 0.3,
+        "contact": {"edge": 2, "s": 0.003, "u": std::f64::consts::FRAC_PI_2},
+        "finger_motion": [{"duration": 0.8, "acceleration": [0.0, 0.25]}],
+    })
+}
+
+#[test]
+fn recovers_a_hexagon_pushed_with_support_friction() {
+    let (sc, p) = round_trip(hex_push(), &[0.4, 0.8], &[]);
+    let r = locate(&p).unwrap();
+    assert!(r.success && !r.ambiguous, "{}", r.message);
+    let best = &r.candidates[0];
+    assert_eq!(best.edge, Some(2));
+    assert!((best.s - 0.003).abs() < 1e-8, "s = {}", best.s);
+    assert!(region_distance(&sc.object, best.pose, true_pose(&sc)) < 1e-8);
+    assert!(best.residual < 1e-8);
+    // The other edges each hold a root of the first reading that the second
+    // reading rules out.
+    assert!(r.candidates.len() >= 2 && r.candidates[1].residual > 1e-5 && !r.candidates[1].consistent);
+}
+
+#[test]
+fn one_reading_leaves_different_poses_ambiguous() {
+    let (_, p) = round_trip(hex_push(), &[0.4], &[]);
+    let r = locate(&p).unwrap();
+    assert!(r.success);
+    assert!(r.ambiguous, "every edge reproduces a single reading: {}", r.message);
+    assert!(r.candidates.iter().filter(|c| c.consistent).count() >= 2);
+}
+
+#[test]
+fn an_ellipse_and_its_half_turn_twin_are_one_pose() {
+    let sc = json!({
+        "finger": {"type": "ellipse", "a": 0.012, "b": 0.008, "angle": 0.0},
+        "object": {"type": "ellipse", "a": 0.035, "b": 0.018},
+        "contact": {"s": -1.35, "u": 1.5},
+        "finger_motion": [{"duration": 0.8, "acceleration": [0.0, 0.3]}],
+    });
+    let (scen, p) = round_trip(sc, &[0.4, 0.8], &[]);
+    let r = locate(&p).unwrap();
+    assert!(r.success && !r.ambiguous, "{}", r.message);
+    let best = &r.candidates[0];
+    assert!(region_distance(&scen.object, best.pose, true_pose(&scen)) < 1e-7);
+    assert_eq!(best.edge, None);
+    // -1.35 and -1.35 + pi, one of them reported as the other's twin.
+    assert_eq!(best.symmetric_to.len(), 1);
+    let pair = [best.s, best.symmetric_to[0].s];
+    assert!(pair.iter().any(|s| (s + 1.35).abs() < 1e-7), "{pair:?}");
+    assert!(pair.iter().any(|s| (s - (std::f64::consts::PI - 1.35)).abs() < 1e-7), "{pair:?}");
+    assert!(best.symmetric_to[0].residual < 1e-8);
+}
+
+#[test]
+fn a_square_reports_its_four_edges_as_one_pose() {
+    let sc = json!({
+        "finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.04, 0.04], [0, 0.04]]},
+        "support_friction": 0.3,
+        "contact": {"edge": 1, "s": 0.006, "u": 1.2},
+        "finger_motion": [{"duration": 0.6, "acceleration": [0.05, 0.3]}],
+    });
+    let (scen, p) = round_trip(sc, &[0.3, 0.6], &[]);
+    let r = locate(&p).unwrap();
+    assert!(r.success && !r.ambiguous, "{}", r.message);
+    let best = &r.candidates[0];
+    assert_eq!(best.symmetric_to.len(), 3, "{:?}", r.candidates);
+    let mut edges: Vec<usize> = std::iter::once(best.edge).chain(best.symmetric_to.iter().map(|t| t.edge)).flatten().collect();
+    edges.sort();
+    assert_eq!(edges, vec![0, 1, 2, 3]);
+    assert!(region_distance(&scen.object, best.pose, true_pose(&scen)) < 1e-8);
+}
+
+#[test]
+fn infeasible_guesses_are_skipped_or_moved_not_errors() {
+    // A triangle whose short edge 0 loses its contact at a vertex from every
+    // guess, and whose true contact on edge 1 lies between a root Newton
+    // prefers and an infeasible stretch.
+    let sc = json!({
+        "finger": {"type": "ellipse", "a": 0.014237172742352599, "angle": 2.246078299951651, "b": 0.008776970248649443},
+        "object": {"type": "polygon", "mass": 0.1, "vertices": [[-0.01935223987814433, 0.000887460984676703], [-0.013300589855868896, -0.005568954483645326], [0.0194936342120842, 0.003580464313603421]]},
+        "support_friction": 0.3,
+        "contact": {"edge": 1, "s": 0.0008842071421050583, "u": 2.240790525228367},
+        "finger_motion": [{"acceleration": [-0.0784354724993837, 0.19811021259192504], "duration": 0.6411295658961313}],
+    });
+    let t = 0.6411295658961313;
+    let (scen, p) = round_trip(sc, &[0.5 * t, t], &[]);
+    let r = locate(&p).unwrap();
+    assert!(r.stats.infeasible_starts.values().sum::<usize>() >= 3, "{:?}", r.stats);
+    assert!(r.success && !r.ambiguous, "{} {:?}", r.message, r.stats);
+    assert!(region_distance(&scen.object, r.candidates[0].pose, true_pose(&scen)) < 1e-7);
+}
+
+#[test]
+fn nothing_feasible_is_an_answer_not_an_error() {
+    // The finger pulls away: every start breaks contact at once.
+    let mut sc = hex_push();
+    sc["contact"] = json!({"u": std::f64::consts::FRAC_PI_2});
+    sc["finger_motion"] = json!([{"duration": 0.8, "acceleration": [0.0, -0.25]}]);
+    sc["readings"] = json!([{"t": 0.4, "u": 1.6}]);
+    let p = Problem::from_value(&Value::from(&sc)).unwrap();
+    let r = locate(&p).unwrap();
+    assert!(!r.success && r.candidates.is_empty());
+    assert_eq!(r.stats.infeasible_starts.get("contact_break"), Some(&18), "{:?}", r.stats);
+    assert!(r.message.contains("no feasible initial contact"), "{}", r.message);
+}
+
+#[test]
+fn parallel_and_serial_give_the_same_bits() {
+    let (_, mut p) = round_trip(hex_push(), &[0.4, 0.8], &[]);
+    p.options.parallel = true;
+    let a = locate(&p).unwrap();
+    p.options.parallel = false;
+    let b = locate(&p).unwrap();
+    assert_eq!(a, b);
+    assert!(a.candidates.len() > 1);
+}
+
+#[test]
+fn noisy_readings_are_fitted_by_least_squares() {
+    let times: Vec<f64> = (1..=6).map(|k| (0.8 * k as f64 / 6.0).min(0.8)).collect();
+    let sigma = 2e-4;
+    let mut rng = crate::experiments::rng::Rng::new(3);
+    let noise: Vec<f64> = times.iter().map(|_| sigma * rng.normal()).collect();
+    let (sc, mut p) = round_trip(hex_push(), &times, &noise);
+    p.options.noise = sigma;
+    let r = locate(&p).unwrap();
+    assert!(r.success && !r.ambiguous, "{}", r.message);
+    assert!(r.stats.refined >= 1);
+    let best = &r.candidates[0];
+    assert_eq!(best.edge, Some(2));
+    // The residual is about the noise, and the fit beats the root of the
+    // first reading alone.
+    assert!(best.residual < 2.0 * sigma && best.residual > 0.2 * sigma, "{}", best.residual);
+    let err = region_distance(&sc.object, best.pose, true_pose(&sc));
+    assert!(err < 2e-4, "pose error {err}");
+    let mut exact = p.clone();
+    exact.readings.truncate(1);
+    exact.options.noise = 0.0;
+    let first_only = locate(&exact).unwrap();
+    let e1 = first_only.candidates.iter().find(|c| c.edge == Some(2)).map(|c| region_distance(&sc.object, c.pose, true_pose(&sc)));
+    assert!(e1.is_some_and(|e1| err < e1), "{err} vs {e1:?}");
+}
+
+#[test]
+fn a_table_finds_what_shooting_finds_and_refuses_another_push() {
+    let (sc, p) = round_trip(hex_push(), &[0.4, 0.8], &[]);
+    let t = table::Table::build(&p, Some(40)).unwrap();
+    assert_eq!(t.len(), 6 * 40);
+    let dir = std::env::temp_dir().join(format!("pushcore-locate-table-{}.json", std::process::id()));
+    let path = dir.to_string_lossy().to_string();
+    t.save(&path).unwrap();
+    let loaded = table::Table::load(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(loaded, t);
+    let by_table = table::locate_with_table(&p, &loaded).unwrap();
+    let by_shooting = locate(&p).unwrap();
+    assert_eq!(by_table.method, Method::Table);
+    assert!(by_table.success && !by_table.ambiguous);
+    let (a, b) = (&by_table.candidates[0], &by_shooting.candidates[0]);
+    assert_eq!(a.edge, b.edge);
+    assert!((a.s - b.s).abs() < 1e-9);
+    assert!(region_distance(&sc.object, a.pose, true_pose(&sc)) < 1e-8);
+    assert!(by_table.stats.simulations < by_shooting.stats.simulations / 2, "{:?}", by_table.stats);
+    // Other readings of the same push: fine. Another push: refused.
+    let mut other = p.clone();
+    other.readings[0].u += 0.01;
+    assert!(table::locate_with_table(&other, &loaded).is_ok());
+    other.u0 += 0.01;
+    let e = table::locate_with_table(&other, &loaded).unwrap_err().to_string();
+    assert!(e.starts_with("observer.table:"), "{e}");
+    assert!(table::Table::from_json("{}", "x.json").unwrap_err().to_string().starts_with("observer.table:"));
+}
