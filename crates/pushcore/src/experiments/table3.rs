@@ -1,0 +1,387 @@
+//! The seed paper's Table 3 protocol (Section 6.2): random finger and object
+//! shapes and random pushes from rest; the initial, one intermediate and
+//! the final finger contacts are recorded; the initial-pose observer is
+//! asked where the object started.
+//!
+//! # Generators (lengths in metres)
+//!
+//! * Ellipse object: semi-axis `a ~ U[0.015, 0.04]`, `b = a U[0.3, 0.9]`.
+//! * Convex polygon object: `n ~ U{3..8}` vertices at sorted uniform angles
+//!   and radii `R U[0.6, 1]`, `R ~ U[0.02, 0.04]`, and their convex hull;
+//!   redrawn unless every interior angle is below 170 degrees and every edge
+//!   at least `0.15 R` long (so that 3 guesses per edge are meaningful).
+//! * Ellipse finger: `a ~ U[0.005, 0.015]`, `b = a U[0.4, 1]`, orientation
+//!   `U[0, pi)`. Line finger: normal at a uniform angle.
+//! * Object mass 0.1 kg (the motion does not depend on it).
+//! * The push: the true contact is a uniform edge and `s0` in the middle 80%
+//!   of it (polygon) or `s0 ~ U[-pi, pi)` (ellipse); `u0 ~ U(-pi, pi]` on an
+//!   ellipse finger, `U[-0.01, 0.01]` m on a line; a constant finger
+//!   acceleration from rest, of magnitude `U[0.1, 0.5]` m/s^2 and direction
+//!   within 60 degrees of the finger's outward normal at the contact;
+//!   duration `T ~ U[0.5, 1]` s. Readings at `T/2` and `T`.
+//! * A push whose contact breaks, reaches a vertex or touches a second
+//!   feature before `T` is redrawn (the paper's pushes kept one edge in
+//!   contact); so is one the integrator fails on.
+//!
+//! # Verdict
+//!
+//! A test succeeds when the best candidate occupies the same region of the
+//! plane as the true pose to within 0.1 mm ([`region_distance`], so a
+//! symmetric twin counts as right) and no different pose explains the
+//! readings as well (the observer does not report an ambiguity). It fails
+//! when the best candidate is elsewhere, when two different poses explain
+//! the readings (ambiguous), or when nothing explains them.
+//!
+//! Every test draws from its own random stream ([`Rng::stream`] of the seed,
+//! the row and the test's index): a test does not depend on which others
+//! run, so the results are the same serial or parallel, whole or in chunks.
+
+use super::rng::Rng;
+use crate::locate::{locate, region_distance, Pose, Problem};
+use crate::scenario::{Scenario, Value};
+use crate::simulate::simulate_at;
+use crate::{Error, Result};
+use serde_json::json;
+use std::f64::consts::PI;
+
+/// A row of Table 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Row {
+    EllipseEllipse,
+    LineEllipse,
+    EllipsePolygon,
+    /// Ellipse finger and polygon with support friction 0.3 (the paper's
+    /// 105 tests "under friction", Section 6.2).
+    PolygonFriction,
+}
+
+/// The paper's figures for a row: tests and successes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperRow {
+    pub tests: usize,
+    pub successes: usize,
+}
+
+impl Row {
+    pub const ALL: [Row; 4] = [Row::EllipseEllipse, Row::LineEllipse, Row::EllipsePolygon, Row::PolygonFriction];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Row::EllipseEllipse => "ellipse-ellipse",
+            Row::LineEllipse => "line-ellipse",
+            Row::EllipsePolygon => "ellipse-polygon",
+            Row::PolygonFriction => "ellipse-polygon, support friction 0.3",
+        }
+    }
+
+    pub fn key(self) -> &'static str {
+        match self {
+            Row::EllipseEllipse => "ellipse-ellipse",
+            Row::LineEllipse => "line-ellipse",
+            Row::EllipsePolygon => "ellipse-polygon",
+            Row::PolygonFriction => "polygon-friction",
+        }
+    }
+
+    pub fn from_key(k: &str) -> Result<Row> {
+        Row::ALL.into_iter().find(|r| r.key() == k).ok_or_else(|| {
+            Error::invalid("row", format!("must be one of ellipse-ellipse, line-ellipse, ellipse-polygon, polygon-friction; got {k:?}"))
+        })
+    }
+
+    pub fn paper(self) -> PaperRow {
+        match self {
+            Row::EllipseEllipse => PaperRow { tests: 1000, successes: 978 },
+            Row::LineEllipse => PaperRow { tests: 1000, successes: 975 },
+            Row::EllipsePolygon => PaperRow { tests: 200, successes: 189 },
+            Row::PolygonFriction => PaperRow { tests: 105, successes: 94 },
+        }
+    }
+
+    pub fn support_friction(self) -> f64 {
+        if self == Row::PolygonFriction {
+            0.3
+        } else {
+            0.0
+        }
+    }
+
+    fn id(self) -> u64 {
+        match self {
+            Row::EllipseEllipse => 1,
+            Row::LineEllipse => 2,
+            Row::EllipsePolygon => 3,
+            Row::PolygonFriction => 4,
+        }
+    }
+}
+
+/// One generated test: the true scenario and the observer's problem.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// The push with its true initial contact (a scenario, as JSON).
+    pub scenario: serde_json::Value,
+    /// The locate problem: the scenario without `contact.edge` / `contact.s`,
+    /// with the readings.
+    pub problem: serde_json::Value,
+    /// True contact: edge (`None` on an ellipse) and `s0`.
+    pub edge: Option<usize>,
+    pub s: f64,
+    pub pose: Pose,
+    /// Pushes redrawn before this one was feasible.
+    pub redraws: usize,
+}
+
+/// How a test ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    Success,
+    /// The best candidate is not the true pose.
+    Wrong,
+    /// Two or more different poses explain the readings.
+    Ambiguous,
+    /// No candidate explains the readings.
+    NotFound,
+}
+
+impl Verdict {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Success => "success",
+            Verdict::Wrong => "wrong",
+            Verdict::Ambiguous => "ambiguous",
+            Verdict::NotFound => "not_found",
+        }
+    }
+}
+
+/// The result of one test.
+#[derive(Clone, Debug)]
+pub struct TestResult {
+    pub index: usize,
+    pub verdict: Verdict,
+    /// Region distance (m) of the best candidate from the true pose
+    /// (infinite without candidates).
+    pub error: f64,
+    /// Residual of the best candidate, and of the best *different* pose
+    /// (infinite when there is none).
+    pub residual: f64,
+    pub runner_up: f64,
+    pub candidates: usize,
+    pub simulations: usize,
+    pub rhs_evaluations: usize,
+    pub generated: Generated,
+}
+
+/// Success criterion: the best candidate within this of the true pose (m).
+pub const POSE_CRITERION: f64 = 1e-4;
+
+fn ellipse_object(r: &mut Rng) -> serde_json::Value {
+    let a = r.range(0.015, 0.04);
+    let b = a * r.range(0.3, 0.9);
+    json!({"type": "ellipse", "a": a, "b": b, "mass": 0.1})
+}
+
+fn ellipse_finger(r: &mut Rng) -> serde_json::Value {
+    let a = r.range(0.005, 0.015);
+    let b = a * r.range(0.4, 1.0);
+    json!({"type": "ellipse", "a": a, "b": b, "angle": r.range(0.0, PI)})
+}
+
+/// Convex hull (counter-clockwise, Andrew's monotone chain).
+fn hull(mut p: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
+    let mut lower: Vec<(f64, f64)> = Vec::new();
+    for &q in &p {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= 0.0 {
+            lower.pop();
+        }
+        lower.push(q);
+    }
+    let mut upper: Vec<(f64, f64)> = Vec::new();
+    for &q in p.iter().rev() {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= 0.0 {
+            upper.pop();
+        }
+        upper.push(q);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
+}
+
+fn polygon_object(r: &mut Rng) -> serde_json::Value {
+    loop {
+        let n = r.int(3, 8);
+        let big = r.range(0.02, 0.04);
+        let mut ang: Vec<f64> = (0..n).map(|_| r.range(0.0, 2.0 * PI)).collect();
+        ang.sort_by(f64::total_cmp);
+        let pts: Vec<(f64, f64)> = ang
+            .iter()
+            .map(|&t| {
+                let rad = big * r.range(0.6, 1.0);
+                (rad * t.cos(), rad * t.sin())
+            })
+            .collect();
+        let h = hull(pts);
+        let m = h.len();
+        if m < 3 {
+            continue;
+        }
+        let ok = (0..m).all(|i| {
+            let (a, b, c) = (h[(i + m - 1) % m], h[i], h[(i + 1) % m]);
+            let (e1, e2) = ((b.0 - a.0, b.1 - a.1), (c.0 - b.0, c.1 - b.1));
+            let l1 = e1.0.hypot(e1.1);
+            let turn = (e1.0 * e2.1 - e1.1 * e2.0).atan2(e1.0 * e2.0 + e1.1 * e2.1);
+            // Exterior angle >= 10 degrees: interior angle <= 170.
+            l1 >= 0.15 * big && turn >= 10f64.to_radians()
+        });
+        if ok {
+            let v: Vec<[f64; 2]> = h.iter().map(|&(x, y)| [x, y]).collect();
+            return json!({"type": "polygon", "vertices": v, "mass": 0.1});
+        }
+    }
+}
+
+/// Generates test `index` of `row` from `seed`.
+pub fn generate(row: Row, seed: u64, index: usize) -> Result<Generated> {
+    let mut r = Rng::stream(seed, row.id(), index as u64);
+    for redraws in 0..10_000 {
+        let object = match row {
+            Row::EllipseEllipse | Row::LineEllipse => ellipse_object(&mut r),
+            Row::EllipsePolygon | Row::PolygonFriction => polygon_object(&mut r),
+        };
+        let finger = match row {
+            Row::LineEllipse => {
+                let t = r.range(0.0, 2.0 * PI);
+                json!({"type": "line", "normal": [t.cos(), t.sin()]})
+            }
+            _ => ellipse_finger(&mut r),
+        };
+        let edge = object["vertices"].as_array().map(|vs| r.int(0, vs.len() - 1));
+        let s_ellipse = r.range(-PI, PI);
+        let u0 = if row == Row::LineEllipse { r.range(-0.01, 0.01) } else { r.range(-PI, PI) };
+        let mag = r.range(0.1, 0.5);
+        let dev = r.range(-PI / 3.0, PI / 3.0);
+        let duration = r.range(0.5, 1.0);
+        let frac = r.range(0.1, 0.9);
+        let s = match edge {
+            Some(e) => {
+                let shape = crate::scenario::parse_object_value(&Value::from(&json!({"object": object})))?;
+                let (lo, hi) = crate::geometry::Curve::range(&shape.feature(e)?).unwrap_or((-1.0, 1.0));
+                lo + (hi - lo) * frac
+            }
+            None => s_ellipse,
+        };
+        let mut sc = json!({
+            "finger": finger, "object": object, "support_friction": row.support_friction(), "gravity": 9.81,
+            "contact": {"u": u0, "s": s},
+            "finger_motion": [{"duration": duration, "acceleration": [0.0, 0.0]}],
+            "duration": duration,
+        });
+        if let Some(e) = edge {
+            sc["contact"]["edge"] = json!(e);
+        }
+        let mut parsed = Scenario::from_value(&Value::from(&sc))?;
+        // Push along the finger's outward normal at the contact, turned by `dev`.
+        let fl = crate::geometry::Curve::local(&parsed.finger, parsed.finger.param_from_u(u0));
+        let n = crate::rotate(dev, fl.outward_normal()) * mag;
+        sc["finger_motion"][0]["acceleration"] = json!([n.x, n.y]);
+        parsed.finger_motion[0].acceleration = n;
+        let (t1, t2) = (0.5 * duration, duration);
+        let tr = simulate_at(&parsed, &[t1, t2]);
+        let Ok(tr) = tr else { continue };
+        if tr.status != 0 || tr.u.len() != 2 {
+            continue;
+        }
+        let pose = crate::locate::candidates::initial_pose(&parsed, edge.unwrap_or(0), s, u0)?;
+        let mut problem = sc.clone();
+        problem["contact"] = json!({"u": u0});
+        problem["readings"] = json!([{"t": t1, "u": tr.u[0]}, {"t": t2, "u": tr.u[1]}]);
+        return Ok(Generated { scenario: sc, problem, edge, s, pose, redraws });
+    }
+    Err(Error::Numerical(format!("test {index} of {}: no feasible push in 10000 draws", row.name())))
+}
+
+/// Runs test `index`: generate, locate (serially inside), judge.
+pub fn run_test(row: Row, seed: u64, index: usize) -> Result<TestResult> {
+    let generated = generate(row, seed, index)?;
+    let mut problem = Problem::from_value(&Value::from(&generated.problem))?;
+    problem.options.parallel = false;
+    let located = locate(&problem)?;
+    let object = &problem.scenario.object;
+    let best = located.candidates.first();
+    let error = best.map_or(f64::INFINITY, |c| region_distance(object, c.pose, generated.pose));
+    let runner_up = located.candidates.get(1).map_or(f64::INFINITY, |c| c.residual);
+    let verdict = if !located.success {
+        Verdict::NotFound
+    } else if located.ambiguous {
+        Verdict::Ambiguous
+    } else if error > POSE_CRITERION {
+        Verdict::Wrong
+    } else {
+        Verdict::Success
+    };
+    Ok(TestResult {
+        index,
+        verdict,
+        error,
+        residual: best.map_or(f64::INFINITY, |c| c.residual),
+        runner_up,
+        candidates: located.candidates.len(),
+        simulations: located.stats.simulations,
+        rhs_evaluations: located.stats.rhs_evaluations,
+        generated,
+    })
+}
+
+/// Tests `start .. start + count` of `row`, in parallel when asked; the
+/// results are in index order and do not depend on `parallel`.
+pub fn run(row: Row, seed: u64, start: usize, count: usize, parallel: bool) -> Vec<Result<TestResult>> {
+    let idx: Vec<usize> = (start..start + count).collect();
+    crate::locate::pmap(parallel, &idx, |&i| run_test(row, seed, i))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generated_tests_are_valid_deterministic_and_feasible() {
+        for row in Row::ALL {
+            for i in 0..3 {
+                let g = generate(row, 11, i).unwrap();
+                let h = generate(row, 11, i).unwrap();
+                assert_eq!(g.problem, h.problem);
+                let sc = Scenario::from_value(&Value::from(&g.scenario)).unwrap();
+                let tr = crate::simulate::simulate(&sc).unwrap();
+                assert_eq!(tr.status, 0, "{}: {}", row.name(), tr.message);
+                Problem::from_value(&Value::from(&g.problem)).unwrap();
+                if let Some(vs) = g.scenario["object"]["vertices"].as_array() {
+                    assert!((3..=8).contains(&vs.len()));
+                }
+            }
+        }
+        assert_ne!(generate(Row::EllipseEllipse, 11, 0).unwrap().problem, generate(Row::EllipseEllipse, 12, 0).unwrap().problem);
+    }
+
+    #[test]
+    fn hull_of_a_square_with_an_inner_point() {
+        let h = hull(vec![(0.0, 0.0), (1.0, 0.0), (0.5, 0.5), (1.0, 1.0), (0.0, 1.0)]);
+        assert_eq!(h, vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]);
+    }
+
+    #[test]
+    fn a_few_tests_of_each_row_run_and_parallel_equals_serial() {
+        for row in Row::ALL {
+            let a = run(row, 5, 0, 3, true);
+            let b = run(row, 5, 0, 3, false);
+            for (x, y) in a.iter().zip(&b) {
+                let (x, y) = (x.as_ref().unwrap(), y.as_ref().unwrap());
+                assert_eq!((x.verdict, x.error.to_bits(), x.residual.to_bits()), (y.verdict, y.error.to_bits(), y.residual.to_bits()));
+            }
+        }
+    }
+}
