@@ -13,6 +13,8 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod locate;
+
 /// The one mapping from core errors to Python exceptions.
 fn to_py(e: pushcore::Error) -> PyErr {
     match e {
@@ -240,6 +242,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add_function(wrap_pyfunction!(friction_integrals, m)?)?;
     m.add_function(wrap_pyfunction!(object_properties, m)?)?;
+    locate::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,212 @@
+"""The initial-pose observer (seed paper, Section 4.2).
+
+    cands = ps.locate(problem)     # best first
+    cands[0]["edge"], cands[0]["s"], cands[0]["pose"]
+    cands.ambiguous, cands.success, cands.message
+
+A *problem* is a scenario without `contact.edge` / `contact.s`, with the
+initial finger contact `contact.u` and `readings` taken during the push:
+`[{"t": 0.4, "u": ...}, {"t": 0.8, "u": ...}]` (or `{"t": [...], "u": [...]}`).
+Optional `observer` settings (also as keyword arguments, which win):
+
+- `guesses`: starting guesses per boundary feature (3 per polygon edge and
+  10 on an ellipse by default, as in the paper);
+- `tolerance`: Newton's tolerance on `|u(t1) - u1|` (default 1e-8, in the
+  units of `u`: rad, or m for a line finger);
+- `noise`: the standard deviation of the reading noise (default 0);
+- `pose_tolerance`: poses whose regions differ by at most this (m, default
+  1e-5) are one pose;
+- `max_iterations` (default 30), `parallel` (default true; the answer is
+  the same either way), `table` (a file from `build_locate_table`).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+from pathlib import Path
+from typing import Any, Dict, Mapping, Optional, Union
+
+from . import _core
+from .scenario import read_mapping
+
+ProblemLike = Union[Mapping[str, Any], str, os.PathLike]
+
+_OPTIONS = ("guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table")
+
+
+class Candidates(list):
+    """The observer's answer: a list of candidate dicts, best first, each
+    `{"edge", "s", "residual", "pose": {"x", "y", "theta"}, "consistent",
+    "misfits", "symmetric_to": [...]}` (`edge` is -1 on an ellipse), with
+
+    - `ambiguous`: two or more different poses explain the readings;
+    - `success`: at least one candidate explains them (`consistent`);
+    - `message`, `accept` (the residual up to which a candidate explains the
+      readings), `method` (`"shooting"` or `"table"`) and `stats`.
+    """
+
+    ambiguous: bool
+    success: bool
+    message: str
+    accept: float
+    method: str
+    stats: Dict[str, Any]
+
+    def __init__(self, result: Mapping[str, Any], problem: Mapping[str, Any]):
+        super().__init__(result["candidates"])
+        self.ambiguous = bool(result["ambiguous"])
+        self.success = bool(result["success"])
+        self.message = str(result["message"])
+        self.accept = float(result["accept"])
+        self.method = str(result["method"])
+        self.stats = dict(result["stats"])
+        self._problem = dict(problem)
+
+    @property
+    def best(self) -> Optional[dict]:
+        return self[0] if self else None
+
+    def to_dict(self) -> dict:
+        """The command's output: `{"candidates": [...], "ambiguous", ...}`."""
+        return {
+            "candidates": list(self),
+            "ambiguous": self.ambiguous,
+            "success": self.success,
+            "message": self.message,
+            "accept": self.accept,
+            "method": self.method,
+            "stats": self.stats,
+        }
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=1)
+
+    def scenario(self, i: int = 0) -> dict:
+        """The problem's push started from candidate `i`: a scenario dict
+        (readings and observer settings dropped) for `ps.simulate`."""
+        c = self[i]
+        sc = {k: copy.deepcopy(v) for k, v in self._problem.items() if k not in ("readings", "observer")}
+        contact = {"u": sc["contact"]["u"], "s": c["s"]}
+        if c["edge"] >= 0:
+            contact["edge"] = c["edge"]
+        sc["contact"] = contact
+        return sc
+
+    def __repr__(self) -> str:
+        flag = ", ambiguous" if self.ambiguous else ""
+        return f"Candidates({len(self)} poses{flag}: {self.message})"
+
+
+def _problem_dict(problem: ProblemLike, overrides: Mapping[str, Any]) -> dict:
+    if isinstance(problem, Mapping):
+        d = copy.deepcopy(dict(problem))
+    elif isinstance(problem, (str, os.PathLike)):
+        if not Path(problem).is_file():
+            raise ValueError(f"problem: no such file: {os.fspath(problem)}")
+        d = read_mapping(problem)
+    else:
+        raise ValueError(f"problem: expected a dict or a path to a JSON/TOML file, got {type(problem).__name__}")
+    given = {k: v for k, v in overrides.items() if v is not None}
+    if given:
+        obs = d.get("observer")
+        if obs is not None and not isinstance(obs, Mapping):
+            raise ValueError(f"observer: must be a mapping, got {type(obs).__name__}")
+        obs = dict(obs or {})
+        if isinstance(given.get("table"), os.PathLike):
+            given["table"] = os.fspath(given["table"])
+        obs.update(given)
+        d["observer"] = obs
+    return d
+
+
+def locate(
+    problem: ProblemLike,
+    *,
+    guesses: Optional[int] = None,
+    tolerance: Optional[float] = None,
+    noise: Optional[float] = None,
+    pose_tolerance: Optional[float] = None,
+    max_iterations: Optional[int] = None,
+    table: Optional[Union[str, os.PathLike]] = None,
+    parallel: Optional[bool] = None,
+) -> Candidates:
+    """Every initial contact consistent with the readings, best first.
+
+    Shooting: Newton's method on `u(t1; s0) = u1` from guesses along the
+    boundary (a simulation per evaluation), roots merged, pushes that break
+    contact, reach a vertex or touch another feature before the last reading
+    dropped, the rest ranked by their residual over all readings (refined by
+    least squares when the readings are not matched exactly). Contacts that
+    put the object on the same region of the plane (an ellipse's `s` and
+    `s + pi`, a square's edges) are one candidate (`symmetric_to`); two
+    different poses that explain the readings make `ambiguous` true.
+
+    Raises `ValueError` naming the field for a bad problem.
+    """
+    d = _problem_dict(problem, dict(guesses=guesses, tolerance=tolerance, noise=noise, pose_tolerance=pose_tolerance,
+                                    max_iterations=max_iterations, table=table, parallel=parallel))
+    return Candidates(_core.locate(d), d)
+
+
+def build_locate_table(
+    problem: ProblemLike,
+    path: Union[str, os.PathLike],
+    *,
+    resolution: Optional[int] = None,
+    parallel: Optional[bool] = None,
+) -> dict:
+    """Precompiles `u(t_k; s0)` for the problem's push (shapes, friction,
+    finger motion, `contact.u`, reading times) over `resolution` initial
+    contacts per feature (200 per edge and 720 on an ellipse by default), in
+    parallel, and writes it to `path` (JSON). Later problems with the same
+    push and any readings locate from it: `locate(problem, table=path)`.
+    Returns `{"path", "points", "features", "times"}`."""
+    d = _problem_dict(problem, dict(parallel=parallel))
+    if resolution is not None and (isinstance(resolution, bool) or not isinstance(resolution, int)):
+        raise ValueError(f"resolution: must be an integer, got {resolution!r}")
+    out = Path(path)
+    return dict(_core.build_locate_table(d, os.fspath(out), resolution))
+
+
+__all__ = ["Candidates", "build_locate_table", "locate"]
+
+
+# ---------------------------------------------------------------------------
+# `pushsense locate`
+# ---------------------------------------------------------------------------
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("locate", help="the initial-pose observer: where the object started, from the readings")
+    p.add_argument("problem", help="problem file (.json or .toml): a scenario with contact.u and readings, no contact.s")
+    p.add_argument("-o", "--output", help="output JSON file (stdout without it)")
+    p.add_argument("--table", metavar="FILE", help="locate from a precompiled table of this push")
+    p.add_argument("--build-table", metavar="FILE", help="precompile this push's table to FILE, then locate from it")
+    p.add_argument("--resolution", type=int, help="table points per edge (200) or on an ellipse (720)")
+    p.add_argument("--guesses", type=int, help="starting guesses per edge (3) or on an ellipse (10)")
+    p.add_argument("--tolerance", type=float, help="Newton's tolerance on u (1e-8)")
+    p.add_argument("--noise", type=float, help="standard deviation of the reading noise (0)")
+    p.add_argument("--serial", action="store_true", help="one core (same answer)")
+
+
+def run(args) -> int:
+    """Exit status 0 when a pose explains the readings (a note on stderr if
+    several do), 1 when none does, 2 for bad input (raised as ValueError)."""
+    import sys
+
+    table = args.table
+    parallel = False if args.serial else None
+    if args.build_table:
+        build_locate_table(args.problem, args.build_table, resolution=args.resolution, parallel=parallel)
+        table = args.build_table
+    cands = locate(args.problem, guesses=args.guesses, tolerance=args.tolerance, noise=args.noise, table=table,
+                   parallel=parallel)
+    text = cands.to_json() + "\n"
+    if args.output:
+        Path(args.output).write_text(text, encoding="utf-8")
+    else:
+        sys.stdout.write(text)
+    if not cands.success or cands.ambiguous:
+        print(f"pushsense: {cands.message}", file=sys.stderr)
+    return 0 if cands.success else 1
