@@ -1,6 +1,8 @@
 """The `pushsense` command.
 
     pushsense simulate SCENARIO [-o OUT] [--plot FILE]
+    pushsense locate PROBLEM [-o OUT] [--table FILE | --build-table FILE]
+    pushsense reproduce table3 [--tests N] [--seed S] [-o OUT.json]
 
 Bad input prints its message (naming the field) on stderr and exits with 2.
 """
@@ -11,6 +13,8 @@ import argparse
 import sys
 from typing import List, Optional
 
+from .locate import add_parser as _add_locate, run as _run_locate
+from .reproduce import add_parser as _add_reproduce, run as _run_reproduce
 from .scenario import load_scenario
 from .simulate import simulate
 
@@ -29,6 +33,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("scenario", help="scenario file (.json or .toml)")
     s.add_argument("-o", "--output", help="output file: .json, .csv or .npz (JSON on stdout without it)")
     s.add_argument("--plot", metavar="FILE", help="also draw the scene and u, s, omega panels (PNG, PDF, SVG)")
+    _add_locate(sub)
+    _add_reproduce(sub)
     return p
 
 
@@ -54,6 +60,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         if args.command == "simulate":
             return _simulate(args)
+        if args.command == "locate":
+            return _run_locate(args)
+        if args.command == "reproduce":
+            return _run_reproduce(args)
     except ValueError as e:
         print(f"pushsense: {e}", file=sys.stderr)
         return 2

@@ -1,0 +1,169 @@
+"""Reruns of the seed paper's studies.
+
+    pushsense reproduce table3 [--tests N] [--seed S] [-o OUT.json]
+
+`table3`: the initial-pose observer on random shapes and pushes (Section
+6.2): ellipse finger / ellipse object, line / ellipse and ellipse / polygon
+on a frictionless plane (the paper's 1000, 1000 and 200 tests), and ellipse
+/ polygon with support friction 0.3 (the paper's 105). The generators and
+the verdict are documented in `pushcore::experiments::table3` and the
+README; the tests are generated and solved in Rust, in parallel, each from
+its own random stream of the seed, so the figures do not depend on the
+number of cores or on the chunking used for the progress bar.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from typing import Iterable, List, Optional
+
+from . import _core
+
+#: finger, object per row key.
+SHAPES = {
+    "ellipse-ellipse": ("ellipse", "ellipse"),
+    "line-ellipse": ("line", "ellipse"),
+    "ellipse-polygon": ("ellipse", "polygon"),
+    "polygon-friction": ("ellipse", "polygon"),
+}
+
+
+def _bar(done: int, total: int, label: str, t0: float, width: int = 30) -> None:
+    frac = done / total if total else 1.0
+    fill = int(round(width * frac))
+    sys.stderr.write(f"\r{label:<16} [{'#' * fill}{'.' * (width - fill)}] {done}/{total} {time.perf_counter() - t0:6.1f} s")
+    sys.stderr.flush()
+
+
+def table3(
+    tests: Optional[int] = None,
+    seed: int = 0,
+    parallel: bool = True,
+    progress: bool = True,
+    rows: Optional[Iterable[str]] = None,
+) -> dict:
+    """Runs the Table 3 protocol. `tests`: tests per row (default: the
+    paper's counts). `rows`: a subset of the row keys `ellipse-ellipse`,
+    `line-ellipse`, `ellipse-polygon`, `polygon-friction`. Returns a JSON-able
+    dict with one summary per row (and the paper's figures) and every
+    unsuccessful test's problem, so that it can be rerun with `ps.locate`."""
+    if tests is not None and (isinstance(tests, bool) or not isinstance(tests, int) or tests < 1):
+        raise ValueError(f"tests: must be a positive integer, got {tests!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed: must be an integer in [0, 2**64), got {seed!r}")
+    all_rows = _core.table3_rows()
+    keys = [r["key"] for r in all_rows]
+    wanted = list(rows) if rows is not None else keys
+    for k in wanted:
+        if k not in keys:
+            raise ValueError(f"rows: unknown row {k!r}; expected some of {', '.join(keys)}")
+    chunk = max(8, 4 * (os.cpu_count() or 1))
+    out_rows: List[dict] = []
+    failures: List[dict] = []
+    t_all = time.perf_counter()
+    for row in all_rows:
+        if row["key"] not in wanted:
+            continue
+        n = tests if tests is not None else row["paper_tests"]
+        t0 = time.perf_counter()
+        results: List[dict] = []
+        for start in range(0, n, chunk):
+            if progress:
+                _bar(start, n, row["key"], t0)
+            results.extend(_core.table3_run(row["key"], seed, start, min(chunk, n - start), parallel))
+        seconds = time.perf_counter() - t0
+        if progress:
+            _bar(n, n, row["key"], t0)
+            sys.stderr.write("\n")
+        counts = {v: sum(r["verdict"] == v for r in results) for v in ("success", "wrong", "ambiguous", "not_found")}
+        paper_ratio = row["paper_successes"] / row["paper_tests"]
+        ratio = counts["success"] / n
+        finger, obj = SHAPES[row["key"]]
+        out_rows.append({
+            "key": row["key"],
+            "name": row["name"],
+            "finger": finger,
+            "object": obj,
+            "support_friction": row["support_friction"],
+            "tests": n,
+            "successes": counts["success"],
+            "ratio": ratio,
+            "wrong": counts["wrong"],
+            "ambiguous": counts["ambiguous"],
+            "not_found": counts["not_found"],
+            "paper": {"tests": row["paper_tests"], "successes": row["paper_successes"], "ratio": paper_ratio},
+            "meets_paper": ratio >= paper_ratio,
+            "seconds": seconds,
+            "ms_per_test": 1e3 * seconds / n,
+            "mean_simulations": sum(r["simulations"] for r in results) / n,
+            "redraws": sum(r["redraws"] for r in results),
+        })
+        for r in results:
+            if r["verdict"] != "success":
+                failures.append({"row": row["key"], **r})
+    return {
+        "table": "Table 3 of Jia and Erdmann, 'Pose and Motion from Contact', Section 6.2",
+        "seed": seed,
+        "tests_per_row": tests if tests is not None else "the paper's",
+        "criterion": {
+            "pose_m": _core.POSE_CRITERION,
+            "rule": "the best candidate occupies the true pose's region to within pose_m (a symmetric twin counts) "
+                    "and no different pose explains the readings (not ambiguous)",
+        },
+        "parallel": parallel,
+        "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
+        "pushsense": _core.__version__,
+        "rows": out_rows,
+        "failures": failures,
+        "seconds": time.perf_counter() - t_all,
+    }
+
+
+def format_table3(result: dict) -> str:
+    """The rows side by side with the paper's, as a markdown table."""
+    lines = [
+        f"Table 3 (Jia and Erdmann, Section 6.2) reproduced: seed {result['seed']}, "
+        f"{result['tests_per_row']} tests per row, {result['seconds']:.1f} s",
+        "",
+        "| finger | object | support friction | paper: tests | successes | ratio "
+        "| pushsense: tests | successes | ratio | wrong | ambiguous | not found | ms/test |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in result["rows"]:
+        p = r["paper"]
+        mark = "" if r["meets_paper"] else " (below)"
+        lines.append(
+            f"| {r['finger']} | {r['object']} | {r['support_friction']:g} | {p['tests']} | {p['successes']} | "
+            f"{100 * p['ratio']:.1f}% | {r['tests']} | {r['successes']} | {100 * r['ratio']:.1f}%{mark} | "
+            f"{r['wrong']} | {r['ambiguous']} | {r['not_found']} | {r['ms_per_test']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("reproduce", help="rerun one of the seed paper's studies")
+    what = p.add_subparsers(dest="study", required=True)
+    t = what.add_parser("table3", help="the initial-pose observer on random shapes and pushes (Section 6.2)")
+    t.add_argument("--tests", type=int, help="tests per row (default: the paper's 1000, 1000, 200, 105)")
+    t.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    t.add_argument("--rows", nargs="+", metavar="ROW",
+                   help="only these rows: ellipse-ellipse line-ellipse ellipse-polygon polygon-friction")
+    t.add_argument("--serial", action="store_true", help="one core (same figures)")
+    t.add_argument("--quiet", action="store_true", help="no progress bar")
+    t.add_argument("-o", "--output", help="write every figure and each failure's problem as JSON")
+
+
+def run(args) -> int:
+    if args.study != "table3":  # pragma: no cover - argparse restricts it
+        raise ValueError(f"study: unknown {args.study!r}")
+    res = table3(tests=args.tests, seed=args.seed, parallel=not args.serial, progress=not args.quiet, rows=args.rows)
+    print(format_table3(res))
+    if args.output:
+        with open(args.output, "w", encoding="utf-8") as fh:
+            json.dump(res, fh, indent=1)
+            fh.write("\n")
+    return 0
