@@ -1,6 +1,6 @@
 """Reruns of the seed paper's studies.
 
-    pushsense reproduce table3 [--tests N] [--seed S] [-o OUT.json]
+    pushsense reproduce table3 [--tests N] [--seed S] [--noise SIGMA] [-o OUT.json]
 
 `table3`: the initial-pose observer on random shapes and pushes (Section
 6.2): ellipse finger / ellipse object, line / ellipse and ellipse / polygon
@@ -45,14 +45,20 @@ def table3(
     parallel: bool = True,
     progress: bool = True,
     rows: Optional[Iterable[str]] = None,
+    noise: float = 0.0,
 ) -> dict:
     """Runs the Table 3 protocol. `tests`: tests per row (default: the
     paper's counts). `rows`: a subset of the row keys `ellipse-ellipse`,
-    `line-ellipse`, `ellipse-polygon`, `polygon-friction`. Returns a JSON-able
+    `line-ellipse`, `ellipse-polygon`, `polygon-friction`. `noise`: standard
+    deviation of Gaussian noise added to the readings, in rad (times 1 cm on
+    the line finger), declared to the observer; 0 (the paper's setting)
+    gives the simulator's exact readings. Returns a JSON-able
     dict with one summary per row (and the paper's figures) and every
     unsuccessful test's problem, so that it can be rerun with `ps.locate`."""
     if tests is not None and (isinstance(tests, bool) or not isinstance(tests, int) or tests < 1):
         raise ValueError(f"tests: must be a positive integer, got {tests!r}")
+    if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not (0 <= noise < float("inf")):
+        raise ValueError(f"noise: must be a finite non-negative number, got {noise!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
         raise ValueError(f"seed: must be an integer in [0, 2**64), got {seed!r}")
     all_rows = _core.table3_rows()
@@ -74,7 +80,7 @@ def table3(
         for start in range(0, n, chunk):
             if progress:
                 _bar(start, n, row["key"], t0)
-            results.extend(_core.table3_run(row["key"], seed, start, min(chunk, n - start), parallel))
+            results.extend(_core.table3_run(row["key"], seed, start, min(chunk, n - start), parallel, float(noise)))
         seconds = time.perf_counter() - t0
         if progress:
             _bar(n, n, row["key"], t0)
@@ -108,6 +114,7 @@ def table3(
     return {
         "table": "Table 3 of Jia and Erdmann, 'Pose and Motion from Contact', Section 6.2",
         "seed": seed,
+        "noise": noise,
         "tests_per_row": tests if tests is not None else "the paper's",
         "criterion": {
             "pose_m": _core.POSE_CRITERION,
@@ -127,7 +134,9 @@ def format_table3(result: dict) -> str:
     """The rows side by side with the paper's, as a markdown table."""
     lines = [
         f"Table 3 (Jia and Erdmann, Section 6.2) reproduced: seed {result['seed']}, "
-        f"{result['tests_per_row']} tests per row, {result['seconds']:.1f} s",
+        f"{result['tests_per_row']} tests per row, "
+        + (f"reading noise {result['noise']:g} rad, " if result.get("noise") else "exact readings, ")
+        + f"{result['seconds']:.1f} s",
         "",
         "| finger | object | support friction | paper: tests | successes | ratio "
         "| pushsense: tests | successes | ratio | wrong | ambiguous | not found | ms/test |",
@@ -150,6 +159,8 @@ def add_parser(sub) -> None:
     t = what.add_parser("table3", help="the initial-pose observer on random shapes and pushes (Section 6.2)")
     t.add_argument("--tests", type=int, help="tests per row (default: the paper's 1000, 1000, 200, 105)")
     t.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    t.add_argument("--noise", type=float, default=0.0,
+                   help="Gaussian noise on the readings, rad (x 1 cm on the line finger); default 0, exact readings")
     t.add_argument("--rows", nargs="+", metavar="ROW",
                    help="only these rows: ellipse-ellipse line-ellipse ellipse-polygon polygon-friction")
     t.add_argument("--serial", action="store_true", help="one core (same figures)")
@@ -160,7 +171,8 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     if args.study != "table3":  # pragma: no cover - argparse restricts it
         raise ValueError(f"study: unknown {args.study!r}")
-    res = table3(tests=args.tests, seed=args.seed, parallel=not args.serial, progress=not args.quiet, rows=args.rows)
+    res = table3(tests=args.tests, seed=args.seed, parallel=not args.serial, progress=not args.quiet, rows=args.rows,
+                 noise=args.noise)
     print(format_table3(res))
     if args.output:
         with open(args.output, "w", encoding="utf-8") as fh:

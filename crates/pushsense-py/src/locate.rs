@@ -123,6 +123,7 @@ fn result_dict<'py>(py: Python<'py>, r: &TestResult) -> PyResult<Bound<'py, PyDi
     d.set_item("simulations", r.simulations)?;
     d.set_item("rhs_evaluations", r.rhs_evaluations)?;
     d.set_item("redraws", r.generated.redraws)?;
+    d.set_item("noise", r.generated.noise)?;
     d.set_item("true_edge", edge_out(r.generated.edge))?;
     d.set_item("true_s", r.generated.s)?;
     d.set_item("problem", json_to_py(py, &r.generated.problem)?)?;
@@ -132,10 +133,10 @@ fn result_dict<'py>(py: Python<'py>, r: &TestResult) -> PyResult<Bound<'py, PyDi
 /// Runs tests `start .. start + count` of a Table 3 row (GIL released);
 /// a list of result dicts, in index order, identical serial or parallel.
 #[pyfunction]
-#[pyo3(signature = (row, seed, start, count, parallel = true))]
-fn table3_run<'py>(py: Python<'py>, row: &str, seed: u64, start: usize, count: usize, parallel: bool) -> PyResult<Vec<Bound<'py, PyDict>>> {
+#[pyo3(signature = (row, seed, start, count, parallel = true, noise = 0.0))]
+fn table3_run<'py>(py: Python<'py>, row: &str, seed: u64, start: usize, count: usize, parallel: bool, noise: f64) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let row = Row::from_key(row).map_err(to_py)?;
-    let results = py.detach(|| guarded(|| table3::run(row, seed, start, count, parallel)))?;
+    let results = py.detach(|| guarded(|| table3::run(row, seed, start, count, parallel, noise)))?;
     results.iter().map(|r| r.as_ref().map_err(|e| to_py(e.clone())).and_then(|r| result_dict(py, r))).collect()
 }
 

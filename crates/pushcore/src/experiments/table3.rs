@@ -22,6 +22,13 @@
 //! * A push whose contact breaks, reaches a vertex or touches a second
 //!   feature before `T` is redrawn (the paper's pushes kept one edge in
 //!   contact); so is one the integrator fails on.
+//! * Readings are exact (the simulator's, accurate to about 1e-9) unless a
+//!   noise level `sigma` is given: then each reading gets Gaussian noise of
+//!   standard deviation `sigma` (rad; on the line finger, whose `u` is a
+//!   length, `sigma` times 1 cm, the arc a radian covers on a 1 cm
+//!   fingertip), drawn after the push from the test's stream, and the
+//!   observer is told (`observer.noise`). The pushes are the same at every
+//!   noise level.
 //!
 //! # Verdict
 //!
@@ -130,6 +137,8 @@ pub struct Generated {
     pub pose: Pose,
     /// Pushes redrawn before this one was feasible.
     pub redraws: usize,
+    /// Standard deviation of the noise added to the readings (units of `u`).
+    pub noise: f64,
 }
 
 /// How a test ended.
@@ -245,8 +254,12 @@ fn polygon_object(r: &mut Rng) -> serde_json::Value {
     }
 }
 
-/// Generates test `index` of `row` from `seed`.
-pub fn generate(row: Row, seed: u64, index: usize) -> Result<Generated> {
+/// Generates test `index` of `row` from `seed`, with reading noise `sigma`
+/// (see the module documentation; 0 for exact readings).
+pub fn generate(row: Row, seed: u64, index: usize, sigma: f64) -> Result<Generated> {
+    if !(sigma >= 0.0 && sigma.is_finite()) {
+        return Err(Error::invalid("noise", format!("must be a finite non-negative number, got {sigma}")));
+    }
     let mut r = Rng::stream(seed, row.id(), index as u64);
     for redraws in 0..10_000 {
         let object = match row {
@@ -297,17 +310,23 @@ pub fn generate(row: Row, seed: u64, index: usize) -> Result<Generated> {
             continue;
         }
         let pose = crate::locate::candidates::initial_pose(&parsed, edge.unwrap_or(0), s, u0)?;
+        let noise = if row == Row::LineEllipse { 0.01 * sigma } else { sigma };
+        let (e1, e2) = if noise > 0.0 { (noise * r.normal(), noise * r.normal()) } else { (0.0, 0.0) };
+        let wrap = |u: f64| if row == Row::LineEllipse { u } else { crate::geometry::finger::wrap_angle(u) };
         let mut problem = sc.clone();
         problem["contact"] = json!({"u": u0});
-        problem["readings"] = json!([{"t": t1, "u": tr.u[0]}, {"t": t2, "u": tr.u[1]}]);
-        return Ok(Generated { scenario: sc, problem, edge, s, pose, redraws });
+        problem["readings"] = json!([{"t": t1, "u": wrap(tr.u[0] + e1)}, {"t": t2, "u": wrap(tr.u[1] + e2)}]);
+        if noise > 0.0 {
+            problem["observer"] = json!({"noise": noise});
+        }
+        return Ok(Generated { scenario: sc, problem, edge, s, pose, redraws, noise });
     }
     Err(Error::Numerical(format!("test {index} of {}: no feasible push in 10000 draws", row.name())))
 }
 
 /// Runs test `index`: generate, locate (serially inside), judge.
-pub fn run_test(row: Row, seed: u64, index: usize) -> Result<TestResult> {
-    let generated = generate(row, seed, index)?;
+pub fn run_test(row: Row, seed: u64, index: usize, sigma: f64) -> Result<TestResult> {
+    let generated = generate(row, seed, index, sigma)?;
     let mut problem = Problem::from_value(&Value::from(&generated.problem))?;
     problem.options.parallel = false;
     let located = locate(&problem)?;
@@ -339,9 +358,9 @@ pub fn run_test(row: Row, seed: u64, index: usize) -> Result<TestResult> {
 
 /// Tests `start .. start + count` of `row`, in parallel when asked; the
 /// results are in index order and do not depend on `parallel`.
-pub fn run(row: Row, seed: u64, start: usize, count: usize, parallel: bool) -> Vec<Result<TestResult>> {
+pub fn run(row: Row, seed: u64, start: usize, count: usize, parallel: bool, sigma: f64) -> Vec<Result<TestResult>> {
     let idx: Vec<usize> = (start..start + count).collect();
-    crate::locate::pmap(parallel, &idx, |&i| run_test(row, seed, i))
+    crate::locate::pmap(parallel, &idx, |&i| run_test(row, seed, i, sigma))
 }
 
 #[cfg(test)]
@@ -352,9 +371,14 @@ mod tests {
     fn generated_tests_are_valid_deterministic_and_feasible() {
         for row in Row::ALL {
             for i in 0..3 {
-                let g = generate(row, 11, i).unwrap();
-                let h = generate(row, 11, i).unwrap();
+                let g = generate(row, 11, i, 0.0).unwrap();
+                let h = generate(row, 11, i, 0.0).unwrap();
                 assert_eq!(g.problem, h.problem);
+                // Noise changes the readings, not the push.
+                let n = generate(row, 11, i, 1e-3).unwrap();
+                assert_eq!(n.scenario, g.scenario);
+                assert_ne!(n.problem["readings"], g.problem["readings"]);
+                assert!(n.problem["observer"]["noise"].as_f64().is_some_and(|x| x > 0.0));
                 let sc = Scenario::from_value(&Value::from(&g.scenario)).unwrap();
                 let tr = crate::simulate::simulate(&sc).unwrap();
                 assert_eq!(tr.status, 0, "{}: {}", row.name(), tr.message);
@@ -364,7 +388,8 @@ mod tests {
                 }
             }
         }
-        assert_ne!(generate(Row::EllipseEllipse, 11, 0).unwrap().problem, generate(Row::EllipseEllipse, 12, 0).unwrap().problem);
+        assert_ne!(generate(Row::EllipseEllipse, 11, 0, 0.0).unwrap().problem, generate(Row::EllipseEllipse, 12, 0, 0.0).unwrap().problem);
+        assert!(generate(Row::EllipseEllipse, 11, 0, -1.0).unwrap_err().to_string().starts_with("noise:"));
     }
 
     #[test]
@@ -376,8 +401,8 @@ mod tests {
     #[test]
     fn a_few_tests_of_each_row_run_and_parallel_equals_serial() {
         for row in Row::ALL {
-            let a = run(row, 5, 0, 3, true);
-            let b = run(row, 5, 0, 3, false);
+            let a = run(row, 5, 0, 3, true, 0.0);
+            let b = run(row, 5, 0, 3, false, 0.0);
             for (x, y) in a.iter().zip(&b) {
                 let (x, y) = (x.as_ref().unwrap(), y.as_ref().unwrap());
                 assert_eq!((x.verdict, x.error.to_bits(), x.residual.to_bits()), (y.verdict, y.error.to_bits(), y.residual.to_bits()));
