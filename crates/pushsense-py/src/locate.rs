@@ -73,6 +73,7 @@ fn located_dict<'py>(py: Python<'py>, r: &Located) -> PyResult<Bound<'py, PyDict
     st.set_item("no_root", s.no_root)?;
     st.set_item("probes", s.probes)?;
     st.set_item("brackets", s.brackets)?;
+    st.set_item("screened", s.screened)?;
     st.set_item("fallback", s.fallback)?;
     st.set_item("roots", s.roots)?;
     st.set_item("infeasible_roots", s.infeasible_roots)?;

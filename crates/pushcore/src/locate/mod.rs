@@ -75,6 +75,8 @@ pub struct Stats {
     pub probes: usize,
     /// Intervals between starts solved by the bracketed Newton.
     pub brackets: usize,
+    /// Table brackets not refined: the table rules their roots out.
+    pub screened: usize,
     /// The shooting was repeated at the last reading (nothing explained
     /// the readings from the first).
     pub fallback: bool,

@@ -4,7 +4,10 @@
 //! `u(t1; s0) = u1` between neighbouring grid points (sign changes of the
 //! misfit) and refines each by a safeguarded Newton iteration inside its
 //! bracket; the rest (feasibility through the last reading, least squares,
-//! grouping and ranking) is as for shooting.
+//! grouping and ranking) is as for shooting. Brackets whose root the table
+//! already shows cannot explain the later readings are not refined (see
+//! [`explains_later_readings`]), so a table query reports the plausible
+//! candidates only, where shooting also lists the roots it ruled out.
 //!
 //! The table is tied to everything that decides `u(t; s0)`: shapes,
 //! frictions, gravity, the finger motion, `u0`, the integrator and the
@@ -181,11 +184,59 @@ impl Table {
 /// A starting point from the table.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Start {
-    /// The misfit changes sign between `a` and `b` (`b - a` is one grid cell).
-    Bracket { feature: usize, a: f64, fa: f64, b: f64, fb: f64 },
+    /// The misfit changes sign between `a` and `b` (`b - a` is one grid
+    /// cell); `plausible`: the table does not rule out that the root there
+    /// explains the other readings.
+    Bracket { feature: usize, a: f64, fa: f64, b: f64, fb: f64, plausible: bool },
     /// A local minimum of the misfit's size, or the last grid point before
     /// an infeasible one: Newton from there.
     Point { feature: usize, s: f64 },
+}
+
+/// Whether the root in the cell `(j, k)` (first-reading misfits `dj`, `dk`)
+/// may explain the later readings: at the linear estimate of the root, the
+/// table's interpolated `u` at every later reading must be within
+/// `2 |second difference| + 10 accept` of the reading. Linear interpolation
+/// errs by at most an eighth of the second difference across a cell, so
+/// the margin is sixteen times the interpolation error. Rows that did not
+/// reach every reading (or a cell at the end of the grid) cannot be judged
+/// and count as plausible.
+#[allow(clippy::too_many_arguments)]
+fn explains_later_readings(
+    problem: &Problem,
+    ft: &FeatureTable,
+    j: usize,
+    k: usize,
+    dj: f64,
+    dk: f64,
+    before: Option<usize>,
+    after: Option<usize>,
+) -> bool {
+    let m = problem.readings.len();
+    let full = |i: usize| ft.u[i].len() == m;
+    if m < 2 || !full(j) || !full(k) {
+        return true;
+    }
+    let w = if dj == dk { 0.5 } else { dj / (dj - dk) };
+    let accept = problem.options.accept(m);
+    for (r, reading) in problem.readings.iter().enumerate().skip(1) {
+        let (uj, uk) = (ft.u[j][r], ft.u[k][r]);
+        let est = uj + w * problem.misfit(uk, uj);
+        let mut curv: f64 = 0.0;
+        for (a, b, c) in [(before, Some(j), Some(k)), (Some(j), Some(k), after)] {
+            if let (Some(a), Some(b), Some(c)) = (a, b, c) {
+                if full(a) && full(c) {
+                    curv = curv.max((problem.misfit(ft.u[a][r], ft.u[b][r]) - problem.misfit(ft.u[b][r], ft.u[c][r])).abs());
+                    continue;
+                }
+            }
+            return true;
+        }
+        if problem.misfit(est, reading.u).abs() > 2.0 * curv + 10.0 * accept {
+            return false;
+        }
+    }
+    true
 }
 
 /// The table's starting points for the first reading `u1`.
@@ -212,7 +263,8 @@ fn starts(problem: &Problem, t: &Table) -> Vec<Start> {
             if crosses(j) {
                 if let (Some(k), Some(dk)) = (next(j), at(next(j))) {
                     let b = ft.s[j] + dom.diff(ft.s[j], ft.s[k]);
-                    out.push(Start::Bracket { feature: ft.feature, a: ft.s[j], fa: dj, b, fb: dk });
+                    let plausible = explains_later_readings(problem, ft, j, k, dj, dk, prev(j), next(k));
+                    out.push(Start::Bracket { feature: ft.feature, a: ft.s[j], fa: dj, b, fb: dk, plausible });
                 }
                 continue;
             }
@@ -244,16 +296,24 @@ fn starts(problem: &Problem, t: &Table) -> Vec<Start> {
 /// Locates the initial contact from a table built for this problem's push.
 pub fn locate_with_table(problem: &Problem, t: &Table) -> Result<Located> {
     t.check(problem)?;
-    let st = starts(problem, t);
+    let mut st = starts(problem, t);
+    // Refine only the brackets the table cannot rule out, unless it rules
+    // out all of them (readings noisier than declared, say).
+    let keep = |s: &Start| !matches!(s, Start::Bracket { plausible: false, .. });
+    let mut screened = 0;
+    if st.iter().any(|s| matches!(s, Start::Bracket { plausible: true, .. })) {
+        screened = st.iter().filter(|s| !keep(s)).count();
+        st.retain(keep);
+    }
     let results = pmap(problem.options.parallel, &st, |s| {
         let mut sh = Shooter::new(problem);
         let out = match *s {
-            Start::Bracket { feature, a, fa, b, fb } => (feature, bracketed(&mut sh, feature, (a, fa), (b, fb), false, problem.options.tol(), None)),
+            Start::Bracket { feature, a, fa, b, fb, .. } => (feature, bracketed(&mut sh, feature, (a, fa), (b, fb), false, problem.options.tol(), None)),
             Start::Point { feature, s } => (feature, newton_two_phase(&mut sh, feature, s)),
         };
         (out, sh.sims, sh.coarse_sims, sh.rhs)
     });
-    let mut stats = Stats { starts: st.len(), ..Stats::default() };
+    let mut stats = Stats { starts: st.len(), screened, ..Stats::default() };
     let mut roots = Vec::new();
     for ((f, out), sims, csims, rhs) in results {
         stats.simulations += sims;
