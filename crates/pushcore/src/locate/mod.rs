@@ -75,12 +75,15 @@ pub struct Stats {
     pub probes: usize,
     /// Intervals between starts solved by the bracketed Newton.
     pub brackets: usize,
-    /// Table brackets not refined: the table rules their roots out.
+    /// Roots ruled out without polishing: by the coarse screening through
+    /// all readings (shooting; reported at the coarse accuracy) or by the
+    /// table itself (table brackets not refined, not reported).
     pub screened: usize,
     /// The shooting was repeated at the last reading (nothing explained
     /// the readings from the first).
     pub fallback: bool,
-    /// Distinct roots of `u(t1; s0) = u1`.
+    /// Distinct roots of `u(t1; s0) = u1` verified through the last reading
+    /// at full accuracy (the screened ones not counted).
     pub roots: usize,
     /// Roots whose push stopped before the last reading (dropped).
     pub infeasible_roots: usize,
@@ -208,12 +211,17 @@ fn brackets(problem: &Problem, starts: &[Start], roots: &[(usize, f64, f64)]) ->
 /// 2. Newton on coarse simulations from every feasible start;
 /// 3. a bracketed Newton in every interval between neighbouring starts
 ///    whose misfits change sign and that holds no root of step 2;
-/// 4. repeated coarse roots merged, then Newton at the problem's accuracy
-///    from each distinct one (reusing its slope).
+/// 4. repeated coarse roots merged and, with two or more readings, each
+///    simulated coarsely through all of them: a root whose residual exceeds
+///    [`SCREEN`] times the acceptance level (while another's does not) is
+///    ruled out there and reported from the coarse simulation;
+/// 5. Newton at the problem's accuracy from each remaining coarse root
+///    (reusing its slope).
 ///
 /// Without a coarse integrator (RK4) steps 1-3 run at the problem's
-/// accuracy and step 4 is skipped. Returns the roots.
-fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> Vec<(usize, f64, f64)> {
+/// accuracy and steps 4-5 are skipped. Returns the roots and the ruled-out
+/// contacts with their coarse misfits.
+fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> (Vec<(usize, f64, f64)>, Vec<Found>) {
     let guesses = guesses(problem);
     let par = problem.options.parallel;
     let tol = problem.options.tol();
@@ -315,10 +323,33 @@ fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> Vec<(usize, 
         }
     }
     if !coarse {
-        return roots;
+        return (roots, Vec::new());
     }
-    // 4. Full accuracy from the distinct coarse roots.
-    let distinct = dedupe(problem, roots);
+    // 4. Screening through all readings, coarsely.
+    let mut distinct = dedupe(problem, roots);
+    let mut ruled_out = Vec::new();
+    if problem.readings.len() >= 2 && distinct.len() >= 2 {
+        let screen = pmap(par, &distinct, |&(f, s, _)| {
+            let mut sh = Shooter::at(problem, target);
+            (sh.misfits_at(f, s, true).ok(), sh)
+        });
+        let limit = SCREEN * problem.options.accept(problem.readings.len());
+        let mut keep = Vec::new();
+        let mut out = Vec::new();
+        for (&(f, s, m), (mis, sh)) in distinct.iter().zip(screen) {
+            tally(stats, &sh);
+            match mis {
+                Some(misfits) if candidates::rms(&misfits) > limit => out.push(Found { feature: f, s, misfits }),
+                _ => keep.push((f, s, m)),
+            }
+        }
+        if !keep.is_empty() {
+            stats.screened += out.len();
+            distinct = keep;
+            ruled_out = out;
+        }
+    }
+    // 5. Full accuracy from the remaining coarse roots.
     let slope_of = |f: usize, s: f64| slopes.iter().find(|(k, _)| *k == (f, s)).map(|(_, d)| *d);
     let phase4 = pmap(par, &distinct, |&(f, s, _)| {
         let mut sh = Shooter::at(problem, target);
@@ -333,8 +364,13 @@ fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> Vec<(usize, 
             Outcome::NoRoot(_) => stats.no_root += 1,
         }
     }
-    fine
+    (fine, ruled_out)
 }
+
+/// Roots whose coarse residual over all readings exceeds this many times the
+/// acceptance level are ruled out without polishing (1000: for exact
+/// readings 1e-4, a hundred times the coarse simulation's error).
+pub const SCREEN: f64 = 1000.0;
 
 /// Shooting (Section 4.2) at the first reading, [`shoot_at`], with each
 /// root's twin `s + pi` added on an ellipse; then [`finish`]. When no
@@ -344,22 +380,39 @@ fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> Vec<(usize, 
 /// that the guesses straddle; the last reading's roots lie elsewhere).
 pub fn locate_by_shooting(problem: &Problem) -> Located {
     let mut stats = Stats::default();
-    let roots = shoot_at(problem, 0, &mut stats);
-    let located = finish(problem, with_twins(problem, roots.clone()), stats, Method::Shooting);
+    let (roots, ruled_out) = shoot_at(problem, 0, &mut stats);
+    let located = finish(problem, with_twins(problem, roots.clone()), found_twins(problem, ruled_out.clone()), stats, Method::Shooting);
     let k = problem.readings.len();
     if located.success || k < 2 {
         return located;
     }
     let mut stats = located.stats;
     stats.fallback = true;
-    let mut all = roots;
-    all.extend(shoot_at(problem, k - 1, &mut stats));
+    let (mut all, mut out_all) = (roots, ruled_out);
+    let (more, more_out) = shoot_at(problem, k - 1, &mut stats);
+    all.extend(more);
+    out_all.extend(more_out);
     let (infeasible, refined) = (stats.infeasible_roots, stats.refined);
     stats.infeasible_roots = 0;
-    let mut out = finish(problem, with_twins(problem, all), stats, Method::Shooting);
+    let mut out = finish(problem, with_twins(problem, all), found_twins(problem, out_all), stats, Method::Shooting);
     out.stats.infeasible_roots += infeasible;
     out.stats.refined += refined;
     out
+}
+
+/// Ruled-out contacts and, on an ellipse, their twins (the same push, so
+/// the same misfits).
+fn found_twins(problem: &Problem, found: Vec<Found>) -> Vec<Found> {
+    match symmetry_period(problem) {
+        None => found,
+        Some(p) => found
+            .into_iter()
+            .flat_map(|f| {
+                let twin = Found { s: Domain::Periodic.normalize(f.s + p), ..f.clone() };
+                [f, twin]
+            })
+            .collect(),
+    }
 }
 
 /// The roots and, on an ellipse, their twins `s + pi` (after each root).
@@ -382,7 +435,9 @@ pub(crate) fn with_twins(problem: &Problem, roots: Vec<(usize, f64, f64)>) -> Ve
 
 /// Steps 1-5 of the module documentation, from the roots of the first
 /// reading `(feature, s, misfit)` in a fixed order.
-pub(crate) fn finish(problem: &Problem, roots: Vec<(usize, f64, f64)>, mut stats: Stats, method: Method) -> Located {
+/// `ruled_out`: contacts already simulated through every reading (coarsely)
+/// and ruled out; they join the candidates as they are.
+pub(crate) fn finish(problem: &Problem, roots: Vec<(usize, f64, f64)>, ruled_out: Vec<Found>, mut stats: Stats, method: Method) -> Located {
     let roots = dedupe(problem, roots);
     stats.roots = roots.len();
     let par = problem.options.parallel;
@@ -426,6 +481,7 @@ pub(crate) fn finish(problem: &Problem, roots: Vec<(usize, f64, f64)>, mut stats
     }
 
     // 4-5. Poses, ranked.
+    found.extend(ruled_out);
     let (candidates, ambiguous) = assemble(problem, found);
     let accept = problem.options.accept(problem.readings.len());
     let n_ok = candidates.iter().filter(|c| c.consistent).count();

@@ -160,6 +160,8 @@ pub enum Horizon {
     TargetCoarse,
     /// Through every reading, at the problem's accuracy.
     All,
+    /// Through every reading at the coarse accuracy (screening roots).
+    AllCoarse,
 }
 
 /// Tolerances (`rtol = atol`) of the coarse phase: errors of about 1e-7 in
@@ -177,6 +179,7 @@ pub struct Shooter<'a> {
     first: Scenario,
     first_coarse: Scenario,
     all: Scenario,
+    all_coarse: Scenario,
     times: Vec<f64>,
     /// Simulations run so far, how many of them coarse, and the
     /// right-hand-side evaluations they took.
@@ -212,10 +215,12 @@ impl<'a> Shooter<'a> {
         first.duration = times.get(target).copied().unwrap_or(problem.scenario.duration);
         all.duration = times.last().copied().unwrap_or(problem.scenario.duration);
         let mut first_coarse = first.clone();
+        let mut all_coarse = all.clone();
         if let Some(m) = coarse_method(&first.method) {
             first_coarse.method = m;
+            all_coarse.method = m;
         }
-        Shooter { problem, target, first, first_coarse, all, times, sims: 0, coarse_sims: 0, rhs: 0 }
+        Shooter { problem, target, first, first_coarse, all, all_coarse, times, sims: 0, coarse_sims: 0, rhs: 0 }
     }
 
     /// Whether the problem has a coarse phase.
@@ -235,6 +240,10 @@ impl<'a> Shooter<'a> {
                 (&mut self.first_coarse, target_time)
             }
             Horizon::All => (&mut self.all, all_times),
+            Horizon::AllCoarse => {
+                self.coarse_sims += 1;
+                (&mut self.all_coarse, all_times)
+            }
         };
         sc.contact.edge = feature;
         sc.contact.s = s;
@@ -268,7 +277,12 @@ impl<'a> Shooter<'a> {
 
     /// Misfits at every reading, or why the start is infeasible.
     pub fn misfits(&mut self, feature: usize, s: f64) -> Result<Vec<f64>, &'static str> {
-        match self.shoot(feature, s, Horizon::All) {
+        self.misfits_at(feature, s, false)
+    }
+
+    /// [`Shooter::misfits`], at the coarse accuracy when `coarse`.
+    pub fn misfits_at(&mut self, feature: usize, s: f64, coarse: bool) -> Result<Vec<f64>, &'static str> {
+        match self.shoot(feature, s, if coarse { Horizon::AllCoarse } else { Horizon::All }) {
             Shot::Feasible(u) => Ok(u.iter().zip(&self.problem.readings).map(|(p, r)| self.problem.misfit(*p, r.u)).collect()),
             Shot::Infeasible { reason, .. } => Err(reason),
         }

@@ -325,5 +325,5 @@ pub fn locate_with_table(problem: &Problem, t: &Table) -> Result<Located> {
             Outcome::NoRoot(_) => stats.no_root += 1,
         }
     }
-    Ok(finish(problem, roots, stats, Method::Table))
+    Ok(finish(problem, roots, Vec::new(), stats, Method::Table))
 }
