@@ -284,6 +284,21 @@ def test_infeasible_guesses_are_not_errors():
     assert region_distance(sc["object"], pose_of(cands[0]), true_pose(sc)) < 1e-7
 
 
+def test_second_contact_and_overlapping_starts_are_infeasible():
+    # A small disk in the notch of a U-shaped octagon: starts near the notch
+    # walls overlap the finger, others touch it with a wall during the push.
+    sc = json.loads(open(os.path.join(os.path.dirname(__file__), "..", "examples", "nonconvex_polygon.json")).read())
+    sc.update(finger={"type": "disk", "radius": 0.005}, contact={"edge": 4, "s": 0.008, "u": -math.pi / 2},
+              finger_motion=[{"duration": 0.6, "acceleration": [0.1, -0.25]}], duration=0.6)
+    prob, _ = exact_problem(sc, 0.6)
+    cands = ps.locate(prob)
+    inf = cands.stats["infeasible_starts"]
+    assert inf.get("second_contact", 0) >= 1 and inf.get("invalid", 0) >= 1, inf
+    assert cands.success and not cands.ambiguous, cands.message
+    assert cands[0]["edge"] == 4 and abs(cands[0]["s"] - 0.008) < 1e-8
+    check_consistent_candidates_reproduce_readings(cands, prob)
+
+
 def test_a_finger_pulling_away_gives_no_candidates(tmp_path):
     prob = scenario(object={"type": "polygon", "vertices": hexagon(), "mass": 0.1}, contact={"u": math.pi / 2},
                     finger_motion=[{"duration": 0.8, "acceleration": [0.0, -0.25]}], readings=[{"t": 0.4, "u": 1.6}])

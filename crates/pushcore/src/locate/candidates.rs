@@ -147,7 +147,7 @@ pub fn assemble(problem: &Problem, mut found: Vec<Found>) -> (Vec<Candidate>, bo
     let same_s = same_root_tolerance(problem);
     let mut out: Vec<Candidate> = Vec::new();
     for f in found {
-        let Ok(pose) = initial_pose(sc, f.feature, f.s, problem.u0) else { continue };
+        let Ok(pose) = initial_pose(sc, f.feature, f.s, problem.u0()) else { continue };
         let residual = f.residual();
         let group = out.iter().position(|c| region_distance(&sc.object, c.pose, pose) <= problem.options.pose_tolerance);
         match group {

@@ -147,10 +147,9 @@ const OBSERVER_KEYS: &[&str] = &["guesses", "tolerance", "noise", "pose_toleranc
 #[derive(Clone, Debug)]
 pub struct Problem {
     /// The push, with a placeholder initial contact (edge 0 / the first
-    /// searched edge, mid-edge) that the observer replaces by each guess.
+    /// searched edge, mid-edge) that the observer replaces by each guess;
+    /// `scenario.contact.u` is the initial finger contact `u0`.
     pub scenario: Scenario,
-    /// The initial finger contact (the contract's `u`).
-    pub u0: f64,
     /// The readings, in time order, `0 < t_1 < ... <= duration`.
     pub readings: Vec<Reading>,
     /// Search only this edge (`contact.edge` given); `None`: every feature.
@@ -227,8 +226,12 @@ impl Problem {
                 ));
             }
         }
-        let u0 = scenario.contact.u;
-        Ok(Problem { scenario, u0, readings, edge, options })
+        Ok(Problem { scenario, readings, edge, options })
+    }
+
+    /// The initial finger contact (the contract's `u`).
+    pub fn u0(&self) -> f64 {
+        self.scenario.contact.u
     }
 
     /// Whether `u` is an angle (disk or ellipse finger): misfits are wrapped.

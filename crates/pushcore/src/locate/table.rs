@@ -16,7 +16,7 @@
 //! naming `observer.table`.
 //!
 //! File format (JSON): `{"format": "pushsense-locate-table", "version": 1,
-//! "key": ..., "times": [t_k], "features": [{"feature": i, "s": [s_j],
+//! "key": ..., "push": ..., "times": [t_k], "features": [{"feature": i, "s": [s_j],
 //! "u": [[u(t_1; s_j), ...], ...]}]}`, where row `j` lists `u` at the reading
 //! times the push from `s_j` reached (all of them unless it stopped early).
 
@@ -45,32 +45,50 @@ pub struct FeatureTable {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table {
-    /// What the table was built for (see the module documentation).
+    /// What the table was built for ([`key`]).
     pub key: String,
+    /// The push in words.
+    pub push: String,
     pub times: Vec<f64>,
     pub features: Vec<FeatureTable>,
 }
 
-/// The fingerprint of a problem's push, without the readings' `u`.
+/// The fingerprint of a problem's push, without the readings' `u`: a
+/// 64-bit FNV-1a hash of the parsed scenario (every field, in its `Debug`
+/// form, which prints numbers exactly; the placeholder contact and the
+/// sampling normalised), the reading times, the searched edge and the
+/// pushcore version. A field added to the scenario later is covered too.
 pub fn key(problem: &Problem) -> String {
+    let mut sc = problem.scenario.clone();
+    sc.contact.edge = 0;
+    sc.contact.s = 0.0;
+    sc.sample_rate = 1.0;
+    let text = format!("pushcore {}; {:?}; times {:?}; edge {:?}", env!("CARGO_PKG_VERSION"), sc, problem.times(), problem.edge);
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// A short description of the push, stored in the file for people.
+fn describe(problem: &Problem) -> String {
     let sc = &problem.scenario;
+    let finger = match sc.finger {
+        crate::geometry::Finger::Disk { .. } => "disk",
+        crate::geometry::Finger::Ellipse { .. } => "ellipse",
+        crate::geometry::Finger::Line { .. } => "line",
+    };
+    let object = match &sc.object.shape {
+        crate::geometry::ObjectShape::Polygon(p) => format!("{}-gon", p.vertices.len()),
+        crate::geometry::ObjectShape::Ellipse { .. } => "ellipse".to_string(),
+    };
     format!(
-        "pushcore {}; finger {:?}; object {:?}; support_friction {:?}; contact_friction {:?}; gravity {:?}; u0 {:?}; \
-         object_velocity {:?}; finger_velocity {:?}; finger_motion {:?}; method {:?}; dynamics {:?}; times {:?}; edge {:?}",
-        env!("CARGO_PKG_VERSION"),
-        sc.finger,
-        sc.object.shape,
+        "{finger} finger, {object} object, support friction {}, contact.u {}, readings at {:?} s",
         sc.support_friction,
-        sc.contact_friction,
-        sc.gravity,
-        problem.u0,
-        sc.object_velocity,
-        sc.finger_velocity,
-        sc.finger_motion,
-        sc.method,
-        sc.dynamics,
-        problem.times(),
-        problem.edge,
+        problem.u0(),
+        problem.times()
     )
 }
 
@@ -108,7 +126,7 @@ impl Table {
                 _ => features.push(FeatureTable { feature: f, s: vec![s], u: vec![u] }),
             }
         }
-        Ok(Table { key: key(problem), times: problem.times(), features })
+        Ok(Table { key: key(problem), push: describe(problem), times: problem.times(), features })
     }
 
     /// Grid points in the table.
@@ -123,7 +141,7 @@ impl Table {
     pub fn to_json(&self) -> String {
         let feats: Vec<serde_json::Value> =
             self.features.iter().map(|f| json!({"feature": f.feature, "s": f.s, "u": f.u})).collect();
-        json!({"format": FORMAT, "version": VERSION, "key": self.key, "times": self.times, "features": feats}).to_string()
+        json!({"format": FORMAT, "version": VERSION, "key": self.key, "push": self.push, "times": self.times, "features": feats}).to_string()
     }
 
     pub fn from_json(text: &str, name: &str) -> Result<Table> {
@@ -136,6 +154,7 @@ impl Table {
             return Err(bad(&format!("unsupported version (this pushsense reads version {VERSION})")));
         }
         let key = v.get("key").and_then(|x| x.as_str()).ok_or_else(|| bad("no key"))?.to_string();
+        let push = v.get("push").and_then(|x| x.as_str()).unwrap_or_default().to_string();
         let nums = |x: Option<&serde_json::Value>, what: &str| -> Result<Vec<f64>> {
             x.and_then(|a| a.as_array())
                 .ok_or_else(|| bad(&format!("{what} is not a list")))?
@@ -155,7 +174,7 @@ impl Table {
             }
             features.push(FeatureTable { feature, s, u });
         }
-        Ok(Table { key, times, features })
+        Ok(Table { key, push, times, features })
     }
 
     pub fn save(&self, path: &str) -> Result<()> {

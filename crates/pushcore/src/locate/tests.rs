@@ -206,7 +206,7 @@ fn a_table_finds_what_shooting_finds_and_refuses_another_push() {
     let mut other = p.clone();
     other.readings[0].u += 0.01;
     assert!(table::locate_with_table(&other, &loaded).is_ok());
-    other.u0 += 0.01;
+    other.scenario.contact.u += 0.01;
     let e = table::locate_with_table(&other, &loaded).unwrap_err().to_string();
     assert!(e.starts_with("observer.table:"), "{e}");
     assert!(table::Table::from_json("{}", "x.json").unwrap_err().to_string().starts_with("observer.table:"));
