@@ -166,17 +166,22 @@ pub fn symmetry_period(problem: &Problem) -> Option<f64> {
 /// target reading (`None`: infeasible).
 type Start = (usize, f64, Option<f64>);
 
+/// An interval `(s_a, f_a), (s_b, f_b)` on a feature over which the misfit
+/// changes sign.
+type Bracket = (usize, (f64, f64), (f64, f64));
+
 /// Intervals between neighbouring starts on one feature (in order of `s`)
 /// whose misfits differ in sign (a jump of a wrapped misfit through +-pi
 /// excepted) and that hold none of the roots Newton found from the starts:
 /// each holds a root Newton stepped over. On an ellipse the last start
 /// pairs with the first one's twin.
-fn brackets(problem: &Problem, starts: &[Start], roots: &[(usize, f64, f64)]) -> Vec<(usize, (f64, f64), (f64, f64))> {
+fn brackets(problem: &Problem, starts: &[Start], roots: &[(usize, f64, f64)]) -> Vec<Bracket> {
     let period = symmetry_period(problem);
     let mut out = Vec::new();
     for f in problem.features() {
         let on: Vec<&Start> = starts.iter().filter(|st| st.0 == f).collect();
-        let mut pairs: Vec<((f64, Option<f64>), (f64, Option<f64>))> = on.windows(2).map(|w| ((w[0].1, w[0].2), (w[1].1, w[1].2))).collect();
+        type End = (f64, Option<f64>);
+        let mut pairs: Vec<(End, End)> = on.windows(2).map(|w| ((w[0].1, w[0].2), (w[1].1, w[1].2))).collect();
         if let (Some(p), Some(first), Some(last)) = (period, on.first(), on.last()) {
             if on.len() > 1 {
                 pairs.push(((last.1, last.2), (first.1 + p, first.2)));

@@ -446,7 +446,7 @@ pub fn bracketed(sh: &mut Shooter, feature: usize, a: (f64, f64), b: (f64, f64),
     let mut d = slope.filter(|d| d.is_finite() && *d != 0.0).unwrap_or((fb - fa) / (b - a));
     let mut x = a - fa / d;
     for _ in 0..sh.problem.options.max_iterations {
-        if !(x > a.min(b) && x < a.max(b)) || !x.is_finite() {
+        if !(x > a.min(b) && x < a.max(b) && x.is_finite()) {
             x = 0.5 * (a + b);
         }
         let fx = match sh.misfit1(feature, dom.normalize(x), coarse) {
