@@ -18,3 +18,4 @@ example: install
 bench: install
 	cargo bench -p pushcore
 	$(PY) benchmarks/bench_simulate.py
+	$(PY) benchmarks/bench_locate.py

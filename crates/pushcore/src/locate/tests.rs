@@ -187,6 +187,9 @@ fn a_table_finds_what_shooting_finds_and_refuses_another_push() {
     let (sc, p) = round_trip(hex_push(), &[0.4, 0.8], &[]);
     let t = table::Table::build(&p, Some(40)).unwrap();
     assert_eq!(t.len(), 6 * 40);
+    let mut serial = p.clone();
+    serial.options.parallel = false;
+    assert_eq!(table::Table::build(&serial, Some(40)).unwrap(), t);
     let dir = std::env::temp_dir().join(format!("pushcore-locate-table-{}.json", std::process::id()));
     let path = dir.to_string_lossy().to_string();
     t.save(&path).unwrap();
