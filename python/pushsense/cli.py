@@ -4,7 +4,8 @@
     pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE] [--seed N] [--calibration CAL]
     pushsense calibrate [--sensor PARAMS] [-o CAL.json] [--seed N]
     pushsense observe PROBLEM [-o OUT] [--plot FILE] [--truth TRAJ]
-    pushsense reproduce table1|table2 [--tests N] [--seed S] [-o OUT.json]
+    pushsense locate PROBLEM [-o OUT] [--table FILE | --build-table FILE]
+    pushsense reproduce table1|table2|table3 [--tests N] [--seed S] [-o OUT.json]
 
 Bad input prints its message (naming the field) on stderr and exits with 2.
 """
@@ -15,6 +16,8 @@ import argparse
 import sys
 from typing import List, Optional
 
+from .locate import add_parser as _add_locate, run as _run_locate
+from .reproduce import add_parser as _add_reproduce, run as _run_reproduce
 from .scenario import load_scenario
 from .simulate import simulate
 
@@ -45,16 +48,12 @@ def _parser() -> argparse.ArgumentParser:
     ob.add_argument("-o", "--output", help="output file (.json; stdout without it)")
     ob.add_argument("--plot", metavar="FILE", help="also draw the estimates (and the truth, with --truth) over time")
     ob.add_argument("--truth", metavar="TRAJ", help="a trajectory (from pushsense simulate) to draw against the estimates")
-    rp = sub.add_parser("reproduce", help="rerun the seed paper's experiments beside its figures")
-    rp.add_argument("table", choices=["table1", "table2"], help="table1: GHO, known edge; table2: GHO, unknown edge")
-    rp.add_argument("--tests", type=int, default=200, help="tests per row (default 200)")
-    rp.add_argument("--seed", type=int, default=0, help="seed of the random tests (default 0)")
-    rp.add_argument("-o", "--output", help="write every test's result as JSON")
-    rp.add_argument("--restarts", type=int, default=4, help="observers per edge (default 4; 1 is the paper's single observer)")
     c = sub.add_parser("calibrate", help="calibrate the fingertip sensor on the simulated bench")
     c.add_argument("--sensor", metavar="PARAMS", help="sensor parameters (.json or .toml)")
     c.add_argument("-o", "--output", help="calibration file (.json; stdout without it)")
     c.add_argument("--seed", type=int, default=0)
+    _add_locate(sub)
+    _add_reproduce(sub)
     return p
 
 
@@ -103,11 +102,6 @@ def main(argv: Optional[List[str]] = None) -> int:
             return _simulate(args)
         if args.command == "observe":
             return _observe(args)
-        if args.command == "reproduce":
-            from .reproduce_gho import reproduce
-
-            reproduce(args.table, tests=args.tests, seed=args.seed, out=args.output, restarts=args.restarts)
-            return 0
         if args.command == "sense":
             from .sensor import sense_command
 
@@ -116,6 +110,10 @@ def main(argv: Optional[List[str]] = None) -> int:
             from .sensor import calibrate_command
 
             return calibrate_command(args.sensor, args.output, args.seed)
+        if args.command == "locate":
+            return _run_locate(args)
+        if args.command == "reproduce":
+            return _run_reproduce(args)
     except ValueError as e:
         print(f"pushsense: {e}", file=sys.stderr)
         return 2

@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod observe;
+mod locate;
 
 /// The one mapping from core errors to Python exceptions.
 pub(crate) fn to_py(e: pushcore::Error) -> PyErr {
@@ -250,6 +251,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(observe::make_gho, m)?)?;
     m.add_function(wrap_pyfunction!(observe::observe_readings, m)?)?;
     m.add_function(wrap_pyfunction!(observe::gho_table_tests, m)?)?;
+    locate::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
