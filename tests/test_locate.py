@@ -329,6 +329,44 @@ def test_noisy_readings_least_squares():
     assert region_distance(sc["object"], pose_of(strict[0]), pose_of(cands[0])) < 1e-9
 
 
+def test_a_sensor_stream_is_fitted_whole():
+    """The fingertip sensor's 2000 Hz stream (`ps.sense`: calibrated strain
+    gauges, about 0.3 degree of error) fed to locate with its stated noise:
+    every valid reading enters the least squares, and the pose comes back
+    within a millimetre and a degree (the issue's noisy criterion). The
+    sensor is tared at the push's temperature (`temperature_change=0`):
+    with the default 1 K of zero drift since calibration, a systematic
+    error of about 0.35 degree, this push's best fit is another edge (see
+    the README's noise section)."""
+    sc = scenario(object={"type": "polygon", "vertices": hexagon(), "mass": 0.1},
+                  contact={"edge": 2, "s": 0.003, "u": 1.2}, duration=0.8,
+                  finger_motion=[{"duration": 0.8, "acceleration": [0.15, 0.25]}])
+    tared = ps.SensorParams(temperature_change=0.0)
+    r = ps.sense(sc, tared, seed=2)
+    assert r.success and r.valid.all()
+    keep = r.t > 0  # the reading at t = 0 is contact.u
+    prob = copy.deepcopy(sc)
+    prob["contact"] = {"u": sc["contact"]["u"]}
+    prob["readings"] = {"t": r.t[keep].tolist(), "u": r.u[keep].tolist(), "valid": r.valid[keep].tolist(),
+                        "noise": math.radians(0.5)}
+    cands = ps.locate(prob)
+    assert cands.success and not cands.ambiguous, cands.message
+    best = cands[0]
+    assert best["edge"] == 2 and len(best["misfits"]) == keep.sum()
+    x, y, th = pose_of(best)
+    tx, ty, tth = true_pose(sc)
+    assert math.hypot(x - tx, y - ty) < 1e-3
+    assert abs(math.remainder(th - tth, 2 * math.pi)) < math.radians(1.0)
+    assert cands.stats["refined"] >= 1
+    # Invalid readings are dropped: flagging a third of them changes the fit
+    # but not the answer.
+    flags = np.ones(keep.sum(), bool)
+    flags[::3] = False
+    prob["readings"]["valid"] = flags.tolist()
+    again = ps.locate(prob)
+    assert again[0]["edge"] == 2 and len(again[0]["misfits"]) == flags.sum()
+
+
 def test_parallel_equals_serial():
     prob, _ = exact_problem(hex_push(), 0.8)
     a = ps.locate(prob, parallel=True)

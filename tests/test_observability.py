@@ -326,6 +326,18 @@ def test_theorem8_state_keeps_rank_6_through_other_differentials(w):
 # -- friction derivatives -----------------------------------------------------------
 
 
+def irc_boundary_distance(obj, vx, vy, w):
+    """Distance (m) from the instantaneous rotation centre (-v_y, v_x) / w
+    to the polygon's boundary."""
+    pts = np.asarray(ps.object_properties(obj)["outline"], float)
+    c = np.array([-vy / w, vx / w])
+    d = math.inf
+    for a, b in zip(pts, np.roll(pts, -1, axis=0)):
+        t = np.clip(np.dot(c - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+        d = min(d, float(np.linalg.norm(c - (a + t * (b - a)))))
+    return d
+
+
 @given(st.floats(-0.05, 0.05), st.floats(-0.05, 0.05), st.floats(-3, 3))
 @settings(max_examples=15, deadline=None)
 def test_friction_jet_obeys_euler_homogeneity(vx, vy, w):
@@ -334,6 +346,12 @@ def test_friction_jet_obeys_euler_homogeneity(vx, vy, w):
     if math.hypot(vx, vy) + abs(w) * 0.03 < 1e-3:
         return
     obj = scenario()["object"]
+    # I1, I2 are only C^1 where the instantaneous rotation centre crosses the
+    # boundary: the finite-difference reference's stencils straddle it within
+    # a tenth of rho of the boundary (a fresh clone's examples put it 37 um
+    # and 0.6 mm away, with 1e-4 and 3e-4 relative errors).
+    if abs(w) > 0 and irc_boundary_distance(obj, vx, vy, w) < 0.1 * ps.object_properties(obj)["rho"]:
+        return
     jet = FiniteDifferenceJet()
     z = np.array([vx, vy, w])
     e = np.eye(3, dtype=int)

@@ -166,8 +166,12 @@ def noise_study(
                     rows[key] = _locate_row(t3_rows[key], tests, seed, rate, noise, bias, chunk, bar)
             n = sum(r["tests"] for r in rows.values())
             k = sum(r["successes"] for r in rows.values())
+            pooled = {"tests": n, "successes": k, "ratio": k / n}
+            if name == "locate":
+                ks = sum(r["strict_successes"] for r in rows.values())
+                pooled.update(strict_successes=ks, strict_ratio=ks / n)
             level = {"noise_deg": sigma_deg, "bias_deg": bias_deg, "noise_rad": noise, "bias_rad": bias,
-                     "rows": rows, "pooled": {"tests": n, "successes": k, "ratio": k / n},
+                     "rows": rows, "pooled": pooled,
                      "seconds": time.perf_counter() - t0}
             if name == "gho":
                 level["zeta"] = _gho_zeta(noise, bias)
@@ -182,7 +186,10 @@ def noise_study(
             row_info = [{"key": k, "name": t3_rows[k]["name"], "finger": SHAPES[k][0], "object": SHAPES[k][1],
                          "support_friction": t3_rows[k]["support_friction"]} for k in keys]
             protocol = {"table": 3, "readings": f"a dense stream at {rate:g} Hz, fitted by least squares",
-                        "success": "the best candidate's region within the pose criterion of the truth, not ambiguous",
+                        "success": "exact readings: the best candidate's region within the pose criterion of the "
+                                   "truth, not ambiguous; with sensor errors: the best candidate on the right edge, "
+                                   "its centroid within 1 mm and orientation within 1 degree of the truth",
+                        "strict": "the noise-free demands as well: explained within the stated noise, not ambiguous",
                         "pose_criterion_m": _core.POSE_CRITERION,
                         "seeds": "table3_run(row, seed, index): one stream per row and test"}
         out_obs[name] = {"rows": row_info, "protocol": protocol, "levels": per_level}
@@ -229,8 +236,13 @@ def _locate_row(row: dict, tests: int, seed: int, rate: float, noise: float, bia
         if bar:
             bar.advance(count)
     counts = {v: sum(r["verdict"] == v for r in res) for v in ("success", "wrong", "ambiguous", "not_found")}
+    # With sensor errors the verdict judges the best candidate; `strict` adds
+    # the noise-free demands (explained within the noise, not ambiguous).
+    strict = sum(bool(r.get("strict", r["verdict"] == "success")) for r in res)
     seconds = time.perf_counter() - t0
     return {"tests": tests, "successes": counts["success"], "ratio": counts["success"] / tests,
+            "strict_successes": strict, "strict_ratio": strict / tests,
+            "flagged_ambiguous": sum(bool(r.get("ambiguous", r["verdict"] == "ambiguous")) for r in res),
             "wrong": counts["wrong"], "ambiguous": counts["ambiguous"], "not_found": counts["not_found"],
             "mean_simulations": sum(r["simulations"] for r in res) / tests,
             "redraws": sum(r["redraws"] for r in res), "ms_per_test": 1e3 * seconds / tests,
@@ -260,7 +272,10 @@ def _targets(result: dict) -> List[dict]:
 
 
 def _cell(r: dict) -> str:
-    return f"{r['successes']}/{r['tests']} {100 * r['ratio']:.1f}%"
+    out = f"{r['successes']}/{r['tests']} {100 * r['ratio']:.1f}%"
+    if "strict_ratio" in r:
+        out += f" (strict {100 * r['strict_ratio']:.0f}%)"
+    return out
 
 
 def format_noise(result: dict) -> str:

@@ -127,6 +127,9 @@ fn result_dict<'py>(py: Python<'py>, r: &TestResult) -> PyResult<Bound<'py, PyDi
     d.set_item("redraws", r.generated.redraws)?;
     d.set_item("noise", r.generated.noise)?;
     d.set_item("bias", r.generated.bias)?;
+    d.set_item("strict", r.strict)?;
+    d.set_item("ambiguous", r.ambiguous)?;
+    d.set_item("explained", r.explained)?;
     d.set_item("position_error", r.position_error)?;
     d.set_item("angle_error", r.angle_error)?;
     d.set_item("readings", r.generated.problem["readings"].as_array().map_or(0, |a| a.len()))?;

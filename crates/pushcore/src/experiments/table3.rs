@@ -46,11 +46,16 @@
 //! when the best candidate is elsewhere, when two different poses explain
 //! the readings (ambiguous), or when nothing explains them.
 //!
-//! With noise or bias (the sensor's criterion): the best candidate must
-//! put the object's centroid within 1 mm and its orientation within 1
-//! degree of the truth (modulo pi on an ellipse), no different pose (beyond
-//! that) may explain the readings as well, and the observer groups poses
-//! within 1 mm (`observer.pose_tolerance`).
+//! With noise or bias (the sensor's criterion, issue 6): a test succeeds
+//! when the best candidate is on the right edge (or a symmetric twin of it)
+//! and puts the object's centroid within 1 mm and its orientation within 1
+//! degree of the truth (modulo pi on an ellipse); the observer groups poses
+//! within 1 mm (`observer.pose_tolerance`). Whether it also succeeds
+//! *strictly* is reported beside: no different pose explains the readings
+//! as well (not ambiguous) and the best one explains them within the
+//! stated noise. With noise, a different pose that the readings cannot
+//! tell apart is often physical: on a frictionless plane two edges at the
+//! same distance from the centroid give the same push.
 //!
 //! Every test draws from its own random stream ([`Rng::stream`] of the seed,
 //! the row and the test's index): a test does not depend on which others
@@ -227,6 +232,13 @@ pub struct TestResult {
     /// (infinite when there is none).
     pub residual: f64,
     pub runner_up: f64,
+    /// The noise-free verdict's demands met as well: explained, unambiguous,
+    /// right (equal to `verdict == Success` for exact readings).
+    pub strict: bool,
+    /// The observer's own flags: two different poses explain the readings;
+    /// some pose explains them (within the stated noise).
+    pub ambiguous: bool,
+    pub explained: bool,
     /// Distance (m) of the best candidate's centroid from the truth, and its
     /// orientation error (rad, modulo the object's symmetry period).
     pub position_error: f64,
@@ -414,12 +426,23 @@ pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<T
         let d = (c.pose.theta - t.theta).rem_euclid(period);
         ((c.pose.x - t.x).hypot(c.pose.y - t.y), d.min(period - d))
     });
+    let right_edge = best.is_some_and(|c| {
+        generated.edge.is_none() || c.edge == generated.edge || c.symmetric_to.iter().any(|t| t.edge == generated.edge)
+    });
     let right = if sensing.noisy() {
-        position_error <= NOISY_POSITION && angle_error <= NOISY_ANGLE
+        right_edge && position_error <= NOISY_POSITION && angle_error <= NOISY_ANGLE
     } else {
         error <= POSE_CRITERION
     };
-    let verdict = if !located.success {
+    let strict = located.success && !located.ambiguous && right;
+    let verdict = if sensing.noisy() {
+        // The best candidate judged alone (ambiguity reported by `strict`).
+        match best {
+            None => Verdict::NotFound,
+            Some(_) if right => Verdict::Success,
+            Some(_) => Verdict::Wrong,
+        }
+    } else if !located.success {
         Verdict::NotFound
     } else if located.ambiguous {
         Verdict::Ambiguous
@@ -434,6 +457,9 @@ pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<T
         error,
         residual: best.map_or(f64::INFINITY, |c| c.residual),
         runner_up,
+        strict,
+        ambiguous: located.ambiguous,
+        explained: located.success,
         position_error,
         angle_error,
         candidates: located.candidates.len(),
@@ -519,6 +545,9 @@ mod tests {
                 if r.verdict == Verdict::Success {
                     assert!(r.position_error <= NOISY_POSITION && r.angle_error <= NOISY_ANGLE);
                 }
+                // Strict success adds the noise-free demands.
+                assert_eq!(r.strict, r.verdict == Verdict::Success && r.explained && !r.ambiguous);
+                assert_ne!(r.verdict, Verdict::Ambiguous, "with noise, ambiguity is reported beside the verdict");
                 assert!(r.position_error.is_finite() && r.angle_error >= 0.0);
             }
         }

@@ -484,17 +484,37 @@ pub(crate) fn finish(problem: &Problem, roots: Vec<(usize, f64, f64)>, ruled_out
     let tol = problem.options.tol();
     let k = problem.readings.len();
 
-    // 2. Through the last reading.
+    // 2. Through the last reading. With noisy readings a root of the
+    // (noisy) target can sit just past where the push stops being feasible
+    // while the true contact, a little away, is feasible: such a root is
+    // moved to the nearest feasible contact within 1% of the feature
+    // (steps of 1e-4, 1e-3, 1e-2 of its scale, either way) and fitted there.
+    let noisy = problem.options.noise > 0.0;
     let verified = pmap(par, &roots, |&(f, s, _)| {
         let mut sh = Shooter::new(problem);
-        (sh.misfits(f, s).ok(), sh.sims, sh.rhs)
+        let mut out = sh.misfits(f, s).ok().map(|m| (s, m));
+        if out.is_none() && noisy {
+            let dom = Domain::of(problem, f);
+            'moves: for frac in [1e-4, 1e-3, 1e-2] {
+                for sign in [1.0, -1.0] {
+                    let sn = dom.normalize(s + sign * frac * dom.scale());
+                    if dom.contains(sn) {
+                        if let Ok(m) = sh.misfits(f, sn) {
+                            out = Some((sn, m));
+                            break 'moves;
+                        }
+                    }
+                }
+            }
+        }
+        (out, sh.sims, sh.rhs)
     });
     let mut found = Vec::new();
-    for (&(f, s, _), (m, sims, rhs)) in roots.iter().zip(verified) {
+    for (&(f, _, _), (m, sims, rhs)) in roots.iter().zip(verified) {
         stats.simulations += sims;
         stats.rhs_evaluations += rhs;
         match m {
-            Some(misfits) => found.push(Found { feature: f, s, misfits }),
+            Some((s, misfits)) => found.push(Found { feature: f, s, misfits }),
             None => stats.infeasible_roots += 1,
         }
     }
