@@ -14,6 +14,9 @@
     (ellipse-polygon), generated and located in Rust, parallel and serial.
 (d) Unless --quick: the ellipse problem with support friction 0.3, where
     the friction integral of an ellipse (a quadrature) dominates.
+(e) A sensor's dense stream: the first tests of three Table 3 rows read at
+    2000 Hz with 0.5 degree of noise (issue 6), each `ps.locate` call on one
+    core and on all; medians over the tests.
 
 Times are medians over repeats (time.perf_counter; time.process_time is the
 CPU time of the whole process, all threads). The machine is shared: compare
@@ -100,6 +103,21 @@ def bench_batch(n, repeats):
     return out
 
 
+def bench_dense(n, rows=("polygon-friction", "ellipse-polygon", "ellipse-ellipse")):
+    out = {}
+    for row in rows:
+        tests = _core.table3_run(row, 0, 0, n, True, noise=0.5 * 3.141592653589793 / 180, bias=0.0, rate=2000.0)
+        serial, parallel = [], []
+        for t in tests:
+            prob = t["problem"]
+            serial.append(once(lambda: ps.locate(prob, parallel=False), 1)["median_s"])
+            parallel.append(once(lambda: ps.locate(prob), 1)["median_s"])
+        out[row] = {"tests": n, "readings_median": statistics.median(t["readings"] for t in tests),
+                    "serial_median_s": statistics.median(serial), "serial_max_s": max(serial),
+                    "parallel_median_s": statistics.median(parallel)}
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, no ellipse-with-friction case (~30 s)")
@@ -127,6 +145,7 @@ def main(argv=None):
                 "stats": c.stats,
             }
     res["batch"] = bench_batch(32 if args.quick else 64, 2 if args.quick else 3)
+    res["dense"] = bench_dense(3 if args.quick else 8)
 
     rows = []
     for name, r in res["problems"].items():
@@ -148,6 +167,10 @@ def main(argv=None):
     print(f"\n## A batch of {b['tests']} Table 3 tests (ellipse-polygon, generated and located in Rust)\n")
     print(table(["parallel", "serial", "speed-up"],
                 [[fmt_t(b["parallel"]["median_s"]), fmt_t(b["serial"]["median_s"]), f"{b['speedup']:.2f}x"]]))
+    print("\n## A sensor's stream: 2000 Hz, 0.5 degree of noise (Table 3 tests, medians)\n")
+    print(table(["row", "readings", "one core", "one core, worst", "all cores"],
+                [[k, f"{d['readings_median']:.0f}", fmt_t(d["serial_median_s"]), fmt_t(d["serial_max_s"]),
+                  fmt_t(d["parallel_median_s"])] for k, d in res["dense"].items()]))
     if "ellipse_mu0.3" in res:
         e = res["ellipse_mu0.3"]
         print(f"\nEllipse with support friction 0.3: {fmt_t(e['parallel']['median_s'])} all cores, "

@@ -5,7 +5,7 @@
     pushsense calibrate [--sensor PARAMS] [-o CAL.json] [--seed N]
     pushsense observe PROBLEM [-o OUT] [--plot FILE] [--truth TRAJ]
     pushsense locate PROBLEM [-o OUT] [--table FILE | --build-table FILE]
-    pushsense reproduce table1|table2|table3 [--tests N] [--seed S] [-o OUT.json]
+    pushsense reproduce table1|table2|table3|noise [--tests N] [--seed S] [-o OUT.json]
 
 Bad input prints its message (naming the field) on stderr and exits with 2.
 """

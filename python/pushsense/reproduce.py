@@ -2,6 +2,7 @@
 
     pushsense reproduce table1|table2 [--tests N] [--seed S] [--restarts K] [-o OUT.json]
     pushsense reproduce table3 [--tests N] [--seed S] [--noise SIGMA] [-o OUT.json]
+    pushsense reproduce noise [--tests N] [--seed S] [--rate HZ] [-o OUT.json] [--plot FILE]
 
 `table1`, `table2`: the GHO observer (Section 6.1), in `reproduce_gho`.
 
@@ -90,6 +91,11 @@ def table3(
             _bar(n, n, row["key"], t0)
             sys.stderr.write("\n")
         counts = {v: sum(r["verdict"] == v for r in results) for v in ("success", "wrong", "ambiguous", "not_found")}
+        # With noise the verdict judges the best candidate (1 mm, 1 degree);
+        # `strict` adds the noise-free demands (explained, not ambiguous), and
+        # `flagged_ambiguous` counts the observer's own ambiguity flags.
+        strict = sum(bool(r.get("strict", r["verdict"] == "success")) for r in results)
+        flagged = sum(bool(r.get("ambiguous", r["verdict"] == "ambiguous")) for r in results)
         paper_ratio = row["paper_successes"] / row["paper_tests"]
         ratio = counts["success"] / n
         finger, obj = SHAPES[row["key"]]
@@ -105,6 +111,8 @@ def table3(
             "wrong": counts["wrong"],
             "ambiguous": counts["ambiguous"],
             "not_found": counts["not_found"],
+            "strict_successes": strict,
+            "flagged_ambiguous": flagged,
             "paper": {"tests": row["paper_tests"], "successes": row["paper_successes"], "ratio": paper_ratio},
             "meets_paper": ratio >= paper_ratio,
             "seconds": seconds,
@@ -122,8 +130,10 @@ def table3(
         "tests_per_row": tests if tests is not None else "the paper's",
         "criterion": {
             "pose_m": _core.POSE_CRITERION,
-            "rule": "the best candidate occupies the true pose's region to within pose_m (a symmetric twin counts) "
-                    "and no different pose explains the readings (not ambiguous)",
+            "rule": ("the best candidate occupies the true pose's region to within pose_m (a symmetric twin counts) "
+                     "and no different pose explains the readings (not ambiguous)") if not noise else
+                    ("with noise: the best candidate on the right edge (or a symmetric twin), its centroid within "
+                     "1 mm and orientation within 1 degree of the truth; strict: not ambiguous and explained as well"),
         },
         "parallel": parallel,
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
@@ -146,13 +156,19 @@ def format_table3(result: dict) -> str:
         "| pushsense: tests | successes | ratio | wrong | ambiguous | not found | ms/test |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+    noisy = bool(result.get("noise"))
+    if noisy:
+        lines[2] = lines[2].replace("| ms/test |", "| strict | flagged ambiguous | ms/test |")
+        lines[3] += "---|---|"
     for r in result["rows"]:
         p = r["paper"]
         mark = "" if r["meets_paper"] else " (below)"
         lines.append(
             f"| {r['finger']} | {r['object']} | {r['support_friction']:g} | {p['tests']} | {p['successes']} | "
             f"{100 * p['ratio']:.1f}% | {r['tests']} | {r['successes']} | {100 * r['ratio']:.1f}%{mark} | "
-            f"{r['wrong']} | {r['ambiguous']} | {r['not_found']} | {r['ms_per_test']:.1f} |"
+            f"{r['wrong']} | {r['ambiguous']} | {r['not_found']} | "
+            + (f"{r['strict_successes']} | {r['flagged_ambiguous']} | " if noisy else "")
+            + f"{r['ms_per_test']:.1f} |"
         )
     return "\n".join(lines)
 
