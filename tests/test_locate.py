@@ -334,15 +334,13 @@ def test_a_sensor_stream_is_fitted_whole():
     gauges, about 0.3 degree of error) fed to locate with its stated noise:
     every valid reading enters the least squares, and the pose comes back
     within a millimetre and a degree (the issue's noisy criterion). The
-    sensor is tared at the push's temperature (`temperature_change=0`):
-    with the default 1 K of zero drift since calibration, a systematic
-    error of about 0.35 degree, this push's best fit is another edge (see
-    the README's noise section)."""
+    sensor is tared just before the push: untared, the default 1 K of zero
+    drift since calibration (a systematic error of about 0.35 degree) makes
+    another edge this push's best fit (see the README's noise section)."""
     sc = scenario(object={"type": "polygon", "vertices": hexagon(), "mass": 0.1},
                   contact={"edge": 2, "s": 0.003, "u": 1.2}, duration=0.8,
                   finger_motion=[{"duration": 0.8, "acceleration": [0.15, 0.25]}])
-    tared = ps.SensorParams(temperature_change=0.0)
-    r = ps.sense(sc, tared, seed=2)
+    r = ps.sense(sc, seed=2, tare=200)
     assert r.success and r.valid.all()
     keep = r.t > 0  # the reading at t = 0 is contact.u
     prob = copy.deepcopy(sc)

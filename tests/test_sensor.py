@@ -441,6 +441,32 @@ def test_same_seed_same_readings(sensor):
         sensor.sense(sc, seed=-1)
 
 
+def test_a_tare_removes_the_zero_drift_and_nothing_else(sensor):
+    """Re-zeroing on unloaded readings at the run's temperature takes out
+    the zero drift of the temperature change since the bench (its offset,
+    exactly, up to the tare's own noise), not the span drift; the run's own
+    noise is drawn as without a tare."""
+    sc = push(duration=0.3)
+    drift_only = SensorParams().without("noise", "quantization", "inertia", "bending_mode", "bench")
+    p = dataclasses.replace(drift_only, span_drift=0.0)
+    raw, tared = sensor.sense(sc, p, seed=4), sensor.sense(sc, p, seed=4, tare=50)
+    assert np.max(np.abs(raw.error)) > math.radians(0.2), "1 K of zero drift is a visible error"
+    assert np.max(np.abs(tared.error)) < 1e-9
+    assert tared.calibration.report["tared_on"] == 50
+    # A span drift stays (it scales the force, so the angle error is that of
+    # unequal channel gains: small, and the same with or without a tare).
+    q = dataclasses.replace(drift_only, zero_drift=(0.0, 0.0), span_drift=1e-3)
+    a, b = sensor.sense(sc, q, seed=4), sensor.sense(sc, q, seed=4, tare=50)
+    np.testing.assert_allclose(a.u, b.u, atol=1e-12)
+    # With every error source on, the readings' noise is the same draw.
+    full_a, full_b = sensor.sense(sc, seed=4), sensor.sense(sc, seed=4, tare=200)
+    np.testing.assert_allclose(full_a.voltage, full_b.voltage, atol=0)
+    assert abs(np.mean(full_b.error) - np.mean(full_a.error)) > math.radians(0.1)
+    for bad in (-1, 1.5, True, "10"):
+        with pytest.raises(ValueError, match="tare"):
+            sensor.sense(sc, seed=4, tare=bad)
+
+
 def test_invalid_below_the_force_threshold_holds_the_last_valid_reading(sensor):
     t = np.arange(200) / 2000
     normal = np.r_[np.full(50, 0.3), np.zeros(100), np.full(50, 0.3)]  # contact lost and regained

@@ -1,7 +1,7 @@
 """The `pushsense` command.
 
     pushsense simulate SCENARIO [-o OUT] [--plot FILE]
-    pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE] [--seed N] [--calibration CAL]
+    pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE] [--seed N] [--calibration CAL] [--tare N]
     pushsense calibrate [--sensor PARAMS] [-o CAL.json] [--seed N]
     pushsense observe PROBLEM [-o OUT] [--plot FILE] [--truth TRAJ]
     pushsense locate PROBLEM [-o OUT] [--table FILE | --build-table FILE]
@@ -43,6 +43,8 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--plot", metavar="FILE", help="also draw reported against true contact")
     e.add_argument("--seed", type=int, default=0, help="random seed of the sensor's noise (default 0)")
     e.add_argument("--calibration", metavar="CAL", help="a saved calibration (.json) or 'nominal'; default: calibrate on the simulated bench")
+    e.add_argument("--tare", type=int, default=0, metavar="N",
+                   help="re-zero on N unloaded readings just before the push (removes the zero drift); default 0")
     ob = sub.add_parser("observe", help="the GHO observer: pose and motion from dense contact readings")
     ob.add_argument("problem", help="problem file (.json or .toml): a scenario without contact, with readings")
     ob.add_argument("-o", "--output", help="output file (.json; stdout without it)")
@@ -105,7 +107,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.command == "sense":
             from .sensor import sense_command
 
-            return sense_command(args.scenario, args.sensor, args.output, args.plot, args.seed, args.calibration)
+            return sense_command(args.scenario, args.sensor, args.output, args.plot, args.seed, args.calibration,
+                                 args.tare)
         if args.command == "calibrate":
             from .sensor import calibrate_command
 

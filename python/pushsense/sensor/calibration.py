@@ -39,6 +39,19 @@ class Calibration:
         """Force on the finger (N) for ADC voltages, both `(n, 2)`."""
         return np.asarray(voltages, float) @ self.matrix.T + self.offset
 
+    def tared(self, voltages: Any) -> "Calibration":
+        """The same map re-zeroed on unloaded readings (`(n, 2)` ADC
+        voltages, the finger free just before a push): their mean maps to
+        zero force. A tare removes whatever offset has drifted since the
+        bench (the zero drift of a temperature change) but not a span
+        drift."""
+        v = _array("tare", voltages, (-1, 2))
+        if len(v) == 0:
+            raise ValueError("tare: needs at least one unloaded reading")
+        report = dict(self.report)
+        report["tared_on"] = len(v)
+        return Calibration(self.matrix, -(self.matrix @ v.mean(axis=0)), report)
+
     def axes(self) -> dict:
         """What the fit says about the sensor: the inverse map's rows are each
         channel's response, `sensitivity` (V/N at the ADC) along the axis at

@@ -144,6 +144,7 @@ def sense(
     *,
     scenario: Optional[Union[Scenario, Mapping[str, Any], str, os.PathLike]] = None,
     settled: bool = True,
+    tare: int = 0,
 ) -> SenseResult:
     """Simulates what the fingertip sensor reports during a push.
 
@@ -163,12 +164,20 @@ def sense(
     or None (calibrate on the simulated bench, seeded from `seed`). `seed`:
     an int, a `SeedSequence` or a numpy `Generator`; the same seed gives
     the same readings. `settled`: the beam has settled under the first
-    sample's load (else it starts unloaded and rings).
+    sample's load (else it starts unloaded and rings). `tare`: that many
+    unloaded readings, at the run's temperature just before the push, re-zero
+    the calibration (`Calibration.tared`): the zero drift since the bench
+    (about 0.35 degree with the default 1 K) goes, a span drift stays; drawn
+    from a stream of their own, so the run's noise is the same either way.
     """
     inp = _inputs(source, params, scenario)
     p = inp["params"]
+    if isinstance(tare, bool) or not isinstance(tare, (int, np.integer)) or not 0 <= tare <= _MAX_SAMPLES:
+        raise ValueError(f"tare: must be a number of readings from 0 to {_MAX_SAMPLES:.0e}, got {tare!r}")
     rng_cal, rng_run = _rngs(seed)
     cal = load_calibration(calibration, p, rng_cal)
+    if tare:
+        cal = cal.tared(_tare_voltages(p, int(tare), seed))
     arrays = _read(p, cal, inp["finger"], inp["t"], inp["u"], inp["normal"], inp["tangential"], inp["acc"],
                    rng_run, settled)
     arrays["friction_bias"] = friction_bias(inp["normal"], inp["tangential"])
@@ -241,13 +250,14 @@ def sense_command(
     plot: Optional[Union[str, os.PathLike]] = None,
     seed: int = 0,
     calibration: Optional[Union[str, os.PathLike]] = None,
+    tare: int = 0,
 ) -> int:
     """`pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE]
-    [--seed N] [--calibration CAL.json]`: writes `{"t", "u", "valid",
+    [--seed N] [--calibration CAL.json] [--tare N]`: writes `{"t", "u", "valid",
     "u_true"}` (JSON on stdout without `-o`). Returns the exit status: 0,
     or 1 when the push's integration failed (bad input raises ValueError,
     which the CLI turns into exit 2)."""
-    r = sense(scenario, sensor, seed=seed, calibration=calibration)
+    r = sense(scenario, sensor, seed=seed, calibration=calibration, tare=tare)
     if output:
         r.save(output)
     else:
@@ -281,6 +291,18 @@ def calibrate_command(
 
 
 # --- internals ------------------------------------------------------------------
+
+
+def _tare_voltages(p: SensorParams, n: int, seed: SeedLike) -> np.ndarray:
+    """`n` ADC readings of the unloaded finger at the run's temperature (the
+    moment before the push), from a stream of the seed's own."""
+    if isinstance(seed, np.random.Generator):
+        rng = seed
+    else:
+        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+        rng = np.random.default_rng(ss.spawn(3)[2])
+    volts, _ = model.adc_voltages(p, np.zeros((n, 2)), np.zeros(n), rng)
+    return volts
 
 
 def _rngs(seed: SeedLike) -> Tuple[np.random.Generator, np.random.Generator]:
