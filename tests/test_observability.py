@@ -330,6 +330,8 @@ def irc_boundary_distance(obj, vx, vy, w):
     """Distance (m) from the instantaneous rotation centre (-v_y, v_x) / w
     to the polygon's boundary."""
     pts = np.asarray(ps.object_properties(obj)["outline"], float)
+    if math.hypot(vx, vy) > 1e3 * abs(w):  # beyond a kilometre: no crossing
+        return math.inf
     c = np.array([-vy / w, vx / w])
     d = math.inf
     for a, b in zip(pts, np.roll(pts, -1, axis=0)):
