@@ -61,11 +61,12 @@
 //! the row and the test's index): a test does not depend on which others
 //! run, so the results are the same serial or parallel, whole or in chunks.
 
+use super::convex_hull;
 use super::rng::Rng;
 use crate::locate::{locate, region_distance, Pose, Problem};
 use crate::scenario::{Scenario, Value};
 use crate::simulate::simulate_at;
-use crate::{Error, Result};
+use crate::{Error, Result, Vec2};
 use serde_json::json;
 use std::f64::consts::PI;
 
@@ -268,58 +269,32 @@ fn ellipse_finger(r: &mut Rng) -> serde_json::Value {
     json!({"type": "ellipse", "a": a, "b": b, "angle": r.range(0.0, PI)})
 }
 
-/// Convex hull (counter-clockwise, Andrew's monotone chain).
-fn hull(mut p: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
-    let mut lower: Vec<(f64, f64)> = Vec::new();
-    for &q in &p {
-        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= 0.0 {
-            lower.pop();
-        }
-        lower.push(q);
-    }
-    let mut upper: Vec<(f64, f64)> = Vec::new();
-    for &q in p.iter().rev() {
-        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= 0.0 {
-            upper.pop();
-        }
-        upper.push(q);
-    }
-    lower.pop();
-    upper.pop();
-    lower.extend(upper);
-    lower
-}
-
 fn polygon_object(r: &mut Rng) -> serde_json::Value {
     loop {
         let n = r.int(3, 8);
         let big = r.range(0.02, 0.04);
         let mut ang: Vec<f64> = (0..n).map(|_| r.range(0.0, 2.0 * PI)).collect();
         ang.sort_by(f64::total_cmp);
-        let pts: Vec<(f64, f64)> = ang
+        let pts: Vec<Vec2> = ang
             .iter()
             .map(|&t| {
                 let rad = big * r.range(0.6, 1.0);
-                (rad * t.cos(), rad * t.sin())
+                Vec2::new(rad * t.cos(), rad * t.sin())
             })
             .collect();
-        let h = hull(pts);
+        let h = convex_hull(&pts, 0.0);
         let m = h.len();
         if m < 3 {
             continue;
         }
         let ok = (0..m).all(|i| {
-            let (a, b, c) = (h[(i + m - 1) % m], h[i], h[(i + 1) % m]);
-            let (e1, e2) = ((b.0 - a.0, b.1 - a.1), (c.0 - b.0, c.1 - b.1));
-            let l1 = e1.0.hypot(e1.1);
-            let turn = (e1.0 * e2.1 - e1.1 * e2.0).atan2(e1.0 * e2.0 + e1.1 * e2.1);
+            let (e1, e2) = (h[i] - h[(i + m - 1) % m], h[(i + 1) % m] - h[i]);
+            let turn = e1.perp(&e2).atan2(e1.dot(&e2));
             // Exterior angle >= 10 degrees: interior angle <= 170.
-            l1 >= 0.15 * big && turn >= 10f64.to_radians()
+            e1.x.hypot(e1.y) >= 0.15 * big && turn >= 10f64.to_radians()
         });
         if ok {
-            let v: Vec<[f64; 2]> = h.iter().map(|&(x, y)| [x, y]).collect();
+            let v: Vec<[f64; 2]> = h.iter().map(|p| [p.x, p.y]).collect();
             return json!({"type": "polygon", "vertices": v, "mass": 0.1});
         }
     }
@@ -551,12 +526,6 @@ mod tests {
                 assert!(r.position_error.is_finite() && r.angle_error >= 0.0);
             }
         }
-    }
-
-    #[test]
-    fn hull_of_a_square_with_an_inner_point() {
-        let h = hull(vec![(0.0, 0.0), (1.0, 0.0), (0.5, 0.5), (1.0, 1.0), (0.0, 1.0)]);
-        assert_eq!(h, vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]);
     }
 
     #[test]

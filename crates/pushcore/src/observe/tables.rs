@@ -32,6 +32,7 @@
 use super::batch::{self, Fate, ObserveSpec};
 use super::gho::GhoConfig;
 use super::model::{DiskPolygon, ObserverModel};
+use crate::experiments::{convex_hull, rng::Rng};
 use crate::geometry::{Curve, Finger, Object};
 use crate::mechanics::FingerMotion;
 use crate::scenario::{MotionPiece, Scenario};
@@ -40,29 +41,13 @@ use crate::{Result, Vec2};
 use rayon::prelude::*;
 use std::sync::Arc;
 
-/// SplitMix64: a small, portable generator so that a seed means the same
-/// test on every machine.
-struct Rng(u64);
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-    /// Standard normal (Box-Muller).
-    fn gauss(&mut self) -> f64 {
-        let u1 = self.uniform(f64::MIN_POSITIVE, 1.0);
-        let u2 = self.uniform(0.0, 1.0);
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
+/// A standard normal draw for the readings' noise (Box-Muller, `u1` in
+/// `[MIN_POSITIVE, 1)`): this protocol's own, kept so that a seed gives the
+/// published figures.
+fn gauss(rng: &mut Rng) -> f64 {
+    let u1 = rng.range(f64::MIN_POSITIVE, 1.0);
+    let u2 = rng.uniform();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -136,14 +121,14 @@ struct Drawn {
 
 fn random_polygon(rng: &mut Rng) -> Vec<Vec2> {
     loop {
-        let n = 4 + rng.below(6);
+        let n = 4 + rng.int(0, 5);
         let pts: Vec<Vec2> = (0..n)
             .map(|_| {
-                let (a, r) = (rng.uniform(0.0, std::f64::consts::TAU), rng.uniform(0.02, 0.05));
+                let (a, r) = (rng.range(0.0, std::f64::consts::TAU), rng.range(0.02, 0.05));
                 Vec2::new(r * a.cos(), r * a.sin())
             })
             .collect();
-        let hull = convex_hull(&pts);
+        let hull = convex_hull(&pts, 1e-12);
         let ok = hull.len() >= 3 && (0..hull.len()).all(|i| (hull[(i + 1) % hull.len()] - hull[i]).norm() >= 0.01);
         if ok {
             return hull;
@@ -151,52 +136,27 @@ fn random_polygon(rng: &mut Rng) -> Vec<Vec2> {
     }
 }
 
-/// Andrew's monotone chain, counter-clockwise, collinear points dropped.
-fn convex_hull(p: &[Vec2]) -> Vec<Vec2> {
-    let mut pts = p.to_vec();
-    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    let cross = |o: Vec2, a: Vec2, b: Vec2| (a - o).perp(&(b - o));
-    let mut lower: Vec<Vec2> = Vec::new();
-    for &q in &pts {
-        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= 1e-12 {
-            lower.pop();
-        }
-        lower.push(q);
-    }
-    let mut upper: Vec<Vec2> = Vec::new();
-    for &q in pts.iter().rev() {
-        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= 1e-12 {
-            upper.pop();
-        }
-        upper.push(q);
-    }
-    lower.pop();
-    upper.pop();
-    lower.extend(upper);
-    lower
-}
-
 fn draw(cfg: &TableConfig, rng: &mut Rng) -> Result<Drawn> {
     let verts = random_polygon(rng);
     let n = verts.len();
-    let edge = rng.below(n);
+    let edge = rng.int(0, n - 1);
     let object = Object::polygon(&verts, 0.1)?;
     let finger = Finger::disk(0.01)?;
     let (lo, hi) = object.feature(edge)?.range().unwrap_or((-0.01, 0.01));
     let m = 0.1 * (hi - lo);
-    let u = rng.uniform(80f64.to_radians(), 100f64.to_radians());
-    let s = rng.uniform(lo + m, hi - m);
-    let w = rng.uniform(-1.0, 1.0);
+    let u = rng.range(80f64.to_radians(), 100f64.to_radians());
+    let s = rng.range(lo + m, hi - m);
+    let w = rng.range(-1.0, 1.0);
     let vf = Vec2::new(0.0, 0.05);
     let sys = DiskPolygon::new(&finger, Arc::new(object.clone()), edge, 0.3, 9.81)?;
     let vft = -u.sin() * vf.x + u.cos() * vf.y;
     let (mu_c, vt) = match cfg.model {
-        ObserverModel::Frictionless => (0.0, rng.uniform(-0.004, 0.004)),
+        ObserverModel::Frictionless => (0.0, rng.range(-0.004, 0.004)),
         ObserverModel::Rolling => (10.0, vft + w * sys.h),
     };
-    let est_s = rng.uniform(lo + m, hi - m);
-    let est_w = rng.uniform(-1.0, 1.0);
-    let est_vt = rng.uniform(-0.004, 0.004);
+    let est_s = rng.range(lo + m, hi - m);
+    let est_w = rng.range(-1.0, 1.0);
+    let est_vt = rng.range(-0.004, 0.004);
     let sc = Scenario {
         finger,
         object,
@@ -217,7 +177,7 @@ fn draw(cfg: &TableConfig, rng: &mut Rng) -> Result<Drawn> {
 
 /// Runs one test.
 pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
-    let mut rng = Rng(seed.wrapping_mul(0x2545F4914F6CDD1D) ^ 0x5851F42D4C957F2D);
+    let mut rng = Rng::new(seed.wrapping_mul(0x2545F4914F6CDD1D) ^ 0x5851F42D4C957F2D);
     let mut redraws = 0;
     let (d, tr) = loop {
         let d = draw(cfg, &mut rng)?;
@@ -232,8 +192,8 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     let sc = &d.sc;
     // The readings: the true contact plus the sensor's error, from a stream
     // of its own (the same pushes at every noise level).
-    let mut nrng = Rng(seed ^ 0xA0761D6478BD642F);
-    let u_meas: Vec<f64> = tr.u.iter().map(|&u| u + cfg.bias + cfg.noise * nrng.gauss()).collect();
+    let mut nrng = Rng::new(seed ^ 0xA0761D6478BD642F);
+    let u_meas: Vec<f64> = tr.u.iter().map(|&u| u + cfg.bias + cfg.noise * gauss(&mut nrng)).collect();
     let noisy = cfg.noise > 0.0 || cfg.bias != 0.0;
     let track_tol = 2e-3f64.max(4.0 * cfg.noise + cfg.bias.abs());
     let object = Arc::new(sc.object.clone());
@@ -243,59 +203,36 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     let truth_vt: Vec<f64> = (0..tr.t.len()).map(|i| -tr.u[i].sin() * tr.vx[i] + tr.u[i].cos() * tr.vy[i]).collect();
     let base = TestResult { seed, outcome: Outcome::Failure, time: None, n_vertices: d.n_vertices, edge, chosen_edge: None, redraws };
 
-    let (estimates, chosen) = if cfg.unknown_edge {
-        let spec = ObserveSpec {
-            finger: sc.finger.clone(),
-            object: object.clone(),
-            support_friction: sc.support_friction,
-            gravity: sc.gravity,
-            motion: motion.clone(),
-            t: tr.t.clone(),
-            u: u_meas.clone(),
-            edge: None,
-            estimate: Some(d.est),
-            cfg: gcfg,
-            convergence_period: 0.9,
-            track_tol,
-            window: WINDOW,
-            parallel: false,
-            restarts: cfg.restarts,
-        };
-        let out = batch::observe(&spec)?;
+    let spec = ObserveSpec {
+        finger: sc.finger.clone(),
+        object: object.clone(),
+        support_friction: sc.support_friction,
+        gravity: sc.gravity,
+        motion,
+        t: tr.t.clone(),
+        u: u_meas,
+        edge: (!cfg.unknown_edge).then_some(edge),
+        estimate: Some(d.est),
+        cfg: gcfg,
+        convergence_period: 0.9,
+        track_tol,
+        window: WINDOW,
+        parallel: false,
+        restarts: cfg.restarts,
+    };
+    let out = batch::observe(&spec)?;
+    let chosen = if cfg.unknown_edge {
         if out.hypotheses.iter().all(|h| h.fate == Fate::OutOfRange) {
             return Ok(TestResult { outcome: Outcome::Divergence, chosen_edge: Some(out.edge), ..base });
         }
         if out.edge != edge {
             return Ok(TestResult { outcome: Outcome::WrongEdge, chosen_edge: Some(out.edge), ..base });
         }
-        (out.estimates, Some(out.edge))
+        Some(out.edge)
     } else {
-        let spec = ObserveSpec {
-            finger: sc.finger.clone(),
-            object: object.clone(),
-            support_friction: sc.support_friction,
-            gravity: sc.gravity,
-            motion: motion.clone(),
-            t: tr.t.clone(),
-            u: u_meas.clone(),
-            edge: Some(edge),
-            estimate: Some(d.est),
-            cfg: gcfg,
-            convergence_period: 0.9,
-            track_tol,
-            window: WINDOW,
-            parallel: false,
-            restarts: cfg.restarts,
-        };
-        (batch::observe(&spec)?.estimates, None)
+        None
     };
-    if std::env::var("GHO_DEBUG").is_ok() {
-        let (lo, hi) = object.feature(edge)?.range().unwrap_or((0.0, 0.0));
-        eprintln!("seed {seed}: n {} edge {edge} range ({lo:.4}, {hi:.4}) h {:.4} end {:.2}", d.n_vertices, DiskPolygon::new(&sc.finger, object.clone(), edge, 0.3, 9.81)?.h, tr.t[tr.t.len()-1]);
-        for (i, e) in estimates.iter().enumerate().step_by(10) {
-            eprintln!("  t {:.2} u {:+.4}/{:+.4} s {:+.4}/{:+.4} w {:+.3}/{:+.3} vt {:+.4}/{:+.4}", tr.t[i], e.u, tr.u[i], e.s, tr.s[i], e.omega, tr.omega[i], e.v_t, truth_vt[i]);
-        }
-    }
+    let estimates = out.estimates;
     // Success window and range exits.
     let (lo, hi) = object.feature(edge)?.range().unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
     let mut run_start: Option<f64> = None;
@@ -347,41 +284,28 @@ mod tests {
     use super::*;
 
     #[test]
-    #[ignore]
-    fn explore() {
-        let n: u64 = std::env::var("NTESTS").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
-        for (model, unknown) in [(ObserverModel::Frictionless, false), (ObserverModel::Rolling, false), (ObserverModel::Frictionless, true), (ObserverModel::Rolling, true)] {
-            for duty in [None, Some((0.1, 0.04))] {
-                let cfg = TableConfig { model, a_f: 0.0, unknown_edge: unknown, zeta: 10.0, duty, guard: true, restarts: 1, rate: 100.0, noise: 0.0, bias: 0.0 };
-                let t = std::time::Instant::now();
-                let seeds: Vec<u64> = (0..n).collect();
-                let r = run_tests(&cfg, &seeds, true).unwrap();
-                let ok = r.iter().filter(|x| x.outcome == Outcome::Success).count();
-                let tm: f64 = r.iter().filter_map(|x| x.time).sum::<f64>() / ok.max(1) as f64;
-                let redraws: usize = r.iter().map(|x| x.redraws).sum();
-                let mut kinds = std::collections::BTreeMap::new();
-                for x in &r { *kinds.entry(x.outcome.as_str()).or_insert(0) += 1; }
-                eprintln!("{model:?} unknown={unknown} duty={duty:?}: {ok}/{n} avg {tm:.3} s, redraws {redraws}, {kinds:?}, {:.2} s", t.elapsed().as_secs_f64());
-            }
+    fn tests_are_the_same_serial_or_parallel_and_noise_keeps_the_pushes() {
+        let cfg = TableConfig {
+            model: ObserverModel::Rolling,
+            a_f: 0.025,
+            unknown_edge: false,
+            zeta: 10.0,
+            duty: Some((0.1, 0.04)),
+            guard: true,
+            restarts: 1,
+            rate: 100.0,
+            noise: 0.0,
+            bias: 0.0,
+        };
+        let seeds = [0, 1, 2];
+        let a = run_tests(&cfg, &seeds, true).unwrap();
+        let b = run_tests(&cfg, &seeds, false).unwrap();
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!((x.outcome, x.time.map(f64::to_bits), x.edge, x.redraws), (y.outcome, y.time.map(f64::to_bits), y.edge, y.redraws));
         }
-    }
-}
-#[cfg(test)]
-mod debug {
-    use super::*;
-    #[test]
-    #[ignore]
-    fn failures() {
-        let cfg = TableConfig { model: ObserverModel::Frictionless, a_f: 0.0, unknown_edge: false, zeta: 10.0, duty: Some((0.1, 0.04)), guard: true, restarts: 1, rate: 100.0, noise: 0.0, bias: 0.0 };
-        let mut shown = 0;
-        for seed in 0..40 {
-            std::env::remove_var("GHO_DEBUG");
-            let r = run_test(&cfg, seed).unwrap();
-            if r.outcome != Outcome::Success && shown < 4 {
-                std::env::set_var("GHO_DEBUG", "1");
-                let _ = run_test(&cfg, seed).unwrap();
-                shown += 1;
-            }
+        let noisy = run_tests(&TableConfig { noise: 0.5f64.to_radians(), zeta: 3.0, ..cfg }, &seeds, true).unwrap();
+        for (x, y) in a.iter().zip(&noisy) {
+            assert_eq!((x.edge, x.n_vertices, x.redraws), (y.edge, y.n_vertices, y.redraws));
         }
     }
 }
