@@ -74,11 +74,11 @@ class Scenario:
         self._core = _core.parse_scenario(state)
 
 
-def read_mapping(path: Union[str, os.PathLike]) -> dict:
-    """Reads a JSON (`.json`) or TOML (`.toml`) file into a dict."""
+def read_mapping(path: Union[str, os.PathLike], what: str = "scenario") -> dict:
+    """A JSON (`.json`) or TOML (`.toml`) file as a dict; errors name `what`."""
     p = Path(path)
     if not p.is_file():
-        raise ValueError(f"scenario: no such file: {p}")
+        raise ValueError(f"{what}: no such file: {p}")
     suffix = p.suffix.lower()
     try:
         if suffix == ".toml":
@@ -86,8 +86,8 @@ def read_mapping(path: Union[str, os.PathLike]) -> dict:
                 return _toml.load(fh)
         with open(p, encoding="utf-8") as fh:
             return json.load(fh)
-    except (json.JSONDecodeError, _toml.TOMLDecodeError) as e:
-        raise ValueError(f"scenario: {p} is not valid {'TOML' if suffix == '.toml' else 'JSON'}: {e}") from None
+    except (json.JSONDecodeError, _toml.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise ValueError(f"{what}: {p} is not valid {'TOML' if suffix == '.toml' else 'JSON'}: {e}") from None
 
 
 def load_scenario(x: ScenarioLike) -> Scenario:

@@ -23,10 +23,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Dict, Mapping, Tuple, Union
 
-try:  # Python 3.11+
-    import tomllib as _toml
-except ModuleNotFoundError:  # pragma: no cover - 3.10
-    import tomli as _toml  # type: ignore[no-redef]
+from ..scenario import read_mapping
 
 Pair = Tuple[float, float]
 
@@ -243,22 +240,6 @@ class SensorParams:
     def adc_step(self) -> float:
         """V, one ADC code."""
         return 2.0 * self.adc_range / 2.0**self.adc_bits
-
-
-def read_mapping(path: Union[str, os.PathLike], what: str) -> dict:
-    """A JSON or TOML file (by suffix) as a dict; errors name `what`."""
-    p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"{what}: no such file: {p}")
-    suffix = p.suffix.lower()
-    try:
-        if suffix == ".toml":
-            with open(p, "rb") as fh:
-                return _toml.load(fh)
-        with open(p, encoding="utf-8") as fh:
-            return json.load(fh)
-    except (json.JSONDecodeError, _toml.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise ValueError(f"{what}: {p} is not valid {'TOML' if suffix == '.toml' else 'JSON'}: {e}") from None
 
 
 ParamsLike = Union[SensorParams, Mapping[str, Any], str, os.PathLike, None]
