@@ -208,11 +208,6 @@ pub fn gho_table_tests<'py>(
     noise: f64,
     bias: f64,
 ) -> PyResult<Bound<'py, PyList>> {
-    for (name, v) in [("rate", rate), ("noise", noise), ("bias", bias)] {
-        if !v.is_finite() || (name != "bias" && v < 0.0) || (name == "rate" && v <= 0.0) {
-            return Err(PyValueError::new_err(format!("{name}: must be finite{}, got {v}", if name == "bias" { "" } else { " and positive" })));
-        }
-    }
     let cfg = TableConfig { model: model_of(model)?, a_f, unknown_edge, zeta, duty, guard, restarts: restarts.max(1), rate, noise, bias };
     let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
     let out = PyList::empty(py);

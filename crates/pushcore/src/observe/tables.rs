@@ -272,8 +272,22 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     Ok(TestResult { outcome, chosen_edge: chosen, ..base })
 }
 
+impl TableConfig {
+    /// The reading rate, noise and bias are finite; rate and noise positive.
+    pub fn check(&self) -> Result<()> {
+        for (name, v) in [("rate", self.rate), ("noise", self.noise), ("bias", self.bias)] {
+            if !v.is_finite() || (name != "bias" && v < 0.0) || (name == "rate" && v <= 0.0) {
+                let more = if name == "bias" { "" } else { " and positive" };
+                return Err(crate::Error::invalid(name, format!("must be finite{more}, got {v}")));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Runs tests `seeds` (in parallel when asked); results in seed order.
 pub fn run_tests(cfg: &TableConfig, seeds: &[u64], parallel: bool) -> Result<Vec<TestResult>> {
+    cfg.check()?;
     let r: Vec<Result<TestResult>> =
         if parallel { seeds.par_iter().map(|&s| run_test(cfg, s)).collect() } else { seeds.iter().map(|&s| run_test(cfg, s)).collect() };
     r.into_iter().collect()
