@@ -22,11 +22,11 @@ import argparse
 import json
 import os
 import platform
-import sys
 import time
 from typing import Iterable, List, Optional
 
 from . import _core
+from .reproduce_gho import Progress
 
 #: finger, object per row key.
 SHAPES = {
@@ -37,11 +37,32 @@ SHAPES = {
 }
 
 
-def _bar(done: int, total: int, label: str, t0: float, width: int = 30) -> None:
-    frac = done / total if total else 1.0
-    fill = int(round(width * frac))
-    sys.stderr.write(f"\r{label:<16} [{'#' * fill}{'.' * (width - fill)}] {done}/{total} {time.perf_counter() - t0:6.1f} s")
-    sys.stderr.flush()
+VERDICTS = ("success", "wrong", "ambiguous", "not_found")
+
+
+def run_row(key: str, n: int, seed: int, parallel: bool = True, noise: float = 0.0, bias: float = 0.0,
+            rate: float = 0.0, progress: Optional[Progress] = None) -> List[dict]:
+    """Tests `0 .. n` of the Table 3 row `key`, in chunks (for the progress
+    bar); each test is its own random stream, so chunking changes nothing."""
+    chunk = max(8, 4 * (os.cpu_count() or 1))
+    results: List[dict] = []
+    for start in range(0, n, chunk):
+        count = min(chunk, n - start)
+        results.extend(_core.table3_run(key, seed, start, count, parallel, float(noise), float(bias), float(rate)))
+        if progress:
+            progress.advance(count)
+    return results
+
+
+def verdict_counts(results: List[dict]) -> dict:
+    """How many tests ended with each verdict. With noise the verdict judges
+    the best candidate (1 mm, 1 degree); `strict_successes` adds the
+    noise-free demands (explained, not ambiguous), and `flagged_ambiguous`
+    counts the observer's own ambiguity flags."""
+    c = {v: sum(r["verdict"] == v for r in results) for v in VERDICTS}
+    c["strict_successes"] = sum(bool(r.get("strict", r["verdict"] == "success")) for r in results)
+    c["flagged_ambiguous"] = sum(bool(r.get("ambiguous", r["verdict"] == "ambiguous")) for r in results)
+    return c
 
 
 def table3(
@@ -72,7 +93,6 @@ def table3(
     for k in wanted:
         if k not in keys:
             raise ValueError(f"rows: unknown row {k!r}; expected some of {', '.join(keys)}")
-    chunk = max(8, 4 * (os.cpu_count() or 1))
     out_rows: List[dict] = []
     failures: List[dict] = []
     t_all = time.perf_counter()
@@ -81,21 +101,9 @@ def table3(
             continue
         n = tests if tests is not None else row["paper_tests"]
         t0 = time.perf_counter()
-        results: List[dict] = []
-        for start in range(0, n, chunk):
-            if progress:
-                _bar(start, n, row["key"], t0)
-            results.extend(_core.table3_run(row["key"], seed, start, min(chunk, n - start), parallel, float(noise)))
+        results = run_row(row["key"], n, seed, parallel, noise, progress=Progress(n, f"{row['key']:<16}") if progress else None)
         seconds = time.perf_counter() - t0
-        if progress:
-            _bar(n, n, row["key"], t0)
-            sys.stderr.write("\n")
-        counts = {v: sum(r["verdict"] == v for r in results) for v in ("success", "wrong", "ambiguous", "not_found")}
-        # With noise the verdict judges the best candidate (1 mm, 1 degree);
-        # `strict` adds the noise-free demands (explained, not ambiguous), and
-        # `flagged_ambiguous` counts the observer's own ambiguity flags.
-        strict = sum(bool(r.get("strict", r["verdict"] == "success")) for r in results)
-        flagged = sum(bool(r.get("ambiguous", r["verdict"] == "ambiguous")) for r in results)
+        counts = verdict_counts(results)
         paper_ratio = row["paper_successes"] / row["paper_tests"]
         ratio = counts["success"] / n
         finger, obj = SHAPES[row["key"]]
@@ -111,8 +119,8 @@ def table3(
             "wrong": counts["wrong"],
             "ambiguous": counts["ambiguous"],
             "not_found": counts["not_found"],
-            "strict_successes": strict,
-            "flagged_ambiguous": flagged,
+            "strict_successes": counts["strict_successes"],
+            "flagged_ambiguous": counts["flagged_ambiguous"],
             "paper": {"tests": row["paper_tests"], "successes": row["paper_successes"], "ratio": paper_ratio},
             "meets_paper": ratio >= paper_ratio,
             "seconds": seconds,

@@ -42,7 +42,7 @@ import time
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 from . import _core
-from .reproduce import SHAPES
+from .reproduce import SHAPES, run_row, verdict_counts
 from .reproduce_gho import PAPER_DUTY, PAPER_TABLE1, Progress, summarize
 
 NOISES_DEG = (0.0, 0.1, 0.25, 0.5, 1.0)
@@ -163,7 +163,7 @@ def noise_study(
                 if name == "gho":
                     rows[key] = _gho_row(key, tests, seed, rate, noise, bias, chunk, bar)
                 else:
-                    rows[key] = _locate_row(t3_rows[key], tests, seed, rate, noise, bias, chunk, bar)
+                    rows[key] = _locate_row(t3_rows[key], tests, seed, rate, noise, bias, bar)
             n = sum(r["tests"] for r in rows.values())
             k = sum(r["successes"] for r in rows.values())
             pooled = {"tests": n, "successes": k, "ratio": k / n}
@@ -226,24 +226,16 @@ def _gho_row(key: str, tests: int, seed: int, rate: float, noise: float, bias: f
     return s
 
 
-def _locate_row(row: dict, tests: int, seed: int, rate: float, noise: float, bias: float, chunk: int,
+def _locate_row(row: dict, tests: int, seed: int, rate: float, noise: float, bias: float,
                 bar: Optional[Progress]) -> dict:
     t0 = time.perf_counter()
-    res: List[dict] = []
-    for start in range(0, tests, chunk):
-        count = min(chunk, tests - start)
-        res.extend(_core.table3_run(row["key"], seed, start, count, True, noise=noise, bias=bias, rate=rate))
-        if bar:
-            bar.advance(count)
-    counts = {v: sum(r["verdict"] == v for r in res) for v in ("success", "wrong", "ambiguous", "not_found")}
-    # With sensor errors the verdict judges the best candidate; `strict` adds
-    # the noise-free demands (explained within the noise, not ambiguous).
-    strict = sum(bool(r.get("strict", r["verdict"] == "success")) for r in res)
+    res = run_row(row["key"], tests, seed, True, noise, bias, rate, bar)
+    c = verdict_counts(res)
     seconds = time.perf_counter() - t0
-    return {"tests": tests, "successes": counts["success"], "ratio": counts["success"] / tests,
-            "strict_successes": strict, "strict_ratio": strict / tests,
-            "flagged_ambiguous": sum(bool(r.get("ambiguous", r["verdict"] == "ambiguous")) for r in res),
-            "wrong": counts["wrong"], "ambiguous": counts["ambiguous"], "not_found": counts["not_found"],
+    return {"tests": tests, "successes": c["success"], "ratio": c["success"] / tests,
+            "strict_successes": c["strict_successes"], "strict_ratio": c["strict_successes"] / tests,
+            "flagged_ambiguous": c["flagged_ambiguous"],
+            "wrong": c["wrong"], "ambiguous": c["ambiguous"], "not_found": c["not_found"],
             "mean_simulations": sum(r["simulations"] for r in res) / tests,
             "redraws": sum(r["redraws"] for r in res), "ms_per_test": 1e3 * seconds / tests,
             "failed_indices": [r["index"] for r in res if r["verdict"] != "success"]}
