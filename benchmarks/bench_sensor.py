@@ -28,9 +28,7 @@ import json
 import math
 import os
 import platform
-import statistics
 import sys
-import time
 from pathlib import Path
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -45,40 +43,8 @@ from pushsense.sensor.readings import _read  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 PUSH7 = HERE / "push7.json"
-
-
-def timeit_many(fns, repeats, min_time):
-    """Median seconds per call of each function; calls per repeat chosen so a
-    repeat lasts `min_time`; the repeats taken round-robin."""
-    numbers = {}
-    for k, fn in fns.items():
-        fn()
-        number = 1
-        while True:
-            t0 = time.perf_counter()
-            for _ in range(number):
-                fn()
-            dt = time.perf_counter() - t0
-            if dt >= min_time or number >= 1 << 20:
-                break
-            number = max(2 * number, int(number * 1.2 * min_time / max(dt, 1e-9)))
-        numbers[k] = number
-    per = {k: [] for k in fns}
-    for _ in range(repeats):
-        for k, fn in fns.items():
-            t0 = time.perf_counter()
-            for _ in range(numbers[k]):
-                fn()
-            per[k].append((time.perf_counter() - t0) / numbers[k])
-    return {k: {"median_s": statistics.median(v), "min_s": min(v), "max_s": max(v), "calls": numbers[k]}
-            for k, v in per.items()}
-
-
-def fmt_t(s):
-    for unit, f in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("ns", 1e-9)):
-        if s >= f:
-            return f"{s / f:.3g} {unit}"
-    return f"{s * 1e9:.3g} ns"
+sys.path.insert(0, str(HERE))
+from bench_simulate import fmt_t, timeit_many  # noqa: E402
 
 
 def sweep(duration, rate):
