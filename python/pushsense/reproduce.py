@@ -40,7 +40,7 @@ SHAPES = {
 VERDICTS = ("success", "wrong", "ambiguous", "not_found")
 
 
-def run_row(key: str, n: int, seed: int, parallel: bool = True, noise: float = 0.0, bias: float = 0.0,
+def run_table3_row(key: str, n: int, seed: int, parallel: bool = True, noise: float = 0.0, bias: float = 0.0,
             rate: float = 0.0, progress: Optional[Progress] = None) -> List[dict]:
     """Tests `0 .. n` of the Table 3 row `key`, in chunks (for the progress
     bar); each test is its own random stream, so chunking changes nothing."""
@@ -101,7 +101,7 @@ def table3(
             continue
         n = tests if tests is not None else row["paper_tests"]
         t0 = time.perf_counter()
-        results = run_row(row["key"], n, seed, parallel, noise, progress=Progress(n, f"{row['key']:<16}") if progress else None)
+        results = run_table3_row(row["key"], n, seed, parallel, noise, progress=Progress(n, f"{row['key']:<16}") if progress else None)
         seconds = time.perf_counter() - t0
         counts = verdict_counts(results)
         paper_ratio = row["paper_successes"] / row["paper_tests"]

@@ -47,12 +47,16 @@ class Progress:
 
 
 def run_row(model: str, a_f: float, unknown: bool, tests: int, seed: int, zeta: float = 10.0,
-            duty=PAPER_DUTY, progress: Optional[Progress] = None, chunk: int = 16, restarts: int = 4) -> List[dict]:
-    """`tests` tests of one row; seeds `seed * 1_000_003 + k` so rows differ."""
+            duty=PAPER_DUTY, progress: Optional[Progress] = None, chunk: int = 16, restarts: int = 4,
+            rate: float = 100.0, noise: float = 0.0, bias: float = 0.0) -> List[dict]:
+    """`tests` tests of one row; seeds `seed * 1_000_003 + k` so rows differ.
+    `rate` (Hz), `noise` and `bias` (rad): the readings (the paper's: exact,
+    100 Hz)."""
     seeds = [seed * 1_000_003 + k for k in range(tests)]
     out: List[dict] = []
     for i in range(0, tests, chunk):
-        out.extend(_core.gho_table_tests(model, a_f, unknown, zeta, duty, seeds[i:i + chunk], True, True, restarts))
+        out.extend(_core.gho_table_tests(model, a_f, unknown, zeta, duty, seeds[i:i + chunk], True, True, restarts,
+                                         rate, noise, bias))
         if progress:
             progress.advance(len(seeds[i:i + chunk]))
     return out

@@ -42,8 +42,8 @@ import time
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 from . import _core
-from .reproduce import SHAPES, run_row, verdict_counts
-from .reproduce_gho import PAPER_DUTY, PAPER_TABLE1, Progress, summarize
+from .reproduce import SHAPES, run_table3_row, verdict_counts
+from .reproduce_gho import PAPER_DUTY, PAPER_TABLE1, Progress, run_row, summarize
 
 NOISES_DEG = (0.0, 0.1, 0.25, 0.5, 1.0)
 BIASES_DEG = (0.25, 0.5, 1.0)
@@ -61,13 +61,6 @@ def _gho_zeta(noise: float, bias: float) -> float:
     # A lower gain averages the noise over a longer window (3 works at 0.5
     # degree); 10 is the paper's on exact readings.
     return 3.0 if noise > 0 or bias != 0 else 10.0
-
-
-def _gho_seeds(seed: int, k: int, tests: int) -> List[int]:
-    # reproduce_gho's: row k of `reproduce` runs `run_row(..., seed * 10 + k)`,
-    # which draws seeds `row_seed * 1_000_003 + j`; the same tests here.
-    row_seed = seed * 10 + k
-    return [row_seed * 1_000_003 + j for j in range(tests)]
 
 
 def _numbers(field: str, values, finite_nonneg: bool) -> Tuple[float, ...]:
@@ -142,8 +135,6 @@ def noise_study(
     gho_keys = _choice("gho_rows", gho_rows if gho_rows is not None else list(GHO_ROWS), list(GHO_ROWS))
     t3_rows = {r["key"]: r for r in _core.table3_rows()}
     loc_keys = _choice("locate_rows", locate_rows if locate_rows is not None else list(t3_rows), list(t3_rows))
-    if "locate" in obs and "rate" not in (getattr(_core.table3_run, "__text_signature__", None) or ""):
-        raise RuntimeError("the installed pushsense._core.table3_run has no bias/rate arguments; rebuild the extension")
 
     rate = float(rate)
     chunk = max(8, 4 * (os.cpu_count() or 1))  # progress granularity; the figures do not depend on it
@@ -211,15 +202,9 @@ def noise_study(
 def _gho_row(key: str, tests: int, seed: int, rate: float, noise: float, bias: float, chunk: int,
              bar: Optional[Progress]) -> dict:
     model, a_f = GHO_ROWS[key]
-    seeds = _gho_seeds(seed, list(GHO_ROWS).index(key), tests)
-    zeta = _gho_zeta(noise, bias)
-    res: List[dict] = []
-    for i in range(0, tests, chunk):
-        part = seeds[i:i + chunk]
-        res.extend(_core.gho_table_tests(model, a_f, False, zeta, PAPER_DUTY, part, True, True, GHO_RESTARTS,
-                                         rate=rate, noise=noise, bias=bias))
-        if bar:
-            bar.advance(len(part))
+    # Row k's seed as `reproduce table1` gives it: the same tests.
+    res = run_row(model, a_f, False, tests, seed * 10 + list(GHO_ROWS).index(key), _gho_zeta(noise, bias),
+                  PAPER_DUTY, bar, chunk, GHO_RESTARTS, rate, noise, bias)
     s = summarize(res)
     s["avg_time"] = None if math.isnan(s["avg_time"]) else s["avg_time"]  # NaN is not JSON
     s["failed_seeds"] = [r["seed"] for r in res if r["outcome"] != "success"]
@@ -229,7 +214,7 @@ def _gho_row(key: str, tests: int, seed: int, rate: float, noise: float, bias: f
 def _locate_row(row: dict, tests: int, seed: int, rate: float, noise: float, bias: float,
                 bar: Optional[Progress]) -> dict:
     t0 = time.perf_counter()
-    res = run_row(row["key"], tests, seed, True, noise, bias, rate, bar)
+    res = run_table3_row(row["key"], tests, seed, True, noise, bias, rate, bar)
     c = verdict_counts(res)
     seconds = time.perf_counter() - t0
     return {"tests": tests, "successes": c["success"], "ratio": c["success"] / tests,
