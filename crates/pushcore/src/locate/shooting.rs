@@ -174,8 +174,10 @@ pub const COARSE_TOL: f64 = 1e-5;
 /// Shooting aims at one reading, the *target* (the first by default).
 pub struct Shooter<'a> {
     pub problem: &'a Problem,
-    /// Index of the reading shot at.
+    /// Index of the reading shot at, and the value aimed at there
+    /// ([`Problem::target_u`], computed once).
     pub target: usize,
+    target_u: f64,
     first: Scenario,
     first_coarse: Scenario,
     all: Scenario,
@@ -220,7 +222,8 @@ impl<'a> Shooter<'a> {
             first_coarse.method = m;
             all_coarse.method = m;
         }
-        Shooter { problem, target, first, first_coarse, all, all_coarse, times, sims: 0, coarse_sims: 0, rhs: 0 }
+        let target_u = if target < problem.readings.len() { problem.target_u(target) } else { f64::NAN };
+        Shooter { problem, target, target_u, first, first_coarse, all, all_coarse, times, sims: 0, coarse_sims: 0, rhs: 0 }
     }
 
     /// Whether the problem has a coarse phase.
@@ -269,7 +272,7 @@ impl<'a> Shooter<'a> {
         let h = if coarse { Horizon::TargetCoarse } else { Horizon::Target };
         match self.shoot(feature, s, h) {
             Shot::Feasible(u) => match u.first() {
-                Some(p) if self.target < self.problem.readings.len() => Ok(self.problem.misfit(*p, self.problem.target_u(self.target))),
+                Some(p) if self.target < self.problem.readings.len() => Ok(self.problem.misfit(*p, self.target_u)),
                 _ => Err("no readings"),
             },
             Shot::Infeasible { reason, .. } => Err(reason),
