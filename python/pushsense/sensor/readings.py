@@ -174,10 +174,10 @@ def sense(
     p = inp["params"]
     if isinstance(tare, bool) or not isinstance(tare, (int, np.integer)) or not 0 <= tare <= _MAX_SAMPLES:
         raise ValueError(f"tare: must be a number of readings from 0 to {_MAX_SAMPLES:.0e}, got {tare!r}")
-    rng_cal, rng_run = _rngs(seed)
+    rng_cal, rng_run, rng_tare = _rngs(seed)
     cal = load_calibration(calibration, p, rng_cal)
     if tare:
-        cal = cal.tared(_tare_voltages(p, int(tare), seed))
+        cal = cal.tared(_tare_voltages(p, int(tare), rng_tare))
     arrays = _read(p, cal, inp["finger"], inp["t"], inp["u"], inp["normal"], inp["tangential"], inp["acc"],
                    rng_run, settled)
     arrays["friction_bias"] = friction_bias(inp["normal"], inp["tangential"])
@@ -203,7 +203,7 @@ def static_readings(
         raise ValueError(f"angle: must be a finite angle (rad), got {angle!r}")
     if not (isinstance(force, (int, float)) and 0 <= force <= _MAX_FORCE):
         raise ValueError(f"force: must be a force from 0 to {_MAX_FORCE:.0e} N, got {force!r}")
-    rng_cal, rng_run = _rngs(seed)
+    rng_cal, rng_run, _ = _rngs(seed)
     cal = load_calibration(calibration, p, rng_cal)
     t = np.arange(n) / p.sample_rate
     u = np.full(n, float(angle))
@@ -228,7 +228,7 @@ def static_accuracy(
     Returns the worst `|mean error|` and worst `std` (rad) over them and one
     row per case (`angle`, `force`, `mean`, `std`, `n_valid`)."""
     p = load_params(params)
-    rng_cal, rng_run = _rngs(seed)
+    rng_cal, rng_run, _ = _rngs(seed)
     cal = load_calibration(calibration, p, rng_cal)
     rows = []
     for f in forces:
@@ -293,31 +293,26 @@ def calibrate_command(
 # --- internals ------------------------------------------------------------------
 
 
-def _tare_voltages(p: SensorParams, n: int, seed: SeedLike) -> np.ndarray:
+def _tare_voltages(p: SensorParams, n: int, rng: np.random.Generator) -> np.ndarray:
     """`n` ADC readings of the unloaded finger at the run's temperature (the
-    moment before the push), from a stream of the seed's own."""
-    if isinstance(seed, np.random.Generator):
-        rng = seed
-    else:
-        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-        rng = np.random.default_rng(ss.spawn(3)[2])
+    moment before the push)."""
     volts, _ = model.adc_voltages(p, np.zeros((n, 2)), np.zeros(n), rng)
     return volts
 
 
-def _rngs(seed: SeedLike) -> Tuple[np.random.Generator, np.random.Generator]:
-    """Two independent streams, the bench calibration's and the run's; a
-    Generator is used for both, in turn."""
+def _rngs(seed: SeedLike) -> Tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+    """Independent streams: the bench calibration's, the run's and the
+    tare's (children 0, 1, 2 of the seed's SeedSequence, so adding the tare's
+    left the first two as they were); a Generator is used for all, in turn."""
     if isinstance(seed, np.random.Generator):
-        return seed, seed
+        return seed, seed, seed
     if isinstance(seed, bool) or not (seed is None or isinstance(seed, (int, np.integer, np.random.SeedSequence))):
         raise ValueError(f"seed: must be a non-negative integer, a SeedSequence or a Generator, got {seed!r}")
     try:
         ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     except (ValueError, TypeError) as e:
         raise ValueError(f"seed: {e}") from None
-    a, b = ss.spawn(2)
-    return np.random.default_rng(a), np.random.default_rng(b)
+    return tuple(np.random.default_rng(c) for c in ss.spawn(3))  # type: ignore[return-value]
 
 
 def _read(p: SensorParams, cal: Calibration, finger: Mapping, t: np.ndarray, u: np.ndarray, normal: np.ndarray,
