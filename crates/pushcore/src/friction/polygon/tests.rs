@@ -12,6 +12,7 @@ fn diff(p: &PolygonRegion, x: FrictionIntegrals, y: FrictionIntegrals) -> f64 {
     err(p, x, [y.i1.x, y.i1.y, y.i2])
 }
 
+/// The polygon moved to its centroid frame.
 fn centre(pts: &[Vec2]) -> Vec<Vec2> {
     let n = pts.len();
     let (mut a, mut c) = (0.0, Vec2::zeros());
@@ -27,7 +28,7 @@ fn centre(pts: &[Vec2]) -> Vec<Vec2> {
 
 /// Random polygon, CCW, centroid frame: convex (points on an ellipse) or
 /// star-shaped with random radii (non-convex in general).
-fn random_polygon(rng: &mut Rng, n: usize, convex: bool) -> Vec<Vec2> {
+pub(super) fn random_polygon(rng: &mut Rng, n: usize, convex: bool) -> Vec<Vec2> {
     let mut ang: Vec<f64> = (0..n).map(|_| rng.range(0.0, 2.0 * std::f64::consts::PI)).collect();
     ang.sort_by(|a, b| a.total_cmp(b));
     let (sx, sy) = (rng.range(0.4, 1.6), rng.range(0.4, 1.6));
@@ -44,8 +45,14 @@ fn random_polygon(rng: &mut Rng, n: usize, convex: bool) -> Vec<Vec2> {
 /// A fixed set of test polygons: random convex and star-shaped, a thin
 /// rectangle, an L shape whose centroid lies near a reflex corner, a comb.
 fn polygons() -> Vec<Vec<Vec2>> {
-    let mut rng = Rng(2024);
-    let mut out: Vec<Vec<Vec2>> = (0..14).map(|i| random_polygon(&mut rng, 3 + (i * 5) % 17, i % 2 == 0)).collect();
+    polygons_from(2024, 14, 17)
+}
+
+/// `count` random polygons from `Rng(seed)`, with `3 + (5 i) % modulo`
+/// vertices, convex and star-shaped in turn, then the fixed shapes.
+pub(super) fn polygons_from(seed: u64, count: usize, modulo: usize) -> Vec<Vec<Vec2>> {
+    let mut rng = Rng(seed);
+    let mut out: Vec<Vec<Vec2>> = (0..count).map(|i| random_polygon(&mut rng, 3 + (i * 5) % modulo, i % 2 == 0)).collect();
     let v = |x: f64, y: f64| Vec2::new(x, y);
     out.push(centre(&[v(-2.0, -0.1), v(2.0, -0.1), v(2.0, 0.1), v(-2.0, 0.1)]));
     out.push(centre(&[v(0.0, 0.0), v(2.0, 0.0), v(2.0, 0.3), v(0.3, 0.3), v(0.3, 2.0), v(0.0, 2.0)]));
@@ -53,11 +60,12 @@ fn polygons() -> Vec<Vec<Vec2>> {
     out
 }
 
-fn v_for_irc(c: Vec2, omega: f64) -> Vec2 {
+/// The velocity that puts the i.r.c. at `c` for `omega`.
+pub(super) fn v_for_irc(c: Vec2, omega: f64) -> Vec2 {
     Vec2::new(omega * c.y, -omega * c.x)
 }
 
-fn winding_inside(poly: &[Vec2], p: Vec2) -> bool {
+pub(super) fn winding_inside(poly: &[Vec2], p: Vec2) -> bool {
     let n = poly.len();
     let mut inside = false;
     for i in 0..n {

@@ -10,78 +10,16 @@
 
 use super::*;
 use crate::friction::brute::Rng;
+use crate::friction::polygon::tests::{polygons_from, v_for_irc, winding_inside};
 use crate::friction::FrictionIntegrals;
 use crate::{perp, rotate};
 use nalgebra::{Matrix3, Vector3};
 
 type V3 = Vector3<f64>;
 
-fn centre(pts: &[Vec2]) -> Vec<Vec2> {
-    let n = pts.len();
-    let (mut a, mut c) = (0.0, Vec2::zeros());
-    for i in 0..n {
-        let (p, q) = (pts[i], pts[(i + 1) % n]);
-        let k = cross(p, q);
-        a += 0.5 * k;
-        c += (p + q) * (k / 6.0);
-    }
-    let c = c / a;
-    pts.iter().map(|p| p - c).collect()
-}
-
-/// Convex (points on an ellipse) or star-shaped (non-convex in general).
-fn random_polygon(rng: &mut Rng, n: usize, convex: bool) -> Vec<Vec2> {
-    let mut ang: Vec<f64> = (0..n).map(|_| rng.range(0.0, 2.0 * std::f64::consts::PI)).collect();
-    ang.sort_by(|a, b| a.total_cmp(b));
-    let (sx, sy) = (rng.range(0.4, 1.6), rng.range(0.4, 1.6));
-    let pts: Vec<Vec2> = ang
-        .iter()
-        .map(|&t| {
-            let r = if convex { 1.0 } else { rng.range(0.25, 1.0) };
-            Vec2::new(sx * r * t.cos(), sy * r * t.sin())
-        })
-        .collect();
-    centre(&pts)
-}
-
 /// Random convex and star-shaped polygons, a thin rectangle, an L shape, a comb.
 fn polygons() -> Vec<Vec<Vec2>> {
-    let mut rng = Rng(31);
-    let mut out: Vec<Vec<Vec2>> = (0..8).map(|i| random_polygon(&mut rng, 3 + (i * 5) % 13, i % 2 == 0)).collect();
-    let v = |x: f64, y: f64| Vec2::new(x, y);
-    out.push(centre(&[v(-2.0, -0.1), v(2.0, -0.1), v(2.0, 0.1), v(-2.0, 0.1)]));
-    out.push(centre(&[v(0.0, 0.0), v(2.0, 0.0), v(2.0, 0.3), v(0.3, 0.3), v(0.3, 2.0), v(0.0, 2.0)]));
-    out.push(centre(&[
-        v(0.0, 0.0),
-        v(3.0, 0.0),
-        v(3.0, 2.0),
-        v(2.5, 2.0),
-        v(2.5, 0.5),
-        v(1.75, 0.5),
-        v(1.75, 2.0),
-        v(1.25, 2.0),
-        v(1.25, 0.5),
-        v(0.5, 0.5),
-        v(0.5, 2.0),
-        v(0.0, 2.0),
-    ]));
-    out
-}
-
-fn v_for_irc(c: Vec2, omega: f64) -> Vec2 {
-    Vec2::new(omega * c.y, -omega * c.x)
-}
-
-fn winding_inside(poly: &[Vec2], p: Vec2) -> bool {
-    let n = poly.len();
-    let mut inside = false;
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y) {
-            inside = !inside;
-        }
-    }
-    inside
+    polygons_from(31, 8, 13)
 }
 
 fn boundary_distance(poly: &[Vec2], c: Vec2) -> f64 {
