@@ -291,3 +291,27 @@ fn exact_dense_readings_are_not_smoothed() {
     let r = locate(&p).unwrap();
     assert!(r.success && !r.ambiguous && r.candidates[0].residual < 1e-8, "{}", r.message);
 }
+
+/// The likelihood-ratio rule, directly: two different poses (two edges of
+/// the hexagon) with made-up misfits over K readings; ambiguous exactly when
+/// both are consistent and `K (r2^2 - r1^2) <= 10.83 sigma^2`.
+#[test]
+fn ambiguity_with_noise_is_the_likelihood_ratio_bound() {
+    let sigma = 0.01;
+    let (_, mut p) = round_trip(hex_push(), &(1..=100).map(|k| k as f64 * 0.008).collect::<Vec<_>>(), &[]);
+    p.options.noise = sigma;
+    let k = p.readings.len() as f64;
+    let found = |f: usize, r: f64| candidates::Found { feature: f, s: 0.0, misfits: vec![r; p.readings.len()] };
+    let r1 = sigma;
+    for (gap, want) in [(10.0, true), (11.7, false)] {
+        // K (r2^2 - r1^2) = gap sigma^2.
+        let r2 = (r1 * r1 + gap * sigma * sigma / k).sqrt();
+        let (cands, ambiguous) = candidates::assemble(&p, vec![found(1, r1), found(4, r2)]);
+        assert!(cands.iter().all(|c| c.consistent), "both within the consistency bound");
+        assert_eq!(ambiguous, want, "gap {gap} sigma^2");
+    }
+    // Without stated noise, any two consistent different poses are ambiguous.
+    p.options.noise = 0.0;
+    let (_, ambiguous) = candidates::assemble(&p, vec![found(1, 1e-9), found(4, 2e-9)]);
+    assert!(ambiguous);
+}
