@@ -181,7 +181,9 @@ class DiskPolygonPush:
         self.duration = float(sc["duration"])
         self.rate = float(sc.get("sample_rate", 100))
         ov = sc.get("object_velocity") or {}
-        self.y0 = self.initial_state(float(ct["s"]), float(ct["u"]), float(ov.get("omega", 0.0)), float(ov.get("v_t", 0.0)))
+        self.y0 = self.initial_state(
+            float(ct["s"]), float(ct["u"]), float(ov.get("omega", 0.0)), float(ov.get("v_t", 0.0))
+        )
         self.nfev = 0
         self._rest = None
 
@@ -213,8 +215,11 @@ class DiskPolygonPush:
         txf = T[0] * f1[1] - T[1] * f1[0]
         # T x Gamma = s T x R I1 + I2 (T x N = 1); N.Gamma = s N.R I1 + I2.
         wdot = s / D * (omega * omega * rh - 2.0 * omega * tv - txa) - (s * txf + i2) / D
-        vdot = (rho2 / D * (N @ af - omega * omega * rh + 2.0 * omega * tv)) * N \
-            - (T @ f1) * T - (s / D * (s * (N @ f1) + i2)) * N
+        vdot = (
+            (rho2 / D * (N @ af - omega * omega * rh + 2.0 * omega * tv)) * N
+            - (T @ f1) * T
+            - (s / D * (s * (N @ f1) + i2)) * N
+        )
         return wdot, vdot
 
     def _friction(self, theta, v, omega):
@@ -279,11 +284,10 @@ class DiskPolygonPush:
             sel = rest[rest <= t1] if last else rest[rest < t1]
             # Always evaluate at t1 too: the next piece starts from there.
             te = sel if (len(sel) and sel[-1] == t1) else np.append(sel, t1)
-            sol = solve_ivp(self.rhs, (t0, t1), y, method=method, rtol=rtol, atol=atol,
-                            t_eval=te, args=(vf0, af, t0))
+            sol = solve_ivp(self.rhs, (t0, t1), y, method=method, rtol=rtol, atol=atol, t_eval=te, args=(vf0, af, t0))
             if not sol.success:
                 raise RuntimeError(sol.message)
-            out[:, done:done + len(sel)] = sol.y[:, :len(sel)]
+            out[:, done : done + len(sel)] = sol.y[:, : len(sel)]
             done += len(sel)
             y, vf0, t0 = sol.y[:, -1], vf0 + af * (t1 - t0), t1
         return ts[:done], out[:, :done], self.nfev
@@ -303,6 +307,7 @@ def simulate(sc, method="DOP853", rtol=1e-10, atol=1e-13):
 # self-checks
 # ---------------------------------------------------------------------------
 
+
 def check_friction(verbose=True):
     """Max error of the baseline's I1, I2 against ps.friction_integrals (and
     the adaptive brute force of tests/reference when importable), measured as
@@ -317,6 +322,7 @@ def check_friction(verbose=True):
     worst_brute = None
     try:
         import sys
+
         sys.path.insert(0, str(HERE.parent))
         from tests.reference.friction import brute_friction_integrals  # type: ignore
     except Exception:  # pragma: no cover - optional
@@ -342,8 +348,10 @@ def check_friction(verbose=True):
             B1, B2 = brute_friction_integrals(obj, v, om)
             worst_brute = max(worst_brute, np.abs(I1 - B1).sum() / P.area + abs(I2 - B2) / (P.area * P.R))
     if verbose:
-        print(f"friction integrals, 7-gon, {len(cases)} states: max |dI1|/A + |dI2|/(A R) vs pushsense = {worst:.2e}"
-              + (f", vs brute force = {worst_brute:.2e}" if worst_brute is not None else ""))
+        print(
+            f"friction integrals, 7-gon, {len(cases)} states: max |dI1|/A + |dI2|/(A R) vs pushsense = {worst:.2e}"
+            + (f", vs brute force = {worst_brute:.2e}" if worst_brute is not None else "")
+        )
     return worst, worst_brute
 
 
@@ -368,8 +376,10 @@ def check_push(verbose=True):
             errs[k] = float(np.abs(d).max())
         out[path.name] = errs
         if verbose:
-            print(f"{path.name}: baseline DOP853 rtol 1e-13 ({nfev} RHS) vs ps.simulate dopri5 rtol 1e-13, max |diff|: "
-                  + ", ".join(f"{k} {v:.1e}" for k, v in errs.items()))
+            print(
+                f"{path.name}: baseline DOP853 rtol 1e-13 ({nfev} RHS) vs ps.simulate dopri5 rtol 1e-13, max |diff|: "
+                + ", ".join(f"{k} {v:.1e}" for k, v in errs.items())
+            )
     return out
 
 

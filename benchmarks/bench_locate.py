@@ -43,8 +43,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import pushsense as ps  # noqa: E402
-from pushsense import _core  # noqa: E402
 from bench_simulate import fmt_t, machine, table, timeit_many  # noqa: E402
+from pushsense import _core  # noqa: E402
 
 PROBLEMS = {"hex6_mu0.3": HERE / "locate_hex6.json", "ellipse": HERE / "locate_ellipse.json"}
 
@@ -57,7 +57,12 @@ def once(fn, repeats):
         fn()
         wall.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
-    return {"median_s": statistics.median(wall), "min_s": min(wall), "cpu_median_s": statistics.median(cpu), "repeats": repeats}
+    return {
+        "median_s": statistics.median(wall),
+        "min_s": min(wall),
+        "cpu_median_s": statistics.median(cpu),
+        "repeats": repeats,
+    }
 
 
 def bench_problem(name, path, tmp, repeats, min_time):
@@ -73,11 +78,15 @@ def bench_problem(name, path, tmp, repeats, min_time):
     assert shoot.success and not shoot.ambiguous, shoot.message
     assert ps.locate(prob, parallel=False).to_dict() == shoot.to_dict()
     assert abs(by_table[0]["s"] - shoot[0]["s"]) < 1e-8
-    tm = timeit_many({
-        "shooting_parallel": lambda: ps.locate(prob),
-        "shooting_serial": lambda: ps.locate(prob, parallel=False),
-        "table": lambda: ps.locate(prob, table=tpath),
-    }, repeats, min_time)
+    tm = timeit_many(
+        {
+            "shooting_parallel": lambda: ps.locate(prob),
+            "shooting_serial": lambda: ps.locate(prob, parallel=False),
+            "table": lambda: ps.locate(prob, table=tpath),
+        },
+        repeats,
+        min_time,
+    )
     gain = tm["shooting_parallel"]["median_s"] - tm["table"]["median_s"]
     return {
         "problem": str(path.name),
@@ -112,9 +121,13 @@ def bench_dense(n, rows=("polygon-friction", "ellipse-polygon", "ellipse-ellipse
             prob = t["problem"]
             serial.append(once(lambda: ps.locate(prob, parallel=False), 1)["median_s"])
             parallel.append(once(lambda: ps.locate(prob), 1)["median_s"])
-        out[row] = {"tests": n, "readings_median": statistics.median(t["readings"] for t in tests),
-                    "serial_median_s": statistics.median(serial), "serial_max_s": max(serial),
-                    "parallel_median_s": statistics.median(parallel)}
+        out[row] = {
+            "tests": n,
+            "readings_median": statistics.median(t["readings"] for t in tests),
+            "serial_median_s": statistics.median(serial),
+            "serial_max_s": max(serial),
+            "parallel_median_s": statistics.median(parallel),
+        }
     return out
 
 
@@ -126,8 +139,11 @@ def main(argv=None):
     repeats, min_time = (5, 0.1) if args.quick else (11, 0.3)
     t_start = time.perf_counter()
     m = machine()
-    print(f"# bench_locate: {m.get('cpu_model', '?')}, {m['cpu_count']} CPUs, load average at start "
-          f"{m['loadavg_start'][0]:.2f}\n", flush=True)
+    print(
+        f"# bench_locate: {m.get('cpu_model', '?')}, {m['cpu_count']} CPUs, load average at start "
+        f"{m['loadavg_start'][0]:.2f}\n",
+        flush=True,
+    )
     res = {"machine": m, "problems": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for name, path in PROBLEMS.items():
@@ -150,37 +166,71 @@ def main(argv=None):
     rows = []
     for name, r in res["problems"].items():
         t = r["times"]
-        rows.append([
-            name,
-            f"{fmt_t(t['shooting_parallel']['median_s'])} ({r['shooting_stats']['simulations']} sims)",
-            fmt_t(t["shooting_serial"]["median_s"]),
-            f"{r['speedup_parallel']:.2f}x",
-            f"{fmt_t(t['table']['median_s'])} ({r['table_stats']['simulations']} sims)",
-            f"{fmt_t(r['table_build']['parallel']['median_s'])} ({r['table_points']} points; "
-            f"{r['table_build_speedup']:.2f}x parallel)",
-            f"{r['break_even_queries']:.0f}" if r["break_even_queries"] else "never",
-        ])
+        rows.append(
+            [
+                name,
+                f"{fmt_t(t['shooting_parallel']['median_s'])} ({r['shooting_stats']['simulations']} sims)",
+                fmt_t(t["shooting_serial"]["median_s"]),
+                f"{r['speedup_parallel']:.2f}x",
+                f"{fmt_t(t['table']['median_s'])} ({r['table_stats']['simulations']} sims)",
+                f"{fmt_t(r['table_build']['parallel']['median_s'])} ({r['table_points']} points; "
+                f"{r['table_build_speedup']:.2f}x parallel)",
+                f"{r['break_even_queries']:.0f}" if r["break_even_queries"] else "never",
+            ]
+        )
     print("## One locate call (Python, medians)\n")
-    print(table(["problem", "shooting, all cores", "shooting, 1 core", "parallel speed-up", "table query",
-                 "table build", "queries to pay for the table"], rows))
+    print(
+        table(
+            [
+                "problem",
+                "shooting, all cores",
+                "shooting, 1 core",
+                "parallel speed-up",
+                "table query",
+                "table build",
+                "queries to pay for the table",
+            ],
+            rows,
+        )
+    )
     b = res["batch"]
     print(f"\n## A batch of {b['tests']} Table 3 tests (ellipse-polygon, generated and located in Rust)\n")
-    print(table(["parallel", "serial", "speed-up"],
-                [[fmt_t(b["parallel"]["median_s"]), fmt_t(b["serial"]["median_s"]), f"{b['speedup']:.2f}x"]]))
+    print(
+        table(
+            ["parallel", "serial", "speed-up"],
+            [[fmt_t(b["parallel"]["median_s"]), fmt_t(b["serial"]["median_s"]), f"{b['speedup']:.2f}x"]],
+        )
+    )
     print("\n## A sensor's stream: 2000 Hz, 0.5 degree of noise (Table 3 tests, medians)\n")
-    print(table(["row", "readings", "one core", "one core, worst", "all cores"],
-                [[k, f"{d['readings_median']:.0f}", fmt_t(d["serial_median_s"]), fmt_t(d["serial_max_s"]),
-                  fmt_t(d["parallel_median_s"])] for k, d in res["dense"].items()]))
+    print(
+        table(
+            ["row", "readings", "one core", "one core, worst", "all cores"],
+            [
+                [
+                    k,
+                    f"{d['readings_median']:.0f}",
+                    fmt_t(d["serial_median_s"]),
+                    fmt_t(d["serial_max_s"]),
+                    fmt_t(d["parallel_median_s"]),
+                ]
+                for k, d in res["dense"].items()
+            ],
+        )
+    )
     if "ellipse_mu0.3" in res:
         e = res["ellipse_mu0.3"]
-        print(f"\nEllipse with support friction 0.3: {fmt_t(e['parallel']['median_s'])} all cores, "
-              f"{fmt_t(e['serial']['median_s'])} one core ({e['stats']['simulations']} simulations, "
-              f"{e['stats']['rhs_evaluations']} RHS evaluations)")
+        print(
+            f"\nEllipse with support friction 0.3: {fmt_t(e['parallel']['median_s'])} all cores, "
+            f"{fmt_t(e['serial']['median_s'])} one core ({e['stats']['simulations']} simulations, "
+            f"{e['stats']['rhs_evaluations']} RHS evaluations)"
+        )
     res["machine"]["loadavg_end"] = os.getloadavg()
     res["total_run_s"] = time.perf_counter() - t_start
     Path(args.out).write_text(json.dumps(res, indent=1) + "\n")
-    print(f"\nload average at end {res['machine']['loadavg_end'][0]:.2f}; total {res['total_run_s']:.0f} s; "
-          f"figures in {args.out}")
+    print(
+        f"\nload average at end {res['machine']['loadavg_end'][0]:.2f}; total {res['total_run_s']:.0f} s; "
+        f"figures in {args.out}"
+    )
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ import platform
 import time
 
 import numpy as np
-
 import pushsense as ps
 
 HEXAGON = [[0.03, 0.0], [0.02, 0.025], [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]]
@@ -29,11 +28,14 @@ def scenario(mu_c, rate, duration=1.5):
     sc = {
         "finger": {"type": "disk", "radius": 0.01},
         "object": {"type": "polygon", "vertices": HEXAGON, "mass": 0.2},
-        "support_friction": 0.3, "contact_friction": mu_c, "gravity": 9.81,
+        "support_friction": 0.3,
+        "contact_friction": mu_c,
+        "gravity": 9.81,
         "contact": {"edge": 3, "s": -0.004, "u": 1.5},
         "finger_velocity": [0.0, 0.05],
         "finger_motion": [{"duration": duration, "acceleration": [0.0, 0.025]}],
-        "duration": duration, "sample_rate": rate,
+        "duration": duration,
+        "sample_rate": rate,
     }
     if mu_c == 0:
         sc["object_velocity"] = {"omega": 0.3, "v_t": 0.004}
@@ -67,8 +69,16 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "results_observe.json"))
     args = ap.parse_args(argv)
     repeats = 3 if args.quick else 7
-    rows, res = [], {"machine": {"cpu_count": os.cpu_count(), "python": platform.python_version(),
-                                 "loadavg_start": os.getloadavg()}}
+    rows, res = (
+        [],
+        {
+            "machine": {
+                "cpu_count": os.cpu_count(),
+                "python": platform.python_version(),
+                "loadavg_start": os.getloadavg(),
+            }
+        },
+    )
     for model, mu_c in (("frictionless", 0.0), ("rolling", 1.0)):
         for rate in (100, 2000):
             sc = scenario(mu_c, rate)
@@ -100,12 +110,18 @@ def main(argv=None):
                 w = median_time(fn, repeats)
                 per = w / n
                 rows.append((model, rate, label, per, span / w))
-                res.setdefault(f"{model}/{rate}", {})[label] = {"wall_s": w, "per_sample_s": per, "realtime_factor": span / w,
-                                                                "samples": n}
+                res.setdefault(f"{model}/{rate}", {})[label] = {
+                    "wall_s": w,
+                    "per_sample_s": per,
+                    "realtime_factor": span / w,
+                    "samples": n,
+                }
     res["machine"]["loadavg_end"] = os.getloadavg()
     print(f"# GHO observer benchmarks ({'quick' if args.quick else 'full'})\n")
-    print(f"os.cpu_count() = {os.cpu_count()}, Python {platform.python_version()}, load average "
-          f"{res['machine']['loadavg_start'][0]:.2f} at start, {res['machine']['loadavg_end'][0]:.2f} at end\n")
+    print(
+        f"os.cpu_count() = {os.cpu_count()}, Python {platform.python_version()}, load average "
+        f"{res['machine']['loadavg_start'][0]:.2f} at start, {res['machine']['loadavg_end'][0]:.2f} at end\n"
+    )
     print("| model | readings | call | per sample | real-time factor |")
     print("|---|---|---|---|---|")
     for model, rate, label, per, rtf in rows:

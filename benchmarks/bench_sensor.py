@@ -35,7 +35,6 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import numpy as np  # noqa: E402
-
 import pushsense as ps  # noqa: E402
 from pushsense import sensor  # noqa: E402
 from pushsense.sensor import beam, model  # noqa: E402
@@ -70,11 +69,21 @@ def main(argv=None):
     p = sensor.SensorParams()
     fs = p.sample_rate
     cal = sensor.calibrate(p)
-    res = {"machine": {"python": platform.python_version(), "numpy": np.__version__, "cpu_count": os.cpu_count(),
-                       "platform": platform.platform()}, "quick": args.quick, "sample_rate": fs}
+    res = {
+        "machine": {
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "cpu_count": os.cpu_count(),
+            "platform": platform.platform(),
+        },
+        "quick": args.quick,
+        "sample_rate": fs,
+    }
     print(f"# pushsense sensor benchmarks ({'quick' if args.quick else 'full'} run)\n")
-    print(f"Python {platform.python_version()}, numpy {np.__version__}, os.cpu_count() = {os.cpu_count()}, "
-          f"load average {os.getloadavg()[0]:.2f}; sensor at {fs:g} Hz\n")
+    print(
+        f"Python {platform.python_version()}, numpy {np.__version__}, os.cpu_count() = {os.cpu_count()}, "
+        f"load average {os.getloadavg()[0]:.2f}; sensor at {fs:g} Hz\n"
+    )
 
     # (a) per sample on a given trajectory.
     durations = (0.8, 10.0, 60.0)
@@ -125,10 +134,15 @@ def main(argv=None):
     # (c) end to end on the benchmark push.
     sc = ps.load_scenario(str(PUSH7))
     sc2000 = sc.replace(sample_rate=fs)
-    c = timeit_many({"simulate at 2000 Hz": lambda: ps.simulate(sc2000),
-                     "sense(scenario)": lambda: sensor.sense(sc, p),
-                     "sense(scenario), given calibration": lambda: sensor.sense(sc, p, calibration=cal)},
-                    repeats, min_time)
+    c = timeit_many(
+        {
+            "simulate at 2000 Hz": lambda: ps.simulate(sc2000),
+            "sense(scenario)": lambda: sensor.sense(sc, p),
+            "sense(scenario), given calibration": lambda: sensor.sense(sc, p, calibration=cal),
+        },
+        repeats,
+        min_time,
+    )
     nsamp = len(ps.simulate(sc2000))
     print(f"\n## (c) end to end: `benchmarks/push7.json`, {sc.duration:g} s, {nsamp} readings\n")
     print("| call | time | real-time factor |")
@@ -138,9 +152,14 @@ def main(argv=None):
     res["push7"] = {k: v["median_s"] for k, v in c.items()}
 
     # (d) calibration and the static test.
-    d = timeit_many({"calibrate()": lambda: sensor.calibrate(p),
-                     "static_accuracy() (16 x 1000 readings)": lambda: sensor.static_accuracy(p, calibration=cal)},
-                    repeats, min_time)
+    d = timeit_many(
+        {
+            "calibrate()": lambda: sensor.calibrate(p),
+            "static_accuracy() (16 x 1000 readings)": lambda: sensor.static_accuracy(p, calibration=cal),
+        },
+        repeats,
+        min_time,
+    )
     print("\n## (d) calibration and the static test\n")
     print("| call | time |")
     print("|---|---:|")

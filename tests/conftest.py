@@ -27,7 +27,10 @@ BASE = {
 
 def heptagon(scale=1.0):
     r = [0.03, 0.034, 0.028, 0.036, 0.03, 0.026, 0.033]
-    return [[scale * r[k] * math.cos(2 * math.pi * k / 7 + 0.2), scale * r[k] * math.sin(2 * math.pi * k / 7 + 0.2)] for k in range(7)]
+    return [
+        [scale * r[k] * math.cos(2 * math.pi * k / 7 + 0.2), scale * r[k] * math.sin(2 * math.pi * k / 7 + 0.2)]
+        for k in range(7)
+    ]
 
 
 def scenario(**changes):

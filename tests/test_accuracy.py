@@ -5,21 +5,32 @@ disk-polygon fast path give the same trajectory."""
 import math
 
 import numpy as np
-import pytest
-
 import pushsense as ps
+import pytest
 from conftest import heptagon, scenario
 
 TIGHT = {"method": "dopri5", "rtol": 1e-13, "atol": 1e-16}
 
 PAIRS = {
-    "disk-polygon": {"object": {"type": "polygon", "vertices": heptagon(), "mass": 0.1}, "contact": {"edge": 2, "s": 0.003, "u": math.pi / 2}},
-    "ellipse-polygon": {"finger": {"type": "ellipse", "a": 0.015, "b": 0.009, "angle": 0.3},
-                        "object": {"type": "polygon", "vertices": heptagon(), "mass": 0.1}, "contact": {"edge": 2, "s": 0.003, "u": 1.4}},
-    "ellipse-ellipse": {"finger": {"type": "ellipse", "a": 0.012, "b": 0.008}, "object": {"type": "ellipse", "a": 0.035, "b": 0.018, "mass": 0.15},
-                        "contact": {"s": -1.35, "u": 1.5}},
-    "line-ellipse": {"finger": {"type": "line", "normal": [0.0, 1.0]}, "object": {"type": "ellipse", "a": 0.03, "b": 0.015, "mass": 0.1},
-                     "contact": {"s": -1.2, "u": 0.004}},
+    "disk-polygon": {
+        "object": {"type": "polygon", "vertices": heptagon(), "mass": 0.1},
+        "contact": {"edge": 2, "s": 0.003, "u": math.pi / 2},
+    },
+    "ellipse-polygon": {
+        "finger": {"type": "ellipse", "a": 0.015, "b": 0.009, "angle": 0.3},
+        "object": {"type": "polygon", "vertices": heptagon(), "mass": 0.1},
+        "contact": {"edge": 2, "s": 0.003, "u": 1.4},
+    },
+    "ellipse-ellipse": {
+        "finger": {"type": "ellipse", "a": 0.012, "b": 0.008},
+        "object": {"type": "ellipse", "a": 0.035, "b": 0.018, "mass": 0.15},
+        "contact": {"s": -1.35, "u": 1.5},
+    },
+    "line-ellipse": {
+        "finger": {"type": "line", "normal": [0.0, 1.0]},
+        "object": {"type": "ellipse", "a": 0.03, "b": 0.015, "mass": 0.1},
+        "contact": {"s": -1.2, "u": 0.004},
+    },
 }
 
 
@@ -57,8 +68,13 @@ def test_rk4_converges_at_fourth_order():
 
 @pytest.mark.parametrize("mu", [0.0, 0.3])
 def test_general_system_equals_disk_polygon_fast_path(mu):
-    d = one_second("disk-polygon", support_friction=mu, object={"type": "polygon", "vertices": heptagon(), "mass": 0.1},
-                   contact={"edge": 2, "s": 0.004, "u": math.pi / 2}, integrator=TIGHT)
+    d = one_second(
+        "disk-polygon",
+        support_friction=mu,
+        object={"type": "polygon", "vertices": heptagon(), "mass": 0.1},
+        contact={"edge": 2, "s": 0.004, "u": math.pi / 2},
+        integrator=TIGHT,
+    )
     a, b = ps.simulate(d), ps.simulate(dict(d, dynamics="general"))
     for k in ("u", "s", "theta", "x", "y", "omega"):
         np.testing.assert_allclose(getattr(a, k), getattr(b, k), atol=1e-11)

@@ -1,17 +1,20 @@
 """simulate_many: parallel equals serial, bit for bit, in order."""
 
 import numpy as np
-import pytest
-
 import pushsense as ps
+import pytest
 from conftest import scenario
 
 
 def batch(n=40):
     out = []
     for k in range(n):
-        out.append(scenario(contact={"edge": 0, "s": 0.002 + 0.0002 * k, "u": 1.5707963267948966},
-                            finger_motion=[{"duration": 0.8, "acceleration": [0.01 * (k % 5), 0.2 + 0.005 * k]}]))
+        out.append(
+            scenario(
+                contact={"edge": 0, "s": 0.002 + 0.0002 * k, "u": 1.5707963267948966},
+                finger_motion=[{"duration": 0.8, "acceleration": [0.01 * (k % 5), 0.2 + 0.005 * k]}],
+            )
+        )
     return out
 
 

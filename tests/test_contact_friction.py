@@ -33,6 +33,7 @@ Conventions (what pushsense's arrays must mean):
 Run: `python -m pytest tests/test_contact_friction.py -q` (part 1 alone:
 `-k reference`; about 20 s on 2 cores).
 """
+
 from __future__ import annotations
 
 import copy
@@ -48,17 +49,25 @@ from scipy.integrate import quad
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from reference.contact_friction import (  # noqa: E402
-    ContactFrictionModel, PainleveError, mode_sequence, reference_simulate_cf)
+    ContactFrictionModel,
+    PainleveError,
+    mode_sequence,
+    reference_simulate_cf,
+)
 from reference.friction import friction_integrals_shape  # noqa: E402
 from reference.scenarios import (  # noqa: E402
-    CF_NAMES, cf_scenario, contact_report, scenario as trajectory_scenario)
+    CF_NAMES,
+    cf_scenario,
+    contact_report,
+)
+from reference.scenarios import scenario as trajectory_scenario
 from reference.shapes import make_shape  # noqa: E402
 from reference.simulator import _rot, reference_simulate, sample_times  # noqa: E402
 
-ANGLE_TOL = 1e-7        # u, theta (rad)
-LENGTH_TOL = 1e-7       # polygon s (m)
-EVENT_TOL = 1e-6        # mode-change times (s)
-FORCE_TOL = 1e-6        # N and T, relative to max N
+ANGLE_TOL = 1e-7  # u, theta (rad)
+LENGTH_TOL = 1e-7  # polygon s (m)
+EVENT_TOL = 1e-6  # mode-change times (s)
+FORCE_TOL = 1e-6  # N and T, relative to max N
 
 # the reference's mode sequence and mode-change times for each case (rtol 1e-12)
 EXPECTED = {
@@ -75,7 +84,7 @@ EXPECTED = {
 WITH_CHANGES = [n for n in CF_NAMES if EXPECTED[n][1]]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _reference(name, **kw):
     return reference_simulate_cf(cf_scenario(name), **kw)
 
@@ -100,6 +109,7 @@ def _near(t, times, tol=EVENT_TOL):
 # Part 1: self-checks of the reference (no pushsense)
 # ===========================================================================
 
+
 @pytest.mark.parametrize("name", CF_NAMES)
 def test_reference_cf_scenario_is_valid(name):
     """Mode pattern as designed; the contact stays on its edge, away from a
@@ -116,7 +126,7 @@ def test_reference_cf_scenario_is_valid(name):
     assert rep["min_normal_force"] > 0.2
     assert rep["edge_margin"] > 0.005 and rep["second_contact_margin"] > 0.005
     assert np.max(np.abs(ref["gap"])) < 1e-12
-    assert ref["min_D"] > 0.9                       # far from the Painleve case
+    assert ref["min_D"] > 0.9  # far from the Painleve case
     samples = sample_times(sc)
     for c in ref["mode_changes"]:
         if c["why"] != "finger_switch":
@@ -161,7 +171,7 @@ def test_reference_mode_changes_are_continuous(name):
             N, T = c["force_after"]
             assert abs(abs(T) - ref_mu(name) * N) < 1e-10
         if c["why"] == "finger_switch":
-            N, T = c["force_before"]               # rolling force, left of the switch
+            N, T = c["force_before"]  # rolling force, left of the switch
             assert abs(T) < ref_mu(name) * N
 
 
@@ -175,7 +185,7 @@ def test_reference_state_is_continuous_across_mode_changes():
     te = np.sort(np.concatenate([[0.0], [t + s * dt for t in times for s in (-1, 1)], [0.8]]))
     ref = reference_simulate_cf(sc, t_eval=te)
     assert ref["mode"].tolist() == ["rolling", "rolling", "sliding", "sliding", "rolling", "rolling"]
-    acc = 10.0                 # bound on |accelerations| (m/s^2, rad/s^2) here
+    acc = 10.0  # bound on |accelerations| (m/s^2, rad/s^2) here
     for i in (1, 3):
         for q, v in (("x", "vx"), ("y", "vy"), ("theta", "omega")):
             dq = ref[q][i + 1] - ref[q][i]
@@ -233,7 +243,7 @@ def _finger_arc(finger, u0, u):
     def speed(x):
         c, s = math.cos(x - psi), math.sin(x - psi)
         rad = 1.0 / math.sqrt((c / a) ** 2 + (s / b) ** 2)
-        drad = -rad ** 3 * c * s * (1 / b ** 2 - 1 / a ** 2)
+        drad = -(rad**3) * c * s * (1 / b**2 - 1 / a**2)
         return math.hypot(rad, drad)
 
     return quad(speed, u0, u, epsabs=1e-16, epsrel=1e-14, limit=200)[0]
@@ -291,8 +301,11 @@ def test_reference_rolling_matches_eq_38():
         V = np.array([ref["vx"][k], ref["vy"][k]])
         I1, I2 = friction_integrals_shape(shape, Rm.T @ V, om, method="B")
         Rb = Rm @ beta
-        num = (Rb[0] * aF[1] - Rb[1] * aF[0]) + r * s * om ** 2 \
+        num = (
+            (Rb[0] * aF[1] - Rb[1] * aF[0])
+            + r * s * om**2
             + mu * g / shape.area * ((beta[0] * I1[1] - beta[1] * I1[0]) - I2)
+        )
         wd = num / (beta @ beta + shape.rho2)
         worst = max(worst, abs(wd - ref["omega_dot"][k]) / (abs(wd) + 1e-3))
     assert worst < 1e-10
@@ -325,8 +338,9 @@ def test_reference_start_from_rest_is_the_t0_limit(name):
     r = reference_simulate_cf(cf_scenario(name), t_eval=np.array([0.0, h, 2 * h]), rtol=1e-13, atol=1e-22)
     assert r["mode"][0] == EXPECTED[name][0][0]
     ex = np.array([r["ax"][0], r["ay"][0], r["omega_dot"][0]])
-    est = (4 * np.array([r["vx"][1], r["vy"][1], r["omega"][1]])
-           - np.array([r["vx"][2], r["vy"][2], r["omega"][2]])) / (2 * h)
+    est = (
+        4 * np.array([r["vx"][1], r["vy"][1], r["omega"][1]]) - np.array([r["vx"][2], r["vy"][2], r["omega"][2]])
+    ) / (2 * h)
     assert np.max(np.abs(est - ex)) < 1e-8 * np.abs(ex).max()
 
 
@@ -355,8 +369,7 @@ def test_reference_sliding_coefficient_and_painleve():
     for sig in (1.0, -1.0):
         D = M[0, 0] + sig * m.mu_c * M[0, 1]
         assert abs(D - (1 + (a * a - sig * m.mu_c * a * b) / m.rho2)) < 1e-14
-    bad = cf_scenario("disk_polygon-rolling", contact_friction=1000.0,
-                      contact={"edge": 0, "s": 0.01, "u": math.pi / 2})
+    bad = cf_scenario("disk_polygon-rolling", contact_friction=1000.0, contact={"edge": 0, "s": 0.01, "u": math.pi / 2})
     with pytest.raises(PainleveError):
         reference_simulate_cf(bad)
 
@@ -365,7 +378,8 @@ def test_reference_sliding_coefficient_and_painleve():
 # Part 2: pushsense.simulate against the reference
 # ===========================================================================
 
-@functools.lru_cache(maxsize=None)
+
+@functools.cache
 def _library(ps, name):
     return ps.simulate(copy.deepcopy(cf_scenario(name)))
 
@@ -396,7 +410,7 @@ def _mode_change_events(traj):
 
 @pytest.mark.parametrize("name", CF_NAMES)
 def test_cf_contact_coordinates_match_reference(ps, name):
-    sc = cf_scenario(name)
+    cf_scenario(name)
     ref = _reference(name)
     traj = _library(ps, name)
     status = getattr(traj, "status", 0)
@@ -419,8 +433,9 @@ def test_cf_modes_match_reference(ps, name):
     traj = _library(ps, name)
     mode = _arr(traj, "mode", dtype=str)
     assert mode.shape == ref["mode"].shape
-    assert mode_sequence(mode) == mode_sequence(ref["mode"]), \
+    assert mode_sequence(mode) == mode_sequence(ref["mode"]), (
         f"modes {mode_sequence(mode)}, reference {mode_sequence(ref['mode'])}"
+    )
     keep = ~_near(ref["t"], ref["mode_change_times"])
     bad = np.flatnonzero((mode != ref["mode"]) & keep)
     assert len(bad) == 0, f"mode differs at t = {ref['t'][bad][:5]}: {mode[bad][:5]} vs {ref['mode'][bad][:5]}"

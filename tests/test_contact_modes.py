@@ -8,12 +8,11 @@ import copy
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-
 import pushsense as ps
 from conftest import scenario
 from geom import finger_point, object_point, residuals, rot
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from test_invariants import pushes
 
 SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -54,8 +53,10 @@ def frictional_pushes(draw):
     # A sideways turn of the finger half way makes modes change.
     acc = np.asarray(d["finger_motion"][0]["acceleration"])
     turn = draw(st.floats(-0.3, 0.3)) * np.array([-acc[1], acc[0]]) / np.linalg.norm(acc)
-    d["finger_motion"] = [{"duration": 0.2, "acceleration": acc.tolist()},
-                          {"duration": 0.2, "acceleration": (0.5 * acc + turn).tolist()}]
+    d["finger_motion"] = [
+        {"duration": 0.2, "acceleration": acc.tolist()},
+        {"duration": 0.2, "acceleration": (0.5 * acc + turn).tolist()},
+    ]
     return d
 
 
@@ -133,7 +134,10 @@ def test_vanishing_contact_friction_gives_the_frictionless_push(base):
 
 def test_large_contact_friction_gives_pure_rolling(base):
     d = copy.deepcopy(base)
-    d["finger_motion"] = [{"duration": 0.4, "acceleration": [0.2, 0.25]}, {"duration": 0.4, "acceleration": [-0.3, 0.1]}]
+    d["finger_motion"] = [
+        {"duration": 0.4, "acceleration": [0.2, 0.25]},
+        {"duration": 0.4, "acceleration": [-0.3, 0.1]},
+    ]
     for mu in (5.0, 50.0):
         tr = ps.simulate(dict(d, contact_friction=mu))
         assert tr.success and set(tr.mode) == {"rolling"}
@@ -193,7 +197,11 @@ def test_painleve_inconsistency_is_reported_not_integrated():
     sliding normal force coefficient 1 + (b^2 - sigma mu_c a b)/rho^2 is
     negative, so no consistent sliding motion exists."""
     d = scenario(
-        object={"type": "polygon", "vertices": [[-0.005, -0.1], [0.005, -0.1], [0.005, 0.0], [-0.005, 0.0]], "mass": 0.1},
+        object={
+            "type": "polygon",
+            "vertices": [[-0.005, -0.1], [0.005, -0.1], [0.005, 0.0], [-0.005, 0.0]],
+            "mass": 0.1,
+        },
         contact={"edge": 0, "s": 0.0045, "u": math.pi / 2},
         contact_friction=6.0,
         finger_velocity=[0.0, 0.0],

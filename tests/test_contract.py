@@ -7,13 +7,27 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
-
 import pushsense as ps
+import pytest
 from conftest import scenario
 
-ARRAYS = ["t", "u", "s", "edge", "x", "y", "theta", "vx", "vy", "omega", "finger_x", "finger_y",
-          "normal_force", "tangential_force", "mode"]
+ARRAYS = [
+    "t",
+    "u",
+    "s",
+    "edge",
+    "x",
+    "y",
+    "theta",
+    "vx",
+    "vy",
+    "omega",
+    "finger_x",
+    "finger_y",
+    "normal_force",
+    "tangential_force",
+    "mode",
+]
 
 
 def test_trajectory_has_every_array_and_the_sample_grid(base):
@@ -112,7 +126,16 @@ def test_clockwise_polygon_is_reported_not_flipped():
 def test_overlap_elsewhere_is_rejected():
     # A U-shape whose arms reach around a large disk.
     d = scenario(finger={"type": "disk", "radius": 0.03})
-    d["object"]["vertices"] = [[0, 0], [0.08, 0], [0.08, 0.06], [0.07, 0.06], [0.07, 0.01], [0.01, 0.01], [0.01, 0.06], [0, 0.06]]
+    d["object"]["vertices"] = [
+        [0, 0],
+        [0.08, 0],
+        [0.08, 0.06],
+        [0.07, 0.06],
+        [0.07, 0.01],
+        [0.01, 0.01],
+        [0.01, 0.06],
+        [0, 0.06],
+    ]
     d["contact"] = {"edge": 4, "s": 0.0, "u": -math.pi / 2}
     d["finger"]["radius"] = 0.04
     with pytest.raises(ValueError, match="contact"):

@@ -4,9 +4,8 @@ time is located to 1e-9 s (checked against a run at far tighter tolerance)."""
 import math
 
 import numpy as np
-import pytest
-
 import pushsense as ps
+import pytest
 from conftest import scenario
 
 TIGHT = {"method": "dopri5", "rtol": 1e-13, "atol": 1e-16}
@@ -15,21 +14,31 @@ U_SHAPE = [[0, 0], [0.08, 0], [0.08, 0.05], [0.06, 0.05], [0.06, 0.01], [0.02, 0
 
 CASES = {
     # The disk slides to the end of a rectangle's edge.
-    "vertex": scenario(object={"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.04, 0.03], [0, 0.03]], "mass": 0.1},
-                       contact={"edge": 0, "s": 0.015, "u": math.pi / 2},
-                       finger_motion=[{"duration": 0.8, "acceleration": [0.0, 0.3]}]),
+    "vertex": scenario(
+        object={"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.04, 0.03], [0, 0.03]], "mass": 0.1},
+        contact={"edge": 0, "s": 0.015, "u": math.pi / 2},
+        finger_motion=[{"duration": 0.8, "acceleration": [0.0, 0.3]}],
+    ),
     # Inside a U, the object turns until an arm touches the disk.
-    "second_contact": scenario(finger={"type": "disk", "radius": 0.008},
-                               object={"type": "polygon", "vertices": U_SHAPE, "mass": 0.1},
-                               contact={"edge": 4, "s": 0.004, "u": -math.pi / 2},
-                               finger_motion=[{"duration": 0.8, "acceleration": [0.0, -0.3]}]),
+    "second_contact": scenario(
+        finger={"type": "disk", "radius": 0.008},
+        object={"type": "polygon", "vertices": U_SHAPE, "mass": 0.1},
+        contact={"edge": 4, "s": 0.004, "u": -math.pi / 2},
+        finger_motion=[{"duration": 0.8, "acceleration": [0.0, -0.3]}],
+    ),
     # The finger brakes harder than friction can stop the object.
-    "contact_break": scenario(finger_velocity=[0.0, 0.2], contact={"edge": 0, "s": 0.004, "u": math.pi / 2},
-                              finger_motion=[{"duration": 0.8, "acceleration": [0.0, -4.0]}]),
+    "contact_break": scenario(
+        finger_velocity=[0.0, 0.2],
+        contact={"edge": 0, "s": 0.004, "u": math.pi / 2},
+        finger_motion=[{"duration": 0.8, "acceleration": [0.0, -4.0]}],
+    ),
     # Friction stops the object while the finger brakes gently, then the
     # finger pulls back: contact breaks when the object is at rest.
-    "contact_break_at_rest": scenario(finger_velocity=[0.0, 0.1], contact={"edge": 0, "s": 0.004, "u": math.pi / 2},
-                                      finger_motion=[{"duration": 0.8, "acceleration": [0.0, -1.0]}]),
+    "contact_break_at_rest": scenario(
+        finger_velocity=[0.0, 0.1],
+        contact={"edge": 0, "s": 0.004, "u": math.pi / 2},
+        finger_motion=[{"duration": 0.8, "acceleration": [0.0, -1.0]}],
+    ),
 }
 
 
@@ -70,7 +79,9 @@ def test_pulling_away_breaks_contact_at_once():
 
 
 def test_resting_contact_without_push_stays_at_rest_then_pushes():
-    d = scenario(finger_motion=[{"duration": 0.3, "acceleration": [0.0, 0.0]}, {"duration": 0.5, "acceleration": [0.0, 0.25]}])
+    d = scenario(
+        finger_motion=[{"duration": 0.3, "acceleration": [0.0, 0.0]}, {"duration": 0.5, "acceleration": [0.0, 0.25]}]
+    )
     tr = ps.simulate(d)
     assert tr.status == 0, tr.message
     still = tr.t <= 0.3

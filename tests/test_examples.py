@@ -3,9 +3,8 @@
 import pathlib
 
 import numpy as np
-import pytest
-
 import pushsense as ps
+import pytest
 from test_contract import run_cli
 
 EXAMPLES = sorted((pathlib.Path(__file__).parent.parent / "examples").glob("*.*"))

@@ -10,6 +10,7 @@ form.  Its own accuracy is ~1e-14 in the measure used here,
 (see `python -m reference.selfcheck friction`).  Demanded of the library:
 1e-9 for polygons, 1e-6 for ellipses.
 """
+
 from __future__ import annotations
 
 import math
@@ -29,8 +30,9 @@ from reference.shapes import make_shape  # noqa: E402
 POLY_TOL = 1e-9
 ELLIPSE_TOL = 1e-6
 
-SETTINGS = settings(max_examples=50, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+SETTINGS = settings(
+    max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much]
+)
 
 
 def _measure(obj, got, ref):
@@ -40,7 +42,7 @@ def _measure(obj, got, ref):
     assert I1.shape == (2,), f"I1 must be a 2-vector, got shape {I1.shape}"
     I2 = float(np.asarray(I2, dtype=float))
     assert np.all(np.isfinite(I1)) and math.isfinite(I2)
-    return (np.linalg.norm(I1 - ref[0]) / sh.area + abs(I2 - ref[1]) / (sh.area * sh.R))
+    return np.linalg.norm(I1 - ref[0]) / sh.area + abs(I2 - ref[1]) / (sh.area * sh.R)
 
 
 def _check(ps, obj, v, omega, tol):
@@ -48,14 +50,17 @@ def _check(ps, obj, v, omega, tol):
     ref = brute_friction_integrals(obj, v, omega)
     got = ps.friction_integrals(obj, v.copy(), float(omega))
     err = _measure(obj, got, ref)
-    assert err <= tol, (f"friction_integrals off by {err:.3e} (> {tol:g}) for {obj}, v={v.tolist()}, "
-                        f"omega={omega!r}: got I1={np.asarray(got[0]).tolist()}, I2={float(got[1])!r}; "
-                        f"reference I1={ref[0].tolist()}, I2={ref[1]!r}")
+    assert err <= tol, (
+        f"friction_integrals off by {err:.3e} (> {tol:g}) for {obj}, v={v.tolist()}, "
+        f"omega={omega!r}: got I1={np.asarray(got[0]).tolist()}, I2={float(got[1])!r}; "
+        f"reference I1={ref[0].tolist()}, I2={ref[1]!r}"
+    )
 
 
 # ---------------------------------------------------------------------------
 # strategies
 # ---------------------------------------------------------------------------
+
 
 @st.composite
 def polygons(draw):
@@ -76,7 +81,7 @@ def polygons(draw):
     c, s = math.cos(rot), math.sin(rot)
     P = P @ np.array([[c, s], [-s, c]])
     off = np.array([draw(st.floats(-0.1, 0.1)), draw(st.floats(-0.1, 0.1))])
-    P = P + off          # any body frame: the library re-expresses about the centroid
+    P = P + off  # any body frame: the library re-expresses about the centroid
     area = 0.5 * np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1])
     assume(area > 1e-3 * size * size)
     return {"type": "polygon", "vertices": P.tolist()}
@@ -146,6 +151,7 @@ def centre_outside(draw, obj):
 # property tests
 # ---------------------------------------------------------------------------
 
+
 @SETTINGS
 @given(data=st.data())
 def test_polygon_random_velocity(ps, data):
@@ -194,8 +200,7 @@ def test_ellipse_rotation_centre_inside_and_outside(ps, data):
 # ---------------------------------------------------------------------------
 
 CONTRACT_POLY = {"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.05, 0.03], [0.01, 0.05]]}
-L_SHAPE = {"type": "polygon", "vertices": [[0, 0], [0.06, 0], [0.06, 0.02], [0.02, 0.02],
-                                           [0.02, 0.05], [0, 0.05]]}
+L_SHAPE = {"type": "polygon", "vertices": [[0, 0], [0.06, 0], [0.06, 0.02], [0.02, 0.02], [0.02, 0.05], [0, 0.05]]}
 POLYS = {"contract": CONTRACT_POLY, "L": L_SHAPE}
 
 
@@ -223,8 +228,9 @@ def test_rotation_centre_at_vertex(ps, name, vertex, om):
     _check(ps, obj, _v_for_centre(c, om), om, POLY_TOL)
 
 
-@pytest.mark.parametrize("obj", [CONTRACT_POLY, L_SHAPE, {"type": "ellipse", "a": 0.04, "b": 0.025}],
-                         ids=["contract", "L", "ellipse"])
+@pytest.mark.parametrize(
+    "obj", [CONTRACT_POLY, L_SHAPE, {"type": "ellipse", "a": 0.04, "b": 0.025}], ids=["contract", "L", "ellipse"]
+)
 @pytest.mark.parametrize("v", [[0.1, 0.0], [-0.03, 0.04], [0.0, -1e-3]])
 def test_pure_translation_eq16(ps, obj, v):
     """omega = 0: I1 = A vhat, I2 = 0 (eq 16)."""
@@ -250,7 +256,7 @@ def test_pure_rotation_analytic(ps):
     assert _measure(sq, ps.friction_integrals(sq, np.zeros(2), 2.0), (np.zeros(2), exact)) <= POLY_TOL
     assert _measure(sq, ps.friction_integrals(sq, np.zeros(2), -2.0), (np.zeros(2), -exact)) <= POLY_TOL
     disk = {"type": "ellipse", "a": 0.03, "b": 0.03}
-    exact = 2 * math.pi * 0.03 ** 3 / 3
+    exact = 2 * math.pi * 0.03**3 / 3
     assert _measure(disk, ps.friction_integrals(disk, np.zeros(2), 1.0), (np.zeros(2), exact)) <= ELLIPSE_TOL
 
 

@@ -6,20 +6,22 @@ import copy
 import math
 
 import numpy as np
+import pushsense as ps
 import pytest
+from conftest import scenario
+from geom import finger_point, object_point, object_rho2, residuals, rot
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-import pushsense as ps
-from conftest import heptagon, scenario
-from geom import finger_point, object_point, object_rho2, residuals, rot
 
 SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def star_polygon(radii, phase):
     n = len(radii)
-    return [[r * math.cos(2 * math.pi * k / n + phase), r * math.sin(2 * math.pi * k / n + phase)] for k, r in enumerate(radii)]
+    return [
+        [r * math.cos(2 * math.pi * k / n + phase), r * math.sin(2 * math.pi * k / n + phase)]
+        for k, r in enumerate(radii)
+    ]
 
 
 @st.composite
@@ -54,8 +56,14 @@ def pushes(draw):
         contact["u"] = draw(st.floats(-math.pi, math.pi))
         push_dir = finger_point(finger, contact["u"])[2]
     acc = 0.3 * push_dir + draw(st.floats(-0.05, 0.05)) * np.array([-push_dir[1], push_dir[0]])
-    d = scenario(finger=finger, object=obj, contact=contact, support_friction=draw(st.sampled_from([0.0, 0.3])),
-                 finger_motion=[{"duration": 0.4, "acceleration": acc.tolist()}], duration=0.4)
+    d = scenario(
+        finger=finger,
+        object=obj,
+        contact=contact,
+        support_friction=draw(st.sampled_from([0.0, 0.3])),
+        finger_motion=[{"duration": 0.4, "acceleration": acc.tolist()}],
+        duration=0.4,
+    )
     if draw(st.booleans()):
         d["finger_velocity"] = (0.05 * push_dir).tolist()
         d["object_velocity"] = {"omega": draw(st.floats(-0.5, 0.5)), "v_t": draw(st.floats(-0.01, 0.01))}
@@ -192,8 +200,11 @@ def test_mirroring_the_scene_mirrors_the_result(d):
 def test_motion_does_not_depend_on_the_mass(pair):
     d = scenario()
     if pair == "ellipse-ellipse":
-        d.update(finger={"type": "ellipse", "a": 0.012, "b": 0.008}, object={"type": "ellipse", "a": 0.035, "b": 0.018},
-                 contact={"s": -1.35, "u": 1.5})
+        d.update(
+            finger={"type": "ellipse", "a": 0.012, "b": 0.008},
+            object={"type": "ellipse", "a": 0.035, "b": 0.018},
+            contact={"s": -1.35, "u": 1.5},
+        )
     light, heavy = copy.deepcopy(d), copy.deepcopy(d)
     light["object"]["mass"], heavy["object"]["mass"] = 0.01, 10.0
     a, b = ps.simulate(light), ps.simulate(heavy)
@@ -228,8 +239,11 @@ def energy_balance(d):
 def test_energy_change_is_work_minus_nonnegative_dissipation(pair):
     d = scenario(duration=0.5, finger_motion=[{"duration": 0.5, "acceleration": [0.0, 0.25]}])
     if pair == "ellipse-ellipse":
-        d.update(finger={"type": "ellipse", "a": 0.012, "b": 0.008}, object={"type": "ellipse", "a": 0.035, "b": 0.018, "mass": 0.1},
-                 contact={"s": -1.35, "u": 1.5})
+        d.update(
+            finger={"type": "ellipse", "a": 0.012, "b": 0.008},
+            object={"type": "ellipse", "a": 0.035, "b": 0.018, "mass": 0.1},
+            contact={"s": -1.35, "u": 1.5},
+        )
     diss0, ke0 = energy_balance(dict(d, support_friction=0.0))
     assert np.abs(diss0).max() < 1e-9 * ke0.max() + 1e-13
     diss, ke = energy_balance(dict(d, support_friction=0.3))

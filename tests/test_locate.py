@@ -12,13 +12,12 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
-from hypothesis import HealthCheck, assume, given, settings
-from hypothesis import strategies as st
-
 import pushsense as ps
+import pytest
 from conftest import scenario
 from geom import finger_point, object_point, polygon_props, rot
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 FAST = settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
@@ -26,6 +25,7 @@ FAST = settings(max_examples=25, deadline=None, derandomize=True, suppress_healt
 # ---------------------------------------------------------------------------
 # Independent geometry
 # ---------------------------------------------------------------------------
+
 
 def true_pose(sc):
     """World pose of the centroid frame for the scenario's initial contact,
@@ -110,6 +110,7 @@ def check_consistent_candidates_reproduce_readings(cands, prob):
 # Generated shapes and pushes
 # ---------------------------------------------------------------------------
 
+
 def convex_polygon(angles, radii):
     pts = np.c_[radii * np.cos(angles), radii * np.sin(angles)]
     # Convex hull (monotone chain), counter-clockwise.
@@ -141,9 +142,16 @@ def well_formed(vs, size):
 
 
 def push(finger, obj, edge, frac_or_s, u0, mag, dev, dur, mu):
-    sc = {"finger": finger, "object": obj, "support_friction": mu, "gravity": 9.81,
-          "contact": {"u": u0, "s": 0.0}, "finger_motion": [{"duration": dur, "acceleration": [0.0, 0.0]}],
-          "duration": dur, "sample_rate": 100}
+    sc = {
+        "finger": finger,
+        "object": obj,
+        "support_friction": mu,
+        "gravity": 9.81,
+        "contact": {"u": u0, "s": 0.0},
+        "finger_motion": [{"duration": dur, "acceleration": [0.0, 0.0]}],
+        "duration": dur,
+        "sample_rate": 100,
+    }
     if obj["type"] == "polygon":
         _, c, _ = polygon_props(obj["vertices"])
         v = np.asarray(obj["vertices"], float) - c
@@ -175,7 +183,11 @@ def test_round_trip_polygon(n, seed, frac, u0, dev, mu, finger):
     vs = convex_polygon(np.sort(rng.uniform(0, 2 * math.pi, n)), size * rng.uniform(0.7, 1.0, n))
     assume(well_formed(vs, size))
     obj = {"type": "polygon", "vertices": vs, "mass": 0.1}
-    fg = {"type": "disk", "radius": 0.01} if finger == "disk" else {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4}
+    fg = (
+        {"type": "disk", "radius": 0.01}
+        if finger == "disk"
+        else {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4}
+    )
     sc = push(fg, obj, int(rng.integers(len(vs))), frac, u0, 0.3, dev, 0.6, mu)
     tr = ps.simulate(sc)
     assume(tr.status == 0)
@@ -223,20 +235,27 @@ def test_round_trip_ellipse(a, ratio, s0, u0, dev, finger):
 # Symmetry, ambiguity, infeasibility
 # ---------------------------------------------------------------------------
 
+
 def hexagon():
     r = [0.03, 0.034, 0.028, 0.036, 0.03, 0.026]
     return [[r[k] * math.cos(2 * math.pi * k / 6 + 0.2), r[k] * math.sin(2 * math.pi * k / 6 + 0.2)] for k in range(6)]
 
 
 def hex_push():
-    return scenario(object={"type": "polygon", "vertices": hexagon(), "mass": 0.1},
-                    contact={"edge": 2, "s": 0.003, "u": math.pi / 2})
+    return scenario(
+        object={"type": "polygon", "vertices": hexagon(), "mass": 0.1},
+        contact={"edge": 2, "s": 0.003, "u": math.pi / 2},
+    )
 
 
 def test_square_edges_are_one_pose_not_an_ambiguity():
     sq = {"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.04, 0.04], [0, 0.04]], "mass": 0.1}
-    sc = scenario(object=sq, contact={"edge": 1, "s": 0.006, "u": 1.2}, duration=0.6,
-                  finger_motion=[{"duration": 0.6, "acceleration": [0.05, 0.3]}])
+    sc = scenario(
+        object=sq,
+        contact={"edge": 1, "s": 0.006, "u": 1.2},
+        duration=0.6,
+        finger_motion=[{"duration": 0.6, "acceleration": [0.05, 0.3]}],
+    )
     prob, _ = exact_problem(sc, 0.6)
     cands = ps.locate(prob)
     assert cands.success and not cands.ambiguous
@@ -270,10 +289,17 @@ def test_infeasible_guesses_are_not_errors():
     # A triangle with a short edge: every guess on edge 0 runs into a vertex.
     sc = {
         "finger": {"type": "ellipse", "a": 0.014237172742352599, "angle": 2.246078299951651, "b": 0.008776970248649443},
-        "object": {"type": "polygon", "mass": 0.1, "vertices": [[-0.01935223987814433, 0.000887460984676703],
-                                                                 [-0.013300589855868896, -0.005568954483645326],
-                                                                 [0.0194936342120842, 0.003580464313603421]]},
-        "support_friction": 0.3, "contact": {"edge": 1, "s": 0.0008842071421050583, "u": 2.240790525228367},
+        "object": {
+            "type": "polygon",
+            "mass": 0.1,
+            "vertices": [
+                [-0.01935223987814433, 0.000887460984676703],
+                [-0.013300589855868896, -0.005568954483645326],
+                [0.0194936342120842, 0.003580464313603421],
+            ],
+        },
+        "support_friction": 0.3,
+        "contact": {"edge": 1, "s": 0.0008842071421050583, "u": 2.240790525228367},
         "finger_motion": [{"acceleration": [-0.0784354724993837, 0.19811021259192504], "duration": 0.6411295658961313}],
     }
     t2 = 0.6411295658961313
@@ -288,8 +314,12 @@ def test_second_contact_and_overlapping_starts_are_infeasible():
     # A small disk in the notch of a U-shaped octagon: starts near the notch
     # walls overlap the finger, others touch it with a wall during the push.
     sc = json.loads(open(os.path.join(os.path.dirname(__file__), "..", "examples", "nonconvex_polygon.json")).read())
-    sc.update(finger={"type": "disk", "radius": 0.005}, contact={"edge": 4, "s": 0.008, "u": -math.pi / 2},
-              finger_motion=[{"duration": 0.6, "acceleration": [0.1, -0.25]}], duration=0.6)
+    sc.update(
+        finger={"type": "disk", "radius": 0.005},
+        contact={"edge": 4, "s": 0.008, "u": -math.pi / 2},
+        finger_motion=[{"duration": 0.6, "acceleration": [0.1, -0.25]}],
+        duration=0.6,
+    )
     prob, _ = exact_problem(sc, 0.6)
     cands = ps.locate(prob)
     inf = cands.stats["infeasible_starts"]
@@ -300,8 +330,12 @@ def test_second_contact_and_overlapping_starts_are_infeasible():
 
 
 def test_a_finger_pulling_away_gives_no_candidates(tmp_path):
-    prob = scenario(object={"type": "polygon", "vertices": hexagon(), "mass": 0.1}, contact={"u": math.pi / 2},
-                    finger_motion=[{"duration": 0.8, "acceleration": [0.0, -0.25]}], readings=[{"t": 0.4, "u": 1.6}])
+    prob = scenario(
+        object={"type": "polygon", "vertices": hexagon(), "mass": 0.1},
+        contact={"u": math.pi / 2},
+        finger_motion=[{"duration": 0.8, "acceleration": [0.0, -0.25]}],
+        readings=[{"t": 0.4, "u": 1.6}],
+    )
     cands = ps.locate(prob)
     assert not cands.success and len(cands) == 0
     assert cands.stats["infeasible_starts"] == {"contact_break": 18}
@@ -337,16 +371,23 @@ def test_a_sensor_stream_is_fitted_whole():
     sensor is tared just before the push: untared, the default 1 K of zero
     drift since calibration (a systematic error of about 0.35 degree) makes
     another edge this push's best fit (see the README's noise section)."""
-    sc = scenario(object={"type": "polygon", "vertices": hexagon(), "mass": 0.1},
-                  contact={"edge": 2, "s": 0.003, "u": 1.2}, duration=0.8,
-                  finger_motion=[{"duration": 0.8, "acceleration": [0.15, 0.25]}])
+    sc = scenario(
+        object={"type": "polygon", "vertices": hexagon(), "mass": 0.1},
+        contact={"edge": 2, "s": 0.003, "u": 1.2},
+        duration=0.8,
+        finger_motion=[{"duration": 0.8, "acceleration": [0.15, 0.25]}],
+    )
     r = ps.sense(sc, seed=2, tare=200)
     assert r.success and r.valid.all()
     keep = r.t > 0  # the reading at t = 0 is contact.u
     prob = copy.deepcopy(sc)
     prob["contact"] = {"u": sc["contact"]["u"]}
-    prob["readings"] = {"t": r.t[keep].tolist(), "u": r.u[keep].tolist(), "valid": r.valid[keep].tolist(),
-                        "noise": math.radians(0.5)}
+    prob["readings"] = {
+        "t": r.t[keep].tolist(),
+        "u": r.u[keep].tolist(),
+        "valid": r.valid[keep].tolist(),
+        "noise": math.radians(0.5),
+    }
     cands = ps.locate(prob)
     assert cands.success and not cands.ambiguous, cands.message
     best = cands[0]
@@ -388,6 +429,7 @@ def test_candidate_scenario_round_trips():
 # The table
 # ---------------------------------------------------------------------------
 
+
 def test_table_locates_like_shooting_and_refuses_another_push(tmp_path):
     prob, _ = exact_problem(hex_push(), 0.8)
     path = tmp_path / "hex.table.json"
@@ -416,6 +458,7 @@ def test_table_locates_like_shooting_and_refuses_another_push(tmp_path):
 # ---------------------------------------------------------------------------
 # Bad problems
 # ---------------------------------------------------------------------------
+
 
 def base_problem():
     prob, _ = exact_problem(hex_push(), 0.8)
@@ -482,6 +525,7 @@ def test_bad_keyword_arguments_and_inputs():
 # ---------------------------------------------------------------------------
 # The commands
 # ---------------------------------------------------------------------------
+
 
 def run_cli(*args):
     return subprocess.run([sys.executable, "-m", "pushsense.cli", *args], capture_output=True, text=True, timeout=120)

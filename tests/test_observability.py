@@ -11,23 +11,32 @@ angle they carry one factor `r` less.
 import math
 
 import numpy as np
+import pushsense as ps
 import pytest
 import sympy as sp
+from conftest import scenario
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
-
-import pushsense as ps
-from conftest import scenario
-from pushsense.observability import (DiskPolygon, FiniteDifferenceJet, edge_geometry, empirical_gramian,
-                                     lie_derivatives, observability_rank, paper_differentials, symbolic_system,
-                                     theorem8_analysis, theorem8_sweep, vector_fields)
+from pushsense.observability import (
+    DiskPolygon,
+    FiniteDifferenceJet,
+    edge_geometry,
+    empirical_gramian,
+    lie_derivatives,
+    observability_rank,
+    paper_differentials,
+    symbolic_system,
+    theorem8_analysis,
+    theorem8_sweep,
+    vector_fields,
+)
 from pushsense.observability import fields as F
 from pushsense.observability.friction_jet import friction_order
+from scipy.integrate import solve_ivp
 
 SETTINGS = settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
-PARAMS = DiskPolygon.from_scenario(scenario())            # support friction 0.3
+PARAMS = DiskPolygon.from_scenario(scenario())  # support friction 0.3
 PARAMS0 = PARAMS.with_(support_friction=0.0)
 GEO = edge_geometry(scenario()["object"], 0)
 r, h, rho, s, omega, v_T, v_FT, v_FN = F.r, F.h, F.rho, F.s, F.omega, F.v_T, F.v_FT, F.v_FN
@@ -36,9 +45,16 @@ STATE6 = ("u", "s", "omega", "v_T", "v_FT", "v_FN")
 
 def states6(draw_s=None):
     s_ = st.floats(GEO["s_min"], GEO["s_max"]) if draw_s is None else draw_s
-    return st.fixed_dictionaries({
-        "u": st.floats(-math.pi, math.pi), "s": s_, "omega": st.floats(-2, 2), "v_T": st.floats(-0.05, 0.05),
-        "v_FT": st.floats(-0.1, 0.1), "v_FN": st.floats(-0.1, 0.1)})
+    return st.fixed_dictionaries(
+        {
+            "u": st.floats(-math.pi, math.pi),
+            "s": s_,
+            "omega": st.floats(-2, 2),
+            "v_T": st.floats(-0.05, 0.05),
+            "v_FT": st.floats(-0.1, 0.1),
+            "v_FN": st.floats(-0.1, 0.1),
+        }
+    )
 
 
 def zero(expr):
@@ -102,7 +118,8 @@ def test_closed_forms_numerically_in_pushsense_angle(state):
     assert rows["L_gN L_f u"][1] == pytest.approx((ss**2 - ro**2) / d**2, rel=1e-12)
     assert rows["L_f L_gN L_f u"][3] == pytest.approx((ss**2 - ro**2) / d**2, rel=1e-12, abs=1e-12)
     lam = observability_rank("frictionless", state, PARAMS, differentials=["L_gN L_f L_gN L_f u"]).rows[
-        "L_gN L_f L_gN L_f u"]
+        "L_gN L_f L_gN L_f u"
+    ]
     expected = (rr + hh) * ((3 * ss**2 - ro**2) / d**3 - 6 * ss**2 * (ss**2 - ro**2) / d**4)
     assert lam[1] == pytest.approx(expected, rel=1e-10, abs=1e-9)
 
@@ -126,8 +143,9 @@ def test_theorem3_at_s_equal_rho_needs_the_alternative_set(sign):
     state = {"u": 0.3, "s": sign * PARAMS.rho, "omega": 0.4, "v_T": 0.01, "v_FT": 0.02, "v_FN": 0.05}
     first = observability_rank("frictionless", state, PARAMS, differentials=paper_differentials("frictionless"))
     alt = observability_rank("frictionless", state, PARAMS, differentials=paper_differentials("frictionless", True))
-    summ = observability_rank("frictionless", state, PARAMS,
-                              differentials=paper_differentials("frictionless", "summary"))
+    summ = observability_rank(
+        "frictionless", state, PARAMS, differentials=paper_differentials("frictionless", "summary")
+    )
     assert first.rank == 5 and alt.rank == 6 and summ.rank == 6
     # the fallback's s entry is r (r+h)/(4 rho^4), here / r (angle coordinates)
     assert alt.matrix[4][1] == pytest.approx((PARAMS.r + PARAMS.h) / (4 * PARAMS.rho**4), rel=1e-12)
@@ -148,8 +166,7 @@ def test_output_u_alone_and_galilean_invariance():
     Support friction breaks the symmetry: rank 6 from u alone."""
     sysm = symbolic_system(friction=False)
     lie = ps.observability.rank.LieDerivatives.of(sysm)
-    words = [(), ("f",), ("f", "f"), ("gN", "f"), ("f", "f", "f"), ("gN", "f", "f"), ("f", "gN", "f"),
-             ("gT", "f", "f")]
+    words = [(), ("f",), ("f", "f"), ("gN", "f"), ("f", "f", "f"), ("gN", "f", "f"), ("f", "gN", "f"), ("gT", "f", "f")]
     for w in words:
         row = lie.differential(w, "u")
         assert zero(row[3] + row[4]) and zero(row[5]), w
@@ -169,8 +186,8 @@ def _compare_with_simulator(system, d, sigma=None):
     tr = ps.simulate(d)
     a_f = np.array(d["finger_motion"][0]["acceleration"])
     vf0 = np.array(d["finger_velocity"])
-    T = lambda u: np.array([-math.sin(u), math.cos(u)])       # noqa: E731
-    N = lambda u: -np.array([math.cos(u), math.sin(u)])        # noqa: E731
+    T = lambda u: np.array([-math.sin(u), math.cos(u)])  # noqa: E731
+    N = lambda u: -np.array([math.cos(u), math.sin(u)])  # noqa: E731
 
     def rhs(t, x):
         if system == "rolling":
@@ -202,16 +219,28 @@ def test_fields_reproduce_the_simulator(mu):
     reproduces pushsense.simulate in each mode, so the fields' conventions,
     and the derived sliding fields, are the simulator's."""
     w = 0.3
-    base = dict(support_friction=mu, contact={"edge": 0, "s": 0.004, "u": math.pi / 2}, finger_velocity=[0.0, 0.05],
-                finger_motion=[{"duration": 0.2, "acceleration": [0.05, 0.25]}], duration=0.2)
+    base = dict(
+        support_friction=mu,
+        contact={"edge": 0, "s": 0.004, "u": math.pi / 2},
+        finger_velocity=[0.0, 0.05],
+        finger_motion=[{"duration": 0.2, "acceleration": [0.05, 0.25]}],
+        duration=0.2,
+    )
     _compare_with_simulator("frictionless", scenario(object_velocity={"omega": w, "v_t": 0.01}, **base))
-    _compare_with_simulator("rolling", scenario(contact_friction=3.0, object_velocity={"omega": w, "v_t": PARAMS.h * w},
-                                                **base))
+    _compare_with_simulator(
+        "rolling", scenario(contact_friction=3.0, object_velocity={"omega": w, "v_t": PARAMS.h * w}, **base)
+    )
     # slip v_T - v_FT - h omega > 0: the force opposes it, sigma = -1; and the other way
-    _compare_with_simulator("sliding", scenario(contact_friction=0.15, object_velocity={"omega": w, "v_t": 0.02},
-                                                sample_rate=2000, **base), sigma=-1)
-    _compare_with_simulator("sliding", scenario(contact_friction=0.15, object_velocity={"omega": w, "v_t": -0.01},
-                                                sample_rate=2000, **base), sigma=1)
+    _compare_with_simulator(
+        "sliding",
+        scenario(contact_friction=0.15, object_velocity={"omega": w, "v_t": 0.02}, sample_rate=2000, **base),
+        sigma=-1,
+    )
+    _compare_with_simulator(
+        "sliding",
+        scenario(contact_friction=0.15, object_velocity={"omega": w, "v_t": -0.01}, sample_rate=2000, **base),
+        sigma=1,
+    )
 
 
 def test_sliding_input_field_is_the_papers():
@@ -234,8 +263,12 @@ def test_sliding_input_field_is_the_papers():
 # -- Theorem 6 (rolling) ---------------------------------------------------------
 
 
-@given(st.floats(-math.pi, math.pi), st.floats(GEO["s_min"], GEO["s_max"]), st.floats(-2, 2),
-       st.sampled_from([PARAMS0, PARAMS]))
+@given(
+    st.floats(-math.pi, math.pi),
+    st.floats(GEO["s_min"], GEO["s_max"]),
+    st.floats(-2, 2),
+    st.sampled_from([PARAMS0, PARAMS]),
+)
 @SETTINGS
 def test_theorem6_rolling_rank_3(u, s_, w, params):
     p = params.with_(finger_velocity=(0.01, 0.05))
@@ -273,12 +306,13 @@ def test_theorem8_determinant_vanishes_only_at_tan_phi_equal_r_plus_h_over_rho()
     rng = np.random.default_rng(1)
     for _ in range(20):
         x = rng.uniform([-0.03, 0.005, 0.005, 0.01, 0.0], [0.03, 0.02, 0.03, 0.03, 3.0])
-        assert alt(*x) == pytest.approx(-lam1(*x) ** 2, rel=1e-9)
+        assert alt(*x) == pytest.approx(-(lam1(*x) ** 2), rel=1e-9)
     # at the root s* = rho + mu_c h of Phi': zero exactly at mu_c = (r + h)/rho
     assert zero(a["det_alternative_at_s_star"] + 4 * (r + h - mu * rho) ** 2 / (rho**2 * (2 * rho + mu * h) ** 6))
     # resultant: r + h + mu_c rho > 0; mu_c h = 2 rho puts the other root on the Painleve point D = 0
-    assert zero(a["resultant"] + 4 * rho**6 * (mu * h - 2 * rho) * (mu * h + 2 * rho) * (r + h - mu * rho)
-                * (r + h + mu * rho))
+    assert zero(
+        a["resultant"] + 4 * rho**6 * (mu * h - 2 * rho) * (mu * h + 2 * rho) * (r + h - mu * rho) * (r + h + mu * rho)
+    )
     d = (rho**2 + s**2 - mu * h * s).subs(s, mu * h - rho).subs(mu, 2 * rho / h)
     assert zero(d)
 
@@ -288,7 +322,7 @@ def test_theorem8_determinant_vanishes_only_at_tan_phi_equal_r_plus_h_over_rho()
 def test_theorem8_sliding_rank_6_at_random_states(state, mu, sg, params):
     p = params.with_(contact_friction=mu, sliding_sign=sg)
     dd = p.rho**2 + state["s"] ** 2 - sg * mu * p.h * state["s"]
-    if dd <= 0.05 * p.rho**2:   # at or past the Painleve point the sliding fields do not exist
+    if dd <= 0.05 * p.rho**2:  # at or past the Painleve point the sliding fields do not exist
         return
     assert observability_rank("sliding", state, p).rank == 6
     if abs(mu - p.theorem8_mu_c) > 1e-3:
@@ -303,8 +337,11 @@ def test_theorem8_rank_drops_there_and_only_there_along_a_sweep():
         at = np.isclose(sw["mu_c"], crit, rtol=1e-12, atol=0)
         assert list(sw["rank"][at]) == [5] and np.all(sw["rank"][~at] == 6)
         assert np.all(np.abs(sw["det_primary"]) < 1e-18)  # the primary set is singular at s* by construction
-        formula = -4 * (PARAMS.r + PARAMS.h - sw["mu_c"] * PARAMS.rho) ** 2 / (
-            PARAMS.rho**2 * (2 * PARAMS.rho + sw["mu_c"] * PARAMS.h) ** 6)
+        formula = (
+            -4
+            * (PARAMS.r + PARAMS.h - sw["mu_c"] * PARAMS.rho) ** 2
+            / (PARAMS.rho**2 * (2 * PARAMS.rho + sw["mu_c"] * PARAMS.h) ** 6)
+        )
         np.testing.assert_allclose(sw["det_alternative"], formula, rtol=1e-8, atol=1e-12 * np.max(np.abs(formula)))
 
 
@@ -391,9 +428,14 @@ def test_friction_derivative_source_is_swappable():
 
 
 def _push(**changes):
-    d = scenario(support_friction=0.0, contact={"edge": 0, "s": 0.004, "u": math.pi / 2},
-                 object_velocity={"omega": 0.3, "v_t": PARAMS.h * 0.3}, finger_velocity=[0.0, 0.05],
-                 finger_motion=[{"duration": 0.5, "acceleration": [0.05, 0.25]}], duration=0.5)
+    d = scenario(
+        support_friction=0.0,
+        contact={"edge": 0, "s": 0.004, "u": math.pi / 2},
+        object_velocity={"omega": 0.3, "v_t": PARAMS.h * 0.3},
+        finger_velocity=[0.0, 0.05],
+        finger_motion=[{"duration": 0.5, "acceleration": [0.05, 0.25]}],
+        duration=0.5,
+    )
     d.update(changes)
     return d
 
@@ -418,10 +460,10 @@ def test_gramian_drops_when_rolling_removes_v_t():
     rolling = empirical_gramian(_push(contact_friction=3.0))
     assert rolling.relative_smallest < 1e-6 * free.relative_smallest
     sv = rolling.singular_values
-    assert sv[2] > 1e-4 * sv[0] and sv[3] < 1e-8 * sv[2]   # three directions stay, one is lost
+    assert sv[2] > 1e-4 * sv[0] and sv[3] < 1e-8 * sv[2]  # three directions stay, one is lost
     d = rolling.weakest_direction * np.array([rolling.scales[c] for c in rolling.coordinates])  # in SI
     assert abs(d[0]) < 1e-3 * abs(d[2]) and abs(d[1]) < 1e-3 * abs(d[3])
-    assert d[3] / d[2] == pytest.approx(-PARAMS.rho**2 / PARAMS.h, rel=0.1)
+    assert d[3] / d[2] == pytest.approx(-(PARAMS.rho**2) / PARAMS.h, rel=0.1)
 
 
 def test_gramian_from_rest_uses_the_pose_only():
@@ -432,9 +474,11 @@ def test_gramian_from_rest_uses_the_pose_only():
 
 
 def test_gramian_for_other_pairs():
-    d = scenario(finger={"type": "ellipse", "a": 0.012, "b": 0.008}, object={"type": "ellipse", "a": 0.03, "b": 0.018,
-                                                                            "mass": 0.1},
-                 contact={"s": -1.2, "u": math.pi / 2})
+    d = scenario(
+        finger={"type": "ellipse", "a": 0.012, "b": 0.008},
+        object={"type": "ellipse", "a": 0.03, "b": 0.018, "mass": 0.1},
+        contact={"s": -1.2, "u": math.pi / 2},
+    )
     g = empirical_gramian(d)
     assert g.scales["s"] == 1.0 and g.smallest > 0
 
@@ -442,35 +486,42 @@ def test_gramian_for_other_pairs():
 # -- bad input ------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("call, field", [
-    (lambda: observability_rank("rolls", {}, PARAMS), "system"),
-    (lambda: observability_rank("rolling", {"u": 0, "s": 0}, PARAMS), "state.omega"),
-    (lambda: observability_rank("rolling", {"u": 0, "s": 0, "omega": float("nan")}, PARAMS), "state.omega"),
-    (lambda: observability_rank("rolling", {"u": 0, "s": 0, "omega": 1, "w": 2}, PARAMS), "state"),
-    (lambda: observability_rank("rolling", [0, 0], PARAMS), "state"),
-    (lambda: observability_rank("rolling", [0, 0, 1], {"r": -1, "h": 0.01, "rho": 0.02}), "params.r"),
-    (lambda: observability_rank("rolling", [0, 0, 1], {"r": 0.01, "h": 0.01, "rho": 0.02, "support_friction": 0.3}),
-     "params.object"),
-    (lambda: observability_rank("rolling", [0, 0, 1], {"r": 0.01, "h": 0.01, "rho": 0.02, "size": 3}), "params"),
-    (lambda: observability_rank("rolling", [0, 0, 1], PARAMS.with_(sliding_sign=0)), "params.sliding_sign"),
-    (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, differentials=["L_q u"]), "differentials"),
-    (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, differentials=["L_f v_FT"]), "differentials"),
-    (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, outputs=["s"]), "outputs"),
-    (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, max_order=-1), "max_order"),
-    (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, fields="printed"), "fields"),
-    (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, coordinates="m"), "coordinates"),
-    (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, rtol=2.0), "rtol"),
-    (lambda: observability_rank("frictionless", [0, 0, 0, 0, 0, 0], PARAMS, outputs=["u"]), "state"),
-    (lambda: DiskPolygon.from_scenario(scenario(finger={"type": "line", "normal": [0, 1]})), "finger.type"),
-    (lambda: DiskPolygon.from_scenario(scenario(), edge=9), "contact.edge"),
-    (lambda: empirical_gramian(_push(), eps=0), "eps"),
-    (lambda: empirical_gramian(_push(), eps="x"), "eps"),
-    (lambda: empirical_gramian(_push(), coordinates=["theta"]), "coordinates"),
-    (lambda: empirical_gramian(_push(), scales={"s": -1}), "scales.s"),
-    (lambda: empirical_gramian(_push(), scales={"x": 1}), "scales"),
-    (lambda: empirical_gramian(_push(contact={"edge": 0, "s": 0.004})), "contact"),
-    (lambda: empirical_gramian(_push(support_friction=-1)), "support_friction"),
-])
+@pytest.mark.parametrize(
+    "call, field",
+    [
+        (lambda: observability_rank("rolls", {}, PARAMS), "system"),
+        (lambda: observability_rank("rolling", {"u": 0, "s": 0}, PARAMS), "state.omega"),
+        (lambda: observability_rank("rolling", {"u": 0, "s": 0, "omega": float("nan")}, PARAMS), "state.omega"),
+        (lambda: observability_rank("rolling", {"u": 0, "s": 0, "omega": 1, "w": 2}, PARAMS), "state"),
+        (lambda: observability_rank("rolling", [0, 0], PARAMS), "state"),
+        (lambda: observability_rank("rolling", [0, 0, 1], {"r": -1, "h": 0.01, "rho": 0.02}), "params.r"),
+        (
+            lambda: observability_rank(
+                "rolling", [0, 0, 1], {"r": 0.01, "h": 0.01, "rho": 0.02, "support_friction": 0.3}
+            ),
+            "params.object",
+        ),
+        (lambda: observability_rank("rolling", [0, 0, 1], {"r": 0.01, "h": 0.01, "rho": 0.02, "size": 3}), "params"),
+        (lambda: observability_rank("rolling", [0, 0, 1], PARAMS.with_(sliding_sign=0)), "params.sliding_sign"),
+        (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, differentials=["L_q u"]), "differentials"),
+        (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, differentials=["L_f v_FT"]), "differentials"),
+        (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, outputs=["s"]), "outputs"),
+        (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, max_order=-1), "max_order"),
+        (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, fields="printed"), "fields"),
+        (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, coordinates="m"), "coordinates"),
+        (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, rtol=2.0), "rtol"),
+        (lambda: observability_rank("frictionless", [0, 0, 0, 0, 0, 0], PARAMS, outputs=["u"]), "state"),
+        (lambda: DiskPolygon.from_scenario(scenario(finger={"type": "line", "normal": [0, 1]})), "finger.type"),
+        (lambda: DiskPolygon.from_scenario(scenario(), edge=9), "contact.edge"),
+        (lambda: empirical_gramian(_push(), eps=0), "eps"),
+        (lambda: empirical_gramian(_push(), eps="x"), "eps"),
+        (lambda: empirical_gramian(_push(), coordinates=["theta"]), "coordinates"),
+        (lambda: empirical_gramian(_push(), scales={"s": -1}), "scales.s"),
+        (lambda: empirical_gramian(_push(), scales={"x": 1}), "scales"),
+        (lambda: empirical_gramian(_push(contact={"edge": 0, "s": 0.004})), "contact"),
+        (lambda: empirical_gramian(_push(support_friction=-1)), "support_friction"),
+    ],
+)
 def test_bad_input_names_the_field(call, field):
     with pytest.raises(ValueError, match=field.replace(".", r"\.").replace("[", r"\[")):
         call()

@@ -7,11 +7,10 @@ import math
 import pathlib
 
 import numpy as np
+import pushsense as ps
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-import pushsense as ps
 from test_contract import run_cli
 
 HEXAGON = [[0.03, 0.0], [0.02, 0.025], [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]]
@@ -19,17 +18,31 @@ EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples" / "observe"
 TIGHT = {"method": "dopri5", "rtol": 1e-12, "atol": 1e-14}
 
 
-def push(vertices=HEXAGON, edge=3, s=-0.004, u=1.5, omega=0.3, v_t=0.004, mu_c=0.0, a=0.025, duration=0.8, rate=100,
-         integrator=None):
+def push(
+    vertices=HEXAGON,
+    edge=3,
+    s=-0.004,
+    u=1.5,
+    omega=0.3,
+    v_t=0.004,
+    mu_c=0.0,
+    a=0.025,
+    duration=0.8,
+    rate=100,
+    integrator=None,
+):
     sc = {
         "finger": {"type": "disk", "radius": 0.01},
         "object": {"type": "polygon", "vertices": vertices, "mass": 0.2},
-        "support_friction": 0.3, "contact_friction": mu_c, "gravity": 9.81,
+        "support_friction": 0.3,
+        "contact_friction": mu_c,
+        "gravity": 9.81,
         "contact": {"edge": edge, "s": s, "u": u},
         "object_velocity": {"omega": omega, "v_t": v_t},
         "finger_velocity": [0.0, 0.05],
         "finger_motion": [{"duration": duration, "acceleration": [0.0, a]}],
-        "duration": duration, "sample_rate": rate,
+        "duration": duration,
+        "sample_rate": rate,
     }
     if integrator:
         sc["integrator"] = integrator
@@ -37,7 +50,9 @@ def push(vertices=HEXAGON, edge=3, s=-0.004, u=1.5, omega=0.3, v_t=0.004, mu_c=0
 
 
 def problem_of(sc, tr, edge=None, **extra):
-    p = {k: v for k, v in sc.items() if k not in ("contact", "object_velocity", "sample_rate", "duration", "integrator")}
+    p = {
+        k: v for k, v in sc.items() if k not in ("contact", "object_velocity", "sample_rate", "duration", "integrator")
+    }
     p["readings"] = {"t": tr.t.tolist(), "u": tr.u.tolist()}
     if edge is not None:
         p["contact"] = {"edge": edge}
@@ -81,12 +96,22 @@ def test_zero_gain_copy_reproduces_the_simulator(model):
 
 def star(radii, phase):
     n = len(radii)
-    return [[r * math.cos(2 * math.pi * k / n + phase), r * math.sin(2 * math.pi * k / n + phase)] for k, r in enumerate(radii)]
+    return [
+        [r * math.cos(2 * math.pi * k / n + phase), r * math.sin(2 * math.pi * k / n + phase)]
+        for k, r in enumerate(radii)
+    ]
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(n=st.integers(5, 8), spread=st.floats(0.0, 0.004), phase=st.floats(0, 6.28), frac=st.floats(0.35, 0.65),
-       ds=st.floats(-0.004, 0.004), dw=st.floats(-0.3, 0.3), model=st.sampled_from(["frictionless", "rolling"]))
+@given(
+    n=st.integers(5, 8),
+    spread=st.floats(0.0, 0.004),
+    phase=st.floats(0, 6.28),
+    frac=st.floats(0.35, 0.65),
+    ds=st.floats(-0.004, 0.004),
+    dw=st.floats(-0.3, 0.3),
+    model=st.sampled_from(["frictionless", "rolling"]),
+)
 def test_converges_from_a_perturbed_estimate(n, spread, phase, frac, ds, dw, model):
     radii = [0.03 + spread * math.sin(3.1 * k + 1) for k in range(n)]
     verts = star(radii, phase)
@@ -99,8 +124,16 @@ def test_converges_from_a_perturbed_estimate(n, spread, phase, frac, ds, dw, mod
     t = (b - a) / np.linalg.norm(b - a)
     lo, hi = a @ t, b @ t
     s0 = lo + frac * (hi - lo)
-    sc = push(vertices=verts, edge=edge, s=float(s0), u=math.pi / 2, omega=0.2, v_t=0.0,
-              mu_c=0.0 if model == "frictionless" else 5.0, duration=1.0)
+    sc = push(
+        vertices=verts,
+        edge=edge,
+        s=float(s0),
+        u=math.pi / 2,
+        omega=0.2,
+        v_t=0.0,
+        mu_c=0.0 if model == "frictionless" else 5.0,
+        duration=1.0,
+    )
     if model == "rolling":
         sc["object_velocity"]["v_t"] = rolling_v_t(sc)
     tr = ps.simulate(sc)
@@ -167,11 +200,15 @@ def test_sensor_stream_with_stated_noise():
     q = copy.deepcopy(p)
     q["readings"].update(u=u.tolist(), valid=bad.tolist())
     kept = copy.deepcopy(p)
-    kept["readings"] = {"t": np.delete(r.t, range(100, 400)).tolist(), "u": np.delete(r.u, range(100, 400)).tolist(),
-                        "noise": noise}
+    kept["readings"] = {
+        "t": np.delete(r.t, range(100, 400)).tolist(),
+        "u": np.delete(r.u, range(100, 400)).tolist(),
+        "noise": noise,
+    }
     np.testing.assert_array_equal(ps.observe(q).s, ps.observe(kept).s)
     # The stated noise sets the defaults; explicit options win.
     from pushsense.observe import _options
+
     o = _options(p, {})
     assert o["zeta"] == 3.0 and o["track_tol"] == pytest.approx(4 * noise)
     o = _options({**p, "observer": {"zeta": 10.0, "track_tol": 1e-3}}, {})
@@ -191,8 +228,16 @@ def test_singular_jacobian_gives_no_nan():
 
 def test_command_writes_estimates_and_plot(tmp_path):
     out, png = tmp_path / "o.json", tmp_path / "o.png"
-    res = run_cli("observe", str(EXAMPLES / "hexagon_rolling_known_edge.json"), "-o", str(out), "--plot", str(png),
-                  "--truth", str(EXAMPLES / "hexagon_rolling_known_edge_truth.json"))
+    res = run_cli(
+        "observe",
+        str(EXAMPLES / "hexagon_rolling_known_edge.json"),
+        "-o",
+        str(out),
+        "--plot",
+        str(png),
+        "--truth",
+        str(EXAMPLES / "hexagon_rolling_known_edge_truth.json"),
+    )
     assert res.returncode == 0, res.stderr
     import json
 
@@ -225,9 +270,14 @@ BAD = [
 
 @pytest.mark.parametrize("change, field", BAD, ids=[f for _, f in BAD])
 def test_bad_problems_name_the_field(change, field):
-    p = {"finger": {"type": "disk", "radius": 0.01}, "object": {"type": "polygon", "vertices": HEXAGON},
-         "finger_velocity": [0, 0.05], "finger_motion": [{"duration": 1.0, "acceleration": [0, 0]}],
-         "readings": {"t": [0.0, 0.01, 0.02], "u": [1.5, 1.5, 1.5]}, "contact": {"edge": 3}}
+    p = {
+        "finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "vertices": HEXAGON},
+        "finger_velocity": [0, 0.05],
+        "finger_motion": [{"duration": 1.0, "acceleration": [0, 0]}],
+        "readings": {"t": [0.0, 0.01, 0.02], "u": [1.5, 1.5, 1.5]},
+        "contact": {"edge": 3},
+    }
     change(p)
     with pytest.raises(ValueError, match=field.replace(".", r"\.")):
         ps.observe(p)

@@ -12,6 +12,7 @@ every scenario the contact stays on its edge and does not break within the
 0.8 s push (test_reference_scenarios_are_valid checks that with the
 reference).  Demanded: max |du|, |ds|, |dtheta| < 1e-7 at the 81 samples.
 """
+
 from __future__ import annotations
 
 import copy
@@ -28,19 +29,19 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from reference.scenarios import PAIRS, contact_report, scenario  # noqa: E402
 from reference.simulator import reference_simulate  # noqa: E402
 
-ANGLE_TOL = 1e-7      # u (angles), theta, ellipse s
-LENGTH_TOL = 1e-7     # polygon s and line-finger u are lengths in metres (a few cm)
+ANGLE_TOL = 1e-7  # u (angles), theta, ellipse s
+LENGTH_TOL = 1e-7  # polygon s and line-finger u are lengths in metres (a few cm)
 
 CASES = [(pair, mu, moving) for pair in PAIRS for mu in (0.0, 0.3) for moving in (False, True)]
 IDS = [f"{p}-mu{mu}-{'moving' if mv else 'rest'}" for p, mu, mv in CASES]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _reference(pair, mu, moving):
     return reference_simulate(scenario(pair, mu, moving))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _library(ps, pair, mu, moving):
     return ps.simulate(copy.deepcopy(scenario(pair, mu, moving)))
 
@@ -98,7 +99,7 @@ def test_contact_coordinates_match_reference(ps, pair, mu, moving):
         utol = ANGLE_TOL
         assert np.all(u > -math.pi - 1e-12) and np.all(u <= math.pi + 1e-12), "u outside (-pi, pi]"
     if sc["object"]["type"] == "ellipse":
-        ds = _angle_diff(s, ref["s"])          # parametric angle, any branch
+        ds = _angle_diff(s, ref["s"])  # parametric angle, any branch
         stol = ANGLE_TOL
     else:
         ds = np.abs(s - ref["s"])

@@ -6,7 +6,6 @@ import json
 import math
 
 import pytest
-
 from pushsense import _core
 from pushsense import reproduce_noise as rn
 from pushsense.reproduce_gho import PAPER_TABLE1, run_row, summarize
@@ -29,16 +28,25 @@ def strip_times(res):
 
 
 def test_levels_grid_is_the_noise_sweep_then_the_bias_sweep():
-    assert rn.levels() == [(0.0, 0.0), (0.1, 0.0), (0.25, 0.0), (0.5, 0.0), (1.0, 0.0),
-                           (0.5, 0.25), (0.5, 0.5), (0.5, 1.0)]
+    assert rn.levels() == [
+        (0.0, 0.0),
+        (0.1, 0.0),
+        (0.25, 0.0),
+        (0.5, 0.0),
+        (1.0, 0.0),
+        (0.5, 0.25),
+        (0.5, 0.5),
+        (0.5, 1.0),
+    ]
     # bias 0 in the bias sweep is the noise sweep's sigma 0.5 point, not a repeat.
     assert rn.levels((0.5,), (0.0, 1.0)) == [(0.5, 0.0), (0.5, 1.0)]
 
 
 def test_gho_study_structure_and_counts():
     rows = ["frictionless-0", "rolling-0.025"]
-    res = rn.noise_study(tests=2, observers=("gho",), noises_deg=(0.0, 0.5), biases_deg=(1.0,), gho_rows=rows,
-                         progress=False)
+    res = rn.noise_study(
+        tests=2, observers=("gho",), noises_deg=(0.0, 0.5), biases_deg=(1.0,), gho_rows=rows, progress=False
+    )
     assert set(res["observers"]) == {"gho"}
     assert res["settings"]["levels_deg"] == [[0.0, 0.0], [0.5, 0.0], [0.5, 1.0]]
     assert {"platform", "cpu_count"} <= set(res["machine"]) and res["wall_s"] > 0
@@ -64,16 +72,24 @@ def test_gho_study_structure_and_counts():
 
 
 def test_same_seed_same_numbers():
-    kw = dict(tests=2, seed=3, observers=("gho",), noises_deg=(0.5,), biases_deg=(0.5,), gho_rows=["rolling-0"],
-              progress=False)
+    kw = dict(
+        tests=2,
+        seed=3,
+        observers=("gho",),
+        noises_deg=(0.5,),
+        biases_deg=(0.5,),
+        gho_rows=["rolling-0"],
+        progress=False,
+    )
     assert strip_times(rn.noise_study(**kw)) == strip_times(rn.noise_study(**kw))
 
 
 def test_exact_readings_at_100_hz_are_reproduce_gho_table1():
     # Noise 0 at the paper's 100 Hz: the same tests and outcomes as Table 1.
     tests, seed = 3, 2
-    res = rn.noise_study(tests=tests, seed=seed, rate=100.0, observers=("gho",), noises_deg=(0.0,), biases_deg=(),
-                         progress=False)
+    res = rn.noise_study(
+        tests=tests, seed=seed, rate=100.0, observers=("gho",), noises_deg=(0.0,), biases_deg=(), progress=False
+    )
     (lv,) = res["observers"]["gho"]["levels"]
     for k, row in enumerate(PAPER_TABLE1):
         model, a_f = row[0], row[1]
@@ -85,8 +101,14 @@ def test_exact_readings_at_100_hz_are_reproduce_gho_table1():
 
 @needs_locate_rate
 def test_locate_study_structure_and_counts():
-    res = rn.noise_study(tests=2, observers=("locate",), noises_deg=(0.5,), biases_deg=(),
-                         locate_rows=["line-ellipse", "ellipse-ellipse"], progress=False)
+    res = rn.noise_study(
+        tests=2,
+        observers=("locate",),
+        noises_deg=(0.5,),
+        biases_deg=(),
+        locate_rows=["line-ellipse", "ellipse-ellipse"],
+        progress=False,
+    )
     o = res["observers"]["locate"]
     assert [r["key"] for r in o["rows"]] == ["ellipse-ellipse", "line-ellipse"]  # the table's order
     (lv,) = o["levels"]
@@ -98,8 +120,15 @@ def test_locate_study_structure_and_counts():
 
 
 def test_targets_not_judged_away_from_2000_hz():
-    res = rn.noise_study(tests=1, rate=100.0, observers=("gho",), noises_deg=(0.5,), biases_deg=(),
-                         gho_rows=["rolling-0"], progress=False)
+    res = rn.noise_study(
+        tests=1,
+        rate=100.0,
+        observers=("gho",),
+        noises_deg=(0.5,),
+        biases_deg=(),
+        gho_rows=["rolling-0"],
+        progress=False,
+    )
     t = {t["observer"]: t for t in res["targets"]}["gho"]
     assert t["met"] is None and "100 Hz" in t["note"] and t["ratio"] is not None
     assert "not evaluated" in rn.format_noise(res)
@@ -107,8 +136,26 @@ def test_targets_not_judged_away_from_2000_hz():
 
 def test_cli_writes_json_and_plot(tmp_path):
     out, png = tmp_path / "noise.json", tmp_path / "noise.png"
-    r = run_cli("reproduce", "noise", "--tests", "1", "--observers", "gho", "--gho-rows", "rolling-0",
-                "--noises", "0", "0.5", "--biases", "1", "--quiet", "-o", str(out), "--plot", str(png))
+    r = run_cli(
+        "reproduce",
+        "noise",
+        "--tests",
+        "1",
+        "--observers",
+        "gho",
+        "--gho-rows",
+        "rolling-0",
+        "--noises",
+        "0",
+        "0.5",
+        "--biases",
+        "1",
+        "--quiet",
+        "-o",
+        str(out),
+        "--plot",
+        str(png),
+    )
     assert r.returncode == 0, r.stderr
     assert "target" in r.stdout
     d = json.loads(out.read_text())
@@ -122,27 +169,30 @@ def test_cli_bad_argument_exits_2():
     assert r.returncode == 2 and "tests" in r.stderr
 
 
-@pytest.mark.parametrize("kw, field", [
-    (dict(tests=0), "tests"),
-    (dict(tests=True), "tests"),
-    (dict(tests=2.0), "tests"),
-    (dict(seed=-1), "seed"),
-    (dict(seed=2**40), "seed"),
-    (dict(rate=0.0), "rate"),
-    (dict(rate=float("nan")), "rate"),
-    (dict(rate=float("inf")), "rate"),
-    (dict(observers=("gho", "kalman")), "observers"),
-    (dict(observers=()), "observers"),
-    (dict(observers=("gho", "gho")), "observers"),
-    (dict(noises_deg=(0.0, -0.1)), "noises_deg"),
-    (dict(noises_deg=(float("nan"),)), "noises_deg"),
-    (dict(noises_deg=0.5), "noises_deg"),
-    (dict(biases_deg=(float("inf"),)), "biases_deg"),
-    (dict(noises_deg=(), biases_deg=()), "noises_deg"),
-    (dict(bias_noise_deg=-1.0), "bias_noise_deg"),
-    (dict(gho_rows=("rolling-9",)), "gho_rows"),
-    (dict(locate_rows=("disk-disk",)), "locate_rows"),
-])
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        (dict(tests=0), "tests"),
+        (dict(tests=True), "tests"),
+        (dict(tests=2.0), "tests"),
+        (dict(seed=-1), "seed"),
+        (dict(seed=2**40), "seed"),
+        (dict(rate=0.0), "rate"),
+        (dict(rate=float("nan")), "rate"),
+        (dict(rate=float("inf")), "rate"),
+        (dict(observers=("gho", "kalman")), "observers"),
+        (dict(observers=()), "observers"),
+        (dict(observers=("gho", "gho")), "observers"),
+        (dict(noises_deg=(0.0, -0.1)), "noises_deg"),
+        (dict(noises_deg=(float("nan"),)), "noises_deg"),
+        (dict(noises_deg=0.5), "noises_deg"),
+        (dict(biases_deg=(float("inf"),)), "biases_deg"),
+        (dict(noises_deg=(), biases_deg=()), "noises_deg"),
+        (dict(bias_noise_deg=-1.0), "bias_noise_deg"),
+        (dict(gho_rows=("rolling-9",)), "gho_rows"),
+        (dict(locate_rows=("disk-disk",)), "locate_rows"),
+    ],
+)
 def test_bad_arguments_name_the_field(kw, field):
     with pytest.raises(ValueError, match=field):
         rn.noise_study(progress=False, **kw)

@@ -10,10 +10,9 @@ import math
 
 import numpy as np
 import pytest
+from conftest import heptagon, scenario
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from conftest import heptagon, scenario
 from pushsense.sensor import SensorParams
 
 DEG = math.pi / 180.0
@@ -28,8 +27,10 @@ def sensor(ps):
 
 def push(**changes):
     """The base push with a heptagon: a disk finger (r = 1 cm) from rest, 0.8 s."""
-    d = {"object": {"type": "polygon", "vertices": heptagon(), "mass": 0.1},
-         "contact": {"edge": 0, "s": 0.004, "u": math.pi / 2}}
+    d = {
+        "object": {"type": "polygon", "vertices": heptagon(), "mass": 0.1},
+        "contact": {"edge": 0, "s": 0.004, "u": math.pi / 2},
+    }
     d.update(changes)
     return scenario(**d)
 
@@ -37,9 +38,12 @@ def push(**changes):
 def synthetic(t, u, normal, tangential=None, finger=None):
     """A trajectory as a dict of arrays (what `sense` accepts besides a Trajectory)."""
     n = len(t)
-    d = {"t": np.asarray(t, float), "u": np.broadcast_to(u, n).astype(float),
-         "normal_force": np.broadcast_to(normal, n).astype(float),
-         "tangential_force": np.zeros(n) if tangential is None else np.broadcast_to(tangential, n).astype(float)}
+    d = {
+        "t": np.asarray(t, float),
+        "u": np.broadcast_to(u, n).astype(float),
+        "normal_force": np.broadcast_to(normal, n).astype(float),
+        "tangential_force": np.zeros(n) if tangential is None else np.broadcast_to(tangential, n).astype(float),
+    }
     if finger is not None:
         d["finger_x"], d["finger_y"] = finger
     return d
@@ -100,9 +104,11 @@ def test_ideal_sensor_on_a_given_trajectory_and_an_ellipse_finger(ps, sensor):
     assert len(r) == 1601 and np.max(np.abs(r.error)) < 1e-9
     np.testing.assert_allclose(r.u_true[::20], tr.u, atol=1e-12)  # the trajectory's own samples
     # An ellipse finger: the force is along the normal, which is not the polar angle.
-    ell = scenario(finger={"type": "ellipse", "a": 0.015, "b": 0.008, "angle": 0.3},
-                   object={"type": "polygon", "vertices": heptagon(), "mass": 0.1},
-                   contact={"edge": 0, "s": 0.004, "u": 1.2})
+    ell = scenario(
+        finger={"type": "ellipse", "a": 0.015, "b": 0.008, "angle": 0.3},
+        object={"type": "polygon", "vertices": heptagon(), "mass": 0.1},
+        contact={"edge": 0, "s": 0.004, "u": 1.2},
+    )
     r = sensor.sense(ell, ideal)
     tr = ps.simulate(scenario(**{**ell, "sample_rate": 2000}))
     assert len(r) == len(tr) and np.max(np.abs(wrapped(r.u - tr.u))) < 1e-9
@@ -191,15 +197,36 @@ def _fem_first_mode(p, elements=40):
     ei = p.beam_youngs_modulus * math.pi * p.beam_diameter**4 / 64
     rho_a = p.beam_density * math.pi * p.beam_diameter**2 / 4
     l = length
-    ke = ei / l**3 * np.array([[12, 6 * l, -12, 6 * l], [6 * l, 4 * l * l, -6 * l, 2 * l * l],
-                               [-12, -6 * l, 12, -6 * l], [6 * l, 2 * l * l, -6 * l, 4 * l * l]])
-    me = rho_a * l / 420 * np.array([[156, 22 * l, 54, -13 * l], [22 * l, 4 * l * l, 13 * l, -3 * l * l],
-                                     [54, 13 * l, 156, -22 * l], [-13 * l, -3 * l * l, -22 * l, 4 * l * l]])
+    ke = (
+        ei
+        / l**3
+        * np.array(
+            [
+                [12, 6 * l, -12, 6 * l],
+                [6 * l, 4 * l * l, -6 * l, 2 * l * l],
+                [-12, -6 * l, 12, -6 * l],
+                [6 * l, 2 * l * l, -6 * l, 4 * l * l],
+            ]
+        )
+    )
+    me = (
+        rho_a
+        * l
+        / 420
+        * np.array(
+            [
+                [156, 22 * l, 54, -13 * l],
+                [22 * l, 4 * l * l, 13 * l, -3 * l * l],
+                [54, 13 * l, 156, -22 * l],
+                [-13 * l, -3 * l * l, -22 * l, 4 * l * l],
+            ]
+        )
+    )
     k = np.zeros((2 * elements + 2,) * 2)
     m = np.zeros_like(k)
     for e in range(elements):
-        k[2 * e:2 * e + 4, 2 * e:2 * e + 4] += ke
-        m[2 * e:2 * e + 4, 2 * e:2 * e + 4] += me
+        k[2 * e : 2 * e + 4, 2 * e : 2 * e + 4] += ke
+        m[2 * e : 2 * e + 4, 2 * e : 2 * e + 4] += me
     r = p.disk_diameter / 2
     md = p.disk_density * math.pi * r * r * p.disk_thickness
     m[-2, -2] += md
@@ -254,8 +281,10 @@ def test_acceleration_bias_is_m_times_a(sensor):
     # Independently: the disk plus half the beam below the gauges (its
     # centroid is half-way to the disk), as a tip load.
     d = p.beam_length - p.gauge_distance
-    m_eff = p.disk_density * math.pi * (p.disk_diameter / 2) ** 2 * p.disk_thickness \
+    m_eff = (
+        p.disk_density * math.pi * (p.disk_diameter / 2) ** 2 * p.disk_thickness
         + 0.5 * p.beam_density * math.pi * p.beam_diameter**2 / 4 * d
+    )
     assert sensor.effective_mass(p) == pytest.approx(m_eff, rel=1e-12)
     a = np.array([0.3, -0.2])
     t = np.linspace(0, 0.5, 51)
@@ -266,8 +295,9 @@ def test_acceleration_bias_is_m_times_a(sensor):
     assert not r.valid.any()  # a few mN: below the contact threshold
     assert np.all(np.isfinite(r.u))
     # In a push, from the scenario's finger motion: reading - truth = -m a exactly.
-    sc = push(finger_motion=[{"duration": 0.4, "acceleration": [0.2, 0.25]},
-                             {"duration": 0.4, "acceleration": [-0.3, 0.0]}])
+    sc = push(
+        finger_motion=[{"duration": 0.4, "acceleration": [0.2, 0.25]}, {"duration": 0.4, "acceleration": [-0.3, 0.0]}]
+    )
     r = sensor.sense(sc, p)
     acc = np.where((r.t < 0.4)[:, None], [0.2, 0.25], [-0.3, 0.0]) * (r.t < 0.8)[:, None]  # none after the motion
     np.testing.assert_allclose(r.force - r.force_true, -m_eff * acc, atol=1e-12)
@@ -343,14 +373,35 @@ def test_friction_correction_rejects_what_it_cannot_use(sensor):
 # --- parameters ---------------------------------------------------------------------
 
 BAD = [
-    ("beam_diameter", -0.004), ("beam_length", 0.0), ("beam_youngs_modulus", float("nan")),
-    ("beam_damping_ratio", 0.0), ("disk_density", -1.0), ("gauge_factor", 0), ("gauge_resistance", float("inf")),
-    ("excitation_voltage", -5), ("amplifier_gain", 0), ("amplifier_noise_density", -1e-9), ("adc_bits", 0),
-    ("adc_bits", 40), ("adc_bits", 12.5), ("adc_range", 0), ("sample_rate", 0), ("sample_rate", 1e9),
-    ("gauge_distance", 0.5), ("axis_misalignment", [1.0, 0.0]), ("crosstalk", [0.5, 0.0]),
-    ("gauge_factor_error", [0.1, 0.2, 0.3]), ("bridge_offset", "zero"), ("thermal_noise", "yes"),
-    ("quantize", 1), ("force_threshold", -0.1), ("temperature", 0), ("temperature_change", float("nan")),
-    ("zero_drift", [float("inf"), 0]), ("bench_angle_error", -1.0), ("beam_lenght", 0.1),
+    ("beam_diameter", -0.004),
+    ("beam_length", 0.0),
+    ("beam_youngs_modulus", float("nan")),
+    ("beam_damping_ratio", 0.0),
+    ("disk_density", -1.0),
+    ("gauge_factor", 0),
+    ("gauge_resistance", float("inf")),
+    ("excitation_voltage", -5),
+    ("amplifier_gain", 0),
+    ("amplifier_noise_density", -1e-9),
+    ("adc_bits", 0),
+    ("adc_bits", 40),
+    ("adc_bits", 12.5),
+    ("adc_range", 0),
+    ("sample_rate", 0),
+    ("sample_rate", 1e9),
+    ("gauge_distance", 0.5),
+    ("axis_misalignment", [1.0, 0.0]),
+    ("crosstalk", [0.5, 0.0]),
+    ("gauge_factor_error", [0.1, 0.2, 0.3]),
+    ("bridge_offset", "zero"),
+    ("thermal_noise", "yes"),
+    ("quantize", 1),
+    ("force_threshold", -0.1),
+    ("temperature", 0),
+    ("temperature_change", float("nan")),
+    ("zero_drift", [float("inf"), 0]),
+    ("bench_angle_error", -1.0),
+    ("beam_lenght", 0.1),
 ]
 
 
@@ -372,9 +423,17 @@ def test_bad_parameters_name_the_field(sensor, name, value, tmp_path):
 FIELDS = [f.name for f in dataclasses.fields(SensorParams)]
 
 
-@given(name=st.sampled_from(FIELDS),
-       value=st.one_of(st.none(), st.booleans(), st.text(max_size=3), st.integers(-10**6, 10**6),
-                       st.floats(allow_nan=True, allow_infinity=True), st.lists(st.floats(), max_size=3)))
+@given(
+    name=st.sampled_from(FIELDS),
+    value=st.one_of(
+        st.none(),
+        st.booleans(),
+        st.text(max_size=3),
+        st.integers(-(10**6), 10**6),
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.lists(st.floats(), max_size=3),
+    ),
+)
 @settings(max_examples=200, deadline=None)
 def test_any_parameter_value_is_accepted_or_named(name, value):
     import pushsense.sensor as sensor
@@ -385,9 +444,13 @@ def test_any_parameter_value_is_accepted_or_named(name, value):
         assert name in str(e) and str(e).startswith("sensor.")
 
 
-@given(geometry=st.tuples(st.floats(1e-4, 1.0), st.floats(1e-4, 0.1), st.floats(1e6, 1e13)),
-       electronics=st.tuples(st.floats(1e-3, 1e3), st.floats(1e-2, 1e7), st.floats(0.0, 1e-3), st.floats(1e-3, 1e4)),
-       damping=st.floats(1e-4, 10.0), rate=st.floats(10.0, 1e5), seed=st.integers(0, 2**32 - 1))
+@given(
+    geometry=st.tuples(st.floats(1e-4, 1.0), st.floats(1e-4, 0.1), st.floats(1e6, 1e13)),
+    electronics=st.tuples(st.floats(1e-3, 1e3), st.floats(1e-2, 1e7), st.floats(0.0, 1e-3), st.floats(1e-3, 1e4)),
+    damping=st.floats(1e-4, 10.0),
+    rate=st.floats(10.0, 1e5),
+    seed=st.integers(0, 2**32 - 1),
+)
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_any_valid_parameters_read_finite_or_refuse_loudly(geometry, electronics, damping, rate, seed):
     import pushsense.sensor as sensor
@@ -395,13 +458,22 @@ def test_any_valid_parameters_read_finite_or_refuse_loudly(geometry, electronics
     length, diameter, modulus = geometry
     excitation, gain, noise, adc_range = electronics
     try:
-        p = sensor.SensorParams(beam_length=length, beam_diameter=diameter, beam_youngs_modulus=modulus,
-                                gauge_distance=0.1 * length, excitation_voltage=excitation, amplifier_gain=gain,
-                                amplifier_noise_density=noise, adc_range=adc_range, beam_damping_ratio=damping,
-                                sample_rate=rate)
+        p = sensor.SensorParams(
+            beam_length=length,
+            beam_diameter=diameter,
+            beam_youngs_modulus=modulus,
+            gauge_distance=0.1 * length,
+            excitation_voltage=excitation,
+            amplifier_gain=gain,
+            amplifier_noise_density=noise,
+            adc_range=adc_range,
+            beam_damping_ratio=damping,
+            sample_rate=rate,
+        )
         t = np.linspace(0, 0.05, 40)
-        r = sensor.sense(synthetic(t, np.linspace(0, 1, 40), 0.3, 0.01, (0 * t, 0.1 * t**2)), p, seed=seed,
-                         calibration="nominal")
+        r = sensor.sense(
+            synthetic(t, np.linspace(0, 1, 40), 0.3, 0.01, (0 * t, 0.1 * t**2)), p, seed=seed, calibration="nominal"
+        )
     except ValueError as e:
         assert str(e).startswith("sensor")
         return
@@ -420,9 +492,13 @@ def test_parameters_from_json_toml_and_the_scenario(sensor, tmp_path):
     with pytest.raises(ValueError, match="sensor: unknown error source"):
         sensor.SensorParams().without("gremlins")
     with pytest.raises(ValueError, match="finger.type"):
-        sensor.sense(scenario(finger={"type": "line", "normal": [0, 1]},
-                              object={"type": "ellipse", "a": 0.03, "b": 0.02, "mass": 0.1},
-                              contact={"s": -math.pi / 2, "u": 0.0}))
+        sensor.sense(
+            scenario(
+                finger={"type": "line", "normal": [0, 1]},
+                object={"type": "ellipse", "a": 0.03, "b": 0.02, "mass": 0.1},
+                contact={"s": -math.pi / 2, "u": 0.0},
+            )
+        )
 
 
 # --- readings ------------------------------------------------------------------------
@@ -477,7 +553,7 @@ def test_invalid_below_the_force_threshold_holds_the_last_valid_reading(sensor):
     assert r.valid[:50].all() and not r.valid[55:145].any() and r.valid[155:].all()
     gap = ~r.valid
     first_gap = int(np.argmax(gap))
-    assert np.all(r.u[first_gap:first_gap + 90] == r.u[first_gap - 1])
+    assert np.all(r.u[first_gap : first_gap + 90] == r.u[first_gap - 1])
     assert np.all(np.isfinite(r.u))
 
 

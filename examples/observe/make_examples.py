@@ -39,11 +39,23 @@ base = {
     "duration": 1.5,
     "sample_rate": 100,
 }
-write("hexagon_unknown_edge", base, description="A disk (1 cm) at 5 cm/s, accelerating at 2.5 cm/s^2, pushes a hexagon "
-      "with frictionless contact; 100 Hz readings for 1.5 s; the contact edge (3) is not given.")
+write(
+    "hexagon_unknown_edge",
+    base,
+    description="A disk (1 cm) at 5 cm/s, accelerating at 2.5 cm/s^2, pushes a hexagon "
+    "with frictionless contact; 100 Hz readings for 1.5 s; the contact edge (3) is not given.",
+)
 # Rolling: from rest (a start from rest has no slip), finger friction 1.
 rolling = {k: v for k, v in base.items() if k != "object_velocity"}
-rolling.update(contact_friction=1.0, finger_velocity=[0.0, 0.0],
-               finger_motion=[{"duration": 0.9, "acceleration": [0.0, 0.25]}], duration=0.9)
-write("hexagon_rolling_known_edge", rolling, known_edge=True,
-      description="The hexagon pushed from rest (0.25 m/s^2) with finger friction 1, so it rolls; the edge is known.")
+rolling.update(
+    contact_friction=1.0,
+    finger_velocity=[0.0, 0.0],
+    finger_motion=[{"duration": 0.9, "acceleration": [0.0, 0.25]}],
+    duration=0.9,
+)
+write(
+    "hexagon_rolling_known_edge",
+    rolling,
+    known_edge=True,
+    description="The hexagon pushed from rest (0.25 m/s^2) with finger friction 1, so it rolls; the edge is known.",
+)

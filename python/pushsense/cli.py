@@ -14,10 +14,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import List, Optional
 
-from .locate import add_parser as _add_locate, run as _run_locate
-from .reproduce import add_parser as _add_reproduce, run as _run_reproduce
+from .locate import add_parser as _add_locate
+from .locate import run as _run_locate
+from .reproduce import add_parser as _add_reproduce
+from .reproduce import run as _run_reproduce
 from .scenario import load_scenario
 from .simulate import simulate
 
@@ -42,14 +43,25 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("-o", "--output", help="output file: .json, .csv or .npz (JSON on stdout without it)")
     e.add_argument("--plot", metavar="FILE", help="also draw reported against true contact")
     e.add_argument("--seed", type=int, default=0, help="random seed of the sensor's noise (default 0)")
-    e.add_argument("--calibration", metavar="CAL", help="a saved calibration (.json) or 'nominal'; default: calibrate on the simulated bench")
-    e.add_argument("--tare", type=int, default=0, metavar="N",
-                   help="re-zero on N unloaded readings just before the push (removes the zero drift); default 0")
+    e.add_argument(
+        "--calibration",
+        metavar="CAL",
+        help="a saved calibration (.json) or 'nominal'; default: calibrate on the simulated bench",
+    )
+    e.add_argument(
+        "--tare",
+        type=int,
+        default=0,
+        metavar="N",
+        help="re-zero on N unloaded readings just before the push (removes the zero drift); default 0",
+    )
     ob = sub.add_parser("observe", help="the GHO observer: pose and motion from dense contact readings")
     ob.add_argument("problem", help="problem file (.json or .toml): a scenario without contact, with readings")
     ob.add_argument("-o", "--output", help="output file (.json; stdout without it)")
     ob.add_argument("--plot", metavar="FILE", help="also draw the estimates (and the truth, with --truth) over time")
-    ob.add_argument("--truth", metavar="TRAJ", help="a trajectory (from pushsense simulate) to draw against the estimates")
+    ob.add_argument(
+        "--truth", metavar="TRAJ", help="a trajectory (from pushsense simulate) to draw against the estimates"
+    )
     c = sub.add_parser("calibrate", help="calibrate the fingertip sensor on the simulated bench")
     c.add_argument("--sensor", metavar="PARAMS", help="sensor parameters (.json or .toml)")
     c.add_argument("-o", "--output", help="calibration file (.json; stdout without it)")
@@ -97,7 +109,7 @@ def _observe(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "simulate":
@@ -107,8 +119,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.command == "sense":
             from .sensor import sense_command
 
-            return sense_command(args.scenario, args.sensor, args.output, args.plot, args.seed, args.calibration,
-                                 args.tare)
+            return sense_command(
+                args.scenario, args.sensor, args.output, args.plot, args.seed, args.calibration, args.tare
+            )
         if args.command == "calibrate":
             from .sensor import calibrate_command
 

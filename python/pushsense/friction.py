@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence, Tuple
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -15,7 +16,7 @@ def _object_dict(obj: Any) -> Mapping[str, Any]:
     raise ValueError(f"object: must be a scenario's object dict, got {type(obj).__name__}")
 
 
-def friction_integrals(obj: Mapping[str, Any], v: Sequence[float], omega: float) -> Tuple[np.ndarray, float]:
+def friction_integrals(obj: Mapping[str, Any], v: Sequence[float], omega: float) -> tuple[np.ndarray, float]:
     """The integrals `I1 = ∫ v̂_p dA` (2-vector) and `I2 = ∫ p × v̂_p dA`.
 
     `obj` is a scenario's `object` dict; `v` and `omega` are the centroid

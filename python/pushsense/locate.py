@@ -25,8 +25,9 @@ from __future__ import annotations
 import copy
 import json
 import os
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Union
+from typing import Any, Union
 
 from . import _core
 from .scenario import read_mapping
@@ -52,7 +53,7 @@ class Candidates(list):
     message: str
     accept: float
     method: str
-    stats: Dict[str, Any]
+    stats: dict[str, Any]
 
     def __init__(self, result: Mapping[str, Any], problem: Mapping[str, Any]):
         super().__init__(result["candidates"])
@@ -65,7 +66,7 @@ class Candidates(list):
         self._problem = dict(problem)
 
     @property
-    def best(self) -> Optional[dict]:
+    def best(self) -> dict | None:
         return self[0] if self else None
 
     def to_dict(self) -> dict:
@@ -124,13 +125,13 @@ def _problem_dict(problem: ProblemLike, overrides: Mapping[str, Any]) -> dict:
 def locate(
     problem: ProblemLike,
     *,
-    guesses: Optional[int] = None,
-    tolerance: Optional[float] = None,
-    noise: Optional[float] = None,
-    pose_tolerance: Optional[float] = None,
-    max_iterations: Optional[int] = None,
-    table: Optional[Union[str, os.PathLike]] = None,
-    parallel: Optional[bool] = None,
+    guesses: int | None = None,
+    tolerance: float | None = None,
+    noise: float | None = None,
+    pose_tolerance: float | None = None,
+    max_iterations: int | None = None,
+    table: str | os.PathLike | None = None,
+    parallel: bool | None = None,
 ) -> Candidates:
     """Every initial contact consistent with the readings, best first.
 
@@ -145,17 +146,27 @@ def locate(
 
     Raises `ValueError` naming the field for a bad problem.
     """
-    d = _problem_dict(problem, dict(guesses=guesses, tolerance=tolerance, noise=noise, pose_tolerance=pose_tolerance,
-                                    max_iterations=max_iterations, table=table, parallel=parallel))
+    d = _problem_dict(
+        problem,
+        dict(
+            guesses=guesses,
+            tolerance=tolerance,
+            noise=noise,
+            pose_tolerance=pose_tolerance,
+            max_iterations=max_iterations,
+            table=table,
+            parallel=parallel,
+        ),
+    )
     return Candidates(_core.locate(d), d)
 
 
 def build_locate_table(
     problem: ProblemLike,
-    path: Union[str, os.PathLike],
+    path: str | os.PathLike,
     *,
-    resolution: Optional[int] = None,
-    parallel: Optional[bool] = None,
+    resolution: int | None = None,
+    parallel: bool | None = None,
 ) -> dict:
     """Precompiles `u(t_k; s0)` for the problem's push (shapes, friction,
     finger motion, `contact.u`, reading times) over `resolution` initial
@@ -177,9 +188,12 @@ __all__ = ["Candidates", "build_locate_table", "locate"]
 # `pushsense locate`
 # ---------------------------------------------------------------------------
 
+
 def add_parser(sub) -> None:
     p = sub.add_parser("locate", help="the initial-pose observer: where the object started, from the readings")
-    p.add_argument("problem", help="problem file (.json or .toml): a scenario with contact.u and readings, no contact.s")
+    p.add_argument(
+        "problem", help="problem file (.json or .toml): a scenario with contact.u and readings, no contact.s"
+    )
     p.add_argument("-o", "--output", help="output JSON file (stdout without it)")
     p.add_argument("--table", metavar="FILE", help="locate from a precompiled table of this push")
     p.add_argument("--build-table", metavar="FILE", help="precompile this push's table to FILE, then locate from it")
@@ -200,8 +214,9 @@ def run(args) -> int:
     if args.build_table:
         build_locate_table(args.problem, args.build_table, resolution=args.resolution, parallel=parallel)
         table = args.build_table
-    cands = locate(args.problem, guesses=args.guesses, tolerance=args.tolerance, noise=args.noise, table=table,
-                   parallel=parallel)
+    cands = locate(
+        args.problem, guesses=args.guesses, tolerance=args.tolerance, noise=args.noise, table=table, parallel=parallel
+    )
     text = cands.to_json() + "\n"
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")

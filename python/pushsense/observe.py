@@ -36,8 +36,9 @@ import copy
 import json
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Union
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -87,7 +88,7 @@ def _load(problem: Any) -> dict:
 def _readings(p: dict) -> tuple[np.ndarray, np.ndarray]:
     r = p.get("readings")
     if r is None:
-        raise ValueError("readings: required, as {\"t\": [...], \"u\": [...]}")
+        raise ValueError('readings: required, as {"t": [...], "u": [...]}')
     valid = None
     if isinstance(r, Mapping):
         if set(r) - READING_KEYS:
@@ -100,9 +101,9 @@ def _readings(p: dict) -> tuple[np.ndarray, np.ndarray]:
         try:
             t, u = [x["t"] for x in r], [x["u"] for x in r]
         except (TypeError, KeyError):
-            raise ValueError("readings: a list must hold {\"t\", \"u\"} mappings") from None
+            raise ValueError('readings: a list must hold {"t", "u"} mappings') from None
     else:
-        raise ValueError(f"readings: must be {{\"t\": [...], \"u\": [...]}}, got {type(r).__name__}")
+        raise ValueError(f'readings: must be {{"t": [...], "u": [...]}}, got {type(r).__name__}')
     try:
         t = np.asarray(t, dtype=float).ravel()
         u = np.asarray(u, dtype=float).ravel()
@@ -155,7 +156,7 @@ def _options(p: dict, kwargs: dict) -> dict:
     mu_c = float(p.get("contact_friction", 0.0) or 0.0)
     out["model"] = o.get("model") or ("frictionless" if mu_c == 0 else "rolling")
     if out["model"] not in ("frictionless", "rolling"):
-        raise ValueError(f"observer.model: must be \"frictionless\" or \"rolling\", got {out['model']!r}")
+        raise ValueError(f'observer.model: must be "frictionless" or "rolling", got {out["model"]!r}')
     d = out["duty_cycle"]
     if d is True:
         out["duty_cycle"] = PAPER_DUTY
@@ -171,7 +172,7 @@ def _options(p: dict, kwargs: dict) -> dict:
             a, b = d
             out["duty_cycle"] = (float(a), float(b))
         except (TypeError, ValueError):
-            raise ValueError("observer.duty_cycle: true, or {\"period\", \"off\"}") from None
+            raise ValueError('observer.duty_cycle: true, or {"period", "off"}') from None
     for k in ("zeta", "h_max", "convergence_period", "track_tol", "window"):
         try:
             out[k] = float(out[k])
@@ -198,10 +199,12 @@ def _options(p: dict, kwargs: dict) -> dict:
     return out
 
 
-def _edge_ranges(obj: Mapping) -> List[tuple]:
+def _edge_ranges(obj: Mapping) -> list[tuple]:
     props = object_properties(obj)
     if obj.get("type") != "polygon":
-        raise ValueError("object.type: the GHO observer is built for a polygon object (the paper's disk-polygon system)")
+        raise ValueError(
+            "object.type: the GHO observer is built for a polygon object (the paper's disk-polygon system)"
+        )
     v = np.asarray(props["outline"], float)
     out = []
     for i in range(len(v)):
@@ -215,13 +218,13 @@ class _Prepared(NamedTuple):
     core: Any
     t: np.ndarray
     u: np.ndarray
-    edge: Optional[int]
-    estimate: Optional[tuple]
+    edge: int | None
+    estimate: tuple | None
     options: dict
     n_edges: int
 
 
-def _prepare(problem: Any, kwargs: dict, edge: Optional[int] = None) -> _Prepared:
+def _prepare(problem: Any, kwargs: dict, edge: int | None = None) -> _Prepared:
     p = _load(problem)
     t, u = _readings(p)
     opts = _options(p, kwargs)
@@ -232,7 +235,7 @@ def _prepare(problem: Any, kwargs: dict, edge: Optional[int] = None) -> _Prepare
     ranges = _edge_ranges(p["object"])
     c = p.get("contact") or {}
     if not isinstance(c, Mapping) or set(c) - {"edge"}:
-        raise ValueError("contact: an observe problem may only give the known edge, as {\"edge\": i}")
+        raise ValueError('contact: an observe problem may only give the known edge, as {"edge": i}')
     if edge is None and "edge" in c:
         edge = c["edge"]
     if edge is not None:
@@ -291,17 +294,29 @@ class ObserveResult:
 
     @property
     def final(self) -> dict:
-        return {"edge": int(self.edge[-1]), "s": float(self.s[-1]), "omega": float(self.omega[-1]),
-                "v_t": float(self.v_t[-1]), "converged": self.converged}
+        return {
+            "edge": int(self.edge[-1]),
+            "s": float(self.s[-1]),
+            "omega": float(self.omega[-1]),
+            "v_t": float(self.v_t[-1]),
+            "converged": self.converged,
+        }
 
     def to_dict(self) -> dict:
         return {
-            "t": self.t.tolist(), "edge": self.edge.tolist(), "u": self.u.tolist(), "s": self.s.tolist(),
-            "omega": self.omega.tolist(), "v_t": self.v_t.tolist(), "final": self.final,
-            "model": self.model, "hypotheses": self.hypotheses, "n_ill_conditioned": self.n_ill_conditioned,
+            "t": self.t.tolist(),
+            "edge": self.edge.tolist(),
+            "u": self.u.tolist(),
+            "s": self.s.tolist(),
+            "omega": self.omega.tolist(),
+            "v_t": self.v_t.tolist(),
+            "final": self.final,
+            "model": self.model,
+            "hypotheses": self.hypotheses,
+            "n_ill_conditioned": self.n_ill_conditioned,
         }
 
-    def save(self, path: Union[str, os.PathLike]) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         p = Path(path)
         if p.suffix.lower() != ".json":
             raise ValueError(f"output: unknown suffix {p.suffix!r}; use .json")
@@ -309,7 +324,10 @@ class ObserveResult:
 
     def __repr__(self) -> str:
         f = self.final
-        return f"ObserveResult(edge={f['edge']}, s={f['s']:.6g}, omega={f['omega']:.6g}, v_t={f['v_t']:.6g}, converged={f['converged']})"
+        return (
+            f"ObserveResult(edge={f['edge']}, s={f['s']:.6g}, omega={f['omega']:.6g}, "
+            f"v_t={f['v_t']:.6g}, converged={f['converged']})"
+        )
 
 
 def observe(problem: Any, **options: Any) -> ObserveResult:
@@ -317,9 +335,23 @@ def observe(problem: Any, **options: Any) -> ObserveResult:
     file); the contact edge searched for when the problem does not give it."""
     pr = _prepare(problem, options)
     o = pr.options
-    d = _core.observe_readings(pr.core, pr.t, pr.u, pr.edge, pr.estimate, o["model"], o["zeta"], o["duty_cycle"],
-                               o["h_max"], o["convergence_period"], o["track_tol"], o["window"], o["parallel"],
-                               o["guard"], o["restarts"])
+    d = _core.observe_readings(
+        pr.core,
+        pr.t,
+        pr.u,
+        pr.edge,
+        pr.estimate,
+        o["model"],
+        o["zeta"],
+        o["duty_cycle"],
+        o["h_max"],
+        o["convergence_period"],
+        o["track_tol"],
+        o["window"],
+        o["parallel"],
+        o["guard"],
+        o["restarts"],
+    )
     return ObserveResult(d, pr.u, o["model"])
 
 
@@ -334,8 +366,14 @@ class GHOObserver:
     reading as `t0`, `u0` (or give `readings` with at least one).
     """
 
-    def __init__(self, problem: Any, edge: Optional[int] = None, t0: Optional[float] = None, u0: Optional[float] = None,
-                 **options: Any):
+    def __init__(
+        self,
+        problem: Any,
+        edge: int | None = None,
+        t0: float | None = None,
+        u0: float | None = None,
+        **options: Any,
+    ):
         p = _load(problem)
         if t0 is not None or u0 is not None:
             if t0 is None or u0 is None:
@@ -355,14 +393,26 @@ class GHOObserver:
             vt = -math.sin(pr.u[0]) * vf[0] + math.cos(pr.u[0]) * vf[1]
         self.edge = pr.edge
         self.model = o["model"]
-        self._g = _core.make_gho(pr.core, pr.edge, float(pr.t[0]), float(pr.u[0]), s, w, vt, o["model"], o["zeta"],
-                                 o["duty_cycle"], o["h_max"], o["guard"])
+        self._g = _core.make_gho(
+            pr.core,
+            pr.edge,
+            float(pr.t[0]),
+            float(pr.u[0]),
+            s,
+            w,
+            vt,
+            o["model"],
+            o["zeta"],
+            o["duty_cycle"],
+            o["h_max"],
+            o["guard"],
+        )
 
     def update(self, t: float, u: float) -> Estimate:
         """Advances to the reading `(t, u)`; returns the estimate there."""
         return Estimate(*self._g.update(float(t), float(u)))
 
-    def update_many(self, t, u) -> Dict[str, np.ndarray]:
+    def update_many(self, t, u) -> dict[str, np.ndarray]:
         """Feeds arrays of readings at once (the loop in Rust)."""
         return self._g.update_many(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(u, dtype=float))
 
@@ -373,8 +423,17 @@ class GHOObserver:
     @property
     def state(self) -> dict:
         e = self.estimate
-        return {"t": e.t, "edge": self.edge, "u": e.u, "s": e.s, "omega": e.omega, "v_t": e.v_t, "model": self.model,
-                "correcting": self._g.correcting, **self._g.stats()}
+        return {
+            "t": e.t,
+            "edge": self.edge,
+            "u": e.u,
+            "s": e.s,
+            "omega": e.omega,
+            "v_t": e.v_t,
+            "model": self.model,
+            "correcting": self._g.correcting,
+            **self._g.stats(),
+        }
 
     @property
     def correcting(self) -> bool:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Union
 
 import numpy as np
 
@@ -47,7 +46,7 @@ def mode_spans(traj: Trajectory) -> list:
     return [sp for sp in spans if sp[1] > sp[0] or len(spans) == 1]
 
 
-def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.PathLike], every: float = 0.1) -> None:
+def plot_trajectory(traj: Trajectory, scenario: Scenario, path: str | os.PathLike, every: float = 0.1) -> None:
     """Writes the scene and the u, s, omega panels to `path` (PNG, PDF, SVG)."""
     import matplotlib
 
@@ -60,9 +59,11 @@ def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.Pa
     fo = _finger_outline(sc["finger"], 1.5 * size)
 
     mu_c = float(sc.get("contact_friction", 0.0))
-    panels = [("u", "u (rad)" if sc["finger"]["type"] != "line" else "u (m)"),
-              ("s", "s (rad)" if sc["object"]["type"] == "ellipse" else "s (m)"),
-              ("omega", "omega (rad/s)")]
+    panels = [
+        ("u", "u (rad)" if sc["finger"]["type"] != "line" else "u (m)"),
+        ("s", "s (rad)" if sc["object"]["type"] == "ellipse" else "s (m)"),
+        ("omega", "omega (rad/s)"),
+    ]
     if mu_c > 0:
         panels.append(("force", "contact force (N)"))
     fig = plt.figure(figsize=(11, 6.5 if mu_c == 0 else 8.0))
@@ -124,7 +125,7 @@ def plot_trajectory(traj: Trajectory, scenario: Scenario, path: Union[str, os.Pa
     plt.close(fig)
 
 
-def plot_observation(res, path: Union[str, os.PathLike], truth: "Trajectory | None" = None) -> None:
+def plot_observation(res, path: str | os.PathLike, truth: Trajectory | None = None) -> None:
     """Estimates against the state over time, as the paper's Figures 10 and
     12: u (with the readings), s, omega and v_t; the truth drawn when a
     trajectory of the same push is given."""
@@ -150,8 +151,9 @@ def plot_observation(res, path: Union[str, os.PathLike], truth: "Trajectory | No
     axes[0].legend(loc="best", fontsize=8)
     axes[-1].set_xlabel("t (s)")
     f = res.final
-    fig.suptitle(f"GHO observer ({res.model}), edge {f['edge']}: s = {f['s']:.4g} m, "
-                 f"converged = {f['converged']}", fontsize=9)
+    fig.suptitle(
+        f"GHO observer ({res.model}), edge {f['edge']}: s = {f['s']:.4g} m, converged = {f['converged']}", fontsize=9
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

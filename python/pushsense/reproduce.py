@@ -23,7 +23,7 @@ import json
 import os
 import platform
 import time
-from typing import Iterable, List, Optional
+from collections.abc import Iterable
 
 from . import _core
 from .reproduce_gho import Progress
@@ -40,12 +40,20 @@ SHAPES = {
 VERDICTS = ("success", "wrong", "ambiguous", "not_found")
 
 
-def run_table3_row(key: str, n: int, seed: int, parallel: bool = True, noise: float = 0.0, bias: float = 0.0,
-            rate: float = 0.0, progress: Optional[Progress] = None) -> List[dict]:
+def run_table3_row(
+    key: str,
+    n: int,
+    seed: int,
+    parallel: bool = True,
+    noise: float = 0.0,
+    bias: float = 0.0,
+    rate: float = 0.0,
+    progress: Progress | None = None,
+) -> list[dict]:
     """Tests `0 .. n` of the Table 3 row `key`, in chunks (for the progress
     bar); each test is its own random stream, so chunking changes nothing."""
     chunk = max(8, 4 * (os.cpu_count() or 1))
-    results: List[dict] = []
+    results: list[dict] = []
     for start in range(0, n, chunk):
         count = min(chunk, n - start)
         results.extend(_core.table3_run(key, seed, start, count, parallel, float(noise), float(bias), float(rate)))
@@ -54,7 +62,7 @@ def run_table3_row(key: str, n: int, seed: int, parallel: bool = True, noise: fl
     return results
 
 
-def verdict_counts(results: List[dict]) -> dict:
+def verdict_counts(results: list[dict]) -> dict:
     """How many tests ended with each verdict. With noise the verdict judges
     the best candidate (1 mm, 1 degree); `strict_successes` adds the
     noise-free demands (explained, not ambiguous), and `flagged_ambiguous`
@@ -66,11 +74,11 @@ def verdict_counts(results: List[dict]) -> dict:
 
 
 def table3(
-    tests: Optional[int] = None,
+    tests: int | None = None,
     seed: int = 0,
     parallel: bool = True,
     progress: bool = True,
-    rows: Optional[Iterable[str]] = None,
+    rows: Iterable[str] | None = None,
     noise: float = 0.0,
 ) -> dict:
     """Runs the Table 3 protocol. `tests`: tests per row (default: the
@@ -93,41 +101,45 @@ def table3(
     for k in wanted:
         if k not in keys:
             raise ValueError(f"rows: unknown row {k!r}; expected some of {', '.join(keys)}")
-    out_rows: List[dict] = []
-    failures: List[dict] = []
+    out_rows: list[dict] = []
+    failures: list[dict] = []
     t_all = time.perf_counter()
     for row in all_rows:
         if row["key"] not in wanted:
             continue
         n = tests if tests is not None else row["paper_tests"]
         t0 = time.perf_counter()
-        results = run_table3_row(row["key"], n, seed, parallel, noise, progress=Progress(n, f"{row['key']:<16}") if progress else None)
+        results = run_table3_row(
+            row["key"], n, seed, parallel, noise, progress=Progress(n, f"{row['key']:<16}") if progress else None
+        )
         seconds = time.perf_counter() - t0
         counts = verdict_counts(results)
         paper_ratio = row["paper_successes"] / row["paper_tests"]
         ratio = counts["success"] / n
         finger, obj = SHAPES[row["key"]]
-        out_rows.append({
-            "key": row["key"],
-            "name": row["name"],
-            "finger": finger,
-            "object": obj,
-            "support_friction": row["support_friction"],
-            "tests": n,
-            "successes": counts["success"],
-            "ratio": ratio,
-            "wrong": counts["wrong"],
-            "ambiguous": counts["ambiguous"],
-            "not_found": counts["not_found"],
-            "strict_successes": counts["strict_successes"],
-            "flagged_ambiguous": counts["flagged_ambiguous"],
-            "paper": {"tests": row["paper_tests"], "successes": row["paper_successes"], "ratio": paper_ratio},
-            "meets_paper": ratio >= paper_ratio,
-            "seconds": seconds,
-            "ms_per_test": 1e3 * seconds / n,
-            "mean_simulations": sum(r["simulations"] for r in results) / n,
-            "redraws": sum(r["redraws"] for r in results),
-        })
+        out_rows.append(
+            {
+                "key": row["key"],
+                "name": row["name"],
+                "finger": finger,
+                "object": obj,
+                "support_friction": row["support_friction"],
+                "tests": n,
+                "successes": counts["success"],
+                "ratio": ratio,
+                "wrong": counts["wrong"],
+                "ambiguous": counts["ambiguous"],
+                "not_found": counts["not_found"],
+                "strict_successes": counts["strict_successes"],
+                "flagged_ambiguous": counts["flagged_ambiguous"],
+                "paper": {"tests": row["paper_tests"], "successes": row["paper_successes"], "ratio": paper_ratio},
+                "meets_paper": ratio >= paper_ratio,
+                "seconds": seconds,
+                "ms_per_test": 1e3 * seconds / n,
+                "mean_simulations": sum(r["simulations"] for r in results) / n,
+                "redraws": sum(r["redraws"] for r in results),
+            }
+        )
         for r in results:
             if r["verdict"] != "success":
                 failures.append({"row": row["key"], **r})
@@ -138,10 +150,15 @@ def table3(
         "tests_per_row": tests if tests is not None else "the paper's",
         "criterion": {
             "pose_m": _core.POSE_CRITERION,
-            "rule": ("the best candidate occupies the true pose's region to within pose_m (a symmetric twin counts) "
-                     "and no different pose explains the readings (not ambiguous)") if not noise else
-                    ("with noise: the best candidate on the right edge (or a symmetric twin), its centroid within "
-                     "1 mm and orientation within 1 degree of the truth; strict: not ambiguous and explained as well"),
+            "rule": (
+                "the best candidate occupies the true pose's region to within pose_m (a symmetric twin counts) "
+                "and no different pose explains the readings (not ambiguous)"
+            )
+            if not noise
+            else (
+                "with noise: the best candidate on the right edge (or a symmetric twin), its centroid within "
+                "1 mm and orientation within 1 degree of the truth; strict: not ambiguous and explained as well"
+            ),
         },
         "parallel": parallel,
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
@@ -184,28 +201,44 @@ def format_table3(result: dict) -> str:
 def add_parser(sub) -> None:
     p = sub.add_parser("reproduce", help="rerun one of the seed paper's studies")
     what = p.add_subparsers(dest="study", required=True)
-    for name, about in (("table1", "the GHO observer, known contact edge (Section 6.1, Table 1)"),
-                        ("table2", "the GHO observer, unknown contact edge (Section 6.1, Table 2)")):
+    for name, about in (
+        ("table1", "the GHO observer, known contact edge (Section 6.1, Table 1)"),
+        ("table2", "the GHO observer, unknown contact edge (Section 6.1, Table 2)"),
+    ):
         g = what.add_parser(name, help=about)
         g.add_argument("--tests", type=int, default=200, help="tests per row (default 200)")
         g.add_argument("--seed", type=int, default=0, help="seed of the random tests (default 0)")
-        g.add_argument("--restarts", type=int, default=4,
-                       help="observers per edge (default 4; 1 is the paper's single observer)")
+        g.add_argument(
+            "--restarts", type=int, default=4, help="observers per edge (default 4; 1 is the paper's single observer)"
+        )
         g.add_argument("-o", "--output", help="write every test's result as JSON")
     t = what.add_parser("table3", help="the initial-pose observer on random shapes and pushes (Section 6.2)")
     t.add_argument("--tests", type=int, help="tests per row (default: the paper's 1000, 1000, 200, 105)")
     t.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    t.add_argument("--noise", type=float, default=0.0,
-                   help="Gaussian noise on the readings, rad (x 1 cm on the line finger); default 0, exact readings")
-    t.add_argument("--rows", nargs="+", metavar="ROW",
-                   help="only these rows: ellipse-ellipse line-ellipse ellipse-polygon polygon-friction")
+    t.add_argument(
+        "--noise",
+        type=float,
+        default=0.0,
+        help="Gaussian noise on the readings, rad (x 1 cm on the line finger); default 0, exact readings",
+    )
+    t.add_argument(
+        "--rows",
+        nargs="+",
+        metavar="ROW",
+        help="only these rows: ellipse-ellipse line-ellipse ellipse-polygon polygon-friction",
+    )
     t.add_argument("--serial", action="store_true", help="one core (same figures)")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.add_argument("-o", "--output", help="write every figure and each failure's problem as JSON")
-    from .reproduce_noise import __doc__ as noise_doc, add_arguments as noise_arguments
+    from .reproduce_noise import __doc__ as noise_doc
+    from .reproduce_noise import add_arguments as noise_arguments
 
-    n = what.add_parser("noise", help="both observers' success against the sensor's angular noise and bias (issue 6)",
-                        description=noise_doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    n = what.add_parser(
+        "noise",
+        help="both observers' success against the sensor's angular noise and bias (issue 6)",
+        description=noise_doc,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     noise_arguments(n)
 
 
@@ -221,8 +254,14 @@ def run(args) -> int:
         return run_noise(args)
     if args.study != "table3":  # pragma: no cover - argparse restricts it
         raise ValueError(f"study: unknown {args.study!r}")
-    res = table3(tests=args.tests, seed=args.seed, parallel=not args.serial, progress=not args.quiet, rows=args.rows,
-                 noise=args.noise)
+    res = table3(
+        tests=args.tests,
+        seed=args.seed,
+        parallel=not args.serial,
+        progress=not args.quiet,
+        rows=args.rows,
+        noise=args.noise,
+    )
     print(format_table3(res))
     if args.output:
         with open(args.output, "w", encoding="utf-8") as fh:

@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 import sys
 import time
-from typing import Dict, List, Optional
 
 from . import _core
 
@@ -46,23 +45,38 @@ class Progress:
             self.stream.write("\n")
 
 
-def run_row(model: str, a_f: float, unknown: bool, tests: int, seed: int, zeta: float = 10.0,
-            duty=PAPER_DUTY, progress: Optional[Progress] = None, chunk: int = 16, restarts: int = 4,
-            rate: float = 100.0, noise: float = 0.0, bias: float = 0.0) -> List[dict]:
+def run_row(
+    model: str,
+    a_f: float,
+    unknown: bool,
+    tests: int,
+    seed: int,
+    zeta: float = 10.0,
+    duty=PAPER_DUTY,
+    progress: Progress | None = None,
+    chunk: int = 16,
+    restarts: int = 4,
+    rate: float = 100.0,
+    noise: float = 0.0,
+    bias: float = 0.0,
+) -> list[dict]:
     """`tests` tests of one row; seeds `seed * 1_000_003 + k` so rows differ.
     `rate` (Hz), `noise` and `bias` (rad): the readings (the paper's: exact,
     100 Hz)."""
     seeds = [seed * 1_000_003 + k for k in range(tests)]
-    out: List[dict] = []
+    out: list[dict] = []
     for i in range(0, tests, chunk):
-        out.extend(_core.gho_table_tests(model, a_f, unknown, zeta, duty, seeds[i:i + chunk], True, True, restarts,
-                                         rate, noise, bias))
+        out.extend(
+            _core.gho_table_tests(
+                model, a_f, unknown, zeta, duty, seeds[i : i + chunk], True, True, restarts, rate, noise, bias
+            )
+        )
         if progress:
-            progress.advance(len(seeds[i:i + chunk]))
+            progress.advance(len(seeds[i : i + chunk]))
     return out
 
 
-def summarize(results: List[dict]) -> Dict[str, float]:
+def summarize(results: list[dict]) -> dict[str, float]:
     n = len(results)
     ok = [r for r in results if r["outcome"] == "success"]
     times = [r["time"] for r in ok]
@@ -80,8 +94,16 @@ def summarize(results: List[dict]) -> Dict[str, float]:
     }
 
 
-def reproduce(table: str, tests: int = 200, seed: int = 0, out: Optional[str] = None, stream=sys.stdout,
-              zeta: float = 10.0, duty=PAPER_DUTY, restarts: int = 4) -> dict:
+def reproduce(
+    table: str,
+    tests: int = 200,
+    seed: int = 0,
+    out: str | None = None,
+    stream=sys.stdout,
+    zeta: float = 10.0,
+    duty=PAPER_DUTY,
+    restarts: int = 4,
+) -> dict:
     """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it."""
     if table not in ("table1", "table2"):
         raise ValueError(f"table: must be table1 or table2, got {table!r}")
@@ -98,8 +120,16 @@ def reproduce(table: str, tests: int = 200, seed: int = 0, out: Optional[str] = 
         rows.append({"model": model, "a_f": a_f, "paper": row, "ours": summarize(res), "tests": res})
     wall = time.perf_counter() - t0
     _print(table, rows, stream, wall)
-    result = {"table": table, "tests_per_row": tests, "seed": seed, "zeta": zeta, "duty_cycle": duty,
-              "restarts": restarts, "wall_s": wall, "rows": rows}
+    result = {
+        "table": table,
+        "tests_per_row": tests,
+        "seed": seed,
+        "zeta": zeta,
+        "duty_cycle": duty,
+        "restarts": restarts,
+        "wall_s": wall,
+        "rows": rows,
+    }
     if out:
         with open(out, "w", encoding="utf-8") as f:
             json.dump(result, f, indent=1)
@@ -107,7 +137,7 @@ def reproduce(table: str, tests: int = 200, seed: int = 0, out: Optional[str] = 
     return result
 
 
-def _print(table: str, rows: List[dict], stream, wall: float) -> None:
+def _print(table: str, rows: list[dict], stream, wall: float) -> None:
     unknown = table == "table2"
     title = "Table 2: unknown contact edge" if unknown else "Table 1: known contact edge"
     stream.write(f"\n{title} (paper | pushsense), {wall:.1f} s\n\n")
@@ -117,10 +147,14 @@ def _print(table: str, rows: List[dict], stream, wall: float) -> None:
     stream.write(head + "\n|" + "---|" * (head.count("|") - 1) + "\n")
     for r in rows:
         p, o = r["paper"], r["ours"]
-        line = (f"| {r['model']} | {100 * r['a_f']:.1f} | {p[2]} \\| {o['tests']} | {p[3]} \\| {o['successes']} | "
-                f"{100 * p[4]:.1f}% \\| **{100 * o['ratio']:.1f}%** | {p[5]:.3f} \\| {o['avg_time']:.3f} |")
+        line = (
+            f"| {r['model']} | {100 * r['a_f']:.1f} | {p[2]} \\| {o['tests']} | {p[3]} \\| {o['successes']} | "
+            f"{100 * p[4]:.1f}% \\| **{100 * o['ratio']:.1f}%** | {p[5]:.3f} \\| {o['avg_time']:.3f} |"
+        )
         if unknown:
             line += f" {p[6]} \\| {o['wrong_point']} | {p[7]} \\| {o['wrong_edge']} | {p[8]} \\| {o['divergence']} |"
         stream.write(line + "\n")
     redraws = sum(r["ours"]["redraws"] for r in rows)
-    stream.write(f"\nPushes redrawn because they ended (vertex, contact break) within 1 s or slid (rolling rows): {redraws}.\n")
+    stream.write(
+        f"\nPushes redrawn because they ended (vertex, contact break) within 1 s or slid (rolling rows): {redraws}.\n"
+    )

@@ -39,7 +39,7 @@ import os
 import platform
 import sys
 import time
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+from collections.abc import Iterable, Sequence
 
 from . import _core
 from .reproduce import SHAPES, run_table3_row, verdict_counts
@@ -63,7 +63,7 @@ def _gho_zeta(noise: float, bias: float) -> float:
     return 3.0 if noise > 0 or bias != 0 else 10.0
 
 
-def _numbers(field: str, values, finite_nonneg: bool) -> Tuple[float, ...]:
+def _numbers(field: str, values, finite_nonneg: bool) -> tuple[float, ...]:
     try:
         vals = tuple(values)
     except TypeError:
@@ -75,7 +75,7 @@ def _numbers(field: str, values, finite_nonneg: bool) -> Tuple[float, ...]:
     return tuple(float(v) for v in vals)
 
 
-def _choice(field: str, values, allowed: Sequence[str]) -> List[str]:
+def _choice(field: str, values, allowed: Sequence[str]) -> list[str]:
     vals = [values] if isinstance(values, str) else list(values)
     if not vals:
         raise ValueError(f"{field}: must name at least one of {', '.join(allowed)}")
@@ -87,11 +87,14 @@ def _choice(field: str, values, allowed: Sequence[str]) -> List[str]:
     return [a for a in allowed if a in vals]  # canonical order
 
 
-def levels(noises_deg: Iterable[float] = NOISES_DEG, biases_deg: Iterable[float] = BIASES_DEG,
-           bias_noise_deg: float = BIAS_NOISE_DEG) -> List[Tuple[float, float]]:
+def levels(
+    noises_deg: Iterable[float] = NOISES_DEG,
+    biases_deg: Iterable[float] = BIASES_DEG,
+    bias_noise_deg: float = BIAS_NOISE_DEG,
+) -> list[tuple[float, float]]:
     """The grid: `(sigma, bias)` in degrees, the noise sweep (bias 0) then
     the bias sweep at `bias_noise_deg`, without repeats."""
-    out: List[Tuple[float, float]] = []
+    out: list[tuple[float, float]] = []
     for lv in [(float(s), 0.0) for s in noises_deg] + [(float(bias_noise_deg), float(b)) for b in biases_deg]:
         if lv not in out:
             out.append(lv)
@@ -106,8 +109,8 @@ def noise_study(
     noises_deg: Sequence[float] = NOISES_DEG,
     biases_deg: Sequence[float] = BIASES_DEG,
     progress: bool = True,
-    gho_rows: Optional[Sequence[str]] = None,
-    locate_rows: Optional[Sequence[str]] = None,
+    gho_rows: Sequence[str] | None = None,
+    locate_rows: Sequence[str] | None = None,
     bias_noise_deg: float = BIAS_NOISE_DEG,
 ) -> dict:
     """Success ratios of the GHO (Table 1 protocol) and initial-pose (Table 3
@@ -139,7 +142,7 @@ def noise_study(
     rate = float(rate)
     chunk = max(8, 4 * (os.cpu_count() or 1))  # progress granularity; the figures do not depend on it
     t_all = time.perf_counter()
-    out_obs: Dict[str, dict] = {}
+    out_obs: dict[str, dict] = {}
     for name in obs:
         keys = gho_keys if name == "gho" else loc_keys
         bar = Progress(len(grid) * len(keys) * tests, "", stream=sys.stderr) if progress else None
@@ -161,36 +164,64 @@ def noise_study(
             if name == "locate":
                 ks = sum(r["strict_successes"] for r in rows.values())
                 pooled.update(strict_successes=ks, strict_ratio=ks / n)
-            level = {"noise_deg": sigma_deg, "bias_deg": bias_deg, "noise_rad": noise, "bias_rad": bias,
-                     "rows": rows, "pooled": pooled,
-                     "seconds": time.perf_counter() - t0}
+            level = {
+                "noise_deg": sigma_deg,
+                "bias_deg": bias_deg,
+                "noise_rad": noise,
+                "bias_rad": bias,
+                "rows": rows,
+                "pooled": pooled,
+                "seconds": time.perf_counter() - t0,
+            }
             if name == "gho":
                 level["zeta"] = _gho_zeta(noise, bias)
             per_level.append(level)
         if name == "gho":
             row_info = [{"key": k, "model": GHO_ROWS[k][0], "a_f": GHO_ROWS[k][1]} for k in keys]
-            protocol = {"table": 1, "unknown_edge": False, "restarts": GHO_RESTARTS, "duty_cycle": list(PAPER_DUTY),
-                        "zeta": "3 with noise or bias, 10 (the paper's) without",
-                        "success": "exact readings: the paper's; noisy: s within 1 mm and u within 1 degree for 0.2 s",
-                        "seeds": "row k (in GHO_ROWS order): (seed * 10 + k) * 1_000_003 + j, j < tests"}
+            protocol = {
+                "table": 1,
+                "unknown_edge": False,
+                "restarts": GHO_RESTARTS,
+                "duty_cycle": list(PAPER_DUTY),
+                "zeta": "3 with noise or bias, 10 (the paper's) without",
+                "success": "exact readings: the paper's; noisy: s within 1 mm and u within 1 degree for 0.2 s",
+                "seeds": "row k (in GHO_ROWS order): (seed * 10 + k) * 1_000_003 + j, j < tests",
+            }
         else:
-            row_info = [{"key": k, "name": t3_rows[k]["name"], "finger": SHAPES[k][0], "object": SHAPES[k][1],
-                         "support_friction": t3_rows[k]["support_friction"]} for k in keys]
-            protocol = {"table": 3, "readings": f"a dense stream at {rate:g} Hz, fitted by least squares",
-                        "success": "exact readings: the best candidate's region within the pose criterion of the "
-                                   "truth, not ambiguous; with sensor errors: the best candidate on the right edge, "
-                                   "its centroid within 1 mm and orientation within 1 degree of the truth",
-                        "strict": "the noise-free demands as well: explained within the stated noise, not ambiguous",
-                        "pose_criterion_m": _core.POSE_CRITERION,
-                        "seeds": "table3_run(row, seed, index): one stream per row and test"}
+            row_info = [
+                {
+                    "key": k,
+                    "name": t3_rows[k]["name"],
+                    "finger": SHAPES[k][0],
+                    "object": SHAPES[k][1],
+                    "support_friction": t3_rows[k]["support_friction"],
+                }
+                for k in keys
+            ]
+            protocol = {
+                "table": 3,
+                "readings": f"a dense stream at {rate:g} Hz, fitted by least squares",
+                "success": "exact readings: the best candidate's region within the pose criterion of the "
+                "truth, not ambiguous; with sensor errors: the best candidate on the right edge, "
+                "its centroid within 1 mm and orientation within 1 degree of the truth",
+                "strict": "the noise-free demands as well: explained within the stated noise, not ambiguous",
+                "pose_criterion_m": _core.POSE_CRITERION,
+                "seeds": "table3_run(row, seed, index): one stream per row and test",
+            }
         out_obs[name] = {"rows": row_info, "protocol": protocol, "levels": per_level}
     result = {
         "study": "success ratio against the fingertip sensor's angular noise and bias (issue 6)",
-        "settings": {"tests_per_row": tests, "seed": seed, "rate_hz": rate, "observers": obs,
-                     "noises_deg": list(noises), "biases_deg": list(biases), "bias_noise_deg": bias_sigma,
-                     "levels_deg": [list(lv) for lv in grid]},
-        "machine": {"platform": platform.platform(), "cpu_count": os.cpu_count(),
-                    "python": platform.python_version()},
+        "settings": {
+            "tests_per_row": tests,
+            "seed": seed,
+            "rate_hz": rate,
+            "observers": obs,
+            "noises_deg": list(noises),
+            "biases_deg": list(biases),
+            "bias_noise_deg": bias_sigma,
+            "levels_deg": [list(lv) for lv in grid],
+        },
+        "machine": {"platform": platform.platform(), "cpu_count": os.cpu_count(), "python": platform.python_version()},
         "pushsense": getattr(_core, "__version__", None),
         "observers": out_obs,
     }
@@ -199,41 +230,75 @@ def noise_study(
     return result
 
 
-def _gho_row(key: str, tests: int, seed: int, rate: float, noise: float, bias: float, chunk: int,
-             bar: Optional[Progress]) -> dict:
+def _gho_row(
+    key: str, tests: int, seed: int, rate: float, noise: float, bias: float, chunk: int, bar: Progress | None
+) -> dict:
     model, a_f = GHO_ROWS[key]
     # Row k's seed as `reproduce table1` gives it: the same tests.
-    res = run_row(model, a_f, False, tests, seed * 10 + list(GHO_ROWS).index(key), _gho_zeta(noise, bias),
-                  PAPER_DUTY, bar, chunk, GHO_RESTARTS, rate, noise, bias)
+    res = run_row(
+        model,
+        a_f,
+        False,
+        tests,
+        seed * 10 + list(GHO_ROWS).index(key),
+        _gho_zeta(noise, bias),
+        PAPER_DUTY,
+        bar,
+        chunk,
+        GHO_RESTARTS,
+        rate,
+        noise,
+        bias,
+    )
     s = summarize(res)
     s["avg_time"] = None if math.isnan(s["avg_time"]) else s["avg_time"]  # NaN is not JSON
     s["failed_seeds"] = [r["seed"] for r in res if r["outcome"] != "success"]
     return s
 
 
-def _locate_row(row: dict, tests: int, seed: int, rate: float, noise: float, bias: float,
-                bar: Optional[Progress]) -> dict:
+def _locate_row(row: dict, tests: int, seed: int, rate: float, noise: float, bias: float, bar: Progress | None) -> dict:
     t0 = time.perf_counter()
     res = run_table3_row(row["key"], tests, seed, True, noise, bias, rate, bar)
     c = verdict_counts(res)
     seconds = time.perf_counter() - t0
-    return {"tests": tests, "successes": c["success"], "ratio": c["success"] / tests,
-            "strict_successes": c["strict_successes"], "strict_ratio": c["strict_successes"] / tests,
-            "flagged_ambiguous": c["flagged_ambiguous"],
-            "wrong": c["wrong"], "ambiguous": c["ambiguous"], "not_found": c["not_found"],
-            "mean_simulations": sum(r["simulations"] for r in res) / tests,
-            "redraws": sum(r["redraws"] for r in res), "ms_per_test": 1e3 * seconds / tests,
-            "failed_indices": [r["index"] for r in res if r["verdict"] != "success"]}
+    return {
+        "tests": tests,
+        "successes": c["success"],
+        "ratio": c["success"] / tests,
+        "strict_successes": c["strict_successes"],
+        "strict_ratio": c["strict_successes"] / tests,
+        "flagged_ambiguous": c["flagged_ambiguous"],
+        "wrong": c["wrong"],
+        "ambiguous": c["ambiguous"],
+        "not_found": c["not_found"],
+        "mean_simulations": sum(r["simulations"] for r in res) / tests,
+        "redraws": sum(r["redraws"] for r in res),
+        "ms_per_test": 1e3 * seconds / tests,
+        "failed_indices": [r["index"] for r in res if r["verdict"] != "success"],
+    }
 
 
-def _targets(result: dict) -> List[dict]:
+def _targets(result: dict) -> list[dict]:
     rate = result["settings"]["rate_hz"]
     out = []
     for name, sigma, bias, t_rate, need in TARGETS:
-        t = {"observer": name, "noise_deg": sigma, "bias_deg": bias, "rate_hz": t_rate, "pooled_at_least": need,
-             "ratio": None, "met": None}
-        lv = next((lv for lv in result["observers"].get(name, {}).get("levels", [])
-                   if lv["noise_deg"] == sigma and lv["bias_deg"] == bias), None)
+        t = {
+            "observer": name,
+            "noise_deg": sigma,
+            "bias_deg": bias,
+            "rate_hz": t_rate,
+            "pooled_at_least": need,
+            "ratio": None,
+            "met": None,
+        }
+        lv = next(
+            (
+                lv
+                for lv in result["observers"].get(name, {}).get("levels", [])
+                if lv["noise_deg"] == sigma and lv["bias_deg"] == bias
+            ),
+            None,
+        )
         if name not in result["observers"]:
             t["note"] = "observer not run"
         elif lv is None:
@@ -259,19 +324,27 @@ def format_noise(result: dict) -> str:
     """One markdown table per observer (a line per level, a column per row
     and the pooled figure), then the issue's targets."""
     st = result["settings"]
-    lines = [f"Success against the sensor's angular error: {st['tests_per_row']} tests per row per level, "
-             f"seed {st['seed']}, readings at {st['rate_hz']:g} Hz, {result['wall_s']:.1f} s"]
-    titles = {"gho": "GHO observer, known contact edge (Table 1 protocol)",
-              "locate": "initial-pose observer (Table 3 protocol)"}
+    lines = [
+        f"Success against the sensor's angular error: {st['tests_per_row']} tests per row per level, "
+        f"seed {st['seed']}, readings at {st['rate_hz']:g} Hz, {result['wall_s']:.1f} s"
+    ]
+    titles = {
+        "gho": "GHO observer, known contact edge (Table 1 protocol)",
+        "locate": "initial-pose observer (Table 3 protocol)",
+    }
     for name, o in result["observers"].items():
         target = next((t for t in result["targets"] if t["observer"] == name and t["met"] is not None), None)
         if name == "gho":
             heads = [f"{r['model']} a_F {100 * r['a_f']:g}" for r in o["rows"]]
         else:
             heads = [r["key"] for r in o["rows"]]
-        lines += ["", f"{titles[name]}:", "",
-                  "| sigma (deg) | bias (deg) | " + " | ".join(heads) + " | pooled |",
-                  "|---|---|" + "---|" * (len(heads) + 1)]
+        lines += [
+            "",
+            f"{titles[name]}:",
+            "",
+            "| sigma (deg) | bias (deg) | " + " | ".join(heads) + " | pooled |",
+            "|---|---|" + "---|" * (len(heads) + 1),
+        ]
         for lv in o["levels"]:
             pooled = f"**{_cell(lv['pooled'])}**"
             if target and lv["noise_deg"] == target["noise_deg"] and lv["bias_deg"] == target["bias_deg"]:
@@ -280,8 +353,10 @@ def format_noise(result: dict) -> str:
             lines.append(f"| {lv['noise_deg']:g} | {lv['bias_deg']:g} | " + " | ".join(cells) + f" | {pooled} |")
     lines.append("")
     for t in result["targets"]:
-        head = (f"Target: {t['observer']} pooled >= {100 * t['pooled_at_least']:.0f}% at sigma {t['noise_deg']:g} deg, "
-                f"bias {t['bias_deg']:g}, {t['rate_hz']:g} Hz: ")
+        head = (
+            f"Target: {t['observer']} pooled >= {100 * t['pooled_at_least']:.0f}% at sigma {t['noise_deg']:g} deg, "
+            f"bias {t['bias_deg']:g}, {t['rate_hz']:g} Hz: "
+        )
         if t["met"] is None:
             got = f"{100 * t['ratio']:.1f}%, " if t["ratio"] is not None else ""
             lines.append(head + got + f"not evaluated ({t['note']})")
@@ -305,8 +380,10 @@ def plot_noise(result: dict, path) -> None:
     fig, (a_n, a_b) = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
     for name, o in result["observers"].items():
         c = colours[name]
-        sweeps = ((a_n, [lv for lv in o["levels"] if lv["bias_deg"] == 0.0], "noise_deg"),
-                  (a_b, [lv for lv in o["levels"] if lv["noise_deg"] == st["bias_noise_deg"]], "bias_deg"))
+        sweeps = (
+            (a_n, [lv for lv in o["levels"] if lv["bias_deg"] == 0.0], "noise_deg"),
+            (a_b, [lv for lv in o["levels"] if lv["noise_deg"] == st["bias_noise_deg"]], "bias_deg"),
+        )
         for ax, lvs, x_key in sweeps:
             lvs = sorted(lvs, key=lambda lv: lv[x_key])
             if not lvs:
@@ -314,8 +391,14 @@ def plot_noise(result: dict, path) -> None:
             xs = [lv[x_key] for lv in lvs]
             for r in o["rows"]:
                 ax.plot(xs, [lv["rows"][r["key"]]["ratio"] for lv in lvs], color=c, lw=0.7, alpha=0.45)
-            ax.plot(xs, [lv["pooled"]["ratio"] for lv in lvs], color=c, lw=2.2, marker="o",
-                    label=f"{labels[name]}, pooled (thin: rows)")
+            ax.plot(
+                xs,
+                [lv["pooled"]["ratio"] for lv in lvs],
+                color=c,
+                lw=2.2,
+                marker="o",
+                label=f"{labels[name]}, pooled (thin: rows)",
+            )
         for t in result["targets"]:
             if t["observer"] == name:
                 a_n.axhline(t["pooled_at_least"], color=c, ls=":", lw=1.0)
@@ -327,8 +410,11 @@ def plot_noise(result: dict, path) -> None:
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
     a_n.legend(loc="lower left", fontsize=8)
-    fig.suptitle(f"{st['tests_per_row']} tests per row per level, readings at {st['rate_hz']:g} Hz, seed {st['seed']} "
-                 f"(x: the targets at {TARGETS[0][3]:g} Hz)", fontsize=9)
+    fig.suptitle(
+        f"{st['tests_per_row']} tests per row per level, readings at {st['rate_hz']:g} Hz, seed {st['seed']} "
+        f"(x: the targets at {TARGETS[0][3]:g} Hz)",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -339,24 +425,46 @@ def add_arguments(p) -> None:
     p.add_argument("--tests", type=int, default=100, help="tests per row per level (default 100)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0); the same pushes at every level")
     p.add_argument("--rate", type=float, default=2000.0, help="readings per second, Hz (default 2000)")
-    p.add_argument("--observers", nargs="+", default=list(OBSERVERS), metavar="OBS",
-                   help="gho and/or locate (default both)")
+    p.add_argument(
+        "--observers", nargs="+", default=list(OBSERVERS), metavar="OBS", help="gho and/or locate (default both)"
+    )
     p.add_argument("--gho-rows", nargs="+", metavar="ROW", help="GHO rows (default all): " + " ".join(GHO_ROWS))
-    p.add_argument("--locate-rows", nargs="+", metavar="ROW",
-                   help="initial-pose rows (default all): " + " ".join(SHAPES))
-    p.add_argument("--noises", nargs="*", type=float, default=list(NOISES_DEG), metavar="DEG",
-                   help="noise sweep, sigma in degrees, no bias (default 0 0.1 0.25 0.5 1)")
-    p.add_argument("--biases", nargs="*", type=float, default=list(BIASES_DEG), metavar="DEG",
-                   help=f"bias sweep, degrees, at sigma {BIAS_NOISE_DEG:g} degree (default 0.25 0.5 1)")
+    p.add_argument(
+        "--locate-rows", nargs="+", metavar="ROW", help="initial-pose rows (default all): " + " ".join(SHAPES)
+    )
+    p.add_argument(
+        "--noises",
+        nargs="*",
+        type=float,
+        default=list(NOISES_DEG),
+        metavar="DEG",
+        help="noise sweep, sigma in degrees, no bias (default 0 0.1 0.25 0.5 1)",
+    )
+    p.add_argument(
+        "--biases",
+        nargs="*",
+        type=float,
+        default=list(BIASES_DEG),
+        metavar="DEG",
+        help=f"bias sweep, degrees, at sigma {BIAS_NOISE_DEG:g} degree (default 0.25 0.5 1)",
+    )
     p.add_argument("-o", "--output", help="write every figure, the settings and the machine as JSON")
     p.add_argument("--plot", help="plot success against sigma and against bias (PNG, PDF, SVG)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def run(args) -> int:
-    res = noise_study(tests=args.tests, seed=args.seed, rate=args.rate, observers=args.observers,
-                      noises_deg=args.noises, biases_deg=args.biases, progress=not args.quiet,
-                      gho_rows=args.gho_rows, locate_rows=args.locate_rows)
+    res = noise_study(
+        tests=args.tests,
+        seed=args.seed,
+        rate=args.rate,
+        observers=args.observers,
+        noises_deg=args.noises,
+        biases_deg=args.biases,
+        progress=not args.quiet,
+        gho_rows=args.gho_rows,
+        locate_rows=args.locate_rows,
+    )
     print(format_noise(res))
     if args.output:
         with open(args.output, "w", encoding="utf-8") as fh:

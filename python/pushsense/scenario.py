@@ -7,8 +7,9 @@ from __future__ import annotations
 import copy
 import json
 import os
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping, Union
+from typing import Any, Union
 
 from . import _core
 
@@ -36,17 +37,17 @@ class Scenario:
         self._core = _core.parse_scenario(self._data)
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "Scenario":
+    def from_dict(cls, data: Mapping[str, Any]) -> Scenario:
         return cls(data)
 
     @classmethod
-    def from_file(cls, path: Union[str, os.PathLike]) -> "Scenario":
+    def from_file(cls, path: str | os.PathLike) -> Scenario:
         return cls(read_mapping(path))
 
     def to_dict(self) -> dict:
         return copy.deepcopy(self._data)
 
-    def replace(self, **changes: Any) -> "Scenario":
+    def replace(self, **changes: Any) -> Scenario:
         """A copy with top-level keys replaced."""
         d = self.to_dict()
         d.update(changes)
@@ -74,7 +75,7 @@ class Scenario:
         self._core = _core.parse_scenario(state)
 
 
-def read_mapping(path: Union[str, os.PathLike], what: str = "scenario") -> dict:
+def read_mapping(path: str | os.PathLike, what: str = "scenario") -> dict:
     """A JSON (`.json`) or TOML (`.toml`) file as a dict; errors name `what`."""
     p = Path(path)
     if not p.is_file():

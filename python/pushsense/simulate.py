@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Iterable, List
+from collections.abc import Iterable
 
 from . import _core
 from .scenario import ScenarioLike, load_scenario
@@ -21,7 +21,7 @@ def simulate(scenario: ScenarioLike) -> Trajectory:
     return Trajectory._from_core(_core.simulate(sc._core))
 
 
-def simulate_many(scenarios: Iterable[ScenarioLike], parallel: bool = True) -> List[Trajectory]:
+def simulate_many(scenarios: Iterable[ScenarioLike], parallel: bool = True) -> list[Trajectory]:
     """Simulates a batch on all cores (the GIL released); the results equal
     the serial loop's, in order. All scenarios are validated first, so bad
     input raises before any work starts."""

@@ -7,14 +7,27 @@ import io
 import json
 import os
 from pathlib import Path
-from typing import Any, Dict, List, Union
+from typing import Any
 
 import numpy as np
 
 #: Columns of a trajectory, one entry per sample (the contract's order).
 ARRAYS = (
-    "t", "u", "s", "edge", "x", "y", "theta", "vx", "vy", "omega",
-    "finger_x", "finger_y", "normal_force", "tangential_force", "mode",
+    "t",
+    "u",
+    "s",
+    "edge",
+    "x",
+    "y",
+    "theta",
+    "vx",
+    "vy",
+    "omega",
+    "finger_x",
+    "finger_y",
+    "normal_force",
+    "tangential_force",
+    "mode",
 )
 
 
@@ -49,12 +62,12 @@ class Trajectory:
 
     def __init__(
         self,
-        arrays: Dict[str, Any],
-        events: List[dict],
+        arrays: dict[str, Any],
+        events: list[dict],
         status: int,
         message: str,
         stats: dict | None = None,
-        warnings: List[str] | None = None,
+        warnings: list[str] | None = None,
     ):
         for k in ARRAYS:
             a = np.asarray(arrays[k])
@@ -72,7 +85,7 @@ class Trajectory:
         self.warnings = [str(w) for w in (warnings or [])]
 
     @classmethod
-    def _from_core(cls, d: dict) -> "Trajectory":
+    def _from_core(cls, d: dict) -> Trajectory:
         return cls(d, d["events"], d["status"], d["message"], d.get("stats"), d.get("warnings"))
 
     @property
@@ -90,14 +103,21 @@ class Trajectory:
 
     def to_dict(self) -> dict:
         """Plain JSON-able data."""
-        d: Dict[str, Any] = {k: getattr(self, k).tolist() for k in ARRAYS}
-        d.update(events=self.events, status=self.status, success=self.success, message=self.message, stats=self.stats, warnings=self.warnings)
+        d: dict[str, Any] = {k: getattr(self, k).tolist() for k in ARRAYS}
+        d.update(
+            events=self.events,
+            status=self.status,
+            success=self.success,
+            message=self.message,
+            stats=self.stats,
+            warnings=self.warnings,
+        )
         return d
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=1)
 
-    def save(self, path: Union[str, os.PathLike]) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """Writes `.json`, `.csv` (events as a leading `#` comment line) or
         `.npz`, by the suffix."""
         p = Path(path)
@@ -127,12 +147,19 @@ class Trajectory:
             raise ValueError(f"output: unknown suffix {suffix!r}; use .json, .csv or .npz")
 
     @classmethod
-    def load(cls, path: Union[str, os.PathLike]) -> "Trajectory":
+    def load(cls, path: str | os.PathLike) -> Trajectory:
         """Reads a trajectory written by `save` (`.json` or `.npz`)."""
         p = Path(path)
         if p.suffix.lower() == ".npz":
             z = np.load(p)
             warnings = json.loads(str(z["warnings"])) if "warnings" in z.files else []
-            return cls({k: z[k] for k in ARRAYS}, json.loads(str(z["events"])), int(z["status"]), str(z["message"]), None, warnings)
+            return cls(
+                {k: z[k] for k in ARRAYS},
+                json.loads(str(z["events"])),
+                int(z["status"]),
+                str(z["message"]),
+                None,
+                warnings,
+            )
         d = json.loads(p.read_text(encoding="utf-8"))
         return cls(d, d["events"], d["status"], d["message"], d.get("stats"), d.get("warnings"))

@@ -75,6 +75,7 @@ Integration: DOP853 at rtol 1e-12, atol 1e-14, restarted at every sample, at
 every finger-acceleration switch and at every mode change (solve_ivp terminal
 events, located by scipy's root finder on the dense output).
 """
+
 from __future__ import annotations
 
 import copy
@@ -84,9 +85,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
-from .shapes import EllipseShape
-from .simulator import ReferenceModel, _J, _cross, _wrap, sample_times
 from . import gap as G
+from .shapes import EllipseShape
+from .simulator import _J, ReferenceModel, _cross, _wrap, sample_times
 
 ROLLING = "rolling"
 FRICTIONLESS = "frictionless"
@@ -124,7 +125,7 @@ class ContactFrictionModel(ReferenceModel):
         self.zero_slip_tol = zero_slip_tol
         self._cache_key = None
         self._cache_val = None
-        self.min_D = math.inf          # smallest sliding coefficient D seen
+        self.min_D = math.inf  # smallest sliding coefficient D seen
 
     # -- contact geometry at a state ------------------------------------
     def geometry(self, t, y, k):
@@ -140,7 +141,7 @@ class ContactFrictionModel(ReferenceModel):
         else:
             c, s = math.cos(th), math.sin(th)
             Rm = np.array([[c, -s], [s, c]])
-            QO = Rm @ np.diag([self.shape.a ** 2, self.shape.b ** 2]) @ Rm.T
+            QO = Rm @ np.diag([self.shape.a**2, self.shape.b**2]) @ Rm.T
             pc = X - G.support_grad(n, QO)
         r = pc - X
         zdot = np.array([V[0] - vF[0], V[1] - vF[1], om])
@@ -148,14 +149,37 @@ class ContactFrictionModel(ReferenceModel):
         ndot = H[:2, :] @ zdot
         bt = _cross(r, tan)
         phid = g @ zdot
-        cn = zdot @ H @ zdot + 2 * self.k * phid + self.k ** 2 * phi
+        cn = zdot @ H @ zdot + 2 * self.k * phid + self.k**2 * phi
         wt = float(tan @ w)
         ct = -om * om * (tan @ r) - (tan @ ndot) * (n @ w) + self.kt * wt
         rho2 = self.rho2
-        M = np.array([[gd @ gd + gth * gth / rho2, gd @ tan + gth * bt / rho2],
-                      [tan @ gd + bt * gth / rho2, 1.0 + bt * bt / rho2]])
-        return dict(th=th, V=V, om=om, vF=vF, aF=aF, phi=phi, g=g, gd=gd, gth=gth,
-                    n=n, tan=tan, r=r, bt=bt, w=w, wt=wt, cn=cn, ct=ct, M=M, zdot=zdot)
+        M = np.array(
+            [
+                [gd @ gd + gth * gth / rho2, gd @ tan + gth * bt / rho2],
+                [tan @ gd + bt * gth / rho2, 1.0 + bt * bt / rho2],
+            ]
+        )
+        return dict(
+            th=th,
+            V=V,
+            om=om,
+            vF=vF,
+            aF=aF,
+            phi=phi,
+            g=g,
+            gd=gd,
+            gth=gth,
+            n=n,
+            tan=tan,
+            r=r,
+            bt=bt,
+            w=w,
+            wt=wt,
+            cn=cn,
+            ct=ct,
+            M=M,
+            zdot=zdot,
+        )
 
     # -- multipliers for a mode, given the support friction ---------------
     def newton_euler(self, geo, Af, alf, mode):
@@ -242,32 +266,38 @@ class ContactFrictionModel(ReferenceModel):
         A, al, L, tau, Af, alf, geo = self.solve(t, y, k, mode)
         V, om = y[3:5], y[5]
         gd, gth, tan, bt, vF = geo["gd"], geo["gth"], geo["tan"], geo["bt"], geo["vF"]
-        Pc = L * (gd @ V + gth * om) + tau * (tan @ V + bt * om)   # contact power / m
-        Pf = Af @ V + self.rho2 * alf * om                           # support friction power / m
-        PF = (L * gd + tau * tan) @ vF                               # F . v_F / m
-        Ps = tau * geo["wt"]                                         # slip power / m
+        Pc = L * (gd @ V + gth * om) + tau * (tan @ V + bt * om)  # contact power / m
+        Pf = Af @ V + self.rho2 * alf * om  # support friction power / m
+        PF = (L * gd + tau * tan) @ vF  # F . v_F / m
+        Ps = tau * geo["wt"]  # slip power / m
         return np.array([V[0], V[1], om, A[0], A[1], al, Pc, Pf, PF, Ps])
 
     def events(self, mode):
         def brk(t, y, k, m):
             return self.solve(t, y, k, m)[2]
+
         brk.terminal, brk.direction = True, -1
         evs = [("contact_break", brk)]
         if mode == ROLLING:
+
             def up(t, y, k, m):
                 _, _, L, tau, *_ = self.solve(t, y, k, m)
                 return tau - self.mu_c * L
+
             def down(t, y, k, m):
                 _, _, L, tau, *_ = self.solve(t, y, k, m)
                 return tau + self.mu_c * L
+
             up.terminal, up.direction = True, 1
             down.terminal, down.direction = True, -1
             evs += [("cone+", up), ("cone-", down)]
         elif mode != FRICTIONLESS:
             sig = _side(mode)
+
             # sliding sigma has slip of sign -sigma; it ends when sigma*w_t rises through 0
             def stick(t, y, k, m):
                 return sig * self.geometry(t, y, k)["wt"]
+
             stick.terminal, stick.direction = True, 1
             evs += [("zero_slip", stick)]
         return evs
@@ -284,7 +314,7 @@ class ContactFrictionModel(ReferenceModel):
         states = {0.0: y.copy()}
         psis = {0.0: getattr(self.contact, "psi", None)}
         switches = {float(tt) for tt in T[1:]}
-        changes = []               # dicts t, frm, to (internal names), why, slip, forces
+        changes = []  # dicts t, frm, to (internal names), why, slip, forces
         nfev = 0
         stop = None
         for t0, t1 in zip(nodes[:-1], nodes[1:]):
@@ -296,10 +326,17 @@ class ContactFrictionModel(ReferenceModel):
                     kb = self.motion.segment(np.nextafter(t0, -np.inf))
                     before = self.solve(t0, y, kb, mode)
                     after = self.solve(t0, y, k, new)
-                    changes.append(dict(t=float(t0), frm=mode, to=new, why="finger_switch",
-                                        slip=before[6]["wt"],
-                                        force_before=(self.mass * before[2], self.mass * before[3]),
-                                        force_after=(self.mass * after[2], self.mass * after[3])))
+                    changes.append(
+                        dict(
+                            t=float(t0),
+                            frm=mode,
+                            to=new,
+                            why="finger_switch",
+                            slip=before[6]["wt"],
+                            force_before=(self.mass * before[2], self.mass * before[3]),
+                            force_after=(self.mass * after[2], self.mass * after[3]),
+                        )
+                    )
                     mode = new
             tc = t0
             while tc < t1:
@@ -308,8 +345,16 @@ class ContactFrictionModel(ReferenceModel):
                     stop = dict(t=float(tc), kind="contact_break")
                     break
                 evs = self.events(mode)
-                sol = solve_ivp(self.rhs, (tc, t1), y, method=method, rtol=rtol, atol=atol,
-                                args=(k, mode), events=[e for _, e in evs])
+                sol = solve_ivp(
+                    self.rhs,
+                    (tc, t1),
+                    y,
+                    method=method,
+                    rtol=rtol,
+                    atol=atol,
+                    args=(k, mode),
+                    events=[e for _, e in evs],
+                )
                 if not sol.success:
                     raise RuntimeError(f"integration failed at t={tc}: {sol.message}")
                 nfev += sol.nfev
@@ -330,9 +375,17 @@ class ContactFrictionModel(ReferenceModel):
                         new = "sliding+" if kind == "cone+" else "sliding-"
                     before = self.solve(te, y, k, mode)
                     after = self.solve(te, y, k, new)
-                    changes.append(dict(t=te, frm=mode, to=new, why=kind, slip=before[6]["wt"],
-                                        force_before=(self.mass * before[2], self.mass * before[3]),
-                                        force_after=(self.mass * after[2], self.mass * after[3])))
+                    changes.append(
+                        dict(
+                            t=te,
+                            frm=mode,
+                            to=new,
+                            why=kind,
+                            slip=before[6]["wt"],
+                            force_before=(self.mass * before[2], self.mass * before[3]),
+                            force_after=(self.mass * after[2], self.mass * after[3]),
+                        )
+                    )
                     mode = new
                 else:
                     y, tc = sol.y[:, -1].copy(), t1
@@ -344,17 +397,39 @@ class ContactFrictionModel(ReferenceModel):
         return self._output(t_out, states, psis, mode0, changes, stop, nfev)
 
     def _output(self, t_out, states, psis, mode0, changes, stop, nfev):
-        keys = ("t", "u", "s", "x", "y", "theta", "vx", "vy", "omega", "normal_force",
-                "tangential_force", "slip", "gap", "finger_x", "finger_y", "work_contact",
-                "work_friction", "work_finger", "work_slip", "kinetic_energy", "D_sliding",
-                "ax", "ay", "omega_dot")
+        keys = (
+            "t",
+            "u",
+            "s",
+            "x",
+            "y",
+            "theta",
+            "vx",
+            "vy",
+            "omega",
+            "normal_force",
+            "tangential_force",
+            "slip",
+            "gap",
+            "finger_x",
+            "finger_y",
+            "work_contact",
+            "work_friction",
+            "work_finger",
+            "work_slip",
+            "kinetic_energy",
+            "D_sliding",
+            "ax",
+            "ay",
+            "omega_dot",
+        )
         out = {key: [] for key in keys}
         mode_out = []
         m = self.mass
         last = t_out[-1]
         for t in t_out:
             yy = states[t]
-            left = (t == last and stop is None)
+            left = t == last and stop is None
             k = self.motion.segment(np.nextafter(t, -np.inf) if left and t > 0 else t)
             mode = mode0
             for c in changes:
@@ -398,10 +473,11 @@ class ContactFrictionModel(ReferenceModel):
             res["s"] = np.unwrap(res["s"])
         res["mode_internal"] = np.array(mode_out)
         res["mode"] = np.array([mode_name(md) for md in mode_out])
-        res["mode_changes"] = [dict(c, frm=mode_name(c["frm"]), to=mode_name(c["to"]),
-                                    side_from=c["frm"], side_to=c["to"]) for c in changes]
-        res["mode_change_times"] = np.array([c["t"] for c in changes
-                                             if mode_name(c["frm"]) != mode_name(c["to"])])
+        res["mode_changes"] = [
+            dict(c, frm=mode_name(c["frm"]), to=mode_name(c["to"]), side_from=c["frm"], side_to=c["to"])
+            for c in changes
+        ]
+        res["mode_change_times"] = np.array([c["t"] for c in changes if mode_name(c["frm"]) != mode_name(c["to"])])
         res["stop"] = stop
         res["status"] = 0 if stop is None else 1
         res["nfev"] = nfev

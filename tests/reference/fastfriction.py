@@ -11,6 +11,7 @@ self-checks (agreement ~1e-15 in |dI1|/A + |dI2|/(A R)).
   cancellation (the integrand is analytic there);
 * ellipse: the adaptive brute force (method A) at tol 1e-13.
 """
+
 from __future__ import annotations
 
 import math
@@ -38,7 +39,7 @@ class PolygonFriction:
         d = self.B - self.A
         self.L = np.hypot(d[:, 0], d[:, 1])
         self.e = d / self.L[:, None]
-        self.n = np.stack([-self.e[:, 1], self.e[:, 0]], 1)      # J e
+        self.n = np.stack([-self.e[:, 1], self.e[:, 0]], 1)  # J e
         tris = shape.triangulate()
         gx, wx = _bf._gl01(10)
         X = np.repeat(gx, 10)
@@ -46,7 +47,7 @@ class PolygonFriction:
         W = np.repeat(wx, 10) * np.tile(wx, 10)
         P0, P1, P2 = tris[:, 0, None, :], tris[:, 1, None, :], tris[:, 2, None, :]
         P = P0 + X[None, :, None] * (P1 - P0) + (X * Y)[None, :, None] * (P2 - P1)
-        det = ((P1 - P0)[:, 0, 0] * (P2 - P1)[:, 0, 1] - (P1 - P0)[:, 0, 1] * (P2 - P1)[:, 0, 0])
+        det = (P1 - P0)[:, 0, 0] * (P2 - P1)[:, 0, 1] - (P1 - P0)[:, 0, 1] * (P2 - P1)[:, 0, 0]
         self.gP = P.reshape(-1, 2)
         self.gW = (det[:, None] * X[None, :] * W[None, :]).reshape(-1)
 
@@ -70,14 +71,14 @@ class PolygonFriction:
         tau0 = np.einsum("ij,ij->i", Ac, self.e)
         tau1 = tau0 + self.L
         h = np.einsum("ij,ij->i", Ac, self.n)
-        D = -self.L * h                      # (A - c) x (B - A)
+        D = -self.L * h  # (A - c) x (B - A)
         r0 = np.hypot(tau0, h)
         r1 = np.hypot(tau1, h)
         ash = _asinh_ratio(tau1, h) - _asinh_ratio(tau0, h)
         # integral_0^1 w/|w| d eta and integral_0^1 |w| d eta
         What = (self.e * (r1 - r0)[:, None] + self.n * ash[:, None]) / self.L[:, None]
         Wabs = 0.5 * ((tau1 * r1 - tau0 * r0) + h * ash) / self.L
-        S1 = np.sum((0.5 * D)[:, None] * What, axis=0)           # int over fan of w-hat
+        S1 = np.sum((0.5 * D)[:, None] * What, axis=0)  # int over fan of w-hat
         I1 = s * np.array([-S1[1], S1[0]])
         I2 = s * float(np.sum(D * (0.5 * (What @ c) + Wabs / 3.0)))
         return I1, I2

@@ -27,10 +27,11 @@ Numerical points:
 
 Cost: ~5-100 ms per call.
 """
+
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -39,7 +40,7 @@ from .shapes import EllipseShape, PolygonShape, make_shape
 __all__ = ["brute_friction_integrals", "friction_integrals_shape", "irc"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _gl01(n):
     x, w = np.polynomial.legendre.leggauss(n)
     return (x + 1.0) / 2.0, w / 2.0
@@ -102,8 +103,9 @@ class _Integrand:
         e = (self.om / self.speed) * _rot90(P)
         q = u0 + e
         nq = np.hypot(q[..., 0], q[..., 1])
-        m1 = (2.0 * (e[..., 0] * u0[0] + e[..., 1] * u0[1])
-              + e[..., 0] ** 2 + e[..., 1] ** 2) / (nq + 1.0)     # |u0+e| - 1
+        m1 = (2.0 * (e[..., 0] * u0[0] + e[..., 1] * u0[1]) + e[..., 0] ** 2 + e[..., 1] ** 2) / (
+            nq + 1.0
+        )  # |u0+e| - 1
         with np.errstate(invalid="ignore", divide="ignore"):
             d = (e - u0 * m1[..., None]) / nq[..., None]
         d = np.where((nq > 0)[..., None], d, -u0)
@@ -113,6 +115,7 @@ class _Integrand:
 # ---------------------------------------------------------------------------
 # patch families: map reference coords (X, Y) in a rectangle to body points
 # ---------------------------------------------------------------------------
+
 
 class _TriDuffy:
     """Triangle (P0, P1, P2), Duffy map collapsed at P0:
@@ -141,6 +144,7 @@ class _TriDuffy:
 class _EllFanC:
     """Ellipse as the (signed) fan of curved triangles from the point c:
     p = c + X (beta(t) - c), t = Y; Jacobian X (beta - c) x beta'."""
+
     split = "y"
     rule = (3, 16)
 
@@ -160,6 +164,7 @@ class _EllFanC:
 
 class _EllFanO:
     """Ellipse as the fan from its centre: p = X beta(t), t = Y; Jacobian X a b."""
+
     split = "xy"
     rule = (12, 12)
 
@@ -177,6 +182,7 @@ class _PolarDuffy:
     a parameter-space triangle (S, Q1, Q2) Duffy-collapsed at S (the preimage
     of c or a point next to it).  Genuinely 2-D: the direction is not constant
     along X in these coordinates."""
+
     split = "xy"
     rule = (12, 12)
 
@@ -198,6 +204,7 @@ class _PolarDuffy:
 
 class _PolarRect:
     """Ellipse in disk-polar parameters, rho = X, phi = Y; Jacobian a b rho."""
+
     split = "xy"
     rule = (12, 12)
 
@@ -213,6 +220,7 @@ class _Ring:
     """Unit disk minus the square [-1/2, 1/2]^2, mapped to the ellipse.
     phi = X (within one side of the square), lambda = Y in [0, 1]:
     r = (1 - lambda) sigma(phi) + lambda, sigma = 1/(2 max(|cos|, |sin|))."""
+
     split = "xy"
     rule = (12, 12)
 
@@ -231,6 +239,7 @@ class _Ring:
 # ---------------------------------------------------------------------------
 # batch-adaptive driver
 # ---------------------------------------------------------------------------
+
 
 def _eval(fam, prm, rect, integ, nx, ny):
     gx, wx = _gl01(nx)
@@ -292,9 +301,10 @@ def _adapt(fam, prm, rect, integ, R, tol, floor, stats, maxlev=64):
         xm, ym = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
         ch, cp = [], []
         for sel, parts in (
-                (sx & ~sy, ((x0, xm, y0, y1), (xm, x1, y0, y1))),
-                (sy & ~sx, ((x0, x1, y0, ym), (x0, x1, ym, y1))),
-                (sx & sy, ((x0, xm, y0, ym), (xm, x1, y0, ym), (x0, xm, ym, y1), (xm, x1, ym, y1)))):
+            (sx & ~sy, ((x0, xm, y0, y1), (xm, x1, y0, y1))),
+            (sy & ~sx, ((x0, x1, y0, ym), (x0, x1, ym, y1))),
+            (sx & sy, ((x0, xm, y0, ym), (xm, x1, y0, ym), (x0, xm, ym, y1), (xm, x1, ym, y1))),
+        ):
             if not np.any(sel):
                 continue
             for q in parts:
@@ -310,6 +320,7 @@ def _adapt(fam, prm, rect, integ, R, tol, floor, stats, maxlev=64):
 # ---------------------------------------------------------------------------
 # decompositions
 # ---------------------------------------------------------------------------
+
 
 def _apex_rects(c, A, B):
     """Initial rects for the apex triangle (c, A, B), split at the foot of the
@@ -378,8 +389,7 @@ def _poly_parts(shape: PolygonShape, c, method):
                 rects.append(r)
         return [], apex, rects
     O = np.zeros(2)
-    tris = [np.array([O, V[i], V[(i + 1) % n]]) for i in range(n)
-            if _cross(V[i], V[(i + 1) % n]) != 0.0]
+    tris = [np.array([O, V[i], V[(i + 1) % n]]) for i in range(n) if _cross(V[i], V[(i + 1) % n]) != 0.0]
     return _classify_triangles(tris, c)
 
 
@@ -389,11 +399,11 @@ def _poly_integral(shape, integ, method, tol, floor, stats):
     tot = np.zeros(3)
     if smooth:
         sm = np.array(smooth)
-        tot += _adapt(_TriDuffy(False), sm, np.tile([0.0, 1.0, 0.0, 1.0], (len(sm), 1)),
-                      integ, shape.R, tol, floor, stats)
+        tot += _adapt(
+            _TriDuffy(False), sm, np.tile([0.0, 1.0, 0.0, 1.0], (len(sm), 1)), integ, shape.R, tol, floor, stats
+        )
     if apex:
-        tot += _adapt(_TriDuffy(True), np.array(apex), np.array(arects),
-                      integ, shape.R, tol, floor, stats)
+        tot += _adapt(_TriDuffy(True), np.array(apex), np.array(arects), integ, shape.R, tol, floor, stats)
     return tot
 
 
@@ -402,7 +412,7 @@ def _closest_t(shape: EllipseShape, c):
     t = np.linspace(0, 2 * np.pi, 721)
     d2 = (a * np.cos(t) - c[0]) ** 2 + (b * np.sin(t) - c[1]) ** 2
     t0 = t[np.argmin(d2)]
-    for _ in range(30):   # Newton on d/dt |beta - c|^2 / 2
+    for _ in range(30):  # Newton on d/dt |beta - c|^2 / 2
         ct, st = math.cos(t0), math.sin(t0)
         g = (a * ct - c[0]) * (-a * st) + (b * st - c[1]) * (b * ct)
         h = (a * st) ** 2 + (b * ct) ** 2 + (a * ct - c[0]) * (-a * ct) + (b * st - c[1]) * (-b * st)
@@ -440,7 +450,7 @@ def _ell_integral(shape: EllipseShape, integ, method, tol, floor, stats):
         # towards c's nearest boundary point (a point, not a line)
         phi0 = 0.0 if c is None else math.atan2(cd[1], cd[0])
         brk = phi0 + np.linspace(0, 2 * np.pi, 5)
-        rect = np.array([[x0, x1, brk[i], brk[i + 1]] for i in range(4) for (x0, x1) in ((0, .5), (.5, 1))])
+        rect = np.array([[x0, x1, brk[i], brk[i + 1]] for i in range(4) for (x0, x1) in ((0, 0.5), (0.5, 1))])
         return _adapt(_PolarRect(a, b), np.zeros((len(rect), 1)), rect, integ, R, tol, floor, stats)
     if rho_c >= 0.25:
         # a small box around c' (touching the rim when c' is close to it),
@@ -452,20 +462,31 @@ def _ell_integral(shape: EllipseShape, integ, method, tol, floor, stats):
             h = 0.1
         hp = h / rs
         r_lo, r_hi = rs - h, min(rs + h, 1.0)
-        box = [np.array(q) for q in ((r_lo, phi_c - hp), (r_hi, phi_c - hp),
-                                      (r_hi, phi_c + hp), (r_lo, phi_c + hp))]
+        box = [np.array(q) for q in ((r_lo, phi_c - hp), (r_hi, phi_c - hp), (r_hi, phi_c + hp), (r_lo, phi_c + hp))]
         S = np.array([rs, phi_c])
         tris = []
         for i in range(4):
             C1, C2 = box[i], box[(i + 1) % 4]
             if _cross(C1 - S, C2 - C1) > 1e-15:
                 tris.append([S, C1, C2])
-        tot = _adapt(_PolarDuffy(a, b, c), np.array(tris), np.tile([0.0, 1.0, 0.0, 1.0], (len(tris), 1)),
-                     integ, R, tol, floor, stats)
+        tot = _adapt(
+            _PolarDuffy(a, b, c),
+            np.array(tris),
+            np.tile([0.0, 1.0, 0.0, 1.0], (len(tris), 1)),
+            integ,
+            R,
+            tol,
+            floor,
+            stats,
+        )
         rb = [0.0, r_lo, r_hi, 1.0]
         pb = [phi_c - np.pi, phi_c - hp, phi_c + hp, phi_c + np.pi]
-        rect = [[rb[i], rb[i + 1], pb[j], pb[j + 1]] for i in range(3) for j in range(3)
-                if rb[i + 1] > rb[i] and not (i == 1 and j == 1)]
+        rect = [
+            [rb[i], rb[i + 1], pb[j], pb[j + 1]]
+            for i in range(3)
+            for j in range(3)
+            if rb[i + 1] > rb[i] and not (i == 1 and j == 1)
+        ]
         tot += _adapt(_PolarRect(a, b), np.zeros((len(rect), 1)), np.array(rect), integ, R, tol, floor, stats)
         return tot
     # c' well inside: square [-1/2,1/2]^2 (a parallelogram -> polygon engine) + ring

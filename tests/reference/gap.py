@@ -20,9 +20,10 @@ from support functions, never from the contact coordinates u, s:
 The ellipse finger has semi-axes (af, bf), its af axis at the fixed world
 angle psiF: h_F(n) = sqrt(af^2 (n.e1)^2 + bf^2 (n.e2)^2).
 """
+
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -32,7 +33,7 @@ def _lam(args, exprs):
     return sp.lambdify(args, exprs, modules="math", cse=True)
 
 
-@lru_cache(maxsize=None)
+@cache
 def polygon_edge_funcs(finger_kind):
     dx, dy, th = sp.symbols("dx dy th", real=True)
     px, py, nbx, nby = sp.symbols("px py nbx nby", real=True)
@@ -47,7 +48,7 @@ def polygon_edge_funcs(finger_kind):
     else:
         e1 = sp.Matrix([sp.cos(psf), sp.sin(psf)])
         e2 = sp.Matrix([-sp.sin(psf), sp.cos(psf)])
-        hF = sp.sqrt(af ** 2 * (n.dot(e1)) ** 2 + bf ** 2 * (n.dot(e2)) ** 2)
+        hF = sp.sqrt(af**2 * (n.dot(e1)) ** 2 + bf**2 * (n.dot(e2)) ** 2)
         fparams = (af, bf, psf)
     phi = n[0] * (dx + pw[0]) + n[1] * (dy + pw[1]) - hF
     z = [dx, dy, th]
@@ -57,7 +58,7 @@ def polygon_edge_funcs(finger_kind):
     return _lam(args, [phi, g, H])
 
 
-@lru_cache(maxsize=None)
+@cache
 def line_ellipse_funcs():
     dx, dy, th = sp.symbols("dx dy th", real=True)
     nx, ny, a, b = sp.symbols("nx ny a b", real=True)
@@ -65,7 +66,7 @@ def line_ellipse_funcs():
     # R^T n
     m1 = c * nx + s * ny
     m2 = -s * nx + c * ny
-    hO = sp.sqrt(a ** 2 * m1 ** 2 + b ** 2 * m2 ** 2)
+    hO = sp.sqrt(a**2 * m1**2 + b**2 * m2**2)
     phi = nx * dx + ny * dy - hO
     z = [dx, dy, th]
     g = [sp.diff(phi, v) for v in z]
@@ -73,7 +74,7 @@ def line_ellipse_funcs():
     return _lam((dx, dy, th, nx, ny, a, b), [phi, g, H])
 
 
-@lru_cache(maxsize=None)
+@cache
 def ellipse_ellipse_funcs():
     dx, dy, th, ps = sp.symbols("dx dy th ps", real=True)
     a, b, af, bf, psf = sp.symbols("a b af bf psf", real=True)
@@ -81,10 +82,10 @@ def ellipse_ellipse_funcs():
     c, s = sp.cos(th), sp.sin(th)
     m1 = c * nx + s * ny
     m2 = -s * nx + c * ny
-    hO = sp.sqrt(a ** 2 * m1 ** 2 + b ** 2 * m2 ** 2)
+    hO = sp.sqrt(a**2 * m1**2 + b**2 * m2**2)
     f1 = nx * sp.cos(psf) + ny * sp.sin(psf)
     f2 = -nx * sp.sin(psf) + ny * sp.cos(psf)
-    hF = sp.sqrt(af ** 2 * f1 ** 2 + bf ** 2 * f2 ** 2)
+    hF = sp.sqrt(af**2 * f1**2 + bf**2 * f2**2)
     G = nx * dx + ny * dy - hO - hF
     z = [dx, dy, th]
     Gz = [sp.diff(G, v) for v in z]

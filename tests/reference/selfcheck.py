@@ -10,6 +10,7 @@ energy balance, mass independence, u - theta = const for the disk.
 Contact friction: the same sensitivities for the rolling / sliding cases,
 with the mode-change times, and the from-rest fixed point against V(h).
 """
+
 from __future__ import annotations
 
 import math
@@ -25,8 +26,7 @@ from .shapes import make_shape
 
 
 def measure(a, b, sh):
-    return float(np.abs(np.asarray(a[0]) - np.asarray(b[0])).sum() / sh.area
-                 + abs(a[1] - b[1]) / (sh.area * sh.R))
+    return float(np.abs(np.asarray(a[0]) - np.asarray(b[0])).sum() / sh.area + abs(a[1] - b[1]) / (sh.area * sh.R))
 
 
 def random_star(rng, n, size):
@@ -43,6 +43,7 @@ def polar_quad(sh, v, om):
     """The paper's (18) by scipy.quad over the ray angle, for a convex polygon
     with c strictly inside: a third, 1-D, formulation."""
     from scipy.integrate import quad
+
     c = irc(v, om)
     V = sh.vertices - c
     ang = np.sort(np.arctan2(V[:, 1], V[:, 0]))
@@ -71,8 +72,9 @@ def polar_quad(sh, v, om):
         kw = dict(epsabs=1e-17, epsrel=1e-14, limit=200)
         I1[0] += quad(lambda p: -math.sin(p) * r2(p) ** 2 / 2, a0, a1, **kw)[0]
         I1[1] += quad(lambda p: math.cos(p) * r2(p) ** 2 / 2, a0, a1, **kw)[0]
-        I2 += quad(lambda p: (c[0] * math.cos(p) + c[1] * math.sin(p)) * r2(p) ** 2 / 2
-                   + r2(p) ** 3 / 3, a0, a1, **kw)[0]
+        I2 += quad(lambda p: (c[0] * math.cos(p) + c[1] * math.sin(p)) * r2(p) ** 2 / 2 + r2(p) ** 3 / 3, a0, a1, **kw)[
+            0
+        ]
     return s * I1, s * I2
 
 
@@ -96,8 +98,9 @@ def check_friction(n_random=300, seed=7):
         if ell:
             sh = make_shape({"type": "ellipse", "a": rng.uniform(0.01, 0.1), "b": rng.uniform(0.01, 0.1)})
         else:
-            sh = make_shape({"type": "polygon", "vertices": random_star(rng, int(rng.integers(3, 13)),
-                                                                        rng.uniform(0.01, 0.1))})
+            sh = make_shape(
+                {"type": "polygon", "vertices": random_star(rng, int(rng.integers(3, 13)), rng.uniform(0.01, 0.1))}
+            )
         om = rng.choice([-1, 1]) * rng.uniform(0.1, 2)
         mode = trial % 5
         if mode == 0:
@@ -110,14 +113,21 @@ def check_friction(n_random=300, seed=7):
                 V = sh.vertices
                 i = rng.integers(len(V))
                 j = (i + 1) % len(V)
-                c = {1: V[i], 2: V[i] + rng.uniform() * (V[j] - V[i]),
-                     3: rng.uniform(-1.5, 1.5, 2) * sh.R,
-                     4: V[i] + rng.uniform() * (V[j] - V[i]) + rng.normal(size=2) * sh.R * 10 ** rng.uniform(-12, -3)}[mode]
+                c = {
+                    1: V[i],
+                    2: V[i] + rng.uniform() * (V[j] - V[i]),
+                    3: rng.uniform(-1.5, 1.5, 2) * sh.R,
+                    4: V[i] + rng.uniform() * (V[j] - V[i]) + rng.normal(size=2) * sh.R * 10 ** rng.uniform(-12, -3),
+                }[mode]
             else:
                 t = rng.uniform(0, 2 * np.pi)
                 bp = np.array([sh.a * np.cos(t), sh.b * np.sin(t)])
-                c = {1: bp, 2: bp, 3: rng.uniform(-1.5, 1.5, 2) * sh.R,
-                     4: bp * (1 + rng.choice([-1, 1]) * 10 ** rng.uniform(-12, -3))}[mode]
+                c = {
+                    1: bp,
+                    2: bp,
+                    3: rng.uniform(-1.5, 1.5, 2) * sh.R,
+                    4: bp * (1 + rng.choice([-1, 1]) * 10 ** rng.uniform(-12, -3)),
+                }[mode]
             v = np.array([om * c[1], -om * c[0]])
         if rng.uniform() < 0.1:
             v = np.zeros(2)
@@ -146,7 +156,7 @@ def check_friction(n_random=300, seed=7):
             r0 = fis(sh, v, 0.0)
             worst_eq16 = max(worst_eq16, measure(r0, (sh.area * v / np.linalg.norm(v), 0.0), sh))
     # third formulation: the paper's polar (18) by scipy.quad, convex polygons, c inside
-    for trial in range(20):
+    for _trial in range(20):
         n = int(rng.integers(3, 9))
         ang = np.sort(rng.uniform(0, 2 * np.pi, n))
         if np.diff(np.r_[ang, ang[0] + 2 * np.pi]).max() > 0.9 * np.pi:
@@ -170,9 +180,10 @@ def check_friction(n_random=300, seed=7):
 
 
 def check_sim(pairs=None):
+    from . import friction as bf
     from .scenarios import PAIRS, contact_report, scenario
     from .simulator import ReferenceModel, reference_simulate, sample_times
-    from . import friction as bf
+
     rows = []
     for pair in pairs or PAIRS:
         for mu in (0.0, 0.3):
@@ -183,13 +194,22 @@ def check_sim(pairs=None):
                 dt = time.time() - t0
 
                 def dmax(r):
-                    return max(np.max(np.abs(np.angle(np.exp(1j * (r["u"] - ref["u"])))))
-                               if sc["finger"]["type"] != "line" else np.max(np.abs(r["u"] - ref["u"])),
-                               np.max(np.abs(r["s"] - ref["s"])), np.max(np.abs(r["theta"] - ref["theta"])))
-                row = {"case": f"{pair} mu={mu} {'moving' if mv else 'rest'}", "time": dt,
-                       "nfev": ref["nfev"],
-                       "gap": np.max(np.abs(ref["gap"])), "tangency": np.max(np.abs(ref["tangency"])),
-                       "mismatch": np.max(ref["mismatch"])}
+                    return max(
+                        np.max(np.abs(np.angle(np.exp(1j * (r["u"] - ref["u"])))))
+                        if sc["finger"]["type"] != "line"
+                        else np.max(np.abs(r["u"] - ref["u"])),
+                        np.max(np.abs(r["s"] - ref["s"])),
+                        np.max(np.abs(r["theta"] - ref["theta"])),
+                    )
+
+                row = {
+                    "case": f"{pair} mu={mu} {'moving' if mv else 'rest'}",
+                    "time": dt,
+                    "nfev": ref["nfev"],
+                    "gap": np.max(np.abs(ref["gap"])),
+                    "tangency": np.max(np.abs(ref["tangency"])),
+                    "mismatch": np.max(ref["mismatch"]),
+                }
                 row["rtol1e-10"] = dmax(reference_simulate(sc, rtol=1e-10, atol=1e-12))
                 row["rtol1e-13"] = dmax(reference_simulate(sc, rtol=1e-13, atol=1e-15))
                 row["baumgarte0"] = dmax(reference_simulate(sc, baumgarte=0.0))
@@ -222,9 +242,10 @@ def check_sim(pairs=None):
 def check_extras():
     """Radau instead of DOP853; the ellipse friction by decomposition B instead
     of A inside the simulation; the from-rest fixed point against V(h)/h."""
+    from . import friction as bf
     from .scenarios import scenario
     from .simulator import ReferenceModel, reference_simulate, sample_times
-    from . import friction as bf
+
     out = {}
 
     def dmax(a, b, line=False):
@@ -243,7 +264,8 @@ def check_extras():
     shape = model.shape
     model.fric = lambda vb, om: bf.friction_integrals_shape(shape, vb, om, method="B", tol=1e-14)
     out["ellipse friction by decomposition B in the simulation, line_ellipse mu=0.3"] = dmax(
-        ref, model.run(sample_times(sc)), line=True)
+        ref, model.run(sample_times(sc)), line=True
+    )
     for pair in ("disk_polygon", "ellipse_ellipse", "line_ellipse"):
         for h in (1e-4, 1e-5):
             sc = scenario(pair, 0.3, False)
@@ -252,10 +274,13 @@ def check_extras():
             ex = np.array([*model.rest_solution["A"], model.rest_solution["alpha"]])
             # second-order estimate of the initial accelerations from V(h), V(2h):
             # its error must fall as h^2 if the fixed point is the t -> 0+ limit
-            a_est = (4 * np.array([r["vx"][1], r["vy"][1], r["omega"][1]])
-                     - np.array([r["vx"][2], r["vy"][2], r["omega"][2]])) / (2 * h)
+            a_est = (
+                4 * np.array([r["vx"][1], r["vy"][1], r["omega"][1]])
+                - np.array([r["vx"][2], r["vy"][2], r["omega"][2]])
+            ) / (2 * h)
             out[f"rest fixed point vs (4V(h) - V(2h))/2h, {pair}, h={h:g}"] = float(
-                np.max(np.abs(a_est - ex)) / np.abs(ex).max())
+                np.max(np.abs(a_est - ex)) / np.abs(ex).max()
+            )
     return out
 
 
@@ -264,18 +289,23 @@ def check_contact(names=None):
     mode-change times (max |du|, |ds|, |dtheta| / max |dt_change|) to rtol,
     the Baumgarte gains and the friction quadrature; the from-rest fixed point
     against the second-order estimate (4 V(h) - V(2h)) / 2h."""
+    from . import friction as bf
     from .contact_friction import ContactFrictionModel, reference_simulate_cf
     from .scenarios import CF_NAMES, cf_scenario
     from .simulator import sample_times
-    from . import friction as bf
+
     rows = []
     for name in names or CF_NAMES:
         sc = cf_scenario(name)
         t0 = time.time()
         ref = reference_simulate_cf(sc)
-        row = {"case": name, "time": round(time.time() - t0, 2), "nfev": ref["nfev"],
-               "modes": [c["side_to"] for c in ref["mode_changes"]],
-               "changes": [round(c["t"], 12) for c in ref["mode_changes"]]}
+        row = {
+            "case": name,
+            "time": round(time.time() - t0, 2),
+            "nfev": ref["nfev"],
+            "modes": [c["side_to"] for c in ref["mode_changes"]],
+            "changes": [round(c["t"], 12) for c in ref["mode_changes"]],
+        }
 
         def dmax(r):
             d = max(float(np.max(np.abs(r[k] - ref[k]))) for k in ("u", "s", "theta"))
@@ -296,8 +326,10 @@ def check_contact(names=None):
             for h in (1e-4, 1e-5):
                 r = reference_simulate_cf(sc, t_eval=np.array([0.0, h, 2 * h]), rtol=1e-13, atol=1e-22)
                 ex = np.array([r["ax"][0], r["ay"][0], r["omega_dot"][0]])
-                est = (4 * np.array([r["vx"][1], r["vy"][1], r["omega"][1]])
-                       - np.array([r["vx"][2], r["vy"][2], r["omega"][2]])) / (2 * h)
+                est = (
+                    4 * np.array([r["vx"][1], r["vy"][1], r["omega"][1]])
+                    - np.array([r["vx"][2], r["vy"][2], r["omega"][2]])
+                ) / (2 * h)
                 row[f"rest accel h={h:g}"] = f"{np.max(np.abs(est - ex)) / np.abs(ex).max():.1e}"
         rows.append(row)
         print(row, flush=True)

@@ -3,6 +3,7 @@
 Written independently of pushsense.  Polygon vertices are given CCW in any
 body frame; everything here is re-expressed about the centroid (same axes).
 """
+
 from __future__ import annotations
 
 import math
@@ -11,7 +12,7 @@ import numpy as np
 
 
 def _cross(a, b):
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[...,0]
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 class PolygonShape:
@@ -38,9 +39,21 @@ class PolygonShape:
         Pn = np.roll(P, -1, axis=0)
         cr = P[:, 0] * Pn[:, 1] - Pn[:, 0] * P[:, 1]
         self.area = 0.5 * math.fsum(cr)
-        J = math.fsum(cr * (P[:, 0] ** 2 + P[:, 0] * Pn[:, 0] + Pn[:, 0] ** 2
-                            + P[:, 1] ** 2 + P[:, 1] * Pn[:, 1] + Pn[:, 1] ** 2)) / 12.0
-        self.rho2 = J / self.area          # radius of gyration squared
+        J = (
+            math.fsum(
+                cr
+                * (
+                    P[:, 0] ** 2
+                    + P[:, 0] * Pn[:, 0]
+                    + Pn[:, 0] ** 2
+                    + P[:, 1] ** 2
+                    + P[:, 1] * Pn[:, 1]
+                    + Pn[:, 1] ** 2
+                )
+            )
+            / 12.0
+        )
+        self.rho2 = J / self.area  # radius of gyration squared
         self.R = float(np.max(np.hypot(P[:, 0], P[:, 1])))
         self.n = len(P)
 
@@ -52,7 +65,7 @@ class PolygonShape:
         d = p1 - p0
         L = math.hypot(d[0], d[1])
         t = d / L
-        nrm = np.array([t[1], -t[0]])      # outward for CCW polygon
+        nrm = np.array([t[1], -t[0]])  # outward for CCW polygon
         foot = np.dot(p0, nrm) * nrm
         return p0, p1, t, nrm, foot
 
@@ -69,7 +82,7 @@ class EllipseShape:
         if not (self.a > 0 and self.b > 0):
             raise ValueError("ellipse axes must be positive")
         self.area = math.pi * self.a * self.b
-        self.rho2 = (self.a ** 2 + self.b ** 2) / 4.0
+        self.rho2 = (self.a**2 + self.b**2) / 4.0
         self.R = max(self.a, self.b)
 
 
@@ -102,14 +115,14 @@ def ear_clip(P):
         for k in range(m):
             a, b, c = idx[k - 1], idx[k], idx[(k + 1) % m]
             o = orient(a, b, c)
-            if o <= 1e-14 * scale ** 2:
+            if o <= 1e-14 * scale**2:
                 continue
             ok = True
             for j in idx:
                 if j in (a, b, c):
                     continue
                 # point in closed triangle?
-                if (orient(a, b, j) >= 0 and orient(b, c, j) >= 0 and orient(c, a, j) >= 0):
+                if orient(a, b, j) >= 0 and orient(b, c, j) >= 0 and orient(c, a, j) >= 0:
                     ok = False
                     break
             if ok:
@@ -122,7 +135,7 @@ def ear_clip(P):
             # only degenerate (collinear) ears left: drop a collinear vertex
             for k in range(m):
                 a, b, c = idx[k - 1], idx[k], idx[(k + 1) % m]
-                if abs(orient(a, b, c)) <= 1e-14 * scale ** 2:
+                if abs(orient(a, b, c)) <= 1e-14 * scale**2:
                     idx.pop(k)
                     break
             else:

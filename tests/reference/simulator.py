@@ -22,6 +22,7 @@ Nothing here uses the seed paper's eqs 7-10.  Integration: DOP853 at rtol
 1e-12, atol 1e-14 (configurable), restarted at every output time and at every
 change of finger acceleration.
 """
+
 from __future__ import annotations
 
 import math
@@ -61,6 +62,7 @@ def _wrap(a):
 # fingers
 # ---------------------------------------------------------------------------
 
+
 class Finger:
     def __init__(self, spec):
         self.kind = spec["type"]
@@ -89,7 +91,7 @@ class Finger:
             eb = _rot(-self.angle) @ e
             rad = 1.0 / math.sqrt((eb[0] / self.a) ** 2 + (eb[1] / self.b) ** 2)
             pb = rad * eb
-            nb = np.array([pb[0] / self.a ** 2, pb[1] / self.b ** 2])
+            nb = np.array([pb[0] / self.a**2, pb[1] / self.b**2])
             n = _rot(self.angle) @ nb
             return rad * e, n / np.linalg.norm(n)
         return u * self.t, self.n.copy()
@@ -110,6 +112,7 @@ class Finger:
 # ---------------------------------------------------------------------------
 # object contact features
 # ---------------------------------------------------------------------------
+
 
 def _obj_point_normal(shape, edge, s):
     if isinstance(shape, PolygonShape):
@@ -224,7 +227,7 @@ class Contact:
             s = float((pb - self.foot) @ self.tb)
             u = self.finger.u_of(yF - f)
         else:
-            QO = Rm @ np.diag([self.shape.a ** 2, self.shape.b ** 2]) @ Rm.T
+            QO = Rm @ np.diag([self.shape.a**2, self.shape.b**2]) @ Rm.T
             yO = X - G.support_grad(n, QO)
             pb = Rm.T @ (yO - X)
             s = float(math.atan2(pb[1] / self.shape.b, pb[0] / self.shape.a))
@@ -239,6 +242,7 @@ class Contact:
 # ---------------------------------------------------------------------------
 # finger motion
 # ---------------------------------------------------------------------------
+
 
 class FingerMotion:
     def __init__(self, v0, segments):
@@ -265,13 +269,13 @@ class FingerMotion:
             k = self.segment(t)
         tau = t - self.T[k]
         a = self.A[k]
-        return (self.P[k] + self.V[k] * tau + 0.5 * a * tau * tau,
-                self.V[k] + a * tau, a)
+        return (self.P[k] + self.V[k] * tau + 0.5 * a * tau * tau, self.V[k] + a * tau, a)
 
 
 # ---------------------------------------------------------------------------
 # the simulator
 # ---------------------------------------------------------------------------
+
 
 class ReferenceModel:
     def __init__(self, scenario, baumgarte=20.0):
@@ -289,8 +293,7 @@ class ReferenceModel:
         self.contact = Contact(self.finger, self.shape, self.edge)
         self.fric = make_friction(self.shape) if self.mu > 0 else None
         self.k = baumgarte
-        self.motion = FingerMotion(scenario.get("finger_velocity", [0.0, 0.0]),
-                                   scenario.get("finger_motion", []))
+        self.motion = FingerMotion(scenario.get("finger_velocity", [0.0, 0.0]), scenario.get("finger_motion", []))
         self.rho2 = self.shape.rho2
         self.area = self.shape.area
         self.nfric = 0
@@ -392,8 +395,8 @@ class ReferenceModel:
         A, al, L, Af, alf, phi, g = self.accelerations(t, y, k)
         V, om = y[3:5], y[5]
         m = self.mass
-        Pc = m * L * (g[:2] @ V + g[2] * om)              # contact power
-        Pf = m * (Af @ V + self.rho2 * alf * om)          # friction power
+        Pc = m * L * (g[:2] @ V + g[2] * om)  # contact power
+        Pf = m * (Af @ V + self.rho2 * alf * om)  # friction power
         return np.array([V[0], V[1], om, A[0], A[1], al, Pc, Pf])
 
     # -- run ---------------------------------------------------------------
@@ -417,10 +420,29 @@ class ReferenceModel:
             y = sol.y[:, -1]
             states[t1] = y.copy()
             psis[t1] = getattr(self.contact, "psi", None)
-        out = {key: [] for key in ("t", "u", "s", "x", "y", "theta", "vx", "vy", "omega",
-                                   "normal_force", "gap", "tangency", "mismatch",
-                                   "finger_x", "finger_y", "work_contact", "work_friction",
-                                   "kinetic_energy")}
+        out = {
+            key: []
+            for key in (
+                "t",
+                "u",
+                "s",
+                "x",
+                "y",
+                "theta",
+                "vx",
+                "vy",
+                "omega",
+                "normal_force",
+                "gap",
+                "tangency",
+                "mismatch",
+                "finger_x",
+                "finger_y",
+                "work_contact",
+                "work_friction",
+                "kinetic_energy",
+            )
+        }
         m = self.mass
         for t in t_eval:
             yy = states[float(t)]

@@ -1,5 +1,6 @@
 """Quick regression guard for the reference itself (no pushsense needed).
 The full self-check is `cd tests && python -m reference.selfcheck all`."""
+
 from __future__ import annotations
 
 import math
@@ -33,8 +34,9 @@ def test_friction_decompositions_agree(seed):
         if trial % 3 == 0:
             sh = make_shape({"type": "ellipse", "a": rng.uniform(0.01, 0.1), "b": rng.uniform(0.01, 0.1)})
         else:
-            sh = make_shape({"type": "polygon", "vertices": random_star(rng, int(rng.integers(3, 13)),
-                                                                        rng.uniform(0.01, 0.1))})
+            sh = make_shape(
+                {"type": "polygon", "vertices": random_star(rng, int(rng.integers(3, 13)), rng.uniform(0.01, 0.1))}
+            )
         om = rng.choice([-1, 1]) * rng.uniform(0.1, 2)
         k = 10 ** rng.uniform(-9, 3)
         d = rng.normal(size=2)
@@ -44,7 +46,7 @@ def test_friction_decompositions_agree(seed):
         if sh.kind == "polygon":
             assert measure(a, make_friction(sh)(v, om), sh) < 1e-13
             V = sh.vertices
-            c = V[0] + 0.3 * (V[1] - V[0])            # rotation centre on an edge
+            c = V[0] + 0.3 * (V[1] - V[0])  # rotation centre on an edge
             v = np.array([om * c[1], -om * c[0]])
             assert measure(fis(sh, v, om, method="A"), fis(sh, v, om, method="B"), sh) < 1e-13
 

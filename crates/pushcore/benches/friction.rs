@@ -39,7 +39,12 @@ fn cases() -> [(&'static str, Vec2, f64); 4] {
     let (vi, wi) = irc(Vec2::new(0.2, -0.1));
     let (vn, wn) = irc(Vec2::new(1.6, 1.1));
     let (vo, wo) = irc(Vec2::new(30.0, -12.0));
-    [("irc_inside", vi, wi), ("irc_near_outside", vn, wn), ("irc_outside", vo, wo), ("translation", Vec2::new(0.3, 0.4), 0.0)]
+    [
+        ("irc_inside", vi, wi),
+        ("irc_near_outside", vn, wn),
+        ("irc_outside", vo, wo),
+        ("translation", Vec2::new(0.3, 0.4), 0.0),
+    ]
 }
 
 fn bench(c: &mut Criterion) {
@@ -53,7 +58,9 @@ fn bench(c: &mut Criterion) {
     }
     let reg = PolygonRegion::new(&ngon(7));
     for (name, v, w) in cases() {
-        c.bench_function(&format!("friction_jet/7gon/{name}"), |b| b.iter(|| reg.friction_jet(black_box(v), black_box(w))));
+        c.bench_function(&format!("friction_jet/7gon/{name}"), |b| {
+            b.iter(|| reg.friction_jet(black_box(v), black_box(w)))
+        });
     }
     for (a, bb) in [(1.0, 1.0), (1.5, 0.5)] {
         let reg = EllipseRegion::new(a, bb);

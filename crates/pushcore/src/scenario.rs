@@ -107,10 +107,27 @@ pub fn default_method() -> Method {
 }
 
 const TOP_KEYS: &[&str] = &[
-    "finger", "object", "support_friction", "contact_friction", "gravity", "contact", "object_velocity",
-    "finger_velocity", "finger_motion", "duration", "sample_rate", "integrator", "dynamics",
+    "finger",
+    "object",
+    "support_friction",
+    "contact_friction",
+    "gravity",
+    "contact",
+    "object_velocity",
+    "finger_velocity",
+    "finger_motion",
+    "duration",
+    "sample_rate",
+    "integrator",
+    "dynamics",
     // Used by other commands of the contract, or free-form notes: accepted, not used here.
-    "readings", "initial_estimate", "observer", "sensor", "name", "description", "comment",
+    "readings",
+    "initial_estimate",
+    "observer",
+    "sensor",
+    "name",
+    "description",
+    "comment",
 ];
 
 impl Scenario {
@@ -140,13 +157,18 @@ impl Scenario {
 
         let c = top.req("contact")?.map_keys(&["edge", "s", "u"])?;
         let edge = match (&object.shape, c.opt("edge")) {
-            (ObjectShape::Polygon(_), None) => return Err(Error::invalid("contact.edge", "is required for a polygon object")),
+            (ObjectShape::Polygon(_), None) => {
+                return Err(Error::invalid("contact.edge", "is required for a polygon object"))
+            }
             (ObjectShape::Polygon(_), Some(e)) => e.index()?,
             (ObjectShape::Ellipse { .. }, None) => 0,
             (ObjectShape::Ellipse { .. }, Some(e)) => {
                 let i = e.index()?;
                 if i != 0 {
-                    return Err(Error::invalid("contact.edge", "an ellipse has one boundary feature: omit edge or give 0"));
+                    return Err(Error::invalid(
+                        "contact.edge",
+                        "an ellipse has one boundary feature: omit edge or give 0",
+                    ));
                 }
                 0
             }
@@ -221,7 +243,9 @@ impl Scenario {
             Some(n) => match n.str()? {
                 "auto" => DynamicsPath::Auto,
                 "general" => DynamicsPath::General,
-                other => return Err(Error::invalid("dynamics", format!("must be \"auto\" or \"general\", got {other:?}"))),
+                other => {
+                    return Err(Error::invalid("dynamics", format!("must be \"auto\" or \"general\", got {other:?}")))
+                }
             },
         };
         Ok(Scenario {
@@ -254,7 +278,9 @@ fn parse_finger(n: &Node) -> Result<Finger> {
         "disk" => Finger::disk(m.req("radius")?.num()?),
         "ellipse" => Finger::ellipse(m.req("a")?.num()?, m.req("b")?.num()?, m.opt_num("angle")?.unwrap_or(0.0)),
         "line" => Finger::line(m.req("normal")?.vec2()?),
-        other => Err(Error::invalid("finger.type", format!("must be \"disk\", \"ellipse\" or \"line\", got {other:?}"))),
+        other => {
+            Err(Error::invalid("finger.type", format!("must be \"disk\", \"ellipse\" or \"line\", got {other:?}")))
+        }
     }
 }
 
@@ -345,7 +371,10 @@ impl<'a> Node<'a> {
         let Value::Map(m) = self.v else { return Err(self.type_error("a mapping")) };
         for k in m.keys() {
             if !known.contains(&k.as_str()) {
-                return Err(Error::invalid(self.path(k), format!("unknown field; expected one of {}", known.join(", "))));
+                return Err(Error::invalid(
+                    self.path(k),
+                    format!("unknown field; expected one of {}", known.join(", ")),
+                ));
             }
         }
         Ok(Node { v: self.v, path: self.path.clone() })
@@ -402,7 +431,10 @@ impl<'a> Node<'a> {
     fn vec2(&self) -> Result<Vec2> {
         let items = self.list()?;
         if items.len() != 2 {
-            return Err(Error::invalid(self.field(), format!("must be a list of 2 numbers, got {} items", items.len())));
+            return Err(Error::invalid(
+                self.field(),
+                format!("must be a list of 2 numbers, got {} items", items.len()),
+            ));
         }
         Ok(Vec2::new(items[0].num()?, items[1].num()?))
     }

@@ -3,11 +3,11 @@
 
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, ObjectShape};
-use crate::mechanics::contact::contact_orientation;
 use crate::integrate::{integrate_segment, OdeSystem};
+use crate::mechanics::contact::contact_orientation;
+use crate::mechanics::contact_friction::{remove_slip, ContactMode, ZERO_SLIP};
 use crate::mechanics::finger_motion::Piece;
 use crate::mechanics::idx::*;
-use crate::mechanics::contact_friction::{remove_slip, ContactMode, ZERO_SLIP};
 use crate::mechanics::{initial_state, FingerMotion, Pusher, Rates, NSTATE};
 use crate::scenario::{DynamicsPath, Scenario};
 use crate::{rotate, Error, Result, Vec2};
@@ -269,7 +269,8 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
     let object = &sc.object;
     let edge = sc.contact.edge;
     let fast = sc.dynamics == DynamicsPath::Auto;
-    let pusher = Pusher::new(finger, object, edge, sc.support_friction, sc.gravity, fast)?.with_contact_friction(sc.contact_friction)?;
+    let pusher = Pusher::new(finger, object, edge, sc.support_friction, sc.gravity, fast)?
+        .with_contact_friction(sc.contact_friction)?;
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
     let (omega0, vt0) = sc.object_velocity.unwrap_or((0.0, 0.0));
     let (pf0, vf0, _) = motion.at(0.0);
@@ -413,7 +414,9 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
                     }
                 };
                 recent_changes.push(t);
-                if recent_changes.len() >= CHATTER_COUNT && t - recent_changes[recent_changes.len() - CHATTER_COUNT] <= CHATTER_WINDOW {
+                if recent_changes.len() >= CHATTER_COUNT
+                    && t - recent_changes[recent_changes.len() - CHATTER_COUNT] <= CHATTER_WINDOW
+                {
                     tr.status = -1;
                     tr.message = format!(
                         "the contact mode chatters at t = {t:.9} s: neither rolling nor sliding is consistent \
@@ -452,11 +455,20 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
 /// not test its slip event at `t`; the first sliding on an edge where
 /// Theorem 8's observability fails is reported. `rates`: the new mode's
 /// rates at `(t, y)` if known (a start from rest solves a fixed point).
-fn set_mode(sys: &mut PushSystem, tr: &mut Trajectory, mode: ContactMode, t: f64, y: &[f64; NSTATE], vf: Vec2, rates: Option<Rates>) {
+fn set_mode(
+    sys: &mut PushSystem,
+    tr: &mut Trajectory,
+    mode: ContactMode,
+    t: f64,
+    y: &[f64; NSTATE],
+    vf: Vec2,
+    rates: Option<Rates>,
+) {
     sys.mode = mode;
     sys.last = rates.map(|r| (t, *y, r));
     sys.slip_from = if mode.is_sliding() && sys.pusher.slip(y, vf).abs() <= ZERO_SLIP { t } else { f64::NEG_INFINITY };
-    if mode.is_sliding() && sys.pusher.theorem8_distance().is_some_and(|d| d <= THEOREM8_TOL) && tr.warnings.is_empty() {
+    if mode.is_sliding() && sys.pusher.theorem8_distance().is_some_and(|d| d <= THEOREM8_TOL) && tr.warnings.is_empty()
+    {
         tr.warnings.push(format!(
             "sliding from t = {t:.6} s with tan(phi) = mu_c = (r + h)/rho for the contact edge: \
              the paper's proof of local observability (Theorem 8) does not apply while it slides \
@@ -475,7 +487,14 @@ fn mode_event(sc: &Scenario, t: f64, y: &[f64; NSTATE], mode: ContactMode) -> Ev
     e
 }
 
-fn stop(mut tr: Trajectory, sc: &Scenario, kind: EventKind, t: f64, y: &[f64; NSTATE], feature: Option<usize>) -> Trajectory {
+fn stop(
+    mut tr: Trajectory,
+    sc: &Scenario,
+    kind: EventKind,
+    t: f64,
+    y: &[f64; NSTATE],
+    feature: Option<usize>,
+) -> Trajectory {
     tr.events.push(event(sc, kind, t, y, feature));
     tr.status = 1;
     tr.message = format!("stopped at t = {t:.9} s: {}", kind.as_str());

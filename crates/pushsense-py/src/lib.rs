@@ -13,8 +13,8 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-mod observe;
 mod locate;
+mod observe;
 
 /// The one mapping from core errors to Python exceptions.
 pub(crate) fn to_py(e: pushcore::Error) -> PyErr {
@@ -55,16 +55,24 @@ fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut m = BTreeMap::new();
         for (k, v) in d.iter() {
-            let key: String = k
-                .extract()
-                .map_err(|_| PyValueError::new_err(format!("{}: keys must be strings, got {}", here(), k.repr().map(|r| r.to_string()).unwrap_or_default())))?;
+            let key: String = k.extract().map_err(|_| {
+                PyValueError::new_err(format!(
+                    "{}: keys must be strings, got {}",
+                    here(),
+                    k.repr().map(|r| r.to_string()).unwrap_or_default()
+                ))
+            })?;
             let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
             m.insert(key, to_value(&v, &sub)?);
         }
         return Ok(Value::Map(m));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() || obj.hasattr("tolist")? {
-        let seq = if obj.hasattr("tolist")? && !obj.is_instance_of::<PyList>() { obj.call_method0("tolist")? } else { obj.clone() };
+        let seq = if obj.hasattr("tolist")? && !obj.is_instance_of::<PyList>() {
+            obj.call_method0("tolist")?
+        } else {
+            obj.clone()
+        };
         if let Ok(x) = seq.extract::<f64>() {
             // A numpy scalar.
             return Ok(Value::Num(x));
@@ -178,9 +186,14 @@ fn simulate<'py>(py: Python<'py>, scenario: &CoreScenario) -> PyResult<Bound<'py
 /// its setup gives its ValueError message in place of a result.
 #[pyfunction]
 #[pyo3(signature = (scenarios, parallel = true))]
-fn simulate_many<'py>(py: Python<'py>, scenarios: Vec<PyRef<'py, CoreScenario>>, parallel: bool) -> PyResult<Vec<Bound<'py, PyAny>>> {
+fn simulate_many<'py>(
+    py: Python<'py>,
+    scenarios: Vec<PyRef<'py, CoreScenario>>,
+    parallel: bool,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
     let inner: Vec<Scenario> = scenarios.iter().map(|s| s.inner.clone()).collect();
-    let results = py.detach(|| guarded(|| if parallel { batch::simulate_many(&inner) } else { batch::simulate_serial(&inner) }))?;
+    let results =
+        py.detach(|| guarded(|| if parallel { batch::simulate_many(&inner) } else { batch::simulate_serial(&inner) }))?;
     results
         .iter()
         .map(|r| match r {
@@ -193,7 +206,12 @@ fn simulate_many<'py>(py: Python<'py>, scenarios: Vec<PyRef<'py, CoreScenario>>,
 /// The seed paper's I1 (2-vector) and I2 (eq 18) for an object dict, centroid
 /// velocity `v` and angular velocity `omega` in the object's centroid frame.
 #[pyfunction]
-fn friction_integrals<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>, omega: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+fn friction_integrals<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    omega: &Bound<'py, PyAny>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
     let object = parse_object(obj)?;
     let vv = match to_value(v, "v")? {
         Value::List(items) if items.len() == 2 => match (&items[0], &items[1]) {

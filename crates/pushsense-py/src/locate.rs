@@ -97,9 +97,16 @@ fn locate<'py>(py: Python<'py>, problem: &Bound<'py, PyAny>) -> PyResult<Bound<'
 /// Builds the precompiled table of a problem's push and writes it to `path`.
 #[pyfunction]
 #[pyo3(signature = (problem, path, resolution = None))]
-fn build_locate_table<'py>(py: Python<'py>, problem: &Bound<'py, PyAny>, path: String, resolution: Option<usize>) -> PyResult<Bound<'py, PyDict>> {
+fn build_locate_table<'py>(
+    py: Python<'py>,
+    problem: &Bound<'py, PyAny>,
+    path: String,
+    resolution: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
     let p = parse_problem(problem)?;
-    let t = py.detach(|| guarded(|| Table::build(&p, resolution).and_then(|t| t.save(&path).map(|_| t))))?.map_err(to_py)?;
+    let t = py
+        .detach(|| guarded(|| Table::build(&p, resolution).and_then(|t| t.save(&path).map(|_| t))))?
+        .map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("path", &path)?;
     d.set_item("points", t.len())?;

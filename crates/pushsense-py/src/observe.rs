@@ -15,7 +15,9 @@ fn model_of(name: &str) -> PyResult<ObserverModel> {
     match name {
         "frictionless" => Ok(ObserverModel::Frictionless),
         "rolling" => Ok(ObserverModel::Rolling),
-        other => Err(PyValueError::new_err(format!("observer.model: must be \"frictionless\" or \"rolling\", got {other:?}"))),
+        other => Err(PyValueError::new_err(format!(
+            "observer.model: must be \"frictionless\" or \"rolling\", got {other:?}"
+        ))),
     }
 }
 
@@ -71,10 +73,19 @@ impl CoreGho {
     }
 
     /// Feeds many readings (GIL released); returns the estimates as arrays.
-    fn update_many<'py>(&mut self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, u: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
+    fn update_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        u: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
         if t.len() != u.len() {
-            return Err(PyValueError::new_err(format!("readings: t and u differ in length ({} and {})", t.len(), u.len())));
+            return Err(PyValueError::new_err(format!(
+                "readings: t and u differ in length ({} and {})",
+                t.len(),
+                u.len()
+            )));
         }
         let g = &mut self.inner;
         let out = py
@@ -208,7 +219,18 @@ pub fn gho_table_tests<'py>(
     noise: f64,
     bias: f64,
 ) -> PyResult<Bound<'py, PyList>> {
-    let cfg = TableConfig { model: model_of(model)?, a_f, unknown_edge, zeta, duty, guard, restarts: restarts.max(1), rate, noise, bias };
+    let cfg = TableConfig {
+        model: model_of(model)?,
+        a_f,
+        unknown_edge,
+        zeta,
+        duty,
+        guard,
+        restarts: restarts.max(1),
+        rate,
+        noise,
+        bias,
+    };
     let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
     let out = PyList::empty(py);
     for r in &res {

@@ -25,8 +25,16 @@ itself does not.
 from .fields import DiskPolygon, edge_geometry, symbolic_system
 from .friction_jet import FiniteDifferenceJet, finite_difference_jet, friction_function
 from .gramian import GramianResult, empirical_gramian
-from .rank import (RankResult, lie_derivatives, observability_rank, paper_differentials, parse_word,
-                   theorem8_analysis, theorem8_sweep, vector_fields)
+from .rank import (
+    RankResult,
+    lie_derivatives,
+    observability_rank,
+    paper_differentials,
+    parse_word,
+    theorem8_analysis,
+    theorem8_sweep,
+    vector_fields,
+)
 
 __all__ = [
     "DiskPolygon",

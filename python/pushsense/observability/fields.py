@@ -50,9 +50,10 @@ only in rows that none of the paper's differentials reach (see rank.py).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
+from functools import cache
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -87,18 +88,18 @@ class SymbolicSystem:
     fields: str
     coordinates: str
     friction: bool
-    state: Tuple[sp.Symbol, ...]
-    state_names: Tuple[str, ...]
-    drift: Tuple[sp.Expr, ...]
-    inputs: Dict[str, Tuple[sp.Expr, ...]]
-    outputs: Dict[str, sp.Expr]
-    friction_args: Tuple[sp.Expr, ...]
+    state: tuple[sp.Symbol, ...]
+    state_names: tuple[str, ...]
+    drift: tuple[sp.Expr, ...]
+    inputs: dict[str, tuple[sp.Expr, ...]]
+    outputs: dict[str, sp.Expr]
+    friction_args: tuple[sp.Expr, ...]
 
     @property
     def n(self) -> int:
         return len(self.state)
 
-    def field(self, name: str) -> Tuple[sp.Expr, ...]:
+    def field(self, name: str) -> tuple[sp.Expr, ...]:
         return self.drift if name == "f" else self.inputs[name]
 
     def __hash__(self):
@@ -106,7 +107,11 @@ class SymbolicSystem:
 
     def __eq__(self, other):
         return isinstance(other, SymbolicSystem) and (self.kind, self.fields, self.coordinates, self.friction) == (
-            other.kind, other.fields, other.coordinates, other.friction)
+            other.kind,
+            other.fields,
+            other.coordinates,
+            other.friction,
+        )
 
 
 def _friction(v_t: sp.Expr, v_n: sp.Expr, w: sp.Expr):
@@ -122,9 +127,10 @@ def _friction(v_t: sp.Expr, v_n: sp.Expr, w: sp.Expr):
     return (j_t, j_n, i2), args
 
 
-@lru_cache(maxsize=None)
-def symbolic_system(kind: str = "frictionless", fields: str = "exact", coordinates: str = "angle",
-                    friction: bool = True) -> SymbolicSystem:
+@cache
+def symbolic_system(
+    kind: str = "frictionless", fields: str = "exact", coordinates: str = "angle", friction: bool = True
+) -> SymbolicSystem:
     """The symbolic system `kind` ("frictionless" (26)-(27), "rolling" (42),
     "sliding" Section 5.2). `friction=False` leaves the support friction out
     (smaller expressions; the same as `k = 0`)."""
@@ -144,8 +150,18 @@ def symbolic_system(kind: str = "frictionless", fields: str = "exact", coordinat
         d = s**2 + h**2 + rho**2
         drift = (u_dot, -omega * r, (r * s * omega**2 + fr) / d)  # (42)
         inputs = {"gT": (zero, zero, -h / d), "gN": (zero, zero, -s / d)}
-        return SymbolicSystem(kind, fields, coordinates, friction, (uu, s, omega), ("u", "s", "omega"),
-                              drift, inputs, {"u": uu}, args if friction else ())
+        return SymbolicSystem(
+            kind,
+            fields,
+            coordinates,
+            friction,
+            (uu, s, omega),
+            ("u", "s", "omega"),
+            drift,
+            inputs,
+            {"u": uu},
+            args if friction else (),
+        )
 
     (j_t, j_n, i2), args = _friction(v_T, v_FN + s * omega, omega)
     if not friction:
@@ -171,8 +187,18 @@ def symbolic_system(kind: str = "frictionless", fields: str = "exact", coordinat
     g_t = (zero, zero, zero, zero, sp.Integer(1), zero)
     state = (uu, s, omega, v_T, v_FT, v_FN)
     names = ("u", "s", "omega", "v_T", "v_FT", "v_FN")
-    return SymbolicSystem(kind, fields, coordinates, friction, state, names, drift, {"gT": g_t, "gN": g_n},
-                          {"u": uu, "v_FT": v_FT, "v_FN": v_FN}, args if friction else ())
+    return SymbolicSystem(
+        kind,
+        fields,
+        coordinates,
+        friction,
+        state,
+        names,
+        drift,
+        {"gT": g_t, "gN": g_n},
+        {"u": uu, "v_FT": v_FT, "v_FN": v_FN},
+        args if friction else (),
+    )
 
 
 def _check_choice(name: str, value: Any, choices: Sequence[str]) -> None:
@@ -216,13 +242,13 @@ class DiskPolygon:
     h: float
     rho: float
     edge_angle: float = 0.0
-    area: Optional[float] = None
+    area: float | None = None
     support_friction: float = 0.0
     gravity: float = 9.81
     contact_friction: float = 0.0
     sliding_sign: int = 1
-    finger_velocity: Tuple[float, float] = (0.0, 0.0)
-    object: Optional[Mapping[str, Any]] = field(default=None, compare=False)
+    finger_velocity: tuple[float, float] = (0.0, 0.0)
+    object: Mapping[str, Any] | None = field(default=None, compare=False)
 
     def __post_init__(self):
         _finite("params.r", self.r, positive=True)
@@ -241,8 +267,10 @@ class DiskPolygon:
             _finite(f"params.finger_velocity[{i}]", x)
         if self.friction_on:
             if self.area is None or self.object is None:
-                raise ValueError("params.object: the object (and its area) is needed when support_friction > 0; "
-                                 "use DiskPolygon.from_scenario")
+                raise ValueError(
+                    "params.object: the object (and its area) is needed when support_friction > 0; "
+                    "use DiskPolygon.from_scenario"
+                )
             _finite("params.area", self.area, positive=True)
 
     @property
@@ -259,25 +287,34 @@ class DiskPolygon:
         """The contact friction `mu_c = (r + h)/rho` of Theorem 8."""
         return (self.r + self.h) / self.rho
 
-    def with_(self, **changes: Any) -> "DiskPolygon":
+    def with_(self, **changes: Any) -> DiskPolygon:
         """A copy with fields replaced."""
         return replace(self, **changes)
 
-    def values(self) -> Dict[sp.Symbol, float]:
+    def values(self) -> dict[sp.Symbol, float]:
         """Numeric values of the parameter symbols."""
-        return {r: self.r, h: self.h, rho: self.rho, psi: self.edge_angle, k: self.k,
-                mu_c: self.contact_friction, sigma: float(self.sliding_sign),
-                v_Fx: float(self.finger_velocity[0]), v_Fy: float(self.finger_velocity[1])}
+        return {
+            r: self.r,
+            h: self.h,
+            rho: self.rho,
+            psi: self.edge_angle,
+            k: self.k,
+            mu_c: self.contact_friction,
+            sigma: float(self.sliding_sign),
+            v_Fx: float(self.finger_velocity[0]),
+            v_Fy: float(self.finger_velocity[1]),
+        }
 
     @classmethod
-    def from_scenario(cls, scenario: Any, edge: Optional[int] = None, **overrides: Any) -> "DiskPolygon":
+    def from_scenario(cls, scenario: Any, edge: int | None = None, **overrides: Any) -> DiskPolygon:
         """Parameters from a scenario (dict, path or `Scenario`): a disk finger
         and a polygon object; `edge` defaults to `contact.edge`; the finger
         velocity to `finger_velocity`. `overrides` replace fields."""
         d = load_scenario(scenario).to_dict()
         if d["finger"].get("type") != "disk":
-            raise ValueError("finger.type: the disk-polygon systems need a disk finger, "
-                             f"got {d['finger'].get('type')!r}")
+            raise ValueError(
+                f"finger.type: the disk-polygon systems need a disk finger, got {d['finger'].get('type')!r}"
+            )
         obj = d["object"]
         if obj.get("type") != "polygon":
             raise ValueError(f"object.type: the disk-polygon systems need a polygon object, got {obj.get('type')!r}")
@@ -285,15 +322,23 @@ class DiskPolygon:
             edge = d.get("contact", {}).get("edge", 0)
         geo = edge_geometry(obj, edge)
         props = object_properties(obj)
-        kw = dict(r=float(d["finger"]["radius"]), h=geo["h"], rho=float(props["rho"]), edge_angle=geo["edge_angle"],
-                  area=float(props["area"]), support_friction=float(d.get("support_friction", 0.0)),
-                  gravity=float(d.get("gravity", 9.81)), contact_friction=float(d.get("contact_friction", 0.0)),
-                  finger_velocity=tuple(float(x) for x in d.get("finger_velocity", (0.0, 0.0))), object=obj)
+        kw = dict(
+            r=float(d["finger"]["radius"]),
+            h=geo["h"],
+            rho=float(props["rho"]),
+            edge_angle=geo["edge_angle"],
+            area=float(props["area"]),
+            support_friction=float(d.get("support_friction", 0.0)),
+            gravity=float(d.get("gravity", 9.81)),
+            contact_friction=float(d.get("contact_friction", 0.0)),
+            finger_velocity=tuple(float(x) for x in d.get("finger_velocity", (0.0, 0.0))),
+            object=obj,
+        )
         kw.update(overrides)
         return cls(**kw)
 
 
-def edge_geometry(obj: Mapping[str, Any], edge: int) -> Dict[str, float]:
+def edge_geometry(obj: Mapping[str, Any], edge: int) -> dict[str, float]:
     """Height `h`, direction `edge_angle` and the range of `s` of polygon
     edge `edge` (from vertex `edge` to `edge + 1`) in the centroid frame."""
     verts = np.asarray(obj["vertices"], float)
@@ -304,5 +349,9 @@ def edge_geometry(obj: Mapping[str, Any], edge: int) -> Dict[str, float]:
     e = (b - a) / np.linalg.norm(b - a)
     foot = a - e * (a @ e)
     perp = np.array([-e[1], e[0]])
-    return {"h": float(-foot @ perp), "edge_angle": float(math.atan2(e[1], e[0])),
-            "s_min": float(a @ e), "s_max": float(b @ e)}
+    return {
+        "h": float(-foot @ perp),
+        "edge_angle": float(math.atan2(e[1], e[0])),
+        "s_min": float(a @ e),
+        "s_max": float(b @ e),
+    }

@@ -27,8 +27,9 @@ from __future__ import annotations
 
 import json
 import math
-from functools import lru_cache
-from typing import Any, Callable, Dict, Iterable, Mapping, Sequence, Tuple
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from functools import cache
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -39,8 +40,8 @@ from ..friction import friction_integrals, object_properties
 #: The three friction functions, in the order of their numeric triple.
 COMPONENTS = ("I1x", "I1y", "I2")
 
-Alpha = Tuple[int, int, int]
-JetValues = Dict[Alpha, Tuple[np.ndarray, float]]
+Alpha = tuple[int, int, int]
+JetValues = dict[Alpha, tuple[np.ndarray, float]]
 JetSource = Callable[[Mapping[str, Any], Sequence[float], float, Iterable[Alpha]], JetValues]
 
 
@@ -58,7 +59,7 @@ class FrictionFunction(sp.Function):
         return friction_function(self.component, tuple(a))(*self.args)
 
 
-@lru_cache(maxsize=None)
+@cache
 def friction_function(component: str, alpha: Alpha = (0, 0, 0)) -> type:
     """The sympy function class of `d^alpha component`, one class per
     (component, alpha), so equal derivatives are equal expressions."""
@@ -83,8 +84,8 @@ def friction_order(expr: sp.Basic) -> int | None:
 # -- numeric derivatives ------------------------------------------------------
 
 
-@lru_cache(maxsize=None)
-def _central_weights(order: int) -> Tuple[Tuple[int, float], ...]:
+@cache
+def _central_weights(order: int) -> tuple[tuple[int, float], ...]:
     """(offset, weight) of the second-order central stencil of `order` on
     the integer points -p..p, p = ceil(order/2); exact rationals from sympy."""
     if order == 0:
@@ -131,10 +132,10 @@ class FiniteDifferenceJet:
             raise ValueError(f"eps: must be finite and > 0, got {eps!r}")
         self.eps = eps
         self._key = None
-        self._cache: Dict[Tuple[float, float, float], Tuple[np.ndarray, float]] = {}
-        self._radius: Dict[str, float] = {}
+        self._cache: dict[tuple[float, float, float], tuple[np.ndarray, float]] = {}
+        self._radius: dict[str, float] = {}
 
-    def _f(self, obj, z: Tuple[float, float, float]) -> Tuple[np.ndarray, float]:
+    def _f(self, obj, z: tuple[float, float, float]) -> tuple[np.ndarray, float]:
         hit = self._cache.get(z)
         if hit is None:
             i1, i2 = friction_integrals(obj, [z[0], z[1]], z[2])
@@ -142,7 +143,7 @@ class FiniteDifferenceJet:
             self._cache[z] = hit
         return hit
 
-    def _diff(self, obj, z0, steps, alpha) -> Tuple[np.ndarray, float]:
+    def _diff(self, obj, z0, steps, alpha) -> tuple[np.ndarray, float]:
         stencils = [_central_weights(a) for a in alpha]
         d1 = np.zeros(2)
         d2 = 0.0
@@ -157,8 +158,9 @@ class FiniteDifferenceJet:
         scale = steps[0] ** alpha[0] * steps[1] ** alpha[1] * steps[2] ** alpha[2]
         return d1 / scale, d2 / scale
 
-    def __call__(self, obj: Mapping[str, Any], v_body: Sequence[float], omega: float,
-                 alphas: Iterable[Alpha]) -> JetValues:
+    def __call__(
+        self, obj: Mapping[str, Any], v_body: Sequence[float], omega: float, alphas: Iterable[Alpha]
+    ) -> JetValues:
         z0 = (float(v_body[0]), float(v_body[1]), float(omega))
         oid = json.dumps(obj, sort_keys=True, default=str)
         if oid not in self._radius:

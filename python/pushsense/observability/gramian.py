@@ -39,8 +39,9 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Mapping, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -60,7 +61,7 @@ class GramianResult:
     unit of each coordinate), `t` (sample times used), `scales`, `eps`,
     `warnings`."""
 
-    coordinates: List[str]
+    coordinates: list[str]
     W: np.ndarray
     W_raw: np.ndarray
     singular_values: np.ndarray
@@ -69,9 +70,9 @@ class GramianResult:
     weakest_direction: np.ndarray
     sensitivities: np.ndarray
     t: np.ndarray
-    scales: Dict[str, float]
+    scales: dict[str, float]
     eps: float
-    warnings: List[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def relative_smallest(self) -> float:
@@ -94,7 +95,7 @@ def _perturbed(d: Mapping[str, Any], coord: str, delta: float) -> dict:
     return e
 
 
-def _default_scales(d: Mapping[str, Any]) -> Dict[str, float]:
+def _default_scales(d: Mapping[str, Any]) -> dict[str, float]:
     props = object_properties(d["object"])
     rho = float(props["rho"])
     dur = float(load_scenario(d).duration)
@@ -106,8 +107,13 @@ def _default_scales(d: Mapping[str, Any]) -> Dict[str, float]:
     }
 
 
-def empirical_gramian(scenario: Any, eps: float = 1e-4, coordinates: Optional[Sequence[str]] = None,
-                      scales: Optional[Mapping[str, float]] = None, parallel: bool = True) -> GramianResult:
+def empirical_gramian(
+    scenario: Any,
+    eps: float = 1e-4,
+    coordinates: Sequence[str] | None = None,
+    scales: Mapping[str, float] | None = None,
+    parallel: bool = True,
+) -> GramianResult:
     """The empirical observability Gramian of the push `scenario` (a dict,
     a JSON/TOML path or a `Scenario`, with `contact` {edge, s, u} and
     optionally `object_velocity` {omega, v_t}).
@@ -134,8 +140,8 @@ def empirical_gramian(scenario: Any, eps: float = 1e-4, coordinates: Optional[Se
     (nominal,) = simulate_many([d], parallel=False)
     if not nominal.success:
         raise ValueError(f"scenario: the nominal push failed: {nominal.message}")
-    at_rest = (nominal.omega[0] == 0.0 and nominal.vx[0] == 0.0 and nominal.vy[0] == 0.0)
-    warnings: List[str] = []
+    at_rest = nominal.omega[0] == 0.0 and nominal.vx[0] == 0.0 and nominal.vy[0] == 0.0
+    warnings: list[str] = []
     if coordinates is None:
         coordinates = ["u", "s"] if at_rest else list(COORDINATES)
     else:
@@ -150,8 +156,10 @@ def empirical_gramian(scenario: Any, eps: float = 1e-4, coordinates: Optional[Se
         if len(set(coordinates)) != len(coordinates):
             raise ValueError(f"coordinates: repeated entries in {coordinates}")
         if at_rest and any(c in ("omega", "v_t") for c in coordinates):
-            warnings.append("the push starts from rest: velocity perturbations switch the start from the "
-                            "initial-motion problem to a moving state (not differentiable there)")
+            warnings.append(
+                "the push starts from rest: velocity perturbations switch the start from the "
+                "initial-motion problem to a moving state (not differentiable there)"
+            )
     sc = _default_scales(d)
     if scales is not None:
         if not isinstance(scales, Mapping):
@@ -204,6 +212,17 @@ def empirical_gramian(scenario: Any, eps: float = 1e-4, coordinates: Optional[Se
     cond = float(sv[0] / smallest) if smallest > 0 else math.inf
     weakest = evecs[:, order[-1]]
     weakest = weakest * (1 if weakest[np.argmax(np.abs(weakest))] >= 0 else -1)
-    return GramianResult(coordinates=list(coordinates), W=w, W_raw=w_raw, singular_values=sv, smallest=smallest,
-                         condition=cond, weakest_direction=weakest, sensitivities=sens, t=nominal.t[:n].copy(),
-                         scales={c: sc[c] for c in coordinates}, eps=eps, warnings=warnings)
+    return GramianResult(
+        coordinates=list(coordinates),
+        W=w,
+        W_raw=w_raw,
+        singular_values=sv,
+        smallest=smallest,
+        condition=cond,
+        weakest_direction=weakest,
+        sensitivities=sens,
+        t=nominal.t[:n].copy(),
+        scales={c: sc[c] for c in coordinates},
+        eps=eps,
+        warnings=warnings,
+    )

@@ -25,9 +25,10 @@ from __future__ import annotations
 import math
 import os
 import re
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import lru_cache
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+from functools import cache
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -37,7 +38,7 @@ from . import fields as F
 from .fields import DiskPolygon, SymbolicSystem, symbolic_system
 from .friction_jet import JetSource, finite_difference_jet, friction_atoms
 
-Word = Tuple[str, ...]
+Word = tuple[str, ...]
 FIELD_NAMES = ("f", "gN", "gT")  # the search order within one level
 _FIELD_ALIASES = {"f": "f", "gN": "gN", "g_N": "gN", "gT": "gT", "g_T": "gT"}
 
@@ -45,13 +46,13 @@ _FIELD_ALIASES = {"f": "f", "gN": "gN", "g_N": "gN", "gT": "gT", "g_T": "gT"}
 # -- words --------------------------------------------------------------------
 
 
-def parse_word(text: str, system: Optional[SymbolicSystem] = None) -> Tuple[Word, str]:
+def parse_word(text: str, system: SymbolicSystem | None = None) -> tuple[Word, str]:
     """`"L_f L_gN L_f u"` -> `(("f", "gN", "f"), "u")`."""
     if not isinstance(text, str) or not text.strip():
         raise ValueError(f"differentials: each must be a word like 'L_f L_gN L_f u', got {text!r}")
     toks = text.split()
     out = toks[-1]
-    word: List[str] = []
+    word: list[str] = []
     for t in toks[:-1]:
         m = re.fullmatch(r"L_\{?(f|g_?N|g_?T)\}?(?:\^(\d+))?", t)
         if not m:
@@ -73,22 +74,22 @@ class LieDerivatives:
     """Cached Lie derivatives, differentials and compiled differentials of
     one symbolic system."""
 
-    _instances: Dict[SymbolicSystem, "LieDerivatives"] = {}
+    _instances: dict[SymbolicSystem, LieDerivatives] = {}
 
     @classmethod
-    def of(cls, system: SymbolicSystem) -> "LieDerivatives":
+    def of(cls, system: SymbolicSystem) -> LieDerivatives:
         if system not in cls._instances:
             cls._instances[system] = cls(system)
         return cls._instances[system]
 
     def __init__(self, system: SymbolicSystem):
         self.system = system
-        self._fn: Dict[Tuple[Word, str], sp.Expr] = {}
-        self._diff: Dict[Tuple[Word, str], Tuple[sp.Expr, ...]] = {}
-        self._compiled: Dict[Tuple[Word, str], Tuple[Any, Tuple[Tuple[str, Tuple[int, int, int]], ...]]] = {}
+        self._fn: dict[tuple[Word, str], sp.Expr] = {}
+        self._diff: dict[tuple[Word, str], tuple[sp.Expr, ...]] = {}
+        self._compiled: dict[tuple[Word, str], tuple[Any, tuple[tuple[str, tuple[int, int, int]], ...]]] = {}
         self._args_fn = None
-        self._trivial: Dict[Tuple[Word, str], bool] = {}
-        self._order: Dict[Tuple[Word, str], Optional[int]] = {}
+        self._trivial: dict[tuple[Word, str], bool] = {}
+        self._order: dict[tuple[Word, str], int | None] = {}
 
     def function(self, word: Word, output: str) -> sp.Expr:
         """`L_word output` as a sympy expression."""
@@ -102,7 +103,7 @@ class LieDerivatives:
                 self._fn[key] = sp.Add(*[sp.diff(inner, x) * Xi for x, Xi in zip(self.system.state, X) if Xi != 0])
         return self._fn[key]
 
-    def differential(self, word: Word, output: str) -> Tuple[sp.Expr, ...]:
+    def differential(self, word: Word, output: str) -> tuple[sp.Expr, ...]:
         """`d L_word output`: the partial derivatives along the state."""
         key = (tuple(word), output)
         if key not in self._diff:
@@ -119,7 +120,7 @@ class LieDerivatives:
             self._trivial[key] = not (fn.free_symbols & set(self.system.state)) and not friction_atoms(fn)
         return self._trivial[key]
 
-    def friction_order(self, word: Word, output: str) -> Optional[int]:
+    def friction_order(self, word: Word, output: str) -> int | None:
         """Highest friction-derivative order in the differential, `None` if
         it contains no friction at all."""
         key = (tuple(word), output)
@@ -158,13 +159,21 @@ class LieDerivatives:
 
     def friction_args_fn(self):
         if self._args_fn is None:
-            self._args_fn = sp.lambdify(list(self.system.state) + list(F.PARAMETERS), list(self.system.friction_args),
-                                        modules="math")
+            self._args_fn = sp.lambdify(
+                list(self.system.state) + list(F.PARAMETERS), list(self.system.friction_args), modules="math"
+            )
         return self._args_fn
 
 
-def lie_derivatives(words: Union[str, Sequence[str]], system: str = "frictionless", *, fields: str = "exact",
-                    coordinates: str = "angle", friction: bool = True, differentials: bool = False):
+def lie_derivatives(
+    words: str | Sequence[str],
+    system: str = "frictionless",
+    *,
+    fields: str = "exact",
+    coordinates: str = "angle",
+    friction: bool = True,
+    differentials: bool = False,
+):
     """Symbolic Lie derivatives (or with `differentials=True` their
     differentials, tuples over the state) of the named words, e.g.
     `lie_derivatives("L_gN L_f u")` -> `-s/(rho**2 + s**2)`. A single word
@@ -173,7 +182,7 @@ def lie_derivatives(words: Union[str, Sequence[str]], system: str = "frictionles
     lie = LieDerivatives.of(sysm)
     single = isinstance(words, str)
     out = {}
-    for w in ([words] if single else list(words)):
+    for w in [words] if single else list(words):
         word, y = parse_word(w, sysm)
         out[w] = lie.differential(word, y) if differentials else lie.function(word, y)
     return out[words] if single else out
@@ -225,7 +234,7 @@ class _Evaluator:
     def __init__(self, lie: LieDerivatives, x: np.ndarray, params: DiskPolygon, jet: JetSource):
         self.lie, self.x, self.params, self.jet = lie, x, params, jet
         self.pvals = [params.values()[p] for p in F.PARAMETERS]
-        self._jets: Dict[Tuple[str, Tuple[int, int, int]], float] = {}
+        self._jets: dict[tuple[str, tuple[int, int, int]], float] = {}
 
     def _need(self, keys):
         missing = sorted({al for c, al in keys if (c, al) not in self._jets})
@@ -253,7 +262,7 @@ class _Evaluator:
         return np.array(fn(*self.x, *self.pvals, *[self._jets[kk] for kk in keys]), dtype=float)
 
 
-def _rank(m: np.ndarray, rtol: float) -> Tuple[int, np.ndarray]:
+def _rank(m: np.ndarray, rtol: float) -> tuple[int, np.ndarray]:
     if m.size == 0:
         return 0, np.zeros(0)
     sv = np.linalg.svd(m, compute_uv=False)
@@ -277,16 +286,16 @@ class RankResult:
     system: str
     n: int
     rank: int
-    state: Dict[str, float]
-    differentials: List[str]
+    state: dict[str, float]
+    differentials: list[str]
     matrix: np.ndarray
     singular_values: np.ndarray
-    evaluated: List[str]
-    friction_orders: Dict[str, Optional[int]]
+    evaluated: list[str]
+    friction_orders: dict[str, int | None]
     scales: np.ndarray
     rtol: float
-    determinants: Dict[str, float] = field(default_factory=dict)
-    rows: Dict[str, np.ndarray] = field(default_factory=dict)
+    determinants: dict[str, float] = field(default_factory=dict)
+    rows: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def full_rank(self) -> bool:
@@ -323,7 +332,7 @@ PAPER_SETS = {
 }
 
 
-def paper_differentials(system: str = "frictionless", which: Union[str, bool] = "primary") -> List[str]:
+def paper_differentials(system: str = "frictionless", which: str | bool = "primary") -> list[str]:
     """The paper's choice of differentials: Theorem 3 (frictionless), 8
     (sliding), 6 (rolling). `which`: "primary"; "alternative", the fallback
     where the first is singular (`|s| = rho` frictionless, `s = sigma mu_c h
@@ -348,14 +357,24 @@ def _as_params(params: Any) -> DiskPolygon:
         if unknown:
             raise ValueError(f"params: unknown key(s) {sorted(unknown)}")
         return DiskPolygon(**params)
-    raise ValueError("params: must be a DiskPolygon, a dict of its fields or a scenario dict, "
-                     f"got {type(params).__name__}")
+    raise ValueError(
+        f"params: must be a DiskPolygon, a dict of its fields or a scenario dict, got {type(params).__name__}"
+    )
 
 
-def observability_rank(system: str = "frictionless", state: Any = None, params: Any = None, *,
-                       differentials: Union[None, str, Sequence[str]] = None, outputs: Optional[Sequence[str]] = None,
-                       max_order: int = 5, fields: str = "exact", coordinates: str = "angle",
-                       friction_jet: JetSource = finite_difference_jet, rtol: float = 1e-8) -> RankResult:
+def observability_rank(
+    system: str = "frictionless",
+    state: Any = None,
+    params: Any = None,
+    *,
+    differentials: None | str | Sequence[str] = None,
+    outputs: Sequence[str] | None = None,
+    max_order: int = 5,
+    fields: str = "exact",
+    coordinates: str = "angle",
+    friction_jet: JetSource = finite_difference_jet,
+    rtol: float = 1e-8,
+) -> RankResult:
     """Rank of the observability codistribution of a disk-polygon system at
     `state`.
 
@@ -401,8 +420,8 @@ def observability_rank(system: str = "frictionless", state: Any = None, params: 
     ev = _Evaluator(lie, x, p, friction_jet)
     scales = _column_scales(sysm, x, p)
 
-    rows: Dict[str, np.ndarray] = {}
-    orders: Dict[str, Optional[int]] = {}
+    rows: dict[str, np.ndarray] = {}
+    orders: dict[str, int | None] = {}
 
     def scaled(r_):
         v = r_ * scales
@@ -416,8 +435,8 @@ def observability_rank(system: str = "frictionless", state: Any = None, params: 
             orders[name] = lie.friction_order(word, y)
         return name
 
-    basis: List[str] = []
-    dets: Dict[str, float] = {}
+    basis: list[str] = []
+    dets: dict[str, float] = {}
 
     def try_add(name):
         if len(basis) == sysm.n:
@@ -466,14 +485,32 @@ def observability_rank(system: str = "frictionless", state: Any = None, params: 
     allm = np.array([scaled(v) for v in rows.values()]) if rows else np.zeros((0, sysm.n))
     rank, sv = _rank(allm, rtol)
     sv = np.concatenate([sv[: sysm.n], np.zeros(max(0, sysm.n - len(sv)))])
-    return RankResult(system=system, n=sysm.n, rank=rank, state=dict(zip(sysm.state_names, map(float, x))),
-                      differentials=basis, matrix=np.array([rows[b] for b in basis]).reshape(len(basis), sysm.n),
-                      singular_values=sv, evaluated=list(rows), friction_orders={b: orders[b] for b in basis},
-                      scales=scales, rtol=float(rtol), determinants=dets, rows=rows)
+    return RankResult(
+        system=system,
+        n=sysm.n,
+        rank=rank,
+        state=dict(zip(sysm.state_names, map(float, x))),
+        differentials=basis,
+        matrix=np.array([rows[b] for b in basis]).reshape(len(basis), sysm.n),
+        singular_values=sv,
+        evaluated=list(rows),
+        friction_orders={b: orders[b] for b in basis},
+        scales=scales,
+        rtol=float(rtol),
+        determinants=dets,
+        rows=rows,
+    )
 
 
-def vector_fields(system: str, state: Any, params: Any, *, fields: str = "exact", coordinates: str = "angle",
-                  friction_jet: JetSource = finite_difference_jet) -> Dict[str, np.ndarray]:
+def vector_fields(
+    system: str,
+    state: Any,
+    params: Any,
+    *,
+    fields: str = "exact",
+    coordinates: str = "angle",
+    friction_jet: JetSource = finite_difference_jet,
+) -> dict[str, np.ndarray]:
     """The drift `f` and input fields `gT`, `gN` at `state` (numeric, SI,
     the system's coordinates): `x_dot = f + a_FT gT + a_FN gN`. The friction
     values come from `friction_jet` (multi-index (0, 0, 0))."""
@@ -487,8 +524,8 @@ def vector_fields(system: str, state: Any, params: Any, *, fields: str = "exact"
 # -- Theorem 8 ----------------------------------------------------------------
 
 
-@lru_cache(maxsize=None)
-def theorem8_analysis(sigma_value: int = 1) -> Dict[str, sp.Expr]:
+@cache
+def theorem8_analysis(sigma_value: int = 1) -> dict[str, sp.Expr]:
     """The symbolic mechanism of Theorem 8 for sliding side `sigma`.
 
     With `Phi(s) = L_gN L_f u` and `Lambda(s) = L_gN L_f L_gN L_f u` (both
@@ -513,7 +550,7 @@ def theorem8_analysis(sigma_value: int = 1) -> Dict[str, sp.Expr]:
     lie = LieDerivatives.of(sysm)
     sub = {F.sigma: sigma_value}
     pairs = {"primary": paper_differentials("sliding"), "alternative": paper_differentials("sliding", True)}
-    out: Dict[str, sp.Expr] = {}
+    out: dict[str, sp.Expr] = {}
     out["Phi"] = sp.factor(sp.cancel(lie.function(("gN", "f"), "u").subs(sub)))
     out["Lambda"] = sp.factor(sp.cancel(lie.function(("gN", "f", "gN", "f"), "u").subs(sub)))
     for label, ws in pairs.items():
@@ -531,8 +568,9 @@ def theorem8_analysis(sigma_value: int = 1) -> Dict[str, sp.Expr]:
     return out
 
 
-def theorem8_sweep(params: Any, mu_c_values: Iterable[float], state: Optional[Mapping[str, float]] = None,
-                   *, rtol: float = 1e-8) -> Dict[str, np.ndarray]:
+def theorem8_sweep(
+    params: Any, mu_c_values: Iterable[float], state: Mapping[str, float] | None = None, *, rtol: float = 1e-8
+) -> dict[str, np.ndarray]:
     """The paper's differentials for sliding along a sweep of `mu_c`.
 
     For each `mu_c` the state is `state` (defaults: `u = pi/2`,

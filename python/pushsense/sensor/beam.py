@@ -87,7 +87,8 @@ def first_mode_lambda(mass_ratio: float, inertia_ratio: float) -> float:
         c, s, ch, sh = math.cos(x), math.sin(x), math.cosh(x), math.sinh(x)
         j = inertia_ratio * x**3
         return ((sh - s) + x * mass_ratio * (ch - c)) * ((sh + s) - j * (ch - c)) - (
-            (ch + c) + x * mass_ratio * (sh - s)) * ((ch + c) - j * (sh + s))
+            (ch + c) + x * mass_ratio * (sh - s)
+        ) * ((ch + c) - j * (sh + s))
 
     return float(brentq(det, float(grid[k]), float(grid[k + 1]), xtol=1e-15, rtol=4 * np.finfo(float).eps))
 

@@ -9,8 +9,9 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Union
 
 import numpy as np
 
@@ -28,7 +29,7 @@ class Calibration:
     """The map from ADC voltages `v` (`(n, 2)`, V) to the force on the finger
     `f = v @ matrix.T + offset` (N), and how well it fitted (`report`)."""
 
-    def __init__(self, matrix: Any, offset: Any, report: Optional[Mapping[str, Any]] = None):
+    def __init__(self, matrix: Any, offset: Any, report: Mapping[str, Any] | None = None):
         self.matrix = _array("calibration.matrix", matrix, (2, 2))
         self.offset = _array("calibration.offset", offset, (2,))
         if abs(np.linalg.det(self.matrix)) < 1e-300:
@@ -39,7 +40,7 @@ class Calibration:
         """Force on the finger (N) for ADC voltages, both `(n, 2)`."""
         return np.asarray(voltages, float) @ self.matrix.T + self.offset
 
-    def tared(self, voltages: Any) -> "Calibration":
+    def tared(self, voltages: Any) -> Calibration:
         """The same map re-zeroed on unloaded readings (`(n, 2)` ADC
         voltages, the finger free just before a push): their mean maps to
         zero force. A tare removes whatever offset has drifted since the
@@ -65,7 +66,7 @@ class Calibration:
         }
 
     @classmethod
-    def nominal(cls, params: ParamsLike = None) -> "Calibration":
+    def nominal(cls, params: ParamsLike = None) -> Calibration:
         """The datasheet map: nominal gauge factor and gain, axes aligned, no
         offset. Exact for `SensorParams.ideal()`; otherwise what one would
         use without a bench."""
@@ -74,11 +75,16 @@ class Calibration:
         return cls(np.eye(2) / k, np.zeros(2), {"method": "nominal"})
 
     def to_dict(self) -> dict:
-        return {"kind": _KIND, "version": 1, "matrix": self.matrix.tolist(), "offset": self.offset.tolist(),
-                "report": self.report}
+        return {
+            "kind": _KIND,
+            "version": 1,
+            "matrix": self.matrix.tolist(),
+            "offset": self.offset.tolist(),
+            "report": self.report,
+        }
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "Calibration":
+    def from_dict(cls, d: Mapping[str, Any]) -> Calibration:
         if not isinstance(d, Mapping):
             raise ValueError(f"calibration: must be a mapping, got {type(d).__name__}")
         if d.get("kind", _KIND) != _KIND:
@@ -88,12 +94,12 @@ class Calibration:
                 raise ValueError(f"calibration.{key}: missing")
         return cls(d["matrix"], d["offset"], d.get("report"))
 
-    def save(self, path: Union[str, os.PathLike]) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """Writes JSON."""
         Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
 
     @classmethod
-    def load(cls, path: Union[str, os.PathLike]) -> "Calibration":
+    def load(cls, path: str | os.PathLike) -> Calibration:
         p = Path(path)
         if not p.is_file():
             raise ValueError(f"calibration: no such file: {p}")
@@ -106,8 +112,10 @@ class Calibration:
     def __repr__(self) -> str:
         r = self.report
         if "rms_angle_residual" in r:
-            return (f"Calibration({r.get('n_points')} points, rms force residual {r['rms_force_residual']:.2e} N, "
-                    f"rms angle residual {math.degrees(r['rms_angle_residual']):.3f} deg)")
+            return (
+                f"Calibration({r.get('n_points')} points, rms force residual {r['rms_force_residual']:.2e} N, "
+                f"rms angle residual {math.degrees(r['rms_angle_residual']):.3f} deg)"
+            )
         return f"Calibration({r.get('method', 'fitted')})"
 
 

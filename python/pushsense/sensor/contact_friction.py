@@ -119,4 +119,3 @@ def _sign(x: Any) -> np.ndarray:
     if not np.all((s == 1.0) | (s == -1.0)):
         raise ValueError("tangential_sign: must be +1 or -1")
     return s
-

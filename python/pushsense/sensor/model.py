@@ -14,7 +14,7 @@ Everything is vectorised over samples (arrays of shape `(n, 2)`).
 from __future__ import annotations
 
 import math
-from typing import Mapping, Optional, Tuple
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -46,7 +46,7 @@ def noise_rms(p: SensorParams) -> float:
     return math.sqrt(density2 * p.sample_rate / 2.0)
 
 
-def tip_force(p: SensorParams, contact_force: np.ndarray, acceleration: Optional[np.ndarray]) -> np.ndarray:
+def tip_force(p: SensorParams, contact_force: np.ndarray, acceleration: np.ndarray | None) -> np.ndarray:
     """The force that bends the beam: the contact force on the finger and,
     if `inertia_bias`, the inertia `-m_eff a` of what hangs below the gauges
     (`beam.effective_mass`)."""
@@ -60,9 +60,9 @@ def adc_voltages(
     p: SensorParams,
     bending_force: np.ndarray,
     elapsed: np.ndarray,
-    rng: Optional[np.random.Generator],
-    temperature_change: Optional[float] = None,
-) -> Tuple[np.ndarray, np.ndarray]:
+    rng: np.random.Generator | None,
+    temperature_change: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """The ADC's voltages `(n, 2)` and a per-sample saturation flag, for the
     strain-equivalent force at the gauges (`(n, 2)`, after the bending mode).
 
@@ -99,7 +99,7 @@ def adc_voltages(
 # --- contact geometry -----------------------------------------------------------
 
 
-def check_finger(finger: Optional[Mapping]) -> dict:
+def check_finger(finger: Mapping | None) -> dict:
     """The finger dict (a disk when None); a line finger is refused: its
     contact force is always along its normal, whatever the contact."""
     if finger is None:
@@ -108,15 +108,19 @@ def check_finger(finger: Optional[Mapping]) -> dict:
     if kind == "disk":
         return {"type": "disk"}
     if kind == "ellipse":
-        return {"type": "ellipse", "a": float(finger["a"]), "b": float(finger["b"]),
-                "angle": float(finger.get("angle", 0.0))}
+        return {
+            "type": "ellipse",
+            "a": float(finger["a"]),
+            "b": float(finger["b"]),
+            "angle": float(finger.get("angle", 0.0)),
+        }
     raise ValueError(
         f"finger.type: the force sensor reads a contact angle on a disk or ellipse finger, got {kind!r} "
         "(a line finger's contact force is always along its normal)"
     )
 
 
-def contact_frame(u: np.ndarray, finger: Mapping) -> Tuple[np.ndarray, np.ndarray]:
+def contact_frame(u: np.ndarray, finger: Mapping) -> tuple[np.ndarray, np.ndarray]:
     """Unit normal `n` (out of the finger, into the object) and tangent `t`
     (the direction of increasing `u`, `n` turned by +90 degrees) at the
     contact with polar angle `u`, each `(n, 2)`."""

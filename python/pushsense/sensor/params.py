@@ -19,17 +19,18 @@ import dataclasses
 import json
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Dict, Mapping, Tuple, Union
+from typing import Any, Union
 
 from ..scenario import read_mapping
 
-Pair = Tuple[float, float]
+Pair = tuple[float, float]
 
 #: The error sources and the parameter values that switch each one off
 #: (`SensorParams.without(...)`, `SensorParams.ideal()`).
-ERROR_SOURCES: Dict[str, Dict[str, Any]] = {
+ERROR_SOURCES: dict[str, dict[str, Any]] = {
     "noise": {"amplifier_noise_density": 0.0, "thermal_noise": False},
     "quantization": {"quantize": False},
     "misalignment": {"axis_misalignment": (0.0, 0.0)},
@@ -148,7 +149,7 @@ class SensorParams:
     # --- construction -----------------------------------------------------
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "SensorParams":
+    def from_dict(cls, data: Mapping[str, Any]) -> SensorParams:
         """From a flat dict of fields, or one with the fields under `sensor`
         (the key a scenario file may carry). Unknown keys are an error."""
         if not isinstance(data, Mapping):
@@ -156,7 +157,7 @@ class SensorParams:
         if "sensor" in data and isinstance(data["sensor"], Mapping):
             data = data["sensor"]
         names = {f.name: f for f in fields(cls)}
-        kwargs: Dict[str, Any] = {}
+        kwargs: dict[str, Any] = {}
         for key, value in data.items():
             if key not in names:
                 raise ValueError(f"sensor.{key}: unknown parameter (known: {', '.join(names)})")
@@ -164,17 +165,17 @@ class SensorParams:
         return cls(**kwargs)
 
     @classmethod
-    def from_file(cls, path: Union[str, os.PathLike]) -> "SensorParams":
+    def from_file(cls, path: str | os.PathLike) -> SensorParams:
         """From a JSON (`.json`) or TOML (`.toml`) file."""
         return cls.from_dict(read_mapping(path, "sensor"))
 
     @classmethod
-    def ideal(cls, **changes: Any) -> "SensorParams":
+    def ideal(cls, **changes: Any) -> SensorParams:
         """The default sensor with every error source off: its readings are
         the contact angle of the force, exactly."""
         return cls().without(*ERROR_SOURCES).replace(**changes)
 
-    def replace(self, **changes: Any) -> "SensorParams":
+    def replace(self, **changes: Any) -> SensorParams:
         """A validated copy with fields replaced."""
         names = {f.name for f in fields(self)}
         for key in changes:
@@ -182,12 +183,12 @@ class SensorParams:
                 raise ValueError(f"sensor.{key}: unknown parameter")
         return dataclasses.replace(self, **{k: _coerce(k, v) for k, v in changes.items()})
 
-    def without(self, *sources: str) -> "SensorParams":
+    def without(self, *sources: str) -> SensorParams:
         """A copy with the named error sources switched off; the names are
         the keys of `ERROR_SOURCES` (`noise`, `quantization`, `misalignment`,
         `crosstalk`, `gain_error`, `offset`, `drift`, `bending_mode`, `inertia`,
         `bench`)."""
-        changes: Dict[str, Any] = {}
+        changes: dict[str, Any] = {}
         for s in sources:
             if s not in ERROR_SOURCES:
                 raise ValueError(f"sensor: unknown error source {s!r} (known: {', '.join(ERROR_SOURCES)})")
@@ -202,7 +203,7 @@ class SensorParams:
             out[f.name] = list(v) if isinstance(v, tuple) else v
         return out
 
-    def save(self, path: Union[str, os.PathLike]) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """Writes the parameters as JSON."""
         Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
 
@@ -263,14 +264,29 @@ def load_params(x: ParamsLike) -> SensorParams:
 # Scalar fields and their allowed closed ranges (SI units); a lower bound
 # above zero means "positive", and keeps the derived quantities finite.
 _RANGES = {
-    "disk_diameter": (1e-6, 100.0), "disk_thickness": (1e-6, 100.0), "disk_density": (0.0, 1e5),
-    "beam_length": (1e-6, 100.0), "beam_diameter": (1e-6, 100.0), "beam_youngs_modulus": (1e3, 1e13),
-    "beam_density": (1e-3, 1e5), "beam_damping_ratio": (1e-6, 100.0), "gauge_distance": (0.0, 100.0),
-    "gauge_factor": (1e-3, 1e3), "gauge_resistance": (1e-3, 1e9), "excitation_voltage": (1e-6, 1e4),
-    "amplifier_gain": (1e-6, 1e9), "amplifier_noise_density": (0.0, 1.0), "temperature": (1e-3, 1e4),
-    "adc_range": (1e-9, 1e6), "sample_rate": (1e-3, 1e7), "temperature_change": (-1e3, 1e3),
-    "temperature_rate": (-1e3, 1e3), "span_drift": (-1.0, 1.0), "bench_angle_error": (0.0, 1.0),
-    "bench_load_error": (0.0, 0.5), "force_threshold": (0.0, 1e9),
+    "disk_diameter": (1e-6, 100.0),
+    "disk_thickness": (1e-6, 100.0),
+    "disk_density": (0.0, 1e5),
+    "beam_length": (1e-6, 100.0),
+    "beam_diameter": (1e-6, 100.0),
+    "beam_youngs_modulus": (1e3, 1e13),
+    "beam_density": (1e-3, 1e5),
+    "beam_damping_ratio": (1e-6, 100.0),
+    "gauge_distance": (0.0, 100.0),
+    "gauge_factor": (1e-3, 1e3),
+    "gauge_resistance": (1e-3, 1e9),
+    "excitation_voltage": (1e-6, 1e4),
+    "amplifier_gain": (1e-6, 1e9),
+    "amplifier_noise_density": (0.0, 1.0),
+    "temperature": (1e-3, 1e4),
+    "adc_range": (1e-9, 1e6),
+    "sample_rate": (1e-3, 1e7),
+    "temperature_change": (-1e3, 1e3),
+    "temperature_rate": (-1e3, 1e3),
+    "span_drift": (-1.0, 1.0),
+    "bench_angle_error": (0.0, 1.0),
+    "bench_load_error": (0.0, 0.5),
+    "force_threshold": (0.0, 1e9),
 }
 _PAIRS = {
     # name: (bound on |value|, what the bound means)
@@ -334,15 +350,27 @@ def _validate(p: SensorParams) -> None:
     if p.gauge_distance >= p.beam_length:
         raise _bad("gauge_distance", f"must be less than beam_length ({p.beam_length} m)", p.gauge_distance)
     try:  # V at the ADC per newton: must be a usable number
-        k = (32.0 * (p.beam_length - p.gauge_distance) / (math.pi * p.beam_diameter**3 * p.beam_youngs_modulus)
-             * p.excitation_voltage * p.gauge_factor / 2.0 * p.amplifier_gain)
+        k = (
+            32.0
+            * (p.beam_length - p.gauge_distance)
+            / (math.pi * p.beam_diameter**3 * p.beam_youngs_modulus)
+            * p.excitation_voltage
+            * p.gauge_factor
+            / 2.0
+            * p.amplifier_gain
+        )
     except (ZeroDivisionError, OverflowError):
         k = math.inf
     if not (math.isfinite(k) and k > 0):
-        raise _bad("beam_diameter", "with beam_youngs_modulus, excitation_voltage, gauge_factor and amplifier_gain "
-                   f"gives a sensitivity of {k!r} V/N, not a finite positive number", p.beam_diameter)
+        raise _bad(
+            "beam_diameter",
+            "with beam_youngs_modulus, excitation_voltage, gauge_factor and amplifier_gain "
+            f"gives a sensitivity of {k!r} V/N, not a finite positive number",
+            p.beam_diameter,
+        )
     if not (math.isfinite(p.adc_step) and p.adc_step > 0):
         raise _bad("adc_range", f"gives an ADC step of {p.adc_step!r} V with {p.adc_bits} bits", p.adc_range)
     if abs(p.span_drift * p.temperature_change) >= 0.5:
-        raise _bad("span_drift", "times temperature_change must stay below 0.5 (a sensitivity change under 50%)",
-                   p.span_drift)
+        raise _bad(
+            "span_drift", "times temperature_change must stay below 0.5 (a sensitivity change under 50%)", p.span_drift
+        )

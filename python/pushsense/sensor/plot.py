@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Optional, Union
 
 import numpy as np
 
 from .readings import SenseResult
 
 
-def plot_sensed(result: SenseResult, path: Union[str, os.PathLike], title: Optional[str] = None) -> None:
+def plot_sensed(result: SenseResult, path: str | os.PathLike, title: str | None = None) -> None:
     """Writes two panels to `path` (PNG, PDF, SVG): the reported `u` (valid
     samples as dots, invalid ones as grey crosses) over the true contact,
     and the error `u - u_true` in degrees with the paper's 1-degree band

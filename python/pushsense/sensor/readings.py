@@ -9,8 +9,9 @@ import json
 import math
 import os
 import sys
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Union
 
 import numpy as np
 
@@ -48,8 +49,15 @@ class SenseResult:
     `status` and `message` (the push's).
     """
 
-    def __init__(self, arrays: Mapping[str, np.ndarray], params: SensorParams, calibration: Calibration,
-                 trajectory: Optional[Trajectory] = None, status: int = 0, message: str = ""):
+    def __init__(
+        self,
+        arrays: Mapping[str, np.ndarray],
+        params: SensorParams,
+        calibration: Calibration,
+        trajectory: Trajectory | None = None,
+        status: int = 0,
+        message: str = "",
+    ):
         self.t = np.asarray(arrays["t"], float)
         self.u = np.asarray(arrays["u"], float)
         self.valid = np.asarray(arrays["valid"], bool)
@@ -73,12 +81,12 @@ class SenseResult:
         """`u - u_true` (rad), wrapped to (-pi, pi]."""
         return model.wrap(self.u - self.u_true)
 
-    def stats(self) -> Dict[str, Any]:
+    def stats(self) -> dict[str, Any]:
         """Error statistics over the valid samples (rad): `mean` (signed),
         `std` (sample), `mean_abs`, `max_abs`, `rms`, and the counts. The
         error figures are None when no sample is valid."""
         e = self.error[self.valid]
-        out: Dict[str, Any] = {"n": int(len(self.t)), "n_valid": int(e.size)}
+        out: dict[str, Any] = {"n": int(len(self.t)), "n_valid": int(e.size)}
         if e.size == 0:
             out.update(mean=None, std=None, mean_abs=None, max_abs=None, rms=None)
             return out
@@ -103,19 +111,25 @@ class SenseResult:
     def to_dict(self, full: bool = False) -> dict:
         """`{"t", "u", "valid", "u_true"}` as lists; `full` adds the
         diagnostics, the parameters, the calibration and the error stats."""
-        d: Dict[str, Any] = {k: getattr(self, k).tolist() for k in ARRAYS}
+        d: dict[str, Any] = {k: getattr(self, k).tolist() for k in ARRAYS}
         if full:
             d.update(
-                force=self.force.tolist(), force_true=self.force_true.tolist(), voltage=self.voltage.tolist(),
-                friction_bias=self.friction_bias.tolist(), params=self.params.to_dict(),
-                calibration=self.calibration.to_dict(), stats=self.stats(), status=self.status, message=self.message,
+                force=self.force.tolist(),
+                force_true=self.force_true.tolist(),
+                voltage=self.voltage.tolist(),
+                friction_bias=self.friction_bias.tolist(),
+                params=self.params.to_dict(),
+                calibration=self.calibration.to_dict(),
+                stats=self.stats(),
+                status=self.status,
+                message=self.message,
             )
         return d
 
     def to_json(self, full: bool = False) -> str:
         return json.dumps(self.to_dict(full), indent=1)
 
-    def save(self, path: Union[str, os.PathLike], full: bool = False) -> None:
+    def save(self, path: str | os.PathLike, full: bool = False) -> None:
         """Writes `.json` (`to_dict(full)`), `.csv` (the four columns) or
         `.npz` (every array), by the suffix."""
         p = Path(path)
@@ -130,8 +144,17 @@ class SenseResult:
                 w.writerow([repr(float(t)), repr(float(u)), "true" if ok else "false", repr(float(u_true))])
             p.write_text(buf.getvalue(), encoding="utf-8")
         elif suffix == ".npz":
-            np.savez(p, t=self.t, u=self.u, valid=self.valid, u_true=self.u_true, force=self.force,
-                     force_true=self.force_true, voltage=self.voltage, friction_bias=self.friction_bias)
+            np.savez(
+                p,
+                t=self.t,
+                u=self.u,
+                valid=self.valid,
+                u_true=self.u_true,
+                force=self.force,
+                force_true=self.force_true,
+                voltage=self.voltage,
+                friction_bias=self.friction_bias,
+            )
         else:
             raise ValueError(f"output: unknown suffix {suffix!r}; use .json, .csv or .npz")
 
@@ -142,7 +165,7 @@ def sense(
     seed: SeedLike = 0,
     calibration: CalibrationLike = None,
     *,
-    scenario: Optional[Union[Scenario, Mapping[str, Any], str, os.PathLike]] = None,
+    scenario: Scenario | Mapping[str, Any] | str | os.PathLike | None = None,
     settled: bool = True,
     tare: int = 0,
 ) -> SenseResult:
@@ -178,8 +201,9 @@ def sense(
     cal = load_calibration(calibration, p, rng_cal)
     if tare:
         cal = cal.tared(_tare_voltages(p, int(tare), rng_tare))
-    arrays = _read(p, cal, inp["finger"], inp["t"], inp["u"], inp["normal"], inp["tangential"], inp["acc"],
-                   rng_run, settled)
+    arrays = _read(
+        p, cal, inp["finger"], inp["t"], inp["u"], inp["normal"], inp["tangential"], inp["acc"], rng_run, settled
+    )
     arrays["friction_bias"] = friction_bias(inp["normal"], inp["tangential"])
     return SenseResult(arrays, p, cal, inp.get("trajectory"), inp.get("status", 0), inp.get("message", ""))
 
@@ -222,7 +246,7 @@ def static_accuracy(
     n: int = 1000,
     calibration: CalibrationLike = None,
     seed: SeedLike = 0,
-) -> Dict[str, Any]:
+) -> dict[str, Any]:
     """The paper's static test: after calibration, `n` readings at each
     angle (rad; by default 8, none on a calibration angle) and load (N).
     Returns the worst `|mean error|` and worst `std` (rad) over them and one
@@ -235,21 +259,21 @@ def static_accuracy(
         for a in angles:
             r = static_readings(a, f, n, p, cal, rng_run)
             s = r.stats()
-            rows.append({"angle": float(a), "force": float(f), "mean": s["mean"], "std": s["std"],
-                         "n_valid": s["n_valid"]})
+            rows.append(
+                {"angle": float(a), "force": float(f), "mean": s["mean"], "std": s["std"], "n_valid": s["n_valid"]}
+            )
     means = [abs(r["mean"]) if r["mean"] is not None else math.inf for r in rows]
     stds = [r["std"] if r["std"] is not None else math.inf for r in rows]
-    return {"max_abs_mean": max(means), "max_std": max(stds), "n": n, "rows": rows,
-            "calibration": cal.report}
+    return {"max_abs_mean": max(means), "max_std": max(stds), "n": n, "rows": rows, "calibration": cal.report}
 
 
 def sense_command(
-    scenario: Union[str, os.PathLike],
-    sensor: Optional[Union[str, os.PathLike]] = None,
-    output: Optional[Union[str, os.PathLike]] = None,
-    plot: Optional[Union[str, os.PathLike]] = None,
+    scenario: str | os.PathLike,
+    sensor: str | os.PathLike | None = None,
+    output: str | os.PathLike | None = None,
+    plot: str | os.PathLike | None = None,
     seed: int = 0,
-    calibration: Optional[Union[str, os.PathLike]] = None,
+    calibration: str | os.PathLike | None = None,
     tare: int = 0,
 ) -> int:
     """`pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE]
@@ -273,8 +297,8 @@ def sense_command(
 
 
 def calibrate_command(
-    sensor: Optional[Union[str, os.PathLike]] = None,
-    output: Optional[Union[str, os.PathLike]] = None,
+    sensor: str | os.PathLike | None = None,
+    output: str | os.PathLike | None = None,
     seed: int = 0,
 ) -> int:
     """`pushsense calibrate [--sensor PARAMS] [-o CAL.json] [--seed N]`: runs
@@ -300,7 +324,7 @@ def _tare_voltages(p: SensorParams, n: int, rng: np.random.Generator) -> np.ndar
     return volts
 
 
-def _rngs(seed: SeedLike) -> Tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+def _rngs(seed: SeedLike) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
     """Independent streams: the bench calibration's, the run's and the
     tare's (children 0, 1, 2 of the seed's SeedSequence, so adding the tare's
     left the first two as they were); a Generator is used for all, in turn."""
@@ -315,8 +339,18 @@ def _rngs(seed: SeedLike) -> Tuple[np.random.Generator, np.random.Generator, np.
     return tuple(np.random.default_rng(c) for c in ss.spawn(3))  # type: ignore[return-value]
 
 
-def _read(p: SensorParams, cal: Calibration, finger: Mapping, t: np.ndarray, u: np.ndarray, normal: np.ndarray,
-          tangential: np.ndarray, acc: np.ndarray, rng: np.random.Generator, settled: bool) -> Dict[str, np.ndarray]:
+def _read(
+    p: SensorParams,
+    cal: Calibration,
+    finger: Mapping,
+    t: np.ndarray,
+    u: np.ndarray,
+    normal: np.ndarray,
+    tangential: np.ndarray,
+    acc: np.ndarray,
+    rng: np.random.Generator,
+    settled: bool,
+) -> dict[str, np.ndarray]:
     """The measurement chain for one run of samples."""
     n_hat, t_hat = model.contact_frame(u, finger)
     f_contact = -(normal[:, None] * n_hat + tangential[:, None] * t_hat)  # on the finger
@@ -331,15 +365,22 @@ def _read(p: SensorParams, cal: Calibration, finger: Mapping, t: np.ndarray, u: 
     # Hold the last valid reading; before the first, the raw angle.
     last = np.maximum.accumulate(np.where(valid, np.arange(len(valid)), -1))
     u_out = np.where(last >= 0, u_raw[np.maximum(last, 0)], u_raw)
-    return {"t": t, "u": u_out, "valid": valid, "u_true": model.wrap(u), "force": f_hat, "force_true": f_contact,
-            "voltage": volts}
+    return {
+        "t": t,
+        "u": u_out,
+        "valid": valid,
+        "u_true": model.wrap(u),
+        "force": f_hat,
+        "force_true": f_contact,
+        "voltage": volts,
+    }
 
 
 def _is_trajectory_mapping(d: Mapping[str, Any]) -> bool:
     return "t" in d and "u" in d and "finger" not in d
 
 
-def _inputs(source: SourceLike, params: ParamsLike, scenario: Any) -> Dict[str, Any]:
+def _inputs(source: SourceLike, params: ParamsLike, scenario: Any) -> dict[str, Any]:
     if isinstance(source, Trajectory):
         return _from_trajectory(source, params, scenario)
     if isinstance(source, Mapping) and _is_trajectory_mapping(source):
@@ -362,17 +403,26 @@ def _inputs(source: SourceLike, params: ParamsLike, scenario: Any) -> Dict[str, 
     if len(tr) == 0:
         raise ValueError(f"scenario: the push produced no samples ({tr.message})")
     acc = finger_acceleration(sd, tr.t)
-    return {"params": p, "finger": finger, "t": tr.t, "u": np.unwrap(tr.u), "normal": tr.normal_force,
-            "tangential": tr.tangential_force, "acc": acc, "trajectory": tr, "status": tr.status,
-            "message": tr.message}
+    return {
+        "params": p,
+        "finger": finger,
+        "t": tr.t,
+        "u": np.unwrap(tr.u),
+        "normal": tr.normal_force,
+        "tangential": tr.tangential_force,
+        "acc": acc,
+        "trajectory": tr,
+        "status": tr.status,
+        "message": tr.message,
+    }
 
 
-def _from_trajectory(tr: Any, params: ParamsLike, scenario: Any) -> Dict[str, Any]:
+def _from_trajectory(tr: Any, params: ParamsLike, scenario: Any) -> dict[str, Any]:
     sd = load_scenario(scenario).to_dict() if scenario is not None else None
     finger = model.check_finger(sd.get("finger") if sd else None)
     p = load_params(params if params is not None or sd is None else sd.get("sensor"))
 
-    def column(key: str, required: bool = True) -> Optional[np.ndarray]:
+    def column(key: str, required: bool = True) -> np.ndarray | None:
         try:
             v = tr[key]
         except (KeyError, AttributeError, TypeError):
@@ -402,8 +452,10 @@ def _from_trajectory(tr: Any, params: ParamsLike, scenario: Any) -> Dict[str, An
             raise ValueError(f"trajectory.{k}: beyond {_MAX_FORCE:.0e} N")
     span = (t[-1] - t[0]) * p.sample_rate
     if span > _MAX_SAMPLES:
-        raise ValueError(f"sensor.sample_rate: {p.sample_rate:g} Hz over {t[-1] - t[0]:g} s asks for more than "
-                         f"{_MAX_SAMPLES:.0e} samples")
+        raise ValueError(
+            f"sensor.sample_rate: {p.sample_rate:g} Hz over {t[-1] - t[0]:g} s asks for more than "
+            f"{_MAX_SAMPLES:.0e} samples"
+        )
     n = int(math.floor(span * (1.0 + 1e-12))) + 1
     ts = t[0] + np.arange(n) / p.sample_rate
     ts[-1] = min(ts[-1], t[-1])
@@ -420,8 +472,15 @@ def _from_trajectory(tr: Any, params: ParamsLike, scenario: Any) -> Dict[str, An
         acc = np.zeros((n, 2))
     if not np.all(np.isfinite(acc)):
         raise ValueError("trajectory.finger_x: its second differences (the finger's acceleration) are not finite")
-    out: Dict[str, Any] = {"params": p, "finger": finger, "t": ts, "u": u, "normal": normal, "tangential": tangential,
-                           "acc": acc}
+    out: dict[str, Any] = {
+        "params": p,
+        "finger": finger,
+        "t": ts,
+        "u": u,
+        "normal": normal,
+        "tangential": tangential,
+        "acc": acc,
+    }
     if isinstance(tr, Trajectory):
         out.update(trajectory=tr, status=tr.status, message=tr.message)
     return out

@@ -111,7 +111,10 @@ impl Row {
 
     pub fn from_key(k: &str) -> Result<Row> {
         Row::ALL.into_iter().find(|r| r.key() == k).ok_or_else(|| {
-            Error::invalid("row", format!("must be one of ellipse-ellipse, line-ellipse, ellipse-polygon, polygon-friction; got {k:?}"))
+            Error::invalid(
+                "row",
+                format!("must be one of ellipse-ellipse, line-ellipse, ellipse-polygon, polygon-friction; got {k:?}"),
+            )
         })
     }
 
@@ -192,7 +195,10 @@ impl Sensing {
             return Err(Error::invalid("bias", format!("must be finite, got {}", self.bias)));
         }
         if !(self.rate >= 0.0 && self.rate <= 1e5) {
-            return Err(Error::invalid("rate", format!("must be 0 (two readings) or a rate up to 1e5 Hz, got {}", self.rate)));
+            return Err(Error::invalid(
+                "rate",
+                format!("must be 0 (two readings) or a rate up to 1e5 Hz, got {}", self.rate),
+            ));
         }
         Ok(())
     }
@@ -446,7 +452,14 @@ pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<T
 
 /// Tests `start .. start + count` of `row`, in parallel when asked; the
 /// results are in index order and do not depend on `parallel`.
-pub fn run(row: Row, seed: u64, start: usize, count: usize, parallel: bool, sensing: Sensing) -> Vec<Result<TestResult>> {
+pub fn run(
+    row: Row,
+    seed: u64,
+    start: usize,
+    count: usize,
+    parallel: bool,
+    sensing: Sensing,
+) -> Vec<Result<TestResult>> {
     let idx: Vec<usize> = (start..start + count).collect();
     crate::locate::pmap(parallel, &idx, |&i| run_test(row, seed, i, sensing))
 }
@@ -476,8 +489,14 @@ mod tests {
                 }
             }
         }
-        assert_ne!(generate(Row::EllipseEllipse, 11, 0, Sensing::default()).unwrap().problem, generate(Row::EllipseEllipse, 12, 0, Sensing::default()).unwrap().problem);
-        assert!(generate(Row::EllipseEllipse, 11, 0, Sensing::noise(-1.0)).unwrap_err().to_string().starts_with("noise:"));
+        assert_ne!(
+            generate(Row::EllipseEllipse, 11, 0, Sensing::default()).unwrap().problem,
+            generate(Row::EllipseEllipse, 12, 0, Sensing::default()).unwrap().problem
+        );
+        assert!(generate(Row::EllipseEllipse, 11, 0, Sensing::noise(-1.0))
+            .unwrap_err()
+            .to_string()
+            .starts_with("noise:"));
     }
 
     #[test]
@@ -501,14 +520,24 @@ mod tests {
                 assert!((d - 0.01 * scale).abs() < 1e-12);
             }
             // The noise has the stated spread, and the observer is told the RMS error.
-            let d: Vec<f64> = e.iter().zip(&n).map(|(x, y)| crate::geometry::finger::wrap_angle(y["u"].as_f64().unwrap() - x["u"].as_f64().unwrap()) - 0.01 * scale).collect();
+            let d: Vec<f64> = e
+                .iter()
+                .zip(&n)
+                .map(|(x, y)| {
+                    crate::geometry::finger::wrap_angle(y["u"].as_f64().unwrap() - x["u"].as_f64().unwrap())
+                        - 0.01 * scale
+                })
+                .collect();
             let sd = (d.iter().map(|v| v * v).sum::<f64>() / d.len() as f64).sqrt();
             assert!((sd / (0.01 * scale) - 1.0).abs() < 0.15, "{sd}");
             let stated = noisy.problem["observer"]["noise"].as_f64().unwrap();
             assert!((stated - 0.01 * scale * 2f64.sqrt()).abs() < 1e-15);
             assert!(exact.problem.get("observer").is_none());
         }
-        assert!(generate(Row::EllipseEllipse, 1, 0, Sensing { rate: -1.0, ..Sensing::default() }).unwrap_err().to_string().starts_with("rate:"));
+        assert!(generate(Row::EllipseEllipse, 1, 0, Sensing { rate: -1.0, ..Sensing::default() })
+            .unwrap_err()
+            .to_string()
+            .starts_with("rate:"));
     }
 
     #[test]
@@ -535,7 +564,10 @@ mod tests {
             let b = run(row, 5, 0, 3, false, Sensing::default());
             for (x, y) in a.iter().zip(&b) {
                 let (x, y) = (x.as_ref().unwrap(), y.as_ref().unwrap());
-                assert_eq!((x.verdict, x.error.to_bits(), x.residual.to_bits()), (y.verdict, y.error.to_bits(), y.residual.to_bits()));
+                assert_eq!(
+                    (x.verdict, x.error.to_bits(), x.residual.to_bits()),
+                    (y.verdict, y.error.to_bits(), y.residual.to_bits())
+                );
             }
         }
     }

@@ -76,7 +76,9 @@ pub fn adapt(f: &dyn Fn(f64) -> V3, a: f64, b: f64, tol: f64, gl: &[(f64, f64)])
 pub fn ear_clip(poly: &[Vec2]) -> Vec<[Vec2; 3]> {
     let mut idx: Vec<usize> = (0..poly.len()).collect();
     let mut tris = Vec::new();
-    let inside = |p: Vec2, a: Vec2, b: Vec2, c: Vec2| cross(b - a, p - a) >= 0.0 && cross(c - b, p - b) >= 0.0 && cross(a - c, p - c) >= 0.0;
+    let inside = |p: Vec2, a: Vec2, b: Vec2, c: Vec2| {
+        cross(b - a, p - a) >= 0.0 && cross(c - b, p - b) >= 0.0 && cross(a - c, p - c) >= 0.0
+    };
     while idx.len() > 3 {
         let n = idx.len();
         let mut clipped = false;
@@ -242,7 +244,12 @@ pub fn ellipse(a: f64, b: f64, v: Vec2, omega: f64) -> V3 {
         // Break at the boundary tangent through the nearest image point,
         // where the chord has a near-kink when c is close to the boundary.
         let wc = Vec2::new(c.x / a, c.y / b);
-        let tdir = if wc.norm() > 0.0 { let t = perp(wc); Vec2::new(a * t.x, b * t.y) } else { Vec2::new(1.0, 0.0) };
+        let tdir = if wc.norm() > 0.0 {
+            let t = perp(wc);
+            Vec2::new(a * t.x, b * t.y)
+        } else {
+            Vec2::new(1.0, 0.0)
+        };
         let base = tdir.y.atan2(tdir.x);
         let mut out = [0.0; 3];
         for k in 0..8 {

@@ -115,7 +115,15 @@ impl SupportRegion for EllipseRegion {
     /// Polar integral about the i.r.c. for `|c| <= KAPPA R` (includes `v = 0`),
     /// else the far rule; exact eq (16) for `omega = 0`.
     fn friction_integrals(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
-        dispatch(v, omega, self.radius, self.area, ELLIPSE_KAPPA, |c, sign| self.about_irc(c, sign), |v, w| self.far.far_field(v, w))
+        dispatch(
+            v,
+            omega,
+            self.radius,
+            self.area,
+            ELLIPSE_KAPPA,
+            |c, sign| self.about_irc(c, sign),
+            |v, w| self.far.far_field(v, w),
+        )
     }
 
     fn area(&self) -> f64 {

@@ -59,7 +59,13 @@ pub(crate) type Tensor3 = [[[f64; 3]; 3]; 3];
 impl FrictionJet {
     /// Assemble from the symmetric derivatives of `Phi` in unit-normalised
     /// variables `q / s`: `grad = jac / s`, `hess = tens / s^2`.
-    pub(crate) fn from_normalized(value: FrictionIntegrals, jac: &[[f64; 3]; 3], tens: &Tensor3, inv_s: f64, status: JetStatus) -> Self {
+    pub(crate) fn from_normalized(
+        value: FrictionIntegrals,
+        jac: &[[f64; 3]; 3],
+        tens: &Tensor3,
+        inv_s: f64,
+        status: JetStatus,
+    ) -> Self {
         let inv2 = inv_s * inv_s;
         let grad = Matrix3::from_fn(|i, j| jac[i][j] * inv_s);
         let hess = [0, 1, 2].map(|i| Matrix3::from_fn(|j, k| tens[i][j][k] * inv2));

@@ -144,7 +144,15 @@ impl SupportRegion for PolygonRegion {
     /// Closed form about the i.r.c. for `|c| <= KAPPA R` (includes `v = 0`),
     /// else the far Gauss rule; exact eq (16) for `omega = 0`.
     fn friction_integrals(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
-        dispatch(v, omega, self.radius, self.area, POLYGON_KAPPA, |c, sign| self.about_irc(c, sign), |v, w| self.far.far_field(v, w))
+        dispatch(
+            v,
+            omega,
+            self.radius,
+            self.area,
+            POLYGON_KAPPA,
+            |c, sign| self.about_irc(c, sign),
+            |v, w| self.far.far_field(v, w),
+        )
     }
 
     fn area(&self) -> f64 {

@@ -143,8 +143,14 @@ impl NodeSet {
     fn far_field_sse2(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
         use std::arch::x86_64::*;
         let nv = v.norm();
-        let (vx, vy, om, nvv, one, two) =
-            (_mm_set1_pd(v.x), _mm_set1_pd(v.y), _mm_set1_pd(omega), _mm_set1_pd(nv), _mm_set1_pd(1.0), _mm_set1_pd(2.0));
+        let (vx, vy, om, nvv, one, two) = (
+            _mm_set1_pd(v.x),
+            _mm_set1_pd(v.y),
+            _mm_set1_pd(omega),
+            _mm_set1_pd(nv),
+            _mm_set1_pd(1.0),
+            _mm_set1_pd(2.0),
+        );
         let (mut s1x, mut s1y, mut s2) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
         let n = self.w.len();
         let mut i = 0;
@@ -300,7 +306,8 @@ mod tests {
     #[test]
     fn adaptive_handles_kinks() {
         let q = Adaptive::new(10);
-        let (v, _) = q.integrate(|x| [x.abs().sqrt(), (x - 0.3).abs(), (1.0 / (1e-6 + x * x))], &[-1.0, 1.0], 1e-6, 1e-14);
+        let (v, _) =
+            q.integrate(|x| [x.abs().sqrt(), (x - 0.3).abs(), (1.0 / (1e-6 + x * x))], &[-1.0, 1.0], 1e-6, 1e-14);
         let exact = [4.0 / 3.0, 0.7 * 0.7 / 2.0 + 1.3 * 1.3 / 2.0, 2.0 * (1e3f64).atan() * 1e3];
         for k in 0..3 {
             assert!(((v[k] - exact[k]) / exact[k]).abs() < 1e-10, "{k}: {} vs {}", v[k], exact[k]);

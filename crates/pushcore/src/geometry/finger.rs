@@ -47,9 +47,7 @@ impl Finger {
     pub fn sensor_u(&self, t: f64) -> f64 {
         match *self {
             Finger::Disk { .. } => wrap_angle(t),
-            Finger::Ellipse { a, b, angle } => {
-                wrap_angle(angle + (b * t.sin()).atan2(a * t.cos()))
-            }
+            Finger::Ellipse { a, b, angle } => wrap_angle(angle + (b * t.sin()).atan2(a * t.cos())),
             Finger::Line { .. } => t,
         }
     }
@@ -91,11 +89,7 @@ impl Curve for Finger {
         match *self {
             Finger::Disk { radius: r } => {
                 let (s, c) = t.sin_cos();
-                Local {
-                    p: Vec2::new(r * c, r * s),
-                    d1: Vec2::new(-r * s, r * c),
-                    d2: Vec2::new(-r * c, -r * s),
-                }
+                Local { p: Vec2::new(r * c, r * s), d1: Vec2::new(-r * s, r * c), d2: Vec2::new(-r * c, -r * s) }
             }
             Finger::Ellipse { a, b, angle } => {
                 let (s, c) = t.sin_cos();
@@ -141,9 +135,7 @@ impl Support for Finger {
 impl RayChord for Finger {
     fn ray_chord(&self, o: Vec2, d: Vec2) -> Option<(f64, f64)> {
         match *self {
-            Finger::Disk { radius } => {
-                unit_disk_chord(o / radius, d).map(|(l1, l2)| (l1 * radius, l2 * radius))
-            }
+            Finger::Disk { radius } => unit_disk_chord(o / radius, d).map(|(l1, l2)| (l1 * radius, l2 * radius)),
             Finger::Ellipse { a, b, angle } => {
                 let m = |x: Vec2| {
                     let y = rotate(-angle, x);
@@ -213,7 +205,11 @@ mod tests {
 
     #[test]
     fn derivatives_match_finite_differences() {
-        for f in [Finger::disk(0.01).unwrap(), Finger::ellipse(0.02, 0.01, 0.3).unwrap(), Finger::line(Vec2::new(0.3, 1.0)).unwrap()] {
+        for f in [
+            Finger::disk(0.01).unwrap(),
+            Finger::ellipse(0.02, 0.01, 0.3).unwrap(),
+            Finger::line(Vec2::new(0.3, 1.0)).unwrap(),
+        ] {
             for k in 0..12 {
                 fd_check(&f, -3.0 + 0.5 * k as f64);
             }

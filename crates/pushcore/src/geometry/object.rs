@@ -19,7 +19,10 @@ pub struct MassProperties {
 pub enum ObjectShape {
     Polygon(Polygon),
     /// Boundary `(a cos t, b sin t)`; `s` is the parametric angle `t`.
-    Ellipse { a: f64, b: f64 },
+    Ellipse {
+        a: f64,
+        b: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -41,11 +44,7 @@ impl Curve for Feature<'_> {
             Feature::Edge(e) => e.local(s),
             Feature::Ellipse { a, b } => {
                 let (sn, cs) = s.sin_cos();
-                Local {
-                    p: Vec2::new(a * cs, b * sn),
-                    d1: Vec2::new(-a * sn, b * cs),
-                    d2: Vec2::new(-a * cs, -b * sn),
-                }
+                Local { p: Vec2::new(a * cs, b * sn), d1: Vec2::new(-a * sn, b * cs), d2: Vec2::new(-a * cs, -b * sn) }
             }
         }
     }

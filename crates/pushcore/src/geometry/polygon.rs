@@ -69,7 +69,10 @@ impl Polygon {
         let tol = 1e-12 * scale;
         for i in 0..n {
             if (vertices[(i + 1) % n] - vertices[i]).norm() <= tol {
-                return Err(Error::invalid(field, format!("vertices {i} and {} coincide (zero-length edge)", (i + 1) % n)));
+                return Err(Error::invalid(
+                    field,
+                    format!("vertices {i} and {} coincide (zero-length edge)", (i + 1) % n),
+                ));
             }
         }
         for i in 0..n {
@@ -78,7 +81,11 @@ impl Polygon {
             if cross(e1, e2).abs() <= 1e-12 * e1.norm() * e2.norm() {
                 return Err(Error::invalid(
                     field,
-                    format!("vertex {} is straight or folds back (edges {i} and {} are collinear); remove it", (i + 1) % n, (i + 1) % n),
+                    format!(
+                        "vertex {} is straight or folds back (edges {i} and {} are collinear); remove it",
+                        (i + 1) % n,
+                        (i + 1) % n
+                    ),
                 ));
             }
         }
@@ -91,7 +98,10 @@ impl Polygon {
                 let (a, b) = (vertices[i], vertices[(i + 1) % n]);
                 let (c, d) = (vertices[j], vertices[(j + 1) % n]);
                 if segments_intersect(a, b, c, d) {
-                    return Err(Error::invalid(field, format!("the polygon is not simple: edges {i} and {j} intersect")));
+                    return Err(Error::invalid(
+                        field,
+                        format!("the polygon is not simple: edges {i} and {j} intersect"),
+                    ));
                 }
             }
         }
@@ -145,7 +155,10 @@ fn parry_mass(vertices: &[Vec2], convex: bool) -> Option<ParryMass> {
     }
     let mesh = TriMesh::from_polygon(pts)?;
     let v = mesh.vertices();
-    let parts = mesh.indices().iter().map(|t| ParryMass::from_convex_polygon(1.0, &[v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]]));
+    let parts = mesh
+        .indices()
+        .iter()
+        .map(|t| ParryMass::from_convex_polygon(1.0, &[v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]]));
     Some(parts.sum())
 }
 

@@ -95,8 +95,7 @@ impl<const N: usize> Dense<N> {
             d.r2[i] = ydiff;
             d.r3[i] = bspl;
             d.r4[i] = ydiff - h * k[6][i] - bspl;
-            d.r5[i] = h
-                * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
+            d.r5[i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
         }
         d
     }

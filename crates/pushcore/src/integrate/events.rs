@@ -18,9 +18,7 @@ where
     F: FnMut(f64) -> Result<f64>,
 {
     if !(fa > 0.0 && fb <= 0.0) {
-        return Err(Error::Numerical(format!(
-            "brent_root: no bracket, f({a}) = {fa}, f({b}) = {fb}"
-        )));
+        return Err(Error::Numerical(format!("brent_root: no bracket, f({a}) = {fa}, f({b}) = {fb}")));
     }
     const EPS: f64 = f64::EPSILON;
     const MAX_ITER: usize = 400;
@@ -116,7 +114,12 @@ impl Events {
     }
 
     /// Evaluate at `t0`; the lowest index already `<= 0`, if any.
-    pub fn initial<const N: usize, S: OdeSystem<N>>(&mut self, sys: &mut S, t0: f64, y0: &[f64; N]) -> Result<Option<usize>> {
+    pub fn initial<const N: usize, S: OdeSystem<N>>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        y0: &[f64; N],
+    ) -> Result<Option<usize>> {
         if self.n == 0 {
             return Ok(None);
         }

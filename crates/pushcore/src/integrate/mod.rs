@@ -122,10 +122,7 @@ impl Method {
             Method::Rk4 { dt } => pos("method.dt", dt),
             Method::Dopri5 { rtol, atol, h0, h_max } => {
                 if !(rtol.is_finite() && rtol >= 0.0) {
-                    return Err(Error::invalid(
-                        "method.rtol",
-                        format!("must be finite and >= 0, got {rtol}"),
-                    ));
+                    return Err(Error::invalid("method.rtol", format!("must be finite and >= 0, got {rtol}")));
                 }
                 pos("method.atol", atol)?;
                 if let Some(h) = h0 {

@@ -10,7 +10,7 @@
 
 #![allow(clippy::needless_range_loop)] // several arrays indexed together
 
-use super::{check_state, Counted, OdeSystem, Run, Segment, FiredEvent, MAX_STEPS};
+use super::{check_state, Counted, FiredEvent, OdeSystem, Run, Segment, MAX_STEPS};
 use crate::error::{Error, Result};
 
 /// One RK4 step of size `h` from `(t, y)` with `k1 = f(t, y)` given.

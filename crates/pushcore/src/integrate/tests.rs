@@ -77,7 +77,10 @@ fn rk4_converges_with_order_four() {
     for w in errs.windows(2) {
         let r_end = w[0].1 / w[1].1;
         let r_smp = w[0].2 / w[1].2;
-        eprintln!("rk4 dt {} -> {}: end error {:.3e} -> {:.3e} (ratio {r_end:.2}), off-grid sample ratio {r_smp:.2}", w[0].0, w[1].0, w[0].1, w[1].1);
+        eprintln!(
+            "rk4 dt {} -> {}: end error {:.3e} -> {:.3e} (ratio {r_end:.2}), off-grid sample ratio {r_smp:.2}",
+            w[0].0, w[1].0, w[0].1, w[1].1
+        );
         assert!((14.0..18.0).contains(&r_end), "end ratio {r_end}");
         assert!((13.0..19.0).contains(&r_smp), "sample ratio {r_smp}");
     }
@@ -302,7 +305,8 @@ fn dopri5_dense_output_is_fourth_order() {
 fn dopri5_fsal_costs_six_evaluations_per_step() {
     // Automatic h0: 1 initial evaluation + 1 in hinit + 6 per attempted step.
     let mut s = ode(kepler);
-    let seg = integrate_segment(&mut s, &dopri(1e-8, 1e-8), 0.0, kepler_exact(0.6, 0.0), 2.0 * PI, &[1.0, 2.0, 3.0]).unwrap();
+    let seg =
+        integrate_segment(&mut s, &dopri(1e-8, 1e-8), 0.0, kepler_exact(0.6, 0.0), 2.0 * PI, &[1.0, 2.0, 3.0]).unwrap();
     eprintln!("dopri5 kepler counts: n_rhs {} n_steps {} n_rejected {}", seg.n_rhs, seg.n_steps, seg.n_rejected);
     assert_eq!(seg.n_rhs, 2 + 6 * (seg.n_steps + seg.n_rejected));
     // Given h0, with rejections (h0 far too big): 1 + 6 per attempt.
@@ -357,7 +361,10 @@ fn falling_body_event_located_to_1e_12() {
         let seg = integrate_segment(&mut s, &m, 0.0, [h0, 0.0], 3.0, &ts).unwrap();
         let ev = seg.event.expect("event");
         let dt = ev.t - exact;
-        eprintln!("{name}: falling body event t = {:.15} (exact {exact:.15}), error {dt:.2e}, end y = {:.2e}, n_rhs {}", ev.t, seg.end.1[0], seg.n_rhs);
+        eprintln!(
+            "{name}: falling body event t = {:.15} (exact {exact:.15}), error {dt:.2e}, end y = {:.2e}, n_rhs {}",
+            ev.t, seg.end.1[0], seg.n_rhs
+        );
         assert_eq!(ev.index, 0);
         assert!(dt.abs() <= 1e-12, "{name}: {dt:e}");
         assert_eq!(seg.end.0, ev.t);
@@ -432,10 +439,7 @@ fn event_already_fired_at_t0() {
 fn two_events_in_one_step_reports_the_earlier() {
     let h0 = 10.0;
     let t_of = |l: f64| (2.0 * (h0 - l) / G).sqrt();
-    let ms = [
-        Method::rk4(2.0),
-        Method::Dopri5 { rtol: 1e-6, atol: 1e-6, h0: Some(2.0), h_max: None },
-    ];
+    let ms = [Method::rk4(2.0), Method::Dopri5 { rtol: 1e-6, atol: 1e-6, h0: Some(2.0), h_max: None }];
     for m in ms {
         // Index 0 (y = 2) crosses after index 1 (y = 5); index 2 never.
         let mut s = falling_with([2.0, 5.0, -100.0]);
@@ -518,7 +522,8 @@ fn rhs_error_is_passed_through() {
 
 #[test]
 fn nan_event_function_is_an_error() {
-    let mut s = FnSys { f: falling, g: |_: f64, y: &[f64; 2], out: &mut [f64]| out[0] = (y[0] - 5.0).sqrt() + 1.0, n_ev: 1 };
+    let mut s =
+        FnSys { f: falling, g: |_: f64, y: &[f64; 2], out: &mut [f64]| out[0] = (y[0] - 5.0).sqrt() + 1.0, n_ev: 1 };
     let r = integrate_segment(&mut s, &Method::rk4(0.1), 0.0, [10.0, 0.0], 3.0, &[]);
     assert!(matches!(r, Err(Error::Numerical(ref m)) if m.contains("event")), "{r:?}");
 }

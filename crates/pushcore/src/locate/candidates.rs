@@ -6,8 +6,8 @@
 use super::problem::Problem;
 use super::shooting::Domain;
 use crate::geometry::{Object, ObjectShape};
-use crate::mechanics::initial_state;
 use crate::mechanics::idx::{THETA, X, Y};
+use crate::mechanics::initial_state;
 use crate::scenario::Scenario;
 use crate::{rotate, Result, Vec2};
 
@@ -153,7 +153,8 @@ pub fn assemble(problem: &Problem, mut found: Vec<Found>) -> (Vec<Candidate>, bo
     for f in found {
         let Ok(pose) = initial_pose(sc, f.feature, f.s, problem.u0()) else { continue };
         let residual = f.residual();
-        let group = out.iter().position(|c| region_distance(&sc.object, c.pose, pose) <= problem.options.pose_tolerance);
+        let group =
+            out.iter().position(|c| region_distance(&sc.object, c.pose, pose) <= problem.options.pose_tolerance);
         match group {
             Some(k) => {
                 let c = &mut out[k];
@@ -186,7 +187,9 @@ pub fn assemble(problem: &Problem, mut found: Vec<Found>) -> (Vec<Candidate>, bo
     let ambiguous = match out.iter().position(|c| c.consistent) {
         Some(i0) if sigma > 0.0 => {
             let r0 = out[i0].residual;
-            out[i0 + 1..].iter().any(|c| c.consistent && k * (c.residual.powi(2) - r0.powi(2)) <= CHI2_1_999 * sigma * sigma)
+            out[i0 + 1..]
+                .iter()
+                .any(|c| c.consistent && k * (c.residual.powi(2) - r0.powi(2)) <= CHI2_1_999 * sigma * sigma)
         }
         _ => out.iter().filter(|c| c.consistent).count() >= 2,
     };
@@ -199,7 +202,11 @@ mod tests {
 
     #[test]
     fn region_distance_sees_symmetries_and_only_them() {
-        let sq = Object::polygon(&[Vec2::new(0.0, 0.0), Vec2::new(0.02, 0.0), Vec2::new(0.02, 0.02), Vec2::new(0.0, 0.02)], 1.0).unwrap();
+        let sq = Object::polygon(
+            &[Vec2::new(0.0, 0.0), Vec2::new(0.02, 0.0), Vec2::new(0.02, 0.02), Vec2::new(0.0, 0.02)],
+            1.0,
+        )
+        .unwrap();
         let a = Pose { x: 0.01, y: -0.02, theta: 0.3 };
         for k in 0..4 {
             let b = Pose { theta: a.theta + k as f64 * std::f64::consts::FRAC_PI_2, ..a };

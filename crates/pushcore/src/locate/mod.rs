@@ -391,8 +391,13 @@ pub fn locate_by_shooting(problem: &Problem) -> Located {
     let mut stats = Stats { guesses_per_feature: problem.guesses_per_feature(), ..Stats::default() };
     let [first, last] = problem.shooting_targets();
     let (roots, ruled_out) = shoot_at(problem, first, &mut stats);
-    let mut located =
-        finish(problem, with_twins(problem, roots.clone()), found_twins(problem, ruled_out.clone()), stats, Method::Shooting);
+    let mut located = finish(
+        problem,
+        with_twins(problem, roots.clone()),
+        found_twins(problem, ruled_out.clone()),
+        stats,
+        Method::Shooting,
+    );
     let k = problem.readings.len();
     if located.success || k < 2 {
         return located;
@@ -426,7 +431,13 @@ pub fn locate_by_shooting(problem: &Problem) -> Located {
         // `refined`; the refinements of every round are the work done.
         let refined = stats.refined;
         stats.infeasible_roots = 0;
-        located = finish(problem, with_twins(problem, all.clone()), found_twins(problem, out_all.clone()), stats, Method::Shooting);
+        located = finish(
+            problem,
+            with_twins(problem, all.clone()),
+            found_twins(problem, out_all.clone()),
+            stats,
+            Method::Shooting,
+        );
         located.stats.refined += refined;
         if located.success {
             break;
@@ -477,7 +488,13 @@ pub(crate) fn with_twins(problem: &Problem, roots: Vec<(usize, f64, f64)>) -> Ve
 /// reading `(feature, s, misfit)` in a fixed order.
 /// `ruled_out`: contacts already simulated through every reading (coarsely)
 /// and ruled out; they join the candidates as they are.
-pub(crate) fn finish(problem: &Problem, roots: Vec<(usize, f64, f64)>, ruled_out: Vec<Found>, mut stats: Stats, method: Method) -> Located {
+pub(crate) fn finish(
+    problem: &Problem,
+    roots: Vec<(usize, f64, f64)>,
+    ruled_out: Vec<Found>,
+    mut stats: Stats,
+    method: Method,
+) -> Located {
     let roots = dedupe(problem, roots);
     stats.roots = roots.len();
     let par = problem.options.parallel;
@@ -525,7 +542,8 @@ pub(crate) fn finish(problem: &Problem, roots: Vec<(usize, f64, f64)>, ruled_out
     if k >= 2 {
         let best = found.iter().map(Found::residual).fold(f64::INFINITY, f64::min);
         let cut = (100.0 * problem.options.accept(problem.readings.len())).max(10.0 * best);
-        let todo: Vec<usize> = (0..found.len()).filter(|&i| found[i].residual() > tol && found[i].residual() <= cut).collect();
+        let todo: Vec<usize> =
+            (0..found.len()).filter(|&i| found[i].residual() > tol && found[i].residual() <= cut).collect();
         let refined = pmap(par, &todo, |&i| {
             let mut sh = Shooter::new(problem);
             let (s, r) = least_squares(&mut sh, found[i].feature, found[i].s, found[i].misfits.clone());

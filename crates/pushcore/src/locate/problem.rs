@@ -119,13 +119,20 @@ impl Options {
         if let Some(x) = opt(m, "parallel") {
             o.parallel = match x {
                 Value::Bool(b) => *b,
-                other => return Err(Error::invalid("observer.parallel", format!("must be true or false, got {}", kind(other)))),
+                other => {
+                    return Err(Error::invalid(
+                        "observer.parallel",
+                        format!("must be true or false, got {}", kind(other)),
+                    ))
+                }
             };
         }
         if let Some(x) = opt(m, "table") {
             o.table = match x {
                 Value::Str(s) if !s.is_empty() => Some(s.clone()),
-                other => return Err(Error::invalid("observer.table", format!("must be a file path, got {}", kind(other)))),
+                other => {
+                    return Err(Error::invalid("observer.table", format!("must be a file path, got {}", kind(other))))
+                }
             };
         }
         Ok(o)
@@ -154,7 +161,8 @@ pub const DENSE: usize = 3;
 /// well below that.
 pub const SMOOTH_WINDOW: f64 = 0.1;
 
-const OBSERVER_KEYS: &[&str] = &["guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table"];
+const OBSERVER_KEYS: &[&str] =
+    &["guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table"];
 
 /// A parsed locate problem.
 #[derive(Clone, Debug)]
@@ -192,7 +200,9 @@ impl Problem {
 
         // The contact: u only (and optionally the edge to search).
         let contact = match top.get("contact") {
-            None | Some(Value::Null) => return Err(Error::invalid("contact", "is required (with the initial finger contact contact.u)")),
+            None | Some(Value::Null) => {
+                return Err(Error::invalid("contact", "is required (with the initial finger contact contact.u)"))
+            }
             Some(c) => map(c, "contact", &["edge", "s", "u"])?,
         };
         if opt(contact, "s").is_some() {
@@ -208,10 +218,16 @@ impl Problem {
                 let i = index(e, "contact.edge")?;
                 match &object.shape {
                     ObjectShape::Polygon(p) if i >= p.edges.len() => {
-                        return Err(Error::invalid("contact.edge", format!("must be an edge index in 0..{}, got {i}", p.edges.len())))
+                        return Err(Error::invalid(
+                            "contact.edge",
+                            format!("must be an edge index in 0..{}, got {i}", p.edges.len()),
+                        ))
                     }
                     ObjectShape::Ellipse { .. } if i != 0 => {
-                        return Err(Error::invalid("contact.edge", "an ellipse has one boundary feature: omit edge or give 0"))
+                        return Err(Error::invalid(
+                            "contact.edge",
+                            "an ellipse has one boundary feature: omit edge or give 0",
+                        ))
                     }
                     ObjectShape::Polygon(_) => Some(i),
                     ObjectShape::Ellipse { .. } => None,
@@ -291,7 +307,9 @@ impl Problem {
             return [0, k.saturating_sub(1)];
         }
         let half = 0.5 * self.readings[k - 1].t;
-        let mid = (0..k).min_by(|&a, &b| (self.readings[a].t - half).abs().total_cmp(&(self.readings[b].t - half).abs())).unwrap_or(0);
+        let mid = (0..k)
+            .min_by(|&a, &b| (self.readings[a].t - half).abs().total_cmp(&(self.readings[b].t - half).abs()))
+            .unwrap_or(0);
         [mid, k - 1]
     }
 
@@ -351,7 +369,10 @@ impl Problem {
 /// readings' standard deviation, returned).
 fn parse_readings(v: Option<&Value>) -> Result<(Vec<Reading>, Option<f64>)> {
     let Some(v) = v else {
-        return Err(Error::invalid("readings", "is required: a list of {\"t\": ..., \"u\": ...} taken during the push"));
+        return Err(Error::invalid(
+            "readings",
+            "is required: a list of {\"t\": ..., \"u\": ...} taken during the push",
+        ));
     };
     let mut out = Vec::new();
     let mut noise = None;
@@ -370,7 +391,10 @@ fn parse_readings(v: Option<&Value>) -> Result<(Vec<Reading>, Option<f64>)> {
             let ts = list_nums(req(m, "t", "readings.t")?, "readings.t")?;
             let us = list_nums(req(m, "u", "readings.u")?, "readings.u")?;
             if ts.len() != us.len() {
-                return Err(Error::invalid("readings.u", format!("has {} entries, readings.t has {}", us.len(), ts.len())));
+                return Err(Error::invalid(
+                    "readings.u",
+                    format!("has {} entries, readings.t has {}", us.len(), ts.len()),
+                ));
             }
             let valid = match opt(m, "valid") {
                 None => vec![true; ts.len()],
@@ -393,7 +417,12 @@ fn parse_readings(v: Option<&Value>) -> Result<(Vec<Reading>, Option<f64>)> {
             }
             out = ts.into_iter().zip(us).zip(valid).filter(|(_, ok)| *ok).map(|((t, u), _)| Reading { t, u }).collect();
         }
-        other => return Err(Error::invalid("readings", format!("must be a list of {{\"t\", \"u\"}} readings, got {}", kind(other)))),
+        other => {
+            return Err(Error::invalid(
+                "readings",
+                format!("must be a list of {{\"t\", \"u\"}} readings, got {}", kind(other)),
+            ))
+        }
     }
     if out.is_empty() {
         return Err(Error::invalid("readings", "needs at least one reading taken after the start"));
@@ -409,7 +438,10 @@ fn parse_readings(v: Option<&Value>) -> Result<(Vec<Reading>, Option<f64>)> {
             ));
         }
         if k > 0 && !(r.t > out[k - 1].t) {
-            return Err(Error::invalid(format!("readings[{k}].t"), format!("must be later than readings[{}].t", k - 1)));
+            return Err(Error::invalid(
+                format!("readings[{k}].t"),
+                format!("must be later than readings[{}].t", k - 1),
+            ));
         }
     }
     Ok((out, noise))
@@ -430,7 +462,10 @@ fn map<'a>(v: &'a Value, field: &str, known: &[&str]) -> Result<&'a BTreeMap<Str
     let Value::Map(m) = v else { return Err(Error::invalid(field, format!("must be a mapping, got {}", kind(v)))) };
     for k in m.keys() {
         if !known.contains(&k.as_str()) {
-            return Err(Error::invalid(format!("{field}.{k}"), format!("unknown field; expected one of {}", known.join(", "))));
+            return Err(Error::invalid(
+                format!("{field}.{k}"),
+                format!("unknown field; expected one of {}", known.join(", ")),
+            ));
         }
     }
     Ok(m)
@@ -509,7 +544,10 @@ mod tests {
         assert_eq!(p.features(), vec![0, 1, 2, 3]);
         assert_eq!(p.guesses_per_feature(), 3);
         assert_eq!(p.options, Options::default());
-        let p = problem(r#"{"readings": {"t": [0.2, 0.5], "u": [1.6, 1.65]}, "observer": {"guesses": 5, "parallel": false}}"#).unwrap();
+        let p = problem(
+            r#"{"readings": {"t": [0.2, 0.5], "u": [1.6, 1.65]}, "observer": {"guesses": 5, "parallel": false}}"#,
+        )
+        .unwrap();
         assert_eq!(p.readings[1], Reading { t: 0.5, u: 1.65 });
         assert_eq!(p.guesses_per_feature(), 5);
         assert!(!p.options.parallel);

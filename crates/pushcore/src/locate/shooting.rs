@@ -24,8 +24,8 @@
 
 use super::problem::Problem;
 use crate::geometry::{Curve, ObjectShape};
-use crate::scenario::Scenario;
 use crate::integrate::Method;
+use crate::scenario::Scenario;
 use crate::simulate::simulate_at;
 use std::f64::consts::PI;
 
@@ -223,7 +223,19 @@ impl<'a> Shooter<'a> {
             all_coarse.method = m;
         }
         let target_u = if target < problem.readings.len() { problem.target_u(target) } else { f64::NAN };
-        Shooter { problem, target, target_u, first, first_coarse, all, all_coarse, times, sims: 0, coarse_sims: 0, rhs: 0 }
+        Shooter {
+            problem,
+            target,
+            target_u,
+            first,
+            first_coarse,
+            all,
+            all_coarse,
+            times,
+            sims: 0,
+            coarse_sims: 0,
+            rhs: 0,
+        }
     }
 
     /// Whether the problem has a coarse phase.
@@ -287,7 +299,9 @@ impl<'a> Shooter<'a> {
     /// [`Shooter::misfits`], at the coarse accuracy when `coarse`.
     pub fn misfits_at(&mut self, feature: usize, s: f64, coarse: bool) -> Result<Vec<f64>, &'static str> {
         match self.shoot(feature, s, if coarse { Horizon::AllCoarse } else { Horizon::All }) {
-            Shot::Feasible(u) => Ok(u.iter().zip(&self.problem.readings).map(|(p, r)| self.problem.misfit(*p, r.u)).collect()),
+            Shot::Feasible(u) => {
+                Ok(u.iter().zip(&self.problem.readings).map(|(p, r)| self.problem.misfit(*p, r.u)).collect())
+            }
             Shot::Infeasible { reason, .. } => Err(reason),
         }
     }
@@ -320,7 +334,14 @@ pub enum Outcome {
 /// The iteration gives up when a step cannot reduce the misfit, or when
 /// [`STAGNATION`] iterations in a row each reduce it by less than 10%
 /// (a minimum of `|u(t1; s) - u1|` that is not a root).
-pub fn newton(sh: &mut Shooter, feature: usize, start: f64, coarse: bool, tol: f64, slope: Option<f64>) -> (Outcome, Option<f64>) {
+pub fn newton(
+    sh: &mut Shooter,
+    feature: usize,
+    start: f64,
+    coarse: bool,
+    tol: f64,
+    slope: Option<f64>,
+) -> (Outcome, Option<f64>) {
     newton_from(sh, feature, start, None, coarse, tol, slope)
 }
 
@@ -411,7 +432,14 @@ pub const PROBE_HALVINGS: usize = 6;
 /// infeasible end infeasible and the feasible end feasible. Returns the
 /// feasible end nearest the boundary and its misfit, unless that is `good`
 /// itself.
-pub fn probe_feasible(sh: &mut Shooter, feature: usize, bad: f64, good: f64, f_good: f64, coarse: bool) -> Option<(f64, f64)> {
+pub fn probe_feasible(
+    sh: &mut Shooter,
+    feature: usize,
+    bad: f64,
+    good: f64,
+    f_good: f64,
+    coarse: bool,
+) -> Option<(f64, f64)> {
     let dom = Domain::of(sh.problem, feature);
     let (mut bad, mut good, mut fg) = (bad, good, f_good);
     let mut moved = false;
@@ -437,7 +465,15 @@ pub const STAGNATION: usize = 4;
 /// bracket, then of the last two iterates (`slope` first when given); a step
 /// that would leave the bracket is replaced by bisection, and an infeasible
 /// point inside it shrinks the bracket towards the end with the smaller misfit.
-pub fn bracketed(sh: &mut Shooter, feature: usize, a: (f64, f64), b: (f64, f64), coarse: bool, tol: f64, slope: Option<f64>) -> Outcome {
+pub fn bracketed(
+    sh: &mut Shooter,
+    feature: usize,
+    a: (f64, f64),
+    b: (f64, f64),
+    coarse: bool,
+    tol: f64,
+    slope: Option<f64>,
+) -> Outcome {
     let dom = Domain::of(sh.problem, feature);
     let ((mut a, mut fa), (mut b, mut fb)) = (a, b);
     if fa.abs() <= tol {

@@ -63,7 +63,13 @@ pub fn key(problem: &Problem) -> String {
     sc.contact.edge = 0;
     sc.contact.s = 0.0;
     sc.sample_rate = 1.0;
-    let text = format!("pushcore {}; {:?}; times {:?}; edge {:?}", env!("CARGO_PKG_VERSION"), sc, problem.times(), problem.edge);
+    let text = format!(
+        "pushcore {}; {:?}; times {:?}; edge {:?}",
+        env!("CARGO_PKG_VERSION"),
+        sc,
+        problem.times(),
+        problem.edge
+    );
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
         h ^= u64::from(b);
@@ -109,13 +115,16 @@ impl Table {
             .flat_map(|f| {
                 let dom = Domain::of(problem, f);
                 let s: Vec<f64> = match dom {
-                    Domain::Periodic => (0..n).map(|j| -std::f64::consts::PI + 2.0 * std::f64::consts::PI * j as f64 / n as f64).collect(),
+                    Domain::Periodic => (0..n)
+                        .map(|j| -std::f64::consts::PI + 2.0 * std::f64::consts::PI * j as f64 / n as f64)
+                        .collect(),
                     Domain::Interval { .. } => dom.guesses(n),
                 };
                 s.into_iter().map(move |s| (f, s))
             })
             .collect();
-        let rows = pmap(problem.options.parallel, &grid, |&(f, s)| Shooter::new(problem).shoot(f, s, Horizon::All).reached());
+        let rows =
+            pmap(problem.options.parallel, &grid, |&(f, s)| Shooter::new(problem).shoot(f, s, Horizon::All).reached());
         let mut features: Vec<FeatureTable> = Vec::new();
         for (&(f, s), u) in grid.iter().zip(rows) {
             match features.last_mut() {
@@ -145,7 +154,8 @@ impl Table {
     }
 
     pub fn from_json(text: &str, name: &str) -> Result<Table> {
-        let bad = |why: &str| Error::invalid("observer.table", format!("{name} is not a pushsense locate table: {why}"));
+        let bad =
+            |why: &str| Error::invalid("observer.table", format!("{name} is not a pushsense locate table: {why}"));
         let v: serde_json::Value = serde_json::from_str(text).map_err(|e| bad(&format!("not valid JSON ({e})")))?;
         if v.get("format").and_then(|x| x.as_str()) != Some(FORMAT) {
             return Err(bad("no \"format\": \"pushsense-locate-table\""));
@@ -165,7 +175,8 @@ impl Table {
         let times = nums(v.get("times"), "times")?;
         let mut features = Vec::new();
         for f in v.get("features").and_then(|x| x.as_array()).ok_or_else(|| bad("features is not a list"))? {
-            let feature = f.get("feature").and_then(|x| x.as_u64()).ok_or_else(|| bad("a feature without an index"))? as usize;
+            let feature =
+                f.get("feature").and_then(|x| x.as_u64()).ok_or_else(|| bad("a feature without an index"))? as usize;
             let s = nums(f.get("s"), "s")?;
             let rows = f.get("u").and_then(|x| x.as_array()).ok_or_else(|| bad("u is not a list"))?;
             let u = rows.iter().map(|r| nums(Some(r), "u")).collect::<Result<Vec<_>>>()?;
@@ -178,11 +189,13 @@ impl Table {
     }
 
     pub fn save(&self, path: &str) -> Result<()> {
-        std::fs::write(path, self.to_json()).map_err(|e| Error::invalid("observer.table", format!("cannot write {path}: {e}")))
+        std::fs::write(path, self.to_json())
+            .map_err(|e| Error::invalid("observer.table", format!("cannot write {path}: {e}")))
     }
 
     pub fn load(path: &str) -> Result<Table> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::invalid("observer.table", format!("cannot read {path}: {e}")))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::invalid("observer.table", format!("cannot read {path}: {e}")))?;
         Table::from_json(&text, path)
     }
 
@@ -245,7 +258,8 @@ fn explains_later_readings(
         for (a, b, c) in [(before, Some(j), Some(k)), (Some(j), Some(k), after)] {
             if let (Some(a), Some(b), Some(c)) = (a, b, c) {
                 if full(a) && full(c) {
-                    curv = curv.max((problem.misfit(ft.u[a][r], ft.u[b][r]) - problem.misfit(ft.u[b][r], ft.u[c][r])).abs());
+                    curv = curv
+                        .max((problem.misfit(ft.u[a][r], ft.u[b][r]) - problem.misfit(ft.u[b][r], ft.u[c][r])).abs());
                     continue;
                 }
             }
@@ -267,8 +281,24 @@ fn starts(problem: &Problem, t: &Table) -> Vec<Start> {
         let periodic = matches!(dom, Domain::Periodic);
         let n = ft.s.len();
         let d: Vec<Option<f64>> = ft.u.iter().map(|u| u.first().map(|&p| problem.misfit(p, r1.u))).collect();
-        let next = |j: usize| if j + 1 < n { Some(j + 1) } else if periodic && n > 1 { Some(0) } else { None };
-        let prev = |j: usize| if j > 0 { Some(j - 1) } else if periodic && n > 1 { Some(n - 1) } else { None };
+        let next = |j: usize| {
+            if j + 1 < n {
+                Some(j + 1)
+            } else if periodic && n > 1 {
+                Some(0)
+            } else {
+                None
+            }
+        };
+        let prev = |j: usize| {
+            if j > 0 {
+                Some(j - 1)
+            } else if periodic && n > 1 {
+                Some(n - 1)
+            } else {
+                None
+            }
+        };
         let at = |j: Option<usize>| j.and_then(|j| d[j]);
         let crosses = |j: usize| -> bool {
             match (d[j], at(next(j))) {
@@ -327,7 +357,9 @@ pub fn locate_with_table(problem: &Problem, t: &Table) -> Result<Located> {
     let results = pmap(problem.options.parallel, &st, |s| {
         let mut sh = Shooter::new(problem);
         let out = match *s {
-            Start::Bracket { feature, a, fa, b, fb, .. } => (feature, bracketed(&mut sh, feature, (a, fa), (b, fb), false, problem.options.tol(), None)),
+            Start::Bracket { feature, a, fa, b, fb, .. } => {
+                (feature, bracketed(&mut sh, feature, (a, fa), (b, fb), false, problem.options.tol(), None))
+            }
             Start::Point { feature, s } => (feature, newton_two_phase(&mut sh, feature, s)),
         };
         (out, sh.sims, sh.coarse_sims, sh.rhs)

@@ -24,8 +24,12 @@ fn round_trip(mut sc: serde_json::Value, times: &[f64], noise: &[f64]) -> (Scena
     let scen = Scenario::from_value(&Value::from(&sc)).unwrap();
     let tr = simulate_at(&scen, times).unwrap();
     assert_eq!(tr.status, 0, "{}", tr.message);
-    let readings: Vec<serde_json::Value> =
-        times.iter().zip(&tr.u).enumerate().map(|(k, (t, u))| json!({"t": t, "u": u + noise.get(k).copied().unwrap_or(0.0)})).collect();
+    let readings: Vec<serde_json::Value> = times
+        .iter()
+        .zip(&tr.u)
+        .enumerate()
+        .map(|(k, (t, u))| json!({"t": t, "u": u + noise.get(k).copied().unwrap_or(0.0)}))
+        .collect();
     let u = sc["contact"]["u"].clone();
     sc["contact"] = json!({"u": u});
     sc["readings"] = json!(readings);
@@ -105,7 +109,8 @@ fn a_square_reports_its_four_edges_as_one_pose() {
     assert!(r.success && !r.ambiguous, "{}", r.message);
     let best = &r.candidates[0];
     assert_eq!(best.symmetric_to.len(), 3, "{:?}", r.candidates);
-    let mut edges: Vec<usize> = std::iter::once(best.edge).chain(best.symmetric_to.iter().map(|t| t.edge)).flatten().collect();
+    let mut edges: Vec<usize> =
+        std::iter::once(best.edge).chain(best.symmetric_to.iter().map(|t| t.edge)).flatten().collect();
     edges.sort();
     assert_eq!(edges, vec![0, 1, 2, 3]);
     assert!(region_distance(&scen.object, best.pose, true_pose(&scen)) < 1e-8);
@@ -178,7 +183,11 @@ fn noisy_readings_are_fitted_by_least_squares() {
     exact.readings.truncate(1);
     exact.options.noise = 0.0;
     let first_only = locate(&exact).unwrap();
-    let e1 = first_only.candidates.iter().find(|c| c.edge == Some(2)).map(|c| region_distance(&sc.object, c.pose, true_pose(&sc)));
+    let e1 = first_only
+        .candidates
+        .iter()
+        .find(|c| c.edge == Some(2))
+        .map(|c| region_distance(&sc.object, c.pose, true_pose(&sc)));
     assert!(e1.is_some_and(|e1| err < e1), "{err} vs {e1:?}");
 }
 

@@ -115,7 +115,11 @@ mod tests {
 
     fn pairs() -> Vec<(Finger, Object)> {
         let mut v = Vec::new();
-        for f in [Finger::disk(0.01).unwrap(), Finger::ellipse(0.015, 0.009, 0.3).unwrap(), Finger::line(Vec2::new(0.2, 1.0)).unwrap()] {
+        for f in [
+            Finger::disk(0.01).unwrap(),
+            Finger::ellipse(0.015, 0.009, 0.3).unwrap(),
+            Finger::line(Vec2::new(0.2, 1.0)).unwrap(),
+        ] {
             for o in [heptagon(), Object::ellipse(0.03, 0.015, 0.2).unwrap()] {
                 if !(matches!(f, Finger::Line { .. }) && matches!(o.shape, ObjectShape::Polygon(_))) {
                     v.push((f.clone(), o));

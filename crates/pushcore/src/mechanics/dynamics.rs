@@ -29,8 +29,8 @@ use super::contact_friction::ContactMode;
 use super::idx::*;
 use super::initial_motion;
 use super::NSTATE;
-use crate::geometry::{Curve, Finger, Object, ObjectShape};
 use crate::geometry::object::Feature;
+use crate::geometry::{Curve, Finger, Object, ObjectShape};
 use crate::{cross, perp, rotate, Error, Result, Vec2};
 
 /// Derivatives of the state and the contact force they imply.
@@ -74,7 +74,9 @@ impl<'a> Pusher<'a> {
     pub fn new(finger: &'a Finger, object: &'a Object, edge: usize, mu: f64, g: f64, fast_path: bool) -> Result<Self> {
         let feature = object.feature(edge)?;
         let fast = match (finger, &object.shape, fast_path) {
-            (Finger::Disk { radius }, ObjectShape::Polygon(p), true) => Some(DiskEdge { r: *radius, h: p.edges[edge].h }),
+            (Finger::Disk { radius }, ObjectShape::Polygon(p), true) => {
+                Some(DiskEdge { r: *radius, h: p.edges[edge].h })
+            }
             _ => None,
         };
         let mp = object.mass;
@@ -329,7 +331,10 @@ mod tests {
                 let fast = Pusher::new(&f, &o, edge, mu, 9.81, true).unwrap();
                 let gen = Pusher::new(&f, &o, edge, mu, 9.81, false).unwrap();
                 assert!(fast.uses_fast_path() && !gen.uses_fast_path());
-                let (a, b) = (fast.rates(&y, vf, af, ContactMode::Frictionless).unwrap(), gen.rates(&y, vf, af, ContactMode::Frictionless).unwrap());
+                let (a, b) = (
+                    fast.rates(&y, vf, af, ContactMode::Frictionless).unwrap(),
+                    gen.rates(&y, vf, af, ContactMode::Frictionless).unwrap(),
+                );
                 assert!(close(&a.dy, &b.dy, 1e-12), "mu {mu} edge {edge}: {:?} vs {:?}", a.dy, b.dy);
                 assert!((a.lambda - b.lambda).abs() <= 1e-12 * (a.lambda.abs() + 1.0));
             }
@@ -354,7 +359,8 @@ mod tests {
         let gamma = Vec2::new(rb1.y, -rb1.x) * fi.i2 + rotate(th, fi.i1) * bb;
         let mug = p.k * mp.area;
         let lhs = a1.dot(&rb) + rho2 * a1.dot(&rb1) / bb;
-        let rhs = udot * cross(a2, vf - v) + cross(a1, af) - (udot * a2.dot(&rb) + a1.dot(&(perp(rb) * w + rb1 * sdot))) * w
+        let rhs = udot * cross(a2, vf - v) + cross(a1, af)
+            - (udot * a2.dot(&rb) + a1.dot(&(perp(rb) * w + rb1 * sdot))) * w
             + mug * cross(a1, gamma) / (mp.area * bb);
         let wdot = rhs / lhs;
         let vdot = (perp(rb1) * (rho2 * wdot) - gamma * (mug / mp.area)) / bb;
@@ -363,7 +369,11 @@ mod tests {
 
     #[test]
     fn general_system_agrees_with_the_papers_eqs_9_and_10() {
-        let fingers = [Finger::disk(0.01).unwrap(), Finger::ellipse(0.015, 0.009, 0.3).unwrap(), Finger::line(Vec2::new(0.2, 1.0)).unwrap()];
+        let fingers = [
+            Finger::disk(0.01).unwrap(),
+            Finger::ellipse(0.015, 0.009, 0.3).unwrap(),
+            Finger::line(Vec2::new(0.2, 1.0)).unwrap(),
+        ];
         let objects = [heptagon(), Object::ellipse(0.03, 0.015, 0.2).unwrap()];
         let mut rng = Lcg(11);
         let mut checked = 0;
@@ -383,7 +393,11 @@ mod tests {
                     }
                     let r = p.rates(&y, vf, af, ContactMode::Frictionless).unwrap();
                     let (wdot, vdot) = paper_9_10(&p, &y, vf, af);
-                    assert!(close(&[r.dy[OMEGA] * 0.03, r.dy[VX], r.dy[VY]], &[wdot * 0.03, vdot.x, vdot.y], 1e-10), "{:?} vs {wdot} {vdot:?}", r.dy);
+                    assert!(
+                        close(&[r.dy[OMEGA] * 0.03, r.dy[VX], r.dy[VY]], &[wdot * 0.03, vdot.x, vdot.y], 1e-10),
+                        "{:?} vs {wdot} {vdot:?}",
+                        r.dy
+                    );
                     checked += 1;
                 }
             }
@@ -396,12 +410,27 @@ mod tests {
         // A rectangle pushed at the foot of the perpendicular from its centroid:
         // beta'.beta = 0. It translates without turning, and the rates are
         // continuous through s = 0.
-        let o = Object::polygon(&[Vec2::new(-0.02, -0.01), Vec2::new(0.02, -0.01), Vec2::new(0.02, 0.01), Vec2::new(-0.02, 0.01)], 1.0).unwrap();
+        let o = Object::polygon(
+            &[Vec2::new(-0.02, -0.01), Vec2::new(0.02, -0.01), Vec2::new(0.02, 0.01), Vec2::new(-0.02, 0.01)],
+            1.0,
+        )
+        .unwrap();
         let f = Finger::disk(0.01).unwrap();
         for fast in [true, false] {
             let p = Pusher::new(&f, &o, 0, 0.3, 9.81, fast).unwrap();
             let at = |s: f64| {
-                let y = initial_state(&f, &o, 0, s, std::f64::consts::FRAC_PI_2, 0.0, 0.0, Vec2::zeros(), Vec2::new(0.0, 0.05)).unwrap();
+                let y = initial_state(
+                    &f,
+                    &o,
+                    0,
+                    s,
+                    std::f64::consts::FRAC_PI_2,
+                    0.0,
+                    0.0,
+                    Vec2::zeros(),
+                    Vec2::new(0.0, 0.05),
+                )
+                .unwrap();
                 p.rates(&y, Vec2::new(0.0, 0.05), Vec2::new(0.0, 0.3), ContactMode::Frictionless).unwrap()
             };
             let r0 = at(0.0);
@@ -419,8 +448,10 @@ mod tests {
         let mut rng = Lcg(3);
         for _ in 0..20 {
             let (y, vf, af) = random_state(&mut rng, &f, &o1, 0);
-            let r1 = Pusher::new(&f, &o1, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af, ContactMode::Frictionless).unwrap();
-            let r2 = Pusher::new(&f, &o2, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af, ContactMode::Frictionless).unwrap();
+            let r1 =
+                Pusher::new(&f, &o1, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af, ContactMode::Frictionless).unwrap();
+            let r2 =
+                Pusher::new(&f, &o2, 0, 0.3, 9.81, true).unwrap().rates(&y, vf, af, ContactMode::Frictionless).unwrap();
             assert_eq!(r1, r2);
         }
     }

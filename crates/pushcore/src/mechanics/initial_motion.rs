@@ -80,7 +80,8 @@ pub fn solve(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode: ContactMod
             }
         }
         let rhs = nalgebra::Vector3::new(-f[0], -f[1], -f[2]);
-        let step = jac.lu().solve(&rhs).ok_or_else(|| Error::Numerical("initial motion: singular Newton step".into()))?;
+        let step =
+            jac.lu().solve(&rhs).ok_or_else(|| Error::Numerical("initial motion: singular Newton step".into()))?;
         let mut t = 1.0;
         loop {
             let qn = [q[0] + t * step[0], q[1] + t * step[1], q[2] + t * step[2]];

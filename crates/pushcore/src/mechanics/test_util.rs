@@ -1,7 +1,7 @@
 //! Shared helpers for the mechanics unit tests.
 
-use crate::geometry::Curve;
 use super::{initial_state, NSTATE};
+use crate::geometry::Curve;
 use crate::geometry::{Finger, Object};
 use crate::Vec2;
 
@@ -36,7 +36,18 @@ pub fn random_state(rng: &mut Lcg, f: &Finger, o: &Object, edge: usize) -> ([f64
     };
     let vf = Vec2::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
     let af = Vec2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
-    let y = initial_state(f, o, edge, s, rng.range(-3.0, 3.0), rng.range(-2.0, 2.0), rng.range(-0.05, 0.05), Vec2::new(0.01, -0.02), vf).unwrap();
+    let y = initial_state(
+        f,
+        o,
+        edge,
+        s,
+        rng.range(-3.0, 3.0),
+        rng.range(-2.0, 2.0),
+        rng.range(-0.05, 0.05),
+        Vec2::new(0.01, -0.02),
+        vf,
+    )
+    .unwrap();
     (y, vf, af)
 }
 
@@ -44,4 +55,3 @@ pub fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
     let scale = a.iter().chain(b).map(|x| x.abs()).fold(1e-300, f64::max);
     a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * scale)
 }
-

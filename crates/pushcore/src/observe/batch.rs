@@ -96,7 +96,10 @@ pub struct ObserveOutput {
 impl ObserveSpec {
     fn validate(&self) -> Result<()> {
         if self.t.len() != self.u.len() {
-            return Err(Error::invalid("readings", format!("t and u differ in length ({} and {})", self.t.len(), self.u.len())));
+            return Err(Error::invalid(
+                "readings",
+                format!("t and u differ in length ({} and {})", self.t.len(), self.u.len()),
+            ));
         }
         if self.t.len() < 2 {
             return Err(Error::invalid("readings", "needs at least two readings"));
@@ -112,7 +115,11 @@ impl ObserveSpec {
         if !matches!(self.finger, Finger::Disk { .. }) || !matches!(self.object.shape, ObjectShape::Polygon(_)) {
             return Err(Error::invalid("finger.type", "the GHO observer is built for a disk finger pushing a polygon"));
         }
-        for (name, v) in [("observer.convergence_period", self.convergence_period), ("observer.track_tol", self.track_tol), ("observer.window", self.window)] {
+        for (name, v) in [
+            ("observer.convergence_period", self.convergence_period),
+            ("observer.track_tol", self.track_tol),
+            ("observer.window", self.window),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::invalid(name, format!("must be finite and > 0, got {v}")));
             }
@@ -160,7 +167,16 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
     }
     let mut obs = spec.start(edge)?;
     let e0 = est[i0];
-    obs = Gho::new(obs.sys.clone(), GhoConfig { zeta: 0.0, ..spec.cfg }, spec.motion.clone(), e0.t, e0.u, e0.s, e0.omega, e0.v_t)?;
+    obs = Gho::new(
+        obs.sys.clone(),
+        GhoConfig { zeta: 0.0, ..spec.cfg },
+        spec.motion.clone(),
+        e0.t,
+        e0.u,
+        e0.s,
+        e0.omega,
+        e0.v_t,
+    )?;
     for i in i0 + 1..n {
         let e = obs.update(spec.t[i] - spec.t[0], spec.u[i])?;
         if wrap_angle(e.u - spec.u[i]).abs() > spec.track_tol {
@@ -187,10 +203,9 @@ pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
                 (0..spec.n_edges()).map(|e| hypothesis(spec, e)).collect()
             };
             let hyps = hyps.into_iter().collect::<Result<Vec<_>>>()?;
-            let best = hyps
-                .iter()
-                .filter(|h| h.fate != Fate::OutOfRange)
-                .min_by(|a, b| b.tracked_for.total_cmp(&a.tracked_for).then(a.rms.total_cmp(&b.rms)).then(a.edge.cmp(&b.edge)));
+            let best = hyps.iter().filter(|h| h.fate != Fate::OutOfRange).min_by(|a, b| {
+                b.tracked_for.total_cmp(&a.tracked_for).then(a.rms.total_cmp(&b.rms)).then(a.edge.cmp(&b.edge))
+            });
             let Some(best) = best else {
                 // Every hypothesis left its edge: report the least bad one.
                 let e = hyps.iter().min_by(|a, b| a.rms.total_cmp(&b.rms)).map_or(0, |h| h.edge);
@@ -209,7 +224,9 @@ pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
 }
 
 fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
-    let (est, n_ill) = if spec.restarts > 1 { bank(spec, edge)? } else {
+    let (est, n_ill) = if spec.restarts > 1 {
+        bank(spec, edge)?
+    } else {
         let mut obs = spec.start(edge)?;
         let est = run(&mut obs, spec)?;
         (est, obs.stats.n_ill_conditioned)
@@ -235,10 +252,12 @@ fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
     let (lo, hi) = first.sys.s_range;
     let e0 = first.estimate();
     let n = spec.restarts;
-    let starts: Vec<f64> = (0..n).map(|k| if k == 0 { e0.s } else { lo + (hi - lo) * (k as f64 - 0.5) / (n - 1) as f64 }).collect();
+    let starts: Vec<f64> =
+        (0..n).map(|k| if k == 0 { e0.s } else { lo + (hi - lo) * (k as f64 - 0.5) / (n - 1) as f64 }).collect();
     let member = |k: usize| -> Result<(Vec<Estimate>, Vec<f64>, usize)> {
         let base = spec.start(edge)?;
-        let mut obs = Gho::new(base.sys.clone(), spec.cfg, spec.motion.clone(), 0.0, spec.u[0], starts[k], e0.omega, e0.v_t)?;
+        let mut obs =
+            Gho::new(base.sys.clone(), spec.cfg, spec.motion.clone(), 0.0, spec.u[0], starts[k], e0.omega, e0.v_t)?;
         let mut est = vec![obs.estimate()];
         let mut score = vec![0.0];
         let t0 = spec.t[0];
@@ -293,7 +312,16 @@ fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
         let e = match obs.update(t, spec.u[i]) {
             Ok(e) => e,
             // A hypothesis whose estimate blows up is out of range, not an error.
-            Err(Error::Numerical(_)) => return Ok(Hypothesis { edge, fate: Fate::OutOfRange, tracked_for: 0.0, lost_at: None, rms: f64::INFINITY, estimate: last }),
+            Err(Error::Numerical(_)) => {
+                return Ok(Hypothesis {
+                    edge,
+                    fate: Fate::OutOfRange,
+                    tracked_for: 0.0,
+                    lost_at: None,
+                    rms: f64::INFINITY,
+                    estimate: last,
+                })
+            }
             Err(e) => return Err(e),
         };
         last = e;
@@ -303,7 +331,14 @@ fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
                     switch = Some((t, e));
                     obs.correcting = false;
                     if !(e.s >= lo && e.s <= hi) {
-                        return Ok(Hypothesis { edge, fate: Fate::OutOfRange, tracked_for: 0.0, lost_at: None, rms: f64::INFINITY, estimate: e });
+                        return Ok(Hypothesis {
+                            edge,
+                            fate: Fate::OutOfRange,
+                            tracked_for: 0.0,
+                            lost_at: None,
+                            rms: f64::INFINITY,
+                            estimate: e,
+                        });
                     }
                 }
             }
@@ -311,7 +346,14 @@ fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
                 let d = wrap_angle(e.u - spec.u[i]);
                 if d.abs() > spec.track_tol || !(e.s >= lo && e.s <= hi) {
                     let rms = if n > 0 { (sum2 / n as f64).sqrt() } else { d.abs() };
-                    return Ok(Hypothesis { edge, fate: Fate::Lost, tracked_for: t - ts, lost_at: Some(t), rms, estimate: es });
+                    return Ok(Hypothesis {
+                        edge,
+                        fate: Fate::Lost,
+                        tracked_for: t - ts,
+                        lost_at: Some(t),
+                        rms,
+                        estimate: es,
+                    });
                 }
                 sum2 += d * d;
                 n += 1;

@@ -106,24 +106,55 @@ pub struct Gho {
 impl Gho {
     /// Starts at time `t0` with the reading `u0` and the estimate `(s, omega,
     /// v_t)` (`v_t` ignored by the rolling model).
-    pub fn new(sys: DiskPolygon, cfg: GhoConfig, motion: FingerMotion, t0: f64, u0: f64, s: f64, omega: f64, v_t: f64) -> Result<Self> {
+    pub fn new(
+        sys: DiskPolygon,
+        cfg: GhoConfig,
+        motion: FingerMotion,
+        t0: f64,
+        u0: f64,
+        s: f64,
+        omega: f64,
+        v_t: f64,
+    ) -> Result<Self> {
         if !(cfg.zeta.is_finite() && cfg.zeta >= 0.0) {
-            return Err(Error::invalid("observer.zeta", format!("must be finite and >= 0 (0: no correction), got {}", cfg.zeta)));
+            return Err(Error::invalid(
+                "observer.zeta",
+                format!("must be finite and >= 0 (0: no correction), got {}", cfg.zeta),
+            ));
         }
         if !(cfg.h_max.is_finite() && cfg.h_max > 0.0) {
             return Err(Error::invalid("observer.h_max", format!("must be finite and > 0, got {}", cfg.h_max)));
         }
         if let Some((p, off)) = cfg.duty {
             if !(p.is_finite() && p > 0.0 && off.is_finite() && (0.0..p).contains(&off)) {
-                return Err(Error::invalid("observer.duty_cycle", format!("needs 0 <= off < period, got period {p}, off {off}")));
+                return Err(Error::invalid(
+                    "observer.duty_cycle",
+                    format!("needs 0 <= off < period, got period {p}, off {off}"),
+                ));
             }
         }
-        for (name, v) in [("initial_estimate.s", s), ("initial_estimate.omega", omega), ("initial_estimate.v_t", v_t), ("readings.u", u0)] {
+        for (name, v) in [
+            ("initial_estimate.s", s),
+            ("initial_estimate.omega", omega),
+            ("initial_estimate.v_t", v_t),
+            ("readings.u", u0),
+        ] {
             if !v.is_finite() {
                 return Err(Error::invalid(name, format!("must be finite, got {v}")));
             }
         }
-        Ok(Gho { sys, cfg, motion, x: [u0, s, omega, v_t], t: t0, t_start: t0, u_last: u0, correcting: true, stats: GhoStats::default(), time_offset: 0.0 })
+        Ok(Gho {
+            sys,
+            cfg,
+            motion,
+            x: [u0, s, omega, v_t],
+            t: t0,
+            t_start: t0,
+            u_last: u0,
+            correcting: true,
+            stats: GhoStats::default(),
+            time_offset: 0.0,
+        })
     }
 
     pub fn time(&self) -> f64 {
@@ -208,7 +239,8 @@ impl Gho {
             // (a cheap lower bound of the condition number).
             let lu = m.lu();
             let u = lu.u();
-            let (pmax, pmin) = (0..4).fold((0.0f64, f64::INFINITY), |(a, b), i| (a.max(u[(i, i)].abs()), b.min(u[(i, i)].abs())));
+            let (pmax, pmin) =
+                (0..4).fold((0.0f64, f64::INFINITY), |(a, b), i| (a.max(u[(i, i)].abs()), b.min(u[(i, i)].abs())));
             if pmin > 0.0 && pmax / pmin <= 1e-4 * MAX_COND {
                 if let Some(sol) = lu.solve(&k) {
                     if sol.iter().all(|v| v.is_finite()) {

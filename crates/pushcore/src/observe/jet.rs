@@ -196,12 +196,23 @@ mod tests {
         let h = 1e-5;
         let gx = (fun(x0 + h, y0) - fun(x0 - h, y0)) / (2.0 * h);
         let gy = (fun(x0, y0 + h) - fun(x0, y0 - h)) / (2.0 * h);
-        assert!((f.g[0] - gx).abs() < 1e-8 * (1.0 + gx.abs()) && (f.g[1] - gy).abs() < 1e-8 * (1.0 + gy.abs()), "{:?} vs {gx} {gy}", f.g);
+        assert!(
+            (f.g[0] - gx).abs() < 1e-8 * (1.0 + gx.abs()) && (f.g[1] - gy).abs() < 1e-8 * (1.0 + gy.abs()),
+            "{:?} vs {gx} {gy}",
+            f.g
+        );
         let h = 1e-4; // second differences: round-off ~ eps / h^2
         let fxx = (fun(x0 + h, y0) - 2.0 * val + fun(x0 - h, y0)) / (h * h);
-        let fxy = (fun(x0 + h, y0 + h) - fun(x0 + h, y0 - h) - fun(x0 - h, y0 + h) + fun(x0 - h, y0 - h)) / (4.0 * h * h);
+        let fxy =
+            (fun(x0 + h, y0 + h) - fun(x0 + h, y0 - h) - fun(x0 - h, y0 + h) + fun(x0 - h, y0 - h)) / (4.0 * h * h);
         let fyy = (fun(x0, y0 + h) - 2.0 * val + fun(x0, y0 - h)) / (h * h);
-        assert!((f.h[0][0] - fxx).abs() < 1e-5 * (1.0 + fxx.abs()) && (f.h[0][1] - fxy).abs() < 1e-5 * (1.0 + fxy.abs()) && (f.h[1][1] - fyy).abs() < 1e-5 * (1.0 + fyy.abs()), "{:?} vs {fxx} {fxy} {fyy}", f.h);
+        assert!(
+            (f.h[0][0] - fxx).abs() < 1e-5 * (1.0 + fxx.abs())
+                && (f.h[0][1] - fxy).abs() < 1e-5 * (1.0 + fxy.abs())
+                && (f.h[1][1] - fyy).abs() < 1e-5 * (1.0 + fyy.abs()),
+            "{:?} vs {fxx} {fxy} {fyy}",
+            f.h
+        );
         assert!((f.h[0][1] - f.h[1][0]).abs() < 1e-14 * f.h[0][1].abs());
         let _ = c;
     }
@@ -212,7 +223,12 @@ mod tests {
         let x = Jet::<2>::var(0.3, 0);
         let y = Jet::<2>::var(1.7, 1);
         let (q1, q2) = (x + y, x * y);
-        let f = Jet::compose(&[q1, q2], q1.v * q1.v * q2.v, &[2.0 * q1.v * q2.v, q1.v * q1.v], &[[2.0 * q2.v, 2.0 * q1.v], [2.0 * q1.v, 0.0]]);
+        let f = Jet::compose(
+            &[q1, q2],
+            q1.v * q1.v * q2.v,
+            &[2.0 * q1.v * q2.v, q1.v * q1.v],
+            &[[2.0 * q2.v, 2.0 * q1.v], [2.0 * q1.v, 0.0]],
+        );
         let direct = q1.sq() * q2;
         for i in 0..2 {
             assert!((f.g[i] - direct.g[i]).abs() < 1e-14);

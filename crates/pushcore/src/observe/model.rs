@@ -58,20 +58,38 @@ pub struct DiskPolygon {
 impl DiskPolygon {
     pub fn new(finger: &Finger, object: Arc<Object>, edge: usize, mu: f64, g: f64) -> Result<Self> {
         let Finger::Disk { radius } = *finger else {
-            return Err(Error::invalid("finger.type", "the GHO observer is built for a disk finger (the paper's disk-polygon system)"));
+            return Err(Error::invalid(
+                "finger.type",
+                "the GHO observer is built for a disk finger (the paper's disk-polygon system)",
+            ));
         };
         let ObjectShape::Polygon(p) = &object.shape else {
-            return Err(Error::invalid("object.type", "the GHO observer is built for a polygon object (the paper's disk-polygon system)"));
+            return Err(Error::invalid(
+                "object.type",
+                "the GHO observer is built for a polygon object (the paper's disk-polygon system)",
+            ));
         };
         if edge >= p.edges.len() {
-            return Err(Error::invalid("contact.edge", format!("must be < {} (the number of edges), got {edge}", p.edges.len())));
+            return Err(Error::invalid(
+                "contact.edge",
+                format!("must be < {} (the number of edges), got {edge}", p.edges.len()),
+            ));
         }
         let h = p.edges[edge].h;
         let feature = object.feature(edge)?;
         let s_range = feature.range().unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
         let c_e = contact_orientation(finger.local(0.0).d1, feature.local(0.0).d1);
         let mp = object.mass;
-        Ok(DiskPolygon { object: object.clone(), edge, r: radius, h, rho2: mp.rho * mp.rho, k: mu * g / mp.area, c_e, s_range })
+        Ok(DiskPolygon {
+            object: object.clone(),
+            edge,
+            r: radius,
+            h,
+            rho2: mp.rho * mp.rho,
+            k: mu * g / mp.area,
+            c_e,
+            s_range,
+        })
     }
 
     /// The drift `f(x)` on jets (`N` derivative variables; 0 for values

@@ -201,7 +201,15 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
     let gcfg = GhoConfig { model: cfg.model, zeta: cfg.zeta, duty: cfg.duty, guard: cfg.guard, ..GhoConfig::default() };
     let truth_vt: Vec<f64> = (0..tr.t.len()).map(|i| -tr.u[i].sin() * tr.vx[i] + tr.u[i].cos() * tr.vy[i]).collect();
-    let base = TestResult { seed, outcome: Outcome::Failure, time: None, n_vertices: d.n_vertices, edge, chosen_edge: None, redraws };
+    let base = TestResult {
+        seed,
+        outcome: Outcome::Failure,
+        time: None,
+        n_vertices: d.n_vertices,
+        edge,
+        chosen_edge: None,
+        redraws,
+    };
 
     let spec = ObserveSpec {
         finger: sc.finger.clone(),
@@ -288,8 +296,11 @@ impl TableConfig {
 /// Runs tests `seeds` (in parallel when asked); results in seed order.
 pub fn run_tests(cfg: &TableConfig, seeds: &[u64], parallel: bool) -> Result<Vec<TestResult>> {
     cfg.check()?;
-    let r: Vec<Result<TestResult>> =
-        if parallel { seeds.par_iter().map(|&s| run_test(cfg, s)).collect() } else { seeds.iter().map(|&s| run_test(cfg, s)).collect() };
+    let r: Vec<Result<TestResult>> = if parallel {
+        seeds.par_iter().map(|&s| run_test(cfg, s)).collect()
+    } else {
+        seeds.iter().map(|&s| run_test(cfg, s)).collect()
+    };
     r.into_iter().collect()
 }
 
@@ -315,7 +326,10 @@ mod tests {
         let a = run_tests(&cfg, &seeds, true).unwrap();
         let b = run_tests(&cfg, &seeds, false).unwrap();
         for (x, y) in a.iter().zip(&b) {
-            assert_eq!((x.outcome, x.time.map(f64::to_bits), x.edge, x.redraws), (y.outcome, y.time.map(f64::to_bits), y.edge, y.redraws));
+            assert_eq!(
+                (x.outcome, x.time.map(f64::to_bits), x.edge, x.redraws),
+                (y.outcome, y.time.map(f64::to_bits), y.edge, y.redraws)
+            );
         }
         let noisy = run_tests(&TableConfig { noise: 0.5f64.to_radians(), zeta: 3.0, ..cfg }, &seeds, true).unwrap();
         for (x, y) in a.iter().zip(&noisy) {

@@ -34,7 +34,14 @@ fn v_t(tr: &Trajectory, i: usize) -> f64 {
 }
 
 fn run(sc: &Scenario, tr: &Trajectory, cfg: GhoConfig, start: (f64, f64, f64)) -> Vec<Estimate> {
-    let sys = DiskPolygon::new(&sc.finger, std::sync::Arc::new(sc.object.clone()), sc.contact.edge, sc.support_friction, sc.gravity).unwrap();
+    let sys = DiskPolygon::new(
+        &sc.finger,
+        std::sync::Arc::new(sc.object.clone()),
+        sc.contact.edge,
+        sc.support_friction,
+        sc.gravity,
+    )
+    .unwrap();
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
     let mut obs = Gho::new(sys, cfg, motion, tr.t[0], tr.u[0], start.0, start.1, start.2).unwrap();
     let mut out = vec![obs.estimate()];
@@ -72,7 +79,10 @@ fn zero_gain_copy_reproduces_the_simulator() {
                 worst[2] = worst[2].max((e.omega - tr.omega[i]).abs());
                 worst[3] = worst[3].max((e.v_t - v_t(&tr, i)).abs());
             }
-            assert!(worst[0] < 1e-9 && worst[1] < 1e-11 && worst[2] < 1e-8 && worst[3] < 1e-10, "{model:?} {accel:?}: {worst:?}");
+            assert!(
+                worst[0] < 1e-9 && worst[1] < 1e-11 && worst[2] < 1e-8 && worst[3] < 1e-10,
+                "{model:?} {accel:?}: {worst:?}"
+            );
         }
     }
 }

@@ -27,7 +27,8 @@ fn cases(rng: &mut Rng, a: f64, b: f64) -> Vec<(String, Vec2, f64)> {
         let t = rng.range(0.0, 2.0 * std::f64::consts::PI);
         Vec2::new(t.cos(), t.sin())
     };
-    let mut out = vec![("translation".to_string(), dir(rng) * 0.3, 0.0), ("rotation".to_string(), Vec2::zeros(), 2.0 * sgn(rng))];
+    let mut out =
+        vec![("translation".to_string(), dir(rng) * 0.3, 0.0), ("rotation".to_string(), Vec2::zeros(), 2.0 * sgn(rng))];
     for k in -12..=4 {
         let ratio = 10f64.powf(k as f64 + rng.unif());
         out.push((format!("ratio {ratio:.1e}"), dir(rng), sgn(rng) * ratio / r));
@@ -157,4 +158,3 @@ fn switch_consistency() {
     }
     println!("ellipse: worst switch mismatch {worst:.2e}");
 }
-

@@ -44,8 +44,8 @@
 
 use super::{asinh_diff, PolygonRegion, D_TINY, POLYGON_KAPPA};
 use crate::friction::jet::{symmetric3, FrictionJet, JetStatus, Tensor3};
-use crate::friction::{normalize, SupportRegion};
 use crate::friction::quadrature::NodeSet;
+use crate::friction::{normalize, SupportRegion};
 use crate::{cross, perp, Vec2};
 
 /// Distance from the boundary, in units of `R`, within which the i.r.c. is
@@ -112,7 +112,14 @@ impl PolygonRegion {
             let (xa, ya, xb, yb) = (a.dot(&vh), a.dot(&t0), b.dot(&vh), b.dot(&t0));
             sxx += k * (xa * xa + xa * xb + xb * xb) / 12.0;
             sxy += k * (2.0 * xa * ya + xa * yb + xb * ya + 2.0 * xb * yb) / 24.0;
-            sxxy += k * (3.0 * xa * xa * ya + xa * xa * yb + 2.0 * xa * xb * ya + xb * xb * ya + 2.0 * xa * xb * yb + 3.0 * xb * xb * yb) / 60.0;
+            sxxy += k
+                * (3.0 * xa * xa * ya
+                    + xa * xa * yb
+                    + 2.0 * xa * xb * ya
+                    + xb * xb * ya
+                    + 2.0 * xa * xb * yb
+                    + 3.0 * xb * xb * yb)
+                / 60.0;
         }
         (sxx, sxy, sxxy)
     }
@@ -140,8 +147,8 @@ impl PolygonRegion {
             let (s, t) = (na + nb, ta + tb);
             let as_ = asinh_diff(ta, tb, na, nb, ad, len, s, t);
             let dn = len * t / s; // |b| - |a|
-            // P = t_b/|b| - t_a/|a|: for t_a, t_b of one sign,
-            // t_b |a| - t_a |b| = d^2 (t_b^2 - t_a^2)/(t_b |a| + t_a |b|).
+                                  // P = t_b/|b| - t_a/|a|: for t_a, t_b of one sign,
+                                  // t_b |a| - t_a |b| = d^2 (t_b^2 - t_a^2)/(t_b |a| + t_a |b|).
             let p = if ta >= 0.0 || tb <= 0.0 {
                 ad * ad * len * t.abs() / (na * nb * (tb.abs() * na + ta.abs() * nb))
             } else {

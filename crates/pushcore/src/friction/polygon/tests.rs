@@ -52,11 +52,25 @@ fn polygons() -> Vec<Vec<Vec2>> {
 /// vertices, convex and star-shaped in turn, then the fixed shapes.
 pub(super) fn polygons_from(seed: u64, count: usize, modulo: usize) -> Vec<Vec<Vec2>> {
     let mut rng = Rng(seed);
-    let mut out: Vec<Vec<Vec2>> = (0..count).map(|i| random_polygon(&mut rng, 3 + (i * 5) % modulo, i % 2 == 0)).collect();
+    let mut out: Vec<Vec<Vec2>> =
+        (0..count).map(|i| random_polygon(&mut rng, 3 + (i * 5) % modulo, i % 2 == 0)).collect();
     let v = |x: f64, y: f64| Vec2::new(x, y);
     out.push(centre(&[v(-2.0, -0.1), v(2.0, -0.1), v(2.0, 0.1), v(-2.0, 0.1)]));
     out.push(centre(&[v(0.0, 0.0), v(2.0, 0.0), v(2.0, 0.3), v(0.3, 0.3), v(0.3, 2.0), v(0.0, 2.0)]));
-    out.push(centre(&[v(0.0, 0.0), v(3.0, 0.0), v(3.0, 2.0), v(2.5, 2.0), v(2.5, 0.5), v(1.75, 0.5), v(1.75, 2.0), v(1.25, 2.0), v(1.25, 0.5), v(0.5, 0.5), v(0.5, 2.0), v(0.0, 2.0)]));
+    out.push(centre(&[
+        v(0.0, 0.0),
+        v(3.0, 0.0),
+        v(3.0, 2.0),
+        v(2.5, 2.0),
+        v(2.5, 0.5),
+        v(1.75, 0.5),
+        v(1.75, 2.0),
+        v(1.25, 2.0),
+        v(1.25, 0.5),
+        v(0.5, 0.5),
+        v(0.5, 2.0),
+        v(0.0, 2.0),
+    ]));
     out
 }
 
@@ -194,7 +208,11 @@ fn small_omega_asymptotics() {
 fn pure_rotation_of_centrally_symmetric_shapes() {
     let v = |x: f64, y: f64| Vec2::new(x, y);
     let hex: Vec<Vec2> = (0..6).map(|i| rotate(i as f64 * std::f64::consts::PI / 3.0, v(1.0, 0.0))).collect();
-    for poly in [vec![v(-1.0, -0.5), v(1.0, -0.5), v(1.0, 0.5), v(-1.0, 0.5)], vec![v(-1.0, -0.5), v(0.5, -0.5), v(1.0, 0.5), v(-0.5, 0.5)], hex] {
+    for poly in [
+        vec![v(-1.0, -0.5), v(1.0, -0.5), v(1.0, 0.5), v(-1.0, 0.5)],
+        vec![v(-1.0, -0.5), v(0.5, -0.5), v(1.0, 0.5), v(-0.5, 0.5)],
+        hex,
+    ] {
         let reg = PolygonRegion::new(&poly);
         for omega in [1.0, -3.0] {
             let got = reg.friction_integrals(Vec2::zeros(), omega);

@@ -155,7 +155,13 @@ impl NodeSet {
     fn far_sums_sse2(&self, v: Vec2, omega: f64) -> [f64; 8] {
         use sse2::F2;
         let vv = v.norm();
-        let f = Frame { cx: F2::splat(v.x / vv), cy: F2::splat(v.y / vv), vv: F2::splat(vv), iv: F2::splat(1.0 / vv), w: F2::splat(omega) };
+        let f = Frame {
+            cx: F2::splat(v.x / vv),
+            cy: F2::splat(v.y / vv),
+            vv: F2::splat(vv),
+            iv: F2::splat(1.0 / vv),
+            w: F2::splat(omega),
+        };
         let mut s = Sums([F2::splat(0.0); 8]);
         // The arrays are padded to a multiple of 4 with zero-weight nodes.
         let n = self.w.len();

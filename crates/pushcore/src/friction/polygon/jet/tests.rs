@@ -212,7 +212,9 @@ fn fmt_worst(w: &std::collections::BTreeMap<&str, f64>) -> String {
 }
 
 fn all_finite(j: &FrictionJet) -> bool {
-    ivec(j.value).iter().all(|x| x.is_finite()) && j.grad.iter().all(|x| x.is_finite()) && j.hess.iter().all(|m| m.iter().all(|x| x.is_finite()))
+    ivec(j.value).iter().all(|x| x.is_finite())
+        && j.grad.iter().all(|x| x.is_finite())
+        && j.hess.iter().all(|m| m.iter().all(|x| x.is_finite()))
 }
 
 #[test]
@@ -291,7 +293,9 @@ fn homogeneity_and_symmetry_laws() {
                 worst = worst.max(e);
                 assert!(e < 1e-12, "{what}: grad q = {res:?}");
             }
-            let hmax = (0..27).map(|m| (jet.hess[m / 9][((m / 3) % 3, m % 3)] / (s3[m / 9] * s3[(m / 3) % 3] * s3[m % 3])).abs()).fold(0.0, f64::max);
+            let hmax = (0..27)
+                .map(|m| (jet.hess[m / 9][((m / 3) % 3, m % 3)] / (s3[m / 9] * s3[(m / 3) % 3] * s3[m % 3])).abs())
+                .fold(0.0, f64::max);
             for i in 0..3 {
                 let res = jet.hess[i] * q + jet.grad.row(i).transpose();
                 for j in 0..3 {
@@ -397,7 +401,10 @@ fn continuity_across_the_switch() {
         }
         // Through the public switch itself.
         let c = Vec2::new(0.6, 0.8) * (POLYGON_KAPPA * r);
-        let (a, b) = (reg.friction_jet(v_for_irc(c * (1.0 - 1e-12), 1.0), 1.0), reg.friction_jet(v_for_irc(c * (1.0 + 1e-12), 1.0), 1.0));
+        let (a, b) = (
+            reg.friction_jet(v_for_irc(c * (1.0 - 1e-12), 1.0), 1.0),
+            reg.friction_jet(v_for_irc(c * (1.0 + 1e-12), 1.0), 1.0),
+        );
         assert!(rel_err2(&a.grad, &b.grad, r) < 1e-11 && rel_err3(&a.hess, &b.hess, r) < 1e-10);
     }
     println!("polygon jet: worst switch mismatch, gradient {wg:.2e}, Hessian {wh:.2e}");
