@@ -1,14 +1,26 @@
 # The project's commands. `make test` is what CI runs (.ci/run).
 PY ?= python3
 
-.PHONY: install test test-rust test-python bench example
+.PHONY: install lint test test-rust test-python bench example
 
 install:
 	$(PY) -m pip install -q -e ".[test,bench]"
 
-# The whole suite: Rust unit tests, then pytest against the installed package.
-test: install
+# Format and lint: rustfmt, clippy (warnings are errors) and ruff.
+lint:
+	cargo fmt --all -- --check
+	cargo clippy --workspace --all-targets --release -- -D warnings
+	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
+
+test-rust:
 	cargo test -p pushcore --release
+
+test-python: install
+	$(PY) -m pytest -q
+
+# The whole suite: Rust unit tests, then pytest against the installed package.
+test: install test-rust
 	$(PY) -m pytest -q
 
 example: install

@@ -14,6 +14,7 @@ Units are SI, angles radians, polygons counter-clockwise.
 """
 
 from ._core import __version__
+from .errors import FieldError
 from .friction import friction_integrals, object_properties
 from .locate import Candidates, build_locate_table, locate
 from .observe import GHOObserver, ObserveResult, observe
@@ -25,6 +26,7 @@ from .trajectory import Trajectory
 __all__ = [
     "Calibration",
     "Candidates",
+    "FieldError",
     "GHOObserver",
     "ObserveResult",
     "Scenario",

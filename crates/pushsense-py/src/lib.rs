@@ -16,10 +16,31 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 mod locate;
 mod observe;
 
+pyo3::create_exception!(
+    _core,
+    FieldError,
+    PyValueError,
+    "Bad input: a ValueError whose `field` names the offending field (a dotted path such as \
+     `finger.radius` or `readings.t[3]`) and whose `reason` says what is wrong with it."
+);
+
+/// A `FieldError` for `field`, with `str(e)` = "field: reason".
+pub(crate) fn field_error(field: &str, reason: &str) -> PyErr {
+    let err = FieldError::new_err(format!("{field}: {reason}"));
+    Python::attach(|py| {
+        let v = err.value(py);
+        // Setting attributes on a fresh exception instance cannot fail in practice;
+        // if it did, the message still names the field.
+        let _ = v.setattr("field", field);
+        let _ = v.setattr("reason", reason);
+    });
+    err
+}
+
 /// The one mapping from core errors to Python exceptions.
 pub(crate) fn to_py(e: pushcore::Error) -> PyErr {
     match e {
-        pushcore::Error::Invalid { .. } => PyValueError::new_err(e.to_string()),
+        pushcore::Error::Invalid { field, message } => field_error(&field, &message),
         pushcore::Error::Numerical(_) => PyRuntimeError::new_err(e.to_string()),
     }
 }
@@ -259,6 +280,7 @@ fn parse_object(obj: &Bound<'_, PyAny>) -> PyResult<pushcore::geometry::Object> 
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("FieldError", m.py().get_type::<FieldError>())?;
     m.add_class::<CoreScenario>()?;
     m.add_function(wrap_pyfunction!(parse_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
