@@ -592,14 +592,16 @@ def test_result_output_and_the_command_helper(sensor, tmp_path, capsys):
     path = tmp_path / "sc.json"
     path.write_text(json.dumps(sc))
     out = tmp_path / "readings.json"
-    assert sensor.sense_command(str(path), output=str(out), plot=str(tmp_path / "r.png")) == 0
+    from pushsense.cli import main
+
+    assert main(["sense", str(path), "-o", str(out), "--plot", str(tmp_path / "r.png")]) == 0
     d = json.loads(out.read_text())
     assert set(d) == {"t", "u", "valid", "u_true"} and len(d["t"]) == 401
     assert all(isinstance(v, bool) for v in d["valid"])
     assert (tmp_path / "r.png").stat().st_size > 10_000
     params = tmp_path / "p.toml"
     params.write_text("sample_rate = 1000\n")
-    assert sensor.sense_command(str(path), sensor=str(params)) == 0
+    assert main(["sense", str(path), "--sensor", str(params), "--quiet"]) == 0
     assert len(json.loads(capsys.readouterr().out)["t"]) == 201
     r = sensor.sense(sc)
     for suffix in ("csv", "npz"):

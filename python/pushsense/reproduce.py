@@ -18,8 +18,6 @@ number of cores or on the chunking used for the progress bar.
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import platform
 import time
@@ -196,75 +194,3 @@ def format_table3(result: dict) -> str:
             + f"{r['ms_per_test']:.1f} |"
         )
     return "\n".join(lines)
-
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("reproduce", help="rerun one of the seed paper's studies")
-    what = p.add_subparsers(dest="study", required=True)
-    for name, about in (
-        ("table1", "the GHO observer, known contact edge (Section 6.1, Table 1)"),
-        ("table2", "the GHO observer, unknown contact edge (Section 6.1, Table 2)"),
-    ):
-        g = what.add_parser(name, help=about)
-        g.add_argument("--tests", type=int, default=200, help="tests per row (default 200)")
-        g.add_argument("--seed", type=int, default=0, help="seed of the random tests (default 0)")
-        g.add_argument(
-            "--restarts", type=int, default=4, help="observers per edge (default 4; 1 is the paper's single observer)"
-        )
-        g.add_argument("-o", "--output", help="write every test's result as JSON")
-    t = what.add_parser("table3", help="the initial-pose observer on random shapes and pushes (Section 6.2)")
-    t.add_argument("--tests", type=int, help="tests per row (default: the paper's 1000, 1000, 200, 105)")
-    t.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    t.add_argument(
-        "--noise",
-        type=float,
-        default=0.0,
-        help="Gaussian noise on the readings, rad (x 1 cm on the line finger); default 0, exact readings",
-    )
-    t.add_argument(
-        "--rows",
-        nargs="+",
-        metavar="ROW",
-        help="only these rows: ellipse-ellipse line-ellipse ellipse-polygon polygon-friction",
-    )
-    t.add_argument("--serial", action="store_true", help="one core (same figures)")
-    t.add_argument("--quiet", action="store_true", help="no progress bar")
-    t.add_argument("-o", "--output", help="write every figure and each failure's problem as JSON")
-    from .reproduce_noise import __doc__ as noise_doc
-    from .reproduce_noise import add_arguments as noise_arguments
-
-    n = what.add_parser(
-        "noise",
-        help="both observers' success against the sensor's angular noise and bias (issue 6)",
-        description=noise_doc,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    noise_arguments(n)
-
-
-def run(args) -> int:
-    if args.study in ("table1", "table2"):
-        from .reproduce_gho import reproduce
-
-        reproduce(args.study, tests=args.tests, seed=args.seed, out=args.output, restarts=args.restarts)
-        return 0
-    if args.study == "noise":
-        from .reproduce_noise import run as run_noise
-
-        return run_noise(args)
-    if args.study != "table3":  # pragma: no cover - argparse restricts it
-        raise ValueError(f"study: unknown {args.study!r}")
-    res = table3(
-        tests=args.tests,
-        seed=args.seed,
-        parallel=not args.serial,
-        progress=not args.quiet,
-        rows=args.rows,
-        noise=args.noise,
-    )
-    print(format_table3(res))
-    if args.output:
-        with open(args.output, "w", encoding="utf-8") as fh:
-            json.dump(res, fh, indent=1)
-            fh.write("\n")
-    return 0

@@ -103,8 +103,10 @@ def reproduce(
     zeta: float = 10.0,
     duty=PAPER_DUTY,
     restarts: int = 4,
+    progress: bool = True,
 ) -> dict:
-    """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it."""
+    """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it;
+    `progress`: a progress bar per row on stderr."""
     if table not in ("table1", "table2"):
         raise ValueError(f"table: must be table1 or table2, got {table!r}")
     if tests < 1:
@@ -115,7 +117,7 @@ def reproduce(
     t0 = time.perf_counter()
     for k, row in enumerate(paper):
         model, a_f = row[0], row[1]
-        prog = Progress(tests, f"{table} {model:>12} a_F {100 * a_f:.1f} cm/s^2")
+        prog = Progress(tests, f"{table} {model:>12} a_F {100 * a_f:.1f} cm/s^2") if progress else None
         res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts)
         rows.append({"model": model, "a_f": a_f, "paper": row, "ours": summarize(res), "tests": res})
     wall = time.perf_counter() - t0

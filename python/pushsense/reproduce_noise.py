@@ -33,7 +33,6 @@ its rows >= 90%, GHO (known edge) pooled >= 80%.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import platform
@@ -418,58 +417,3 @@ def plot_noise(result: dict, path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
-
-
-def add_arguments(p) -> None:
-    """The `reproduce noise` options."""
-    p.add_argument("--tests", type=int, default=100, help="tests per row per level (default 100)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0); the same pushes at every level")
-    p.add_argument("--rate", type=float, default=2000.0, help="readings per second, Hz (default 2000)")
-    p.add_argument(
-        "--observers", nargs="+", default=list(OBSERVERS), metavar="OBS", help="gho and/or locate (default both)"
-    )
-    p.add_argument("--gho-rows", nargs="+", metavar="ROW", help="GHO rows (default all): " + " ".join(GHO_ROWS))
-    p.add_argument(
-        "--locate-rows", nargs="+", metavar="ROW", help="initial-pose rows (default all): " + " ".join(SHAPES)
-    )
-    p.add_argument(
-        "--noises",
-        nargs="*",
-        type=float,
-        default=list(NOISES_DEG),
-        metavar="DEG",
-        help="noise sweep, sigma in degrees, no bias (default 0 0.1 0.25 0.5 1)",
-    )
-    p.add_argument(
-        "--biases",
-        nargs="*",
-        type=float,
-        default=list(BIASES_DEG),
-        metavar="DEG",
-        help=f"bias sweep, degrees, at sigma {BIAS_NOISE_DEG:g} degree (default 0.25 0.5 1)",
-    )
-    p.add_argument("-o", "--output", help="write every figure, the settings and the machine as JSON")
-    p.add_argument("--plot", help="plot success against sigma and against bias (PNG, PDF, SVG)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-
-
-def run(args) -> int:
-    res = noise_study(
-        tests=args.tests,
-        seed=args.seed,
-        rate=args.rate,
-        observers=args.observers,
-        noises_deg=args.noises,
-        biases_deg=args.biases,
-        progress=not args.quiet,
-        gho_rows=args.gho_rows,
-        locate_rows=args.locate_rows,
-    )
-    print(format_noise(res))
-    if args.output:
-        with open(args.output, "w", encoding="utf-8") as fh:
-            json.dump(res, fh, indent=1)
-            fh.write("\n")
-    if args.plot:
-        plot_noise(res, args.plot)
-    return 0

@@ -28,7 +28,7 @@ from .calibration import Calibration, calibrate, fit_calibration, load_calibrati
 from .contact_friction import FrictionCorrection, correct_friction_bias, friction_angle, friction_bias
 from .params import ERROR_SOURCES, SensorParams, load_params
 from .plot import plot_sensed
-from .readings import SenseResult, calibrate_command, sense, sense_command, static_accuracy, static_readings
+from .readings import SenseResult, sense, static_accuracy, static_readings
 
 __all__ = [
     "Calibration",
@@ -38,7 +38,6 @@ __all__ = [
     "SensorParams",
     "bridge_sensitivity",
     "calibrate",
-    "calibrate_command",
     "correct_friction_bias",
     "effective_mass",
     "fit_calibration",
@@ -49,7 +48,6 @@ __all__ = [
     "natural_frequency",
     "plot_sensed",
     "sense",
-    "sense_command",
     "static_accuracy",
     "static_readings",
     "strain_per_newton",

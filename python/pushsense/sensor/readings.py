@@ -8,7 +8,6 @@ import io
 import json
 import math
 import os
-import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, Union
@@ -265,53 +264,6 @@ def static_accuracy(
     means = [abs(r["mean"]) if r["mean"] is not None else math.inf for r in rows]
     stds = [r["std"] if r["std"] is not None else math.inf for r in rows]
     return {"max_abs_mean": max(means), "max_std": max(stds), "n": n, "rows": rows, "calibration": cal.report}
-
-
-def sense_command(
-    scenario: str | os.PathLike,
-    sensor: str | os.PathLike | None = None,
-    output: str | os.PathLike | None = None,
-    plot: str | os.PathLike | None = None,
-    seed: int = 0,
-    calibration: str | os.PathLike | None = None,
-    tare: int = 0,
-) -> int:
-    """`pushsense sense SCENARIO [--sensor PARAMS] [-o OUT] [--plot FILE]
-    [--seed N] [--calibration CAL.json] [--tare N]`: writes `{"t", "u", "valid",
-    "u_true"}` (JSON on stdout without `-o`). Returns the exit status: 0,
-    or 1 when the push's integration failed (bad input raises ValueError,
-    which the CLI turns into exit 2)."""
-    r = sense(scenario, sensor, seed=seed, calibration=calibration, tare=tare)
-    if output:
-        r.save(output)
-    else:
-        sys.stdout.write(r.to_json() + "\n")
-    if plot:
-        from .plot import plot_sensed
-
-        plot_sensed(r, plot)
-    if not r.success:
-        print(f"pushsense: {r.message}", file=sys.stderr)
-        return 1
-    return 0
-
-
-def calibrate_command(
-    sensor: str | os.PathLike | None = None,
-    output: str | os.PathLike | None = None,
-    seed: int = 0,
-) -> int:
-    """`pushsense calibrate [--sensor PARAMS] [-o CAL.json] [--seed N]`: runs
-    the simulated bench and writes the calibration (JSON on stdout without
-    `-o`), for `pushsense sense --calibration CAL.json`. Returns 0."""
-    from .calibration import calibrate
-
-    cal = calibrate(load_params(sensor), seed=seed)
-    if output:
-        cal.save(output)
-    else:
-        sys.stdout.write(json.dumps(cal.to_dict(), indent=1) + "\n")
-    return 0
 
 
 # --- internals ------------------------------------------------------------------

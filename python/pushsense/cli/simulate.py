@@ -1,0 +1,63 @@
+"""`pushsense simulate`: a push's trajectory from a scenario."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .common import DATA_SUFFIXES, FAILED, OK, PLOT_SUFFIXES, add_command, add_quiet, check_output, summary, wrote
+from .common import error as print_error
+from .common import warning as print_warning
+
+
+def register(sub) -> None:
+    p = add_command(
+        sub,
+        "simulate",
+        help="simulate a push and write its trajectory",
+        description=(
+            "Simulate the finger pushing the object as the scenario describes and write the trajectory "
+            "(time, contact, object pose and velocity, forces, events)."
+        ),
+        failed="the push's integration failed (the trajectory up to the failure is still written)",
+    )
+    p.add_argument("scenario", help="scenario file (.json or .toml)")
+    p.add_argument("-o", "--output", help="output file: .json, .csv or .npz (JSON on stdout without it)")
+    p.add_argument("--plot", metavar="FILE", help="also draw the scene and u, s, omega panels (PNG, PDF, SVG)")
+    add_quiet(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    check_output(args.output, DATA_SUFFIXES)
+    check_output(args.plot, PLOT_SUFFIXES, "plot")
+    from ..scenario import load_scenario
+    from ..simulate import simulate
+
+    sc = load_scenario(args.scenario)
+    traj = simulate(sc)
+    if args.output:
+        traj.save(args.output)
+    else:
+        sys.stdout.write(traj.to_json() + "\n")
+        sys.stdout.flush()
+    if args.plot:
+        from ..plot import plot_trajectory
+
+        plot_trajectory(traj, sc, args.plot)
+    for w in traj.warnings:
+        print_warning(w)
+    if not traj.success:
+        print_error(traj.message)
+    head = f"status {traj.status} ({traj.message})"
+    summary(args, f"{head}, {len(traj)} samples, events: {event_kinds(traj.events)}", wrote(args.output, args.plot))
+    return OK if traj.success else FAILED
+
+
+def event_kinds(events: list[dict]) -> str:
+    """`end` or `mode_change x3, end`: the events' kinds in order of first
+    occurrence, with their counts."""
+    counts: dict[str, int] = {}
+    for e in events:
+        counts[str(e["kind"])] = counts.get(str(e["kind"]), 0) + 1
+    return ", ".join(k if n == 1 else f"{k} x{n}" for k, n in counts.items()) or "none"
