@@ -29,9 +29,10 @@ PAPER_DUTY = (0.1, 0.04)
 
 
 class Progress:
-    """A one-line progress bar on stderr."""
+    """A one-line progress bar on `stream` (default: stderr at the time)."""
 
-    def __init__(self, total: int, label: str, stream=sys.stderr):
+    def __init__(self, total: int, label: str, stream=None):
+        stream = sys.stderr if stream is None else stream
         self.total, self.label, self.stream, self.done, self.t0 = total, label, stream, 0, time.perf_counter()
 
     def advance(self, n: int) -> None:
@@ -99,14 +100,15 @@ def reproduce(
     tests: int = 200,
     seed: int = 0,
     out: str | None = None,
-    stream=sys.stdout,
+    stream=None,
     zeta: float = 10.0,
     duty=PAPER_DUTY,
     restarts: int = 4,
     progress: bool = True,
 ) -> dict:
     """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it;
-    `progress`: a progress bar per row on stderr."""
+    `progress`: a progress bar per row on stderr; `stream`: where the
+    table goes (default: stdout at the time of the call)."""
     if table not in ("table1", "table2"):
         raise ValueError(f"table: must be table1 or table2, got {table!r}")
     if tests < 1:
@@ -121,7 +123,7 @@ def reproduce(
         res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts)
         rows.append({"model": model, "a_f": a_f, "paper": row, "ours": summarize(res), "tests": res})
     wall = time.perf_counter() - t0
-    _print(table, rows, stream, wall)
+    _print(table, rows, sys.stdout if stream is None else stream, wall)
     result = {
         "table": table,
         "tests_per_row": tests,
