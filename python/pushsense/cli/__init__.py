@@ -9,7 +9,7 @@
     pushsense --version
 
 One module per subcommand (`register(subparsers)`, `run(args) -> int`),
-the shared checks and output in `common`. Exit status: 0 success, 1 the
+the checks and output every command uses in `common`. Exit status: 0 success, 1 the
 command ran but failed or found nothing (see each command's help), 2 bad
 input (the message, naming the field, on stderr as `pushsense: <message>`).
 Data goes to stdout (or `-o`); a one-line summary goes to stderr unless
