@@ -1,5 +1,5 @@
 """`pushsense reproduce noise`: how the two observers fare as the fingertip
-sensor's contact angle gets worse (issue 6).
+sensor's contact angle gets worse.
 
     pushsense reproduce noise [--tests N] [--seed S] [--rate HZ] [--observers gho locate]
                               [--gho-rows ROW ...] [--locate-rows ROW ...]
@@ -209,7 +209,7 @@ def noise_study(
             }
         out_obs[name] = {"rows": row_info, "protocol": protocol, "levels": per_level}
     result = {
-        "study": "success ratio against the fingertip sensor's angular noise and bias (issue 6)",
+        "study": "success ratio against the fingertip sensor's angular noise and bias",
         "settings": {
             "tests_per_row": tests,
             "seed": seed,

@@ -1,4 +1,4 @@
-"""Observability of pushing (seed paper Sections 3 and 5; issue 5).
+"""Observability of pushing (seed paper Sections 3 and 5).
 
 Two views of how well a push reveals the object's pose and motion:
 
