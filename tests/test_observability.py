@@ -1,4 +1,4 @@
-"""Observability (issue 5): the rank condition for the disk-polygon systems
+"""Observability: the rank condition for the disk-polygon systems
 (Theorems 3, 6, 8 of the seed paper) from exact Lie derivatives, and the
 empirical Gramian of a push.
 
