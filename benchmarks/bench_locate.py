@@ -15,7 +15,7 @@
 (d) Unless --quick: the ellipse problem with support friction 0.3, where
     the friction integral of an ellipse (a quadrature) dominates.
 (e) A sensor's dense stream: the first tests of three Table 3 rows read at
-    2000 Hz with 0.5 degree of noise (issue 6), each `ps.locate` call on one
+    2000 Hz with 0.5 degree of noise, each `ps.locate` call on one
     core and on all; medians over the tests.
 
 Times are medians over repeats (time.perf_counter; time.process_time is the
