@@ -9,7 +9,7 @@ It implements, independently of pushsense's code, the same equations:
   `T = (-sin u, cos u)`, `N = -(cos u, sin u)`), `h` the height of the
   contact edge above the centroid, `rho` the radius of gyration, `A` the
   area, and `(mu g / (A s)) T.Gamma` evaluated as `(mu g / A) T.R I1`
-  (equations.md: `T.Gamma = s T.R I1`, regular at `s = 0`);
+  (since `T.Gamma = s T.R I1`, regular at `s = 0`);
 * the support-friction integrals `I1 = ∫ vhat_p dA`, `I2 = ∫ p x vhat_p dA`
   of eq (18), body frame, `p` from the centroid;
 * the start from rest (Section 2.3): at `t = 0` the friction on each element

@@ -264,7 +264,7 @@ def test_pure_rotation_analytic(ps):
 @pytest.mark.parametrize("obj", [CONTRACT_POLY, L_SHAPE], ids=["contract", "L"])
 def test_rotation_ratio_sweep(ps, obj, k):
     """|omega| R/|v| = k through the regime where the closed form about the
-    i.r.c. loses accuracy (equations.md: wrong torque sign at ~1e-4)."""
+    i.r.c. loses accuracy (there the torque can come out with the wrong sign near 1e-4)."""
     R = make_shape(obj).R
     om = 0.8
     speed = om * R / k
@@ -283,7 +283,7 @@ def test_ellipse_ratio_sweep(ps, k):
 
 def test_small_rotation_torque_sign(ps):
     """At |omega| R/|v| = 1e-4 the torque must have the sign of the reference
-    (the trap named in equations.md) and agree to 1e-9 in the measure."""
+    (where a naive closed form gets it wrong) and agree to 1e-9 in the measure."""
     obj = CONTRACT_POLY
     sh = make_shape(obj)
     om = 1.0
