@@ -1,9 +1,10 @@
-//! Scenarios: the contract's input (`../shared/spec/interface.md`), parsed
-//! from a loosely typed tree with errors that name the offending field.
+//! Scenarios: the contract's input, parsed from a loosely typed tree with
+//! errors that name the offending field.
 //!
 //! Python dicts, JSON and TOML all arrive here as a [`Value`] tree; numbers
 //! may be NaN or infinite in the tree so that the error can say so and where.
 
+use crate::friction::FrictionIntegrals;
 use crate::geometry::{Finger, Object, ObjectShape};
 use crate::integrate::Method;
 use crate::{Error, Result, Vec2};
@@ -284,10 +285,30 @@ fn parse_finger(n: &Node) -> Result<Finger> {
     }
 }
 
-/// Parses the `object` entry of a tree `{"object": {...}}` on its own (for
-/// `friction_integrals` and shape queries).
+/// Parses the `object` entry of a tree `{"object": {...}, ...}` (a scenario
+/// or a problem) on its own.
 pub fn parse_object_value(root: &Value) -> Result<Object> {
     parse_object(&Node::root(root).req("object")?)
+}
+
+impl Object {
+    /// An object from a scenario's `object` entry itself (`{"type":
+    /// "polygon", "vertices": [...]}` or `{"type": "ellipse", "a", "b"}`),
+    /// with errors naming `object.<field>`.
+    pub fn from_value(v: &Value) -> Result<Object> {
+        parse_object(&Node { v, path: "object".to_owned() })
+    }
+}
+
+/// The support-friction integrals (eq 18) of an object entry at the body
+/// velocity `v` (a 2-vector) and angular velocity `omega` (a number), both
+/// in the centroid frame: the inputs checked with errors naming `object.*`,
+/// `v` or `omega`.
+pub fn friction_integrals_value(object: &Value, v: &Value, omega: &Value) -> Result<FrictionIntegrals> {
+    let object = Object::from_value(object)?;
+    let v = Node { v, path: "v".to_owned() }.vec2()?;
+    let omega = Node { v: omega, path: "omega".to_owned() }.num()?;
+    Ok(object.friction_integrals(v, omega))
 }
 
 fn parse_object(n: &Node) -> Result<Object> {
@@ -437,5 +458,47 @@ impl<'a> Node<'a> {
             ));
         }
         Ok(Vec2::new(items[0].num()?, items[1].num()?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn field_of(e: Error) -> String {
+        match e {
+            Error::Invalid { field, .. } => field,
+            other => panic!("not an input error: {other}"),
+        }
+    }
+
+    #[test]
+    fn object_parses_from_its_own_entry() {
+        let v = Value::from(&json!({"type": "ellipse", "a": 0.2, "b": 0.1}));
+        let o = Object::from_value(&v).unwrap();
+        assert!(matches!(o.shape, ObjectShape::Ellipse { .. }));
+        let bad = Value::from(&json!({"type": "ellipse", "a": -1.0, "b": 0.1}));
+        assert_eq!(field_of(Object::from_value(&bad).unwrap_err()), "object.a");
+        let bad = Value::from(&json!({"type": "ellipse", "a": 0.2, "b": 0.1, "colour": 1}));
+        assert_eq!(field_of(Object::from_value(&bad).unwrap_err()), "object.colour");
+        assert_eq!(field_of(Object::from_value(&Value::List(vec![])).unwrap_err()), "object");
+    }
+
+    #[test]
+    fn friction_inputs_are_checked_naming_the_field() {
+        let obj = Value::from(&json!({"type": "polygon", "vertices": [[0, 0], [1, 0], [1, 1], [0, 1]]}));
+        let v = Value::from(&json!([1.0, 0.0]));
+        let w = Value::Num(0.5);
+        let fi = friction_integrals_value(&obj, &v, &w).unwrap();
+        let direct = Object::from_value(&obj).unwrap().friction_integrals(Vec2::new(1.0, 0.0), 0.5);
+        assert_eq!((fi.i1, fi.i2), (direct.i1, direct.i2));
+        let err = |v: serde_json::Value, w: Value| {
+            field_of(friction_integrals_value(&obj, &Value::from(&v), &w).unwrap_err())
+        };
+        assert_eq!(err(json!([1.0, 0.0, 0.0]), Value::Num(0.0)), "v");
+        assert_eq!(err(json!([1.0, "x"]), Value::Num(0.0)), "v[1]");
+        assert_eq!(err(json!([1.0, 0.0]), Value::Num(f64::NAN)), "omega");
+        assert_eq!(err(json!([1.0, 0.0]), Value::Str("fast".into())), "omega");
     }
 }

@@ -78,6 +78,15 @@ pub struct Event {
     pub mode: Option<Mode>,
 }
 
+impl Event {
+    /// `feature` under the name its kind gives it: `("vertex", i)` for a
+    /// vertex reached, `("feature", j)` for the edge that touched.
+    pub fn named_feature(&self) -> Option<(&'static str, usize)> {
+        let name = if self.kind == EventKind::Vertex { "vertex" } else { "feature" };
+        self.feature.map(|f| (name, f))
+    }
+}
+
 /// Integration statistics.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Stats {
@@ -120,7 +129,84 @@ pub struct Trajectory {
     pub stats: Stats,
 }
 
+/// The kind of a trajectory column's entries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnKind {
+    Float,
+    Int,
+    /// A name (the contact mode).
+    Str,
+}
+
+impl ColumnKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ColumnKind::Float => "float",
+            ColumnKind::Int => "int",
+            ColumnKind::Str => "str",
+        }
+    }
+}
+
+/// One column of a trajectory, borrowed.
+#[derive(Clone, Copy, Debug)]
+pub enum Column<'a> {
+    Float(&'a [f64]),
+    Int(&'a [i64]),
+    Mode(&'a [Mode]),
+}
+
+impl Column<'_> {
+    pub fn kind(&self) -> ColumnKind {
+        match self {
+            Column::Float(_) => ColumnKind::Float,
+            Column::Int(_) => ColumnKind::Int,
+            Column::Mode(_) => ColumnKind::Str,
+        }
+    }
+    pub fn len(&self) -> usize {
+        match self {
+            Column::Float(c) => c.len(),
+            Column::Int(c) => c.len(),
+            Column::Mode(c) => c.len(),
+        }
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Number of columns of a trajectory.
+pub const N_COLUMNS: usize = 15;
+
 impl Trajectory {
+    /// The columns, one entry per sample, in the contract's order: the one
+    /// list of them that every output (the binding, files) walks.
+    pub fn columns(&self) -> [(&'static str, Column<'_>); N_COLUMNS] {
+        [
+            ("t", Column::Float(&self.t)),
+            ("u", Column::Float(&self.u)),
+            ("s", Column::Float(&self.s)),
+            ("edge", Column::Int(&self.edge)),
+            ("x", Column::Float(&self.x)),
+            ("y", Column::Float(&self.y)),
+            ("theta", Column::Float(&self.theta)),
+            ("vx", Column::Float(&self.vx)),
+            ("vy", Column::Float(&self.vy)),
+            ("omega", Column::Float(&self.omega)),
+            ("finger_x", Column::Float(&self.finger_x)),
+            ("finger_y", Column::Float(&self.finger_y)),
+            ("normal_force", Column::Float(&self.normal_force)),
+            ("tangential_force", Column::Float(&self.tangential_force)),
+            ("mode", Column::Mode(&self.mode)),
+        ]
+    }
+
+    /// Names and kinds of the columns, in order.
+    pub fn column_kinds() -> [(&'static str, ColumnKind); N_COLUMNS] {
+        Trajectory::default().columns().map(|(name, c)| (name, c.kind()))
+    }
+
     pub fn success(&self) -> bool {
         self.status >= 0
     }
@@ -129,6 +215,50 @@ impl Trajectory {
     }
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod column_tests {
+    use super::*;
+
+    #[test]
+    fn columns_name_every_per_sample_field_once() {
+        // Every field listed, without `..Default::default()`: a new field
+        // fails to compile here until it is placed in `columns()` or not.
+        let f = vec![0.0; 3];
+        let tr = Trajectory {
+            t: f.clone(),
+            u: f.clone(),
+            s: f.clone(),
+            edge: vec![0; 3],
+            x: f.clone(),
+            y: f.clone(),
+            theta: f.clone(),
+            vx: f.clone(),
+            vy: f.clone(),
+            omega: f.clone(),
+            finger_x: f.clone(),
+            finger_y: f.clone(),
+            normal_force: f.clone(),
+            tangential_force: f,
+            mode: vec![Mode::Frictionless; 3],
+            events: Vec::new(),
+            status: 0,
+            message: String::new(),
+            warnings: Vec::new(),
+            stats: Stats::default(),
+        };
+        let cols = tr.columns();
+        assert!(cols.iter().all(|(_, c)| c.len() == 3));
+        let mut names: Vec<_> = cols.iter().map(|(n, _)| *n).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), N_COLUMNS);
+        let kinds = Trajectory::column_kinds();
+        assert_eq!(kinds[0], ("t", ColumnKind::Float));
+        assert_eq!(kinds[3], ("edge", ColumnKind::Int));
+        assert_eq!(kinds[14], ("mode", ColumnKind::Str));
     }
 }
 

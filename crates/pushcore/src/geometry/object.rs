@@ -115,6 +115,15 @@ impl Object {
         }
     }
 
+    /// The centroid in the frame the object was given in (an ellipse is
+    /// given about its centre).
+    pub fn input_centroid(&self) -> Vec2 {
+        match &self.shape {
+            ObjectShape::Polygon(p) => p.centroid,
+            ObjectShape::Ellipse { .. } => Vec2::zeros(),
+        }
+    }
+
     /// Largest distance of the boundary from the centroid.
     pub fn radius(&self) -> f64 {
         match &self.shape {

@@ -1,0 +1,88 @@
+//! Binding of the paper's Table 3 experiment (`pushcore::experiments`): a
+//! row's tests run in the core (GIL released), one dict per result.
+
+use crate::convert::{feature_index, ToPyDict};
+use crate::errors::{guarded, to_py};
+use pushcore::experiments::table3::{self, Row, Sensing, TestResult};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    // Through Python's json module: the generated problems are small.
+    let json = py.import("json")?;
+    json.call_method1("loads", (v.to_string(),))
+}
+
+impl ToPyDict for TestResult {
+    fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("index", self.index)?;
+        d.set_item("verdict", self.verdict.as_str())?;
+        d.set_item("error", self.error)?;
+        d.set_item("residual", self.residual)?;
+        d.set_item("runner_up", self.runner_up)?;
+        d.set_item("candidates", self.candidates)?;
+        d.set_item("simulations", self.simulations)?;
+        d.set_item("rhs_evaluations", self.rhs_evaluations)?;
+        d.set_item("redraws", self.generated.redraws)?;
+        d.set_item("noise", self.generated.noise)?;
+        d.set_item("bias", self.generated.bias)?;
+        d.set_item("strict", self.strict)?;
+        d.set_item("ambiguous", self.ambiguous)?;
+        d.set_item("explained", self.explained)?;
+        d.set_item("position_error", self.position_error)?;
+        d.set_item("angle_error", self.angle_error)?;
+        d.set_item("readings", self.generated.problem["readings"].as_array().map_or(0, |a| a.len()))?;
+        d.set_item("true_edge", feature_index(self.generated.edge))?;
+        d.set_item("true_s", self.generated.s)?;
+        d.set_item("problem", json_to_py(py, &self.generated.problem)?)?;
+        Ok(d)
+    }
+}
+
+impl ToPyDict for Row {
+    fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("key", self.key())?;
+        d.set_item("name", self.name())?;
+        d.set_item("support_friction", self.support_friction())?;
+        d.set_item("paper_tests", self.paper().tests)?;
+        d.set_item("paper_successes", self.paper().successes)?;
+        Ok(d)
+    }
+}
+
+/// Runs tests `start .. start + count` of a Table 3 row (GIL released);
+/// a list of result dicts, in index order, identical serial or parallel.
+#[pyfunction]
+#[pyo3(signature = (row, seed, start, count, parallel = true, noise = 0.0, bias = 0.0, rate = 0.0))]
+#[allow(clippy::too_many_arguments)]
+fn table3_run<'py>(
+    py: Python<'py>,
+    row: &str,
+    seed: u64,
+    start: usize,
+    count: usize,
+    parallel: bool,
+    noise: f64,
+    bias: f64,
+    rate: f64,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let row = Row::from_key(row).map_err(to_py)?;
+    let sensing = Sensing { noise, bias, rate };
+    let results = py.detach(|| guarded(|| table3::run(row, seed, start, count, parallel, sensing)))?;
+    results.iter().map(|r| r.as_ref().map_err(|e| to_py(e.clone())).and_then(|r| r.to_py_dict(py))).collect()
+}
+
+/// The rows of Table 3: key, name, support friction and the paper's tests
+/// and successes.
+#[pyfunction]
+fn table3_rows<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    Row::ALL.iter().map(|r| r.to_py_dict(py)).collect()
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(table3_run, m)?)?;
+    m.add_function(wrap_pyfunction!(table3_rows, m)?)?;
+    m.add("POSE_CRITERION", table3::POSE_CRITERION)
+}

@@ -1,0 +1,95 @@
+//! Binding of `pushcore::simulate` and `pushcore::batch`: one push or a
+//! batch (the GIL released), each trajectory converted by walking the core's
+//! one list of columns.
+
+use crate::convert::{column, dict_list, ToPyDict};
+use crate::errors::{guarded, to_py};
+use crate::scenario::CoreScenario;
+use pushcore::batch;
+use pushcore::scenario::Scenario;
+use pushcore::simulate::{Event, Stats, Trajectory};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString, PyTuple};
+
+impl ToPyDict for Trajectory {
+    fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, c) in self.columns() {
+            d.set_item(name, column(py, c)?)?;
+        }
+        d.set_item("events", dict_list(py, &self.events)?)?;
+        d.set_item("status", self.status)?;
+        d.set_item("message", &self.message)?;
+        d.set_item("warnings", &self.warnings)?;
+        d.set_item("stats", self.stats.to_py_dict(py)?)?;
+        Ok(d)
+    }
+}
+
+impl ToPyDict for Event {
+    fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("t", self.t)?;
+        d.set_item("kind", self.kind.as_str())?;
+        d.set_item("edge", self.edge)?;
+        if let Some((name, f)) = self.named_feature() {
+            d.set_item(name, f)?;
+        }
+        d.set_item("u", self.u)?;
+        d.set_item("s", self.s)?;
+        if let Some(m) = self.mode {
+            d.set_item("mode", m.as_str())?;
+        }
+        Ok(d)
+    }
+}
+
+impl ToPyDict for Stats {
+    fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("n_rhs", self.n_rhs)?;
+        d.set_item("n_steps", self.n_steps)?;
+        d.set_item("n_rejected", self.n_rejected)?;
+        d.set_item("max_drift", self.max_drift)?;
+        Ok(d)
+    }
+}
+
+/// Simulates one scenario (GIL released); returns a dict of numpy arrays.
+#[pyfunction]
+fn simulate<'py>(py: Python<'py>, scenario: &CoreScenario) -> PyResult<Bound<'py, PyDict>> {
+    let sc = &scenario.inner;
+    let tr = py.detach(|| guarded(|| pushcore::simulate::simulate(sc)))?.map_err(to_py)?;
+    tr.to_py_dict(py)
+}
+
+/// Simulates a batch on all cores with the GIL released. `parallel=False`
+/// runs the serial loop (same results, for comparison). A scenario that fails
+/// its setup gives its ValueError message in place of a result.
+#[pyfunction]
+#[pyo3(signature = (scenarios, parallel = true))]
+fn simulate_many<'py>(
+    py: Python<'py>,
+    scenarios: Vec<PyRef<'py, CoreScenario>>,
+    parallel: bool,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let inner: Vec<Scenario> = scenarios.iter().map(|s| s.inner.clone()).collect();
+    let results =
+        py.detach(|| guarded(|| if parallel { batch::simulate_many(&inner) } else { batch::simulate_serial(&inner) }))?;
+    results
+        .iter()
+        .map(|r| match r {
+            Ok(tr) => tr.to_py_dict(py).map(|d| d.into_any()),
+            Err(e) => Ok(PyString::new(py, &e.to_string()).into_any()),
+        })
+        .collect()
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
+    let columns = Trajectory::column_kinds();
+    m.add("TRAJECTORY_ARRAYS", PyTuple::new(m.py(), columns.iter().map(|(name, _)| *name))?)?;
+    m.add("TRAJECTORY_COLUMNS", PyTuple::new(m.py(), columns.iter().map(|(name, k)| (*name, k.as_str())))?)?;
+    Ok(())
+}
