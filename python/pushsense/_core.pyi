@@ -1,21 +1,113 @@
+"""Typed stubs of `pushsense._core`, the Rust binding (crates/pushsense-py)."""
+
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, Literal, TypedDict
 
 import numpy as np
+from typing_extensions import NotRequired
 
 __version__: str
 
-class CoreScenario:
-    @property
-    def duration(self) -> float: ...
-    def sample_times(self) -> np.ndarray: ...
-    def object_outline(self, n: int) -> list[tuple[float, float]]: ...
+# errors
 
-def parse_scenario(d: Mapping[str, Any]) -> CoreScenario: ...
-def simulate(scenario: CoreScenario) -> dict[str, Any]: ...
-def simulate_many(scenarios: Sequence[CoreScenario], parallel: bool = True) -> list[dict[str, Any] | str]: ...
-def friction_integrals(obj: Mapping[str, Any], v: Sequence[float], omega: float) -> tuple[np.ndarray, float]: ...
-def object_properties(obj: Mapping[str, Any]) -> dict[str, Any]: ...
+class FieldError(ValueError):
+    """Bad input: `field` is the dotted path of the offending field, `reason` what is wrong."""
+
+    field: str
+    reason: str
+
+# scenario
+
+class CoreScenario:
+    """A scenario validated by the core."""
+
+    @property
+    def duration(self) -> float:
+        """The push's duration (s)."""
+    def sample_times(self) -> np.ndarray:
+        """Sample times `k / sample_rate` up to `duration`."""
+    def object_outline(self, n: int) -> list[tuple[float, float]]:
+        """The object's outline in its centroid frame, `max(n, 8)` points."""
+
+def parse_scenario(d: Mapping[str, Any]) -> CoreScenario:
+    """Validates a scenario dict; `FieldError` naming the field when it is bad."""
+
+# simulate
+
+#: The trajectory's columns in order, as `Trajectory::columns` declares them.
+TRAJECTORY_ARRAYS: tuple[str, ...]
+#: `(name, kind)` of each column, kind `"float"`, `"int"` or `"str"`.
+TRAJECTORY_COLUMNS: tuple[tuple[str, Literal["float", "int", "str"]], ...]
+
+class EventDict(TypedDict):
+    """An event of a push."""
+
+    t: float
+    kind: Literal["contact_break", "vertex", "second_contact", "mode_change", "end"]
+    edge: int | None
+    vertex: NotRequired[int]
+    feature: NotRequired[int]
+    u: float
+    s: float
+    mode: NotRequired[Literal["frictionless", "rolling", "sliding"]]
+
+class TrajectoryStats(TypedDict):
+    """Integration counts and the largest pose drift (m)."""
+
+    n_rhs: int
+    n_steps: int
+    n_rejected: int
+    max_drift: float
+
+class TrajectoryDict(TypedDict):
+    """A simulated push: the columns (`TRAJECTORY_ARRAYS`) and the metadata."""
+
+    t: np.ndarray
+    u: np.ndarray
+    s: np.ndarray
+    edge: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    omega: np.ndarray
+    finger_x: np.ndarray
+    finger_y: np.ndarray
+    normal_force: np.ndarray
+    tangential_force: np.ndarray
+    mode: list[str]
+    events: list[EventDict]
+    status: int
+    message: str
+    warnings: list[str]
+    stats: TrajectoryStats
+
+def simulate(scenario: CoreScenario) -> TrajectoryDict:
+    """Simulates one scenario with the GIL released."""
+
+def simulate_many(scenarios: Sequence[CoreScenario], parallel: bool = True) -> list[TrajectoryDict | Exception]:
+    """Simulates a batch (in parallel unless told not to); a failed setup gives its exception."""
+
+# friction
+
+class ObjectProperties(TypedDict):
+    """Mass properties and outline of an object."""
+
+    area: float
+    rho: float
+    mass: float
+    centroid: tuple[float, float]
+    convex: bool
+    outline: list[tuple[float, float]]
+
+def friction_integrals(obj: Mapping[str, Any], v: Sequence[float], omega: float) -> tuple[np.ndarray, float]:
+    """`(I1, I2)` of eq 18 at body velocity `v`, `omega`; `FieldError` for bad inputs."""
+
+def object_properties(obj: Mapping[str, Any]) -> ObjectProperties:
+    """Area, radius of gyration, mass, centroid (input frame), convexity and outline of an object dict."""
+
+# observe
 
 class CoreGho:
     correcting: bool
@@ -69,8 +161,113 @@ def gho_table_tests(
     noise: float = 0.0,
     bias: float = 0.0,
 ) -> list[dict[str, Any]]: ...
-def locate(problem: Mapping[str, Any]) -> dict[str, Any]: ...
-def build_locate_table(problem: Mapping[str, Any], path: str, resolution: int | None = None) -> dict[str, Any]: ...
+
+# locate
+
+class Pose(TypedDict):
+    """The object's pose: centroid position (m) and orientation (rad)."""
+
+    x: float
+    y: float
+    theta: float
+
+class Twin(TypedDict):
+    """A contact that puts the object on the same region of the plane as its candidate."""
+
+    edge: int
+    s: float
+    residual: float
+    pose: Pose
+
+class Candidate(TypedDict):
+    """An initial contact found by the observer (`edge` -1 on an ellipse)."""
+
+    edge: int
+    s: float
+    residual: float
+    pose: Pose
+    consistent: bool
+    misfits: list[float]
+    symmetric_to: list[Twin]
+
+class LocateStats(TypedDict):
+    """Work counts of a locate run."""
+
+    starts: int
+    infeasible_starts: dict[str, int]
+    no_root: int
+    probes: int
+    brackets: int
+    screened: int
+    fallback: bool
+    guesses_per_feature: int
+    roots: int
+    infeasible_roots: int
+    refined: int
+    simulations: int
+    coarse_simulations: int
+    rhs_evaluations: int
+
+class Located(TypedDict):
+    """The observer's answer, best candidate first."""
+
+    candidates: list[Candidate]
+    ambiguous: bool
+    success: bool
+    message: str
+    accept: float
+    method: Literal["shooting", "table"]
+    stats: LocateStats
+
+class LocateTable(TypedDict):
+    """A precompiled table written to `path`."""
+
+    path: str
+    points: int
+    features: int
+    times: list[float]
+
+def locate(problem: Mapping[str, Any]) -> Located:
+    """Locates a problem's initial contact with the GIL released."""
+
+def build_locate_table(problem: Mapping[str, Any], path: str, resolution: int | None = None) -> LocateTable:
+    """Builds a problem's precompiled table and writes it to `path`."""
+
+# experiments
+
+class Table3Result(TypedDict):
+    """One Table 3 test: its verdict, errors, work and generated problem."""
+
+    index: int
+    verdict: str
+    error: float
+    residual: float
+    runner_up: float
+    candidates: int
+    simulations: int
+    rhs_evaluations: int
+    redraws: int
+    noise: float
+    bias: float
+    strict: bool
+    ambiguous: bool
+    explained: bool
+    position_error: float
+    angle_error: float
+    readings: int
+    true_edge: int
+    true_s: float
+    problem: dict[str, Any]
+
+class Table3Row(TypedDict):
+    """A row of Table 3 and the paper's counts for it."""
+
+    key: str
+    name: str
+    support_friction: float
+    paper_tests: int
+    paper_successes: int
+
 def table3_run(
     row: str,
     seed: int,
@@ -80,7 +277,11 @@ def table3_run(
     noise: float = 0.0,
     bias: float = 0.0,
     rate: float = 0.0,
-) -> list[dict[str, Any]]: ...
-def table3_rows() -> list[dict[str, Any]]: ...
+) -> list[Table3Result]:
+    """Runs tests `start .. start + count` of a Table 3 row, in index order."""
 
+def table3_rows() -> list[Table3Row]:
+    """The rows of Table 3."""
+
+#: The pose error (m) below which a Table 3 test counts as a success.
 POSE_CRITERION: float

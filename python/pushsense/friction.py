@@ -8,12 +8,13 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .errors import field_error
 
 
 def _object_dict(obj: Any) -> Mapping[str, Any]:
     if isinstance(obj, Mapping):
         return obj
-    raise ValueError(f"object: must be a scenario's object dict, got {type(obj).__name__}")
+    raise field_error("object", f"must be a scenario's object dict, got {type(obj).__name__}")
 
 
 def friction_integrals(obj: Mapping[str, Any], v: Sequence[float], omega: float) -> tuple[np.ndarray, float]:

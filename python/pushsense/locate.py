@@ -30,6 +30,8 @@ from pathlib import Path
 from typing import Any, Union
 
 from . import _core
+from .errors import field_error
+from .result import Result
 from .scenario import read_mapping
 
 ProblemLike = Union[Mapping[str, Any], str, os.PathLike]
@@ -37,33 +39,37 @@ ProblemLike = Union[Mapping[str, Any], str, os.PathLike]
 _OPTIONS = ("guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table")
 
 
-class Candidates(list):
+class Candidates(list, Result):
     """The observer's answer: a list of candidate dicts, best first, each
     `{"edge", "s", "residual", "pose": {"x", "y", "theta"}, "consistent",
     "misfits", "symmetric_to": [...]}` (`edge` is -1 on an ellipse), with
 
+    - `status`: 0 when a pose explains the readings (a candidate is
+      `consistent`), 1 when none does;
+    - `success`: `status == 0`;
     - `ambiguous`: two or more different poses explain the readings;
-    - `success`: at least one candidate explains them (`consistent`);
     - `message`, `accept` (the residual up to which a candidate explains the
       readings), `method` (`"shooting"` or `"table"`) and `stats`.
     """
 
     ambiguous: bool
-    success: bool
-    message: str
     accept: float
     method: str
     stats: dict[str, Any]
 
     def __init__(self, result: Mapping[str, Any], problem: Mapping[str, Any]):
         super().__init__(result["candidates"])
+        self.status = 0 if result["success"] else 1
         self.ambiguous = bool(result["ambiguous"])
-        self.success = bool(result["success"])
         self.message = str(result["message"])
         self.accept = float(result["accept"])
         self.method = str(result["method"])
         self.stats = dict(result["stats"])
         self._problem = dict(problem)
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
 
     @property
     def best(self) -> dict | None:
@@ -74,6 +80,7 @@ class Candidates(list):
         return {
             "candidates": list(self),
             "ambiguous": self.ambiguous,
+            "status": self.status,
             "success": self.success,
             "message": self.message,
             "accept": self.accept,
@@ -105,15 +112,15 @@ def _problem_dict(problem: ProblemLike, overrides: Mapping[str, Any]) -> dict:
         d = copy.deepcopy(dict(problem))
     elif isinstance(problem, (str, os.PathLike)):
         if not Path(problem).is_file():
-            raise ValueError(f"problem: no such file: {os.fspath(problem)}")
+            raise field_error("problem", f"no such file: {os.fspath(problem)}")
         d = read_mapping(problem)
     else:
-        raise ValueError(f"problem: expected a dict or a path to a JSON/TOML file, got {type(problem).__name__}")
+        raise field_error("problem", f"expected a dict or a path to a JSON/TOML file, got {type(problem).__name__}")
     given = {k: v for k, v in overrides.items() if v is not None}
     if given:
         obs = d.get("observer")
         if obs is not None and not isinstance(obs, Mapping):
-            raise ValueError(f"observer: must be a mapping, got {type(obs).__name__}")
+            raise field_error("observer", f"must be a mapping, got {type(obs).__name__}")
         obs = dict(obs or {})
         if isinstance(given.get("table"), os.PathLike):
             given["table"] = os.fspath(given["table"])
@@ -144,7 +151,7 @@ def locate(
     `s + pi`, a square's edges) are one candidate (`symmetric_to`); two
     different poses that explain the readings make `ambiguous` true.
 
-    Raises `ValueError` naming the field for a bad problem.
+    Raises `FieldError` (a `ValueError`) naming the field for a bad problem.
     """
     d = _problem_dict(
         problem,
@@ -176,7 +183,7 @@ def build_locate_table(
     Returns `{"path", "points", "features", "times"}`."""
     d = _problem_dict(problem, dict(parallel=parallel))
     if resolution is not None and (isinstance(resolution, bool) or not isinstance(resolution, int)):
-        raise ValueError(f"resolution: must be an integer, got {resolution!r}")
+        raise field_error("resolution", f"must be an integer, got {resolution!r}")
     out = Path(path)
     return dict(_core.build_locate_table(d, os.fspath(out), resolution))
 

@@ -6,38 +6,41 @@ import csv
 import io
 import json
 import os
+import zipfile
+import zlib
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-#: Columns of a trajectory, one entry per sample (the contract's order).
-ARRAYS = (
-    "t",
-    "u",
-    "s",
-    "edge",
-    "x",
-    "y",
-    "theta",
-    "vx",
-    "vy",
-    "omega",
-    "finger_x",
-    "finger_y",
-    "normal_force",
-    "tangential_force",
-    "mode",
-)
+from . import _core
+from .errors import field_error
+from .result import Result
+
+#: Columns of a trajectory, one entry per sample (the contract's order), as
+#: the core declares them.
+ARRAYS: tuple[str, ...] = tuple(_core.TRAJECTORY_ARRAYS)
+#: Each column's kind: `"float"`, `"int"` or `"str"`.
+KINDS: dict[str, str] = dict(_core.TRAJECTORY_COLUMNS)
+#: What a trajectory holds besides its columns (a CSV's sidecar).
+META = ("events", "status", "message", "warnings", "stats")
+
+_DTYPES: dict[str, Any] = {"float": float, "int": np.int64, "str": str}
 
 
-class Trajectory:
+def sidecar(path: str | os.PathLike) -> Path:
+    """The metadata file beside a trajectory CSV: `x.csv` -> `x.meta.json`."""
+    return Path(path).with_suffix(".meta.json")
+
+
+class Trajectory(Result):
     """A sampled push.
 
     Attributes are numpy arrays, one entry per sample time `k / sample_rate`
     (up to `duration` or the stopping event): `t, u, s, edge, x, y, theta,
-    vx, vy, omega, finger_x, finger_y, normal_force, tangential_force, mode`.
-    `events` is a list of dicts `{"t", "kind", ...}` with kinds
+    vx, vy, omega, finger_x, finger_y, normal_force, tangential_force, mode`
+    (`ARRAYS`). `events` is a list of dicts `{"t", "kind", ...}` with kinds
     `contact_break`, `vertex`, `second_contact`, `mode_change`, `end`.
     `status` is 0 (reached `duration`), 1 (stopped by an event) or -1 (the
     integration failed); `success` is `status >= 0`; `message` says why.
@@ -62,7 +65,7 @@ class Trajectory:
 
     def __init__(
         self,
-        arrays: dict[str, Any],
+        arrays: Mapping[str, Any],
         events: list[dict],
         status: int,
         message: str,
@@ -70,14 +73,7 @@ class Trajectory:
         warnings: list[str] | None = None,
     ):
         for k in ARRAYS:
-            a = np.asarray(arrays[k])
-            if k == "mode":
-                a = a.astype(str)
-            elif k == "edge":
-                a = a.astype(np.int64)
-            else:
-                a = a.astype(float)
-            setattr(self, k, a)
+            setattr(self, k, np.asarray(arrays[k]).astype(_DTYPES[KINDS[k]]))
         self.events = list(events)
         self.status = int(status)
         self.message = str(message)
@@ -85,12 +81,8 @@ class Trajectory:
         self.warnings = [str(w) for w in (warnings or [])]
 
     @classmethod
-    def _from_core(cls, d: dict) -> Trajectory:
+    def _from_core(cls, d: Mapping[str, Any]) -> Trajectory:
         return cls(d, d["events"], d["status"], d["message"], d.get("stats"), d.get("warnings"))
-
-    @property
-    def success(self) -> bool:
-        return self.status >= 0
 
     def __len__(self) -> int:
         return len(self.t)
@@ -100,6 +92,16 @@ class Trajectory:
 
     def __repr__(self) -> str:
         return f"Trajectory({len(self)} samples, status={self.status}, message={self.message!r})"
+
+    def meta(self) -> dict[str, Any]:
+        """Everything but the columns (`META`), JSON-able."""
+        return {
+            "events": self.events,
+            "status": self.status,
+            "message": self.message,
+            "warnings": self.warnings,
+            "stats": self.stats,
+        }
 
     def to_dict(self) -> dict:
         """Plain JSON-able data."""
@@ -118,22 +120,24 @@ class Trajectory:
         return json.dumps(self.to_dict(), indent=1)
 
     def save(self, path: str | os.PathLike) -> None:
-        """Writes `.json`, `.csv` (events as a leading `#` comment line) or
-        `.npz`, by the suffix."""
+        """Writes by the suffix: `.json` (`to_dict()`), `.npz` (the columns
+        and the metadata), or `.csv`: a plain table (a header row, then one
+        row per sample) with the metadata (events, status, message, warnings,
+        stats) in the JSON sidecar `x.meta.json` beside `x.csv`."""
         p = Path(path)
         suffix = p.suffix.lower()
         if suffix == ".json":
             p.write_text(self.to_json() + "\n", encoding="utf-8")
         elif suffix == ".csv":
             buf = io.StringIO()
-            head = {"events": self.events, "status": self.status, "message": self.message, "warnings": self.warnings}
-            buf.write("# " + json.dumps(head) + "\n")
             w = csv.writer(buf, lineterminator="\n")
             w.writerow(ARRAYS)
-            cols = [getattr(self, k) for k in ARRAYS]
-            for i in range(len(self)):
-                w.writerow([c[i] if k in ("mode", "edge") else repr(float(c[i])) for k, c in zip(ARRAYS, cols)])
+            cols = [getattr(self, k).tolist() for k in ARRAYS]
+            floats = [KINDS[k] == "float" for k in ARRAYS]
+            for row in zip(*cols):
+                w.writerow([repr(v) if f else v for v, f in zip(row, floats)])
             p.write_text(buf.getvalue(), encoding="utf-8")
+            sidecar(p).write_text(json.dumps(self.meta(), indent=1) + "\n", encoding="utf-8")
         elif suffix == ".npz":
             np.savez(
                 p,
@@ -142,24 +146,114 @@ class Trajectory:
                 status=np.array(self.status),
                 message=np.array(self.message),
                 warnings=np.array(json.dumps(self.warnings)),
+                stats=np.array(json.dumps(self.stats)),
             )
         else:
-            raise ValueError(f"output: unknown suffix {suffix!r}; use .json, .csv or .npz")
+            raise field_error("output", f"unknown suffix {suffix!r}; use .json, .csv or .npz")
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Trajectory:
-        """Reads a trajectory written by `save` (`.json` or `.npz`)."""
+        """Reads a trajectory written by `save`: `.json`, `.npz`, or `.csv`
+        with its sidecar `.meta.json` (without it: no events, status 0 and a
+        warning saying the metadata is missing). A file that cannot be read
+        or decoded raises `FieldError` (a `ValueError`) naming the path."""
         p = Path(path)
-        if p.suffix.lower() == ".npz":
-            z = np.load(p)
-            warnings = json.loads(str(z["warnings"])) if "warnings" in z.files else []
-            return cls(
-                {k: z[k] for k in ARRAYS},
-                json.loads(str(z["events"])),
-                int(z["status"]),
-                str(z["message"]),
-                None,
-                warnings,
-            )
-        d = json.loads(p.read_text(encoding="utf-8"))
-        return cls(d, d["events"], d["status"], d["message"], d.get("stats"), d.get("warnings"))
+        if not p.is_file():
+            raise field_error("trajectory", f"no such file: {p}")
+        suffix = p.suffix.lower()
+        if suffix == ".npz":
+            arrays, meta = _read_npz(p)
+        elif suffix == ".csv":
+            arrays, meta = _read_csv(p)
+        else:
+            d = _read_json(p, p)
+            if not isinstance(d, dict):
+                raise field_error("trajectory", f"{p} must hold a JSON object, got {type(d).__name__}")
+            arrays, meta = d, d
+        return _build(cls, p, arrays, meta)
+
+
+def _read_json(p: Path, named: Path) -> Any:
+    try:
+        return json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise field_error("trajectory", f"{named} is not readable JSON: {e}") from None
+
+
+def _read_npz(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    meta: dict[str, Any] = {}
+    try:
+        z = np.load(p, allow_pickle=False)
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise ValueError("a single array, not an .npz archive")
+        with z:
+            arrays = {k: z[k] for k in z.files if k in ARRAYS}
+            for k in META:
+                if k in z.files:
+                    v = z[k]
+                    meta[k] = json.loads(str(v)) if k in ("events", "warnings", "stats") else v.item()
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as e:
+        # json.JSONDecodeError is a ValueError.
+        raise field_error("trajectory", f"{p} is not a readable trajectory .npz: {e}") from None
+    return arrays, meta
+
+
+def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise field_error("trajectory", f"{p} is not readable: {e}") from None
+    lines = text.splitlines()
+    meta: dict[str, Any] = {}
+    if lines and lines[0].startswith("#"):
+        # The earlier layout: the metadata as a leading JSON comment line.
+        try:
+            meta = json.loads(lines[0][1:])
+        except json.JSONDecodeError as e:
+            raise field_error("trajectory", f"{p}: its leading comment is not JSON: {e}") from None
+        lines = lines[1:]
+    rows = list(csv.reader(lines))
+    if not rows:
+        raise field_error("trajectory", f"{p} is empty (no header row)")
+    header, body = rows[0], rows[1:]
+    for i, r in enumerate(body):
+        if len(r) != len(header):
+            raise field_error("trajectory", f"{p}: row {i + 2} has {len(r)} values for {len(header)} columns")
+    cols = dict(zip(header, zip(*body))) if body else {k: () for k in header}
+    arrays: dict[str, Any] = {}
+    for k in ARRAYS:
+        if k not in cols:
+            raise field_error(f"trajectory.{k}", f"missing from the header of {p}")
+        arrays[k] = np.array(cols[k], dtype=str)
+    side = sidecar(p)
+    if side.is_file():
+        m = _read_json(side, side)
+        if not isinstance(m, dict):
+            raise field_error("trajectory", f"{side} must hold a JSON object, got {type(m).__name__}")
+        meta = m
+    elif not meta:
+        meta = {"status": 0, "message": "", "warnings": [f"no metadata file {side.name}: events, status unknown"]}
+    return arrays, meta
+
+
+def _build(cls: type[Trajectory], p: Path, arrays: Mapping[str, Any], meta: Mapping[str, Any]) -> Trajectory:
+    for k in ARRAYS:
+        if k not in arrays:
+            raise field_error(f"trajectory.{k}", f"missing from {p}")
+    for k in ("status", "message"):
+        if k not in meta:
+            raise field_error(f"trajectory.{k}", f"missing from {p}")
+    try:
+        tr = cls(
+            arrays, meta.get("events", []), meta["status"], meta["message"], meta.get("stats"), meta.get("warnings")
+        )
+    except (TypeError, ValueError) as e:
+        raise field_error("trajectory", f"{p} does not hold a trajectory: {e}") from None
+    n = len(tr.t)
+    for k in ARRAYS:
+        a = getattr(tr, k)
+        if a.ndim != 1 or len(a) != n:
+            raise field_error(f"trajectory.{k}", f"{p}: {a.shape} entries for {n} times")
+    if not all(isinstance(e, dict) for e in tr.events):
+        raise field_error("trajectory.events", f"{p}: must be a list of objects")
+    return tr

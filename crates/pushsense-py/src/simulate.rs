@@ -9,7 +9,7 @@ use pushcore::batch;
 use pushcore::scenario::Scenario;
 use pushcore::simulate::{Event, Stats, Trajectory};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString, PyTuple};
+use pyo3::types::{PyDict, PyTuple};
 
 impl ToPyDict for Trajectory {
     fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -65,7 +65,8 @@ fn simulate<'py>(py: Python<'py>, scenario: &CoreScenario) -> PyResult<Bound<'py
 
 /// Simulates a batch on all cores with the GIL released. `parallel=False`
 /// runs the serial loop (same results, for comparison). A scenario that fails
-/// its setup gives its ValueError message in place of a result.
+/// its setup gives its exception (a `FieldError` naming the field) in place
+/// of a result.
 #[pyfunction]
 #[pyo3(signature = (scenarios, parallel = true))]
 fn simulate_many<'py>(
@@ -80,7 +81,7 @@ fn simulate_many<'py>(
         .iter()
         .map(|r| match r {
             Ok(tr) => tr.to_py_dict(py).map(|d| d.into_any()),
-            Err(e) => Ok(PyString::new(py, &e.to_string()).into_any()),
+            Err(e) => Ok(to_py(e.clone()).into_value(py).into_bound(py).into_any()),
         })
         .collect()
 }

@@ -15,6 +15,7 @@ from typing import Any, Union
 
 import numpy as np
 
+from ..result import Result
 from ..scenario import Scenario, load_scenario
 from ..simulate import simulate
 from ..trajectory import Trajectory
@@ -32,7 +33,7 @@ _MAX_FORCE = 1e9  # N; beyond this a trajectory is not a push
 _MAX_SAMPLES = 1e7  # as the simulator's guard
 
 
-class SenseResult:
+class SenseResult(Result):
     """The sensor's readings over a push, one entry per sample.
 
     `t` (s), `u` (rad, in (-pi, pi]: the contact's polar angle as the sensor
@@ -46,7 +47,8 @@ class SenseResult:
     `voltage` (the ADC's two voltages), `friction_bias` (`atan2(T, N)`: the
     part of `u - u_true` that contact friction explains), `params`,
     `calibration`, `trajectory` (when the push was simulated or given),
-    `status` and `message` (the push's).
+    `status` and `message` (the push's: 0 reached the end, 1 stopped by an
+    event, -1 failed; `success` is `status >= 0`).
     """
 
     def __init__(
@@ -71,10 +73,6 @@ class SenseResult:
         self.trajectory = trajectory
         self.status = int(status)
         self.message = str(message)
-
-    @property
-    def success(self) -> bool:
-        return self.status >= 0
 
     @property
     def error(self) -> np.ndarray:
