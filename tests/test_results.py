@@ -296,3 +296,33 @@ def test_bad_sidecar_and_bad_values(tmp_path, traj):
     with pytest.raises(ps.FieldError) as e:
         traj.save(tmp_path / "x.txt")
     assert e.value.field == "output"
+
+
+def test_batch_setup_failure_names_the_scenario_and_field():
+    bad = scenario(finger={"type": "disk", "radius": 0.04})
+    bad["object"]["vertices"] = [
+        [0, 0],
+        [0.08, 0],
+        [0.08, 0.06],
+        [0.07, 0.06],
+        [0.07, 0.01],
+        [0.01, 0.01],
+        [0.01, 0.06],
+    ]
+    bad["object"]["vertices"].append([0, 0.06])
+    bad["contact"] = {"edge": 4, "s": 0.0, "u": -math.pi / 2}
+    with pytest.raises(ps.FieldError) as e:
+        ps.simulate(bad)
+    field = e.value.field
+    with pytest.raises(ps.FieldError) as e:
+        ps.simulate_many([scenario(), bad], parallel=False)
+    assert e.value.field == f"scenarios[1].{field}"
+
+
+def test_bad_problem_field():
+    with pytest.raises(ps.FieldError) as e:
+        ps.locate(42)
+    assert e.value.field == "problem"
+    with pytest.raises(ps.FieldError) as e:
+        ps.locate(scenario(contact={"u": 1.0}))
+    assert e.value.field == "readings"
