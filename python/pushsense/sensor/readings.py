@@ -337,7 +337,7 @@ def _inputs(source: SourceLike, params: ParamsLike, scenario: Any) -> dict[str, 
         return _from_trajectory(source, params, scenario)
     if isinstance(source, (str, os.PathLike)):
         path = Path(source)
-        if path.suffix.lower() == ".npz":
+        if path.suffix.lower() in (".npz", ".csv"):
             return _from_trajectory(Trajectory.load(path), params, scenario)
         d = read_mapping(path, "scenario")
         if _is_trajectory_mapping(d):
