@@ -6,7 +6,9 @@
 //! `friction` (the support-friction integrals I1, I2 of eq 18) ->
 //! `mechanics` (contact kinematics and pushing dynamics, eqs 7-10, 19-21, 24) ->
 //! `integrate` (RK4 and DOPRI5 with dense output and events) ->
+//! `input` (the input tree every parser reads, with errors naming the field) ->
 //! `scenario` / `simulate` / `batch` (the public simulator) ->
+//! `readings` (finger-contact readings, shared by both observers) ->
 //! `locate` (the initial-pose observer, Section 4.2) ->
 //! `experiments` (the paper's studies, e.g. Table 3).
 //!
@@ -17,10 +19,12 @@ pub mod error;
 pub mod experiments;
 pub mod friction;
 pub mod geometry;
+pub mod input;
 pub mod integrate;
 pub mod locate;
 pub mod mechanics;
 pub mod observe;
+pub mod readings;
 pub mod scenario;
 pub mod simulate;
 

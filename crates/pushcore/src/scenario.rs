@@ -1,50 +1,11 @@
-//! Scenarios: the contract's input (`../shared/spec/interface.md`), parsed
-//! from a loosely typed tree with errors that name the offending field.
-//!
-//! Python dicts, JSON and TOML all arrive here as a [`Value`] tree; numbers
-//! may be NaN or infinite in the tree so that the error can say so and where.
+//! Scenarios: the contract's input, parsed from the input tree
+//! ([`crate::input`]) with errors that name the offending field.
 
 use crate::geometry::{Finger, Object, ObjectShape};
+use crate::input::Node;
+pub use crate::input::Value;
 use crate::integrate::Method;
 use crate::{Error, Result, Vec2};
-use std::collections::BTreeMap;
-
-/// A loosely typed input tree (what JSON, TOML and Python dicts have in common).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Value {
-    Null,
-    Bool(bool),
-    Num(f64),
-    Str(String),
-    List(Vec<Value>),
-    Map(BTreeMap<String, Value>),
-}
-
-impl From<&serde_json::Value> for Value {
-    fn from(v: &serde_json::Value) -> Self {
-        match v {
-            serde_json::Value::Null => Value::Null,
-            serde_json::Value::Bool(b) => Value::Bool(*b),
-            serde_json::Value::Number(n) => Value::Num(n.as_f64().unwrap_or(f64::NAN)),
-            serde_json::Value::String(s) => Value::Str(s.clone()),
-            serde_json::Value::Array(a) => Value::List(a.iter().map(Value::from).collect()),
-            serde_json::Value::Object(m) => Value::Map(m.iter().map(|(k, v)| (k.clone(), Value::from(v))).collect()),
-        }
-    }
-}
-
-impl Value {
-    fn kind(&self) -> &'static str {
-        match self {
-            Value::Null => "null",
-            Value::Bool(_) => "a boolean",
-            Value::Num(_) => "a number",
-            Value::Str(_) => "a string",
-            Value::List(_) => "a list",
-            Value::Map(_) => "a mapping",
-        }
-    }
-}
 
 /// How the finger accelerates: one piece of piecewise-constant acceleration.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -332,110 +293,5 @@ fn nonneg(field: &str, x: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::invalid(field, format!("must be a finite non-negative number, got {x}")))
-    }
-}
-
-/// A position in the input tree, with its dotted path for error messages.
-struct Node<'a> {
-    v: &'a Value,
-    path: String,
-}
-
-impl<'a> Node<'a> {
-    fn root(v: &'a Value) -> Self {
-        Node { v, path: String::new() }
-    }
-
-    fn path(&self, key: &str) -> String {
-        if self.path.is_empty() {
-            key.to_owned()
-        } else {
-            format!("{}.{key}", self.path)
-        }
-    }
-
-    fn field(&self) -> &str {
-        if self.path.is_empty() {
-            "scenario"
-        } else {
-            &self.path
-        }
-    }
-
-    fn type_error(&self, want: &str) -> Error {
-        Error::invalid(self.field(), format!("must be {want}, got {}", self.v.kind()))
-    }
-
-    /// Checks this is a mapping with only known keys.
-    fn map_keys(&self, known: &[&str]) -> Result<Node<'a>> {
-        let Value::Map(m) = self.v else { return Err(self.type_error("a mapping")) };
-        for k in m.keys() {
-            if !known.contains(&k.as_str()) {
-                return Err(Error::invalid(
-                    self.path(k),
-                    format!("unknown field; expected one of {}", known.join(", ")),
-                ));
-            }
-        }
-        Ok(Node { v: self.v, path: self.path.clone() })
-    }
-
-    fn opt(&self, key: &str) -> Option<Node<'a>> {
-        match self.v {
-            Value::Map(m) => m.get(key).filter(|v| !matches!(v, Value::Null)).map(|v| Node { v, path: self.path(key) }),
-            _ => None,
-        }
-    }
-
-    fn req(&self, key: &str) -> Result<Node<'a>> {
-        self.opt(key).ok_or_else(|| Error::invalid(self.path(key), "is required"))
-    }
-
-    fn opt_num(&self, key: &str) -> Result<Option<f64>> {
-        self.opt(key).map(|n| n.num()).transpose()
-    }
-
-    fn num(&self) -> Result<f64> {
-        match self.v {
-            Value::Num(x) if x.is_finite() => Ok(*x),
-            Value::Num(x) => Err(Error::invalid(self.field(), format!("must be a finite number, got {x}"))),
-            _ => Err(self.type_error("a number")),
-        }
-    }
-
-    fn index(&self) -> Result<usize> {
-        let x = self.num()?;
-        if x >= 0.0 && x.fract() == 0.0 && x < 1e9 {
-            Ok(x as usize)
-        } else {
-            Err(Error::invalid(self.field(), format!("must be a non-negative integer, got {x}")))
-        }
-    }
-
-    fn str(&self) -> Result<&'a str> {
-        match self.v {
-            Value::Str(s) => Ok(s),
-            _ => Err(self.type_error("a string")),
-        }
-    }
-
-    fn list(&self) -> Result<Vec<Node<'a>>> {
-        match self.v {
-            Value::List(items) => {
-                Ok(items.iter().enumerate().map(|(i, v)| Node { v, path: format!("{}[{i}]", self.field()) }).collect())
-            }
-            _ => Err(self.type_error("a list")),
-        }
-    }
-
-    fn vec2(&self) -> Result<Vec2> {
-        let items = self.list()?;
-        if items.len() != 2 {
-            return Err(Error::invalid(
-                self.field(),
-                format!("must be a list of 2 numbers, got {} items", items.len()),
-            ));
-        }
-        Ok(Vec2::new(items[0].num()?, items[1].num()?))
     }
 }

@@ -5,7 +5,9 @@
 
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, ObjectShape};
-use crate::scenario::{parse_object_value, Scenario, Value};
+use crate::input::{Node, Value};
+use crate::readings::Readings;
+use crate::scenario::{parse_object_value, Scenario};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -81,58 +83,58 @@ impl Options {
         (10.0 * self.tol()).max(self.noise * (chi2_999(nu) / k as f64).sqrt())
     }
 
-    /// Parses an `observer` mapping; `None` gives the defaults.
+    /// Parses an `observer` mapping; `None` (or null) gives the defaults.
     pub fn from_value(v: Option<&Value>) -> Result<Options> {
+        match v {
+            None => Ok(Options::default()),
+            Some(v) => Options::from_node(&Node::at(v, "observer")),
+        }
+    }
+
+    /// Parses the `observer` node; null gives the defaults.
+    pub fn from_node(n: &Node) -> Result<Options> {
         let mut o = Options::default();
-        let Some(v) = v else { return Ok(o) };
-        if matches!(v, Value::Null) {
+        if n.is_null() {
             return Ok(o);
         }
-        let m = map(v, "observer", OBSERVER_KEYS)?;
-        if let Some(x) = opt(m, "guesses") {
-            let n = index(x, "observer.guesses")?;
-            if !(1..=10_000).contains(&n) {
-                return Err(Error::invalid("observer.guesses", format!("must be between 1 and 10000, got {n}")));
+        let m = n.map_keys(OBSERVER_KEYS)?;
+        if let Some(x) = m.opt("guesses") {
+            let g = x.index()?;
+            if !(1..=10_000).contains(&g) {
+                return Err(x.error(format!("must be between 1 and 10000, got {g}")));
             }
-            o.guesses = Some(n);
+            o.guesses = Some(g);
         }
-        if let Some(x) = opt(m, "tolerance") {
-            o.tolerance = Some(positive(x, "observer.tolerance")?);
+        if let Some(x) = m.opt("tolerance") {
+            o.tolerance = Some(x.positive()?);
         }
-        if let Some(x) = opt(m, "noise") {
-            let s = num(x, "observer.noise")?;
+        if let Some(x) = m.opt("noise") {
+            let s = x.num()?;
             if s < 0.0 {
-                return Err(Error::invalid("observer.noise", format!("must be >= 0, got {s}")));
+                return Err(x.error(format!("must be >= 0, got {s}")));
             }
             o.noise = s;
         }
-        if let Some(x) = opt(m, "pose_tolerance") {
-            o.pose_tolerance = positive(x, "observer.pose_tolerance")?;
+        if let Some(x) = m.opt("pose_tolerance") {
+            o.pose_tolerance = x.positive()?;
         }
-        if let Some(x) = opt(m, "max_iterations") {
-            let n = index(x, "observer.max_iterations")?;
-            if !(1..=1000).contains(&n) {
-                return Err(Error::invalid("observer.max_iterations", format!("must be between 1 and 1000, got {n}")));
+        if let Some(x) = m.opt("max_iterations") {
+            let k = x.index()?;
+            if !(1..=1000).contains(&k) {
+                return Err(x.error(format!("must be between 1 and 1000, got {k}")));
             }
-            o.max_iterations = n;
+            o.max_iterations = k;
         }
-        if let Some(x) = opt(m, "parallel") {
-            o.parallel = match x {
+        if let Some(x) = m.opt("parallel") {
+            o.parallel = match x.value() {
                 Value::Bool(b) => *b,
-                other => {
-                    return Err(Error::invalid(
-                        "observer.parallel",
-                        format!("must be true or false, got {}", kind(other)),
-                    ))
-                }
+                other => return Err(x.error(format!("must be true or false, got {}", other.kind()))),
             };
         }
-        if let Some(x) = opt(m, "table") {
-            o.table = match x {
+        if let Some(x) = m.opt("table") {
+            o.table = match x.value() {
                 Value::Str(s) if !s.is_empty() => Some(s.clone()),
-                other => {
-                    return Err(Error::invalid("observer.table", format!("must be a file path, got {}", kind(other))))
-                }
+                other => return Err(x.error(format!("must be a file path, got {}", other.kind()))),
             };
         }
         Ok(o)
@@ -161,6 +163,14 @@ pub const DENSE: usize = 3;
 /// well below that.
 pub const SMOOTH_WINDOW: f64 = 0.1;
 
+/// Most readings a locate problem may give.
+pub const MAX_READINGS: usize = 100_000;
+
+/// Default starting guesses per polygon edge (the paper's).
+pub const DEFAULT_GUESSES_PER_EDGE: usize = 3;
+/// Default starting guesses on an ellipse.
+pub const DEFAULT_GUESSES_ON_ELLIPSE: usize = 10;
+
 const OBSERVER_KEYS: &[&str] =
     &["guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table"];
 
@@ -180,54 +190,58 @@ pub struct Problem {
 
 impl Problem {
     pub fn from_json_str(text: &str) -> Result<Problem> {
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| Error::invalid("problem", format!("not valid JSON: {e}")))?;
-        Problem::from_value(&Value::from(&v))
+        Problem::from_value(&Value::from_json_str(text, "problem")?)
     }
 
     pub fn from_value(root: &Value) -> Result<Problem> {
-        let Value::Map(top) = root else {
-            return Err(Error::invalid("problem", format!("must be a mapping, got {}", kind(root))));
+        let top = Node::document(root, "problem");
+        let Value::Map(top_map) = root else { return Err(top.type_error("a mapping")) };
+        let readings = Readings::parse(&top, 1)?;
+        if readings.len() > MAX_READINGS {
+            return Err(Error::invalid("readings", format!("at most {MAX_READINGS} readings, got {}", readings.len())));
+        }
+        for (k, &t) in readings.t().iter().enumerate() {
+            if t <= 0.0 {
+                return Err(Error::invalid(
+                    readings.t_field(k),
+                    format!("must be > 0 (the contact at t = 0 is contact.u), got {t}"),
+                ));
+            }
+        }
+        let observer = top.opt("observer");
+        let mut options = match &observer {
+            None => Options::default(),
+            Some(n) => Options::from_node(n)?,
         };
-        let (readings, stated_noise) = parse_readings(top.get("readings").filter(|v| !matches!(v, Value::Null)))?;
-        let mut options = Options::from_value(top.get("observer"))?;
         // A stream's own stated noise (`readings.noise`, as a sensor reports
         // it), unless `observer.noise` says otherwise.
-        let observer_noise = matches!(top.get("observer"), Some(Value::Map(m)) if m.contains_key("noise"));
-        if let (Some(n), false) = (stated_noise, observer_noise) {
+        let observer_noise = observer.as_ref().is_some_and(|n| n.has("noise"));
+        if let (Some(n), false) = (readings.noise(), observer_noise) {
             options.noise = n;
         }
 
         // The contact: u only (and optionally the edge to search).
-        let contact = match top.get("contact") {
-            None | Some(Value::Null) => {
-                return Err(Error::invalid("contact", "is required (with the initial finger contact contact.u)"))
-            }
-            Some(c) => map(c, "contact", &["edge", "s", "u"])?,
+        let Some(contact) = top.opt("contact") else {
+            return Err(Error::invalid("contact", "is required (with the initial finger contact contact.u)"));
         };
-        if opt(contact, "s").is_some() {
+        let contact = contact.map_keys(&["edge", "s", "u"])?;
+        if contact.opt("s").is_some() {
             return Err(Error::invalid(
                 "contact.s",
                 "is what locate finds: give only contact.u (and contact.edge to search a single edge)",
             ));
         }
         let object = parse_object_value(root)?;
-        let edge = match opt(contact, "edge") {
+        let edge = match contact.opt("edge") {
             None => None,
             Some(e) => {
-                let i = index(e, "contact.edge")?;
+                let i = e.index()?;
                 match &object.shape {
                     ObjectShape::Polygon(p) if i >= p.edges.len() => {
-                        return Err(Error::invalid(
-                            "contact.edge",
-                            format!("must be an edge index in 0..{}, got {i}", p.edges.len()),
-                        ))
+                        return Err(e.error(format!("must be an edge index in 0..{}, got {i}", p.edges.len())))
                     }
                     ObjectShape::Ellipse { .. } if i != 0 => {
-                        return Err(Error::invalid(
-                            "contact.edge",
-                            "an ellipse has one boundary feature: omit edge or give 0",
-                        ))
+                        return Err(e.error("an ellipse has one boundary feature: omit edge or give 0"))
                     }
                     ObjectShape::Polygon(_) => Some(i),
                     ObjectShape::Ellipse { .. } => None,
@@ -242,25 +256,26 @@ impl Problem {
             None => 0.0,
         };
         let mut c = BTreeMap::new();
-        if let Some(u) = contact.get("u") {
-            c.insert("u".to_string(), u.clone());
+        if let Some(u) = contact.opt("u") {
+            c.insert("u".to_string(), u.value().clone());
         }
         c.insert("s".to_string(), Value::Num(s_mid));
         if matches!(object.shape, ObjectShape::Polygon(_)) {
             c.insert("edge".to_string(), Value::Num(e0 as f64));
         }
-        let mut sc = top.clone();
+        let mut sc = top_map.clone();
         sc.insert("contact".to_string(), Value::Map(c));
         let scenario = Scenario::from_value(&Value::Map(sc))?;
 
-        for (k, r) in readings.iter().enumerate() {
-            if r.t > scenario.duration * (1.0 + 1e-12) {
+        for (k, &t) in readings.t().iter().enumerate() {
+            if t > scenario.duration * (1.0 + 1e-12) {
                 return Err(Error::invalid(
-                    format!("readings[{k}].t"),
-                    format!("{} s is after the end of the push (duration {} s)", r.t, scenario.duration),
+                    readings.t_field(k),
+                    format!("{t} s is after the end of the push (duration {} s)", scenario.duration),
                 ));
             }
         }
+        let readings = readings.t().iter().zip(readings.u()).map(|(&t, &u)| Reading { t, u }).collect();
         Ok(Problem { scenario, readings, edge, options })
     }
 
@@ -357,158 +372,9 @@ impl Problem {
     /// Guesses per feature in force (3 per edge, 10 on an ellipse by default).
     pub fn guesses_per_feature(&self) -> usize {
         self.options.guesses.unwrap_or(match self.scenario.object.shape {
-            ObjectShape::Polygon(_) => 3,
-            ObjectShape::Ellipse { .. } => 10,
+            ObjectShape::Polygon(_) => DEFAULT_GUESSES_PER_EDGE,
+            ObjectShape::Ellipse { .. } => DEFAULT_GUESSES_ON_ELLIPSE,
         })
-    }
-}
-
-/// `readings`: a list `[{"t": .., "u": ..}, ...]`, or (the observe format,
-/// a sensor's stream) a mapping `{"t": [...], "u": [...]}` with optionally
-/// `"valid": [...]` (readings flagged false are dropped) and `"noise"` (the
-/// readings' standard deviation, returned).
-fn parse_readings(v: Option<&Value>) -> Result<(Vec<Reading>, Option<f64>)> {
-    let Some(v) = v else {
-        return Err(Error::invalid(
-            "readings",
-            "is required: a list of {\"t\": ..., \"u\": ...} taken during the push",
-        ));
-    };
-    let mut out = Vec::new();
-    let mut noise = None;
-    match v {
-        Value::List(items) => {
-            for (k, it) in items.iter().enumerate() {
-                let f = format!("readings[{k}]");
-                let m = map(it, &f, &["t", "u"])?;
-                let t = num(req(m, "t", &format!("{f}.t"))?, &format!("{f}.t"))?;
-                let u = num(req(m, "u", &format!("{f}.u"))?, &format!("{f}.u"))?;
-                out.push(Reading { t, u });
-            }
-        }
-        Value::Map(_) => {
-            let m = map(v, "readings", &["t", "u", "valid", "noise"])?;
-            let ts = list_nums(req(m, "t", "readings.t")?, "readings.t")?;
-            let us = list_nums(req(m, "u", "readings.u")?, "readings.u")?;
-            if ts.len() != us.len() {
-                return Err(Error::invalid(
-                    "readings.u",
-                    format!("has {} entries, readings.t has {}", us.len(), ts.len()),
-                ));
-            }
-            let valid = match opt(m, "valid") {
-                None => vec![true; ts.len()],
-                Some(Value::List(items)) if items.len() == ts.len() => items
-                    .iter()
-                    .map(|x| match x {
-                        Value::Bool(b) => Ok(*b),
-                        Value::Num(n) if *n == 0.0 || *n == 1.0 => Ok(*n == 1.0),
-                        _ => Err(Error::invalid("readings.valid", "must be booleans, one per reading")),
-                    })
-                    .collect::<Result<Vec<bool>>>()?,
-                Some(_) => return Err(Error::invalid("readings.valid", "must be booleans, one per reading")),
-            };
-            if let Some(x) = opt(m, "noise") {
-                let n = num(x, "readings.noise")?;
-                if !(n >= 0.0 && n.is_finite()) {
-                    return Err(Error::invalid("readings.noise", format!("must be finite and >= 0, got {n}")));
-                }
-                noise = Some(n);
-            }
-            out = ts.into_iter().zip(us).zip(valid).filter(|(_, ok)| *ok).map(|((t, u), _)| Reading { t, u }).collect();
-        }
-        other => {
-            return Err(Error::invalid(
-                "readings",
-                format!("must be a list of {{\"t\", \"u\"}} readings, got {}", kind(other)),
-            ))
-        }
-    }
-    if out.is_empty() {
-        return Err(Error::invalid("readings", "needs at least one reading taken after the start"));
-    }
-    if out.len() > 100_000 {
-        return Err(Error::invalid("readings", format!("at most 100000 readings, got {}", out.len())));
-    }
-    for (k, r) in out.iter().enumerate() {
-        if !(r.t > 0.0) {
-            return Err(Error::invalid(
-                format!("readings[{k}].t"),
-                format!("must be > 0 (the contact at t = 0 is contact.u), got {}", r.t),
-            ));
-        }
-        if k > 0 && !(r.t > out[k - 1].t) {
-            return Err(Error::invalid(
-                format!("readings[{k}].t"),
-                format!("must be later than readings[{}].t", k - 1),
-            ));
-        }
-    }
-    Ok((out, noise))
-}
-
-fn kind(v: &Value) -> &'static str {
-    match v {
-        Value::Null => "null",
-        Value::Bool(_) => "a boolean",
-        Value::Num(_) => "a number",
-        Value::Str(_) => "a string",
-        Value::List(_) => "a list",
-        Value::Map(_) => "a mapping",
-    }
-}
-
-fn map<'a>(v: &'a Value, field: &str, known: &[&str]) -> Result<&'a BTreeMap<String, Value>> {
-    let Value::Map(m) = v else { return Err(Error::invalid(field, format!("must be a mapping, got {}", kind(v)))) };
-    for k in m.keys() {
-        if !known.contains(&k.as_str()) {
-            return Err(Error::invalid(
-                format!("{field}.{k}"),
-                format!("unknown field; expected one of {}", known.join(", ")),
-            ));
-        }
-    }
-    Ok(m)
-}
-
-fn opt<'a>(m: &'a BTreeMap<String, Value>, key: &str) -> Option<&'a Value> {
-    m.get(key).filter(|v| !matches!(v, Value::Null))
-}
-
-fn req<'a>(m: &'a BTreeMap<String, Value>, key: &str, field: &str) -> Result<&'a Value> {
-    opt(m, key).ok_or_else(|| Error::invalid(field, "is required"))
-}
-
-fn num(v: &Value, field: &str) -> Result<f64> {
-    match v {
-        Value::Num(x) if x.is_finite() => Ok(*x),
-        Value::Num(x) => Err(Error::invalid(field, format!("must be a finite number, got {x}"))),
-        other => Err(Error::invalid(field, format!("must be a number, got {}", kind(other)))),
-    }
-}
-
-fn positive(v: &Value, field: &str) -> Result<f64> {
-    let x = num(v, field)?;
-    if x > 0.0 {
-        Ok(x)
-    } else {
-        Err(Error::invalid(field, format!("must be > 0, got {x}")))
-    }
-}
-
-fn index(v: &Value, field: &str) -> Result<usize> {
-    let x = num(v, field)?;
-    if x >= 0.0 && x.fract() == 0.0 && x < 1e9 {
-        Ok(x as usize)
-    } else {
-        Err(Error::invalid(field, format!("must be a non-negative integer, got {x}")))
-    }
-}
-
-fn list_nums(v: &Value, field: &str) -> Result<Vec<f64>> {
-    match v {
-        Value::List(items) => items.iter().enumerate().map(|(i, x)| num(x, &format!("{field}[{i}]"))).collect(),
-        other => Err(Error::invalid(field, format!("must be a list of numbers, got {}", kind(other)))),
     }
 }
 
