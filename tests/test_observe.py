@@ -207,11 +207,9 @@ def test_sensor_stream_with_stated_noise():
     }
     np.testing.assert_array_equal(ps.observe(q).s, ps.observe(kept).s)
     # The stated noise sets the defaults; explicit options win.
-    from pushsense.observe import _options
-
-    o = _options(p, {})
-    assert o["zeta"] == 3.0 and o["track_tol"] == pytest.approx(4 * noise)
-    o = _options({**p, "observer": {"zeta": 10.0, "track_tol": 1e-3}}, {})
+    assert o.options["zeta"] == 3.0 and o.options["track_tol"] == pytest.approx(4 * noise)
+    short = {**p, "readings": {"t": r.t[:20].tolist(), "u": r.u[:20].tolist(), "noise": noise}}
+    o = ps.observe({**short, "observer": {"zeta": 10.0, "track_tol": 1e-3}}).options
     assert o["zeta"] == 10.0 and o["track_tol"] == 1e-3
 
 
@@ -281,3 +279,104 @@ def test_bad_problems_name_the_field(change, field):
     change(p)
     with pytest.raises(ValueError, match=field.replace(".", r"\.")):
         ps.observe(p)
+
+
+def small_problem():
+    return {
+        "finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "vertices": HEXAGON},
+        "finger_velocity": [0, 0.05],
+        "finger_motion": [{"duration": 1.0, "acceleration": [0, 0]}],
+        "readings": {"t": [0.0, 0.01, 0.02], "u": [1.5, 1.5, 1.5]},
+        "contact": {"edge": 3},
+    }
+
+
+FIELDS = [
+    (lambda p: p["readings"].update(t=[0.0, 0.01, 0.01]), {}, "readings.t[2]"),
+    (lambda p: p["readings"].update(valid=[True, 2, False]), {}, "readings.valid"),
+    (lambda p: p["readings"].update(noise=float("nan")), {}, "readings.noise"),
+    (lambda p: p.update(readings=[{"t": 0.0, "u": 1.5}, {"t": 0.1}]), {}, "readings[1].u"),
+    (lambda p: p.update(observer={"zeta": -1}), {}, "observer.zeta"),
+    (lambda p: p.update(observer={"restarts": 0}), {}, "observer.restarts"),
+    (lambda p: p.update(observer={"gain": 3}), {}, "observer.gain"),
+    (lambda p: None, {"gain": 3}, "gain"),
+    (lambda p: None, {"h_max": "small"}, "observer.h_max"),
+    (lambda p: p.update(observer=3), {"zeta": 1.0}, "observer"),
+    (lambda p: p.update(contact={"edge": 6}), {}, "contact.edge"),
+    (lambda p: p.update(initial_estimate={"omega": None, "v_t": "x"}), {}, "initial_estimate.v_t"),
+]
+
+
+@pytest.mark.parametrize("change, options, field", FIELDS, ids=[f for _, _, f in FIELDS])
+def test_field_errors_name_the_field(change, options, field):
+    p = small_problem()
+    change(p)
+    with pytest.raises(ps.FieldError) as e:
+        ps.observe(p, **options)
+    assert e.value.field == field and str(e.value).startswith(field + ":")
+
+
+def test_streaming_observer_errors_name_the_field():
+    p = small_problem()
+    for kwargs, field in [
+        ({"edge": 7}, "contact.edge"),
+        ({"edge": True}, "contact.edge"),
+        ({"t0": 0.0}, "u0"),
+        ({"zeta": -1.0}, "observer.zeta"),
+        ({"gain": 1.0}, "gain"),
+    ]:
+        with pytest.raises(ps.FieldError) as e:
+            ps.GHOObserver(p, **kwargs)
+        assert e.value.field == field, kwargs
+    del p["contact"]
+    with pytest.raises(ps.FieldError) as e:
+        ps.GHOObserver(p)
+    assert e.value.field == "contact.edge"
+    # The first reading may come as t0, u0 instead of readings.
+    del p["readings"]
+    obs = ps.GHOObserver(p, edge=3, t0=2.0, u0=1.5)
+    assert obs.estimate.t == 2.0 and obs.edge == 3 and obs.model == "frictionless"
+    assert obs.update(2.01, 1.5).t == 2.01
+
+
+def test_core_defaults_are_what_observe_uses():
+    from pushsense import _core
+    from pushsense.observe import OPTION_KEYS
+    from pushsense.reproduce_gho import PAPER_DUTY
+
+    d = _core.OBSERVE_DEFAULTS
+    r = ps.observe(small_problem())
+    assert r.options == {
+        "model": "frictionless",
+        "zeta": d["zeta"],
+        "duty_cycle": None,
+        "h_max": d["h_max"],
+        "convergence_period": d["convergence_period"],
+        "track_tol": d["track_tol"],
+        "window": d["window"],
+        "parallel": d["parallel"],
+        "restarts": d["restarts"],
+        "guard": d["guard"],
+    }
+    assert (d["zeta"], d["h_max"], d["restarts"], d["guard"], d["parallel"]) == (10.0, 2e-3, 4, True, True)
+    assert set(OPTION_KEYS) == set(r.options)
+    # Noisy readings: the noisy gain and the widened tolerance.
+    p = small_problem()
+    p["readings"]["noise"] = 0.01
+    o = ps.observe(p).options
+    assert o["zeta"] == d["noisy_zeta"] == 3.0
+    assert o["track_tol"] == max(d["track_tol"], d["noise_track_factor"] * 0.01)
+    # The paper's duty cycle, here and in the reproduction.
+    assert ps.observe(small_problem(), duty_cycle=True).options["duty_cycle"] == tuple(d["paper_duty"]) == PAPER_DUTY
+    # Keywords win over the problem's observer options.
+    p = small_problem()
+    p["observer"] = {"zeta": 5.0, "restarts": 2}
+    o = ps.observe(p, zeta=7.0).options
+    assert (o["zeta"], o["restarts"]) == (7.0, 2)
+    # A result's status and message.
+    assert r.status in (0, 1) and r.success == (r.status == 0) and r.message
+    assert {"status", "success", "message"} <= set(r.to_dict())
+    loc = _core.LOCATE_DEFAULTS
+    assert (loc["tolerance"], loc["pose_tolerance"], loc["max_iterations"]) == (1e-8, 1e-5, 30)
+    assert (loc["guesses_per_edge"], loc["guesses_on_ellipse"]) == (3, 10)

@@ -17,44 +17,36 @@ def simulate_many(scenarios: Sequence[CoreScenario], parallel: bool = True) -> l
 def friction_integrals(obj: Mapping[str, Any], v: Sequence[float], omega: float) -> tuple[np.ndarray, float]: ...
 def object_properties(obj: Mapping[str, Any]) -> dict[str, Any]: ...
 
-class CoreGho:
-    correcting: bool
-    def update(self, t: float, u: float) -> tuple[float, float, float, float, float]: ...
-    def update_many(self, t: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]: ...
-    def estimate(self) -> tuple[float, float, float, float, float]: ...
-    def stats(self) -> dict[str, int]: ...
+OBSERVE_DEFAULTS: dict[str, Any]
+"""Every default of an observe problem (options and rule constants), from the core."""
+OBSERVE_OPTIONS: list[str]
+"""The options an observe problem's `observer` mapping may hold."""
+LOCATE_DEFAULTS: dict[str, Any]
+"""The initial-pose observer's defaults (tolerances, iterations, guesses)."""
 
-def make_gho(
-    scenario: CoreScenario,
-    edge: int,
-    t0: float,
-    u0: float,
-    s: float,
-    omega: float,
-    v_t: float,
-    model: str,
-    zeta: float,
-    duty: tuple[float, float] | None,
-    h_max: float,
-    guard: bool = True,
-) -> CoreGho: ...
-def observe_readings(
-    scenario: CoreScenario,
-    t: np.ndarray,
-    u: np.ndarray,
-    edge: int | None,
-    estimate: tuple[float, float, float] | None,
-    model: str,
-    zeta: float,
-    duty: tuple[float, float] | None,
-    h_max: float,
-    convergence_period: float,
-    track_tol: float,
-    window: float,
-    parallel: bool,
-    guard: bool = True,
-    restarts: int = 1,
-) -> dict[str, Any]: ...
+def observe(problem: Mapping[str, Any]) -> dict[str, Any]:
+    """The batch GHO observer over an observe problem; arrays, edge, status, message, hypotheses, options."""
+
+class GhoStream:
+    """One GHO observer on a known edge, fed readings in their own time."""
+
+    correcting: bool
+    @property
+    def edge(self) -> int: ...
+    @property
+    def model(self) -> str: ...
+    def __init__(
+        self, problem: Mapping[str, Any], edge: int | None = None, t0: float | None = None, u0: float | None = None
+    ) -> None: ...
+    def update(self, t: float, u: float) -> tuple[float, float, float, float, float]:
+        """Advances to the reading `(t, u)`; returns `(t, u, s, omega, v_t)`."""
+    def update_many(self, t: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
+        """Feeds many readings; the estimates as arrays."""
+    def estimate(self) -> tuple[float, float, float, float, float]:
+        """The estimate now: `(t, u, s, omega, v_t)`."""
+    def stats(self) -> dict[str, int]:
+        """`n_updates`, `n_steps`, `n_ill_conditioned`."""
+
 def gho_table_tests(
     model: str,
     a_f: float,

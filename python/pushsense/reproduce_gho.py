@@ -25,7 +25,7 @@ PAPER_TABLE2 = [
     ("rolling", 0.0, 500, 294, 0.588, 0.893, 32, 122, 52),
     ("rolling", 0.025, 500, 287, 0.574, 0.891, 35, 129, 49),
 ]
-PAPER_DUTY = (0.1, 0.04)
+PAPER_DUTY = tuple(_core.OBSERVE_DEFAULTS["paper_duty"])
 
 
 class Progress:

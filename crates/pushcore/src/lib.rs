@@ -9,7 +9,8 @@
 //! `input` (the input tree every parser reads, with errors naming the field) ->
 //! `scenario` / `simulate` / `batch` (the public simulator) ->
 //! `readings` (finger-contact readings, shared by both observers) ->
-//! `locate` (the initial-pose observer, Section 4.2) ->
+//! `locate` (the initial-pose observer, Section 4.2) and `observe` (the
+//! GHO observer, Section 4.1, with its problem parser and defaults) ->
 //! `experiments` (the paper's studies, e.g. Table 3).
 //!
 //! Units are SI, angles radians, polygons counter-clockwise, `f64` throughout.

@@ -287,10 +287,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add_function(wrap_pyfunction!(friction_integrals, m)?)?;
     m.add_function(wrap_pyfunction!(object_properties, m)?)?;
-    m.add_class::<observe::CoreGho>()?;
-    m.add_function(wrap_pyfunction!(observe::make_gho, m)?)?;
-    m.add_function(wrap_pyfunction!(observe::observe_readings, m)?)?;
-    m.add_function(wrap_pyfunction!(observe::gho_table_tests, m)?)?;
+    observe::register(m)?;
     locate::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,129 +1,20 @@
-//! Bindings of the GHO observer: a streaming observer class, the batch
-//! observer, and the Table 1/2 protocol. Arrays in and out as numpy.
+//! Bindings of the GHO observer: the batch observer and a streaming class,
+//! both taking the problem as a mapping that the core parses
+//! (`pushcore::observe::problem`), the defaults of both observers, and the
+//! Table 1/2 protocol. Arrays out as numpy; the GIL released around the work.
 
-use crate::{guarded, to_py, CoreScenario};
+use crate::{guarded, to_py, to_value};
 use numpy::{PyArray1, PyReadonlyArray1};
-use pushcore::mechanics::FingerMotion;
+use pushcore::locate;
+use pushcore::observe::problem::{self as defaults, ObserveProblem};
 use pushcore::observe::tables::{run_tests, TableConfig};
-use pushcore::observe::{observe, DiskPolygon, Estimate, Gho, GhoConfig, ObserveSpec, ObserverModel};
-use pyo3::exceptions::PyValueError;
+use pushcore::observe::{Estimate, Gho, ObserveOutput, ObserverModel};
+use pushcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use std::sync::Arc;
-
-fn model_of(name: &str) -> PyResult<ObserverModel> {
-    match name {
-        "frictionless" => Ok(ObserverModel::Frictionless),
-        "rolling" => Ok(ObserverModel::Rolling),
-        other => Err(PyValueError::new_err(format!(
-            "observer.model: must be \"frictionless\" or \"rolling\", got {other:?}"
-        ))),
-    }
-}
 
 fn estimate_tuple(e: &Estimate) -> (f64, f64, f64, f64, f64) {
     (e.t, e.u, e.s, e.omega, e.v_t)
-}
-
-/// One GHO observer on a known edge, fed one reading at a time.
-#[pyclass(module = "pushsense._core", name = "CoreGho")]
-pub struct CoreGho {
-    inner: Gho,
-}
-
-/// `t0` is the time of the first reading: the scenario's finger motion is
-/// taken to start then.
-#[pyfunction]
-#[pyo3(signature = (scenario, edge, t0, u0, s, omega, v_t, model, zeta, duty, h_max, guard = true))]
-#[allow(clippy::too_many_arguments)]
-pub fn make_gho(
-    scenario: &CoreScenario,
-    edge: usize,
-    t0: f64,
-    u0: f64,
-    s: f64,
-    omega: f64,
-    v_t: f64,
-    model: &str,
-    zeta: f64,
-    duty: Option<(f64, f64)>,
-    h_max: f64,
-    guard: bool,
-) -> PyResult<CoreGho> {
-    let sc = &scenario.inner;
-    let model = model_of(model)?;
-    let inner = guarded(|| {
-        let sys = DiskPolygon::new(&sc.finger, Arc::new(sc.object.clone()), edge, sc.support_friction, sc.gravity)?;
-        let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
-        let mut g = Gho::new(sys, GhoConfig { model, zeta, duty, h_max, guard }, motion, 0.0, u0, s, omega, v_t)?;
-        g.time_offset = t0;
-        Ok::<_, pushcore::Error>(g)
-    })?
-    .map_err(to_py)?;
-    Ok(CoreGho { inner })
-}
-
-#[pymethods]
-impl CoreGho {
-    /// Advances to the reading `(t, u)`; returns `(t, u, s, omega, v_t)`.
-    fn update(&mut self, t: f64, u: f64) -> PyResult<(f64, f64, f64, f64, f64)> {
-        let g = &mut self.inner;
-        let e = guarded(|| g.update(t - g.time_offset, u))?.map_err(to_py)?;
-        Ok(estimate_tuple(&e.shifted(g.time_offset)))
-    }
-
-    /// Feeds many readings (GIL released); returns the estimates as arrays.
-    fn update_many<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: PyReadonlyArray1<'py, f64>,
-        u: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
-        if t.len() != u.len() {
-            return Err(PyValueError::new_err(format!(
-                "readings: t and u differ in length ({} and {})",
-                t.len(),
-                u.len()
-            )));
-        }
-        let g = &mut self.inner;
-        let out = py
-            .detach(|| {
-                guarded(|| {
-                    let mut out = Vec::with_capacity(t.len());
-                    for (&ti, &ui) in t.iter().zip(&u) {
-                        out.push(g.update(ti - g.time_offset, ui)?.shifted(g.time_offset));
-                    }
-                    Ok::<_, pushcore::Error>(out)
-                })
-            })?
-            .map_err(to_py)?;
-        estimates_dict(py, &out)
-    }
-
-    fn estimate(&self) -> (f64, f64, f64, f64, f64) {
-        estimate_tuple(&self.inner.estimate().shifted(self.inner.time_offset))
-    }
-
-    #[getter]
-    fn correcting(&self) -> bool {
-        self.inner.correcting
-    }
-
-    #[setter]
-    fn set_correcting(&mut self, on: bool) {
-        self.inner.correcting = on;
-    }
-
-    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        let s = self.inner.stats;
-        d.set_item("n_updates", s.n_updates)?;
-        d.set_item("n_steps", s.n_steps)?;
-        d.set_item("n_ill_conditioned", s.n_ill_conditioned)?;
-        Ok(d)
-    }
 }
 
 fn estimates_dict<'py>(py: Python<'py>, est: &[Estimate]) -> PyResult<Bound<'py, PyDict>> {
@@ -137,53 +28,32 @@ fn estimates_dict<'py>(py: Python<'py>, est: &[Estimate]) -> PyResult<Bound<'py,
     Ok(d)
 }
 
-/// The batch observer (GIL released). `edge=None` searches all edges.
-#[pyfunction]
-#[pyo3(signature = (scenario, t, u, edge, estimate, model, zeta, duty, h_max, convergence_period, track_tol, window, parallel, guard = true, restarts = 1))]
-#[allow(clippy::too_many_arguments)]
-pub fn observe_readings<'py>(
-    py: Python<'py>,
-    scenario: &CoreScenario,
-    t: PyReadonlyArray1<'py, f64>,
-    u: PyReadonlyArray1<'py, f64>,
-    edge: Option<usize>,
-    estimate: Option<(f64, f64, f64)>,
-    model: &str,
-    zeta: f64,
-    duty: Option<(f64, f64)>,
-    h_max: f64,
-    convergence_period: f64,
-    track_tol: f64,
-    window: f64,
-    parallel: bool,
-    guard: bool,
-    restarts: usize,
-) -> PyResult<Bound<'py, PyDict>> {
-    let sc = &scenario.inner;
-    let t = t.as_slice()?.to_vec();
-    let t0 = t.first().copied().unwrap_or(0.0);
-    let spec = ObserveSpec {
-        finger: sc.finger.clone(),
-        object: Arc::new(sc.object.clone()),
-        support_friction: sc.support_friction,
-        gravity: sc.gravity,
-        motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
-        t,
-        u: u.as_slice()?.to_vec(),
-        edge,
-        estimate,
-        cfg: GhoConfig { model: model_of(model)?, zeta, duty, h_max, guard },
-        convergence_period,
-        track_tol,
-        window,
-        parallel,
-        restarts: restarts.max(1),
-    };
-    let out = py.detach(|| guarded(|| observe(&spec)))?.map_err(to_py)?;
-    let shifted: Vec<Estimate> = out.estimates.iter().map(|e| e.shifted(t0)).collect();
-    let d = estimates_dict(py, &shifted)?;
+/// The options in force for `p`, as the problem's `observer` would give them.
+fn options_dict<'py>(py: Python<'py>, p: &ObserveProblem) -> PyResult<Bound<'py, PyDict>> {
+    let s = &p.spec;
+    let d = PyDict::new(py);
+    d.set_item("model", s.cfg.model.as_str())?;
+    d.set_item("zeta", s.cfg.zeta)?;
+    d.set_item("duty_cycle", s.cfg.duty)?;
+    d.set_item("h_max", s.cfg.h_max)?;
+    d.set_item("convergence_period", s.convergence_period)?;
+    d.set_item("track_tol", s.track_tol)?;
+    d.set_item("window", s.window)?;
+    d.set_item("parallel", s.parallel)?;
+    d.set_item("restarts", s.restarts)?;
+    d.set_item("guard", s.cfg.guard)?;
+    Ok(d)
+}
+
+/// The one conversion of a batch result: estimates as arrays, the final
+/// edge, `converged`, `status` (0 converged, 1 not) and `message`, every
+/// hypothesis, the readings used and the options in force.
+fn observed_dict<'py>(py: Python<'py>, p: &ObserveProblem, out: &ObserveOutput) -> PyResult<Bound<'py, PyDict>> {
+    let d = estimates_dict(py, &out.estimates)?;
     d.set_item("edge", out.edge)?;
     d.set_item("converged", out.converged)?;
+    d.set_item("status", if out.converged { 0 } else { 1 })?;
+    d.set_item("message", out.message(&p.spec))?;
     d.set_item("n_ill_conditioned", out.n_ill_conditioned)?;
     let hyps = PyList::empty(py);
     for h in &out.hypotheses {
@@ -191,20 +61,125 @@ pub fn observe_readings<'py>(
         hd.set_item("edge", h.edge)?;
         hd.set_item("fate", h.fate.as_str())?;
         hd.set_item("tracked_for", h.tracked_for)?;
-        hd.set_item("lost_at", h.lost_at.map(|x| x + t0))?;
+        hd.set_item("lost_at", h.lost_at)?;
         hd.set_item("rms", if h.rms.is_finite() { Some(h.rms) } else { None })?;
-        let e = h.estimate.shifted(t0);
+        let e = h.estimate;
         hd.set_item("estimate", (e.t, e.s, e.omega, e.v_t))?;
         hyps.append(hd)?;
     }
     d.set_item("hypotheses", hyps)?;
+    d.set_item("model", p.spec.cfg.model.as_str())?;
+    d.set_item("readings_t", PyArray1::from_slice(py, p.spec.readings.t()))?;
+    d.set_item("readings_u", PyArray1::from_slice(py, p.spec.readings.u()))?;
+    d.set_item("options", options_dict(py, p)?)?;
     Ok(d)
+}
+
+/// The batch observer over an observe problem (a mapping), the contact edge
+/// searched for when the problem does not give it (GIL released).
+#[pyfunction]
+fn observe<'py>(py: Python<'py>, problem: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let v = to_value(problem, "")?;
+    let (p, out) = py
+        .detach(|| {
+            guarded(|| {
+                let p = ObserveProblem::from_value(&v)?;
+                let out = p.observe()?;
+                Ok::<_, Error>((p, out))
+            })
+        })?
+        .map_err(to_py)?;
+    observed_dict(py, &p, &out)
+}
+
+/// One GHO observer on a known edge, fed one reading at a time, in the
+/// readings' own time (the core keeps the time origin).
+#[pyclass(module = "pushsense._core", name = "GhoStream")]
+pub struct GhoStream {
+    inner: Gho,
+}
+
+#[pymethods]
+impl GhoStream {
+    /// `problem` as for `observe` (readings optional); `edge` overrides
+    /// `contact.edge`; `t0, u0` the first reading (else the first of
+    /// `readings`).
+    #[new]
+    #[pyo3(signature = (problem, edge = None, t0 = None, u0 = None))]
+    fn new(
+        problem: &Bound<'_, PyAny>,
+        edge: Option<&Bound<'_, PyAny>>,
+        t0: Option<f64>,
+        u0: Option<f64>,
+    ) -> PyResult<GhoStream> {
+        let v = to_value(problem, "")?;
+        let edge = edge.map(|e| to_value(e, "contact.edge")).transpose()?;
+        let inner = guarded(|| ObserveProblem::for_stream(&v, edge.as_ref(), t0, u0)?.stream())?.map_err(to_py)?;
+        Ok(GhoStream { inner })
+    }
+
+    /// Advances to the reading `(t, u)`; returns `(t, u, s, omega, v_t)`.
+    fn update(&mut self, t: f64, u: f64) -> PyResult<(f64, f64, f64, f64, f64)> {
+        let g = &mut self.inner;
+        let e = guarded(|| g.feed(t, u))?.map_err(to_py)?;
+        Ok(estimate_tuple(&e))
+    }
+
+    /// Feeds many readings (GIL released); returns the estimates as arrays.
+    fn update_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        u: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
+        let g = &mut self.inner;
+        let out = py.detach(|| guarded(|| g.feed_many(&t, &u)))?.map_err(to_py)?;
+        estimates_dict(py, &out)
+    }
+
+    /// The estimate now: `(t, u, s, omega, v_t)`.
+    fn estimate(&self) -> (f64, f64, f64, f64, f64) {
+        estimate_tuple(&self.inner.current())
+    }
+
+    #[getter]
+    fn correcting(&self) -> bool {
+        self.inner.correcting
+    }
+
+    #[setter]
+    fn set_correcting(&mut self, on: bool) {
+        self.inner.correcting = on;
+    }
+
+    /// The contact edge observed.
+    #[getter]
+    fn edge(&self) -> usize {
+        self.inner.sys.edge
+    }
+
+    /// The model observed ("frictionless" or "rolling").
+    #[getter]
+    fn model(&self) -> &'static str {
+        self.inner.cfg.model.as_str()
+    }
+
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let s = self.inner.stats;
+        d.set_item("n_updates", s.n_updates)?;
+        d.set_item("n_steps", s.n_steps)?;
+        d.set_item("n_ill_conditioned", s.n_ill_conditioned)?;
+        Ok(d)
+    }
 }
 
 /// Tests of the Table 1/2 protocol for the given seeds (GIL released).
 #[pyfunction]
 #[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = 1, rate = 100.0, noise = 0.0, bias = 0.0))]
-pub fn gho_table_tests<'py>(
+#[allow(clippy::too_many_arguments)]
+fn gho_table_tests<'py>(
     py: Python<'py>,
     model: &str,
     a_f: f64,
@@ -219,18 +194,10 @@ pub fn gho_table_tests<'py>(
     noise: f64,
     bias: f64,
 ) -> PyResult<Bound<'py, PyList>> {
-    let cfg = TableConfig {
-        model: model_of(model)?,
-        a_f,
-        unknown_edge,
-        zeta,
-        duty,
-        guard,
-        restarts: restarts.max(1),
-        rate,
-        noise,
-        bias,
-    };
+    let model = ObserverModel::from_name(model).ok_or_else(|| {
+        to_py(Error::invalid("model", format!("must be \"frictionless\" or \"rolling\", got {model:?}")))
+    })?;
+    let cfg = TableConfig { model, a_f, unknown_edge, zeta, duty, guard, restarts: restarts.max(1), rate, noise, bias };
     let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
     let out = PyList::empty(py);
     for r in &res {
@@ -245,4 +212,50 @@ pub fn gho_table_tests<'py>(
         out.append(d)?;
     }
     Ok(out)
+}
+
+/// `OBSERVE_DEFAULTS`: every default of an observe problem (the options'
+/// and the rules' constants), from the core's one definition of each.
+fn observe_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("model", py.None())?;
+    d.set_item("zeta", defaults::ZETA)?;
+    d.set_item("noisy_zeta", defaults::NOISY_ZETA)?;
+    d.set_item("duty_cycle", py.None())?;
+    d.set_item("paper_duty", defaults::PAPER_DUTY)?;
+    d.set_item("h_max", defaults::H_MAX)?;
+    d.set_item("convergence_period", defaults::CONVERGENCE_PERIOD)?;
+    d.set_item("track_tol", defaults::TRACK_TOL)?;
+    d.set_item("noise_track_factor", defaults::NOISE_TRACK_FACTOR)?;
+    d.set_item("window", defaults::WINDOW)?;
+    d.set_item("parallel", defaults::PARALLEL)?;
+    d.set_item("restarts", defaults::RESTARTS)?;
+    d.set_item("guard", defaults::GUARD)?;
+    d.set_item("stream_horizon", defaults::STREAM_HORIZON)?;
+    Ok(d)
+}
+
+/// `LOCATE_DEFAULTS`: the initial-pose observer's defaults.
+fn locate_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    use pushcore::locate::problem as lp;
+    let o = locate::Options::default();
+    let d = PyDict::new(py);
+    d.set_item("tolerance", lp::DEFAULT_TOLERANCE)?;
+    d.set_item("pose_tolerance", lp::DEFAULT_POSE_TOLERANCE)?;
+    d.set_item("max_iterations", lp::DEFAULT_MAX_ITERATIONS)?;
+    d.set_item("guesses_per_edge", lp::DEFAULT_GUESSES_PER_EDGE)?;
+    d.set_item("guesses_on_ellipse", lp::DEFAULT_GUESSES_ON_ELLIPSE)?;
+    d.set_item("noise", o.noise)?;
+    d.set_item("parallel", o.parallel)?;
+    Ok(d)
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<GhoStream>()?;
+    m.add_function(wrap_pyfunction!(observe, m)?)?;
+    m.add_function(wrap_pyfunction!(gho_table_tests, m)?)?;
+    m.add("OBSERVE_DEFAULTS", observe_defaults(m.py())?)?;
+    m.add("OBSERVE_OPTIONS", defaults::OPTION_KEYS.to_vec())?;
+    m.add("LOCATE_DEFAULTS", locate_defaults(m.py())?)?;
+    Ok(())
 }

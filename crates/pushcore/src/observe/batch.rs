@@ -13,8 +13,9 @@
 use super::gho::{Estimate, Gho, GhoConfig};
 use super::model::DiskPolygon;
 use crate::geometry::finger::wrap_angle;
-use crate::geometry::{Finger, Object, ObjectShape};
+use crate::geometry::{Finger, Object};
 use crate::mechanics::FingerMotion;
+use crate::readings::Readings;
 use crate::{Error, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -28,8 +29,8 @@ pub struct ObserveSpec {
     pub gravity: f64,
     /// The finger's motion from the first reading on (times relative to it).
     pub motion: FingerMotion,
-    pub t: Vec<f64>,
-    pub u: Vec<f64>,
+    /// At least two for [`observe`]; a stream needs only the first.
+    pub readings: Readings,
     pub edge: Option<usize>,
     /// `(s, omega, v_t)`; `s` outside an edge hypothesis's range is replaced
     /// by that edge's midpoint.
@@ -93,28 +94,41 @@ pub struct ObserveOutput {
     pub n_ill_conditioned: usize,
 }
 
+impl ObserveOutput {
+    /// The same output in the readings' time, `t0` the first reading's
+    /// (the observer runs from its own `t = 0` there).
+    pub fn shifted(mut self, t0: f64) -> ObserveOutput {
+        for e in &mut self.estimates {
+            *e = e.shifted(t0);
+        }
+        for h in &mut self.hypotheses {
+            h.lost_at = h.lost_at.map(|x| x + t0);
+            h.estimate = h.estimate.shifted(t0);
+        }
+        self
+    }
+
+    /// One line on the outcome: "converged on edge 2", or why not.
+    pub fn message(&self, spec: &ObserveSpec) -> String {
+        if self.converged {
+            format!("converged on edge {}", self.edge)
+        } else if !self.hypotheses.is_empty() && self.hypotheses.iter().all(|h| h.fate == Fate::OutOfRange) {
+            format!("did not converge: every edge hypothesis left its edge; edge {} is the least bad", self.edge)
+        } else {
+            format!(
+                "did not converge: on edge {}, the model run open loop over the last {} s does not stay within \
+                 {} rad of the readings",
+                self.edge, spec.window, spec.track_tol
+            )
+        }
+    }
+}
+
 impl ObserveSpec {
-    fn validate(&self) -> Result<()> {
-        if self.t.len() != self.u.len() {
-            return Err(Error::invalid(
-                "readings",
-                format!("t and u differ in length ({} and {})", self.t.len(), self.u.len()),
-            ));
-        }
-        if self.t.len() < 2 {
-            return Err(Error::invalid("readings", "needs at least two readings"));
-        }
-        for (i, (&t, &u)) in self.t.iter().zip(&self.u).enumerate() {
-            if !(t.is_finite() && u.is_finite()) {
-                return Err(Error::invalid(&format!("readings[{i}]"), format!("must be finite, got t = {t}, u = {u}")));
-            }
-            if i > 0 && !(t > self.t[i - 1]) {
-                return Err(Error::invalid(&format!("readings.t[{i}]"), "must increase strictly"));
-            }
-        }
-        if !matches!(self.finger, Finger::Disk { .. }) || !matches!(self.object.shape, ObjectShape::Polygon(_)) {
-            return Err(Error::invalid("finger.type", "the GHO observer is built for a disk finger pushing a polygon"));
-        }
+    /// The options' rules (the one place they are checked, with
+    /// [`GhoConfig::validate`]).
+    pub fn validate_options(&self) -> Result<()> {
+        self.cfg.validate()?;
         for (name, v) in [
             ("observer.convergence_period", self.convergence_period),
             ("observer.track_tol", self.track_tol),
@@ -124,34 +138,59 @@ impl ObserveSpec {
                 return Err(Error::invalid(name, format!("must be finite and > 0, got {v}")));
             }
         }
+        if self.restarts < 1 {
+            return Err(Error::invalid("observer.restarts", format!("must be an integer >= 1, got {}", self.restarts)));
+        }
         Ok(())
+    }
+
+    /// Everything [`observe`] needs: the options, two readings or more, a
+    /// disk finger and a polygon object, and the edge (if given) one of its
+    /// edges ([`DiskPolygon::new`] checks those).
+    pub fn validate(&self) -> Result<()> {
+        self.validate_options()?;
+        self.readings.at_least(2)?;
+        self.system(self.edge.unwrap_or(0)).map(|_| ())
+    }
+
+    /// The system on `edge`.
+    pub fn system(&self, edge: usize) -> Result<DiskPolygon> {
+        DiskPolygon::new(&self.finger, self.object.clone(), edge, self.support_friction, self.gravity)
     }
 
     fn n_edges(&self) -> usize {
         self.object.n_features()
     }
 
-    /// An observer on `edge` started at the first reading.
-    fn start(&self, edge: usize) -> Result<Gho> {
-        let sys = DiskPolygon::new(&self.finger, self.object.clone(), edge, self.support_friction, self.gravity)?;
+    /// An observer on `edge` started at the first reading (its own `t = 0`).
+    pub fn start(&self, edge: usize) -> Result<Gho> {
+        let sys = self.system(edge)?;
         let (lo, hi) = sys.s_range;
-        let (_, vf, _) = self.motion.at(0.0);
-        let u0 = self.u[0];
+        let u0 = self.readings.u()[0];
+        let vft = self.finger_v_t(u0);
         // Defaults: mid-edge, not turning, moving with the finger along T.
-        let vft = -u0.sin() * vf.x + u0.cos() * vf.y;
         let (s, w, vt) = self.estimate.unwrap_or((0.5 * (lo + hi), 0.0, vft));
         let s = if s > lo && s < hi { s } else { 0.5 * (lo + hi) };
         Gho::new(sys, self.cfg, self.motion.clone(), 0.0, u0, s, w, vt)
     }
 }
 
+impl ObserveSpec {
+    /// The finger's velocity along the contact tangent `T` at the first
+    /// reading, for the reading `u0` (the default `v_t`).
+    pub fn finger_v_t(&self, u0: f64) -> f64 {
+        let (_, vf, _) = self.motion.at(0.0);
+        -u0.sin() * vf.x + u0.cos() * vf.y
+    }
+}
+
 /// Runs `obs` over the readings from index 1 (times relative to the first).
 fn run(obs: &mut Gho, spec: &ObserveSpec) -> Result<Vec<Estimate>> {
-    let t0 = spec.t[0];
-    let mut out = Vec::with_capacity(spec.t.len());
+    let t0 = spec.readings.t()[0];
+    let mut out = Vec::with_capacity(spec.readings.len());
     out.push(obs.estimate());
-    for i in 1..spec.t.len() {
-        out.push(obs.update(spec.t[i] - t0, spec.u[i])?);
+    for i in 1..spec.readings.len() {
+        out.push(obs.update(spec.readings.t()[i] - t0, spec.readings.u()[i])?);
     }
     Ok(out)
 }
@@ -160,8 +199,8 @@ fn run(obs: &mut Gho, spec: &ObserveSpec) -> Result<Vec<Estimate>> {
 /// does the model explain the readings there without correction?
 fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> {
     let n = est.len();
-    let t_end = spec.t[n - 1] - spec.t[0];
-    let i0 = spec.t[..n].partition_point(|&t| t - spec.t[0] < t_end - spec.window);
+    let t_end = spec.readings.t()[n - 1] - spec.readings.t()[0];
+    let i0 = spec.readings.t()[..n].partition_point(|&t| t - spec.readings.t()[0] < t_end - spec.window);
     if i0 + 2 > n {
         return Ok(false);
     }
@@ -178,8 +217,8 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
         e0.v_t,
     )?;
     for i in i0 + 1..n {
-        let e = obs.update(spec.t[i] - spec.t[0], spec.u[i])?;
-        if wrap_angle(e.u - spec.u[i]).abs() > spec.track_tol {
+        let e = obs.update(spec.readings.t()[i] - spec.readings.t()[0], spec.readings.u()[i])?;
+        if wrap_angle(e.u - spec.readings.u()[i]).abs() > spec.track_tol {
             return Ok(false);
         }
     }
@@ -190,12 +229,7 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
 pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
     spec.validate()?;
     let edge = match spec.edge {
-        Some(e) => {
-            if e >= spec.n_edges() {
-                return Err(Error::invalid("contact.edge", format!("must be < {}, got {e}", spec.n_edges())));
-            }
-            e
-        }
+        Some(e) => e,
         None => {
             let hyps: Vec<Result<Hypothesis>> = if spec.parallel {
                 (0..spec.n_edges()).into_par_iter().map(|e| hypothesis(spec, e)).collect()
@@ -256,28 +290,36 @@ fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
         (0..n).map(|k| if k == 0 { e0.s } else { lo + (hi - lo) * (k as f64 - 0.5) / (n - 1) as f64 }).collect();
     let member = |k: usize| -> Result<(Vec<Estimate>, Vec<f64>, usize)> {
         let base = spec.start(edge)?;
-        let mut obs =
-            Gho::new(base.sys.clone(), spec.cfg, spec.motion.clone(), 0.0, spec.u[0], starts[k], e0.omega, e0.v_t)?;
+        let mut obs = Gho::new(
+            base.sys.clone(),
+            spec.cfg,
+            spec.motion.clone(),
+            0.0,
+            spec.readings.u()[0],
+            starts[k],
+            e0.omega,
+            e0.v_t,
+        )?;
         let mut est = vec![obs.estimate()];
         let mut score = vec![0.0];
-        let t0 = spec.t[0];
+        let t0 = spec.readings.t()[0];
         let mut acc = 0.0;
-        for i in 1..spec.t.len() {
-            let (t, dt) = (spec.t[i] - t0, spec.t[i] - spec.t[i - 1]);
-            let e = match obs.update(t, spec.u[i]) {
+        for i in 1..spec.readings.len() {
+            let (t, dt) = (spec.readings.t()[i] - t0, spec.readings.t()[i] - spec.readings.t()[i - 1]);
+            let e = match obs.update(t, spec.readings.u()[i]) {
                 Ok(e) => e,
                 // A member that blows up is out of the running.
                 Err(Error::Numerical(_)) => {
                     let last = *est.last().unwrap_or(&e0);
-                    est.resize(spec.t.len(), last);
-                    score.resize(spec.t.len(), f64::INFINITY);
+                    est.resize(spec.readings.len(), last);
+                    score.resize(spec.readings.len(), f64::INFINITY);
                     return Ok((est, score, obs.stats.n_ill_conditioned));
                 }
                 Err(e) => return Err(e),
             };
             acc *= (-dt / BANK_MEMORY).exp();
             if !obs.correcting_at(t) {
-                let d = wrap_angle(e.u - spec.u[i]);
+                let d = wrap_angle(e.u - spec.readings.u()[i]);
                 acc += d * d;
             }
             est.push(e);
@@ -288,8 +330,8 @@ fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
     let members: Vec<Result<(Vec<Estimate>, Vec<f64>, usize)>> =
         if spec.parallel { (0..n).into_par_iter().map(member).collect() } else { (0..n).map(member).collect() };
     let members = members.into_iter().collect::<Result<Vec<_>>>()?;
-    let mut out = Vec::with_capacity(spec.t.len());
-    for i in 0..spec.t.len() {
+    let mut out = Vec::with_capacity(spec.readings.len());
+    for i in 0..spec.readings.len() {
         let best = (0..n).min_by(|&a, &b| members[a].1[i].total_cmp(&members[b].1[i]).then(a.cmp(&b))).unwrap_or(0);
         out.push(members[best].0[i]);
     }
@@ -299,17 +341,17 @@ fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
 fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
     let mut obs = spec.start(edge)?;
     let (lo, hi) = obs.sys.s_range;
-    let t0 = spec.t[0];
+    let t0 = spec.readings.t()[0];
     // Short readings: keep at least half of them for the open-loop test,
     // which is what tells the edges apart (closed loop, every edge tracks).
-    let span = spec.t[spec.t.len() - 1] - t0;
+    let span = spec.readings.t()[spec.readings.len() - 1] - t0;
     let period = spec.convergence_period.min(0.5 * span);
     let mut switch: Option<(f64, Estimate)> = None;
     let (mut sum2, mut n) = (0.0, 0usize);
     let mut last = obs.estimate();
-    for i in 1..spec.t.len() {
-        let t = spec.t[i] - t0;
-        let e = match obs.update(t, spec.u[i]) {
+    for i in 1..spec.readings.len() {
+        let t = spec.readings.t()[i] - t0;
+        let e = match obs.update(t, spec.readings.u()[i]) {
             Ok(e) => e,
             // A hypothesis whose estimate blows up is out of range, not an error.
             Err(Error::Numerical(_)) => {
@@ -343,7 +385,7 @@ fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
                 }
             }
             Some((ts, es)) => {
-                let d = wrap_angle(e.u - spec.u[i]);
+                let d = wrap_angle(e.u - spec.readings.u()[i]);
                 if d.abs() > spec.track_tol || !(e.s >= lo && e.s <= hi) {
                     let rms = if n > 0 { (sum2 / n as f64).sqrt() } else { d.abs() };
                     return Ok(Hypothesis {
@@ -362,14 +404,14 @@ fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
     }
     match switch {
         Some((ts, es)) => {
-            let t_end = spec.t[spec.t.len() - 1] - t0;
+            let t_end = spec.readings.t()[spec.readings.len() - 1] - t0;
             let rms = if n > 0 { (sum2 / n as f64).sqrt() } else { 0.0 };
             Ok(Hypothesis { edge, fate: Fate::Tracked, tracked_for: t_end - ts, lost_at: None, rms, estimate: es })
         }
         // The readings end before the convergence period: rank by the
         // innovation at the end.
         None => {
-            let d = wrap_angle(last.u - spec.u[spec.u.len() - 1]).abs();
+            let d = wrap_angle(last.u - spec.readings.u()[spec.readings.len() - 1]).abs();
             let fate = if last.s >= lo && last.s <= hi { Fate::Tracked } else { Fate::OutOfRange };
             Ok(Hypothesis { edge, fate, tracked_for: 0.0, lost_at: None, rms: d, estimate: last })
         }

@@ -22,6 +22,7 @@
 
 use super::jet::Jet;
 use super::model::{DiskPolygon, ObserverModel};
+use super::problem::{GUARD, H_MAX, ZETA};
 use crate::geometry::finger::wrap_angle;
 use crate::mechanics::finger_motion::Piece;
 use crate::mechanics::FingerMotion;
@@ -51,7 +52,31 @@ pub struct GhoConfig {
 
 impl Default for GhoConfig {
     fn default() -> Self {
-        GhoConfig { model: ObserverModel::Frictionless, zeta: 10.0, duty: None, h_max: 2e-3, guard: true }
+        GhoConfig { model: ObserverModel::Frictionless, zeta: ZETA, duty: None, h_max: H_MAX, guard: GUARD }
+    }
+}
+
+impl GhoConfig {
+    /// The settings' own rules (the one place they are checked).
+    pub fn validate(&self) -> Result<()> {
+        if !(self.zeta.is_finite() && self.zeta >= 0.0) {
+            return Err(Error::invalid(
+                "observer.zeta",
+                format!("must be finite and >= 0 (0: no correction), got {}", self.zeta),
+            ));
+        }
+        if !(self.h_max.is_finite() && self.h_max > 0.0) {
+            return Err(Error::invalid("observer.h_max", format!("must be finite and > 0, got {}", self.h_max)));
+        }
+        if let Some((p, off)) = self.duty {
+            if !(p.is_finite() && p > 0.0 && off.is_finite() && (0.0..p).contains(&off)) {
+                return Err(Error::invalid(
+                    "observer.duty_cycle",
+                    format!("needs 0 <= off < period, got period {p}, off {off}"),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -99,8 +124,8 @@ pub struct Gho {
     /// Correction on (the unknown-edge search switches it off).
     pub correcting: bool,
     pub stats: GhoStats,
-    /// Readings' time of the observer's `t = 0` (bindings keep user times).
-    pub time_offset: f64,
+    /// The readings' time of the observer's own `t = 0` (see [`Gho::feed`]).
+    origin: f64,
 }
 
 impl Gho {
@@ -116,23 +141,7 @@ impl Gho {
         omega: f64,
         v_t: f64,
     ) -> Result<Self> {
-        if !(cfg.zeta.is_finite() && cfg.zeta >= 0.0) {
-            return Err(Error::invalid(
-                "observer.zeta",
-                format!("must be finite and >= 0 (0: no correction), got {}", cfg.zeta),
-            ));
-        }
-        if !(cfg.h_max.is_finite() && cfg.h_max > 0.0) {
-            return Err(Error::invalid("observer.h_max", format!("must be finite and > 0, got {}", cfg.h_max)));
-        }
-        if let Some((p, off)) = cfg.duty {
-            if !(p.is_finite() && p > 0.0 && off.is_finite() && (0.0..p).contains(&off)) {
-                return Err(Error::invalid(
-                    "observer.duty_cycle",
-                    format!("needs 0 <= off < period, got period {p}, off {off}"),
-                ));
-            }
-        }
+        cfg.validate()?;
         for (name, v) in [
             ("initial_estimate.s", s),
             ("initial_estimate.omega", omega),
@@ -153,8 +162,40 @@ impl Gho {
             u_last: u0,
             correcting: true,
             stats: GhoStats::default(),
-            time_offset: 0.0,
+            origin: 0.0,
         })
+    }
+
+    /// The same observer with its own `t = 0` at the readings' time `t0`:
+    /// [`Gho::feed`] and [`Gho::current`] then speak the readings' time.
+    pub fn with_origin(mut self, t0: f64) -> Self {
+        self.origin = t0;
+        self
+    }
+
+    /// The readings' time of the observer's `t = 0`.
+    pub fn origin(&self) -> f64 {
+        self.origin
+    }
+
+    /// Advances to the reading `(t, u)`, `t` in the readings' time; the
+    /// estimate there, in the readings' time.
+    pub fn feed(&mut self, t: f64, u: f64) -> Result<Estimate> {
+        let t0 = self.origin;
+        Ok(self.update(t - t0, u)?.shifted(t0))
+    }
+
+    /// [`Gho::feed`] over many readings, in order.
+    pub fn feed_many(&mut self, t: &[f64], u: &[f64]) -> Result<Vec<Estimate>> {
+        if t.len() != u.len() {
+            return Err(Error::invalid("readings.u", format!("has {} entries, readings.t has {}", u.len(), t.len())));
+        }
+        t.iter().zip(u).map(|(&ti, &ui)| self.feed(ti, ui)).collect()
+    }
+
+    /// The estimate now, in the readings' time.
+    pub fn current(&self) -> Estimate {
+        self.estimate().shifted(self.origin)
     }
 
     pub fn time(&self) -> f64 {

@@ -1,15 +1,18 @@
 //! The observers of Section 4: the Gauthier-Hammouri-Othman observer for the
-//! disk-polygon system (known and unknown contact edge).
+//! disk-polygon system (known and unknown contact edge), and its problem
+//! parser ([`problem`]), which holds every default.
 
 pub mod batch;
 pub mod gho;
 pub mod jet;
 pub mod model;
+pub mod problem;
 pub mod tables;
 
 pub use batch::{observe, Fate, Hypothesis, ObserveOutput, ObserveSpec};
 pub use gho::{Estimate, Gho, GhoConfig, GhoStats};
 pub use model::{DiskPolygon, ObserverModel};
+pub use problem::ObserveProblem;
 
 #[cfg(test)]
 mod tests;

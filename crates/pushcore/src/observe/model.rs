@@ -30,6 +30,15 @@ pub enum ObserverModel {
 }
 
 impl ObserverModel {
+    /// The model called `name` ("frictionless" or "rolling").
+    pub fn from_name(name: &str) -> Option<ObserverModel> {
+        match name {
+            "frictionless" => Some(ObserverModel::Frictionless),
+            "rolling" => Some(ObserverModel::Rolling),
+            _ => None,
+        }
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             ObserverModel::Frictionless => "frictionless",

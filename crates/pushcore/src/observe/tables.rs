@@ -35,6 +35,7 @@ use super::model::{DiskPolygon, ObserverModel};
 use crate::experiments::{convex_hull, rng::Rng};
 use crate::geometry::{Curve, Finger, Object};
 use crate::mechanics::FingerMotion;
+use crate::readings::Readings;
 use crate::scenario::{MotionPiece, Scenario};
 use crate::simulate::{simulate_at, Mode};
 use crate::{Result, Vec2};
@@ -217,8 +218,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
         support_friction: sc.support_friction,
         gravity: sc.gravity,
         motion,
-        t: tr.t.clone(),
-        u: u_meas,
+        readings: Readings::new(tr.t.clone(), u_meas, 2)?,
         edge: (!cfg.unknown_edge).then_some(edge),
         estimate: Some(d.est),
         cfg: gcfg,
