@@ -32,6 +32,7 @@
 use super::batch::{self, Fate, ObserveSpec};
 use super::gho::GhoConfig;
 use super::model::{DiskPolygon, ObserverModel};
+use super::problem::{CONVERGENCE_PERIOD, NOISE_TRACK_FACTOR, TRACK_TOL};
 use crate::experiments::{convex_hull, rng::Rng};
 use crate::geometry::{Curve, Finger, Object};
 use crate::mechanics::FingerMotion;
@@ -196,7 +197,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     let mut nrng = Rng::new(seed ^ 0xA0761D6478BD642F);
     let u_meas: Vec<f64> = tr.u.iter().map(|&u| u + cfg.bias + cfg.noise * gauss(&mut nrng)).collect();
     let noisy = cfg.noise > 0.0 || cfg.bias != 0.0;
-    let track_tol = 2e-3f64.max(4.0 * cfg.noise + cfg.bias.abs());
+    let track_tol = TRACK_TOL.max(NOISE_TRACK_FACTOR * cfg.noise + cfg.bias.abs());
     let object = Arc::new(sc.object.clone());
     let edge = sc.contact.edge;
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
@@ -222,7 +223,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
         edge: (!cfg.unknown_edge).then_some(edge),
         estimate: Some(d.est),
         cfg: gcfg,
-        convergence_period: 0.9,
+        convergence_period: CONVERGENCE_PERIOD,
         track_tol,
         window: WINDOW,
         parallel: false,
