@@ -269,7 +269,7 @@ impl ObserveProblem {
 
     /// The first reading's time: the observer's `t = 0`.
     pub fn t0(&self) -> f64 {
-        self.spec.readings.t()[0]
+        self.spec.readings.t().first().copied().unwrap_or(0.0)
     }
 
     /// The observer over all readings, in the readings' time.
@@ -287,6 +287,7 @@ impl ObserveProblem {
             ));
         };
         self.spec.validate_options()?;
+        self.spec.readings.at_least(1)?;
         Ok(self.spec.start(edge)?.with_origin(self.t0()))
     }
 }
