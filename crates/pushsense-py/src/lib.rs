@@ -15,10 +15,6 @@ mod observe;
 mod scenario;
 mod simulate;
 
-// What `observe` uses from the crate root.
-pub(crate) use errors::{guarded, to_py};
-pub(crate) use scenario::CoreScenario;
-
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
@@ -27,14 +23,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     friction::register(m)?;
     locate::register(m)?;
     experiments::register(m)?;
-
-    // observe: the GHO observer.
-    m.add_class::<observe::CoreGho>()?;
-    m.add_function(wrap_pyfunction!(observe::make_gho, m)?)?;
-    m.add_function(wrap_pyfunction!(observe::observe_readings, m)?)?;
-    m.add_function(wrap_pyfunction!(observe::gho_table_tests, m)?)?;
-    // end observe
-
+    observe::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
