@@ -5,7 +5,7 @@
 //! may be NaN or infinite in the tree so that the error can say so and where.
 
 use crate::geometry::{Finger, Object, ObjectShape};
-use crate::integrate::Method;
+use crate::integrate::Integrator;
 use crate::{Error, Result, Vec2};
 use std::collections::BTreeMap;
 
@@ -86,7 +86,7 @@ pub struct Scenario {
     pub finger_motion: Vec<MotionPiece>,
     pub duration: f64,
     pub sample_rate: f64,
-    pub method: Method,
+    pub method: Integrator,
     pub dynamics: DynamicsPath,
 }
 
@@ -102,8 +102,8 @@ pub const DEFAULT_ATOL: f64 = 1e-9;
 /// Largest number of samples a trajectory may ask for (memory guard).
 pub const MAX_SAMPLES: f64 = 1e7;
 
-pub fn default_method() -> Method {
-    Method::Dopri5 { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, h0: None, h_max: None }
+pub fn default_method() -> Integrator {
+    Integrator::Dopri5 { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, h0: None, h_max: None }
 }
 
 const TOP_KEYS: &[&str] = &[
@@ -230,7 +230,7 @@ impl Scenario {
             None => default_method(),
             Some(n) => parse_method(&n)?,
         };
-        if let Method::Rk4 { dt } = method {
+        if let Integrator::Rk4 { dt } = method {
             if duration / dt > crate::integrate::MAX_STEPS as f64 {
                 return Err(Error::invalid(
                     "integrator.dt",
@@ -304,7 +304,7 @@ fn parse_object(n: &Node) -> Result<Object> {
     }
 }
 
-fn parse_method(n: &Node) -> Result<Method> {
+fn parse_method(n: &Node) -> Result<Integrator> {
     let m = n.map_keys(&["method", "dt", "rtol", "atol", "h_max"])?;
     let method = m.opt("method").map(|x| x.str().map(str::to_owned)).transpose()?.unwrap_or_else(|| "dopri5".into());
     let pos = |k: &str, default: Option<f64>| -> Result<Option<f64>> {
@@ -314,10 +314,10 @@ fn parse_method(n: &Node) -> Result<Method> {
         }
     };
     match method.as_str() {
-        "rk4" => Ok(Method::Rk4 {
+        "rk4" => Ok(Integrator::Rk4 {
             dt: pos("dt", None)?.ok_or_else(|| Error::invalid("integrator.dt", "is required for rk4"))?,
         }),
-        "dopri5" => Ok(Method::Dopri5 {
+        "dopri5" => Ok(Integrator::Dopri5 {
             rtol: pos("rtol", Some(DEFAULT_RTOL))?.unwrap_or(DEFAULT_RTOL),
             atol: pos("atol", Some(DEFAULT_ATOL))?.unwrap_or(DEFAULT_ATOL),
             h0: None,

@@ -80,7 +80,7 @@ pub struct Event {
 
 /// Integration statistics.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Stats {
+pub struct SimStats {
     pub n_rhs: usize,
     pub n_steps: usize,
     pub n_rejected: usize,
@@ -117,7 +117,7 @@ pub struct Trajectory {
     /// Conditions worth a user's attention that did not stop the run (the
     /// Theorem 8 case of an unobservable sliding contact).
     pub warnings: Vec<String>,
-    pub stats: Stats,
+    pub stats: SimStats,
 }
 
 impl Trajectory {

@@ -3,7 +3,7 @@
 //! around the work, errors through the crate's one mapping.
 
 use super::{guarded, to_py, to_value};
-use pushcore::experiments::table3::{self, Row, Sensing, TestResult};
+use pushcore::experiments::table3::{self, Row, Sensing, Table3TestResult};
 use pushcore::locate::{table::Table, Candidate, Located, Pose, Problem};
 use pushcore::scenario::Value;
 use pyo3::prelude::*;
@@ -121,7 +121,7 @@ fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py
     json.call_method1("loads", (v.to_string(),))
 }
 
-fn result_dict<'py>(py: Python<'py>, r: &TestResult) -> PyResult<Bound<'py, PyDict>> {
+fn result_dict<'py>(py: Python<'py>, r: &Table3TestResult) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("index", r.index)?;
     d.set_item("verdict", r.verdict.as_str())?;

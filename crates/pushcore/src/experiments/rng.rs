@@ -6,20 +6,20 @@
 
 /// SplitMix64.
 #[derive(Clone, Debug)]
-pub struct Rng(u64);
+pub struct StreamRng(u64);
 
-impl Rng {
+impl StreamRng {
     pub fn new(seed: u64) -> Self {
-        Rng(seed)
+        StreamRng(seed)
     }
 
     /// An independent stream for `(seed, a, b)`.
     pub fn stream(seed: u64, a: u64, b: u64) -> Self {
-        let mut r = Rng(seed);
+        let mut r = StreamRng(seed);
         let x = r.next_u64() ^ a.wrapping_mul(0xD1B5_4A32_D192_ED03);
-        let mut r = Rng(x);
+        let mut r = StreamRng(x);
         let y = r.next_u64() ^ b.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        Rng(y)
+        StreamRng(y)
     }
 
     pub fn next_u64(&mut self) -> u64 {
@@ -60,10 +60,10 @@ mod tests {
     #[test]
     fn reference_values_and_ranges() {
         // SplitMix64 from 0: the published first output.
-        assert_eq!(Rng::new(0).next_u64(), 0xE220_A839_7B1D_CDAF);
-        let mut r = Rng::stream(7, 1, 2);
-        let mut s = Rng::stream(7, 1, 2);
-        let mut t = Rng::stream(7, 1, 3);
+        assert_eq!(StreamRng::new(0).next_u64(), 0xE220_A839_7B1D_CDAF);
+        let mut r = StreamRng::stream(7, 1, 2);
+        let mut s = StreamRng::stream(7, 1, 2);
+        let mut t = StreamRng::stream(7, 1, 3);
         let (a, b, c) = (r.uniform(), s.uniform(), t.uniform());
         assert_eq!(a, b);
         assert_ne!(a, c);

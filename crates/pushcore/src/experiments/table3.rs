@@ -57,12 +57,12 @@
 //! tell apart is often physical: on a frictionless plane two edges at the
 //! same distance from the centroid give the same push.
 //!
-//! Every test draws from its own random stream ([`Rng::stream`] of the seed,
+//! Every test draws from its own random stream ([`StreamRng::stream`] of the seed,
 //! the row and the test's index): a test does not depend on which others
 //! run, so the results are the same serial or parallel, whole or in chunks.
 
 use super::convex_hull;
-use super::rng::Rng;
+use super::rng::StreamRng;
 use crate::locate::{locate, region_distance, Pose, Problem};
 use crate::scenario::{Scenario, Value};
 use crate::simulate::simulate_at;
@@ -229,7 +229,7 @@ impl Verdict {
 
 /// The result of one test.
 #[derive(Clone, Debug)]
-pub struct TestResult {
+pub struct Table3TestResult {
     pub index: usize,
     pub verdict: Verdict,
     /// Region distance (m) of the best candidate from the true pose
@@ -263,19 +263,19 @@ pub const POSE_CRITERION: f64 = 1e-4;
 pub const NOISY_POSITION: f64 = 1e-3;
 pub const NOISY_ANGLE: f64 = 1.0 * PI / 180.0;
 
-fn ellipse_object(r: &mut Rng) -> serde_json::Value {
+fn ellipse_object(r: &mut StreamRng) -> serde_json::Value {
     let a = r.range(0.015, 0.04);
     let b = a * r.range(0.3, 0.9);
     json!({"type": "ellipse", "a": a, "b": b, "mass": 0.1})
 }
 
-fn ellipse_finger(r: &mut Rng) -> serde_json::Value {
+fn ellipse_finger(r: &mut StreamRng) -> serde_json::Value {
     let a = r.range(0.005, 0.015);
     let b = a * r.range(0.4, 1.0);
     json!({"type": "ellipse", "a": a, "b": b, "angle": r.range(0.0, PI)})
 }
 
-fn polygon_object(r: &mut Rng) -> serde_json::Value {
+fn polygon_object(r: &mut StreamRng) -> serde_json::Value {
     loop {
         let n = r.int(3, 8);
         let big = r.range(0.02, 0.04);
@@ -310,7 +310,7 @@ fn polygon_object(r: &mut Rng) -> serde_json::Value {
 /// module documentation).
 pub fn generate(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<Generated> {
     sensing.check()?;
-    let mut r = Rng::stream(seed, row.id(), index as u64);
+    let mut r = StreamRng::stream(seed, row.id(), index as u64);
     for redraws in 0..10_000 {
         let object = match row {
             Row::EllipseEllipse | Row::LineEllipse => ellipse_object(&mut r),
@@ -389,7 +389,7 @@ pub fn generate(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<G
 }
 
 /// Runs test `index`: generate, locate (serially inside), judge.
-pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<TestResult> {
+pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<Table3TestResult> {
     let generated = generate(row, seed, index, sensing)?;
     let mut problem = Problem::from_value(&Value::from(&generated.problem))?;
     problem.options.parallel = false;
@@ -432,7 +432,7 @@ pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<T
     } else {
         Verdict::Success
     };
-    Ok(TestResult {
+    Ok(Table3TestResult {
         index,
         verdict,
         error,
@@ -459,7 +459,7 @@ pub fn run(
     count: usize,
     parallel: bool,
     sensing: Sensing,
-) -> Vec<Result<TestResult>> {
+) -> Vec<Result<Table3TestResult>> {
     let idx: Vec<usize> = (start..start + count).collect();
     crate::locate::pmap(parallel, &idx, |&i| run_test(row, seed, i, sensing))
 }

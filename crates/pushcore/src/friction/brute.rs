@@ -10,9 +10,9 @@ use crate::{cross, perp, Vec2};
 pub type V3 = [f64; 3];
 
 /// A small deterministic generator (splitmix64).
-pub struct Rng(pub u64);
+pub struct TestRng(pub u64);
 
-impl Rng {
+impl TestRng {
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;

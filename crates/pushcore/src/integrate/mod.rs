@@ -87,7 +87,7 @@ pub trait OdeSystem<const N: usize> {
 
 /// The integration method and its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Method {
+pub enum Integrator {
     /// Classical fixed-step fourth-order Runge-Kutta with step `dt > 0`. The
     /// grid is `t0 + k * dt`; the last step is shortened to land on `t1`.
     Rk4 { dt: f64 },
@@ -98,16 +98,16 @@ pub enum Method {
     Dopri5 { rtol: f64, atol: f64, h0: Option<f64>, h_max: Option<f64> },
 }
 
-impl Method {
-    /// `Method::Rk4 { dt }`.
+impl Integrator {
+    /// `Integrator::Rk4 { dt }`.
     pub fn rk4(dt: f64) -> Self {
-        Method::Rk4 { dt }
+        Integrator::Rk4 { dt }
     }
 
-    /// `Method::Dopri5` with the given tolerances, automatic initial step and
+    /// `Integrator::Dopri5` with the given tolerances, automatic initial step and
     /// no step-size limit beyond the segment length.
     pub fn dopri5(rtol: f64, atol: f64) -> Self {
-        Method::Dopri5 { rtol, atol, h0: None, h_max: None }
+        Integrator::Dopri5 { rtol, atol, h0: None, h_max: None }
     }
 
     fn validate(&self) -> Result<()> {
@@ -119,8 +119,8 @@ impl Method {
             }
         };
         match *self {
-            Method::Rk4 { dt } => pos("method.dt", dt),
-            Method::Dopri5 { rtol, atol, h0, h_max } => {
+            Integrator::Rk4 { dt } => pos("method.dt", dt),
+            Integrator::Dopri5 { rtol, atol, h0, h_max } => {
                 if !(rtol.is_finite() && rtol >= 0.0) {
                     return Err(Error::invalid("method.rtol", format!("must be finite and >= 0, got {rtol}")));
                 }
@@ -185,7 +185,7 @@ pub struct Segment<const N: usize> {
 /// returned by `sys.rhs` is passed through unchanged.
 pub fn integrate_segment<const N: usize, S: OdeSystem<N>>(
     sys: &mut S,
-    method: &Method,
+    method: &Integrator,
     t0: f64,
     y0: [f64; N],
     t1: f64,
@@ -194,8 +194,8 @@ pub fn integrate_segment<const N: usize, S: OdeSystem<N>>(
     validate_args(t0, &y0, t1, sample_times)?;
     method.validate()?;
     match *method {
-        Method::Rk4 { dt } => rk4::integrate(sys, dt, t0, y0, t1, sample_times),
-        Method::Dopri5 { rtol, atol, h0, h_max } => {
+        Integrator::Rk4 { dt } => rk4::integrate(sys, dt, t0, y0, t1, sample_times),
+        Integrator::Dopri5 { rtol, atol, h0, h_max } => {
             let opts = dopri5::Options { rtol, atol, h0, h_max };
             dopri5::integrate(sys, &opts, t0, y0, t1, sample_times)
         }

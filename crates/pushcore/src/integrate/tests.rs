@@ -56,8 +56,8 @@ fn max_abs_diff<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
 
-fn dopri(rtol: f64, atol: f64) -> Method {
-    Method::dopri5(rtol, atol)
+fn dopri(rtol: f64, atol: f64) -> Integrator {
+    Integrator::dopri5(rtol, atol)
 }
 
 // ---------------------------------------------------------------- RK4
@@ -69,7 +69,7 @@ fn rk4_converges_with_order_four() {
     let mut errs = vec![];
     for &dt in &[0.1, 0.05, 0.025, 0.0125] {
         let mut s = ode(harmonic);
-        let seg = integrate_segment(&mut s, &Method::rk4(dt), 0.0, [1.0, 0.0], t1, &ts).unwrap();
+        let seg = integrate_segment(&mut s, &Integrator::rk4(dt), 0.0, [1.0, 0.0], t1, &ts).unwrap();
         let e_end = max_abs_diff(&seg.end.1, &[t1.cos(), -t1.sin()]);
         let e_smp = max_abs_diff(&seg.samples[0].1, &[ts[0].cos(), -ts[0].sin()]);
         errs.push((dt, e_end, e_smp));
@@ -91,7 +91,7 @@ fn rk4_grid_samples_use_grid_state_and_last_step_lands_on_t1() {
     let mut s = ode(harmonic);
     let dt = 0.1;
     let grid3 = 3.0 * dt; // 0.30000000000000004, the grid point
-    let seg = integrate_segment(&mut s, &Method::rk4(dt), 0.0, [1.0, 0.0], 1.05, &[0.0, 0.3, grid3, 1.05]).unwrap();
+    let seg = integrate_segment(&mut s, &Integrator::rk4(dt), 0.0, [1.0, 0.0], 1.05, &[0.0, 0.3, grid3, 1.05]).unwrap();
     assert_eq!(seg.samples.len(), 4);
     assert_eq!(seg.samples[0].1, [1.0, 0.0]);
     assert_eq!(seg.samples[1].0, 0.3);
@@ -107,7 +107,7 @@ fn rk4_grid_samples_use_grid_state_and_last_step_lands_on_t1() {
 fn rk4_counts_rhs_calls() {
     let mut s = ode(harmonic);
     let ts = [0.05, 0.1, 0.15, 0.22, 0.3];
-    let seg = integrate_segment(&mut s, &Method::rk4(0.1), 0.0, [1.0, 0.0], 0.3, &ts).unwrap();
+    let seg = integrate_segment(&mut s, &Integrator::rk4(0.1), 0.0, [1.0, 0.0], 0.3, &ts).unwrap();
     assert_eq!(seg.n_steps, 3);
     assert_eq!(seg.n_rejected, 0);
     // 3 off-grid samples (0.05, 0.15, 0.22) at 3 evaluations each.
@@ -119,8 +119,8 @@ fn rk4_partial_step_equals_a_shortened_last_step() {
     // The off-grid sample at 0.27 is the RK4 step 0.2 -> 0.27, which is also
     // the last step of an integration to 0.27.
     let mut s = ode(harmonic);
-    let a = integrate_segment(&mut s, &Method::rk4(0.1), 0.0, [1.0, 0.0], 1.0, &[0.27]).unwrap();
-    let b = integrate_segment(&mut s, &Method::rk4(0.1), 0.0, [1.0, 0.0], 0.27, &[]).unwrap();
+    let a = integrate_segment(&mut s, &Integrator::rk4(0.1), 0.0, [1.0, 0.0], 1.0, &[0.27]).unwrap();
+    let b = integrate_segment(&mut s, &Integrator::rk4(0.1), 0.0, [1.0, 0.0], 0.27, &[]).unwrap();
     assert_eq!(a.samples[0].1, b.end.1);
 }
 
@@ -261,7 +261,7 @@ fn dopri5_van_der_pol_against_tight_references() {
     let ts: Vec<f64> = (1..=97).map(|i| 0.1 * i as f64 + 0.0321).collect();
     // Two independent references: RK4 with a tiny step and DOPRI5 at 1e-13.
     let mut s = ode(vdp);
-    let r_rk4 = integrate_segment(&mut s, &Method::rk4(2e-4), 0.0, y0, t1, &ts).unwrap();
+    let r_rk4 = integrate_segment(&mut s, &Integrator::rk4(2e-4), 0.0, y0, t1, &ts).unwrap();
     let r_dp = integrate_segment(&mut s, &dopri(1e-13, 1e-13), 0.0, y0, t1, &ts).unwrap();
     let agree = max_abs_diff(&r_rk4.end.1, &r_dp.end.1);
     let agree_s = r_rk4.samples.iter().zip(&r_dp.samples).map(|(a, b)| max_abs_diff(&a.1, &b.1)).fold(0.0, f64::max);
@@ -283,7 +283,7 @@ fn dopri5_dense_output_is_fourth_order() {
     // gives an O(h^5) local error) on top of the O(h^5) global error.
     let mut prev: Option<f64> = None;
     for &h in &[0.2, 0.1, 0.05] {
-        let m = Method::Dopri5 { rtol: 1.0, atol: 1.0, h0: Some(h), h_max: Some(h) };
+        let m = Integrator::Dopri5 { rtol: 1.0, atol: 1.0, h0: Some(h), h_max: Some(h) };
         let ts: Vec<f64> = (0..10).map(|i| (i as f64 + 0.37) * h).collect();
         let mut s = ode(|_, y: &[f64; 1], dy: &mut [f64; 1]| {
             dy[0] = -y[0];
@@ -310,7 +310,7 @@ fn dopri5_fsal_costs_six_evaluations_per_step() {
     eprintln!("dopri5 kepler counts: n_rhs {} n_steps {} n_rejected {}", seg.n_rhs, seg.n_steps, seg.n_rejected);
     assert_eq!(seg.n_rhs, 2 + 6 * (seg.n_steps + seg.n_rejected));
     // Given h0, with rejections (h0 far too big): 1 + 6 per attempt.
-    let m = Method::Dopri5 { rtol: 1e-8, atol: 1e-8, h0: Some(1.0), h_max: None };
+    let m = Integrator::Dopri5 { rtol: 1e-8, atol: 1e-8, h0: Some(1.0), h_max: None };
     let seg = integrate_segment(&mut s, &m, 0.0, kepler_exact(0.6, 0.0), 2.0 * PI, &[]).unwrap();
     eprintln!("dopri5 kepler h0=1 counts: n_rhs {} n_steps {} n_rejected {}", seg.n_rhs, seg.n_steps, seg.n_rejected);
     assert!(seg.n_rejected > 0);
@@ -321,7 +321,7 @@ fn dopri5_fsal_costs_six_evaluations_per_step() {
 #[test]
 fn dopri5_respects_h_max_and_lands_on_t1() {
     let mut s = ode(harmonic);
-    let m = Method::Dopri5 { rtol: 1e-3, atol: 1e-3, h0: None, h_max: Some(0.01) };
+    let m = Integrator::Dopri5 { rtol: 1e-3, atol: 1e-3, h0: None, h_max: Some(0.01) };
     let seg = integrate_segment(&mut s, &m, 0.0, [1.0, 0.0], 1.0, &[1.0]).unwrap();
     assert!(seg.n_steps >= 100);
     assert_eq!(seg.end.0, 1.0);
@@ -342,10 +342,10 @@ fn falling_with<const K: usize>(levels: [f64; K]) -> impl OdeSystem<2> {
     }
 }
 
-fn methods() -> Vec<(&'static str, Method)> {
+fn methods() -> Vec<(&'static str, Integrator)> {
     vec![
-        ("rk4 dt=0.1", Method::rk4(0.1)),
-        ("rk4 dt=0.37", Method::rk4(0.37)),
+        ("rk4 dt=0.1", Integrator::rk4(0.1)),
+        ("rk4 dt=0.37", Integrator::rk4(0.37)),
         ("dopri5 1e-6", dopri(1e-6, 1e-6)),
         ("dopri5 1e-3", dopri(1e-3, 1e-3)),
     ]
@@ -409,7 +409,7 @@ fn event_on_a_curved_solution() {
     assert!(e.abs() < 1e-11);
     // RK4: the located time is a sign change of the discrete map to 1e-12:
     // integrating (on the same grid) to t_e gives g <= 0, to t_e - 1e-12 gives g > 0.
-    let m = Method::rk4(0.1);
+    let m = Integrator::rk4(0.1);
     let seg = integrate_segment(&mut mk(), &m, 0.0, [1.0], 2.0, &[]).unwrap();
     let te = seg.event.unwrap().t;
     eprintln!("rk4 0.1: y'=-y event at {te:.15}, vs ln 2 {:.2e} (the method's own error)", te - exact);
@@ -439,7 +439,7 @@ fn event_already_fired_at_t0() {
 fn two_events_in_one_step_reports_the_earlier() {
     let h0 = 10.0;
     let t_of = |l: f64| (2.0 * (h0 - l) / G).sqrt();
-    let ms = [Method::rk4(2.0), Method::Dopri5 { rtol: 1e-6, atol: 1e-6, h0: Some(2.0), h_max: None }];
+    let ms = [Integrator::rk4(2.0), Integrator::Dopri5 { rtol: 1e-6, atol: 1e-6, h0: Some(2.0), h_max: None }];
     for m in ms {
         // Index 0 (y = 2) crosses after index 1 (y = 5); index 2 never.
         let mut s = falling_with([2.0, 5.0, -100.0]);
@@ -524,7 +524,7 @@ fn rhs_error_is_passed_through() {
 fn nan_event_function_is_an_error() {
     let mut s =
         FnSys { f: falling, g: |_: f64, y: &[f64; 2], out: &mut [f64]| out[0] = (y[0] - 5.0).sqrt() + 1.0, n_ev: 1 };
-    let r = integrate_segment(&mut s, &Method::rk4(0.1), 0.0, [10.0, 0.0], 3.0, &[]);
+    let r = integrate_segment(&mut s, &Integrator::rk4(0.1), 0.0, [10.0, 0.0], 3.0, &[]);
     assert!(matches!(r, Err(Error::Numerical(ref m)) if m.contains("event")), "{r:?}");
 }
 
@@ -565,18 +565,18 @@ fn invalid_arguments() {
         Err(Error::Invalid { field, .. }) => field,
         other => panic!("{other:?}"),
     };
-    let m = Method::rk4(0.1);
+    let m = Integrator::rk4(0.1);
     assert_eq!(inv(integrate_segment(&mut s, &m, 1.0, y0, 0.5, &[])), "t1");
     assert_eq!(inv(integrate_segment(&mut s, &m, f64::NAN, y0, 0.5, &[])), "t0");
     assert_eq!(inv(integrate_segment(&mut s, &m, 0.0, [f64::NAN, 0.0], 0.5, &[])), "y0[0]");
     assert_eq!(inv(integrate_segment(&mut s, &m, 0.0, y0, 1.0, &[0.5, 0.2])), "sample_times[1]");
     assert_eq!(inv(integrate_segment(&mut s, &m, 0.0, y0, 1.0, &[1.5])), "sample_times[0]");
     assert_eq!(inv(integrate_segment(&mut s, &m, 0.0, y0, 1.0, &[-0.1])), "sample_times[0]");
-    assert_eq!(inv(integrate_segment(&mut s, &Method::rk4(0.0), 0.0, y0, 1.0, &[])), "method.dt");
-    assert_eq!(inv(integrate_segment(&mut s, &Method::rk4(1e-12), 0.0, y0, 1.0, &[])), "method.dt");
+    assert_eq!(inv(integrate_segment(&mut s, &Integrator::rk4(0.0), 0.0, y0, 1.0, &[])), "method.dt");
+    assert_eq!(inv(integrate_segment(&mut s, &Integrator::rk4(1e-12), 0.0, y0, 1.0, &[])), "method.dt");
     assert_eq!(inv(integrate_segment(&mut s, &dopri(1e-6, 0.0), 0.0, y0, 1.0, &[])), "method.atol");
     assert_eq!(inv(integrate_segment(&mut s, &dopri(-1.0, 1e-6), 0.0, y0, 1.0, &[])), "method.rtol");
-    let m = Method::Dopri5 { rtol: 1e-6, atol: 1e-6, h0: Some(-1.0), h_max: None };
+    let m = Integrator::Dopri5 { rtol: 1e-6, atol: 1e-6, h0: Some(-1.0), h_max: None };
     assert_eq!(inv(integrate_segment(&mut s, &m, 0.0, y0, 1.0, &[])), "method.h0");
     // A sample a hair past t1 is accepted and gets the state at t1.
     let seg = integrate_segment(&mut s, &dopri(1e-8, 1e-8), 0.0, y0, 1.0, &[1.0 + 1e-14]).unwrap();

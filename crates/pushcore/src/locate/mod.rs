@@ -41,30 +41,30 @@ pub use problem::{Options, Problem, Reading};
 
 use candidates::{assemble, dedupe, Found};
 use rayon::prelude::*;
-use shooting::{bracketed, least_squares, newton, newton_from, probe_feasible, Domain, Outcome, Shooter};
+use shooting::{bracketed, least_squares, newton, newton_from, probe_feasible, Domain, Shooter, ShotOutcome};
 use std::collections::BTreeMap;
 
 /// Where the roots came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
+pub enum LocateMethod {
     /// Newton from guesses along the boundary.
     Shooting,
     /// Starting points from a precompiled table.
     Table,
 }
 
-impl Method {
+impl LocateMethod {
     pub fn as_str(self) -> &'static str {
         match self {
-            Method::Shooting => "shooting",
-            Method::Table => "table",
+            LocateMethod::Shooting => "shooting",
+            LocateMethod::Table => "table",
         }
     }
 }
 
 /// Counts of what happened, for diagnostics.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Stats {
+pub struct LocateStats {
     /// Starting points tried (guesses, or table brackets).
     pub starts: usize,
     /// Starts whose own push was infeasible before the first reading, by reason.
@@ -112,8 +112,8 @@ pub struct Located {
     pub message: String,
     /// The residual up to which a candidate explains the readings.
     pub accept: f64,
-    pub method: Method,
-    pub stats: Stats,
+    pub method: LocateMethod,
+    pub stats: LocateStats,
 }
 
 /// Runs `f` over `items`, on all cores when `parallel`; results in order.
@@ -230,13 +230,13 @@ fn brackets(problem: &Problem, starts: &[Start], roots: &[(usize, f64, f64)]) ->
 /// Without a coarse integrator (RK4) steps 1-3 run at the problem's
 /// accuracy and steps 4-5 are skipped. Returns the roots and the ruled-out
 /// contacts with their coarse misfits.
-fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> (Vec<(usize, f64, f64)>, Vec<Found>) {
+fn shoot_at(problem: &Problem, target: usize, stats: &mut LocateStats) -> (Vec<(usize, f64, f64)>, Vec<Found>) {
     let guesses = guesses(problem);
     let par = problem.options.parallel;
     let tol = problem.options.tol();
     let coarse = Shooter::new(problem).has_coarse();
     let tol1 = if coarse { 100.0 * tol } else { tol };
-    let tally = |stats: &mut Stats, sh: &Shooter| {
+    let tally = |stats: &mut LocateStats, sh: &Shooter| {
         stats.simulations += sh.sims;
         stats.coarse_simulations += sh.coarse_sims;
         stats.rhs_evaluations += sh.rhs;
@@ -308,12 +308,12 @@ fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> (Vec<(usize,
     for (&(f, _, _), (out, sh)) in feasible.iter().zip(phase2) {
         tally(stats, &sh);
         match out {
-            Outcome::Root { s, misfit, slope } => {
+            ShotOutcome::Root { s, misfit, slope } => {
                 roots.push((f, s, misfit));
                 slopes.push(((f, s), slope));
             }
-            Outcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
-            Outcome::NoRoot(_) => stats.no_root += 1,
+            ShotOutcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
+            ShotOutcome::NoRoot(_) => stats.no_root += 1,
         }
     }
     // 3. Brackets Newton stepped over.
@@ -325,7 +325,7 @@ fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> (Vec<(usize,
     });
     for (&(f, _, _), (out, sh)) in br.iter().zip(phase3) {
         tally(stats, &sh);
-        if let Outcome::Root { s, misfit, slope } = out {
+        if let ShotOutcome::Root { s, misfit, slope } = out {
             let s = Domain::of(problem, f).normalize(s);
             roots.push((f, s, misfit));
             slopes.push(((f, s), slope));
@@ -368,9 +368,9 @@ fn shoot_at(problem: &Problem, target: usize, stats: &mut Stats) -> (Vec<(usize,
     for (&(f, _, _), (out, sh)) in distinct.iter().zip(phase4) {
         tally(stats, &sh);
         match out {
-            Outcome::Root { s, misfit, .. } => fine.push((f, s, misfit)),
-            Outcome::Infeasible(_) => stats.infeasible_roots += 1,
-            Outcome::NoRoot(_) => stats.no_root += 1,
+            ShotOutcome::Root { s, misfit, .. } => fine.push((f, s, misfit)),
+            ShotOutcome::Infeasible(_) => stats.infeasible_roots += 1,
+            ShotOutcome::NoRoot(_) => stats.no_root += 1,
         }
     }
     (fine, ruled_out)
@@ -388,7 +388,7 @@ pub const SCREEN: f64 = 1000.0;
 /// pooled (a root of the first reading can hide in a pair of nearby roots
 /// that the guesses straddle; the last reading's roots lie elsewhere).
 pub fn locate_by_shooting(problem: &Problem) -> Located {
-    let mut stats = Stats { guesses_per_feature: problem.guesses_per_feature(), ..Stats::default() };
+    let mut stats = LocateStats { guesses_per_feature: problem.guesses_per_feature(), ..LocateStats::default() };
     let [first, last] = problem.shooting_targets();
     let (roots, ruled_out) = shoot_at(problem, first, &mut stats);
     let mut located = finish(
@@ -396,7 +396,7 @@ pub fn locate_by_shooting(problem: &Problem) -> Located {
         with_twins(problem, roots.clone()),
         found_twins(problem, ruled_out.clone()),
         stats,
-        Method::Shooting,
+        LocateMethod::Shooting,
     );
     let k = problem.readings.len();
     if located.success || k < 2 {
@@ -436,7 +436,7 @@ pub fn locate_by_shooting(problem: &Problem) -> Located {
             with_twins(problem, all.clone()),
             found_twins(problem, out_all.clone()),
             stats,
-            Method::Shooting,
+            LocateMethod::Shooting,
         );
         located.stats.refined += refined;
         if located.success {
@@ -492,8 +492,8 @@ pub(crate) fn finish(
     problem: &Problem,
     roots: Vec<(usize, f64, f64)>,
     ruled_out: Vec<Found>,
-    mut stats: Stats,
-    method: Method,
+    mut stats: LocateStats,
+    method: LocateMethod,
 ) -> Located {
     let roots = dedupe(problem, roots);
     stats.roots = roots.len();

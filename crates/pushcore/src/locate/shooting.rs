@@ -24,7 +24,7 @@
 
 use super::problem::Problem;
 use crate::geometry::{Curve, ObjectShape};
-use crate::integrate::Method;
+use crate::integrate::Integrator;
 use crate::scenario::Scenario;
 use crate::simulate::simulate_at;
 use std::f64::consts::PI;
@@ -191,10 +191,10 @@ pub struct Shooter<'a> {
 }
 
 /// The coarse version of an integration method, `None` when there is none.
-pub fn coarse_method(m: &Method) -> Option<Method> {
+pub fn coarse_method(m: &Integrator) -> Option<Integrator> {
     match *m {
-        Method::Dopri5 { rtol, atol, h0, h_max } if rtol < COARSE_TOL || atol < COARSE_TOL => {
-            Some(Method::Dopri5 { rtol: rtol.max(COARSE_TOL), atol: atol.max(COARSE_TOL), h0, h_max })
+        Integrator::Dopri5 { rtol, atol, h0, h_max } if rtol < COARSE_TOL || atol < COARSE_TOL => {
+            Some(Integrator::Dopri5 { rtol: rtol.max(COARSE_TOL), atol: atol.max(COARSE_TOL), h0, h_max })
         }
         _ => None,
     }
@@ -309,7 +309,7 @@ impl<'a> Shooter<'a> {
 
 /// How Newton's method from one start ended.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Outcome {
+pub enum ShotOutcome {
     /// Converged: `|u(t1; s) - u1| <= tolerance`; `slope` is the last
     /// derivative used.
     Root { s: f64, misfit: f64, slope: f64 },
@@ -341,7 +341,7 @@ pub fn newton(
     coarse: bool,
     tol: f64,
     slope: Option<f64>,
-) -> (Outcome, Option<f64>) {
+) -> (ShotOutcome, Option<f64>) {
     newton_from(sh, feature, start, None, coarse, tol, slope)
 }
 
@@ -354,13 +354,13 @@ pub fn newton_from(
     coarse: bool,
     tol: f64,
     slope: Option<f64>,
-) -> (Outcome, Option<f64>) {
+) -> (ShotOutcome, Option<f64>) {
     let dom = Domain::of(sh.problem, feature);
     let max_it = sh.problem.options.max_iterations;
     let mut s = start;
     let mut f = match f_start.map_or_else(|| sh.misfit1(feature, s, coarse), Ok) {
         Ok(f) => f,
-        Err(why) => return (Outcome::Infeasible(why), None),
+        Err(why) => return (ShotOutcome::Infeasible(why), None),
     };
     let f0 = Some(f);
     let usable = |d: f64| d.is_finite() && d != 0.0;
@@ -369,10 +369,10 @@ pub fn newton_from(
     let mut slow = 0;
     for _ in 0..max_it {
         if f.abs() <= tol {
-            return (Outcome::Root { s, misfit: f, slope: df }, f0);
+            return (ShotOutcome::Root { s, misfit: f, slope: df }, f0);
         }
         if slow >= STAGNATION {
-            return (Outcome::NoRoot("the misfit stagnates"), f0);
+            return (ShotOutcome::NoRoot("the misfit stagnates"), f0);
         }
         let f_before = f.abs();
         // A full step with the secant (or earlier phase's) slope.
@@ -392,8 +392,8 @@ pub fn newton_from(
         if !moved {
             df = match derivative(sh, feature, &dom, s, f, coarse) {
                 Some(d) if usable(d) => d,
-                Some(_) => return (Outcome::NoRoot("the derivative vanished"), f0),
-                None => return (Outcome::NoRoot("no feasible neighbour for the derivative"), f0),
+                Some(_) => return (ShotOutcome::NoRoot("the derivative vanished"), f0),
+                None => return (ShotOutcome::NoRoot("no feasible neighbour for the derivative"), f0),
             };
             let mut step = dom.limit_step(s, -f / df);
             for _ in 0..MAX_HALVINGS {
@@ -411,15 +411,15 @@ pub fn newton_from(
                 step *= 0.5;
             }
             if !moved {
-                return (Outcome::NoRoot("the misfit stopped decreasing"), f0);
+                return (ShotOutcome::NoRoot("the misfit stopped decreasing"), f0);
             }
         }
         slow = if f.abs() > 0.9 * f_before { slow + 1 } else { 0 };
     }
     if f.abs() <= tol {
-        (Outcome::Root { s, misfit: f, slope: df }, f0)
+        (ShotOutcome::Root { s, misfit: f, slope: df }, f0)
     } else {
-        (Outcome::NoRoot("no convergence within max_iterations"), f0)
+        (ShotOutcome::NoRoot("no convergence within max_iterations"), f0)
     }
 }
 
@@ -473,14 +473,14 @@ pub fn bracketed(
     coarse: bool,
     tol: f64,
     slope: Option<f64>,
-) -> Outcome {
+) -> ShotOutcome {
     let dom = Domain::of(sh.problem, feature);
     let ((mut a, mut fa), (mut b, mut fb)) = (a, b);
     if fa.abs() <= tol {
-        return Outcome::Root { s: dom.normalize(a), misfit: fa, slope: f64::NAN };
+        return ShotOutcome::Root { s: dom.normalize(a), misfit: fa, slope: f64::NAN };
     }
     if fb.abs() <= tol {
-        return Outcome::Root { s: dom.normalize(b), misfit: fb, slope: f64::NAN };
+        return ShotOutcome::Root { s: dom.normalize(b), misfit: fb, slope: f64::NAN };
     }
     let (mut xp, mut fp) = (a, fa);
     let mut d = slope.filter(|d| d.is_finite() && *d != 0.0).unwrap_or((fb - fa) / (b - a));
@@ -499,13 +499,13 @@ pub fn bracketed(
                 }
                 x = 0.5 * (a + b);
                 if (b - a).abs() <= 1e-12 * dom.scale() {
-                    return Outcome::NoRoot("the bracket closed on an infeasible start");
+                    return ShotOutcome::NoRoot("the bracket closed on an infeasible start");
                 }
                 continue;
             }
         };
         if fx.abs() <= tol {
-            return Outcome::Root { s: dom.normalize(x), misfit: fx, slope: d };
+            return ShotOutcome::Root { s: dom.normalize(x), misfit: fx, slope: d };
         }
         if (fx < 0.0) == (fa < 0.0) {
             (a, fa) = (x, fx);
@@ -523,20 +523,20 @@ pub fn bracketed(
             break;
         }
     }
-    Outcome::NoRoot("no convergence in the bracket")
+    ShotOutcome::NoRoot("no convergence in the bracket")
 }
 
 /// Newton's method in two phases: coarse simulations to `100 tol`, then the
 /// problem's own accuracy from there (one phase when there is no coarse
 /// integrator). Used where a start is refined on its own; the observer
 /// runs the phases separately to merge repeated coarse roots in between.
-pub fn newton_two_phase(sh: &mut Shooter, feature: usize, start: f64) -> Outcome {
+pub fn newton_two_phase(sh: &mut Shooter, feature: usize, start: f64) -> ShotOutcome {
     let tol = sh.problem.options.tol();
     if !sh.has_coarse() {
         return newton(sh, feature, start, false, tol, None).0;
     }
     match newton(sh, feature, start, true, 100.0 * tol, None).0 {
-        Outcome::Root { s, slope, .. } => newton(sh, feature, s, false, tol, Some(slope)).0,
+        ShotOutcome::Root { s, slope, .. } => newton(sh, feature, s, false, tol, Some(slope)).0,
         other => other,
     }
 }

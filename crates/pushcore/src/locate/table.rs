@@ -21,8 +21,8 @@
 //! times the push from `s_j` reached (all of them unless it stopped early).
 
 use super::problem::Problem;
-use super::shooting::{bracketed, newton_two_phase, Domain, Horizon, Outcome, Shooter};
-use super::{finish, pmap, Located, Method, Stats};
+use super::shooting::{bracketed, newton_two_phase, Domain, Horizon, Shooter, ShotOutcome};
+use super::{finish, pmap, LocateMethod, LocateStats, Located};
 use crate::{Error, Result};
 use serde_json::json;
 
@@ -364,17 +364,17 @@ pub fn locate_with_table(problem: &Problem, t: &Table) -> Result<Located> {
         };
         (out, sh.sims, sh.coarse_sims, sh.rhs)
     });
-    let mut stats = Stats { starts: st.len(), screened, ..Stats::default() };
+    let mut stats = LocateStats { starts: st.len(), screened, ..LocateStats::default() };
     let mut roots = Vec::new();
     for ((f, out), sims, csims, rhs) in results {
         stats.simulations += sims;
         stats.coarse_simulations += csims;
         stats.rhs_evaluations += rhs;
         match out {
-            Outcome::Root { s, misfit, .. } => roots.push((f, s, misfit)),
-            Outcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
-            Outcome::NoRoot(_) => stats.no_root += 1,
+            ShotOutcome::Root { s, misfit, .. } => roots.push((f, s, misfit)),
+            ShotOutcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
+            ShotOutcome::NoRoot(_) => stats.no_root += 1,
         }
     }
-    Ok(finish(problem, roots, Vec::new(), stats, Method::Table))
+    Ok(finish(problem, roots, Vec::new(), stats, LocateMethod::Table))
 }

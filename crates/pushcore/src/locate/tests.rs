@@ -165,7 +165,7 @@ fn parallel_and_serial_give_the_same_bits() {
 fn noisy_readings_are_fitted_by_least_squares() {
     let times: Vec<f64> = (1..=6).map(|k| (0.8 * k as f64 / 6.0).min(0.8)).collect();
     let sigma = 2e-4;
-    let mut rng = crate::experiments::rng::Rng::new(3);
+    let mut rng = crate::experiments::rng::StreamRng::new(3);
     let noise: Vec<f64> = times.iter().map(|_| sigma * rng.normal()).collect();
     let (sc, mut p) = round_trip(hex_push(), &times, &noise);
     p.options.noise = sigma;
@@ -207,7 +207,7 @@ fn a_table_finds_what_shooting_finds_and_refuses_another_push() {
     assert_eq!(loaded, t);
     let by_table = table::locate_with_table(&p, &loaded).unwrap();
     let by_shooting = locate(&p).unwrap();
-    assert_eq!(by_table.method, Method::Table);
+    assert_eq!(by_table.method, LocateMethod::Table);
     assert!(by_table.success && !by_table.ambiguous);
     let (a, b) = (&by_table.candidates[0], &by_shooting.candidates[0]);
     assert_eq!(a.edge, b.edge);
@@ -237,7 +237,7 @@ fn noisy_stream(sigma: f64, seed: u64) -> (Scenario, serde_json::Value, Vec<f64>
     let times: Vec<f64> = (1..=1600).map(|k| k as f64 / 2000.0).collect();
     let tr = simulate_at(&scen, &times).unwrap();
     assert_eq!(tr.status, 0);
-    let mut rng = crate::experiments::rng::Rng::stream(seed, 0, 0);
+    let mut rng = crate::experiments::rng::StreamRng::stream(seed, 0, 0);
     let u: Vec<f64> = tr.u.iter().map(|u| u + sigma * rng.normal()).collect();
     sc["contact"] = json!({"u": scen.contact.u});
     sc["readings"] = json!({"t": times, "u": u, "noise": sigma});

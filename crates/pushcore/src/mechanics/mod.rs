@@ -5,7 +5,7 @@
 //! ellipse angle), the object's world pose and velocities. `u` and `s` follow
 //! the contact kinematics (7)-(8); the pose follows the velocities, so the
 //! drift between the integrated pose and the contact's measures how well the
-//! two stay consistent (`Stats::max_drift`).
+//! two stay consistent (`SimStats::max_drift`).
 
 pub mod contact;
 pub mod contact_friction;

@@ -32,7 +32,7 @@
 use super::batch::{self, Fate, ObserveSpec};
 use super::gho::GhoConfig;
 use super::model::{DiskPolygon, ObserverModel};
-use crate::experiments::{convex_hull, rng::Rng};
+use crate::experiments::{convex_hull, rng::StreamRng};
 use crate::geometry::{Curve, Finger, Object};
 use crate::mechanics::FingerMotion;
 use crate::scenario::{MotionPiece, Scenario};
@@ -44,7 +44,7 @@ use std::sync::Arc;
 /// A standard normal draw for the readings' noise (Box-Muller, `u1` in
 /// `[MIN_POSITIVE, 1)`): this protocol's own, kept so that a seed gives the
 /// published figures.
-fn gauss(rng: &mut Rng) -> f64 {
+fn gauss(rng: &mut StreamRng) -> f64 {
     let u1 = rng.range(f64::MIN_POSITIVE, 1.0);
     let u2 = rng.uniform();
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
@@ -72,7 +72,7 @@ pub struct TableConfig {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Outcome {
+pub enum GhoOutcome {
     Success,
     /// No success by the horizon, or a variable out of range repeatedly.
     Failure,
@@ -83,22 +83,22 @@ pub enum Outcome {
     Divergence,
 }
 
-impl Outcome {
+impl GhoOutcome {
     pub fn as_str(self) -> &'static str {
         match self {
-            Outcome::Success => "success",
-            Outcome::Failure => "failure",
-            Outcome::WrongPoint => "wrong_point",
-            Outcome::WrongEdge => "wrong_edge",
-            Outcome::Divergence => "divergence",
+            GhoOutcome::Success => "success",
+            GhoOutcome::Failure => "failure",
+            GhoOutcome::WrongPoint => "wrong_point",
+            GhoOutcome::WrongEdge => "wrong_edge",
+            GhoOutcome::Divergence => "divergence",
         }
     }
 }
 
 #[derive(Clone, Debug, PartialEq)]
-pub struct TestResult {
+pub struct GhoTestResult {
     pub seed: u64,
-    pub outcome: Outcome,
+    pub outcome: GhoOutcome,
     /// Convergence time (s) of a success.
     pub time: Option<f64>,
     pub n_vertices: usize,
@@ -119,7 +119,7 @@ struct Drawn {
     n_vertices: usize,
 }
 
-fn random_polygon(rng: &mut Rng) -> Vec<Vec2> {
+fn random_polygon(rng: &mut StreamRng) -> Vec<Vec2> {
     loop {
         let n = 4 + rng.int(0, 5);
         let pts: Vec<Vec2> = (0..n)
@@ -136,7 +136,7 @@ fn random_polygon(rng: &mut Rng) -> Vec<Vec2> {
     }
 }
 
-fn draw(cfg: &TableConfig, rng: &mut Rng) -> Result<Drawn> {
+fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
     let verts = random_polygon(rng);
     let n = verts.len();
     let edge = rng.int(0, n - 1);
@@ -176,8 +176,8 @@ fn draw(cfg: &TableConfig, rng: &mut Rng) -> Result<Drawn> {
 }
 
 /// Runs one test.
-pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
-    let mut rng = Rng::new(seed.wrapping_mul(0x2545F4914F6CDD1D) ^ 0x5851F42D4C957F2D);
+pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
+    let mut rng = StreamRng::new(seed.wrapping_mul(0x2545F4914F6CDD1D) ^ 0x5851F42D4C957F2D);
     let mut redraws = 0;
     let (d, tr) = loop {
         let d = draw(cfg, &mut rng)?;
@@ -192,7 +192,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     let sc = &d.sc;
     // The readings: the true contact plus the sensor's error, from a stream
     // of its own (the same pushes at every noise level).
-    let mut nrng = Rng::new(seed ^ 0xA0761D6478BD642F);
+    let mut nrng = StreamRng::new(seed ^ 0xA0761D6478BD642F);
     let u_meas: Vec<f64> = tr.u.iter().map(|&u| u + cfg.bias + cfg.noise * gauss(&mut nrng)).collect();
     let noisy = cfg.noise > 0.0 || cfg.bias != 0.0;
     let track_tol = 2e-3f64.max(4.0 * cfg.noise + cfg.bias.abs());
@@ -201,9 +201,9 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
     let gcfg = GhoConfig { model: cfg.model, zeta: cfg.zeta, duty: cfg.duty, guard: cfg.guard, ..GhoConfig::default() };
     let truth_vt: Vec<f64> = (0..tr.t.len()).map(|i| -tr.u[i].sin() * tr.vx[i] + tr.u[i].cos() * tr.vy[i]).collect();
-    let base = TestResult {
+    let base = GhoTestResult {
         seed,
-        outcome: Outcome::Failure,
+        outcome: GhoOutcome::Failure,
         time: None,
         n_vertices: d.n_vertices,
         edge,
@@ -231,10 +231,10 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
     let out = batch::observe(&spec)?;
     let chosen = if cfg.unknown_edge {
         if out.hypotheses.iter().all(|h| h.fate == Fate::OutOfRange) {
-            return Ok(TestResult { outcome: Outcome::Divergence, chosen_edge: Some(out.edge), ..base });
+            return Ok(GhoTestResult { outcome: GhoOutcome::Divergence, chosen_edge: Some(out.edge), ..base });
         }
         if out.edge != edge {
-            return Ok(TestResult { outcome: Outcome::WrongEdge, chosen_edge: Some(out.edge), ..base });
+            return Ok(GhoTestResult { outcome: GhoOutcome::WrongEdge, chosen_edge: Some(out.edge), ..base });
         }
         Some(out.edge)
     } else {
@@ -267,7 +267,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
         if close {
             let t0 = *run_start.get_or_insert(t);
             if t - t0 >= WINDOW - 1e-9 && t0 <= HORIZON {
-                return Ok(TestResult { outcome: Outcome::Success, time: Some(t0), chosen_edge: chosen, ..base });
+                return Ok(GhoTestResult { outcome: GhoOutcome::Success, time: Some(t0), chosen_edge: chosen, ..base });
             }
         } else {
             run_start = None;
@@ -276,8 +276,8 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<TestResult> {
             break;
         }
     }
-    let outcome = if cfg.unknown_edge { Outcome::WrongPoint } else { Outcome::Failure };
-    Ok(TestResult { outcome, chosen_edge: chosen, ..base })
+    let outcome = if cfg.unknown_edge { GhoOutcome::WrongPoint } else { GhoOutcome::Failure };
+    Ok(GhoTestResult { outcome, chosen_edge: chosen, ..base })
 }
 
 impl TableConfig {
@@ -294,9 +294,9 @@ impl TableConfig {
 }
 
 /// Runs tests `seeds` (in parallel when asked); results in seed order.
-pub fn run_tests(cfg: &TableConfig, seeds: &[u64], parallel: bool) -> Result<Vec<TestResult>> {
+pub fn run_tests(cfg: &TableConfig, seeds: &[u64], parallel: bool) -> Result<Vec<GhoTestResult>> {
     cfg.check()?;
-    let r: Vec<Result<TestResult>> = if parallel {
+    let r: Vec<Result<GhoTestResult>> = if parallel {
         seeds.par_iter().map(|&s| run_test(cfg, s)).collect()
     } else {
         seeds.iter().map(|&s| run_test(cfg, s)).collect()

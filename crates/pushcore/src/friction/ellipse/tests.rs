@@ -1,4 +1,4 @@
-use super::super::brute::{self, Rng};
+use super::super::brute::{self, TestRng};
 use super::*;
 use crate::rotate;
 
@@ -20,10 +20,10 @@ const SHAPES: [(f64, f64); 5] = [(1.0, 1.0), (2.0, 1.0), (1.0, 3.0), (5.0, 0.5),
 
 /// Velocity cases: ratio sweep, pure motions, i.r.c. inside, on and near
 /// the boundary (relative offsets down to 1e-12), outside, at the switch.
-fn cases(rng: &mut Rng, a: f64, b: f64) -> Vec<(String, Vec2, f64)> {
+fn cases(rng: &mut TestRng, a: f64, b: f64) -> Vec<(String, Vec2, f64)> {
     let r = a.max(b);
-    let sgn = |rng: &mut Rng| if rng.unif() < 0.5 { -1.0 } else { 1.0 };
-    let dir = |rng: &mut Rng| {
+    let sgn = |rng: &mut TestRng| if rng.unif() < 0.5 { -1.0 } else { 1.0 };
+    let dir = |rng: &mut TestRng| {
         let t = rng.range(0.0, 2.0 * std::f64::consts::PI);
         Vec2::new(t.cos(), t.sin())
     };
@@ -50,7 +50,7 @@ fn cases(rng: &mut Rng, a: f64, b: f64) -> Vec<(String, Vec2, f64)> {
 
 #[test]
 fn agrees_with_brute_force() {
-    let mut rng = Rng(17);
+    let mut rng = TestRng(17);
     let mut worst = (0.0f64, String::new());
     for (a, b) in SHAPES {
         let reg = EllipseRegion::new(a, b);
@@ -114,7 +114,7 @@ fn small_omega_asymptotics() {
 /// and homogeneity in `(v, omega)`.
 #[test]
 fn symmetries_and_homogeneity() {
-    let mut rng = Rng(23);
+    let mut rng = TestRng(23);
     for (a, b) in SHAPES {
         let reg = EllipseRegion::new(a, b);
         let turned = EllipseRegion::new(b, a);
@@ -140,7 +140,7 @@ fn symmetries_and_homogeneity() {
 
 #[test]
 fn switch_consistency() {
-    let mut rng = Rng(29);
+    let mut rng = TestRng(29);
     let mut worst: f64 = 0.0;
     for (a, b) in SHAPES {
         let reg = EllipseRegion::new(a, b);

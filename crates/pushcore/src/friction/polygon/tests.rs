@@ -1,4 +1,4 @@
-use super::super::brute::{self, Rng};
+use super::super::brute::{self, TestRng};
 use super::*;
 use crate::rotate;
 
@@ -28,7 +28,7 @@ fn centre(pts: &[Vec2]) -> Vec<Vec2> {
 
 /// Random polygon, CCW, centroid frame: convex (points on an ellipse) or
 /// star-shaped with random radii (non-convex in general).
-pub(super) fn random_polygon(rng: &mut Rng, n: usize, convex: bool) -> Vec<Vec2> {
+pub(super) fn random_polygon(rng: &mut TestRng, n: usize, convex: bool) -> Vec<Vec2> {
     let mut ang: Vec<f64> = (0..n).map(|_| rng.range(0.0, 2.0 * std::f64::consts::PI)).collect();
     ang.sort_by(|a, b| a.total_cmp(b));
     let (sx, sy) = (rng.range(0.4, 1.6), rng.range(0.4, 1.6));
@@ -48,10 +48,10 @@ fn polygons() -> Vec<Vec<Vec2>> {
     polygons_from(2024, 14, 17)
 }
 
-/// `count` random polygons from `Rng(seed)`, with `3 + (5 i) % modulo`
+/// `count` random polygons from `TestRng(seed)`, with `3 + (5 i) % modulo`
 /// vertices, convex and star-shaped in turn, then the fixed shapes.
 pub(super) fn polygons_from(seed: u64, count: usize, modulo: usize) -> Vec<Vec<Vec2>> {
-    let mut rng = Rng(seed);
+    let mut rng = TestRng(seed);
     let mut out: Vec<Vec<Vec2>> =
         (0..count).map(|i| random_polygon(&mut rng, 3 + (i * 5) % modulo, i % 2 == 0)).collect();
     let v = |x: f64, y: f64| Vec2::new(x, y);
@@ -92,13 +92,13 @@ pub(super) fn winding_inside(poly: &[Vec2], p: Vec2) -> bool {
 }
 
 /// Velocity cases spanning the ratio range and the i.r.c. placements.
-fn cases(rng: &mut Rng, poly: &[Vec2], r: f64) -> Vec<(&'static str, Vec2, f64)> {
+fn cases(rng: &mut TestRng, poly: &[Vec2], r: f64) -> Vec<(&'static str, Vec2, f64)> {
     let mut out = Vec::new();
-    let dir = |rng: &mut Rng| {
+    let dir = |rng: &mut TestRng| {
         let t = rng.range(0.0, 2.0 * std::f64::consts::PI);
         Vec2::new(t.cos(), t.sin())
     };
-    let sgn = |rng: &mut Rng| if rng.unif() < 0.5 { -1.0 } else { 1.0 };
+    let sgn = |rng: &mut TestRng| if rng.unif() < 0.5 { -1.0 } else { 1.0 };
     out.push(("translation", dir(rng) * 0.7, 0.0));
     out.push(("rotation", Vec2::zeros(), 1.3 * sgn(rng)));
     for k in -12..=4 {
@@ -138,7 +138,7 @@ fn cases(rng: &mut Rng, poly: &[Vec2], r: f64) -> Vec<(&'static str, Vec2, f64)>
 
 #[test]
 fn agrees_with_brute_force() {
-    let mut rng = Rng(99);
+    let mut rng = TestRng(99);
     let mut worst = (0.0f64, "");
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
@@ -226,7 +226,7 @@ fn pure_rotation_of_centrally_symmetric_shapes() {
 /// in the x axis (with omega -> -omega) mirrors I1 and flips I2.
 #[test]
 fn rotation_and_mirror_symmetry() {
-    let mut rng = Rng(5);
+    let mut rng = TestRng(5);
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
         let r = reg.radius();
@@ -249,7 +249,7 @@ fn rotation_and_mirror_symmetry() {
 
 #[test]
 fn homogeneous_of_degree_zero() {
-    let mut rng = Rng(8);
+    let mut rng = TestRng(8);
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
         for (_, v, omega) in cases(&mut rng, &poly, reg.radius()) {
@@ -265,7 +265,7 @@ fn homogeneous_of_degree_zero() {
 /// Both branches agree at the switch radius (and on either side of it).
 #[test]
 fn switch_consistency() {
-    let mut rng = Rng(13);
+    let mut rng = TestRng(13);
     let mut worst: f64 = 0.0;
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);

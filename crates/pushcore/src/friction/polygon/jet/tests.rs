@@ -9,7 +9,7 @@
 //! `max |d X~| / max |X~|`, `X~_ij = X_ij / (sigma_i tau_j)`.
 
 use super::*;
-use crate::friction::brute::Rng;
+use crate::friction::brute::TestRng;
 use crate::friction::polygon::tests::{polygons_from, v_for_irc, winding_inside};
 use crate::friction::FrictionIntegrals;
 use crate::{perp, rotate};
@@ -38,13 +38,13 @@ fn boundary_distance(poly: &[Vec2], c: Vec2) -> f64 {
 /// none with the i.r.c. on the boundary: inside, near inside and outside an
 /// edge, outside, both sides of the switch, far, small ratios, translation,
 /// rotation; `omega` of both signs.
-fn cases(rng: &mut Rng, poly: &[Vec2], r: f64) -> Vec<(&'static str, Vec2, f64)> {
+fn cases(rng: &mut TestRng, poly: &[Vec2], r: f64) -> Vec<(&'static str, Vec2, f64)> {
     let mut out = Vec::new();
-    let dir = |rng: &mut Rng| {
+    let dir = |rng: &mut TestRng| {
         let t = rng.range(0.0, 2.0 * std::f64::consts::PI);
         Vec2::new(t.cos(), t.sin())
     };
-    let sgn = |rng: &mut Rng| if rng.unif() < 0.5 { -1.0 } else { 1.0 };
+    let sgn = |rng: &mut TestRng| if rng.unif() < 0.5 { -1.0 } else { 1.0 };
     out.push(("translation", dir(rng), 0.0));
     if boundary_distance(poly, Vec2::zeros()) > 1e-3 * r {
         out.push(("rotation", Vec2::zeros(), sgn(rng) / r));
@@ -219,7 +219,7 @@ fn all_finite(j: &FrictionJet) -> bool {
 
 #[test]
 fn values_are_bitwise_friction_integrals() {
-    let mut rng = Rng(1);
+    let mut rng = TestRng(1);
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
         for (_, v, w) in cases(&mut rng, &poly, reg.radius()) {
@@ -235,7 +235,7 @@ fn values_are_bitwise_friction_integrals() {
 
 #[test]
 fn gradient_matches_finite_differences() {
-    let mut rng = Rng(2);
+    let mut rng = TestRng(2);
     let mut worst = std::collections::BTreeMap::<&str, f64>::new();
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
@@ -255,7 +255,7 @@ fn gradient_matches_finite_differences() {
 
 #[test]
 fn hessian_matches_finite_differences_of_gradient() {
-    let mut rng = Rng(3);
+    let mut rng = TestRng(3);
     let mut worst = std::collections::BTreeMap::<&str, f64>::new();
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
@@ -277,7 +277,7 @@ fn hessian_matches_finite_differences_of_gradient() {
 /// divides `grad` by `s` and `hess` by `s^2`; `grad` and `hess` are symmetric.
 #[test]
 fn homogeneity_and_symmetry_laws() {
-    let mut rng = Rng(4);
+    let mut rng = TestRng(4);
     let mut worst: f64 = 0.0;
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
@@ -337,7 +337,7 @@ fn homogeneity_and_symmetry_laws() {
 /// Rotating the polygon and `v` by `theta` rotates the v and I1 blocks.
 #[test]
 fn mirror_and_rotation_symmetry() {
-    let mut rng = Rng(5);
+    let mut rng = TestRng(5);
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
         let r = reg.radius();
@@ -377,7 +377,7 @@ fn mirror_and_rotation_symmetry() {
 /// The two branches at and around the switch radius, compared directly.
 #[test]
 fn continuity_across_the_switch() {
-    let mut rng = Rng(6);
+    let mut rng = TestRng(6);
     let (mut wg, mut wh): (f64, f64) = (0.0, 0.0);
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
@@ -532,7 +532,7 @@ fn irc_exactly_on_vertex_or_edge_is_finite() {
 /// `omega = 0` (the rule is exact there), and the limit `omega -> 0`.
 #[test]
 fn translation_jet_is_the_far_rule_at_zero_omega() {
-    let mut rng = Rng(7);
+    let mut rng = TestRng(7);
     for poly in polygons() {
         let reg = PolygonRegion::new(&poly);
         let r = reg.radius();
