@@ -8,7 +8,7 @@ use crate::mechanics::contact::contact_orientation;
 use crate::mechanics::contact_friction::{remove_slip, ContactMode, ZERO_SLIP};
 use crate::mechanics::finger_motion::Piece;
 use crate::mechanics::idx::*;
-use crate::mechanics::{initial_state, FingerMotion, Pusher, Rates, NSTATE};
+use crate::mechanics::{initial_state, ContactStart, FingerMotion, Pusher, Rates, NSTATE};
 use crate::scenario::{DynamicsPath, Scenario};
 use crate::{rotate, Error, Result, Vec2};
 
@@ -170,19 +170,27 @@ struct PushSystem<'a> {
     /// A sliding run that starts from zero slip: its slip event is inactive
     /// at this time (the slip is zero there by construction).
     slip_from: f64,
-    last: Option<(f64, [f64; NSTATE], Rates)>,
+    last: Option<CachedRates>,
+}
+
+/// The rates last evaluated, at `(t, y)`: the event functions and the
+/// right-hand side ask for the same point in turn.
+struct CachedRates {
+    t: f64,
+    y: [f64; NSTATE],
+    rates: Rates,
 }
 
 impl PushSystem<'_> {
     fn rates(&mut self, t: f64, y: &[f64; NSTATE]) -> Result<Rates> {
-        if let Some((tl, yl, r)) = &self.last {
-            if *tl == t && yl == y {
-                return Ok(*r);
+        if let Some(c) = &self.last {
+            if c.t == t && c.y == *y {
+                return Ok(c.rates);
             }
         }
         let (_, vf, af) = self.piece.at(t);
         let r = self.pusher.rates(y, vf, af, self.mode)?;
-        self.last = Some((t, *y, r));
+        self.last = Some(CachedRates { t, y: *y, rates: r });
         Ok(r)
     }
 
@@ -251,6 +259,31 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
 /// Simulates a push. `Err` only for a scenario that turns out invalid when
 /// set up (the object overlapping the finger elsewhere, say); numerical
 /// failures come back as a trajectory with `status == -1`.
+///
+/// ```
+/// use pushcore::scenario::Scenario;
+/// use pushcore::simulate::{simulate, EventKind};
+///
+/// // A disk finger (1 cm radius) pushes a 4 cm square from rest, at the
+/// // middle of its edge 0 (`s` runs from -0.02 to 0.02 along it).
+/// let sc = Scenario::from_json_str(
+///     r#"{
+///         "finger": {"type": "disk", "radius": 0.01},
+///         "object": {"type": "polygon", "mass": 0.1,
+///                    "vertices": [[-0.02, -0.02], [0.02, -0.02], [0.02, 0.02], [-0.02, 0.02]]},
+///         "support_friction": 0.3,
+///         "contact": {"edge": 0, "s": 0.0, "u": 1.5707963267948966},
+///         "finger_motion": [{"duration": 0.2, "acceleration": [0.0, 0.5]}],
+///         "duration": 0.2,
+///         "sample_rate": 50
+///     }"#,
+/// )?;
+/// let tr = simulate(&sc)?;
+/// assert!(tr.success());
+/// assert_eq!(tr.len(), 11); // t = 0, 0.02, ..., 0.2
+/// assert_eq!(tr.events.last().map(|e| e.kind), Some(EventKind::End));
+/// # Ok::<(), pushcore::Error>(())
+/// ```
 pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
     simulate_at(sc, &sc.sample_times())
 }
@@ -258,197 +291,390 @@ pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
 /// As [`simulate`], sampled at `sample_times` (ascending, within
 /// `[0, duration]`) instead of the scenario's `sample_rate`. Used by the
 /// observers, which need the state at the reading times only.
+///
+/// The steps: [`check_sample_times`]; [`Setup::new`] (the pusher, the
+/// finger's motion, the initial state and the edges that can make a second
+/// contact); then, for each piece of the finger's motion, [`Run::enter_piece`]
+/// (the contact mode at its start) and [`Run::run_piece`] (integration runs
+/// from event to event); the first [`Halt`] ends the push early.
 pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
+    check_sample_times(sc, sample_times)?;
+    let setup = Setup::new(sc)?;
+    let mut run = Run::new(setup.y0);
+    let mut tr = Trajectory::default();
+    match run.push(sc, &setup, sample_times, &mut tr) {
+        Ok(()) => {
+            tr.events.push(event(sc, EventKind::End, run.t, &run.y, None));
+            tr.status = 0;
+            tr.message = "the push reached its duration".into();
+            Ok(tr)
+        }
+        Err(Halt::Invalid(e)) => Err(e),
+        Err(Halt::Failed { t, why }) => {
+            tr.status = -1;
+            tr.message = format!("integration failed at t = {t:.9} s: {why}");
+            Ok(tr)
+        }
+        Err(Halt::Chatter { t }) => {
+            tr.status = -1;
+            tr.message = format!(
+                "the contact mode chatters at t = {t:.9} s: neither rolling nor sliding is consistent \
+                 (a Painleve-type case of contact friction)"
+            );
+            Ok(tr)
+        }
+        Err(Halt::Event(stopped)) => Ok(stop(tr, sc, stopped.kind, stopped.t, &stopped.y, stopped.feature)),
+    }
+}
+
+/// The sample times must be ascending and within `[0, duration]` (NaN fails
+/// every comparison, so it is rejected too).
+fn check_sample_times(sc: &Scenario, sample_times: &[f64]) -> Result<()> {
     if let Some(w) = sample_times.windows(2).position(|w| !(w[0] <= w[1])) {
         return Err(Error::invalid("sample_times", format!("must be ascending (entry {})", w + 1)));
     }
-    if sample_times.first().is_some_and(|&t| !(t >= 0.0)) || sample_times.last().is_some_and(|&t| !(t <= sc.duration)) {
+    let before_start = sample_times.first().is_some_and(|&t| !(t >= 0.0));
+    let after_end = sample_times.last().is_some_and(|&t| !(t <= sc.duration));
+    if before_start || after_end {
         return Err(Error::invalid("sample_times", "must lie within [0, duration]"));
     }
-    let finger = &sc.finger;
-    let object = &sc.object;
-    let edge = sc.contact.edge;
-    let fast = sc.dynamics == DynamicsPath::Auto;
-    let pusher = Pusher::new(finger, object, edge, sc.support_friction, sc.gravity, fast)?
-        .with_contact_friction(sc.contact_friction)?;
-    let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
-    let (omega0, vt0) = sc.object_velocity.unwrap_or((0.0, 0.0));
-    let (pf0, vf0, _) = motion.at(0.0);
-    let mut y = initial_state(finger, object, edge, sc.contact.s, sc.contact.u, omega0, vt0, pf0, vf0)?;
+    Ok(())
+}
 
-    let (vertices, others) = match &object.shape {
-        ObjectShape::Polygon(p) if !p.is_convex && !matches!(finger, Finger::Line { .. }) => {
-            let n = p.vertices.len();
-            // Edges next to the contact edge at a convex vertex can only reach
-            // the finger through that vertex (a vertex event), so skip them.
-            let others: Vec<usize> = (0..n)
-                .filter(|&j| {
-                    j != edge
-                        && !(j == (edge + n - 1) % n && p.convex_vertex[edge])
-                        && !(j == (edge + 1) % n && p.convex_vertex[(edge + 1) % n])
-                })
-                .collect();
-            (p.vertices.clone(), others)
+/// Edges of a non-convex polygon that can touch the finger other than
+/// through the contact edge's own vertices, with the polygon's
+/// centroid-frame vertices they index (both empty otherwise).
+struct SecondContactEdges {
+    vertices: Vec<Vec2>,
+    others: Vec<usize>,
+}
+
+impl SecondContactEdges {
+    fn of(sc: &Scenario) -> Self {
+        let edge = sc.contact.edge;
+        match &sc.object.shape {
+            ObjectShape::Polygon(p) if !p.is_convex && !matches!(sc.finger, Finger::Line { .. }) => {
+                let n = p.vertices.len();
+                // Edges next to the contact edge at a convex vertex can only reach
+                // the finger through that vertex (a vertex event), so skip them.
+                let others: Vec<usize> = (0..n)
+                    .filter(|&j| {
+                        j != edge
+                            && !(j == (edge + n - 1) % n && p.convex_vertex[edge])
+                            && !(j == (edge + 1) % n && p.convex_vertex[(edge + 1) % n])
+                    })
+                    .collect();
+                SecondContactEdges { vertices: p.vertices.clone(), others }
+            }
+            _ => SecondContactEdges { vertices: Vec::new(), others: Vec::new() },
         }
-        _ => (Vec::new(), Vec::new()),
-    };
-    let range = pusher.feature.range();
-    let mut tr = Trajectory::default();
-    let mut next_sample = 0usize;
-    let mut t = 0.0;
-    let mut mode: Option<ContactMode> = None;
-    let mut recent_changes: Vec<f64> = Vec::new();
+    }
+}
 
-    macro_rules! fail {
-        ($t:expr, $e:expr) => {{
-            tr.status = -1;
-            tr.message = format!("integration failed at t = {:.9} s: {}", $t, $e);
-            return Ok(tr);
-        }};
+/// What the push is set up with once: the dynamics, the finger's motion,
+/// the initial state and the possible second contacts.
+struct Setup<'a> {
+    pusher: Pusher<'a>,
+    motion: FingerMotion,
+    y0: [f64; NSTATE],
+    second: SecondContactEdges,
+    /// The contact feature's parameter range (`None`: unbounded, an ellipse).
+    range: Option<(f64, f64)>,
+}
+
+impl<'a> Setup<'a> {
+    fn new(sc: &'a Scenario) -> Result<Self> {
+        let fast = sc.dynamics == DynamicsPath::Auto;
+        let pusher = Pusher::new(&sc.finger, &sc.object, sc.contact.edge, sc.support_friction, sc.gravity, fast)?
+            .with_contact_friction(sc.contact_friction)?;
+        let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
+        let (omega, v_t) = sc.object_velocity.unwrap_or((0.0, 0.0));
+        let (finger_pos, finger_vel, _) = motion.at(0.0);
+        let start = ContactStart {
+            edge: sc.contact.edge,
+            s: sc.contact.s,
+            u: sc.contact.u,
+            omega,
+            v_t,
+            finger_pos,
+            finger_vel,
+        };
+        let y0 = initial_state(&sc.finger, &sc.object, &start)?;
+        let range = pusher.feature.range();
+        Ok(Setup { pusher, motion, y0, second: SecondContactEdges::of(sc), range })
     }
 
-    for (k, piece) in motion.pieces.iter().enumerate() {
-        let mut sys = PushSystem {
-            pusher: &pusher,
-            piece: *piece,
-            others: &others,
-            vertices: &vertices,
-            range,
+    /// The ODE system of `piece`, starting in `mode` (frictionless until a
+    /// mode is decided).
+    fn system(&self, piece: Piece, mode: Option<ContactMode>) -> PushSystem<'_> {
+        PushSystem {
+            pusher: &self.pusher,
+            piece,
+            others: &self.second.others,
+            vertices: &self.second.vertices,
+            range: self.range,
             armed_after: 0.0,
             mode: mode.unwrap_or(ContactMode::Frictionless),
             slip_from: f64::NEG_INFINITY,
             last: None,
-        };
-        if k == 0 && !others.is_empty() {
-            let (c, j) = sys.second_clearance(0.0, &y);
-            if c <= 0.0 {
-                return Err(Error::invalid(
-                    "contact",
-                    format!("the object overlaps or touches the finger away from the contact (edge {j})"),
-                ));
-            }
-        }
-        // The mode at the start and wherever the finger's acceleration
-        // jumps (a rolling force can leave the cone there): decided afresh
-        // unless the contact slides with a real slip.
-        let (_, vf, af) = piece.at(piece.t0);
-        let redecide = match mode {
-            None => true,
-            Some(ContactMode::Frictionless) => false,
-            Some(ContactMode::Sliding { .. }) => pusher.slip(&y, vf).abs() <= ZERO_SLIP,
-            Some(ContactMode::Rolling) => true,
-        };
-        if redecide {
-            if pusher.mu_c > 0.0 && pusher.slip(&y, vf).abs() <= ZERO_SLIP {
-                remove_slip(&pusher, &mut y, vf);
-            }
-            let (new, r) = match pusher.mode_for_state(&y, vf, af) {
-                Ok(x) => x,
-                Err(e) => fail!(piece.t0, e),
-            };
-            if mode.is_some_and(|m| m != new) {
-                tr.events.push(mode_event(sc, piece.t0, &y, new));
-            }
-            set_mode(&mut sys, &mut tr, new, piece.t0, &y, vf, Some(r));
-            mode = Some(new);
-        }
-        let last = k + 1 == motion.pieces.len();
-        let hi = sample_times.partition_point(|&ts| if last { ts <= piece.t1 } else { ts <= piece.t1 * (1.0 + 1e-14) });
-        // One piece may take several runs: the object can come to rest on
-        // the way (the rest event) and start again from rest, and the contact
-        // mode can change.
-        let mut t0 = piece.t0;
-        loop {
-            sys.armed_after = if at_rest(&y) { t0 + REST_ARMING } else { t0 };
-            let times = &sample_times[next_sample.min(hi)..hi];
-            let seg = match integrate_segment(&mut sys, &sc.method, t0, y, piece.t1, times) {
-                Ok(seg) => seg,
-                Err(e) => fail!(t, format!("(or after) {e}")),
-            };
-            tr.stats.n_rhs += seg.n_rhs;
-            tr.stats.n_steps += seg.n_steps;
-            tr.stats.n_rejected += seg.n_rejected;
-            for (ts, ys) in &seg.samples {
-                push_sample(&mut tr, &mut sys, *ts, ys, sc)?;
-            }
-            next_sample += seg.samples.len();
-            (t, y) = seg.end;
-            let Some(ev) = seg.event else { break };
-            let (_, vf, af) = sys.piece.at(t);
-            if ev.index == EV_REST {
-                // Friction has stopped the object (to REST_SPEED): it rests
-                // exactly, and either the finger pushes on from rest or it
-                // moves away (contact breaks).
-                (y[VX], y[VY], y[OMEGA]) = (0.0, 0.0, 0.0);
-                sys.last = None;
-                match pusher.mode_for_state(&y, vf, af) {
-                    Ok((m, r)) if r.lambda >= 0.0 => {
-                        if m != sys.mode {
-                            tr.events.push(mode_event(sc, t, &y, m));
-                        }
-                        set_mode(&mut sys, &mut tr, m, t, &y, vf, Some(r));
-                        mode = Some(m);
-                        t0 = t;
-                        continue;
-                    }
-                    Ok(_) => return Ok(stop(tr, sc, EventKind::ContactBreak, t, &y, None)),
-                    Err(e) => fail!(t, e),
-                }
-            }
-            if ev.index == EV_MODE {
-                let (new, rates) = match sys.mode {
-                    ContactMode::Rolling => match sys.rates(t, &y) {
-                        Ok(r) => (ContactMode::Sliding { sigma: r.tau.signum() }, None),
-                        Err(e) => fail!(t, e),
-                    },
-                    _ => {
-                        // The slip reached zero (to the event tolerance).
-                        remove_slip(&pusher, &mut y, vf);
-                        match pusher.resolve_mode(&y, vf, af) {
-                            // Sliding on, the same way, across zero slip is
-                            // not consistent: a tie, which goes to rolling.
-                            Ok((m, _)) if m == sys.mode => (ContactMode::Rolling, None),
-                            Ok((m, r)) => (m, Some(r)),
-                            Err(e) => fail!(t, e),
-                        }
-                    }
-                };
-                recent_changes.push(t);
-                if recent_changes.len() >= CHATTER_COUNT
-                    && t - recent_changes[recent_changes.len() - CHATTER_COUNT] <= CHATTER_WINDOW
-                {
-                    tr.status = -1;
-                    tr.message = format!(
-                        "the contact mode chatters at t = {t:.9} s: neither rolling nor sliding is consistent \
-                         (a Painleve-type case of contact friction)"
-                    );
-                    return Ok(tr);
-                }
-                tr.events.push(mode_event(sc, t, &y, new));
-                set_mode(&mut sys, &mut tr, new, t, &y, vf, rates);
-                mode = Some(new);
-                t0 = t;
-                continue;
-            }
-            let (kind, feature) = match ev.index {
-                EV_BREAK => {
-                    // A failed evaluation at the event shows as a break; say so.
-                    if let Err(e) = sys.rates(t, &y) {
-                        fail!(t, e);
-                    }
-                    (EventKind::ContactBreak, None)
-                }
-                EV_START_VERTEX => (EventKind::Vertex, Some(edge)),
-                EV_END_VERTEX => (EventKind::Vertex, Some((edge + 1) % vertices_len(sc))),
-                _ => (EventKind::SecondContact, Some(sys.second_clearance(t, &y).1)),
-            };
-            return Ok(stop(tr, sc, kind, t, &y, feature));
         }
     }
-    tr.events.push(event(sc, EventKind::End, t, &y, None));
-    tr.status = 0;
-    tr.message = "the push reached its duration".into();
-    Ok(tr)
+}
+
+/// A terminal event: the push stops at `t` in state `y`.
+struct Stopped {
+    kind: EventKind,
+    t: f64,
+    y: [f64; NSTATE],
+    feature: Option<usize>,
+}
+
+/// Why a push ends before its duration.
+enum Halt {
+    /// The scenario is invalid after all (`simulate_at` returns `Err`).
+    Invalid(Error),
+    /// A numerical failure at `t` (status -1).
+    Failed { t: f64, why: String },
+    /// The contact mode chatters at `t` (status -1).
+    Chatter { t: f64 },
+    /// A terminal event (status 1).
+    Event(Stopped),
+}
+
+impl From<Error> for Halt {
+    fn from(e: Error) -> Self {
+        Halt::Invalid(e)
+    }
+}
+
+/// A numerical failure at `t`.
+fn failed(t: f64, why: impl std::fmt::Display) -> Halt {
+    Halt::Failed { t, why: why.to_string() }
+}
+
+/// What one integration run hands to the next.
+struct Run {
+    /// Time and state where the last run ended.
+    t: f64,
+    y: [f64; NSTATE],
+    /// The contact mode (`None` until first decided).
+    mode: Option<ContactMode>,
+    /// Index of the next sample time to record.
+    next_sample: usize,
+    /// Times of the mode changes so far (to detect chattering).
+    recent_changes: Vec<f64>,
+}
+
+impl Run {
+    fn new(y0: [f64; NSTATE]) -> Self {
+        Run { t: 0.0, y: y0, mode: None, next_sample: 0, recent_changes: Vec::new() }
+    }
+
+    /// Every piece of the finger's motion in turn.
+    fn push(
+        &mut self,
+        sc: &Scenario,
+        setup: &Setup,
+        sample_times: &[f64],
+        tr: &mut Trajectory,
+    ) -> std::result::Result<(), Halt> {
+        let n_pieces = setup.motion.pieces.len();
+        for (k, piece) in setup.motion.pieces.iter().enumerate() {
+            let mut sys = setup.system(*piece, self.mode);
+            if k == 0 && !sys.others.is_empty() {
+                check_clear_at_start(&sys, &self.y)?;
+            }
+            self.enter_piece(&mut sys, tr, sc)?;
+            let last = k + 1 == n_pieces;
+            let hi =
+                sample_times.partition_point(|&ts| if last { ts <= piece.t1 } else { ts <= piece.t1 * (1.0 + 1e-14) });
+            self.run_piece(&mut sys, tr, sc, &sample_times[..hi])?;
+        }
+        Ok(())
+    }
+
+    /// The mode at the start of a piece, where the finger's acceleration
+    /// jumps (a rolling force can leave the cone there): decided afresh
+    /// unless the contact slides with a real slip.
+    fn enter_piece(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+    ) -> std::result::Result<(), Halt> {
+        let pusher = sys.pusher;
+        let t0 = sys.piece.t0;
+        let (_, vf, af) = sys.piece.at(t0);
+        let redecide = match self.mode {
+            None => true,
+            Some(ContactMode::Frictionless) => false,
+            Some(ContactMode::Sliding { .. }) => pusher.slip(&self.y, vf).abs() <= ZERO_SLIP,
+            Some(ContactMode::Rolling) => true,
+        };
+        if !redecide {
+            return Ok(());
+        }
+        if pusher.mu_c > 0.0 && pusher.slip(&self.y, vf).abs() <= ZERO_SLIP {
+            remove_slip(pusher, &mut self.y, vf);
+        }
+        let (new, r) = pusher.mode_for_state(&self.y, vf, af).map_err(|e| failed(t0, e))?;
+        if self.mode.is_some_and(|m| m != new) {
+            tr.events.push(mode_event(sc, t0, &self.y, new));
+        }
+        set_mode(sys, tr, new, t0, &self.y, vf, Some(r));
+        self.mode = Some(new);
+        Ok(())
+    }
+
+    /// One piece may take several runs: the object can come to rest on the
+    /// way (the rest event) and start again from rest, and the contact mode
+    /// can change. `sample_times` ends with the piece's last sample.
+    fn run_piece(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        sample_times: &[f64],
+    ) -> std::result::Result<(), Halt> {
+        let mut t0 = sys.piece.t0;
+        loop {
+            let Some(index) = self.integrate_run(sys, tr, sc, t0, sample_times)? else { return Ok(()) };
+            let (_, vf, af) = sys.piece.at(self.t);
+            match index {
+                EV_REST => self.restart_from_rest(sys, tr, sc, vf, af)?,
+                EV_MODE => self.change_mode(sys, tr, sc, vf, af)?,
+                _ => return Err(self.terminal_event(sys, sc, index)),
+            }
+            t0 = self.t;
+        }
+    }
+
+    /// Integrates from `t0` to the end of the piece or the first event,
+    /// recording the samples on the way; the event's index, if one fired.
+    fn integrate_run(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        t0: f64,
+        sample_times: &[f64],
+    ) -> std::result::Result<Option<usize>, Halt> {
+        sys.armed_after = if at_rest(&self.y) { t0 + REST_ARMING } else { t0 };
+        let hi = sample_times.len();
+        let times = &sample_times[self.next_sample.min(hi)..hi];
+        let t1 = sys.piece.t1;
+        let seg = integrate_segment(sys, &sc.method, t0, self.y, t1, times)
+            .map_err(|e| failed(self.t, format!("(or after) {e}")))?;
+        tr.stats.n_rhs += seg.n_rhs;
+        tr.stats.n_steps += seg.n_steps;
+        tr.stats.n_rejected += seg.n_rejected;
+        for (ts, ys) in &seg.samples {
+            push_sample(tr, sys, *ts, ys, sc)?;
+        }
+        self.next_sample += seg.samples.len();
+        (self.t, self.y) = seg.end;
+        Ok(seg.event.map(|ev| ev.index))
+    }
+
+    /// Friction has stopped the object (to REST_SPEED): it rests exactly,
+    /// and either the finger pushes on from rest or it moves away (contact
+    /// breaks).
+    fn restart_from_rest(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        vf: Vec2,
+        af: Vec2,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        (self.y[VX], self.y[VY], self.y[OMEGA]) = (0.0, 0.0, 0.0);
+        sys.last = None;
+        match sys.pusher.mode_for_state(&self.y, vf, af) {
+            Ok((m, r)) if r.lambda >= 0.0 => {
+                if m != sys.mode {
+                    tr.events.push(mode_event(sc, t, &self.y, m));
+                }
+                set_mode(sys, tr, m, t, &self.y, vf, Some(r));
+                self.mode = Some(m);
+                Ok(())
+            }
+            Ok(_) => Err(Halt::Event(Stopped { kind: EventKind::ContactBreak, t, y: self.y, feature: None })),
+            Err(e) => Err(failed(t, e)),
+        }
+    }
+
+    /// Rolling reached the friction cone's edge (it slides on), or sliding
+    /// reached zero slip (it rolls, or slides the other way); a run of mode
+    /// changes too close together stops the push.
+    fn change_mode(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        vf: Vec2,
+        af: Vec2,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        let (new, rates) = match sys.mode {
+            ContactMode::Rolling => {
+                let r = sys.rates(t, &self.y).map_err(|e| failed(t, e))?;
+                (ContactMode::Sliding { sigma: r.tau.signum() }, None)
+            }
+            _ => {
+                // The slip reached zero (to the event tolerance).
+                remove_slip(sys.pusher, &mut self.y, vf);
+                match sys.pusher.resolve_mode(&self.y, vf, af) {
+                    // Sliding on, the same way, across zero slip is not
+                    // consistent: a tie, which goes to rolling.
+                    Ok((m, _)) if m == sys.mode => (ContactMode::Rolling, None),
+                    Ok((m, r)) => (m, Some(r)),
+                    Err(e) => return Err(failed(t, e)),
+                }
+            }
+        };
+        self.recent_changes.push(t);
+        let n = self.recent_changes.len();
+        if n >= CHATTER_COUNT && t - self.recent_changes[n - CHATTER_COUNT] <= CHATTER_WINDOW {
+            return Err(Halt::Chatter { t });
+        }
+        tr.events.push(mode_event(sc, t, &self.y, new));
+        set_mode(sys, tr, new, t, &self.y, vf, rates);
+        self.mode = Some(new);
+        Ok(())
+    }
+
+    /// A break, a vertex or a second contact: the push stops here.
+    fn terminal_event(&self, sys: &mut PushSystem, sc: &Scenario, index: usize) -> Halt {
+        let (t, y) = (self.t, self.y);
+        let edge = sc.contact.edge;
+        let (kind, feature) = match index {
+            EV_BREAK => {
+                // A failed evaluation at the event shows as a break; say so.
+                if let Err(e) = sys.rates(t, &y) {
+                    return failed(t, e);
+                }
+                (EventKind::ContactBreak, None)
+            }
+            EV_START_VERTEX => (EventKind::Vertex, Some(edge)),
+            EV_END_VERTEX => (EventKind::Vertex, Some((edge + 1) % vertices_len(sc))),
+            _ => (EventKind::SecondContact, Some(sys.second_clearance(t, &y).1)),
+        };
+        Halt::Event(Stopped { kind, t, y, feature })
+    }
+}
+
+/// The object must not overlap or touch the finger away from the contact at
+/// the start.
+fn check_clear_at_start(sys: &PushSystem, y: &[f64; NSTATE]) -> Result<()> {
+    let (c, j) = sys.second_clearance(0.0, y);
+    if c <= 0.0 {
+        return Err(Error::invalid(
+            "contact",
+            format!("the object overlaps or touches the finger away from the contact (edge {j})"),
+        ));
+    }
+    Ok(())
 }
 
 /// Enter `mode` at time `t`: a sliding run that starts from zero slip does
@@ -465,7 +691,7 @@ fn set_mode(
     rates: Option<Rates>,
 ) {
     sys.mode = mode;
-    sys.last = rates.map(|r| (t, *y, r));
+    sys.last = rates.map(|rates| CachedRates { t, y: *y, rates });
     sys.slip_from = if mode.is_sliding() && sys.pusher.slip(y, vf).abs() <= ZERO_SLIP { t } else { f64::NEG_INFINITY };
     if mode.is_sliding() && sys.pusher.theorem8_distance().is_some_and(|d| d <= THEOREM8_TOL) && tr.warnings.is_empty()
     {

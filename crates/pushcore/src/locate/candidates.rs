@@ -7,7 +7,7 @@ use super::problem::Problem;
 use super::shooting::Domain;
 use crate::geometry::{Object, ObjectShape};
 use crate::mechanics::idx::{THETA, X, Y};
-use crate::mechanics::initial_state;
+use crate::mechanics::{initial_state, ContactStart};
 use crate::scenario::Scenario;
 use crate::{rotate, Result, Vec2};
 
@@ -23,7 +23,7 @@ pub struct Pose {
 /// `u0` (contract coordinates), with the finger at the world origin: the
 /// tangency (6) and coincident contact points.
 pub fn initial_pose(sc: &Scenario, feature: usize, s: f64, u0: f64) -> Result<Pose> {
-    let y = initial_state(&sc.finger, &sc.object, feature, s, u0, 0.0, 0.0, Vec2::zeros(), Vec2::zeros())?;
+    let y = initial_state(&sc.finger, &sc.object, &ContactStart::at_rest(feature, s, u0))?;
     Ok(Pose { x: y[X], y: y[Y], theta: y[THETA] })
 }
 

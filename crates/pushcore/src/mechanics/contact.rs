@@ -12,21 +12,37 @@ pub fn contact_orientation(alpha1: Vec2, beta1: Vec2) -> f64 {
     alpha1.y.atan2(alpha1.x) + PI - beta1.y.atan2(beta1.x)
 }
 
-/// The state for the contract's contact `(edge, s, u)` and velocities, with
-/// the finger's reference point at `finger_pos`. The normal velocity is the
-/// one that keeps contact: the object's material point at the contact moves
-/// along the normal as the finger does.
-pub fn initial_state(
-    finger: &Finger,
-    object: &Object,
-    edge: usize,
-    s: f64,
-    u: f64,
-    omega: f64,
-    v_t: f64,
-    finger_pos: Vec2,
-    finger_vel: Vec2,
-) -> Result<[f64; NSTATE]> {
+/// A contact in the contract's coordinates, with the object's velocity
+/// relative to it and the finger's position and velocity: what
+/// [`initial_state`] turns into a state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactStart {
+    /// Object feature (polygon edge; 0 on an ellipse) and its parameter `s`.
+    pub edge: usize,
+    pub s: f64,
+    /// The finger reading `u` (contract coordinates).
+    pub u: f64,
+    /// The object's angular velocity and tangential velocity along the contact.
+    pub omega: f64,
+    pub v_t: f64,
+    /// The finger's reference point and velocity.
+    pub finger_pos: Vec2,
+    pub finger_vel: Vec2,
+}
+
+impl ContactStart {
+    /// The contact `(edge, s, u)` with the object at rest and the finger at
+    /// rest at the origin.
+    pub fn at_rest(edge: usize, s: f64, u: f64) -> Self {
+        ContactStart { edge, s, u, omega: 0.0, v_t: 0.0, finger_pos: Vec2::zeros(), finger_vel: Vec2::zeros() }
+    }
+}
+
+/// The state for the contact `start`. The normal velocity is the one that
+/// keeps contact: the object's material point at the contact moves along
+/// the normal as the finger does.
+pub fn initial_state(finger: &Finger, object: &Object, start: &ContactStart) -> Result<[f64; NSTATE]> {
+    let ContactStart { edge, s, u, omega, v_t, finger_pos, finger_vel } = *start;
     let up = finger.param_from_u(u);
     let fl = finger.local(up);
     let bl = object.feature(edge)?.local(s);

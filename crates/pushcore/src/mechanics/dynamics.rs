@@ -315,7 +315,7 @@ fn kinematics(a1: Vec2, a2: Vec2, rb1: Vec2, rb2: Vec2, w: Vec2, omega: f64) -> 
 mod tests {
     use super::*;
     use crate::geometry::object::Feature;
-    use crate::mechanics::initial_state;
+    use crate::mechanics::{initial_state, ContactStart};
 
     use crate::mechanics::test_util::*;
 
@@ -419,18 +419,11 @@ mod tests {
         for fast in [true, false] {
             let p = Pusher::new(&f, &o, 0, 0.3, 9.81, fast).unwrap();
             let at = |s: f64| {
-                let y = initial_state(
-                    &f,
-                    &o,
-                    0,
-                    s,
-                    std::f64::consts::FRAC_PI_2,
-                    0.0,
-                    0.0,
-                    Vec2::zeros(),
-                    Vec2::new(0.0, 0.05),
-                )
-                .unwrap();
+                let start = ContactStart {
+                    finger_vel: Vec2::new(0.0, 0.05),
+                    ..ContactStart::at_rest(0, s, std::f64::consts::FRAC_PI_2)
+                };
+                let y = initial_state(&f, &o, &start).unwrap();
                 p.rates(&y, Vec2::new(0.0, 0.05), Vec2::new(0.0, 0.3), ContactMode::Frictionless).unwrap()
             };
             let r0 = at(0.0);
@@ -464,7 +457,7 @@ mod tests {
             let feat = o.feature(edge).unwrap();
             let (lo, hi) = feat.range().unwrap();
             for s in [lo * 0.7, 0.3 * lo + 0.7 * hi, 0.0] {
-                let y = initial_state(&f, &o, edge, s, 1.2, 0.0, 0.0, Vec2::zeros(), Vec2::zeros()).unwrap();
+                let y = initial_state(&f, &o, &ContactStart::at_rest(edge, s, 1.2)).unwrap();
                 let af = Vec2::new(1.2f64.cos(), 1.2f64.sin()) * 0.25;
                 let p = Pusher::new(&f, &o, edge, 0.3, 9.81, true).unwrap();
                 let r = p.rates(&y, Vec2::zeros(), af, ContactMode::Frictionless).unwrap();

@@ -15,7 +15,7 @@ pub mod initial_motion;
 #[cfg(test)]
 pub(crate) mod test_util;
 
-pub use contact::initial_state;
+pub use contact::{initial_state, ContactStart};
 pub use contact_friction::ContactMode;
 pub use dynamics::{Pusher, Rates};
 pub use finger_motion::FingerMotion;

@@ -1,6 +1,6 @@
 //! Shared helpers for the mechanics unit tests.
 
-use super::{initial_state, NSTATE};
+use super::{initial_state, ContactStart, NSTATE};
 use crate::geometry::Curve;
 use crate::geometry::{Finger, Object};
 use crate::Vec2;
@@ -36,18 +36,17 @@ pub fn random_state(rng: &mut Lcg, f: &Finger, o: &Object, edge: usize) -> ([f64
     };
     let vf = Vec2::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
     let af = Vec2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
-    let y = initial_state(
-        f,
-        o,
+    // The fields are drawn in the order written: u, omega, v_t.
+    let start = ContactStart {
         edge,
         s,
-        rng.range(-3.0, 3.0),
-        rng.range(-2.0, 2.0),
-        rng.range(-0.05, 0.05),
-        Vec2::new(0.01, -0.02),
-        vf,
-    )
-    .unwrap();
+        u: rng.range(-3.0, 3.0),
+        omega: rng.range(-2.0, 2.0),
+        v_t: rng.range(-0.05, 0.05),
+        finger_pos: Vec2::new(0.01, -0.02),
+        finger_vel: vf,
+    };
+    let y = initial_state(f, o, &start).unwrap();
     (y, vf, af)
 }
 
