@@ -113,17 +113,26 @@ pub fn same_root_tolerance(problem: &Problem) -> f64 {
     }
 }
 
+/// A root of `u(t_k; s0) = u_k` at a target reading: the feature, the
+/// contact `s0` on it and the misfit left there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Root {
+    pub feature: usize,
+    pub s: f64,
+    pub misfit: f64,
+}
+
 /// Removes repeated roots (same feature, `s` within [`same_root_tolerance`]),
 /// keeping the first of each (the input order is the guesses', so the result
 /// does not depend on how the work was scheduled).
-pub fn dedupe(problem: &Problem, roots: Vec<(usize, f64, f64)>) -> Vec<(usize, f64, f64)> {
+pub fn dedupe(problem: &Problem, roots: Vec<Root>) -> Vec<Root> {
     let tol = same_root_tolerance(problem);
-    let mut out: Vec<(usize, f64, f64)> = Vec::new();
+    let mut out: Vec<Root> = Vec::new();
     for r in roots {
-        let dom = Domain::of(problem, r.0);
-        if let Some(k) = out.iter().position(|q| q.0 == r.0 && dom.diff(q.1, r.1).abs() <= tol) {
+        let dom = Domain::of(problem, r.feature);
+        if let Some(k) = out.iter().position(|q| q.feature == r.feature && dom.diff(q.s, r.s).abs() <= tol) {
             // Keep the better-converged of the two.
-            if r.2.abs() < out[k].2.abs() {
+            if r.misfit.abs() < out[k].misfit.abs() {
                 out[k] = r;
             }
         } else {
@@ -140,7 +149,6 @@ pub const CHI2_1_999: f64 = 10.828;
 /// `pose_tolerance`), best residual first; ties broken by edge, then `s`.
 /// Returns the candidates and whether two or more different poses explain
 /// the readings (an ambiguity).
-
 pub fn assemble(problem: &Problem, mut found: Vec<Found>) -> (Vec<Candidate>, bool) {
     let accept = problem.options.accept(problem.readings.len());
     let sc = &problem.scenario;

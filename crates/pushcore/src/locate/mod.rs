@@ -36,7 +36,7 @@ pub mod table;
 #[cfg(test)]
 mod tests;
 
-pub use candidates::{region_distance, Candidate, Pose, Twin};
+pub use candidates::{region_distance, Candidate, Pose, Root, Twin};
 pub use problem::{Options, Problem, Reading};
 
 use candidates::{assemble, dedupe, Found};
@@ -166,45 +166,84 @@ pub fn symmetry_period(problem: &Problem) -> Option<f64> {
     }
 }
 
-/// A starting point of the shooting: feature, `s` and its misfit at the
-/// target reading (`None`: infeasible).
-type Start = (usize, f64, Option<f64>);
+/// A starting point of the shooting: a feature, `s` on it and the misfit
+/// there at the target reading (`None`: infeasible).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Start {
+    feature: usize,
+    s: f64,
+    misfit: Option<f64>,
+}
 
-/// An interval `(s_a, f_a), (s_b, f_b)` on a feature over which the misfit
-/// changes sign.
-type Bracket = (usize, (f64, f64), (f64, f64));
+/// An interval `[a, b]` on a feature over which the misfit changes sign
+/// (from `fa` to `fb`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Bracket {
+    feature: usize,
+    a: f64,
+    fa: f64,
+    b: f64,
+    fb: f64,
+}
+
+/// An infeasible start `bad` next to a feasible one `good` (misfit
+/// `f_good`) on the same feature: the probe looks between them for the
+/// feasible point nearest `bad`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Probe {
+    feature: usize,
+    bad: f64,
+    good: f64,
+    f_good: f64,
+}
+
+/// A root found at the coarse accuracy and the misfit's slope there (for
+/// the polishing Newton's first step).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct CoarseRoot {
+    root: Root,
+    slope: f64,
+}
+
+/// What a shooting at one reading finds: the roots, and the contacts ruled
+/// out by the coarse screening with their coarse misfits over all readings.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Shot {
+    roots: Vec<Root>,
+    ruled_out: Vec<Found>,
+}
 
 /// Intervals between neighbouring starts on one feature (in order of `s`)
 /// whose misfits differ in sign (a jump of a wrapped misfit through +-pi
 /// excepted) and that hold none of the roots Newton found from the starts:
 /// each holds a root Newton stepped over. On an ellipse the last start
 /// pairs with the first one's twin.
-fn brackets(problem: &Problem, starts: &[Start], roots: &[(usize, f64, f64)]) -> Vec<Bracket> {
+fn brackets(problem: &Problem, starts: &[Start], roots: &[Root]) -> Vec<Bracket> {
     let period = symmetry_period(problem);
     let mut out = Vec::new();
     for f in problem.features() {
-        let on: Vec<&Start> = starts.iter().filter(|st| st.0 == f).collect();
-        type End = (f64, Option<f64>);
-        let mut pairs: Vec<(End, End)> = on.windows(2).map(|w| ((w[0].1, w[0].2), (w[1].1, w[1].2))).collect();
+        let on: Vec<&Start> = starts.iter().filter(|st| st.feature == f).collect();
+        let mut pairs: Vec<(Start, Start)> = on.windows(2).map(|w| (*w[0], *w[1])).collect();
         if let (Some(p), Some(first), Some(last)) = (period, on.first(), on.last()) {
             if on.len() > 1 {
-                pairs.push(((last.1, last.2), (first.1 + p, first.2)));
+                pairs.push((**last, Start { s: first.s + p, ..**first }));
             }
         }
-        for ((a, fa), (b, fb)) in pairs {
-            let (Some(fa), Some(fb)) = (fa, fb) else { continue };
+        for (lo, hi) in pairs {
+            let (a, b) = (lo.s, hi.s);
+            let (Some(fa), Some(fb)) = (lo.misfit, hi.misfit) else { continue };
             if fa * fb > 0.0 || (fa - fb).abs() >= std::f64::consts::PI {
                 continue;
             }
-            let inside = roots.iter().any(|&(g, r, _)| {
+            let inside = roots.iter().any(|root| {
                 let r = match period {
-                    Some(p) => a + (r - a).rem_euclid(p),
-                    None => r,
+                    Some(p) => a + (root.s - a).rem_euclid(p),
+                    None => root.s,
                 };
-                g == f && r > a && r < b
+                root.feature == f && r > a && r < b
             });
             if !inside {
-                out.push((f, (a, fa), (b, fb)));
+                out.push(Bracket { feature: f, a, fa, b, fb });
             }
         }
     }
@@ -216,164 +255,236 @@ fn brackets(problem: &Problem, starts: &[Start], roots: &[(usize, f64, f64)]) ->
 /// 1. the misfit at every guess; an infeasible guess next to a feasible one
 ///    is moved, by bisection towards it, to the feasible point nearest the
 ///    boundary (roots often lie close to where the push stops being
-///    feasible);
-/// 2. Newton on coarse simulations from every feasible start;
+///    feasible) ([`Shooting::starts`]);
+/// 2. Newton on coarse simulations from every feasible start
+///    ([`Shooting::newton_from_starts`]);
 /// 3. a bracketed Newton in every interval between neighbouring starts
-///    whose misfits change sign and that holds no root of step 2;
+///    whose misfits change sign and that holds no root of step 2
+///    ([`Shooting::bracketed_roots`]);
 /// 4. repeated coarse roots merged and, with two or more readings, each
 ///    simulated coarsely through all of them: a root whose residual exceeds
 ///    [`SCREEN`] times the acceptance level (while another's does not) is
-///    ruled out there and reported from the coarse simulation;
+///    ruled out there and reported from the coarse simulation
+///    ([`Shooting::screen`]);
 /// 5. Newton at the problem's accuracy from each remaining coarse root
-///    (reusing its slope).
+///    (reusing its slope) ([`Shooting::polish`]).
 ///
 /// Without a coarse integrator (RK4) steps 1-3 run at the problem's
 /// accuracy and steps 4-5 are skipped. Returns the roots and the ruled-out
 /// contacts with their coarse misfits.
-fn shoot_at(problem: &Problem, target: usize, stats: &mut LocateStats) -> (Vec<(usize, f64, f64)>, Vec<Found>) {
-    let guesses = guesses(problem);
-    let par = problem.options.parallel;
-    let tol = problem.options.tol();
-    let coarse = Shooter::new(problem).has_coarse();
-    let tol1 = if coarse { 100.0 * tol } else { tol };
-    let tally = |stats: &mut LocateStats, sh: &Shooter| {
-        stats.simulations += sh.sims;
-        stats.coarse_simulations += sh.coarse_sims;
-        stats.rhs_evaluations += sh.rhs;
-    };
-    stats.starts += guesses.len();
-    // 1. The guesses' misfits, then probes next to the infeasible ones.
-    let first = pmap(par, &guesses, |&(f, s)| {
-        let mut sh = Shooter::at(problem, target);
-        (sh.misfit1(f, s, coarse), sh)
-    });
-    let mut starts: Vec<Start> = Vec::new();
-    for (&(f, s), (m, sh)) in guesses.iter().zip(first) {
-        tally(stats, &sh);
-        if let Err(why) = m {
-            *stats.infeasible_starts.entry(why).or_insert(0) += 1;
-        }
-        starts.push((f, s, m.ok()));
+fn shoot_at(problem: &Problem, target: usize, stats: &mut LocateStats) -> Shot {
+    let sh = Shooting::new(problem, target);
+    let starts = sh.starts(stats);
+    let mut coarse_roots = sh.newton_from_starts(&starts, stats);
+    let roots: Vec<Root> = coarse_roots.iter().map(|c| c.root).collect();
+    coarse_roots.extend(sh.bracketed_roots(&starts, &roots, stats));
+    let roots: Vec<Root> = coarse_roots.iter().map(|c| c.root).collect();
+    if !sh.coarse {
+        return Shot { roots, ruled_out: Vec::new() };
     }
-    let period = symmetry_period(problem);
-    let mut probes = Vec::new();
-    for (i, &(f, s, m)) in starts.iter().enumerate() {
-        if m.is_some() {
-            continue;
-        }
-        let on: Vec<usize> = (0..starts.len()).filter(|&j| starts[j].0 == f).collect();
-        let k = on.iter().position(|&j| j == i).unwrap_or(0);
-        let n = on.len();
-        let mut nb = Vec::new();
-        if k > 0 {
-            nb.push((on[k - 1], 0.0));
-        } else if let Some(p) = period.filter(|_| n > 1) {
-            nb.push((on[n - 1], -p));
-        }
-        if k + 1 < n {
-            nb.push((on[k + 1], 0.0));
-        } else if let Some(p) = period.filter(|_| n > 1) {
-            nb.push((on[0], p));
-        }
-        for (j, shift) in nb {
-            if let Some(fj) = starts[j].2 {
-                probes.push((f, s, starts[j].1 + shift, fj));
-            }
+    let screened = sh.screen(dedupe(problem, roots), stats);
+    Shot { roots: sh.polish(&screened.roots, &coarse_roots, stats), ruled_out: screened.ruled_out }
+}
+
+/// One shooting at a target reading: what its steps share.
+struct Shooting<'a> {
+    problem: &'a Problem,
+    target: usize,
+    parallel: bool,
+    /// Newton's tolerance at the problem's accuracy.
+    tol: f64,
+    /// Steps 1-3 run on coarse simulations (there is a coarse integrator).
+    coarse: bool,
+    /// Newton's tolerance in steps 1-3: 100 `tol` when they are coarse.
+    tol_coarse: f64,
+    /// The symmetry period of `s` (an ellipse's pi).
+    period: Option<f64>,
+}
+
+impl<'a> Shooting<'a> {
+    fn new(problem: &'a Problem, target: usize) -> Self {
+        let tol = problem.options.tol();
+        let coarse = Shooter::new(problem).has_coarse();
+        Shooting {
+            problem,
+            target,
+            parallel: problem.options.parallel,
+            tol,
+            coarse,
+            tol_coarse: if coarse { 100.0 * tol } else { tol },
+            period: symmetry_period(problem),
         }
     }
-    stats.probes += probes.len();
-    let probed = pmap(par, &probes, |&(f, bad, good, fg)| {
-        let mut sh = Shooter::at(problem, target);
-        (probe_feasible(&mut sh, f, bad, good, fg, coarse), sh)
-    });
-    for (&(f, _, _, _), (p, sh)) in probes.iter().zip(probed) {
-        tally(stats, &sh);
-        if let Some((s, m)) = p {
-            let s = match period {
-                Some(p) => -0.5 * p + (s + 0.5 * p).rem_euclid(p),
-                None => s,
-            };
-            starts.push((f, s, Some(m)));
-        }
+
+    /// A fresh shooter at the target reading.
+    fn shooter(&self) -> Shooter<'a> {
+        Shooter::at(self.problem, self.target)
     }
-    starts.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    // 2. Newton from every feasible start.
-    let feasible: Vec<Start> = starts.iter().copied().filter(|st| st.2.is_some()).collect();
-    let phase2 = pmap(par, &feasible, |&(f, s, m)| {
-        let mut sh = Shooter::at(problem, target);
-        (newton_from(&mut sh, f, s, m, coarse, tol1, None).0, sh)
-    });
-    let mut roots = Vec::new();
-    let mut slopes = Vec::new();
-    for (&(f, _, _), (out, sh)) in feasible.iter().zip(phase2) {
-        tally(stats, &sh);
-        match out {
-            ShotOutcome::Root { s, misfit, slope } => {
-                roots.push((f, s, misfit));
-                slopes.push(((f, s), slope));
-            }
-            ShotOutcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
-            ShotOutcome::NoRoot(_) => stats.no_root += 1,
-        }
-    }
-    // 3. Brackets Newton stepped over.
-    let br = brackets(problem, &starts, &roots);
-    stats.brackets += br.len();
-    let phase3 = pmap(par, &br, |&(f, a, b)| {
-        let mut sh = Shooter::at(problem, target);
-        (bracketed(&mut sh, f, a, b, coarse, tol1, None), sh)
-    });
-    for (&(f, _, _), (out, sh)) in br.iter().zip(phase3) {
-        tally(stats, &sh);
-        if let ShotOutcome::Root { s, misfit, slope } = out {
-            let s = Domain::of(problem, f).normalize(s);
-            roots.push((f, s, misfit));
-            slopes.push(((f, s), slope));
-        }
-    }
-    if !coarse {
-        return (roots, Vec::new());
-    }
-    // 4. Screening through all readings, coarsely.
-    let mut distinct = dedupe(problem, roots);
-    let mut ruled_out = Vec::new();
-    if problem.readings.len() >= 2 && distinct.len() >= 2 {
-        let screen = pmap(par, &distinct, |&(f, s, _)| {
-            let mut sh = Shooter::at(problem, target);
-            (sh.misfits_at(f, s, true).ok(), sh)
+
+    /// Runs `f` with a fresh shooter on every item (in parallel when asked),
+    /// adding the shooters' work to `stats`; the results in order.
+    fn each<T: Sync, R: Send>(
+        &self,
+        items: &[T],
+        stats: &mut LocateStats,
+        f: impl Fn(&mut Shooter<'a>, &T) -> R + Sync + Send,
+    ) -> Vec<R> {
+        let done = pmap(self.parallel, items, |item| {
+            let mut sh = self.shooter();
+            (f(&mut sh, item), sh)
         });
+        done.into_iter()
+            .map(|(r, sh)| {
+                stats.simulations += sh.sims;
+                stats.coarse_simulations += sh.coarse_sims;
+                stats.rhs_evaluations += sh.rhs;
+                r
+            })
+            .collect()
+    }
+
+    /// Step 1: the guesses' misfits, then the probes next to the infeasible
+    /// ones; sorted by feature, then `s`.
+    fn starts(&self, stats: &mut LocateStats) -> Vec<Start> {
+        let guesses = guesses(self.problem);
+        stats.starts += guesses.len();
+        let coarse = self.coarse;
+        let misfits = self.each(&guesses, stats, |sh, &(f, s)| sh.misfit1(f, s, coarse));
+        let mut starts: Vec<Start> = Vec::new();
+        for (&(feature, s), m) in guesses.iter().zip(misfits) {
+            if let Err(why) = m {
+                *stats.infeasible_starts.entry(why).or_insert(0) += 1;
+            }
+            starts.push(Start { feature, s, misfit: m.ok() });
+        }
+        let probes = self.probes(&starts);
+        stats.probes += probes.len();
+        let probed = self.each(&probes, stats, |sh, p| probe_feasible(sh, p.feature, p.bad, p.good, p.f_good, coarse));
+        for (p, found) in probes.iter().zip(probed) {
+            if let Some((s, m)) = found {
+                let s = match self.period {
+                    Some(per) => -0.5 * per + (s + 0.5 * per).rem_euclid(per),
+                    None => s,
+                };
+                starts.push(Start { feature: p.feature, s, misfit: Some(m) });
+            }
+        }
+        starts.sort_by(|a, b| a.feature.cmp(&b.feature).then(a.s.total_cmp(&b.s)));
+        starts
+    }
+
+    /// An infeasible start's feasible neighbours on its feature (on an
+    /// ellipse the first and last starts are neighbours across the period).
+    fn probes(&self, starts: &[Start]) -> Vec<Probe> {
+        let mut probes = Vec::new();
+        for (i, st) in starts.iter().enumerate() {
+            if st.misfit.is_some() {
+                continue;
+            }
+            let f = st.feature;
+            let on: Vec<usize> = (0..starts.len()).filter(|&j| starts[j].feature == f).collect();
+            let k = on.iter().position(|&j| j == i).unwrap_or(0);
+            let n = on.len();
+            let mut neighbours = Vec::new();
+            if k > 0 {
+                neighbours.push((on[k - 1], 0.0));
+            } else if let Some(p) = self.period.filter(|_| n > 1) {
+                neighbours.push((on[n - 1], -p));
+            }
+            if k + 1 < n {
+                neighbours.push((on[k + 1], 0.0));
+            } else if let Some(p) = self.period.filter(|_| n > 1) {
+                neighbours.push((on[0], p));
+            }
+            for (j, shift) in neighbours {
+                if let Some(f_good) = starts[j].misfit {
+                    probes.push(Probe { feature: f, bad: st.s, good: starts[j].s + shift, f_good });
+                }
+            }
+        }
+        probes
+    }
+
+    /// Step 2: Newton from every feasible start.
+    fn newton_from_starts(&self, starts: &[Start], stats: &mut LocateStats) -> Vec<CoarseRoot> {
+        let feasible: Vec<Start> = starts.iter().copied().filter(|st| st.misfit.is_some()).collect();
+        let (coarse, tol) = (self.coarse, self.tol_coarse);
+        let outcomes =
+            self.each(&feasible, stats, |sh, st| newton_from(sh, st.feature, st.s, st.misfit, coarse, tol, None).0);
+        let mut roots = Vec::new();
+        for (st, out) in feasible.iter().zip(outcomes) {
+            match out {
+                ShotOutcome::Root { s, misfit, slope } => {
+                    roots.push(CoarseRoot { root: Root { feature: st.feature, s, misfit }, slope })
+                }
+                ShotOutcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
+                ShotOutcome::NoRoot(_) => stats.no_root += 1,
+            }
+        }
+        roots
+    }
+
+    /// Step 3: the brackets Newton stepped over (`roots`: step 2's).
+    fn bracketed_roots(&self, starts: &[Start], roots: &[Root], stats: &mut LocateStats) -> Vec<CoarseRoot> {
+        let br = brackets(self.problem, starts, roots);
+        stats.brackets += br.len();
+        let (coarse, tol) = (self.coarse, self.tol_coarse);
+        let outcomes =
+            self.each(&br, stats, |sh, b| bracketed(sh, b.feature, (b.a, b.fa), (b.b, b.fb), coarse, tol, None));
+        let mut found = Vec::new();
+        for (b, out) in br.iter().zip(outcomes) {
+            if let ShotOutcome::Root { s, misfit, slope } = out {
+                let s = Domain::of(self.problem, b.feature).normalize(s);
+                found.push(CoarseRoot { root: Root { feature: b.feature, s, misfit }, slope });
+            }
+        }
+        found
+    }
+
+    /// Step 4: with two or more readings and two or more distinct roots,
+    /// each simulated coarsely through all the readings; those far off
+    /// ([`SCREEN`]) are ruled out, unless that would rule out all of them.
+    fn screen(&self, distinct: Vec<Root>, stats: &mut LocateStats) -> Shot {
+        let problem = self.problem;
+        if problem.readings.len() < 2 || distinct.len() < 2 {
+            return Shot { roots: distinct, ruled_out: Vec::new() };
+        }
+        let misfits = self.each(&distinct, stats, |sh, r| sh.misfits_at(r.feature, r.s, true).ok());
         let limit = SCREEN * problem.options.accept(problem.readings.len());
         let mut keep = Vec::new();
         let mut out = Vec::new();
-        for (&(f, s, m), (mis, sh)) in distinct.iter().zip(screen) {
-            tally(stats, &sh);
+        for (r, mis) in distinct.iter().zip(misfits) {
             match mis {
-                Some(misfits) if candidates::rms(&misfits) > limit => out.push(Found { feature: f, s, misfits }),
-                _ => keep.push((f, s, m)),
+                Some(misfits) if candidates::rms(&misfits) > limit => {
+                    out.push(Found { feature: r.feature, s: r.s, misfits })
+                }
+                _ => keep.push(*r),
             }
         }
-        if !keep.is_empty() {
-            stats.screened += out.len();
-            distinct = keep;
-            ruled_out = out;
+        if keep.is_empty() {
+            return Shot { roots: distinct, ruled_out: Vec::new() };
         }
+        stats.screened += out.len();
+        Shot { roots: keep, ruled_out: out }
     }
-    // 5. Full accuracy from the remaining coarse roots.
-    let slope_of = |f: usize, s: f64| slopes.iter().find(|(k, _)| *k == (f, s)).map(|(_, d)| *d);
-    let phase4 = pmap(par, &distinct, |&(f, s, _)| {
-        let mut sh = Shooter::at(problem, target);
-        (newton(&mut sh, f, s, false, tol, slope_of(f, s)).0, sh)
-    });
-    let mut fine = Vec::new();
-    for (&(f, _, _), (out, sh)) in distinct.iter().zip(phase4) {
-        tally(stats, &sh);
-        match out {
-            ShotOutcome::Root { s, misfit, .. } => fine.push((f, s, misfit)),
-            ShotOutcome::Infeasible(_) => stats.infeasible_roots += 1,
-            ShotOutcome::NoRoot(_) => stats.no_root += 1,
+
+    /// Step 5: Newton at full accuracy from each remaining coarse root,
+    /// starting with the slope found for it at the coarse accuracy.
+    fn polish(&self, roots: &[Root], coarse_roots: &[CoarseRoot], stats: &mut LocateStats) -> Vec<Root> {
+        let slope_of =
+            |r: &Root| coarse_roots.iter().find(|c| c.root.feature == r.feature && c.root.s == r.s).map(|c| c.slope);
+        let tol = self.tol;
+        let outcomes = self.each(roots, stats, |sh, r| newton(sh, r.feature, r.s, false, tol, slope_of(r)).0);
+        let mut fine = Vec::new();
+        for (r, out) in roots.iter().zip(outcomes) {
+            match out {
+                ShotOutcome::Root { s, misfit, .. } => fine.push(Root { feature: r.feature, s, misfit }),
+                ShotOutcome::Infeasible(_) => stats.infeasible_roots += 1,
+                ShotOutcome::NoRoot(_) => stats.no_root += 1,
+            }
         }
+        fine
     }
-    (fine, ruled_out)
 }
 
 /// Roots whose coarse residual over all readings exceeds this many times the
@@ -390,7 +501,7 @@ pub const SCREEN: f64 = 1000.0;
 pub fn locate_by_shooting(problem: &Problem) -> Located {
     let mut stats = LocateStats { guesses_per_feature: problem.guesses_per_feature(), ..LocateStats::default() };
     let [first, last] = problem.shooting_targets();
-    let (roots, ruled_out) = shoot_at(problem, first, &mut stats);
+    let Shot { roots, ruled_out } = shoot_at(problem, first, &mut stats);
     let mut located = finish(
         problem,
         with_twins(problem, roots.clone()),
@@ -423,9 +534,9 @@ pub fn locate_by_shooting(problem: &Problem) -> Located {
         };
         stats.guesses_per_feature = n;
         for target in targets {
-            let (more, more_out) = shoot_at(p, target, &mut stats);
-            all.extend(more);
-            out_all.extend(more_out);
+            let shot = shoot_at(p, target, &mut stats);
+            all.extend(shot.roots);
+            out_all.extend(shot.ruled_out);
         }
         // `finish` counts the pool's infeasible roots afresh and sets
         // `refined`; the refinements of every round are the work done.
@@ -467,16 +578,16 @@ fn found_twins(problem: &Problem, found: Vec<Found>) -> Vec<Found> {
 }
 
 /// The roots and, on an ellipse, their twins `s + pi` (after each root).
-pub(crate) fn with_twins(problem: &Problem, roots: Vec<(usize, f64, f64)>) -> Vec<(usize, f64, f64)> {
+pub(crate) fn with_twins(problem: &Problem, roots: Vec<Root>) -> Vec<Root> {
     match symmetry_period(problem) {
         None => roots,
         Some(p) => {
             let dom = Domain::Periodic;
             let mut out = Vec::with_capacity(2 * roots.len());
             let m = (2.0 * std::f64::consts::PI / p).round() as usize;
-            for (f, s, e) in roots {
+            for r in roots {
                 for k in 0..m.max(1) {
-                    out.push((f, dom.normalize(s + k as f64 * p), e));
+                    out.push(Root { s: dom.normalize(r.s + k as f64 * p), ..r });
                 }
             }
             out
@@ -485,12 +596,12 @@ pub(crate) fn with_twins(problem: &Problem, roots: Vec<(usize, f64, f64)>) -> Ve
 }
 
 /// Steps 1-5 of the module documentation, from the roots of the first
-/// reading `(feature, s, misfit)` in a fixed order.
+/// reading in a fixed order.
 /// `ruled_out`: contacts already simulated through every reading (coarsely)
 /// and ruled out; they join the candidates as they are.
 pub(crate) fn finish(
     problem: &Problem,
-    roots: Vec<(usize, f64, f64)>,
+    roots: Vec<Root>,
     ruled_out: Vec<Found>,
     mut stats: LocateStats,
     method: LocateMethod,
@@ -507,7 +618,7 @@ pub(crate) fn finish(
     // moved to the nearest feasible contact within 1% of the feature
     // (steps of 1e-4, 1e-3, 1e-2 of its scale, either way) and fitted there.
     let noisy = problem.options.noise > 0.0;
-    let verified = pmap(par, &roots, |&(f, s, _)| {
+    let verified = pmap(par, &roots, |&Root { feature: f, s, .. }| {
         let mut sh = Shooter::new(problem);
         let mut out = sh.misfits(f, s).ok().map(|m| (s, m));
         if out.is_none() && noisy {
@@ -527,7 +638,7 @@ pub(crate) fn finish(
         (out, sh.sims, sh.rhs)
     });
     let mut found = Vec::new();
-    for (&(f, _, _), (m, sims, rhs)) in roots.iter().zip(verified) {
+    for (&Root { feature: f, .. }, (m, sims, rhs)) in roots.iter().zip(verified) {
         stats.simulations += sims;
         stats.rhs_evaluations += rhs;
         match m {

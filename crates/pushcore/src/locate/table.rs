@@ -22,7 +22,7 @@
 
 use super::problem::Problem;
 use super::shooting::{bracketed, newton_two_phase, Domain, Horizon, Shooter, ShotOutcome};
-use super::{finish, pmap, LocateMethod, LocateStats, Located};
+use super::{finish, pmap, LocateMethod, LocateStats, Located, Root};
 use crate::{Error, Result};
 use serde_json::json;
 
@@ -371,7 +371,7 @@ pub fn locate_with_table(problem: &Problem, t: &Table) -> Result<Located> {
         stats.coarse_simulations += csims;
         stats.rhs_evaluations += rhs;
         match out {
-            ShotOutcome::Root { s, misfit, .. } => roots.push((f, s, misfit)),
+            ShotOutcome::Root { s, misfit, .. } => roots.push(Root { feature: f, s, misfit }),
             ShotOutcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
             ShotOutcome::NoRoot(_) => stats.no_root += 1,
         }
