@@ -12,6 +12,11 @@
 //!
 //! Units are SI, angles radians, polygons counter-clockwise, `f64` throughout.
 
+// Input checks are written `!(x > 0.0)`, not `x <= 0.0`, on purpose: a NaN
+// fails every comparison, so the negated form rejects NaN along with the
+// out-of-range values. Clippy's suggested `partial_cmp` spelling hides that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod batch;
 pub mod error;
 pub mod experiments;

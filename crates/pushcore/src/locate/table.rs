@@ -307,8 +307,8 @@ fn starts(problem: &Problem, t: &Table) -> Vec<Start> {
                 _ => false,
             }
         };
-        for j in 0..n {
-            let Some(dj) = d[j] else { continue };
+        for (j, &dj) in d.iter().enumerate().take(n) {
+            let Some(dj) = dj else { continue };
             if crosses(j) {
                 if let (Some(k), Some(dk)) = (next(j), at(next(j))) {
                     let b = ft.s[j] + dom.diff(ft.s[j], ft.s[k]);

@@ -279,7 +279,7 @@ fn a_stream_drops_invalid_readings_and_observer_noise_wins() {
     sc["readings"]["valid"] = json!(valid);
     let p = Problem::from_value(&Value::from(&sc)).unwrap();
     assert_eq!(p.readings.len(), 1200);
-    assert!(p.readings.iter().all(|r| ((r.t * 2000.0).round() as usize - 1) % 4 != 0));
+    assert!(p.readings.iter().all(|r| !((r.t * 2000.0).round() as usize - 1).is_multiple_of(4)));
     sc["observer"] = json!({"noise": 0.02});
     assert_eq!(Problem::from_value(&Value::from(&sc)).unwrap().options.noise, 0.02);
     sc["readings"]["valid"] = json!([true]);

@@ -208,8 +208,8 @@ mod tests {
                         n.dot(&(Vec2::new(y[VX], y[VY]) + perp(rb) * y[OMEGA] - vf))
                     };
                     let mut yp = y;
-                    for i in 0..NSTATE {
-                        yp[i] += h * r.dy[i];
+                    for (yi, dyi) in yp.iter_mut().zip(&r.dy) {
+                        *yi += h * dyi;
                     }
                     let d = (gap_rate(&yp, vf + af * h) - gap_rate(&y, vf)) / h;
                     let scale = af.norm() + r.lambda.abs() + 1.0;
@@ -232,8 +232,8 @@ mod tests {
                 let h = 1e-6;
                 let step = |sgn: f64| {
                     let mut z = y;
-                    for i in 0..NSTATE {
-                        z[i] += sgn * h * r.dy[i];
+                    for (zi, dyi) in z.iter_mut().zip(&r.dy) {
+                        *zi += sgn * h * dyi;
                     }
                     p.slip(&z, vf + af * (sgn * h))
                 };
@@ -271,8 +271,8 @@ mod tests {
                     // friction opposes (slip acceleration against sigma).
                     let h = 1e-7;
                     let mut z = y;
-                    for i in 0..NSTATE {
-                        z[i] += h * r.dy[i];
+                    for (zi, dyi) in z.iter_mut().zip(&r.dy) {
+                        *zi += h * dyi;
                     }
                     let accel = p.slip(&z, vf + af * h) / h;
                     assert!(-sigma * accel > -1e-6, "slip accel {accel} with sigma {sigma}");

@@ -147,6 +147,9 @@ impl<const N: usize> Mul for Jet<N> {
 
 impl<const N: usize> Div for Jet<N> {
     type Output = Self;
+    /// `a / b = a * (1 / b)`: the product rule through [`Jet::recip`]'s
+    /// derivatives, hence the `*` inside `div`.
+    #[allow(clippy::suspicious_arithmetic_impl)]
     fn div(self, o: Self) -> Self {
         self * o.recip()
     }

@@ -182,7 +182,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
     let (d, tr) = loop {
         let d = draw(cfg, &mut rng)?;
         let tr = simulate_at(&d.sc, &d.sc.sample_times())?;
-        let slid = tr.mode.iter().any(|m| *m == Mode::Sliding);
+        let slid = tr.mode.contains(&Mode::Sliding);
         let lasted = tr.t.last().copied().unwrap_or(0.0);
         if tr.status >= 0 && lasted >= MIN_PUSH && !slid {
             break (d, tr);
