@@ -82,7 +82,8 @@ fn batch_scenarios(n: usize) -> Vec<Scenario> {
             let f1 = ((i as f64 + 0.5) * 0.618_033_988_749_895).fract();
             let f2 = ((i as f64 + 0.5) * 0.754_877_666_246_693).fract();
             let extra = format!(
-                r#"{{"contact": {{"edge": 5, "s": {}, "u": 1.5707963267948966}}, "finger_motion": [{{"duration": 0.8, "acceleration": [0.0, {}]}}]}}"#,
+                r#"{{"contact": {{"edge": 5, "s": {}, "u": 1.5707963267948966}},
+                    "finger_motion": [{{"duration": 0.8, "acceleration": [0.0, {}]}}]}}"#,
                 0.002 + 0.002 * f1,
                 0.22 + 0.06 * f2
             );

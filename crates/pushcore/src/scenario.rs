@@ -1,5 +1,11 @@
-//! Scenarios: the contract's input (`../shared/spec/interface.md`), parsed
-//! from a loosely typed tree with errors that name the offending field.
+//! Scenarios: the simulator's input, a mapping with the required keys
+//! `finger`, `object`, `contact` (`edge`, `s`, `u`) and `finger_motion`
+//! (a list of `{duration, acceleration}` pieces), and the optional
+//! `support_friction` and `contact_friction` (default 0), `gravity` (9.81),
+//! `duration` (the pieces' total), `sample_rate` (100 Hz),
+//! `object_velocity`, `finger_velocity`, `integrator` and `dynamics`; SI
+//! units and radians. It is parsed from a loosely typed tree with errors
+//! that name the offending field; unknown keys are errors.
 //!
 //! Python dicts, JSON and TOML all arrive here as a [`Value`] tree; numbers
 //! may be NaN or infinite in the tree so that the error can say so and where.
@@ -144,8 +150,8 @@ impl Scenario {
         if matches!(finger, Finger::Line { .. }) && matches!(object.shape, ObjectShape::Polygon(_)) {
             return Err(Error::invalid(
                 "finger.type",
-                "a line finger on a polygon touches along an edge or at a vertex, which this simulator does not handle yet; \
-                 use an ellipse object, or a disk or ellipse finger",
+                "a line finger on a polygon touches along an edge or at a vertex, which this simulator \
+                 does not handle yet; use an ellipse object, or a disk or ellipse finger",
             ));
         }
         let support_friction = top.opt_num("support_friction")?.unwrap_or(0.0);

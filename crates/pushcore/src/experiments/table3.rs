@@ -46,7 +46,7 @@
 //! when the best candidate is elsewhere, when two different poses explain
 //! the readings (ambiguous), or when nothing explains them.
 //!
-//! With noise or bias (the sensor's criterion, issue 6): a test succeeds
+//! With noise or bias (the sensor's criterion): a test succeeds
 //! when the best candidate is on the right edge (or a symmetric twin of it)
 //! and puts the object's centroid within 1 mm and its orientation within 1
 //! degree of the truth (modulo pi on an ellipse); the observer groups poses

@@ -146,7 +146,11 @@ fn dopri5_decay_meets_tolerance() {
         let seg = integrate_segment(&mut s, &dopri(tol, tol), 0.0, [1.0], 10.1, &ts).unwrap();
         let e_end = scaled_err(&seg.end.1, &[(-10.1f64).exp()], tol, tol);
         let e_dense = seg.samples.iter().map(|(t, y)| scaled_err(y, &[(-t).exp()], tol, tol)).fold(0.0, f64::max);
-        eprintln!("dopri5 y'=-y tol {tol:e}: steps {} rejected {} n_rhs {}, scaled error end {e_end:.3}, dense max {e_dense:.3}", seg.n_steps, seg.n_rejected, seg.n_rhs);
+        eprintln!(
+            "dopri5 y'=-y tol {tol:e}: steps {} rejected {} n_rhs {}, scaled error end {e_end:.3}, \
+             dense max {e_dense:.3}",
+            seg.n_steps, seg.n_rejected, seg.n_rhs
+        );
         assert!(e_end < 3.0, "end {e_end}");
         assert!(e_dense < 3.0, "dense {e_dense}");
     }
@@ -162,7 +166,16 @@ fn dopri5_harmonic_meets_tolerance_and_dense_output_matches() {
         assert_eq!(seg.samples.len(), ts.len());
         let e_end = max_abs_diff(&seg.end.1, &[t1.cos(), -t1.sin()]);
         let e_dense = seg.samples.iter().map(|(t, y)| max_abs_diff(y, &[t.cos(), -t.sin()])).fold(0.0, f64::max);
-        eprintln!("dopri5 harmonic tol {tol:e} over 20: steps {} rejected {}, |err| end {:.2e} ({:.2} tol), dense max {:.2e} ({:.2} tol)", seg.n_steps, seg.n_rejected, e_end, e_end / tol, e_dense, e_dense / tol);
+        eprintln!(
+            "dopri5 harmonic tol {tol:e} over 20: steps {} rejected {}, |err| end {:.2e} ({:.2} tol), \
+             dense max {:.2e} ({:.2} tol)",
+            seg.n_steps,
+            seg.n_rejected,
+            e_end,
+            e_end / tol,
+            e_dense,
+            e_dense / tol
+        );
         // Global error over ~3 periods: a small multiple of the tolerance.
         assert!(e_end < 20.0 * tol, "end {e_end}");
         assert!(e_dense < 20.0 * tol, "dense {e_dense}");
@@ -212,7 +225,16 @@ fn dopri5_kepler_orbit_and_dense_output() {
         let seg = integrate_segment(&mut s, &dopri(tol, tol), 0.0, y0, t1, &ts).unwrap();
         let e_end = max_abs_diff(&seg.end.1, &y0);
         let e_dense = seg.samples.iter().map(|(t, y)| max_abs_diff(y, &kepler_exact(e, *t))).fold(0.0, f64::max);
-        eprintln!("dopri5 kepler e=0.6 tol {tol:e}: steps {} rejected {}, one-period |err| {:.2e} ({:.1} tol), dense max {:.2e} ({:.1} tol)", seg.n_steps, seg.n_rejected, e_end, e_end / tol, e_dense, e_dense / tol);
+        eprintln!(
+            "dopri5 kepler e=0.6 tol {tol:e}: steps {} rejected {}, one-period |err| {:.2e} ({:.1} tol), \
+             dense max {:.2e} ({:.1} tol)",
+            seg.n_steps,
+            seg.n_rejected,
+            e_end,
+            e_end / tol,
+            e_dense,
+            e_dense / tol
+        );
         assert!(e_end < 1000.0 * tol, "end {e_end}");
         assert!(e_dense < 1000.0 * tol, "dense {e_dense}");
         if let Some(p) = prev {
@@ -271,7 +293,16 @@ fn dopri5_van_der_pol_against_tight_references() {
         let seg = integrate_segment(&mut s, &dopri(tol, tol), 0.0, y0, t1, &ts).unwrap();
         let e_end = max_abs_diff(&seg.end.1, &r_dp.end.1);
         let e_dense = seg.samples.iter().zip(&r_dp.samples).map(|(a, b)| max_abs_diff(&a.1, &b.1)).fold(0.0, f64::max);
-        eprintln!("dopri5 van der pol tol {tol:e}: steps {} rejected {}, |err| end {:.2e} ({:.1} tol), dense max {:.2e} ({:.1} tol)", seg.n_steps, seg.n_rejected, e_end, e_end / tol, e_dense, e_dense / tol);
+        eprintln!(
+            "dopri5 van der pol tol {tol:e}: steps {} rejected {}, |err| end {:.2e} ({:.1} tol), \
+             dense max {:.2e} ({:.1} tol)",
+            seg.n_steps,
+            seg.n_rejected,
+            e_end,
+            e_end / tol,
+            e_dense,
+            e_dense / tol
+        );
         assert!(e_end < 100.0 * tol && e_dense < 100.0 * tol);
     }
 }

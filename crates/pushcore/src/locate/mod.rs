@@ -678,7 +678,8 @@ pub(crate) fn finish(
         (0, None) => {
             let inf: Vec<String> = stats.infeasible_starts.iter().map(|(k, n)| format!("{k}: {n}")).collect();
             format!(
-                "no feasible initial contact reproduces the first reading ({} starts: {} infeasible [{}], {} without a root, {} roots stopped before the last reading)",
+                "no feasible initial contact reproduces the first reading ({} starts: {} infeasible [{}], \
+                 {} without a root, {} roots stopped before the last reading)",
                 stats.starts,
                 stats.infeasible_starts.values().sum::<usize>(),
                 inf.join(", "),
@@ -687,7 +688,8 @@ pub(crate) fn finish(
             )
         }
         (0, Some(c)) => format!(
-            "no candidate explains the readings to within {accept:.3e} (best residual {:.3e}); are the readings noisier than observer.noise?",
+            "no candidate explains the readings to within {accept:.3e} (best residual {:.3e}); \
+             are the readings noisier than observer.noise?",
             c.residual
         ),
         (1, _) => format!("one pose explains the readings (residual <= {accept:.3e})"),

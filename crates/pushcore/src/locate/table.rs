@@ -150,7 +150,15 @@ impl Table {
     pub fn to_json(&self) -> String {
         let feats: Vec<serde_json::Value> =
             self.features.iter().map(|f| json!({"feature": f.feature, "s": f.s, "u": f.u})).collect();
-        json!({"format": FORMAT, "version": VERSION, "key": self.key, "push": self.push, "times": self.times, "features": feats}).to_string()
+        json!({
+            "format": FORMAT,
+            "version": VERSION,
+            "key": self.key,
+            "push": self.push,
+            "times": self.times,
+            "features": feats,
+        })
+        .to_string()
     }
 
     pub fn from_json(text: &str, name: &str) -> Result<Table> {
@@ -206,8 +214,8 @@ impl Table {
         } else {
             Err(Error::invalid(
                 "observer.table",
-                "was built for a different push (shapes, friction, finger motion, contact.u, integrator or reading times differ); \
-                 build a table for this one",
+                "was built for a different push (shapes, friction, finger motion, contact.u, integrator \
+                 or reading times differ); build a table for this one",
             ))
         }
     }

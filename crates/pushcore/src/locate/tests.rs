@@ -122,8 +122,14 @@ fn infeasible_guesses_are_skipped_or_moved_not_errors() {
     // guess, and whose true contact on edge 1 lies between a root Newton
     // prefers and an infeasible stretch.
     let sc = json!({
-        "finger": {"type": "ellipse", "a": 0.014237172742352599, "angle": 2.246078299951651, "b": 0.008776970248649443},
-        "object": {"type": "polygon", "mass": 0.1, "vertices": [[-0.01935223987814433, 0.000887460984676703], [-0.013300589855868896, -0.005568954483645326], [0.0194936342120842, 0.003580464313603421]]},
+        "finger": {
+            "type": "ellipse", "a": 0.014237172742352599, "angle": 2.246078299951651, "b": 0.008776970248649443
+        },
+        "object": {"type": "polygon", "mass": 0.1, "vertices": [
+            [-0.01935223987814433, 0.000887460984676703],
+            [-0.013300589855868896, -0.005568954483645326],
+            [0.0194936342120842, 0.003580464313603421],
+        ]},
         "support_friction": 0.3,
         "contact": {"edge": 1, "s": 0.0008842071421050583, "u": 2.240790525228367},
         "finger_motion": [{"acceleration": [-0.0784354724993837, 0.19811021259192504], "duration": 0.6411295658961313}],

@@ -8,13 +8,15 @@ use crate::simulate::{simulate_at, Trajectory};
 fn scenario(mu_c: f64, s: f64, omega: f64, v_t: f64, accel: [f64; 2]) -> Scenario {
     let text = format!(
         r#"{{"finger": {{"type": "disk", "radius": 0.01}},
-            "object": {{"type": "polygon", "vertices": [[0.03, 0.0], [0.02, 0.025], [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]], "mass": 0.2}},
+            "object": {{"type": "polygon", "mass": 0.2, "vertices": [[0.03, 0.0], [0.02, 0.025], [-0.015, 0.03],
+                                                               [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]]}},
             "support_friction": 0.3, "contact_friction": {mu_c}, "gravity": 9.81,
             "contact": {{"edge": 3, "s": {s}, "u": 1.5}},
             "object_velocity": {{"omega": {omega}, "v_t": {v_t}}},
             "finger_velocity": [0.0, 0.05],
             "finger_motion": [{{"duration": 0.6, "acceleration": [{}, {}]}}],
-            "duration": 0.6, "sample_rate": 1000, "integrator": {{"method": "dopri5", "rtol": 1e-12, "atol": 1e-14}}}}"#,
+            "duration": 0.6, "sample_rate": 1000,
+            "integrator": {{"method": "dopri5", "rtol": 1e-12, "atol": 1e-14}}}}"#,
         accel[0], accel[1]
     );
     Scenario::from_json_str(&text).unwrap()
