@@ -291,13 +291,13 @@ pub fn simulate(sc: &Scenario) -> Result<Trajectory> {
 /// As [`simulate`], sampled at `sample_times` (ascending, within
 /// `[0, duration]`) instead of the scenario's `sample_rate`. Used by the
 /// observers, which need the state at the reading times only.
-///
-/// The steps: [`check_sample_times`]; [`Setup::new`] (the pusher, the
-/// finger's motion, the initial state and the edges that can make a second
-/// contact); then, for each piece of the finger's motion, [`Run::enter_piece`]
-/// (the contact mode at its start) and [`Run::run_piece`] (integration runs
-/// from event to event); the first [`Halt`] ends the push early.
 pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
+    // The steps: `check_sample_times`; `Setup::new` (the pusher, the finger's
+    // motion, the initial state and the edges that can make a second
+    // contact); then, for each piece of the finger's motion,
+    // `Run::enter_piece` (the contact mode at its start) and `Run::run_piece`
+    // (integration runs from event to event); the first `Halt` ends the push
+    // early.
     check_sample_times(sc, sample_times)?;
     let setup = Setup::new(sc)?;
     let mut run = Run::new(setup.y0);

@@ -97,10 +97,9 @@ impl Object {
         }
     }
 
-    /// Support-friction integrals I1, I2 (eq 18) in the centroid frame.
-    #[inline]
     /// `I1`, `I2` with their exact gradient and Hessian in `(v_x, v_y,
     /// omega)` (body frame); `None` for an ellipse (no jet yet).
+    #[inline]
     pub fn friction_jet(&self, v: Vec2, omega: f64) -> Option<crate::friction::FrictionJet> {
         match &self.region {
             Region::Polygon(r) => Some(r.friction_jet(v, omega)),
@@ -108,6 +107,36 @@ impl Object {
         }
     }
 
+    /// Support-friction integrals `I1 = ∫ vhat_p dA`, `I2 = ∫ p x vhat_p dA`
+    /// (eq 18) in the body frame, origin at the centroid, for the centroid
+    /// velocity `v` (m/s) and angular velocity `omega` (rad/s,
+    /// counter-clockwise positive); zeros at rest. See [`crate::friction`]
+    /// for the method and its accuracy.
+    ///
+    /// ```
+    /// use pushcore::geometry::Object;
+    /// use pushcore::Vec2;
+    ///
+    /// // A 2 cm x 2 cm square, 50 g.
+    /// let v = [[-0.01, -0.01], [0.01, -0.01], [0.01, 0.01], [-0.01, 0.01]];
+    /// let square = Object::polygon(&v.map(|[x, y]| Vec2::new(x, y)), 0.05)?;
+    /// let area = 4e-4;
+    ///
+    /// // Pure translation (eq 16): I1 = A vhat, I2 = 0.
+    /// let f = square.friction_integrals(Vec2::new(0.3, 0.0), 0.0);
+    /// assert!((f.i1 - Vec2::new(area, 0.0)).norm() < 1e-18 && f.i2 == 0.0);
+    ///
+    /// // Spinning about the centroid: no net force, and I2 has the spin's
+    /// // sign (the friction torque -mu eta g I2 opposes the spin).
+    /// let f = square.friction_integrals(Vec2::zeros(), 2.0);
+    /// assert!(f.i1.norm() < 1e-18 && f.i2 > 0.0);
+    ///
+    /// // Degree-0 homogeneous in (v, omega).
+    /// let a = square.friction_integrals(Vec2::new(0.01, 0.02), 1.5);
+    /// let b = square.friction_integrals(Vec2::new(0.1, 0.2), 15.0);
+    /// assert!((a.i1 - b.i1).norm() < 1e-17 && (a.i2 - b.i2).abs() < 1e-18);
+    /// # Ok::<(), pushcore::Error>(())
+    /// ```
     pub fn friction_integrals(&self, v: Vec2, omega: f64) -> FrictionIntegrals {
         match &self.region {
             Region::Polygon(r) => r.friction_integrals(v, omega),

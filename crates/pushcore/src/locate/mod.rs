@@ -127,6 +127,42 @@ pub(crate) fn pmap<T: Sync, R: Send>(parallel: bool, items: &[T], f: impl Fn(&T)
 
 /// Locates the initial contact: by shooting from guesses, or from the table
 /// file named in `problem.options.table`.
+///
+/// A problem is a scenario without `contact.s` (and, usually, without
+/// `contact.edge`: every edge is searched) plus `readings`, the finger
+/// contact `u` at times `t` during the push, and optional `observer`
+/// settings. Here the readings come from a simulated push from edge 1:
+///
+/// ```
+/// use pushcore::locate::{locate, Problem};
+/// use pushcore::scenario::Scenario;
+/// use pushcore::simulate::simulate_at;
+///
+/// let push = r#""finger": {"type": "disk", "radius": 0.01},
+///     "object": {"type": "polygon", "mass": 0.1, "vertices":
+///         [[0.03, 0.0], [0.01, 0.03], [-0.02, 0.02], [-0.03, -0.01], [0.0, -0.03]]},
+///     "support_friction": 0.3,
+///     "finger_motion": [{"duration": 0.4, "acceleration": [0.0, 0.3]}]"#;
+///
+/// // The truth: edge 1 at s = 0.004, finger contact u0 = 1.4 rad.
+/// let truth = Scenario::from_json_str(&format!(
+///     r#"{{{push}, "contact": {{"edge": 1, "s": 0.004, "u": 1.4}}}}"#
+/// ))?;
+/// let tr = simulate_at(&truth, &[0.2, 0.4])?;
+/// assert_eq!(tr.status, 0, "{}", tr.message);
+///
+/// let problem = Problem::from_json_str(&format!(
+///     r#"{{{push}, "contact": {{"u": 1.4}},
+///         "readings": [{{"t": 0.2, "u": {}}}, {{"t": 0.4, "u": {}}}]}}"#,
+///     tr.u[0], tr.u[1]
+/// ))?;
+/// let found = locate(&problem)?;
+/// assert!(found.success && !found.ambiguous, "{}", found.message);
+/// let best = &found.candidates[0];
+/// assert_eq!(best.edge, Some(1));
+/// assert!((best.s - 0.004).abs() < 1e-6);
+/// # Ok::<(), pushcore::Error>(())
+/// ```
 pub fn locate(problem: &Problem) -> crate::Result<Located> {
     match &problem.options.table {
         Some(path) => {
@@ -492,8 +528,8 @@ impl<'a> Shooting<'a> {
 /// readings 1e-4, a hundred times the coarse simulation's error).
 pub const SCREEN: f64 = 1000.0;
 
-/// Shooting (Section 4.2) at the first reading, [`shoot_at`], with each
-/// root's twin `s + pi` added on an ellipse; then [`finish`]. When no
+/// Shooting (Section 4.2) at the first reading, `shoot_at`, with each
+/// root's twin `s + pi` added on an ellipse; then `finish`. When no
 /// candidate explains all the readings and there are two or more, the
 /// shooting is repeated at the last reading and the roots of both are
 /// pooled (a root of the first reading can hide in a pair of nearby roots

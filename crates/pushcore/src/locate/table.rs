@@ -6,7 +6,7 @@
 //! bracket; the rest (feasibility through the last reading, least squares,
 //! grouping and ranking) is as for shooting. Brackets whose root the table
 //! already shows cannot explain the later readings are not refined (see
-//! [`explains_later_readings`]), so a table query reports the plausible
+//! `explains_later_readings`), so a table query reports the plausible
 //! candidates only, where shooting also lists the roots it ruled out.
 //!
 //! The table is tied to everything that decides `u(t; s0)`: shapes,

@@ -46,7 +46,7 @@ pub struct ObserveSpec {
     /// Beyond the paper: a bank of this many observers on the edge, started
     /// from the given estimate and from points spread along the edge; the
     /// reported estimate at each reading is the member whose prediction has
-    /// explained the readings best so far (see [`bank`]). 1: the paper's
+    /// explained the readings best so far (see `bank`). 1: the paper's
     /// single observer.
     pub restarts: usize,
 }
@@ -187,6 +187,55 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
 }
 
 /// The observer over all readings.
+///
+/// Here the readings come from a simulated push of a 6-gon moving from the
+/// start; the observer, told the edge, starts from a wrong estimate of
+/// `(s, omega, v_t)` and converges to the truth:
+///
+/// ```
+/// use std::sync::Arc;
+/// use pushcore::mechanics::FingerMotion;
+/// use pushcore::observe::{observe, GhoConfig, ObserveSpec};
+/// use pushcore::scenario::Scenario;
+/// use pushcore::simulate::simulate;
+///
+/// let sc = Scenario::from_json_str(
+///     r#"{"finger": {"type": "disk", "radius": 0.01},
+///         "object": {"type": "polygon", "mass": 0.2, "vertices": [[0.03, 0.0], [0.02, 0.025],
+///                    [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]]},
+///         "support_friction": 0.3,
+///         "contact": {"edge": 3, "s": -0.004, "u": 1.5},
+///         "object_velocity": {"omega": 0.3, "v_t": 0.004},
+///         "finger_velocity": [0.0, 0.05],
+///         "finger_motion": [{"duration": 0.6, "acceleration": [0.0, 0.025]}],
+///         "sample_rate": 200}"#,
+/// )?;
+/// let tr = simulate(&sc)?;
+/// assert_eq!(tr.status, 0, "{}", tr.message);
+///
+/// let spec = ObserveSpec {
+///     finger: sc.finger.clone(),
+///     object: Arc::new(sc.object.clone()),
+///     support_friction: sc.support_friction,
+///     gravity: sc.gravity,
+///     motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
+///     t: tr.t.clone(),
+///     u: tr.u.clone(),
+///     edge: Some(3),
+///     estimate: Some((0.0, 0.0, 0.0)), // truth: s = -0.004, omega = 0.3
+///     cfg: GhoConfig::default(),
+///     convergence_period: 0.3,
+///     track_tol: 2e-3,
+///     window: 0.1,
+///     parallel: false,
+///     restarts: 1,
+/// };
+/// let out = observe(&spec)?;
+/// let (last, n) = (out.estimates.last().unwrap(), tr.len() - 1);
+/// assert!((last.s - tr.s[n]).abs() < 1e-4, "s {} vs {}", last.s, tr.s[n]);
+/// assert!((last.omega - tr.omega[n]).abs() < 1e-2);
+/// # Ok::<(), pushcore::Error>(())
+/// ```
 pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
     spec.validate()?;
     let edge = match spec.edge {
