@@ -6,10 +6,11 @@ PY ?= python3
 install:
 	$(PY) -m pip install -q -e ".[test,bench]"
 
-# Format and lint: rustfmt, clippy (warnings are errors) and ruff.
+# Format and lint: rustfmt, clippy and rustdoc (warnings are errors), ruff.
 lint:
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets --release -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc -p pushcore --no-deps -q
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
 
@@ -19,8 +20,9 @@ test-rust:
 test-python: install
 	$(PY) -m pytest -q
 
-# The whole suite: Rust unit tests, then pytest against the installed package.
-test: install test-rust
+# The whole suite: format and lint, Rust unit tests and doctests, then pytest
+# against the installed package.
+test: install lint test-rust
 	$(PY) -m pytest -q
 
 example: install

@@ -1,11 +1,17 @@
-//! Scenarios: the contract's input, parsed from the input tree
-//! ([`crate::input`]) with errors that name the offending field.
+//! Scenarios: the simulator's input, a mapping with the required keys
+//! `finger`, `object`, `contact` (`edge`, `s`, `u`) and `finger_motion`
+//! (a list of `{duration, acceleration}` pieces), and the optional
+//! `support_friction` and `contact_friction` (default 0), `gravity` (9.81),
+//! `duration` (the pieces' total), `sample_rate` (100 Hz),
+//! `object_velocity`, `finger_velocity`, `integrator` and `dynamics`; SI
+//! units and radians. It is parsed from the input tree ([`crate::input`]) with errors
+//! that name the offending field; unknown keys are errors.
 
 use crate::friction::FrictionIntegrals;
 use crate::geometry::{Finger, Object, ObjectShape};
 use crate::input::Node;
 pub use crate::input::Value;
-use crate::integrate::Method;
+use crate::integrate::Integrator;
 use crate::{Error, Result, Vec2};
 
 /// How the finger accelerates: one piece of piecewise-constant acceleration.
@@ -48,7 +54,7 @@ pub struct Scenario {
     pub finger_motion: Vec<MotionPiece>,
     pub duration: f64,
     pub sample_rate: f64,
-    pub method: Method,
+    pub method: Integrator,
     pub dynamics: DynamicsPath,
 }
 
@@ -64,8 +70,8 @@ pub const DEFAULT_ATOL: f64 = 1e-9;
 /// Largest number of samples a trajectory may ask for (memory guard).
 pub const MAX_SAMPLES: f64 = 1e7;
 
-pub fn default_method() -> Method {
-    Method::Dopri5 { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, h0: None, h_max: None }
+pub fn default_method() -> Integrator {
+    Integrator::Dopri5 { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, h0: None, h_max: None }
 }
 
 const TOP_KEYS: &[&str] = &[
@@ -106,8 +112,8 @@ impl Scenario {
         if matches!(finger, Finger::Line { .. }) && matches!(object.shape, ObjectShape::Polygon(_)) {
             return Err(Error::invalid(
                 "finger.type",
-                "a line finger on a polygon touches along an edge or at a vertex, which this simulator does not handle yet; \
-                 use an ellipse object, or a disk or ellipse finger",
+                "a line finger on a polygon touches along an edge or at a vertex, which this simulator \
+                 does not handle yet; use an ellipse object, or a disk or ellipse finger",
             ));
         }
         let support_friction = top.opt_num("support_friction")?.unwrap_or(0.0);
@@ -192,7 +198,7 @@ impl Scenario {
             None => default_method(),
             Some(n) => parse_method(&n)?,
         };
-        if let Method::Rk4 { dt } = method {
+        if let Integrator::Rk4 { dt } = method {
             if duration / dt > crate::integrate::MAX_STEPS as f64 {
                 return Err(Error::invalid(
                     "integrator.dt",
@@ -286,7 +292,7 @@ fn parse_object(n: &Node) -> Result<Object> {
     }
 }
 
-fn parse_method(n: &Node) -> Result<Method> {
+fn parse_method(n: &Node) -> Result<Integrator> {
     let m = n.map_keys(&["method", "dt", "rtol", "atol", "h_max"])?;
     let method = m.opt("method").map(|x| x.str().map(str::to_owned)).transpose()?.unwrap_or_else(|| "dopri5".into());
     let pos = |k: &str, default: Option<f64>| -> Result<Option<f64>> {
@@ -296,10 +302,10 @@ fn parse_method(n: &Node) -> Result<Method> {
         }
     };
     match method.as_str() {
-        "rk4" => Ok(Method::Rk4 {
+        "rk4" => Ok(Integrator::Rk4 {
             dt: pos("dt", None)?.ok_or_else(|| Error::invalid("integrator.dt", "is required for rk4"))?,
         }),
-        "dopri5" => Ok(Method::Dopri5 {
+        "dopri5" => Ok(Integrator::Dopri5 {
             rtol: pos("rtol", Some(DEFAULT_RTOL))?.unwrap_or(DEFAULT_RTOL),
             atol: pos("atol", Some(DEFAULT_ATOL))?.unwrap_or(DEFAULT_ATOL),
             h0: None,

@@ -3,7 +3,7 @@
 
 use crate::convert::{feature_index, ToPyDict};
 use crate::errors::{guarded, to_py};
-use pushcore::experiments::table3::{self, Row, Sensing, TestResult};
+use pushcore::experiments::table3::{self, Row, Sensing, Table3TestResult};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -13,7 +13,7 @@ fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py
     json.call_method1("loads", (v.to_string(),))
 }
 
-impl ToPyDict for TestResult {
+impl ToPyDict for Table3TestResult {
     fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("index", self.index)?;

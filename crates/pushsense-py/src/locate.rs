@@ -4,7 +4,7 @@
 
 use crate::convert::{dict_list, feature_index, to_tree, ToPyDict};
 use crate::errors::{field_error, guarded, to_py};
-use pushcore::locate::{table::Table, Candidate, Located, Pose, Problem, Stats, Twin};
+use pushcore::locate::{table::Table, Candidate, LocateStats, Located, Pose, Problem, Twin};
 use pushcore::scenario::Value;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -52,7 +52,7 @@ impl ToPyDict for Candidate {
     }
 }
 
-impl ToPyDict for Stats {
+impl ToPyDict for LocateStats {
     fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("starts", self.starts)?;

@@ -7,7 +7,7 @@ use crate::errors::{guarded, to_py};
 use crate::scenario::CoreScenario;
 use pushcore::batch;
 use pushcore::scenario::Scenario;
-use pushcore::simulate::{Event, Stats, Trajectory};
+use pushcore::simulate::{Event, SimStats, Trajectory};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -44,7 +44,7 @@ impl ToPyDict for Event {
     }
 }
 
-impl ToPyDict for Stats {
+impl ToPyDict for SimStats {
     fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("n_rhs", self.n_rhs)?;

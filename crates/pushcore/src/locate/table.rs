@@ -6,7 +6,7 @@
 //! bracket; the rest (feasibility through the last reading, least squares,
 //! grouping and ranking) is as for shooting. Brackets whose root the table
 //! already shows cannot explain the later readings are not refined (see
-//! [`explains_later_readings`]), so a table query reports the plausible
+//! `explains_later_readings`), so a table query reports the plausible
 //! candidates only, where shooting also lists the roots it ruled out.
 //!
 //! The table is tied to everything that decides `u(t; s0)`: shapes,
@@ -21,8 +21,8 @@
 //! times the push from `s_j` reached (all of them unless it stopped early).
 
 use super::problem::Problem;
-use super::shooting::{bracketed, newton_two_phase, Domain, Horizon, Outcome, Shooter};
-use super::{finish, pmap, Located, Method, Stats};
+use super::shooting::{bracketed, newton_two_phase, Domain, Horizon, Shooter, ShotOutcome};
+use super::{finish, pmap, LocateMethod, LocateStats, Located, Root};
 use crate::{Error, Result};
 use serde_json::json;
 
@@ -150,7 +150,15 @@ impl Table {
     pub fn to_json(&self) -> String {
         let feats: Vec<serde_json::Value> =
             self.features.iter().map(|f| json!({"feature": f.feature, "s": f.s, "u": f.u})).collect();
-        json!({"format": FORMAT, "version": VERSION, "key": self.key, "push": self.push, "times": self.times, "features": feats}).to_string()
+        json!({
+            "format": FORMAT,
+            "version": VERSION,
+            "key": self.key,
+            "push": self.push,
+            "times": self.times,
+            "features": feats,
+        })
+        .to_string()
     }
 
     pub fn from_json(text: &str, name: &str) -> Result<Table> {
@@ -206,8 +214,8 @@ impl Table {
         } else {
             Err(Error::invalid(
                 "observer.table",
-                "was built for a different push (shapes, friction, finger motion, contact.u, integrator or reading times differ); \
-                 build a table for this one",
+                "was built for a different push (shapes, friction, finger motion, contact.u, integrator \
+                 or reading times differ); build a table for this one",
             ))
         }
     }
@@ -307,8 +315,8 @@ fn starts(problem: &Problem, t: &Table) -> Vec<Start> {
                 _ => false,
             }
         };
-        for j in 0..n {
-            let Some(dj) = d[j] else { continue };
+        for (j, &dj) in d.iter().enumerate().take(n) {
+            let Some(dj) = dj else { continue };
             if crosses(j) {
                 if let (Some(k), Some(dk)) = (next(j), at(next(j))) {
                     let b = ft.s[j] + dom.diff(ft.s[j], ft.s[k]);
@@ -364,17 +372,17 @@ pub fn locate_with_table(problem: &Problem, t: &Table) -> Result<Located> {
         };
         (out, sh.sims, sh.coarse_sims, sh.rhs)
     });
-    let mut stats = Stats { starts: st.len(), screened, ..Stats::default() };
+    let mut stats = LocateStats { starts: st.len(), screened, ..LocateStats::default() };
     let mut roots = Vec::new();
     for ((f, out), sims, csims, rhs) in results {
         stats.simulations += sims;
         stats.coarse_simulations += csims;
         stats.rhs_evaluations += rhs;
         match out {
-            Outcome::Root { s, misfit, .. } => roots.push((f, s, misfit)),
-            Outcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
-            Outcome::NoRoot(_) => stats.no_root += 1,
+            ShotOutcome::Root { s, misfit, .. } => roots.push(Root { feature: f, s, misfit }),
+            ShotOutcome::Infeasible(why) => *stats.infeasible_starts.entry(why).or_insert(0) += 1,
+            ShotOutcome::NoRoot(_) => stats.no_root += 1,
         }
     }
-    Ok(finish(problem, roots, Vec::new(), stats, Method::Table))
+    Ok(finish(problem, roots, Vec::new(), stats, LocateMethod::Table))
 }

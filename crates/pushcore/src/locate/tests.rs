@@ -122,8 +122,14 @@ fn infeasible_guesses_are_skipped_or_moved_not_errors() {
     // guess, and whose true contact on edge 1 lies between a root Newton
     // prefers and an infeasible stretch.
     let sc = json!({
-        "finger": {"type": "ellipse", "a": 0.014237172742352599, "angle": 2.246078299951651, "b": 0.008776970248649443},
-        "object": {"type": "polygon", "mass": 0.1, "vertices": [[-0.01935223987814433, 0.000887460984676703], [-0.013300589855868896, -0.005568954483645326], [0.0194936342120842, 0.003580464313603421]]},
+        "finger": {
+            "type": "ellipse", "a": 0.014237172742352599, "angle": 2.246078299951651, "b": 0.008776970248649443
+        },
+        "object": {"type": "polygon", "mass": 0.1, "vertices": [
+            [-0.01935223987814433, 0.000887460984676703],
+            [-0.013300589855868896, -0.005568954483645326],
+            [0.0194936342120842, 0.003580464313603421],
+        ]},
         "support_friction": 0.3,
         "contact": {"edge": 1, "s": 0.0008842071421050583, "u": 2.240790525228367},
         "finger_motion": [{"acceleration": [-0.0784354724993837, 0.19811021259192504], "duration": 0.6411295658961313}],
@@ -165,7 +171,7 @@ fn parallel_and_serial_give_the_same_bits() {
 fn noisy_readings_are_fitted_by_least_squares() {
     let times: Vec<f64> = (1..=6).map(|k| (0.8 * k as f64 / 6.0).min(0.8)).collect();
     let sigma = 2e-4;
-    let mut rng = crate::experiments::rng::Rng::new(3);
+    let mut rng = crate::experiments::rng::StreamRng::new(3);
     let noise: Vec<f64> = times.iter().map(|_| sigma * rng.normal()).collect();
     let (sc, mut p) = round_trip(hex_push(), &times, &noise);
     p.options.noise = sigma;
@@ -207,7 +213,7 @@ fn a_table_finds_what_shooting_finds_and_refuses_another_push() {
     assert_eq!(loaded, t);
     let by_table = table::locate_with_table(&p, &loaded).unwrap();
     let by_shooting = locate(&p).unwrap();
-    assert_eq!(by_table.method, Method::Table);
+    assert_eq!(by_table.method, LocateMethod::Table);
     assert!(by_table.success && !by_table.ambiguous);
     let (a, b) = (&by_table.candidates[0], &by_shooting.candidates[0]);
     assert_eq!(a.edge, b.edge);
@@ -237,7 +243,7 @@ fn noisy_stream(sigma: f64, seed: u64) -> (Scenario, serde_json::Value, Vec<f64>
     let times: Vec<f64> = (1..=1600).map(|k| k as f64 / 2000.0).collect();
     let tr = simulate_at(&scen, &times).unwrap();
     assert_eq!(tr.status, 0);
-    let mut rng = crate::experiments::rng::Rng::stream(seed, 0, 0);
+    let mut rng = crate::experiments::rng::StreamRng::stream(seed, 0, 0);
     let u: Vec<f64> = tr.u.iter().map(|u| u + sigma * rng.normal()).collect();
     sc["contact"] = json!({"u": scen.contact.u});
     sc["readings"] = json!({"t": times, "u": u, "noise": sigma});
@@ -279,7 +285,7 @@ fn a_stream_drops_invalid_readings_and_observer_noise_wins() {
     sc["readings"]["valid"] = json!(valid);
     let p = Problem::from_value(&Value::from(&sc)).unwrap();
     assert_eq!(p.readings.len(), 1200);
-    assert!(p.readings.iter().all(|r| ((r.t * 2000.0).round() as usize - 1) % 4 != 0));
+    assert!(p.readings.iter().all(|r| !((r.t * 2000.0).round() as usize - 1).is_multiple_of(4)));
     sc["observer"] = json!({"noise": 0.02});
     assert_eq!(Problem::from_value(&Value::from(&sc)).unwrap().options.noise, 0.02);
     sc["readings"]["valid"] = json!([true]);

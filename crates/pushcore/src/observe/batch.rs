@@ -47,7 +47,7 @@ pub struct ObserveSpec {
     /// Beyond the paper: a bank of this many observers on the edge, started
     /// from the given estimate and from points spread along the edge; the
     /// reported estimate at each reading is the member whose prediction has
-    /// explained the readings best so far (see [`bank`]). 1: the paper's
+    /// explained the readings best so far (see `bank`). 1: the paper's
     /// single observer.
     pub restarts: usize,
 }
@@ -171,7 +171,7 @@ impl ObserveSpec {
         // Defaults: mid-edge, not turning, moving with the finger along T.
         let (s, w, vt) = self.estimate.unwrap_or((0.5 * (lo + hi), 0.0, vft));
         let s = if s > lo && s < hi { s } else { 0.5 * (lo + hi) };
-        Gho::new(sys, self.cfg, self.motion.clone(), 0.0, u0, s, w, vt)
+        Gho::new(sys, self.cfg, self.motion.clone(), Estimate { t: 0.0, u: u0, s, omega: w, v_t: vt })
     }
 }
 
@@ -206,16 +206,7 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
     }
     let mut obs = spec.start(edge)?;
     let e0 = est[i0];
-    obs = Gho::new(
-        obs.sys.clone(),
-        GhoConfig { zeta: 0.0, ..spec.cfg },
-        spec.motion.clone(),
-        e0.t,
-        e0.u,
-        e0.s,
-        e0.omega,
-        e0.v_t,
-    )?;
+    obs = Gho::new(obs.sys.clone(), GhoConfig { zeta: 0.0, ..spec.cfg }, spec.motion.clone(), e0)?;
     for i in i0 + 1..n {
         let e = obs.update(spec.readings.t()[i] - spec.readings.t()[0], spec.readings.u()[i])?;
         if wrap_angle(e.u - spec.readings.u()[i]).abs() > spec.track_tol {
@@ -226,6 +217,55 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
 }
 
 /// The observer over all readings.
+///
+/// Here the readings come from a simulated push of a 6-gon moving from the
+/// start; the observer, told the edge, starts from a wrong estimate of
+/// `(s, omega, v_t)` and converges to the truth:
+///
+/// ```
+/// use std::sync::Arc;
+/// use pushcore::mechanics::FingerMotion;
+/// use pushcore::observe::{observe, GhoConfig, ObserveSpec};
+/// use pushcore::readings::Readings;
+/// use pushcore::scenario::Scenario;
+/// use pushcore::simulate::simulate;
+///
+/// let sc = Scenario::from_json_str(
+///     r#"{"finger": {"type": "disk", "radius": 0.01},
+///         "object": {"type": "polygon", "mass": 0.2, "vertices": [[0.03, 0.0], [0.02, 0.025],
+///                    [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]]},
+///         "support_friction": 0.3,
+///         "contact": {"edge": 3, "s": -0.004, "u": 1.5},
+///         "object_velocity": {"omega": 0.3, "v_t": 0.004},
+///         "finger_velocity": [0.0, 0.05],
+///         "finger_motion": [{"duration": 0.6, "acceleration": [0.0, 0.025]}],
+///         "sample_rate": 200}"#,
+/// )?;
+/// let tr = simulate(&sc)?;
+/// assert_eq!(tr.status, 0, "{}", tr.message);
+///
+/// let spec = ObserveSpec {
+///     finger: sc.finger.clone(),
+///     object: Arc::new(sc.object.clone()),
+///     support_friction: sc.support_friction,
+///     gravity: sc.gravity,
+///     motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
+///     readings: Readings::new(tr.t.clone(), tr.u.clone(), 2)?,
+///     edge: Some(3),
+///     estimate: Some((0.0, 0.0, 0.0)), // truth: s = -0.004, omega = 0.3
+///     cfg: GhoConfig::default(),
+///     convergence_period: 0.3,
+///     track_tol: 2e-3,
+///     window: 0.1,
+///     parallel: false,
+///     restarts: 1,
+/// };
+/// let out = observe(&spec)?;
+/// let (last, n) = (out.estimates.last().unwrap(), tr.len() - 1);
+/// assert!((last.s - tr.s[n]).abs() < 1e-4, "s {} vs {}", last.s, tr.s[n]);
+/// assert!((last.omega - tr.omega[n]).abs() < 1e-2);
+/// # Ok::<(), pushcore::Error>(())
+/// ```
 pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
     spec.validate()?;
     let edge = match spec.edge {
@@ -281,6 +321,15 @@ const BANK_MEMORY: f64 = 0.3;
 /// cycle), since closed loop every member tracks `u`. The estimate reported
 /// at each reading is that of the member with the lowest score then (ties:
 /// the lower index), so the result is deterministic, serial or parallel.
+/// One member of the bank over the readings: its estimates, its score
+/// (the discounted open-loop misfit so far) at each reading, and how many
+/// of its gain solves were ill-conditioned.
+struct BankMember {
+    estimates: Vec<Estimate>,
+    scores: Vec<f64>,
+    n_ill_conditioned: usize,
+}
+
 fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
     let first = spec.start(edge)?;
     let (lo, hi) = first.sys.s_range;
@@ -288,18 +337,10 @@ fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
     let n = spec.restarts;
     let starts: Vec<f64> =
         (0..n).map(|k| if k == 0 { e0.s } else { lo + (hi - lo) * (k as f64 - 0.5) / (n - 1) as f64 }).collect();
-    let member = |k: usize| -> Result<(Vec<Estimate>, Vec<f64>, usize)> {
+    let member = |k: usize| -> Result<BankMember> {
         let base = spec.start(edge)?;
-        let mut obs = Gho::new(
-            base.sys.clone(),
-            spec.cfg,
-            spec.motion.clone(),
-            0.0,
-            spec.readings.u()[0],
-            starts[k],
-            e0.omega,
-            e0.v_t,
-        )?;
+        let start = Estimate { t: 0.0, u: spec.readings.u()[0], s: starts[k], omega: e0.omega, v_t: e0.v_t };
+        let mut obs = Gho::new(base.sys.clone(), spec.cfg, spec.motion.clone(), start)?;
         let mut est = vec![obs.estimate()];
         let mut score = vec![0.0];
         let t0 = spec.readings.t()[0];
@@ -313,7 +354,11 @@ fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
                     let last = *est.last().unwrap_or(&e0);
                     est.resize(spec.readings.len(), last);
                     score.resize(spec.readings.len(), f64::INFINITY);
-                    return Ok((est, score, obs.stats.n_ill_conditioned));
+                    return Ok(BankMember {
+                        estimates: est,
+                        scores: score,
+                        n_ill_conditioned: obs.stats.n_ill_conditioned,
+                    });
                 }
                 Err(e) => return Err(e),
             };
@@ -325,17 +370,18 @@ fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
             est.push(e);
             score.push(acc);
         }
-        Ok((est, score, obs.stats.n_ill_conditioned))
+        Ok(BankMember { estimates: est, scores: score, n_ill_conditioned: obs.stats.n_ill_conditioned })
     };
-    let members: Vec<Result<(Vec<Estimate>, Vec<f64>, usize)>> =
+    let members: Vec<Result<BankMember>> =
         if spec.parallel { (0..n).into_par_iter().map(member).collect() } else { (0..n).map(member).collect() };
     let members = members.into_iter().collect::<Result<Vec<_>>>()?;
     let mut out = Vec::with_capacity(spec.readings.len());
     for i in 0..spec.readings.len() {
-        let best = (0..n).min_by(|&a, &b| members[a].1[i].total_cmp(&members[b].1[i]).then(a.cmp(&b))).unwrap_or(0);
-        out.push(members[best].0[i]);
+        let best =
+            (0..n).min_by(|&a, &b| members[a].scores[i].total_cmp(&members[b].scores[i]).then(a.cmp(&b))).unwrap_or(0);
+        out.push(members[best].estimates[i]);
     }
-    Ok((out, members.iter().map(|m| m.2).sum()))
+    Ok((out, members.iter().map(|m| m.n_ill_conditioned).sum()))
 }
 
 fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {

@@ -129,18 +129,10 @@ pub struct Gho {
 }
 
 impl Gho {
-    /// Starts at time `t0` with the reading `u0` and the estimate `(s, omega,
-    /// v_t)` (`v_t` ignored by the rolling model).
-    pub fn new(
-        sys: DiskPolygon,
-        cfg: GhoConfig,
-        motion: FingerMotion,
-        t0: f64,
-        u0: f64,
-        s: f64,
-        omega: f64,
-        v_t: f64,
-    ) -> Result<Self> {
+    /// Starts from `start`: at time `start.t` with the reading `start.u` and
+    /// the estimate `(s, omega, v_t)` (`v_t` ignored by the rolling model).
+    pub fn new(sys: DiskPolygon, cfg: GhoConfig, motion: FingerMotion, start: Estimate) -> Result<Self> {
+        let Estimate { t: t0, u: u0, s, omega, v_t } = start;
         cfg.validate()?;
         for (name, v) in [
             ("initial_estimate.s", s),
