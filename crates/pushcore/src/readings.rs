@@ -6,7 +6,24 @@
 //!   the readings to keep: the others are dropped, whatever they hold;
 //!   `noise` (optional, finite, >= 0) is the stated standard deviation of
 //!   `u`. Errors name `readings.t[3]`, `readings.valid`, `readings.noise`.
+//!   `measurement` (optional) says what `u` is: `"contact"` (the default,
+//!   the contact's polar angle on the finger) or `"force_direction"` (the
+//!   direction of the measured force, as two bending bridges report it,
+//!   which contact friction turns off the contact normal by up to
+//!   `atan(mu_c)`). Errors name `readings.measurement`.
+//! * Forces, a sensor's force estimate in the finger frame: `{"t": [...],
+//!   "fx": [...], "fy": [...], "valid": [...], "noise": sigma_f}`, the
+//!   force the object exerts on the finger (N). It points into the finger
+//!   at the contact, so its direction is read as `u = atan2(-fy, -fx)` in
+//!   (-pi, pi], as `pushsense sense` reports `u`; the measurement is
+//!   `force_direction` (a `measurement` of `"contact"` is refused). `noise`
+//!   (N, per axis) becomes the rms over the kept readings of
+//!   `noise / |f|`, the angle's standard deviation for an isotropic force
+//!   noise. A kept reading of zero force has no direction: an error.
 //! * Rows: `[{"t": .., "u": ..}, ...]`. Errors name `readings[3].t`.
+//!
+//! The observers use `u` as the contact whatever the measurement; the
+//! force-direction output map is not here yet (see [`Measurement`]).
 //!
 //! Every number is finite and the kept readings' times increase strictly.
 //! How many readings are needed, and what the times may be beyond that,
@@ -22,6 +39,42 @@ pub enum Layout {
     Columns,
     /// `[{"t": .., "u": ..}, ...]`.
     Rows,
+    /// `{"t": [...], "fx": [...], "fy": [...]}`: `u` named by `fx`.
+    Forces,
+}
+
+/// What a reading `u` means (`readings.measurement`).
+///
+/// Note: both observers still take `u` as the contact whatever this says;
+/// it is parsed and kept so that a force-direction stream is labelled as
+/// one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Measurement {
+    /// The contact's polar angle on the finger (a three-bridge sensor, or
+    /// readings of the contact itself).
+    #[default]
+    Contact,
+    /// The direction of the measured force on the finger, `atan2(-fy, -fx)`:
+    /// the contact normal's direction only without contact friction.
+    ForceDirection,
+}
+
+impl Measurement {
+    /// The name in the input: `"contact"` or `"force_direction"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Measurement::Contact => "contact",
+            Measurement::ForceDirection => "force_direction",
+        }
+    }
+
+    fn from_node(n: &Node) -> Result<Measurement> {
+        match n.str()? {
+            "contact" => Ok(Measurement::Contact),
+            "force_direction" => Ok(Measurement::ForceDirection),
+            other => Err(n.error(format!("must be \"contact\" or \"force_direction\", got {other:?}"))),
+        }
+    }
 }
 
 /// Validated readings: `u` (the contact reading, in the finger's units) at
@@ -34,9 +87,11 @@ pub struct Readings {
     source: Vec<usize>,
     noise: Option<f64>,
     layout: Layout,
+    measurement: Measurement,
 }
 
-const KEYS: &[&str] = &["t", "u", "valid", "noise"];
+const KEYS: &[&str] = &["t", "u", "valid", "noise", "measurement"];
+const FORCE_KEYS: &[&str] = &["t", "fx", "fy", "valid", "noise", "measurement"];
 
 impl Readings {
     /// Readings already in memory (programmatic callers), with the same
@@ -45,7 +100,14 @@ impl Readings {
         if t.len() != u.len() {
             return Err(Error::invalid("readings.u", format!("has {} entries, readings.t has {}", u.len(), t.len())));
         }
-        let r = Readings { source: (0..t.len()).collect(), t, u, noise: None, layout: Layout::Columns };
+        let r = Readings {
+            source: (0..t.len()).collect(),
+            t,
+            u,
+            noise: None,
+            layout: Layout::Columns,
+            measurement: Measurement::Contact,
+        };
         for k in 0..r.len() {
             for (field, x) in [(r.t_field(k), r.t[k]), (r.u_field(k), r.u[k])] {
                 if !x.is_finite() {
@@ -78,8 +140,16 @@ impl Readings {
                     t.push(row.req("t")?.num()?);
                     u.push(row.req("u")?.num()?);
                 }
-                Readings { source: (0..t.len()).collect(), t, u, noise: None, layout: Layout::Rows }
+                Readings {
+                    source: (0..t.len()).collect(),
+                    t,
+                    u,
+                    noise: None,
+                    layout: Layout::Rows,
+                    measurement: Measurement::Contact,
+                }
             }
+            crate::input::Value::Map(_) if n.has("fx") || n.has("fy") => Readings::forces(n)?,
             crate::input::Value::Map(_) => {
                 let m = n.map_keys(KEYS)?;
                 let t = m.req("t")?.nums()?;
@@ -90,34 +160,19 @@ impl Readings {
                         format!("has {} entries, {} has {}", u.len(), m.path("t"), t.len()),
                     ));
                 }
-                let valid = match m.opt("valid") {
-                    None => vec![true; t.len()],
-                    Some(v) => {
-                        let bad = || v.error("must be booleans, one per reading");
-                        let items = v.list().map_err(|_| bad())?;
-                        if items.len() != t.len() {
-                            return Err(bad());
-                        }
-                        items.iter().map(|x| x.bool().map_err(|_| bad())).collect::<Result<Vec<bool>>>()?
-                    }
+                let keep = kept(&m, t.len())?;
+                let noise = noise(&m)?;
+                let measurement = match m.opt("measurement") {
+                    None => Measurement::Contact,
+                    Some(x) => Measurement::from_node(&x)?,
                 };
-                let noise = match m.opt("noise") {
-                    None => None,
-                    Some(x) => {
-                        let s = x.num()?;
-                        if s < 0.0 {
-                            return Err(x.error(format!("must be finite and >= 0, got {s}")));
-                        }
-                        Some(s)
-                    }
-                };
-                let keep: Vec<usize> = (0..t.len()).filter(|&k| valid[k]).collect();
                 Readings {
                     t: keep.iter().map(|&k| t[k]).collect(),
                     u: keep.iter().map(|&k| u[k]).collect(),
                     source: keep,
                     noise,
                     layout: Layout::Columns,
+                    measurement,
                 }
             }
             other => {
@@ -128,6 +183,53 @@ impl Readings {
             }
         };
         r.checked(min)
+    }
+
+    /// The force form: `u = atan2(-fy, -fx)` (the force on the finger points
+    /// into it at the contact), a force-direction measurement.
+    fn forces(n: &Node) -> Result<Readings> {
+        let m = n.map_keys(FORCE_KEYS)?;
+        let t = m.req("t")?.nums()?;
+        let fx = m.req("fx")?.nums()?;
+        let fy = m.req("fy")?.nums()?;
+        for (name, f) in [("fx", &fx), ("fy", &fy)] {
+            if f.len() != t.len() {
+                return Err(Error::invalid(
+                    m.path(name),
+                    format!("has {} entries, {} has {}", f.len(), m.path("t"), t.len()),
+                ));
+            }
+        }
+        if let Some(x) = m.opt("measurement") {
+            if Measurement::from_node(&x)? != Measurement::ForceDirection {
+                return Err(x.error("a force stream measures the force's direction: must be \"force_direction\""));
+            }
+        }
+        let keep = kept(&m, t.len())?;
+        let mut u = Vec::with_capacity(keep.len());
+        let mut inv_f2 = 0.0;
+        for &k in &keep {
+            let f2 = fx[k] * fx[k] + fy[k] * fy[k];
+            if !(f2 > 0.0) {
+                return Err(Error::invalid(
+                    format!("{}[{k}]", m.path("fx")),
+                    "the force (fx, fy) is zero: it has no direction (flag the reading invalid)",
+                ));
+            }
+            inv_f2 += 1.0 / f2;
+            let a = (-fy[k]).atan2(-fx[k]);
+            u.push(if a <= -std::f64::consts::PI { a + 2.0 * std::f64::consts::PI } else { a });
+        }
+        // sigma_u = sigma_f / |f| per reading; one figure: their rms.
+        let noise = noise(&m)?.map(|s| if keep.is_empty() { 0.0 } else { s * (inv_f2 / keep.len() as f64).sqrt() });
+        Ok(Readings {
+            t: keep.iter().map(|&k| t[k]).collect(),
+            u,
+            source: keep,
+            noise,
+            layout: Layout::Forces,
+            measurement: Measurement::ForceDirection,
+        })
     }
 
     fn checked(self, min: usize) -> Result<Readings> {
@@ -181,6 +283,12 @@ impl Readings {
         self.layout
     }
 
+    /// What `u` means (`readings.measurement`; [`Measurement::Contact`]
+    /// unless stated, [`Measurement::ForceDirection`] for a force stream).
+    pub fn measurement(&self) -> Measurement {
+        self.measurement
+    }
+
     /// The field of the `k`-th kept reading's time: `readings.t[j]` or
     /// `readings[j].t`, `j` its position in the input.
     pub fn t_field(&self, k: usize) -> String {
@@ -196,7 +304,39 @@ impl Readings {
         let j = self.source.get(k).copied().unwrap_or(k);
         match self.layout {
             Layout::Columns => format!("readings.{name}[{j}]"),
+            Layout::Forces if name == "u" => format!("readings.fx[{j}]"),
+            Layout::Forces => format!("readings.{name}[{j}]"),
             Layout::Rows => format!("readings[{j}].{name}"),
+        }
+    }
+}
+
+/// The kept readings' positions: those `valid` flags true (all without it).
+fn kept(m: &Node, n: usize) -> Result<Vec<usize>> {
+    let valid = match m.opt("valid") {
+        None => vec![true; n],
+        Some(v) => {
+            let bad = || v.error("must be booleans, one per reading");
+            let items = v.list().map_err(|_| bad())?;
+            if items.len() != n {
+                return Err(bad());
+            }
+            items.iter().map(|x| x.bool().map_err(|_| bad())).collect::<Result<Vec<bool>>>()?
+        }
+    };
+    Ok((0..n).filter(|&k| valid[k]).collect())
+}
+
+/// `noise`: absent, or finite and >= 0.
+fn noise(m: &Node) -> Result<Option<f64>> {
+    match m.opt("noise") {
+        None => Ok(None),
+        Some(x) => {
+            let s = x.num()?;
+            if s < 0.0 {
+                return Err(x.error(format!("must be finite and >= 0, got {s}")));
+            }
+            Ok(Some(s))
         }
     }
 }
@@ -268,5 +408,73 @@ mod tests {
         let nan = Readings::new(vec![0.1, f64::NAN], vec![1.0, 1.0], 1).unwrap_err();
         assert!(nan.to_string().starts_with("readings.t[1]:"));
         assert!(Readings::new(vec![0.1], vec![1.0, 1.0], 1).unwrap_err().to_string().starts_with("readings.u:"));
+    }
+
+    #[test]
+    fn the_measurement_is_stated_or_contact() {
+        let a = parse(r#"{"t": [0.1], "u": [1]}"#, 1).unwrap();
+        let b = parse(r#"{"t": [0.1], "u": [1], "measurement": "force_direction"}"#, 1).unwrap();
+        let c = parse(r#"{"t": [0.1], "u": [1], "measurement": "contact"}"#, 1).unwrap();
+        let d = parse(r#"[{"t": 0.1, "u": 1}]"#, 1).unwrap();
+        assert_eq!(a.measurement(), Measurement::Contact);
+        assert_eq!(b.measurement(), Measurement::ForceDirection);
+        assert_eq!((c.measurement(), d.measurement()), (Measurement::Contact, Measurement::Contact));
+        assert_eq!((a.t(), a.u()), (b.t(), b.u()));
+        assert_eq!(b.measurement().name(), "force_direction");
+        assert_eq!(Readings::new(vec![0.1], vec![1.0], 1).unwrap().measurement(), Measurement::Contact);
+    }
+
+    #[test]
+    fn a_force_stream_is_read_as_the_force_direction() {
+        use std::f64::consts::PI;
+        // Forces on the finger, pointing into it: the contact at u has -f along (cos u, sin u).
+        let us: [f64; 5] = [0.3, PI / 2.0, -2.0, PI, 3.0];
+        let (fx, fy): (Vec<f64>, Vec<f64>) = us.iter().map(|&u| (-0.3 * u.cos(), -0.3 * u.sin())).unzip();
+        let t: Vec<f64> = (1..=us.len()).map(|k| 0.1 * k as f64).collect();
+        let text = format!(r#"{{"t": {t:?}, "fx": {fx:?}, "fy": {fy:?}, "noise": 0.003}}"#);
+        let r = parse(&text, 1).unwrap();
+        assert_eq!(r.measurement(), Measurement::ForceDirection);
+        assert_eq!(r.layout(), Layout::Forces);
+        for (got, want) in r.u().iter().zip(us) {
+            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
+        // u = pi exactly, not -pi: the range is (-pi, pi].
+        let pi = parse(r#"{"t": [0.1], "fx": [0.5], "fy": [0.0]}"#, 1).unwrap();
+        assert_eq!(pi.u(), &[PI][..]);
+        // noise 3 mN at 0.3 N: 0.01 rad.
+        assert!((r.noise().unwrap() - 0.01).abs() < 1e-15);
+        // Invalid readings dropped (a zero force among them is fine), fields named by fx.
+        let v = parse(
+            r#"{"t": [0.1, 0.2, 0.3], "fx": [0, 0, -1], "fy": [0, 1, 0], "valid": [false, true, true], "measurement": "force_direction"}"#,
+            1,
+        )
+        .unwrap();
+        assert_eq!(
+            (v.t(), v.u_field(0), v.t_field(1)),
+            (&[0.2, 0.3][..], "readings.fx[1]".into(), "readings.t[2]".into())
+        );
+        assert!((v.u()[0] + PI / 2.0).abs() < 1e-15 && v.u()[1] == 0.0);
+    }
+
+    #[test]
+    fn measurement_and_force_errors_name_the_field() {
+        assert_eq!(field(r#"{"t": [0.1], "u": [1], "measurement": "angle"}"#, 1), "readings.measurement");
+        assert_eq!(field(r#"{"t": [0.1], "u": [1], "measurement": 1}"#, 1), "readings.measurement");
+        assert_eq!(field(r#"[{"t": 0.1, "u": 1, "measurement": "contact"}]"#, 1), "readings[0].measurement");
+        let f = r#""t": [0.1, 0.2], "fx": [1, 1], "fy": [0, 1]"#;
+        assert_eq!(field(&format!(r#"{{{f}, "measurement": "contact"}}"#), 1), "readings.measurement");
+        assert_eq!(field(&format!(r#"{{{f}, "measurement": "x"}}"#), 1), "readings.measurement");
+        assert_eq!(field(&format!(r#"{{{f}, "u": [1, 2]}}"#), 1), "readings.u");
+        assert_eq!(field(&format!(r#"{{{f}, "noise": -1}}"#), 1), "readings.noise");
+        assert_eq!(field(&format!(r#"{{{f}, "valid": [true]}}"#), 1), "readings.valid");
+        assert_eq!(field(r#"{"t": [0.1], "fx": [1]}"#, 1), "readings.fy");
+        assert_eq!(field(r#"{"t": [0.1], "fy": [1]}"#, 1), "readings.fx");
+        assert_eq!(field(r#"{"fx": [1], "fy": [1]}"#, 1), "readings.t");
+        assert_eq!(field(r#"{"t": [0.1, 0.2], "fx": [1], "fy": [1, 1]}"#, 1), "readings.fx");
+        assert_eq!(field(r#"{"t": [0.1], "fx": [1], "fy": [1, 1]}"#, 1), "readings.fy");
+        assert_eq!(field(r#"{"t": [0.1], "fx": ["a"], "fy": [1]}"#, 1), "readings.fx[0]");
+        assert_eq!(field(r#"{"t": [0.1, 0.2], "fx": [1, 0], "fy": [1, 0]}"#, 1), "readings.fx[1]");
+        assert_eq!(field(r#"{"t": [0.2, 0.1], "fx": [1, 1], "fy": [1, 1]}"#, 1), "readings.t[1]");
+        assert_eq!(field(r#"{"t": [0.1], "fx": [1], "fy": [1]}"#, 2), "readings");
     }
 }
