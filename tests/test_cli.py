@@ -294,7 +294,7 @@ def test_simulate_failed_integration_exits_1(capsys, monkeypatch):
 def test_sense_ok_summary_and_quiet(capsys, tmp_path):
     code, out, err = cli(capsys, "sense", SCENARIO)
     d = json.loads(out)
-    assert code == 0 and set(d) == {"t", "u", "valid", "u_true"}
+    assert code == 0 and set(d) == {"t", "u", "valid", "u_true", "measurement", "noise"}
     (line,) = summary_lines(err, "sense")
     n, n_valid = len(d["t"]), sum(d["valid"])
     assert f"{n} samples, {n_valid} valid (" in line and "%)" in line

@@ -596,7 +596,7 @@ def test_result_output_and_the_command_helper(sensor, tmp_path, capsys):
 
     assert main(["sense", str(path), "-o", str(out), "--plot", str(tmp_path / "r.png")]) == 0
     d = json.loads(out.read_text())
-    assert set(d) == {"t", "u", "valid", "u_true"} and len(d["t"]) == 401
+    assert set(d) == {"t", "u", "valid", "u_true", "measurement", "noise"} and len(d["t"]) == 401
     assert all(isinstance(v, bool) for v in d["valid"])
     assert (tmp_path / "r.png").stat().st_size > 10_000
     params = tmp_path / "p.toml"

@@ -27,7 +27,8 @@ def register(sub) -> None:
         help="simulate a push and what the fingertip sensor reports",
         description=(
             "Simulate the push and the fingertip sensor's readings of it (beam, strain gauges, ADC, "
-            "calibration) and write {t, u, valid, u_true}."
+            "calibration) and write {t, u, valid, u_true, measurement, noise}: measurement is force_direction with "
+            "the two bending bridges (the default), contact with bridges = 3 (the torsion bridge)."
         ),
         failed="the push's integration failed (the readings up to the failure are still written)",
     )

@@ -9,7 +9,14 @@ bending moment is `d |f|` and the surface strain on the faces along `f` is
 `+-32 d |f| / (pi D^3 E)` (`sigma = M c / I`, `c = D/2`, `I = pi D^4/64`).
 Axial loads (gravity) do not bend the beam and torsion (from the tangential
 force's offset at the rim) puts no axial strain on gauges aligned with the
-beam, so neither is measured.
+beam, so the bending bridges measure neither.
+
+The torsion bridge (`bridges = 3`): the moment about the beam's axis
+`M = (p x f)_z` (`p` the contact point on the disk, `z` up, so `M > 0`
+turns the disk counter-clockwise seen from above) twists the beam. On a
+circular section of diameter `D_t` (a neck just above the disk) the
+surface shear strain is `gamma = 16 M / (pi D_t^3 G)`, and two gauges at
++-45 degrees to the axis read the principal strains `+-gamma / 2`.
 """
 
 from __future__ import annotations
@@ -36,6 +43,32 @@ def bridge_sensitivity(p: SensorParams) -> float:
     A half bridge with two active gauges on opposite faces (strains `+e`,
     `-e`) in adjacent arms gives `V_ex (GF e) / 2`, exactly linear."""
     return p.excitation_voltage * p.gauge_factor / 2.0 * strain_per_newton(p)
+
+
+def torsion_strain_per_newton_metre(p: SensorParams) -> float:
+    """Principal strain of the +-45 degree gauges per N m of twisting moment:
+    `gamma / 2 = 8 M / (pi D_t^3 G) = 16 (1 + nu) M / (pi D_t^3 E)`."""
+    return 16.0 * (1.0 + p.beam_poisson_ratio) / (math.pi * p.torsion_gauge_diameter**3 * p.beam_youngs_modulus)
+
+
+def torsion_bridge_sensitivity(p: SensorParams) -> float:
+    """V at the torsion half bridge's output per N m, nominal: the +45 and
+    -45 degree gauges (strains `+e`, `-e`) in adjacent arms, `V_ex GF e / 2`.
+    A bending strain reads the same on both and cancels."""
+    return p.excitation_voltage * p.gauge_factor / 2.0 * torsion_strain_per_newton_metre(p)
+
+
+def torsional_frequency(p: SensorParams) -> float:
+    """rad/s: the first torsional mode, the disk's polar inertia on the
+    neck and the beam above it, springs in series:
+    `k = G / ((L - l_n) / J_beam + l_n / J_neck)`, `J = pi D^4 / 32`,
+    `w = sqrt(k / J_disk)` (the beam's own polar inertia, about 5% of
+    the disk's by default, is neglected). Infinite for a massless disk."""
+    j_beam = math.pi * p.beam_diameter**4 / 32.0
+    j_neck = math.pi * p.torsion_gauge_diameter**4 / 32.0
+    k = p.shear_modulus / ((p.beam_length - p.torsion_neck_length) / j_beam + p.torsion_neck_length / j_neck)
+    jd = p.disk_polar_inertia
+    return math.inf if jd <= 0.0 else math.sqrt(k / jd)
 
 
 def effective_mass(p: SensorParams) -> float:
@@ -119,19 +152,35 @@ def bending_filter(p: SensorParams):
 
 @functools.lru_cache(maxsize=64)
 def _bending_filter(p: SensorParams):
-    from scipy import signal
-
     w, z = natural_frequency(p), p.beam_damping_ratio
     if w / p.sample_rate < 1e-5:  # the poles crowd z = 1 and the coefficients lose the mode
         raise ValueError(
             f"sensor.sample_rate: {p.sample_rate:g} Hz is over 1e5 times the beam's first bending mode "
             f"({w:.3g} rad/s); the bending filter would lose its precision (lower the rate or set bending_mode false)"
         )
+    return _second_order(w, z, p.sample_rate)
+
+
+@functools.lru_cache(maxsize=64)
+def _torsion_filter(p: SensorParams):
+    w = torsional_frequency(p)
+    if w / p.sample_rate < 1e-5:
+        raise ValueError(
+            f"sensor.sample_rate: {p.sample_rate:g} Hz is over 1e5 times the beam's first torsional mode "
+            f"({w:.3g} rad/s); the torsion filter would lose its precision (lower the rate or set torsion_mode false)"
+        )
+    return _second_order(w, p.beam_damping_ratio, p.sample_rate)
+
+
+def _second_order(w: float, z: float, rate: float):
+    """`y'' + 2 z w y' + w^2 y = w^2 x` at `rate` (first-order hold), DC gain 1."""
+    from scipy import signal
+
     a_c = np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]])
     b_c = np.array([[0.0], [w * w]])
     c_c = np.array([[1.0, 0.0]])
     d_c = np.array([[0.0]])
-    ad, bd, cd, dd, _ = signal.cont2discrete((a_c, b_c, c_c, d_c), 1.0 / p.sample_rate, method="foh")
+    ad, bd, cd, dd, _ = signal.cont2discrete((a_c, b_c, c_c, d_c), 1.0 / rate, method="foh")
     b, a = signal.ss2tf(ad, bd, cd, dd)
     b, a = np.atleast_1d(np.squeeze(b)), np.atleast_1d(np.squeeze(a))
     b = b * (np.sum(a) / np.sum(b))  # DC gain exactly 1
@@ -152,4 +201,21 @@ def bend(p: SensorParams, force: np.ndarray, settled: bool = True) -> np.ndarray
     zi0 = np.array([(b[1] - a[1]) + (b[2] - a[2]), b[2] - a[2]])
     zi = np.outer(zi0, force[0]) if settled else np.zeros((2, force.shape[1]))
     y, _ = signal.lfilter(b, a, force, axis=0, zi=zi)
+    return y
+
+
+def twist(p: SensorParams, moment: np.ndarray, settled: bool = True) -> np.ndarray:
+    """The twisting moment the torsion gauges feel for a history of the
+    moment about the axis on the disk (`(n,)`, N m): through the first
+    torsional mode when `torsion_mode` (and the disk has mass), settled
+    under the first sample's moment or starting at rest, as `bend`."""
+    m = np.array(moment, float, copy=True).reshape(-1)
+    if not p.torsion_mode or len(m) == 0 or not math.isfinite(torsional_frequency(p)):
+        return m
+    from scipy import signal
+
+    b, a = _torsion_filter(p)
+    zi0 = np.array([(b[1] - a[1]) + (b[2] - a[2]), b[2] - a[2]])
+    zi = zi0 * m[0] if settled else np.zeros(2)
+    y, _ = signal.lfilter(b, a, m, zi=zi)
     return y

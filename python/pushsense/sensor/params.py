@@ -24,6 +24,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Union
 
+from ..errors import field_error
 from ..scenario import read_mapping
 
 Pair = tuple[float, float]
@@ -34,11 +35,18 @@ ERROR_SOURCES: dict[str, dict[str, Any]] = {
     "noise": {"amplifier_noise_density": 0.0, "thermal_noise": False},
     "quantization": {"quantize": False},
     "misalignment": {"axis_misalignment": (0.0, 0.0)},
-    "crosstalk": {"crosstalk": (0.0, 0.0)},
-    "gain_error": {"gauge_factor_error": (0.0, 0.0)},
-    "offset": {"bridge_offset": (0.0, 0.0)},
-    "drift": {"temperature_change": 0.0, "temperature_rate": 0.0, "zero_drift": (0.0, 0.0), "span_drift": 0.0},
-    "bending_mode": {"bending_mode": False},
+    "crosstalk": {"crosstalk": (0.0, 0.0), "torsion_crosstalk": (0.0, 0.0)},
+    "gain_error": {"gauge_factor_error": (0.0, 0.0), "torsion_gauge_factor_error": 0.0},
+    "offset": {"bridge_offset": (0.0, 0.0), "torsion_offset": 0.0},
+    "drift": {
+        "temperature_change": 0.0,
+        "temperature_rate": 0.0,
+        "zero_drift": (0.0, 0.0),
+        "span_drift": 0.0,
+        "torsion_zero_drift": 0.0,
+        "torsion_span_drift": 0.0,
+    },
+    "bending_mode": {"bending_mode": False, "torsion_mode": False},
     "inertia": {"inertia_bias": False},
     "bench": {"bench_angle_error": 0.0, "bench_load_error": 0.0},
 }
@@ -143,6 +151,36 @@ class SensorParams:
     force_threshold: float = 0.02
     """N: a reading whose force magnitude is below this is not valid."""
 
+    # The torsion bridge (`bridges = 3`): the moment about the beam's axis.
+    bridges: int = 2
+    """2: the paper's two bending half bridges (the force, whose direction
+    is reported); 3: adds a torsion half bridge, and the contact follows
+    from the force and the moment about the axis, whatever the friction."""
+    beam_poisson_ratio: float = 0.29
+    """AISI 304; the shear modulus is `E / (2 (1 + nu))`."""
+    torsion_gauge_diameter: float = 0.0015
+    """m, the beam's diameter at a short neck just above the disk, where
+    the torsion gauges sit (the twist's strain grows as `1 / D^3`; near the
+    disk the bending moment there is small)."""
+    torsion_neck_length: float = 0.004
+    """m, the neck's length (its torsional stiffness, with the beam's)."""
+    torsion_gauge_factor_error: float = 0.005
+    """Relative deviation of the torsion bridge's gauge factor."""
+    torsion_amplifier_gain: float = 2000.0
+    """Voltage gain of the torsion channel (its own amplifier)."""
+    torsion_offset: float = 10e-6
+    """V at the torsion bridge's output after nulling."""
+    torsion_zero_drift: float = 0.5e-6
+    """V/K at the torsion bridge's output."""
+    torsion_span_drift: float = 1.0e-4
+    """1/K, relative change of the torsion channel's sensitivity."""
+    torsion_crosstalk: Pair = (0.003, -0.002)
+    """Fractions of the x and y bending bridges' signals in the torsion
+    channel (the +-45 degree gauges' placement errors, and the card)."""
+    torsion_mode: bool = True
+    """Filter the moment through the first torsional mode (the disk's
+    polar inertia on the neck and the beam)."""
+
     def __post_init__(self) -> None:
         _validate(self)
 
@@ -160,7 +198,7 @@ class SensorParams:
         kwargs: dict[str, Any] = {}
         for key, value in data.items():
             if key not in names:
-                raise ValueError(f"sensor.{key}: unknown parameter (known: {', '.join(names)})")
+                raise field_error(f"sensor.{key}", f"unknown parameter (known: {', '.join(names)})")
             kwargs[key] = _coerce(key, value)
         return cls(**kwargs)
 
@@ -180,7 +218,7 @@ class SensorParams:
         names = {f.name for f in fields(self)}
         for key in changes:
             if key not in names:
-                raise ValueError(f"sensor.{key}: unknown parameter")
+                raise field_error(f"sensor.{key}", "unknown parameter")
         return dataclasses.replace(self, **{k: _coerce(k, v) for k, v in changes.items()})
 
     def without(self, *sources: str) -> SensorParams:
@@ -238,6 +276,16 @@ class SensorParams:
         return self.disk_mass * (r**2 / 4.0 + self.disk_thickness**2 / 12.0)
 
     @property
+    def shear_modulus(self) -> float:
+        """Pa, `G = E / (2 (1 + nu))`."""
+        return self.beam_youngs_modulus / (2.0 * (1.0 + self.beam_poisson_ratio))
+
+    @property
+    def disk_polar_inertia(self) -> float:
+        """kg m^2, about the beam's axis (it resists the twist)."""
+        return self.disk_mass * (self.disk_diameter / 2.0) ** 2 / 2.0
+
+    @property
     def adc_step(self) -> float:
         """V, one ADC code."""
         return 2.0 * self.adc_range / 2.0**self.adc_bits
@@ -287,6 +335,14 @@ _RANGES = {
     "bench_angle_error": (0.0, 1.0),
     "bench_load_error": (0.0, 0.5),
     "force_threshold": (0.0, 1e9),
+    "beam_poisson_ratio": (0.0, 0.5),
+    "torsion_gauge_diameter": (1e-6, 100.0),
+    "torsion_neck_length": (1e-6, 100.0),
+    "torsion_gauge_factor_error": (-0.49, 0.49),
+    "torsion_amplifier_gain": (1e-6, 1e9),
+    "torsion_offset": (-1e3, 1e3),
+    "torsion_zero_drift": (-1e3, 1e3),
+    "torsion_span_drift": (-1.0, 1.0),
 }
 _PAIRS = {
     # name: (bound on |value|, what the bound means)
@@ -295,12 +351,14 @@ _PAIRS = {
     "axis_misalignment": (math.pi / 8, "below pi/8 rad (22.5 degrees)"),
     "crosstalk": (0.25, "a fraction below 0.25"),
     "zero_drift": (None, ""),
+    "torsion_crosstalk": (0.25, "a fraction below 0.25"),
 }
-_BOOLS = ("thermal_noise", "quantize", "bending_mode", "inertia_bias")
+_BOOLS = ("thermal_noise", "quantize", "bending_mode", "inertia_bias", "torsion_mode")
+_INTS = ("adc_bits", "bridges")
 
 
 def _bad(name: str, what: str, value: Any) -> ValueError:
-    return ValueError(f"sensor.{name}: {what}, got {value!r}")
+    return field_error(f"sensor.{name}", f"{what}, got {value!r}")
 
 
 def _is_number(v: Any) -> bool:
@@ -318,7 +376,7 @@ def _coerce(name: str, value: Any) -> Any:
                 raise _bad(name, "must be a number or an (x, y) pair", value)
             return tuple(float(v) if _is_number(v) else v for v in value)
         return value
-    if name in _BOOLS or name == "adc_bits":
+    if name in _BOOLS or name in _INTS:
         return value
     return float(value) if _is_number(value) else value
 
@@ -347,6 +405,9 @@ def _validate(p: SensorParams) -> None:
     b = p.adc_bits
     if not (isinstance(b, int) and not isinstance(b, bool)) or not 1 <= b <= 32:
         raise _bad("adc_bits", "must be an integer from 1 to 32", b)
+    nb = p.bridges
+    if not (isinstance(nb, int) and not isinstance(nb, bool)) or nb not in (2, 3):
+        raise _bad("bridges", "must be 2 (the two bending bridges) or 3 (with the torsion bridge)", nb)
     if p.gauge_distance >= p.beam_length:
         raise _bad("gauge_distance", f"must be less than beam_length ({p.beam_length} m)", p.gauge_distance)
     try:  # V at the ADC per newton: must be a usable number
@@ -368,6 +429,41 @@ def _validate(p: SensorParams) -> None:
             f"gives a sensitivity of {k!r} V/N, not a finite positive number",
             p.beam_diameter,
         )
+    if p.bridges == 3:  # the torsion bridge's own geometry: only checked when it is there
+        if p.torsion_gauge_diameter > p.beam_diameter:
+            raise _bad(
+                "torsion_gauge_diameter",
+                f"must be at most beam_diameter ({p.beam_diameter} m): it is a neck",
+                p.torsion_gauge_diameter,
+            )
+        if p.torsion_neck_length >= p.beam_length - p.gauge_distance:
+            raise _bad(
+                "torsion_neck_length", "must be shorter than the beam below the bending gauges", p.torsion_neck_length
+            )
+        if abs(p.torsion_span_drift * p.temperature_change) >= 0.5:
+            raise _bad(
+                "torsion_span_drift",
+                "times temperature_change must stay below 0.5 (a sensitivity change under 50%)",
+                p.torsion_span_drift,
+            )
+        try:  # V at the torsion channel's ADC per N m
+            kt = (
+                16.0
+                * (1.0 + p.beam_poisson_ratio)
+                / (math.pi * p.torsion_gauge_diameter**3 * p.beam_youngs_modulus)
+                * p.excitation_voltage
+                * p.gauge_factor
+                / 2.0
+                * p.torsion_amplifier_gain
+            )
+        except (ZeroDivisionError, OverflowError):
+            kt = math.inf
+        if not (math.isfinite(kt) and kt > 0):
+            raise _bad(
+                "torsion_gauge_diameter",
+                f"with torsion_amplifier_gain gives a sensitivity of {kt!r} V/(N m), not a finite positive number",
+                p.torsion_gauge_diameter,
+            )
     if not (math.isfinite(p.adc_step) and p.adc_step > 0):
         raise _bad("adc_range", f"gives an ADC step of {p.adc_step!r} V with {p.adc_bits} bits", p.adc_range)
     if abs(p.span_drift * p.temperature_change) >= 0.5:

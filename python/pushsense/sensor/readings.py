@@ -14,6 +14,7 @@ from typing import Any, Union
 
 import numpy as np
 
+from ..errors import field_error
 from ..result import Result
 from ..scenario import Scenario, load_scenario
 from ..simulate import simulate
@@ -41,10 +42,20 @@ class SenseResult(Result):
     measured force was above `params.force_threshold` and no channel
     saturated), `u_true` (rad: the true contact angle at `t`).
 
+    `measurement` says what `u` is: `"force_direction"` with two bridges
+    (the measured force's direction, off the contact by the friction angle),
+    `"contact"` with three (the contact located from force and moment).
+    `noise` is the stated standard deviation of `u` (rad), `force_noise`
+    of each force component (N); `readings()` and `forces()` are the
+    streams the observers take.
+
     Diagnostics: `force` (`(n, 2)`, N, the calibrated estimate of the force
     on the finger), `force_true` (the contact force on the finger),
-    `voltage` (the ADC's two voltages), `friction_bias` (`atan2(T, N)`: the
-    part of `u - u_true` that contact friction explains), `params`,
+    `voltage` (the ADC's two voltages; three with the torsion bridge),
+    `friction_bias` (`atan2(T, N)`: the part of the two-bridge `u - u_true`
+    that contact friction explains); with three bridges also `moment` and
+    `moment_true` (N m, about the beam's axis) and `u_force` (the force's
+    direction, what two bridges would report); `params`,
     `calibration`, `trajectory` (when the push was simulated or given),
     `status` and `message` (the push's: 0 reached the end, 1 stopped by an
     event, -1 failed; `success` is `status >= 0`).
@@ -67,6 +78,12 @@ class SenseResult(Result):
         self.force_true = np.asarray(arrays["force_true"], float)
         self.voltage = np.asarray(arrays["voltage"], float)
         self.friction_bias = np.asarray(arrays["friction_bias"], float)
+        three = params.bridges == 3
+        self.moment = np.asarray(arrays["moment"], float) if three else None
+        self.moment_true = np.asarray(arrays["moment_true"], float) if three else None
+        self.u_force = np.asarray(arrays["u_force"], float) if three else None
+        self.radius = float(arrays.get("radius", params.disk_diameter / 2.0))
+        self.finger = dict(arrays.get("finger", {"type": "disk"}))
         self.params = params
         self.calibration = calibration
         self.trajectory = trajectory
@@ -77,6 +94,97 @@ class SenseResult(Result):
     def error(self) -> np.ndarray:
         """`u - u_true` (rad), wrapped to (-pi, pi]."""
         return model.wrap(self.u - self.u_true)
+
+    @property
+    def measurement(self) -> str:
+        """What `u` is: `"contact"` (three bridges) or `"force_direction"` (two)."""
+        return "contact" if self.params.bridges == 3 else "force_direction"
+
+    def estimate_covariance(self) -> np.ndarray:
+        """The covariance of the calibrated estimate (`(f_x, f_y)`, or
+        `(f_x, f_y, M)` with three bridges) from the ADC's noise: each
+        channel's white noise `noise_rms * gain` and, with quantisation, its
+        step `q^2 / 12`, independent, mapped through the calibration
+        `A C A^T`."""
+        p = self.params
+        var = (model.noise_rms(p) * model.channel_gains(p)) ** 2
+        if p.quantize:
+            var = var + p.adc_step**2 / 12.0
+        a = self.calibration.matrix
+        return a @ np.diag(var) @ a.T
+
+    @property
+    def force_noise(self) -> float:
+        """N: the stated standard deviation of each force component
+        (the mean of the two axes' variances, from `estimate_covariance`)."""
+        c = self.estimate_covariance()
+        return float(math.sqrt((c[0, 0] + c[1, 1]) / 2.0))
+
+    def u_noise(self) -> np.ndarray:
+        """rad, per sample: the standard deviation of `u` that the noise
+        gives at that sample's measured force, `sqrt(g^T C g)` with `g` the
+        gradient of `u` in the calibrated estimate (`estimate_covariance`).
+        Two bridges: `g = (-f_y, f_x) / |f|^2` (times the ellipse's
+        `du/dpsi`); three: that plus `(-m f / |f|, 1 / r) / (|f| cos)`
+        through `asin(m)`, `m = M / (r |f|)`, `cos = sqrt(1 - m^2)`."""
+        f = self.force
+        mag2 = np.maximum(f[:, 0] ** 2 + f[:, 1] ** 2, self.params.force_threshold**2)
+        mag = np.sqrt(mag2)
+        g = np.c_[-f[:, 1], f[:, 0]] / mag2[:, None]
+        if self.params.bridges == 3:
+            m = np.clip(self.moment / (self.radius * mag), -0.999, 0.999)  # |m| -> 1: tangent, unbounded
+            k = 1.0 / (np.sqrt(1.0 - m * m) * mag)
+            g = np.c_[g - (k * m / mag)[:, None] * f, k / self.radius]
+        elif self.finger.get("type") == "ellipse":
+            a, b, phi = self.finger["a"], self.finger["b"], self.finger["angle"]
+            pp = np.arctan2(-f[:, 1], -f[:, 0]) - phi
+            g = g * (a * a * b * b / (a**4 * np.cos(pp) ** 2 + b**4 * np.sin(pp) ** 2))[:, None]
+        c = self.estimate_covariance()
+        return np.sqrt(np.einsum("ni,ij,nj->n", g, c, g))
+
+    @property
+    def noise(self) -> float:
+        """rad: the stated standard deviation of `u`, the rms of `u_noise()`
+        over the valid samples after `t = 0` (the stream's); with none
+        valid, its value at `force_threshold`. Noise only: biases (drift
+        left untared, the finger's inertia, the bench's errors, and with
+        two bridges the friction angle) are not in it."""
+        keep = self.valid & (self.t > 0)
+        s = self.u_noise()
+        if np.any(keep):
+            return float(np.sqrt(np.mean(s[keep] ** 2)))
+        return float(math.sqrt(2.0 * self.force_noise**2) / max(self.params.force_threshold, 1e-300))
+
+    def readings(self) -> dict[str, Any]:
+        """The stream the observers take, as plain JSON-able data:
+        `{"t", "u", "valid", "noise", "measurement"}` over the samples after
+        `t = 0` (the reading at `t = 0` is `contact.u`). `measurement` is
+        `"contact"` (three bridges) or `"force_direction"` (two); `noise`
+        the stated standard deviation of `u` (rad)."""
+        keep = self.t > 0
+        return {
+            "t": self.t[keep].tolist(),
+            "u": self.u[keep].tolist(),
+            "valid": self.valid[keep].tolist(),
+            "noise": self.noise,
+            "measurement": self.measurement,
+        }
+
+    def forces(self) -> dict[str, Any]:
+        """The calibrated force on the finger as a stream, in the finger's
+        frame (the world's axes, the finger translates only):
+        `{"t", "fx", "fy", "valid", "noise"}` after `t = 0`, `noise` the
+        stated standard deviation of each component (N). The force points
+        into the finger at the contact: `atan2(-fy, -fx)` is the two-bridge
+        `u` on a disk."""
+        keep = self.t > 0
+        return {
+            "t": self.t[keep].tolist(),
+            "fx": self.force[keep, 0].tolist(),
+            "fy": self.force[keep, 1].tolist(),
+            "valid": self.valid[keep].tolist(),
+            "noise": self.force_noise,
+        }
 
     def stats(self) -> dict[str, Any]:
         """Error statistics over the valid samples (rad): `mean` (signed),
@@ -109,7 +217,12 @@ class SenseResult(Result):
         """`{"t", "u", "valid", "u_true"}` as lists; `full` adds the
         diagnostics, the parameters, the calibration and the error stats."""
         d: dict[str, Any] = {k: getattr(self, k).tolist() for k in ARRAYS}
+        d.update(measurement=self.measurement, noise=self.noise)
         if full:
+            if self.params.bridges == 3:
+                d.update(
+                    moment=self.moment.tolist(), moment_true=self.moment_true.tolist(), u_force=self.u_force.tolist()
+                )
             d.update(
                 force=self.force.tolist(),
                 force_true=self.force_true.tolist(),
@@ -141,8 +254,14 @@ class SenseResult(Result):
                 w.writerow([repr(float(t)), repr(float(u)), "true" if ok else "false", repr(float(u_true))])
             p.write_text(buf.getvalue(), encoding="utf-8")
         elif suffix == ".npz":
+            extra = {}
+            if self.params.bridges == 3:
+                extra = {"moment": self.moment, "moment_true": self.moment_true, "u_force": self.u_force}
             np.savez(
                 p,
+                measurement=np.array(self.measurement),
+                noise=np.array(self.noise),
+                **extra,
                 t=self.t,
                 u=self.u,
                 valid=self.valid,
@@ -270,7 +389,7 @@ def static_accuracy(
 def _tare_voltages(p: SensorParams, n: int, rng: np.random.Generator) -> np.ndarray:
     """`n` ADC readings of the unloaded finger at the run's temperature (the
     moment before the push)."""
-    volts, _ = model.adc_voltages(p, np.zeros((n, 2)), np.zeros(n), rng)
+    volts, _ = model.adc_voltages(p, np.zeros((n, 2)), np.zeros(n), rng, moment=np.zeros(n))
     return volts
 
 
@@ -306,16 +425,29 @@ def _read(
     f_contact = -(normal[:, None] * n_hat + tangential[:, None] * t_hat)  # on the finger
     f_tip = model.tip_force(p, f_contact, acc)
     y = beam.bend(p, f_tip, settled)
-    volts, saturated = model.adc_voltages(p, y, t - t[0], rng)
-    f_hat = cal.apply(volts)
-    if not (np.all(np.isfinite(volts)) and np.all(np.isfinite(f_hat))):
+    three = p.bridges == 3
+    if three:
+        if finger["type"] != "disk":
+            raise field_error(
+                "sensor.bridges",
+                f"3: the torsion bridge locates the contact on a disk finger, not a {finger['type']} (use 2)",
+            )
+        radius = finger.get("radius", p.disk_diameter / 2.0)
+        m_true = model.rim_moment(u, f_contact, radius)  # the finger translates: no inertia moment
+        volts, saturated = model.adc_voltages(p, y, t - t[0], rng, moment=beam.twist(p, m_true, settled))
+    else:
+        volts, saturated = model.adc_voltages(p, y, t - t[0], rng)
+    est = cal.apply(volts)
+    f_hat = est[:, :2]
+    if not (np.all(np.isfinite(volts)) and np.all(np.isfinite(est))):
         raise ValueError("sensor: these parameters overflow the measurement chain (non-finite voltages or forces)")
-    u_raw = model.contact_angle(f_hat, finger)
+    u_force = model.contact_angle(f_hat, finger)
+    u_raw = model.contact_from_wrench(f_hat, est[:, 2], radius) if three else u_force
     valid = (np.hypot(f_hat[:, 0], f_hat[:, 1]) >= p.force_threshold) & ~saturated
     # Hold the last valid reading; before the first, the raw angle.
     last = np.maximum.accumulate(np.where(valid, np.arange(len(valid)), -1))
     u_out = np.where(last >= 0, u_raw[np.maximum(last, 0)], u_raw)
-    return {
+    out = {
         "t": t,
         "u": u_out,
         "valid": valid,
@@ -323,7 +455,11 @@ def _read(
         "force": f_hat,
         "force_true": f_contact,
         "voltage": volts,
+        "finger": finger,
     }
+    if three:
+        out.update(moment=est[:, 2], moment_true=m_true, u_force=u_force, radius=radius)
+    return out
 
 
 def _is_trajectory_mapping(d: Mapping[str, Any]) -> bool:
