@@ -20,7 +20,7 @@ from test_contract import run_cli
 
 ROOT = pathlib.Path(__file__).parent.parent
 # Files in examples/ that are not scenarios: a locate problem and sensor parameters.
-NOT_SCENARIOS = {"locate_hexagon.json", "sensor.toml"}
+NOT_SCENARIOS = {"locate_hexagon.json", "sensor.toml", "sensor_3bridge.toml"}
 EXAMPLES = sorted(p for p in (ROOT / "examples").glob("*.*") if p.name not in NOT_SCENARIOS)
 
 LOCATE_EXAMPLE = ROOT / "examples" / "locate_hexagon.json"
