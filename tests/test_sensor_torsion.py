@@ -362,3 +362,11 @@ def test_bad_streams_name_the_field(ps, readings, field):
     with pytest.raises(ps.FieldError) as e:
         ps.locate({**problem, "readings": readings})
     assert e.value.field == field
+
+
+def test_a_stream_with_no_valid_reading_still_states_its_noise(sensor):
+    r = sensor.sense(rolling_sliding(duration=0.05), {"force_threshold": 1e6}, seed=0)
+    assert not r.valid.any()
+    s = r.readings()
+    assert s["noise"] == pytest.approx(r.force_noise / 1e6) and not any(s["valid"])
+    json.dumps(s, allow_nan=False)

@@ -146,14 +146,15 @@ class SenseResult(Result):
     def noise(self) -> float:
         """rad: the stated standard deviation of `u`, the rms of `u_noise()`
         over the valid samples after `t = 0` (the stream's); with none
-        valid, its value at `force_threshold`. Noise only: biases (drift
+        valid, `force_noise / force_threshold` (the two-bridge value at the
+        threshold). Noise only: biases (drift
         left untared, the finger's inertia, the bench's errors, and with
         two bridges the friction angle) are not in it."""
         keep = self.valid & (self.t > 0)
         s = self.u_noise()
         if np.any(keep):
             return float(np.sqrt(np.mean(s[keep] ** 2)))
-        return float(math.sqrt(2.0 * self.force_noise**2) / max(self.params.force_threshold, 1e-300))
+        return float(self.force_noise / max(self.params.force_threshold, 1e-300))
 
     def readings(self) -> dict[str, Any]:
         """The stream the observers take, as plain JSON-able data:
