@@ -28,6 +28,34 @@ META = ("events", "status", "message", "warnings", "stats")
 
 _DTYPES: dict[str, Any] = {"float": float, "int": np.int64, "str": str}
 
+#: The NaN that events hold (one object, so that `==` on events holds after
+#: a round trip: containers compare items by identity first).
+NAN = float("nan")
+
+#: Columns a file written before the contact's feature was recorded lacks,
+#: and their values there (such pushes ended at the first hand-over, so
+#: every sample lies on an edge).
+_EARLIER = {"feature": "edge", "vertex": -1}
+
+
+def _canonical(v: Any) -> Any:
+    """`v` (an event, or a value in one) with every NaN the shared `NAN`,
+    tuples as lists and numpy scalars as Python numbers: what a JSON round
+    trip gives back."""
+    if isinstance(v, Mapping):
+        return {str(k): _canonical(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_canonical(x) for x in v]
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and v != v:
+        return NAN
+    return v
+
+
+def _load_json(text: str) -> Any:
+    return json.loads(text, parse_constant=lambda c: NAN if c == "NaN" else float(c))
+
 
 def sidecar(path: str | os.PathLike) -> Path:
     """The metadata file beside a trajectory CSV: `x.csv` -> `x.meta.json`."""
@@ -38,19 +66,33 @@ class Trajectory(Result):
     """A sampled push.
 
     Attributes are numpy arrays, one entry per sample time `k / sample_rate`
-    (up to `duration` or the stopping event): `t, u, s, edge, x, y, theta,
-    vx, vy, omega, finger_x, finger_y, normal_force, tangential_force, mode`
-    (`ARRAYS`). `events` is a list of dicts `{"t", "kind", ...}` with kinds
-    `contact_break`, `vertex`, `second_contact`, `mode_change`, `end`.
-    `status` is 0 (reached `duration`), 1 (stopped by an event) or -1 (the
-    integration failed); `success` is `status >= 0`; `message` says why.
-    `stats` counts right-hand-side evaluations and steps.
+    (up to `duration` or the stopping event), the columns the core declares
+    (`ARRAYS`): `t, u, s, edge, vertex, feature, x, y, theta, vx, vy, omega,
+    finger_x, finger_y, normal_force, tangential_force, mode`. `feature` is
+    the feature in contact (`"edge"`, `"vertex"`, `"flush"` or `"none"`);
+    `edge` (for `edge` and `flush`) and `vertex` (for `vertex`) index it, -1
+    otherwise; `s` is NaN off an edge and `u` NaN without contact.
+
+    `events` is a list of dicts `{"t", "kind", ...}` with kinds `vertex`,
+    `edge`, `flush`, `contact_break`, `contact`, `second_contact`,
+    `mode_change`, `end`; an event that switches the feature carries `from`
+    and `to` (`{"feature", "edge", "vertex"}`), every event the object's state
+    just after it, an impact also `before` and `impulse`. They are JSON-able
+    as they are; a NaN in them is the module's `NAN`, so that events compare
+    equal after a round trip through a file.
+
+    `status` is 0 (reached `duration`), 1 (stopped by an event of the
+    scenario's `stop_on`) or -1 (the integration failed); `success` is
+    `status >= 0`; `message` says why. `stats` counts right-hand-side
+    evaluations and steps.
     """
 
     t: np.ndarray
     u: np.ndarray
     s: np.ndarray
     edge: np.ndarray
+    vertex: np.ndarray
+    feature: np.ndarray
     x: np.ndarray
     y: np.ndarray
     theta: np.ndarray
@@ -74,7 +116,7 @@ class Trajectory(Result):
     ):
         for k in ARRAYS:
             setattr(self, k, np.asarray(arrays[k]).astype(_DTYPES[KINDS[k]]))
-        self.events = list(events)
+        self.events = [_canonical(e) for e in events]
         self.status = int(status)
         self.message = str(message)
         self.stats = dict(stats or {})
@@ -175,7 +217,7 @@ class Trajectory(Result):
 
 def _read_json(p: Path, named: Path) -> Any:
     try:
-        return json.loads(p.read_text(encoding="utf-8"))
+        return _load_json(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
         raise field_error("trajectory", f"{named} is not readable JSON: {e}") from None
 
@@ -191,7 +233,7 @@ def _read_npz(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
             for k in META:
                 if k in z.files:
                     v = z[k]
-                    meta[k] = json.loads(str(v)) if k in ("events", "warnings", "stats") else v.item()
+                    meta[k] = _load_json(str(v)) if k in ("events", "warnings", "stats") else v.item()
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as e:
         # json.JSONDecodeError is a ValueError.
         raise field_error("trajectory", f"{p} is not a readable trajectory .npz: {e}") from None
@@ -208,7 +250,7 @@ def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     if lines and lines[0].startswith("#"):
         # The earlier layout: the metadata as a leading JSON comment line.
         try:
-            meta = json.loads(lines[0][1:])
+            meta = _load_json(lines[0][1:])
         except json.JSONDecodeError as e:
             raise field_error("trajectory", f"{p}: its leading comment is not JSON: {e}") from None
         lines = lines[1:]
@@ -222,9 +264,10 @@ def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     cols = dict(zip(header, zip(*body))) if body else {k: () for k in header}
     arrays: dict[str, Any] = {}
     for k in ARRAYS:
-        if k not in cols:
+        if k in cols:
+            arrays[k] = np.array(cols[k], dtype=str)
+        elif k not in _EARLIER:
             raise field_error(f"trajectory.{k}", f"missing from the header of {p}")
-        arrays[k] = np.array(cols[k], dtype=str)
     side = sidecar(p)
     if side.is_file():
         m = _read_json(side, side)
@@ -236,7 +279,18 @@ def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     return arrays, meta
 
 
+def _earlier_layout(arrays: Mapping[str, Any]) -> Mapping[str, Any]:
+    """A file of the layout before `feature` and `vertex` (it lacks both)
+    read with them filled in (`_EARLIER`); any other file as it is."""
+    new = [k for k in _EARLIER if k in ARRAYS]
+    if not new or any(k in arrays for k in new) or "t" not in arrays:
+        return arrays
+    n = np.atleast_1d(np.asarray(arrays["t"])).shape[0]
+    return {**arrays, **{k: [_EARLIER[k]] * n for k in new}}
+
+
 def _build(cls: type[Trajectory], p: Path, arrays: Mapping[str, Any], meta: Mapping[str, Any]) -> Trajectory:
+    arrays = _earlier_layout(arrays)
     for k in ARRAYS:
         if k not in arrays:
             raise field_error(f"trajectory.{k}", f"missing from {p}")
