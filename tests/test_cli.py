@@ -250,7 +250,9 @@ def test_simulate_ok_summary_and_quiet(capsys, tmp_path):
     code, out, err = cli(capsys, "simulate", SCENARIO)
     assert code == 0 and len(json.loads(out)["t"]) == 81
     (line,) = summary_lines(err, "simulate")
-    assert line.startswith("pushsense simulate: status 0 (") and "81 samples, events: end; wrote stdout" in line
+    assert line.startswith("pushsense simulate: status 0 (") and line.endswith(
+        "; events: end@0.8; 81 samples; wrote stdout"
+    )
     o, png = tmp_path / "push.json", tmp_path / "push.png"
     code, out, err = cli(capsys, "simulate", SCENARIO, "-o", o, "--plot", png)
     assert code == 0 and out == "" and o.is_file() and png.stat().st_size > 1000

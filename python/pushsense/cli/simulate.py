@@ -49,9 +49,39 @@ def run(args: argparse.Namespace) -> int:
         print_warning(w)
     if not traj.success:
         print_error(traj.message)
-    head = f"status {traj.status} ({traj.message})"
-    summary(args, f"{head}, {len(traj)} samples, events: {event_kinds(traj.events)}", wrote(args.output, args.plot))
+    summary(
+        args,
+        f"status {traj.status} ({traj.message})",
+        f"events: {event_list(traj.events)}",
+        f"{len(traj)} samples",
+        wrote(args.output, args.plot),
+    )
     return OK if traj.success else FAILED
+
+
+def event_time(t: float) -> str:
+    """`0.213`, `0.55`, `2.0`: a time to the millisecond, trailing zeros
+    dropped; a time that would round to 0 keeps one significant digit."""
+    t = float(t)
+    text = f"{t:.3f}".rstrip("0")
+    if text.endswith("."):
+        text += "0"
+    if t != 0 and float(text) == 0:
+        text = f"{t:.1g}"
+    return text
+
+
+def event_list(events: list[dict], head: int = 8, tail: int = 3) -> str:
+    """The events in order, each `kind@t`: `vertex@0.213, edge@0.301,
+    contact_break@0.55, contact@0.71, end@2.0`. More than `head + tail + 1`
+    of them: the first `head`, then what was left out counted by kind, then
+    the last `tail`: `..., +12 more (vertex x6, edge x6), ...`. No events:
+    `none`."""
+    items = [f"{e.get('kind', '?')}@{event_time(e.get('t', float('nan')))}" for e in events]
+    if len(items) <= head + tail + 1:
+        return ", ".join(items) or "none"
+    left = events[head : len(events) - tail]
+    return ", ".join([*items[:head], f"+{len(left)} more ({event_kinds(left)})", *items[len(items) - tail :]])
 
 
 def event_kinds(events: list[dict]) -> str:
