@@ -32,4 +32,5 @@ example: install
 bench: install
 	cargo bench -p pushcore
 	$(PY) benchmarks/bench_simulate.py
+	$(PY) benchmarks/bench_handover.py
 	$(PY) benchmarks/bench_locate.py
