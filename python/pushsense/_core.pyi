@@ -39,17 +39,42 @@ TRAJECTORY_ARRAYS: tuple[str, ...]
 #: `(name, kind)` of each column, kind `"float"`, `"int"` or `"str"`.
 TRAJECTORY_COLUMNS: tuple[tuple[str, Literal["float", "int", "str"]], ...]
 
+class FeatureDict(TypedDict):
+    """The feature in contact: `feature`, with `edge` and `vertex` (-1 where they do not apply)."""
+
+    feature: Literal["edge", "vertex", "flush", "none"]
+    edge: int
+    vertex: int
+
+class VelocityDict(TypedDict):
+    """The object's velocity."""
+
+    vx: float
+    vy: float
+    omega: float
+
 class EventDict(TypedDict):
     """An event of a push."""
 
     t: float
-    kind: Literal["contact_break", "vertex", "second_contact", "mode_change", "end"]
-    edge: int | None
+    kind: Literal["vertex", "edge", "flush", "contact_break", "contact", "second_contact", "mode_change", "end"]
+    edge: NotRequired[int | None]
     vertex: NotRequired[int]
     feature: NotRequired[int]
-    u: float
-    s: float
+    u: NotRequired[float]
+    s: NotRequired[float]
     mode: NotRequired[Literal["frictionless", "rolling", "sliding"]]
+    # the feature after (and before, under the key "from", a keyword here), and the object's state just after
+    to: NotRequired[FeatureDict]
+    x: NotRequired[float]
+    y: NotRequired[float]
+    theta: NotRequired[float]
+    vx: NotRequired[float]
+    vy: NotRequired[float]
+    omega: NotRequired[float]
+    # impacts (`flush`, `contact`): the velocities just before, the impulse (N s)
+    before: NotRequired[VelocityDict]
+    impulse: NotRequired[float]
 
 class TrajectoryStats(TypedDict):
     """Integration counts and the largest pose drift (m)."""
@@ -66,6 +91,8 @@ class TrajectoryDict(TypedDict):
     u: np.ndarray
     s: np.ndarray
     edge: np.ndarray
+    vertex: np.ndarray
+    feature: list[str]
     x: np.ndarray
     y: np.ndarray
     theta: np.ndarray
