@@ -17,13 +17,18 @@ def register(sub) -> None:
         help="simulate a push and write its trajectory",
         description=(
             "Simulate the finger pushing the object as the scenario describes and write the trajectory "
-            "(time, contact, object pose and velocity, forces, events)."
+            "(time, contact and its feature, object pose and velocity, forces, events). The summary line on stderr "
+            "gives the status, the events in order (kind@time) and the samples written."
         ),
         failed="the push's integration failed (the trajectory up to the failure is still written)",
     )
     p.add_argument("scenario", help="scenario file (.json or .toml)")
     p.add_argument("-o", "--output", help="output file: .json, .csv or .npz (JSON on stdout without it)")
-    p.add_argument("--plot", metavar="FILE", help="also draw the scene and u, s, omega panels (PNG, PDF, SVG)")
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="also draw the scene, the contact feature and the u, s, omega panels, events marked (PNG, PDF, SVG)",
+    )
     add_quiet(p)
     p.set_defaults(run=run)
 
