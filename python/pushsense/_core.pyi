@@ -75,6 +75,8 @@ class EventDict(TypedDict):
     # impacts (`flush`, `contact`): the velocities just before, the impulse (N s)
     before: NotRequired[VelocityDict]
     impulse: NotRequired[float]
+    impulse_normal: NotRequired[float]
+    impulse_tangential: NotRequired[float]
 
 class TrajectoryStats(TypedDict):
     """Integration counts and the largest pose drift (m)."""
