@@ -181,7 +181,7 @@ def plot_trajectory(traj: Trajectory, scenario: Scenario, path: str | os.PathLik
     ax.set_aspect("equal")
     ax.set_xlabel("x (cm)")
     ax.set_ylabel("y (cm)")
-    extra = f"; outlines at the {len(marked)} events dash-dotted" if marked else ""
+    extra = "; at the events dash-dotted" if marked else ""
     ax.set_title(f"{sc['finger']['type']} finger, {sc['object']['type']} object, every {every:g} s{extra}", fontsize=9)
     ax.legend(loc="best", fontsize=7)
 
