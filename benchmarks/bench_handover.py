@@ -5,12 +5,13 @@
 The benchmark object (`benchmarks/push7.json`: disk r = 1 cm, 7-gon, from
 rest, support friction 0.3, frictionless finger contact), pushed for 2 s:
 
-- `benchmarks/push7_handover.json`: push7.json's start (edge 5, s = 3 mm)
-  and acceleration (0.25 m/s^2) for 2 s instead of 0.8 s, so the contact
-  reaches corner 6 (at about 1.16 s) and the corner hands it over to the
-  next edge: at least two hand-overs (checked before timing; the script
-  stops if the push crosses fewer);
-- `benchmarks/push7_2s.json`: the same object and start, pushed more
+- `benchmarks/push7_handover.json`: push7.json's finger and acceleration
+  (0.25 m/s^2) for 2 s instead of 0.8 s, from s = -4 mm on edge 5: the
+  contact reaches a corner, breaks, is regained (an impact), reaches a
+  corner again and breaks, and the object slides free: at least two
+  hand-overs (checked before timing; the script stops if the push crosses
+  fewer);
+- `benchmarks/push7_2s.json`: push7.json's start (s = 3 mm) pushed more
   gently (0.05 m/s^2), so that the contact stays on edge 5 for the whole
   2 s (checked: one feature throughout, no hand-over event).
 
@@ -18,7 +19,8 @@ For each: wall and CPU time per push (`ps.simulate` on a parsed scenario,
 medians, timed round-robin as in `bench_simulate.py`), the real-time factor
 (2 s / time), RHS evaluations and steps, and the events. Then the cost per
 simulated second of the push with hand-overs over that of the push without
-(both 2 s, so the ratio of their times). The targets: >= 1,000x real time,
+(both 2 s, so the ratio of their times), and the same ratio against
+`benchmarks/push7.json` itself (0.8 s, no hand-over). The targets: >= 1,000x real time,
 ratio <= 1.5. Prints a markdown table; writes everything to the --out JSON.
 """
 
@@ -41,6 +43,7 @@ from bench_simulate import fmt_t, machine, table, timeit_many  # noqa: E402
 
 HANDOVER = HERE / "push7_handover.json"
 PLAIN = HERE / "push7_2s.json"
+PUSH7 = HERE / "push7.json"
 #: Events that switch the contact's feature.
 HANDOVER_KINDS = ("vertex", "edge", "flush", "contact_break", "contact", "second_contact")
 
@@ -71,7 +74,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     repeats, min_time = (5, 0.05) if args.quick else (9, 0.2)
 
-    cases = {"handover": (HANDOVER, True), "plain": (PLAIN, False)}
+    cases = {"handover": (HANDOVER, True), "plain": (PLAIN, False), "push7": (PUSH7, False)}
     scs, trs = {}, {}
     for key, (path, want) in cases.items():
         scs[key] = ps.Scenario(json.loads(path.read_text()))
@@ -121,6 +124,9 @@ def main(argv=None) -> int:
     h, p = res["handover"], res["plain"]
     res["cost_ratio_wall"] = h["wall_per_simulated_s"] / p["wall_per_simulated_s"]
     res["cost_ratio_cpu"] = (h["cpu_s"] / h["duration_s"]) / (p["cpu_s"] / p["duration_s"])
+    q = res["push7"]
+    res["cost_ratio_vs_push7_wall"] = h["wall_per_simulated_s"] / q["wall_per_simulated_s"]
+    res["cost_ratio_vs_push7_cpu"] = (h["cpu_s"] / h["duration_s"]) / (q["cpu_s"] / q["duration_s"])
     res["targets"] = {
         "handover_realtime_factor_ge_1000": h["realtime_factor"] >= 1000,
         "handover_realtime_factor_cpu_ge_1000": h["realtime_factor_cpu"] >= 1000,
@@ -130,7 +136,7 @@ def main(argv=None) -> int:
     print(
         table(
             [
-                "push (2 s, 7-gon)",
+                "push (7-gon)",
                 "wall (median)",
                 "real-time factor",
                 "real-time factor (CPU)",
@@ -143,11 +149,19 @@ def main(argv=None) -> int:
             rows,
         )
     )
+    tg = res["targets"]
+
+    def met(ok: bool) -> str:
+        return "met" if ok else "not met"
+
     print(
         f"\nCost per simulated second, with hand-overs / without: {res['cost_ratio_wall']:.2f} (wall), "
-        f"{res['cost_ratio_cpu']:.2f} (CPU time). Targets: >= 1,000x real time "
-        f"({'met' if res['targets']['handover_realtime_factor_ge_1000'] else 'not met'}), ratio <= 1.5 "
-        f"({'met' if res['targets']['cost_ratio_le_1.5'] else 'not met'})."
+        f"{res['cost_ratio_cpu']:.2f} (CPU time). Targets: >= 1,000x real time: "
+        f"{met(tg['handover_realtime_factor_ge_1000'])} (wall), {met(tg['handover_realtime_factor_cpu_ge_1000'])} "
+        f"(CPU time); ratio <= 1.5: {met(tg['cost_ratio_le_1.5'])} (wall), {met(tg['cost_ratio_cpu_le_1.5'])} "
+        "(CPU time). On a loaded machine CPU time is the better guess at an idle machine's wall time."
+        f"\nAgainst the 0.8 s benchmark push (push7.json, on its edge throughout) the ratio is "
+        f"{res['cost_ratio_vs_push7_wall']:.2f} (wall), {res['cost_ratio_vs_push7_cpu']:.2f} (CPU time)."
     )
     res["machine"]["loadavg_end"] = os.getloadavg()
     print(f"load average at end {res['machine']['loadavg_end'][0]:.2f}; figures in {args.out}")
