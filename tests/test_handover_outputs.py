@@ -16,6 +16,7 @@ import pathlib
 import numpy as np
 import pushsense as ps
 import pytest
+from conftest import scenario
 from pushsense import trajectory as trajectory_module
 from pushsense.cli.simulate import event_list, event_time
 from test_contract import run_cli
@@ -266,9 +267,25 @@ def test_flat_pusher_lands_flush_and_rolling_turns_a_corner():
     assert runs[:3] == ["edge", "vertex", "edge"] and "rolling" in set(roll.mode)
 
 
-def test_round_trip_of_a_simulated_push_with_hand_overs(tmp_path):
-    tr = ps.simulate(ROLLING)
+#: A push that brakes harder than friction can stop the object (the
+#: quadrilateral of conftest, finger friction 0.3): contact lost at 0.5 s.
+BRAKING = scenario(
+    contact_friction=0.3,
+    finger_motion=[
+        {"duration": 0.4, "acceleration": [0.0, 0.25]},
+        {"duration": 0.4, "acceleration": [0.0, -1.0]},
+    ],
+)
+
+
+@pytest.mark.parametrize("push", [ROLLING, BRAKING], ids=["corner_roll", "braking"])
+def test_round_trip_of_a_simulated_push_with_hand_overs(tmp_path, push):
+    tr = ps.simulate(push)
+    assert tr.status == 0 and len(set(tr.feature)) >= 2, tr.message
+    if push is BRAKING:
+        assert "contact_break" in [e["kind"] for e in tr.events] and np.isnan(tr.u).any()
+        assert (tr.feature[np.isnan(tr.u)] == "none").all() and (tr.normal_force[tr.feature == "none"] == 0).all()
     for suffix in ("json", "csv", "npz"):
-        p = tmp_path / f"roll.{suffix}"
+        p = tmp_path / f"push.{suffix}"
         tr.save(p)
         same(ps.Trajectory.load(p), tr)
