@@ -61,6 +61,9 @@ def frictional_pushes(draw):
 
 
 def run(d):
+    # These invariants are those of one edge contact: the push ends where
+    # the contact leaves its edge.
+    d = dict(d, stop_on=["vertex", "contact_break", "second_contact"])
     try:
         tr = ps.simulate(d)
     except ValueError as e:  # a random shape overlapping the finger elsewhere

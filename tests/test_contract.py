@@ -16,6 +16,8 @@ ARRAYS = [
     "u",
     "s",
     "edge",
+    "vertex",
+    "feature",
     "x",
     "y",
     "theta",
@@ -101,7 +103,11 @@ BAD = [
     (lambda d: d.update(integrator={"method": "rk4"}), "integrator.dt"),
     (lambda d: d.update(integrator={"method": "rk4", "dt": 1e-12}), "integrator.dt"),
     (lambda d: d.update(object_velocity={"omega": "x"}), "object_velocity.omega"),
-    (lambda d: d.update(finger={"type": "line", "normal": [0, 1]}), "finger.type"),
+    # A line finger lies flush along a whole edge: s has no meaning.
+    (lambda d: d.update(finger={"type": "line", "normal": [0, 1]}), "contact.s"),
+    (lambda d: d.update(contact={"vertex": 4, "u": 1.0, "theta": 0.0}), "contact.vertex"),
+    (lambda d: d.update(contact={"vertex": 1, "u": math.pi / 2, "theta": 1.0}), "contact.theta"),
+    (lambda d: d.update(stop_on=["vertex", "corner"]), "stop_on[1]"),
     (lambda d: d.update(finger={"type": "line", "normal": [0, 0]}), "finger.normal"),
     (lambda d: d.update(colour="red"), "colour"),
 ]

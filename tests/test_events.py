@@ -1,5 +1,6 @@
-"""Events: each stops the trajectory, is reported with its time, and the
-time is located to 1e-9 s (checked against a run at far tighter tolerance)."""
+"""Events: each named in `stop_on` stops the trajectory, is reported with its
+time, and the time is located to 1e-9 s (checked against a run at far tighter
+tolerance)."""
 
 import math
 
@@ -45,7 +46,7 @@ CASES = {
 @pytest.mark.parametrize("name", list(CASES))
 def test_event_stops_the_push_and_is_located(name):
     kind = name.replace("_at_rest", "")
-    d = CASES[name]
+    d = dict(CASES[name], stop_on=[kind])
     a = ps.simulate(d)
     b = ps.simulate(dict(d, integrator=TIGHT))
     assert a.status == 1 and a.success, a.message
@@ -57,13 +58,13 @@ def test_event_stops_the_push_and_is_located(name):
 
 
 def test_vertex_event_sits_on_the_vertex():
-    tr = ps.simulate(CASES["vertex"])
+    tr = ps.simulate(dict(CASES["vertex"], stop_on=["vertex"]))
     ev = tr.events[0]
     assert ev["vertex"] == 1 and ev["s"] == pytest.approx(0.02, abs=1e-10)
 
 
 def test_contact_break_is_where_the_normal_force_vanishes():
-    d = CASES["contact_break"]
+    d = dict(CASES["contact_break"], stop_on=["contact_break"])
     ev = ps.simulate(d)["events"][0]
     # Just before the event, sampled densely: the normal force goes to zero.
     dense = ps.simulate(dict(d, sample_rate=20000, integrator=TIGHT))
@@ -72,7 +73,7 @@ def test_contact_break_is_where_the_normal_force_vanishes():
 
 
 def test_pulling_away_breaks_contact_at_once():
-    d = scenario(finger_motion=[{"duration": 0.8, "acceleration": [0.0, -0.3]}])
+    d = scenario(finger_motion=[{"duration": 0.8, "acceleration": [0.0, -0.3]}], stop_on=["contact_break"])
     tr = ps.simulate(d)
     assert tr.status == 1 and tr.events[0]["kind"] == "contact_break" and tr.events[0]["t"] == 0.0
     assert len(tr) == 1

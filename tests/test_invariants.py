@@ -71,6 +71,9 @@ def pushes(draw):
 
 
 def run(d):
+    # The invariants of one edge contact: the push ends where the contact
+    # leaves its edge.
+    d = dict(d, stop_on=["vertex", "contact_break", "second_contact"])
     try:
         return ps.simulate(d)
     except ValueError as e:  # a random shape overlapping the finger elsewhere

@@ -189,7 +189,8 @@ def test_round_trip_polygon(n, seed, frac, u0, dev, mu, finger):
         else {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4}
     )
     sc = push(fg, obj, int(rng.integers(len(vs))), frac, u0, 0.3, dev, 0.6, mu)
-    tr = ps.simulate(sc)
+    # Only pushes that stay on their edge can be located.
+    tr = ps.simulate(dict(sc, stop_on=["vertex", "contact_break", "second_contact"]))
     assume(tr.status == 0)
     prob, _ = exact_problem(sc, 0.6)
     cands = ps.locate(prob)
@@ -217,7 +218,7 @@ def test_round_trip_ellipse(a, ratio, s0, u0, dev, finger):
     else:
         fg = {"type": "ellipse", "a": 0.01, "b": 0.006, "angle": 1.0}
     sc = push(fg, obj, 0, s0, u0, 0.3, dev, 0.7, 0.0)
-    assume(ps.simulate(sc).status == 0)
+    assume(ps.simulate(dict(sc, stop_on=["vertex", "contact_break", "second_contact"])).status == 0)
     # Near the ends of the major axis the push sits on an unstable point and
     # the finger contact barely depends on s0: leave those to Table 3.
     assume(min(abs(wrap(s0)), abs(wrap(s0 - math.pi))) > 0.3)

@@ -511,7 +511,12 @@ def test_gramian_for_other_pairs():
         (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, coordinates="m"), "coordinates"),
         (lambda: observability_rank("rolling", [0, 0, 1], PARAMS, rtol=2.0), "rtol"),
         (lambda: observability_rank("frictionless", [0, 0, 0, 0, 0, 0], PARAMS, outputs=["u"]), "state"),
-        (lambda: DiskPolygon.from_scenario(scenario(finger={"type": "line", "normal": [0, 1]})), "finger.type"),
+        (
+            lambda: DiskPolygon.from_scenario(
+                scenario(finger={"type": "line", "normal": [0, 1]}, contact={"edge": 0, "u": 0.0})
+            ),
+            "finger.type",
+        ),
         (lambda: DiskPolygon.from_scenario(scenario(), edge=9), "contact.edge"),
         (lambda: empirical_gramian(_push(), eps=0), "eps"),
         (lambda: empirical_gramian(_push(), eps="x"), "eps"),

@@ -174,7 +174,7 @@ def test_friction_integrals_take_numpy_inputs():
 def traj():
     # A run that ends in an event, so that events, status and message matter.
     fm = [{"duration": 0.4, "acceleration": [0.0, 0.25]}, {"duration": 0.4, "acceleration": [0.0, -1.0]}]
-    tr = ps.simulate(scenario(finger_motion=fm, contact_friction=0.3))
+    tr = ps.simulate(scenario(finger_motion=fm, contact_friction=0.3, stop_on=["contact_break"]))
     assert tr.status == 1 and len(tr.events) == 2 and len(tr) > 10
     return tr
 

@@ -38,11 +38,12 @@ class Trajectory(Result):
     """A sampled push.
 
     Attributes are numpy arrays, one entry per sample time `k / sample_rate`
-    (up to `duration` or the stopping event): `t, u, s, edge, x, y, theta,
-    vx, vy, omega, finger_x, finger_y, normal_force, tangential_force, mode`
-    (`ARRAYS`). `events` is a list of dicts `{"t", "kind", ...}` with kinds
-    `contact_break`, `vertex`, `second_contact`, `mode_change`, `end`.
-    `status` is 0 (reached `duration`), 1 (stopped by an event) or -1 (the
+    (up to `duration` or the event named in `stop_on`): `t, u, s, edge,
+    vertex, feature, x, y, theta, vx, vy, omega, finger_x, finger_y,
+    normal_force, tangential_force, mode` (`ARRAYS`). `events` is a list of
+    dicts `{"t", "kind", "from", "to", ...}` with kinds `vertex`, `edge`,
+    `flush`, `contact_break`, `contact`, `second_contact`, `mode_change`,
+    `end`. `status` is 0 (reached `duration`), 1 (stopped by an event) or -1 (the
     integration failed); `success` is `status >= 0`; `message` says why.
     `stats` counts right-hand-side evaluations and steps.
     """
@@ -51,6 +52,8 @@ class Trajectory(Result):
     u: np.ndarray
     s: np.ndarray
     edge: np.ndarray
+    vertex: np.ndarray
+    feature: np.ndarray
     x: np.ndarray
     y: np.ndarray
     theta: np.ndarray
@@ -223,6 +226,8 @@ def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     arrays: dict[str, Any] = {}
     for k in ARRAYS:
         if k not in cols:
+            if k in _ADDED_COLUMNS:
+                continue
             raise field_error(f"trajectory.{k}", f"missing from the header of {p}")
         arrays[k] = np.array(cols[k], dtype=str)
     side = sidecar(p)
@@ -236,7 +241,18 @@ def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     return arrays, meta
 
 
+#: Columns added when the simulator came to follow corners, flush edges and
+#: free sliding, with the value they have in a file written before (every
+#: sample then was on an edge).
+_ADDED_COLUMNS: dict[str, Any] = {"vertex": -1, "feature": "edge"}
+
+
 def _build(cls: type[Trajectory], p: Path, arrays: Mapping[str, Any], meta: Mapping[str, Any]) -> Trajectory:
+    if "t" in arrays and any(k not in arrays for k in _ADDED_COLUMNS):
+        n = len(arrays["t"])
+        arrays = dict(arrays)
+        for k, v in _ADDED_COLUMNS.items():
+            arrays.setdefault(k, np.full(n, v))
     for k in ARRAYS:
         if k not in arrays:
             raise field_error(f"trajectory.{k}", f"missing from {p}")

@@ -12,6 +12,7 @@ use crate::geometry::{Finger, Object, ObjectShape};
 use crate::input::Node;
 pub use crate::input::Value;
 use crate::integrate::Integrator;
+pub use crate::simulate::EventKind;
 use crate::{Error, Result, Vec2};
 
 /// How the finger accelerates: one piece of piecewise-constant acceleration.
@@ -31,12 +32,34 @@ pub enum DynamicsPath {
 }
 
 /// The initial contact: object feature, its parameter `s`, and the finger
-/// reading `u` (contract coordinates).
+/// reading `u` (contract coordinates); `start` says which kind of feature
+/// touches (an edge, whose `edge` and `s` apply, a corner, or a line finger
+/// flush on edge `edge`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactSpec {
     pub edge: usize,
     pub s: f64,
     pub u: f64,
+    pub start: StartFeature,
+}
+
+/// The feature a push starts on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StartFeature {
+    /// A point of edge `edge` at `s` (an ellipse's boundary for an ellipse).
+    Edge,
+    /// Polygon corner `vertex`, the object at orientation `theta`.
+    Vertex { vertex: usize, theta: f64 },
+    /// A line finger along the whole of edge `edge`; `u` is the centre of
+    /// the contact segment.
+    Flush,
+}
+
+impl ContactSpec {
+    /// An edge contact `(edge, s, u)`.
+    pub fn edge(edge: usize, s: f64, u: f64) -> Self {
+        ContactSpec { edge, s, u, start: StartFeature::Edge }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -56,7 +79,13 @@ pub struct Scenario {
     pub sample_rate: f64,
     pub method: Integrator,
     pub dynamics: DynamicsPath,
+    /// Event kinds that end the push early (status 1); empty: to `duration`.
+    pub stop_on: Vec<EventKind>,
 }
+
+/// The event kinds that ended a push before the simulator followed corners,
+/// breaks and second contacts: the published protocols stop on them.
+pub const LEGACY_STOP_ON: [EventKind; 3] = [EventKind::Vertex, EventKind::ContactBreak, EventKind::SecondContact];
 
 /// Default tolerances of DOPRI5: tight enough for 1e-8 in `u` and `s` over a
 /// one-second push (tests/test_accuracy.py checks it against rtol 1e-13;
@@ -88,6 +117,7 @@ const TOP_KEYS: &[&str] = &[
     "sample_rate",
     "integrator",
     "dynamics",
+    "stop_on",
     // Used by other commands of the contract, or free-form notes: accepted, not used here.
     "readings",
     "initial_estimate",
@@ -109,13 +139,6 @@ impl Scenario {
         let top = Node::root(root).map_keys(TOP_KEYS)?;
         let finger = parse_finger(&top.req("finger")?)?;
         let object = parse_object(&top.req("object")?)?;
-        if matches!(finger, Finger::Line { .. }) && matches!(object.shape, ObjectShape::Polygon(_)) {
-            return Err(Error::invalid(
-                "finger.type",
-                "a line finger on a polygon touches along an edge or at a vertex, which this simulator \
-                 does not handle yet; use an ellipse object, or a disk or ellipse finger",
-            ));
-        }
         let support_friction = top.opt_num("support_friction")?.unwrap_or(0.0);
         nonneg(&top.path("support_friction"), support_friction)?;
         let contact_friction = top.opt_num("contact_friction")?.unwrap_or(0.0);
@@ -123,36 +146,7 @@ impl Scenario {
         let gravity = top.opt_num("gravity")?.unwrap_or(9.81);
         nonneg(&top.path("gravity"), gravity)?;
 
-        let c = top.req("contact")?.map_keys(&["edge", "s", "u"])?;
-        let edge = match (&object.shape, c.opt("edge")) {
-            (ObjectShape::Polygon(_), None) => {
-                return Err(Error::invalid("contact.edge", "is required for a polygon object"))
-            }
-            (ObjectShape::Polygon(_), Some(e)) => e.index()?,
-            (ObjectShape::Ellipse { .. }, None) => 0,
-            (ObjectShape::Ellipse { .. }, Some(e)) => {
-                let i = e.index()?;
-                if i != 0 {
-                    return Err(Error::invalid(
-                        "contact.edge",
-                        "an ellipse has one boundary feature: omit edge or give 0",
-                    ));
-                }
-                0
-            }
-        };
-        let feature = object.feature(edge)?;
-        let s = c.req("s")?.num()?;
-        if let Some((lo, hi)) = crate::geometry::Curve::range(&feature) {
-            if !(s > lo && s < hi) {
-                return Err(Error::invalid(
-                    "contact.s",
-                    format!("must lie strictly inside edge {edge}, in ({lo:.6}, {hi:.6}), got {s}"),
-                ));
-            }
-        }
-        let u = c.req("u")?.num()?;
-
+        let contact = parse_contact(&top.req("contact")?, &finger, &object)?;
         let object_velocity = match top.opt("object_velocity") {
             None => None,
             Some(n) => {
@@ -216,13 +210,31 @@ impl Scenario {
                 }
             },
         };
+        let stop_on = match top.opt("stop_on") {
+            None => Vec::new(),
+            Some(n) => {
+                let items = n.list()?;
+                let mut out = Vec::with_capacity(items.len());
+                for (i, k) in items.iter().enumerate() {
+                    let name = k.str()?;
+                    let kind = EventKind::parse(name).ok_or_else(|| {
+                        Error::invalid(
+                            format!("stop_on[{i}]"),
+                            format!("unknown event kind {name:?}; the kinds are {}", EventKind::NAMES.join(", ")),
+                        )
+                    })?;
+                    out.push(kind);
+                }
+                out
+            }
+        };
         Ok(Scenario {
             finger,
             object,
             support_friction,
             contact_friction,
             gravity,
-            contact: ContactSpec { edge, s, u },
+            contact,
             object_velocity,
             finger_velocity,
             finger_motion,
@@ -230,6 +242,7 @@ impl Scenario {
             sample_rate,
             method,
             dynamics,
+            stop_on,
         })
     }
 
@@ -237,6 +250,87 @@ impl Scenario {
     pub fn sample_times(&self) -> Vec<f64> {
         let n = (self.duration * self.sample_rate * (1.0 + 1e-12)).floor() as usize;
         (0..=n).map(|k| (k as f64 / self.sample_rate).min(self.duration)).collect()
+    }
+}
+
+/// The `contact` entry: `{edge, s, u}` on an edge, `{vertex, u, theta}` on
+/// a polygon corner, `{edge, u}` for a line finger flush on a polygon edge.
+fn parse_contact(n: &Node, finger: &Finger, object: &Object) -> Result<ContactSpec> {
+    let c = n.map_keys(&["edge", "s", "u", "vertex", "theta"])?;
+    let u = c.req("u")?.num()?;
+    let line = matches!(finger, Finger::Line { .. });
+    match &object.shape {
+        ObjectShape::Polygon(p) => {
+            let nv = p.vertices.len();
+            if let Some(k) = c.opt("vertex") {
+                if c.opt("edge").is_some() || c.opt("s").is_some() {
+                    return Err(Error::invalid(
+                        "contact.vertex",
+                        "give either vertex (with u, theta) or edge, not both",
+                    ));
+                }
+                let k = k.index()?;
+                if k >= nv {
+                    return Err(Error::invalid(
+                        "contact.vertex",
+                        format!("must be a corner index in 0..{nv}, got {k}"),
+                    ));
+                }
+                if !p.convex_vertex[k] {
+                    return Err(Error::invalid(
+                        "contact.vertex",
+                        format!("corner {k} is reflex: a convex finger cannot touch it alone"),
+                    ));
+                }
+                let theta = c.req("theta")?.num()?;
+                if !theta.is_finite() {
+                    return Err(Error::invalid("contact.theta", "must be finite"));
+                }
+                return Ok(ContactSpec { edge: k, s: 0.0, u, start: StartFeature::Vertex { vertex: k, theta } });
+            }
+            if c.opt("theta").is_some() {
+                return Err(Error::invalid("contact.theta", "applies to a corner contact only (give vertex)"));
+            }
+            let edge = c.req("edge")?.index()?;
+            let feature = object.feature(edge)?;
+            if line {
+                if c.opt("s").is_some() {
+                    return Err(Error::invalid(
+                        "contact.s",
+                        "a line finger lies flush along the whole edge: give edge and u (the segment's centre)",
+                    ));
+                }
+                return Ok(ContactSpec { edge, s: 0.0, u, start: StartFeature::Flush });
+            }
+            let s = c.req("s")?.num()?;
+            if let Some((lo, hi)) = crate::geometry::Curve::range(&feature) {
+                if !(s > lo && s < hi) {
+                    return Err(Error::invalid(
+                        "contact.s",
+                        format!("must lie strictly inside edge {edge}, in ({lo:.6}, {hi:.6}), got {s}"),
+                    ));
+                }
+            }
+            Ok(ContactSpec::edge(edge, s, u))
+        }
+        ObjectShape::Ellipse { .. } => {
+            if c.opt("vertex").is_some() {
+                return Err(Error::invalid("contact.vertex", "an ellipse has no corners"));
+            }
+            if c.opt("theta").is_some() {
+                return Err(Error::invalid("contact.theta", "applies to a polygon corner contact only"));
+            }
+            if let Some(e) = c.opt("edge") {
+                if e.index()? != 0 {
+                    return Err(Error::invalid(
+                        "contact.edge",
+                        "an ellipse has one boundary feature: omit edge or give 0",
+                    ));
+                }
+            }
+            let s = c.req("s")?.num()?;
+            Ok(ContactSpec::edge(0, s, u))
+        }
     }
 }
 
@@ -250,6 +344,24 @@ fn parse_finger(n: &Node) -> Result<Finger> {
             Err(Error::invalid("finger.type", format!("must be \"disk\", \"ellipse\" or \"line\", got {other:?}")))
         }
     }
+}
+
+/// The observers and `locate` follow one edge contact of a disk or ellipse
+/// finger, or a line finger on an ellipse: `what` (the command) rejects a
+/// line finger on a polygon, naming `finger.type`.
+pub fn reject_line_on_polygon(root: &Value, object: &Object, what: &str) -> Result<()> {
+    let top = Node::root(root);
+    let finger = parse_finger(&top.req("finger")?)?;
+    if matches!(finger, Finger::Line { .. }) && matches!(object.shape, ObjectShape::Polygon(_)) {
+        return Err(Error::invalid(
+            "finger.type",
+            format!(
+                "{what} follows a single edge contact, which a line finger on a polygon does not make (it \
+                 touches at a corner or flush along an edge); use an ellipse object, or a disk or ellipse finger"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Parses the `object` entry of a tree `{"object": {...}, ...}` (a scenario

@@ -31,6 +31,7 @@ pub(crate) fn column<'py>(py: Python<'py>, c: Column<'_>) -> PyResult<Bound<'py,
         Column::Float(v) => PyArray1::from_slice(py, v).into_any(),
         Column::Int(v) => PyArray1::from_slice(py, v).into_any(),
         Column::Mode(v) => PyList::new(py, v.iter().map(|m| m.as_str()))?.into_any(),
+        Column::Feature(v) => PyList::new(py, v.iter().map(|f| f.as_str()))?.into_any(),
     })
 }
 

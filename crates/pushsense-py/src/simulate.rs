@@ -7,7 +7,7 @@ use crate::errors::{guarded, to_py};
 use crate::scenario::CoreScenario;
 use pushcore::batch;
 use pushcore::scenario::Scenario;
-use pushcore::simulate::{Event, SimStats, Trajectory};
+use pushcore::simulate::{Event, FeatureRef, SimStats, Trajectory};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -35,11 +35,45 @@ impl ToPyDict for Event {
         if let Some((name, f)) = self.named_feature() {
             d.set_item(name, f)?;
         }
-        d.set_item("u", self.u)?;
-        d.set_item("s", self.s)?;
+        // Off an edge (s) or off contact (u) the entry is left out, not NaN:
+        // events compare equal by value.
+        if !self.u.is_nan() {
+            d.set_item("u", self.u)?;
+        }
+        if !self.s.is_nan() {
+            d.set_item("s", self.s)?;
+        }
         if let Some(m) = self.mode {
             d.set_item("mode", m.as_str())?;
         }
+        d.set_item("from", self.from.to_py_dict(py)?)?;
+        d.set_item("to", self.to.to_py_dict(py)?)?;
+        let [x, y, theta, vx, vy, omega] = self.state;
+        for (k, v) in [("x", x), ("y", y), ("theta", theta), ("vx", vx), ("vy", vy), ("omega", omega)] {
+            d.set_item(k, v)?;
+        }
+        if let Some([vx, vy, omega]) = self.before {
+            let b = PyDict::new(py);
+            b.set_item("vx", vx)?;
+            b.set_item("vy", vy)?;
+            b.set_item("omega", omega)?;
+            d.set_item("before", b)?;
+        }
+        if let Some(j) = self.impulse {
+            d.set_item("impulse", j.magnitude)?;
+            d.set_item("impulse_normal", j.normal)?;
+            d.set_item("impulse_tangential", j.tangential)?;
+        }
+        Ok(d)
+    }
+}
+
+impl ToPyDict for FeatureRef {
+    fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("feature", self.feature.as_str())?;
+        d.set_item("edge", self.edge)?;
+        d.set_item("vertex", self.vertex)?;
         Ok(d)
     }
 }

@@ -348,6 +348,8 @@ pub fn generate(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<G
             sc["contact"]["edge"] = json!(e);
         }
         let mut parsed = Scenario::from_value(&Value::from(&sc))?;
+        // The protocol keeps pushes that stay on their edge.
+        parsed.stop_on = crate::scenario::LEGACY_STOP_ON.to_vec();
         // Push along the finger's outward normal at the contact, turned by `dev`.
         let fl = crate::geometry::Curve::local(&parsed.finger, parsed.finger.param_from_u(u0));
         let n = crate::rotate(dev, fl.outward_normal()) * mag;

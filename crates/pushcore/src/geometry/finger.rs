@@ -84,6 +84,46 @@ impl Finger {
     }
 }
 
+impl Finger {
+    /// A point of the finger's frame in its normalised frame: the disk or
+    /// ellipse mapped to the unit disk (a line finger's frame unchanged).
+    pub fn to_unit(&self, x: Vec2) -> Vec2 {
+        match *self {
+            Finger::Disk { radius } => x / radius,
+            Finger::Ellipse { a, b, angle } => {
+                let y = rotate(-angle, x);
+                Vec2::new(y.x / a, y.y / b)
+            }
+            Finger::Line { .. } => x,
+        }
+    }
+
+    /// The boundary parameter of a point on the boundary (finger frame):
+    /// the normalised polar angle, or the distance along a line.
+    pub fn param_at_point(&self, p: Vec2) -> f64 {
+        match *self {
+            Finger::Line { normal } => Vec2::new(-normal.y, normal.x).dot(&p),
+            _ => {
+                let q = self.to_unit(p);
+                q.y.atan2(q.x)
+            }
+        }
+    }
+
+    /// The boundary parameter where the outward normal points along `d`
+    /// (a disk or ellipse finger; 0 for a line, whose normal is fixed).
+    pub fn param_with_normal(&self, d: Vec2) -> f64 {
+        match *self {
+            Finger::Disk { .. } => d.y.atan2(d.x),
+            Finger::Ellipse { a, b, angle } => {
+                let e = rotate(-angle, d);
+                (b * e.y).atan2(a * e.x)
+            }
+            Finger::Line { .. } => 0.0,
+        }
+    }
+}
+
 impl Curve for Finger {
     fn local(&self, t: f64) -> Local {
         match *self {

@@ -232,6 +232,7 @@ impl Problem {
             ));
         }
         let object = parse_object_value(root)?;
+        crate::scenario::reject_line_on_polygon(root, &object, "locate")?;
         let edge = match contact.opt("edge") {
             None => None,
             Some(e) => {
@@ -265,7 +266,10 @@ impl Problem {
         }
         let mut sc = top_map.clone();
         sc.insert("contact".to_string(), Value::Map(c));
-        let scenario = Scenario::from_value(&Value::Map(sc))?;
+        let mut scenario = Scenario::from_value(&Value::Map(sc))?;
+        // Shooting follows one edge contact: a corner, a break or a second
+        // contact makes a start infeasible.
+        scenario.stop_on = crate::scenario::LEGACY_STOP_ON.to_vec();
 
         for (k, &t) in readings.t().iter().enumerate() {
             if t > scenario.duration * (1.0 + 1e-12) {

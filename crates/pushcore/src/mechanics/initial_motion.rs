@@ -39,17 +39,30 @@ pub fn friction_at_rest(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode:
 /// The fixed point for the contact mode `mode` (the finger contact's force
 /// law: frictionless, rolling or sliding on one side of the cone).
 pub fn solve(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode: ContactMode) -> Result<InitialMotion> {
-    let th = y[THETA];
-    let len = p.object.radius();
+    solve_with(
+        p.object.radius(),
+        |v, w| p.friction_terms(y[THETA], v, w),
+        |fr| p.rates_general(y, vf, af, Some(fr), mode),
+    )
+}
+
+/// The fixed point for any contact (or none): `friction(v, omega)` gives the
+/// friction terms of a velocity field, `rates(friction)` the dynamics with
+/// those terms; `len` scales the angular entries (m).
+pub fn solve_with<F, G>(len: f64, friction: F, rates: G) -> Result<InitialMotion>
+where
+    F: Fn(Vec2, f64) -> (Vec2, f64),
+    G: Fn((Vec2, f64)) -> Result<super::Rates>,
+{
     // G(q): accelerations when the friction acts against the field q.
     let g = |q: [f64; 3]| -> Result<([f64; 3], f64)> {
         let (vq, wq) = (Vec2::new(q[0], q[1]), q[2] / len);
-        let fr = if vq.norm() + wq.abs() * len == 0.0 { (Vec2::zeros(), 0.0) } else { p.friction_terms(th, vq, wq) };
-        let r = p.rates_general(y, vf, af, Some(fr), mode)?;
+        let fr = if vq.norm() + wq.abs() * len == 0.0 { (Vec2::zeros(), 0.0) } else { friction(vq, wq) };
+        let r = rates(fr)?;
         Ok(([r.dy[VX], r.dy[VY], r.dy[OMEGA] * len], r.lambda))
     };
     // Frictionless start; q is scaled so that all three entries are m/s^2.
-    let r0 = p.rates_general(y, vf, af, Some((Vec2::zeros(), 0.0)), mode)?;
+    let r0 = rates((Vec2::zeros(), 0.0))?;
     let mut q = [r0.dy[VX], r0.dy[VY], r0.dy[OMEGA] * len];
     let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
     let scale = norm(q);

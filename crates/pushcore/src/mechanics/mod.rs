@@ -12,6 +12,7 @@ pub mod contact_friction;
 pub mod dynamics;
 pub mod finger_motion;
 pub mod initial_motion;
+pub mod points;
 #[cfg(test)]
 pub(crate) mod test_util;
 

@@ -209,6 +209,7 @@ impl ObserveProblem {
         // placeholder contact (edge 0, mid-edge, the first reading) that the
         // scenario parser accepts, over STREAM_HORIZON.
         let object = parse_object_value(top.value())?;
+        crate::scenario::reject_line_on_polygon(top.value(), &object, "observe")?;
         let s_mid = match object.feature(0)?.range() {
             Some((lo, hi)) => 0.5 * (lo + hi),
             None => 0.0,

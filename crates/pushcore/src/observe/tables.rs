@@ -165,7 +165,7 @@ fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
         support_friction: 0.3,
         contact_friction: mu_c,
         gravity: 9.81,
-        contact: crate::scenario::ContactSpec { edge, s, u },
+        contact: crate::scenario::ContactSpec::edge(edge, s, u),
         object_velocity: Some((w, vt)),
         finger_velocity: vf,
         finger_motion: vec![MotionPiece { duration: HORIZON + WINDOW, acceleration: Vec2::new(0.0, cfg.a_f) }],
@@ -173,6 +173,9 @@ fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
         sample_rate: cfg.rate,
         method: crate::scenario::default_method(),
         dynamics: crate::scenario::DynamicsPath::Auto,
+        // The protocol's definition: a push that reaches a corner, lets go
+        // or touches elsewhere ends there.
+        stop_on: crate::scenario::LEGACY_STOP_ON.to_vec(),
     };
     Ok(Drawn { sc, est: (est_s, est_w, est_vt), n_vertices: n })
 }

@@ -1,0 +1,238 @@
+//! Point contacts: one formulation of the dynamics and of plastic impacts
+//! over the active contacts' gap constraints, used for a polygon corner on
+//! any finger, a line finger flush on an edge (two corners) and free
+//! sliding (no contact).
+//!
+//! Contact `i` has the object's material point at offset `r_i` (world
+//! frame, from the centroid), the unit normal `n_i` into the object (the
+//! finger's outward normal) and the unit finger tangent `t_i`. Per unit
+//! mass the force is `F_i = lambda_i n_i + tau_i t_i` and
+//!   v_dot = sum F_i - f1,  omega_dot = sum r_i x F_i / rho^2 - f2
+//! (`f1`, `f2` the support friction terms). The constraint rows are the
+//! normal (and, rolling, tangential) accelerations of the material points,
+//!   d . (v_dot + omega_dot perp(r_i)) = rhs,
+//! so the system matrix is the contacts' Delassus matrix. Impacts solve the
+//! same rows for impulses (velocity jumps) instead of forces.
+
+use super::contact_friction::ContactMode;
+use crate::{cross, perp, Error, Result, Vec2};
+
+/// One point contact's geometry, force law and row right-hand sides
+/// (`bn` normal, `bt` tangential; `bt` is used only when rolling).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point {
+    pub r: Vec2,
+    pub n: Vec2,
+    pub t: Vec2,
+    pub law: ContactMode,
+    pub bn: f64,
+    pub bt: f64,
+}
+
+/// The solution at up to two contacts.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PointSolution {
+    /// Total force (or impulse) per unit mass and its moment over rho^2.
+    pub force: Vec2,
+    pub moment: f64,
+    pub lambda: [f64; 2],
+    pub tau: [f64; 2],
+}
+
+/// Row `d . (a + alpha perp(r_i))` of a unit force along `e` at `r_j`.
+#[inline]
+fn coef(d: Vec2, ri: Vec2, e: Vec2, rj: Vec2, rho2: f64) -> f64 {
+    d.dot(&e) + d.dot(&perp(ri)) * cross(rj, e) / rho2
+}
+
+/// Solves the rows of `pts` (one or two) for the contact forces (or
+/// impulses). `mu_c` scales a sliding law's `tau = sigma mu_c lambda`.
+pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
+    // Unknowns: lambda_i along n_i (+ sigma mu_c t_i when sliding), then a
+    // tau_i along t_i for each rolling point.
+    let mut dirs = [(Vec2::zeros(), Vec2::zeros(), 0usize, false); 4];
+    let mut rows = [(Vec2::zeros(), Vec2::zeros(), 0.0); 4];
+    let mut k = 0;
+    for (i, p) in pts.iter().enumerate() {
+        let d = match p.law {
+            ContactMode::Sliding { sigma } => p.n + p.t * (sigma * mu_c),
+            _ => p.n,
+        };
+        dirs[k] = (d, p.r, i, false);
+        rows[k] = (p.n, p.r, p.bn);
+        k += 1;
+    }
+    for (i, p) in pts.iter().enumerate() {
+        if p.law == ContactMode::Rolling {
+            dirs[k] = (p.t, p.r, i, true);
+            rows[k] = (p.t, p.r, p.bt);
+            k += 1;
+        }
+    }
+    let x: [f64; 4] = match k {
+        1 => {
+            let a = coef(rows[0].0, rows[0].1, dirs[0].0, dirs[0].1, rho2);
+            [rows[0].2 / a, 0.0, 0.0, 0.0]
+        }
+        _ => {
+            let mut m = nalgebra::Matrix4::<f64>::identity();
+            let mut b = nalgebra::Vector4::<f64>::zeros();
+            for i in 0..k {
+                for j in 0..k {
+                    m[(i, j)] = coef(rows[i].0, rows[i].1, dirs[j].0, dirs[j].1, rho2);
+                }
+                b[i] = rows[i].2;
+            }
+            let s =
+                m.lu().solve(&b).ok_or_else(|| Error::Numerical("point contacts: singular Delassus matrix".into()))?;
+            [s[0], s[1], s[2], s[3]]
+        }
+    };
+    let mut out = PointSolution::default();
+    for j in 0..k {
+        let (d, r, i, is_tau) = dirs[j];
+        let f = d * x[j];
+        out.force += f;
+        out.moment += cross(r, f) / rho2;
+        if is_tau {
+            out.tau[i] = x[j];
+        } else {
+            out.lambda[i] = x[j];
+            if let ContactMode::Sliding { sigma } = pts[i].law {
+                out.tau[i] = sigma * mu_c * x[j];
+            }
+        }
+    }
+    if out.force.iter().all(|v| v.is_finite()) && out.moment.is_finite() {
+        Ok(out)
+    } else {
+        Err(Error::Numerical("point contacts: non-finite force".into()))
+    }
+}
+
+/// A plastic impact at the points `pts` (geometry only; `law` and the
+/// right-hand sides are set here) on an object moving with `(v, omega)`
+/// against a finger moving with `vf`: the velocity jump `(dv, domega)` and
+/// the impulses per unit mass. The normal velocity at every point taking an
+/// impulse becomes zero. Frictionless (`mu_c = 0`): normal impulses; else a
+/// Coulomb impulse: sticking if it lies in the cone, else on the cone's
+/// edge. A point that would need a pulling impulse takes none.
+pub fn impact(
+    pts: &[Point],
+    v: Vec2,
+    omega: f64,
+    vf: Vec2,
+    rho2: f64,
+    mu_c: f64,
+) -> Result<(Vec2, f64, PointSolution)> {
+    let w = |p: &Point| v + perp(p.r) * omega - vf;
+    let try_with = |set: &[Point], stick: bool| -> Result<PointSolution> {
+        let mut q = [set[0]; 2];
+        for (qi, p) in q.iter_mut().zip(set) {
+            *qi = *p;
+            qi.bn = -p.n.dot(&w(p));
+            qi.bt = -p.t.dot(&w(p));
+            qi.law = if mu_c == 0.0 { ContactMode::Frictionless } else { ContactMode::Rolling };
+        }
+        // Two points on one line (flush): one tangential row carries the
+        // tangential impulse (its moment does not depend on where along
+        // the line it acts).
+        if set.len() == 2 && q[1].law == ContactMode::Rolling && cross(q[0].t, q[1].t).abs() < 1e-9 {
+            q[1].law = ContactMode::Frictionless;
+        }
+        let n = set.len();
+        if !stick {
+            for qi in q.iter_mut().take(n) {
+                qi.law = ContactMode::Frictionless;
+            }
+        }
+        let sol = solve(&q[..n], rho2, mu_c)?;
+        if !stick || mu_c == 0.0 {
+            return Ok(sol);
+        }
+        let (ln, lt) = (sol.lambda[0] + sol.lambda[1], sol.tau[0] + sol.tau[1]);
+        if lt.abs() <= mu_c * ln {
+            return Ok(sol);
+        }
+        let sigma = lt.signum();
+        for qi in q.iter_mut().take(n) {
+            qi.law = ContactMode::Sliding { sigma };
+        }
+        solve(&q[..n], rho2, mu_c)
+    };
+    let mut sol = try_with(pts, true)?;
+    if pts.len() == 2 && (sol.lambda[0] < 0.0 || sol.lambda[1] < 0.0) {
+        // Only the point that pushes takes the impulse.
+        let keep = if sol.lambda[0] >= sol.lambda[1] { 0 } else { 1 };
+        let one = try_with(&pts[keep..=keep], true)?;
+        sol = PointSolution { lambda: [0.0; 2], tau: [0.0; 2], ..one };
+        sol.lambda[keep] = one.lambda[0];
+        sol.tau[keep] = one.tau[0];
+    }
+    if sol.lambda.iter().any(|&l| l < 0.0) {
+        // Separating already: no impulse.
+        return Ok((Vec2::zeros(), 0.0, PointSolution::default()));
+    }
+    Ok((sol.force, sol.moment, sol))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(r: Vec2, n: Vec2) -> Point {
+        Point { r, n, t: perp(n), law: ContactMode::Frictionless, bn: 0.0, bt: 0.0 }
+    }
+
+    fn energy(v: Vec2, w: f64, rho2: f64) -> f64 {
+        0.5 * (v.norm_squared() + rho2 * w * w)
+    }
+
+    #[test]
+    fn plastic_impacts_zero_the_normal_velocity_and_dissipate() {
+        let rho2 = 2e-4;
+        let vf = Vec2::new(0.0, 0.3);
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for k in 0..300 {
+            let mu_c = [0.0, 0.2, 1.0][k % 3];
+            let n = Vec2::new(0.2 * rnd(), 1.0).normalize();
+            let r = Vec2::new(0.02 * rnd(), -0.015 + 0.005 * rnd());
+            let (v, w) = (Vec2::new(0.05 * rnd(), 0.05 * rnd()), 3.0 * rnd());
+            let p = pt(r, n);
+            let (dv, dw, sol) = impact(&[p], v, w, vf, rho2, mu_c).unwrap();
+            let wrel = |v: Vec2, om: f64| v + perp(r) * om - vf;
+            let before = n.dot(&wrel(v, w));
+            let after = n.dot(&wrel(v + dv, w + dw));
+            if before < 0.0 {
+                assert!(after.abs() < 1e-12, "normal velocity after {after}");
+                assert!(sol.lambda[0] >= 0.0 && sol.tau[0].abs() <= mu_c * sol.lambda[0] * (1.0 + 1e-12) + 1e-15);
+                // Energy in the finger's frame (the finger is driven) does not grow.
+                let (e0, e1) = (energy(v - vf, w, rho2), energy(v + dv - vf, w + dw, rho2));
+                assert!(e1 <= e0 * (1.0 + 1e-12), "energy {e0} -> {e1}");
+                // The impulse is along the normal or inside the cone.
+                let (jn, jt) = (n.dot(&dv), p.t.dot(&dv));
+                assert!(jt.abs() <= mu_c * jn + 1e-12);
+            } else {
+                assert_eq!((dv, dw), (Vec2::zeros(), 0.0));
+            }
+        }
+    }
+
+    #[test]
+    fn a_two_point_impact_never_pulls() {
+        let rho2 = 2e-4;
+        let n = Vec2::new(0.0, 1.0);
+        let (a, b) = (pt(Vec2::new(-0.02, -0.01), n), pt(Vec2::new(0.02, -0.01), n));
+        // The object spins fast: one corner approaches, the other leaves.
+        let (v, w) = (Vec2::new(0.0, 0.0), 20.0);
+        let (dv, dw, sol) = impact(&[a, b], v, w, Vec2::zeros(), rho2, 0.0).unwrap();
+        assert!(sol.lambda.iter().all(|&l| l >= 0.0));
+        let after = |p: &Point| p.n.dot(&(v + dv + perp(p.r) * (w + dw)));
+        assert!(after(&a) >= -1e-12 && after(&b) >= -1e-12);
+        assert!(sol.lambda[0] == 0.0 || sol.lambda[1] == 0.0);
+    }
+}
