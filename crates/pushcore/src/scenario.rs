@@ -1,10 +1,13 @@
 //! Scenarios: the simulator's input, a mapping with the required keys
-//! `finger`, `object`, `contact` (`edge`, `s`, `u`) and `finger_motion`
-//! (a list of `{duration, acceleration}` pieces), and the optional
-//! `support_friction` and `contact_friction` (default 0), `gravity` (9.81),
-//! `duration` (the pieces' total), `sample_rate` (100 Hz),
-//! `object_velocity`, `finger_velocity`, `integrator` and `dynamics`; SI
-//! units and radians. It is parsed from the input tree ([`crate::input`]) with errors
+//! `finger`, `object`, `contact` and `finger_motion` (a list of `{duration,
+//! acceleration}` pieces), and the optional `support_friction` and
+//! `contact_friction` (default 0), `gravity` (9.81), `duration` (the
+//! pieces' total), `sample_rate` (100 Hz), `object_velocity`,
+//! `finger_velocity`, `integrator`, `dynamics` and `stop_on` (event kinds
+//! that end the push; default none); SI units and radians. The contact is
+//! `{edge, s, u}` on an edge (an ellipse's boundary: `{s, u}`),
+//! `{vertex, u, theta}` on a polygon corner, or `{edge, u}` for a line
+//! finger flush on a polygon edge. It is parsed from the input tree ([`crate::input`]) with errors
 //! that name the offending field; unknown keys are errors.
 
 use crate::friction::FrictionIntegrals;

@@ -1563,12 +1563,7 @@ impl Run {
             ));
         }
         if to == Feature::None {
-            let w = self.y[OMEGA] * sys.setup.radius;
-            let v2 = self.y[VX] * self.y[VX] + self.y[VY] * self.y[VY] + w * w;
-            let decel = sys.setup.sc.support_friction * sys.setup.sc.gravity;
-            if decel > 0.0 && v2 <= 2.0 * decel * STOP_AT_BREAK {
-                (self.y[VX], self.y[VY], self.y[OMEGA]) = (0.0, 0.0, 0.0);
-            }
+            self.stop_at_break(sys);
         }
         self.feature = to;
         sys.feature = to;
@@ -1579,6 +1574,16 @@ impl Run {
             sys.mode = ContactMode::Frictionless;
         }
         Ok(())
+    }
+
+    /// A break with the object this close to rest leaves it at rest.
+    fn stop_at_break(&mut self, sys: &PushSystem) {
+        let w = self.y[OMEGA] * sys.setup.radius;
+        let v2 = self.y[VX] * self.y[VX] + self.y[VY] * self.y[VY] + w * w;
+        let decel = sys.setup.sc.support_friction * sys.setup.sc.gravity;
+        if decel > 0.0 && v2 <= 2.0 * decel * STOP_AT_BREAK {
+            (self.y[VX], self.y[VY], self.y[OMEGA]) = (0.0, 0.0, 0.0);
+        }
     }
 
     /// Puts the state on the current contact's exact pose (the reported
@@ -1635,6 +1640,7 @@ impl Run {
         }
         if r.r.lambda < 0.0 || (matches!(sys.feature, Feature::Flush(_)) && r.la < 0.0 && r.lb < 0.0) {
             let from = sys.feature;
+            self.stop_at_break(sys);
             self.record(tr, sc, sys.setup.event(EventKind::ContactBreak, t, &self.y, pf, from, Feature::None))?;
             self.switch(sys, Feature::None, Some(EV_BREAK))?;
             return Ok(());
@@ -1670,7 +1676,8 @@ impl Run {
         }
         match (from, index) {
             (Feature::Edge(_) | Feature::Vertex(_), EV_BREAK) => {
-                self.record(tr, sc, setup.event(EventKind::ContactBreak, t, &y, pf, from, Feature::None))?;
+                self.stop_at_break(sys);
+                self.record(tr, sc, setup.event(EventKind::ContactBreak, t, &self.y, pf, from, Feature::None))?;
                 self.switch(sys, Feature::None, Some(EV_BREAK))
             }
             (Feature::Edge(i), EV_START_VERTEX | EV_END_VERTEX) => {
@@ -1864,6 +1871,7 @@ impl Run {
                     return self.settle(sys, tr, sc);
                 }
                 let from = sys.feature;
+                self.stop_at_break(sys);
                 self.record(tr, sc, sys.setup.event(EventKind::ContactBreak, t, &self.y, pf, from, Feature::None))?;
                 self.project(sys);
                 self.switch(sys, Feature::None, Some(EV_BREAK))
