@@ -1,8 +1,9 @@
 //! The paper's GHO experiments (Section 6.1, Tables 1 and 2) as a protocol.
 //!
 //! One test, from a seed:
-//! - a random convex polygon: the hull of 4-9 points at radii 2-5 cm, redrawn
-//!   until it has >= 3 edges of >= 1 cm, and one of its edges at random;
+//! - a random convex polygon: the hull of 4-9 points at radii 2-5 cm (or,
+//!   paper-size, [`TableConfig::radii`]), redrawn until it has >= 3 edges,
+//!   all of >= 1 cm, and one of its edges at random;
 //! - the unit disk (r = 1 cm) at 5 cm/s along +y, accelerating along +y at
 //!   `a_F` (0 or 2.5 cm/s^2), support friction 0.3;
 //! - the state: `u` uniform in [80, 100] degrees, `s` uniform on the middle
@@ -61,8 +62,9 @@ pub struct TableConfig {
     pub zeta: f64,
     pub duty: Option<(f64, f64)>,
     pub guard: bool,
-    /// Observers per edge ([`ObserveSpec::restarts`]); 1 is the paper's.
-    pub restarts: usize,
+    /// Observers per edge ([`ObserveSpec::restarts`]; `None`, the default
+    /// bank); 1 is the paper's.
+    pub restarts: Option<usize>,
     /// Reading rate (Hz): the paper's 100; a strain-gauge finger's 2000.
     pub rate: f64,
     /// The sensor's angular error: Gaussian noise (std, rad) and a constant
@@ -71,6 +73,10 @@ pub struct TableConfig {
     /// (`u`) within 1 degree, for 0.2 s.
     pub noise: f64,
     pub bias: f64,
+    /// `Some((lo, hi))`: the paper-size polygons, the hull of 4-7 points at
+    /// 0.7-1 times a radius drawn from `[lo, hi]` (m); `None`: 4-9 points at
+    /// radii 2-5 cm.
+    pub radii: Option<(f64, f64)>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,6 +114,8 @@ pub struct GhoTestResult {
     pub chosen_edge: Option<usize>,
     /// Redrawn pushes before this one (ended early or slid).
     pub redraws: usize,
+    /// Length (m) of the contact edge.
+    pub edge_length: f64,
 }
 
 const HORIZON: f64 = 2.0;
@@ -119,14 +127,22 @@ struct Drawn {
     sc: Scenario,
     est: (f64, f64, f64),
     n_vertices: usize,
+    edge_length: f64,
 }
 
-fn random_polygon(rng: &mut StreamRng) -> Vec<Vec2> {
+fn random_polygon(rng: &mut StreamRng, radii: Option<(f64, f64)>) -> Vec<Vec2> {
     loop {
-        let n = 4 + rng.int(0, 5);
+        let (n, r_lo, r_hi) = match radii {
+            None => (4 + rng.int(0, 5), 0.02, 0.05),
+            Some((lo, hi)) => {
+                let n = 4 + rng.int(0, 3);
+                let r = rng.range(lo, hi);
+                (n, 0.7 * r, r)
+            }
+        };
         let pts: Vec<Vec2> = (0..n)
             .map(|_| {
-                let (a, r) = (rng.range(0.0, std::f64::consts::TAU), rng.range(0.02, 0.05));
+                let (a, r) = (rng.range(0.0, std::f64::consts::TAU), rng.range(r_lo, r_hi));
                 Vec2::new(r * a.cos(), r * a.sin())
             })
             .collect();
@@ -139,7 +155,7 @@ fn random_polygon(rng: &mut StreamRng) -> Vec<Vec2> {
 }
 
 fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
-    let verts = random_polygon(rng);
+    let verts = random_polygon(rng, cfg.radii);
     let n = verts.len();
     let edge = rng.int(0, n - 1);
     let object = Object::polygon(&verts, 0.1)?;
@@ -174,7 +190,7 @@ fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
         method: crate::scenario::default_method(),
         dynamics: crate::scenario::DynamicsPath::Auto,
     };
-    Ok(Drawn { sc, est: (est_s, est_w, est_vt), n_vertices: n })
+    Ok(Drawn { sc, est: (est_s, est_w, est_vt), n_vertices: n, edge_length: hi - lo })
 }
 
 /// Runs one test.
@@ -211,6 +227,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
         edge,
         chosen_edge: None,
         redraws,
+        edge_length: d.edge_length,
     };
 
     let spec = ObserveSpec {
@@ -290,6 +307,11 @@ impl TableConfig {
                 return Err(crate::Error::invalid(name, format!("must be finite{more}, got {v}")));
             }
         }
+        if let Some((lo, hi)) = self.radii {
+            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
+                return Err(crate::Error::invalid("radii", format!("needs 0 < LO < HI (m), got {lo} {hi}")));
+            }
+        }
         Ok(())
     }
 }
@@ -318,10 +340,11 @@ mod tests {
             zeta: 10.0,
             duty: Some((0.1, 0.04)),
             guard: true,
-            restarts: 1,
+            restarts: Some(1),
             rate: 100.0,
             noise: 0.0,
             bias: 0.0,
+            radii: None,
         };
         let seeds = [0, 1, 2];
         let a = run_tests(&cfg, &seeds, true).unwrap();
