@@ -11,7 +11,8 @@
 //! hypothesis's fate is reported.
 
 use super::gho::{Estimate, Gho, GhoConfig};
-use super::model::DiskPolygon;
+use super::model::{DiskPolygon, ObjectState};
+use super::problem::{BANK_KEEP, BANK_MAX, BANK_MIN, BANK_PRUNE, BANK_SPACING};
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Finger, Object};
 use crate::mechanics::FingerMotion;
@@ -44,12 +45,15 @@ pub struct ObserveSpec {
     /// Length (s) of the final window that decides `converged`.
     pub window: f64,
     pub parallel: bool,
-    /// Beyond the paper: a bank of this many observers on the edge, started
-    /// from the given estimate and from points spread along the edge; the
-    /// reported estimate at each reading is the member whose prediction has
-    /// explained the readings best so far (see `bank`). 1: the paper's
-    /// single observer.
-    pub restarts: usize,
+    /// Beyond the paper: a bank of observers on the edge, started from the
+    /// given estimate and from points spread along the edge; the reported
+    /// estimate at each reading is the member whose prediction has explained
+    /// the readings best so far (see `bank`). `None`: one member per
+    /// [`BANK_SPACING`] of the edge, pruned to the best [`BANK_KEEP`] after
+    /// [`BANK_PRUNE`]` / zeta` s, and a bank on each edge hypothesis too;
+    /// `Some(k)`: `k` members throughout, on the known (or chosen) edge
+    /// only; `Some(1)`: the paper's single observer.
+    pub restarts: Option<usize>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -88,6 +92,9 @@ pub struct Hypothesis {
 pub struct ObserveOutput {
     pub edge: usize,
     pub estimates: Vec<Estimate>,
+    /// The object's world pose and velocity at each estimate, the finger's
+    /// centre at the origin at the first reading.
+    pub states: Vec<ObjectState>,
     pub converged: bool,
     /// Unknown edge: every hypothesis, in edge order.
     pub hypotheses: Vec<Hypothesis>,
@@ -138,8 +145,8 @@ impl ObserveSpec {
                 return Err(Error::invalid(name, format!("must be finite and > 0, got {v}")));
             }
         }
-        if self.restarts < 1 {
-            return Err(Error::invalid("observer.restarts", format!("must be an integer >= 1, got {}", self.restarts)));
+        if self.restarts == Some(0) {
+            return Err(Error::invalid("observer.restarts", "must be an integer >= 1, got 0"));
         }
         Ok(())
     }
@@ -258,7 +265,7 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
 ///     track_tol: 2e-3,
 ///     window: 0.1,
 ///     parallel: false,
-///     restarts: 1,
+///     restarts: Some(1),
 /// };
 /// let out = observe(&spec)?;
 /// let (last, n) = (out.estimates.last().unwrap(), tr.len() - 1);
@@ -298,7 +305,7 @@ pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
 }
 
 fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
-    let (est, n_ill) = if spec.restarts > 1 {
+    let (est, n_ill) = if spec.restarts != Some(1) {
         bank(spec, edge)?
     } else {
         let mut obs = spec.start(edge)?;
@@ -306,82 +313,153 @@ fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
         (est, obs.stats.n_ill_conditioned)
     };
     let conv = converged(spec, edge, &est)?;
-    Ok(ObserveOutput { edge, estimates: est, converged: conv, hypotheses: Vec::new(), n_ill_conditioned: n_ill })
+    let sys = spec.system(edge)?;
+    let branch = sys.theta_branch(spec.readings.u()[0]);
+    let states = est
+        .iter()
+        .map(|e| {
+            let (pf, vf, _) = spec.motion.at(e.t);
+            sys.object_state([e.u, e.s, e.omega, e.v_t], pf, vf, branch)
+        })
+        .collect();
+    Ok(ObserveOutput {
+        edge,
+        estimates: est,
+        states,
+        converged: conv,
+        hypotheses: Vec::new(),
+        n_ill_conditioned: n_ill,
+    })
 }
 
 /// Time constant (s) of the bank's score: the innovation's squares,
 /// exponentially forgotten.
 const BANK_MEMORY: f64 = 0.3;
 
-/// A bank of `spec.restarts` observers on one edge: member 0 starts from the
-/// given estimate, the others at `s` spread evenly along the edge (same
-/// `omega`, `v_t`). Each member's score is the exponentially forgotten sum
-/// of its squared innovation `(u_hat - u)^2` at the readings where it runs
-/// open loop (the duty cycle's off phases; every reading without a duty
-/// cycle), since closed loop every member tracks `u`. The estimate reported
-/// at each reading is that of the member with the lowest score then (ties:
-/// the lower index), so the result is deterministic, serial or parallel.
-/// One member of the bank over the readings: its estimates, its score
-/// (the discounted open-loop misfit so far) at each reading, and how many
-/// of its gain solves were ill-conditioned.
+/// One member of the bank over the readings: its observer, its estimates,
+/// and its score (the discounted open-loop misfit so far) at each reading.
 struct BankMember {
+    obs: Gho,
     estimates: Vec<Estimate>,
     scores: Vec<f64>,
-    n_ill_conditioned: usize,
+    acc: f64,
+    /// It blew up: out of the running from there on.
+    failed: bool,
 }
 
-fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
-    let first = spec.start(edge)?;
-    let (lo, hi) = first.sys.s_range;
-    let e0 = first.estimate();
-    let n = spec.restarts;
-    let starts: Vec<f64> =
-        (0..n).map(|k| if k == 0 { e0.s } else { lo + (hi - lo) * (k as f64 - 0.5) / (n - 1) as f64 }).collect();
-    let member = |k: usize| -> Result<BankMember> {
+impl BankMember {
+    fn new(spec: &ObserveSpec, edge: usize, start: Estimate) -> Result<BankMember> {
         let base = spec.start(edge)?;
-        let start = Estimate { t: 0.0, u: spec.readings.u()[0], s: starts[k], omega: e0.omega, v_t: e0.v_t };
-        let mut obs = Gho::new(base.sys.clone(), spec.cfg, spec.motion.clone(), start)?;
-        let mut est = vec![obs.estimate()];
-        let mut score = vec![0.0];
-        let t0 = spec.readings.t()[0];
-        let mut acc = 0.0;
-        for i in 1..spec.readings.len() {
-            let (t, dt) = (spec.readings.t()[i] - t0, spec.readings.t()[i] - spec.readings.t()[i - 1]);
-            let e = match obs.update(t, spec.readings.u()[i]) {
+        let obs = Gho::new(base.sys.clone(), spec.cfg, spec.motion.clone(), start)?;
+        Ok(BankMember { estimates: vec![obs.estimate()], scores: vec![0.0], obs, acc: 0.0, failed: false })
+    }
+
+    /// Runs on to reading `end` (exclusive).
+    fn run_to(&mut self, spec: &ObserveSpec, end: usize) -> Result<()> {
+        let (tr, ur) = (spec.readings.t(), spec.readings.u());
+        let t0 = tr[0];
+        for i in self.estimates.len()..end {
+            if self.failed {
+                let last = self.estimates[i - 1];
+                self.estimates.push(last);
+                self.scores.push(f64::INFINITY);
+                continue;
+            }
+            let (t, dt) = (tr[i] - t0, tr[i] - tr[i - 1]);
+            let e = match self.obs.update(t, ur[i]) {
                 Ok(e) => e,
-                // A member that blows up is out of the running.
                 Err(Error::Numerical(_)) => {
-                    let last = *est.last().unwrap_or(&e0);
-                    est.resize(spec.readings.len(), last);
-                    score.resize(spec.readings.len(), f64::INFINITY);
-                    return Ok(BankMember {
-                        estimates: est,
-                        scores: score,
-                        n_ill_conditioned: obs.stats.n_ill_conditioned,
-                    });
+                    self.failed = true;
+                    let last = self.estimates[i - 1];
+                    self.estimates.push(last);
+                    self.scores.push(f64::INFINITY);
+                    continue;
                 }
                 Err(e) => return Err(e),
             };
-            acc *= (-dt / BANK_MEMORY).exp();
-            if !obs.correcting_at(t) {
-                let d = wrap_angle(e.u - spec.readings.u()[i]);
-                acc += d * d;
+            self.acc *= (-dt / BANK_MEMORY).exp();
+            if !self.obs.correcting_at(t) {
+                let d = wrap_angle(e.u - ur[i]);
+                self.acc += d * d;
             }
-            est.push(e);
-            score.push(acc);
+            self.estimates.push(e);
+            self.scores.push(self.acc);
         }
-        Ok(BankMember { estimates: est, scores: score, n_ill_conditioned: obs.stats.n_ill_conditioned })
-    };
-    let members: Vec<Result<BankMember>> =
-        if spec.parallel { (0..n).into_par_iter().map(member).collect() } else { (0..n).map(member).collect() };
-    let members = members.into_iter().collect::<Result<Vec<_>>>()?;
-    let mut out = Vec::with_capacity(spec.readings.len());
-    for i in 0..spec.readings.len() {
-        let best =
-            (0..n).min_by(|&a, &b| members[a].scores[i].total_cmp(&members[b].scores[i]).then(a.cmp(&b))).unwrap_or(0);
-        out.push(members[best].estimates[i]);
+        Ok(())
     }
-    Ok((out, members.iter().map(|m| m.n_ill_conditioned).sum()))
+}
+
+/// The bank's starting contacts on an edge `(lo, hi)`, the first `s0`: the
+/// `restarts` given, or one per [`BANK_SPACING`] of the edge (at least
+/// [`BANK_MIN`], at most [`BANK_MAX`]); the others spread evenly.
+fn bank_starts(spec: &ObserveSpec, lo: f64, hi: f64, s0: f64) -> Vec<f64> {
+    let n = spec.restarts.unwrap_or_else(|| bank_size(hi - lo));
+    (0..n).map(|k| if k == 0 { s0 } else { lo + (hi - lo) * (k as f64 - 0.5) / (n - 1) as f64 }).collect()
+}
+
+/// The default bank's size on an edge of length `len`.
+pub fn bank_size(len: f64) -> usize {
+    let n = (len / BANK_SPACING).ceil();
+    if n.is_finite() {
+        (n as usize + 1).clamp(BANK_MIN, BANK_MAX)
+    } else {
+        BANK_MIN
+    }
+}
+
+/// The bank's members on `edge`, run to reading `end` (exclusive); the
+/// pruned ones stop at the pruning time.
+fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankMember>> {
+    let first = spec.start(edge)?;
+    let (lo, hi) = first.sys.s_range;
+    let e0 = first.estimate();
+    let starts = bank_starts(spec, lo, hi, e0.s);
+    let n = starts.len();
+    let u0 = spec.readings.u()[0];
+    let make = |&s: &f64| BankMember::new(spec, edge, Estimate { t: 0.0, u: u0, s, omega: e0.omega, v_t: e0.v_t });
+    let mut members = starts.iter().map(make).collect::<Result<Vec<_>>>()?;
+    let run = |ms: &mut [BankMember], alive: &[bool], end: usize| -> Result<()> {
+        let step = |(m, &a): (&mut BankMember, &bool)| if a { m.run_to(spec, end) } else { Ok(()) };
+        if spec.parallel {
+            ms.par_iter_mut().zip(alive.par_iter()).try_for_each(step)
+        } else {
+            ms.iter_mut().zip(alive.iter()).try_for_each(step)
+        }
+    };
+    // The default bank: every member for BANK_PRUNE time constants 1/zeta,
+    // then only the best BANK_KEEP (a given `restarts`: all throughout).
+    let (prune_t, keep) = match spec.restarts {
+        None if spec.cfg.zeta > 0.0 => (BANK_PRUNE / spec.cfg.zeta, BANK_KEEP),
+        _ => (f64::INFINITY, n),
+    };
+    let t0 = spec.readings.t()[0];
+    let i_p = spec.readings.t().partition_point(|&t| t - t0 < prune_t).clamp(1, end);
+    let mut alive = vec![true; n];
+    run(&mut members, &alive, i_p)?;
+    if keep < n && i_p < end {
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| members[a].scores[i_p - 1].total_cmp(&members[b].scores[i_p - 1]).then(a.cmp(&b)));
+        for &k in &order[keep..] {
+            alive[k] = false;
+        }
+    }
+    run(&mut members, &alive, end)?;
+    Ok(members)
+}
+
+/// The member with the lowest score at reading `i` (ties: the first).
+fn best_member(members: &[BankMember], i: usize) -> usize {
+    (0..members.len())
+        .filter(|&k| members[k].estimates.len() > i)
+        .min_by(|&a, &b| members[a].scores[i].total_cmp(&members[b].scores[i]).then(a.cmp(&b)))
+        .unwrap_or(0)
+}
+
+fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
+    let len = spec.readings.len();
+    let members = bank_members(spec, edge, len)?;
+    let out = (0..len).map(|i| members[best_member(&members, i)].estimates[i]).collect();
+    Ok((out, members.iter().map(|m| m.obs.stats.n_ill_conditioned).sum()))
 }
 
 fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
@@ -395,7 +473,24 @@ fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
     let mut switch: Option<(f64, Estimate)> = None;
     let (mut sum2, mut n) = (0.0, 0usize);
     let mut last = obs.estimate();
-    for i in 1..spec.readings.len() {
+    let mut first = 1;
+    let i_sw = spec.readings.t().partition_point(|&t| t - t0 < period);
+    if spec.restarts.is_none() && i_sw < spec.readings.len() {
+        // The bank corrects; its best member at the switch goes on open loop.
+        let mut members = bank_members(spec, edge, i_sw + 1)?;
+        let m = members.swap_remove(best_member(&members, i_sw));
+        let e = m.estimates[i_sw];
+        if m.failed || !(e.s >= lo && e.s <= hi) {
+            let rms = f64::INFINITY;
+            return Ok(Hypothesis { edge, fate: Fate::OutOfRange, tracked_for: 0.0, lost_at: None, rms, estimate: e });
+        }
+        obs = m.obs;
+        obs.correcting = false;
+        switch = Some((e.t, e));
+        last = e;
+        first = i_sw + 1;
+    }
+    for i in first..spec.readings.len() {
         let t = spec.readings.t()[i] - t0;
         let e = match obs.update(t, spec.readings.u()[i]) {
             Ok(e) => e,

@@ -51,8 +51,21 @@ pub const TRACK_TOL: f64 = 2e-3;
 pub const NOISE_TRACK_FACTOR: f64 = 4.0;
 /// Default final window (s) that decides `converged`.
 pub const WINDOW: f64 = 0.2;
-/// Default observers in the bank on a known edge (1: the paper's single one).
-pub const RESTARTS: usize = 4;
+/// Default observers in the bank on a known edge: `None`, a bank sized by
+/// the edge's length ([`BANK_SPACING`]; 1: the paper's single one).
+pub const RESTARTS: Option<usize> = None;
+/// The default bank's spacing (m) of its starting contacts along the edge:
+/// one observer's basin in `s` is of the order of a centimetre, and 2.5 mm
+/// keeps paper-size polygons (edges up to 10 cm) at 97-100% on Table 1.
+pub const BANK_SPACING: f64 = 2.5e-3;
+/// Fewest and most members of the default bank.
+pub const BANK_MIN: usize = 4;
+pub const BANK_MAX: usize = 64;
+/// The default bank is pruned after this many time constants `1 / zeta`
+/// (0.4 s at zeta 10), when the wrong members' scores have grown apart ...
+pub const BANK_PRUNE: f64 = 4.0;
+/// ... to its best this many members.
+pub const BANK_KEEP: usize = 3;
 /// The paper's duty cycle `(period, off)` (s): correction off during the
 /// last 0.04 s of every 0.1 s.
 pub const PAPER_DUTY: (f64, f64) = (0.1, 0.04);
@@ -185,7 +198,7 @@ impl ObserveProblem {
         let window = num("window", WINDOW)?;
         let parallel = flag("parallel", PARALLEL)?;
         let guard = flag("guard", GUARD)?;
-        let restarts = get("restarts").map(|n| n.index()).transpose()?.unwrap_or(RESTARTS);
+        let restarts = get("restarts").map(|n| n.index()).transpose()?.or(RESTARTS);
 
         // The contact: at most the known edge.
         let contact = top.opt("contact");
@@ -371,7 +384,10 @@ mod tests {
             p.cfg,
             GhoConfig { model: ObserverModel::Rolling, zeta: 5.0, duty: Some(PAPER_DUTY), h_max: 1e-3, guard: false }
         );
-        assert_eq!((p.convergence_period, p.track_tol, p.window, p.parallel, p.restarts), (0.5, 1e-3, 0.1, false, 1));
+        assert_eq!(
+            (p.convergence_period, p.track_tol, p.window, p.parallel, p.restarts),
+            (0.5, 1e-3, 0.1, false, Some(1))
+        );
         for (d, want) in
             [(r#"{"period": 0.2, "off": 0.05}"#, Some((0.2, 0.05))), ("[0.3, 0.1]", Some((0.3, 0.1))), ("false", None)]
         {
