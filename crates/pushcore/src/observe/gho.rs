@@ -21,7 +21,7 @@
 //! one batch call give identical numbers.
 
 use super::jet::Jet;
-use super::model::{DiskPolygon, ObserverModel};
+use super::model::{DiskPolygon, ObjectState, ObserverModel};
 use super::problem::{GUARD, H_MAX, ZETA};
 use crate::geometry::finger::wrap_angle;
 use crate::mechanics::finger_motion::Piece;
@@ -126,6 +126,8 @@ pub struct Gho {
     pub stats: GhoStats,
     /// The readings' time of the observer's own `t = 0` (see [`Gho::feed`]).
     origin: f64,
+    /// [`DiskPolygon::theta_branch`] at the first reading.
+    branch: f64,
 }
 
 impl Gho {
@@ -145,7 +147,6 @@ impl Gho {
             }
         }
         Ok(Gho {
-            sys,
             cfg,
             motion,
             x: [u0, s, omega, v_t],
@@ -155,6 +156,8 @@ impl Gho {
             correcting: true,
             stats: GhoStats::default(),
             origin: 0.0,
+            branch: sys.theta_branch(u0),
+            sys,
         })
     }
 
@@ -192,6 +195,14 @@ impl Gho {
 
     pub fn time(&self) -> f64 {
         self.t
+    }
+
+    /// The object's world pose and velocity for the estimate `e` (in the
+    /// readings' time, as [`Gho::feed`] and [`Gho::current`] give it), the
+    /// finger's centre at the origin at the first reading.
+    pub fn object_state(&self, e: &Estimate) -> ObjectState {
+        let (pf, vf, _) = self.motion.at(e.t - self.origin);
+        self.sys.object_state([e.u, e.s, e.omega, e.v_t], pf, vf, self.branch)
     }
 
     pub fn estimate(&self) -> Estimate {

@@ -11,7 +11,7 @@ pub mod tables;
 
 pub use batch::{observe, Fate, Hypothesis, ObserveOutput, ObserveSpec};
 pub use gho::{Estimate, Gho, GhoConfig, GhoStats};
-pub use model::{DiskPolygon, ObserverModel};
+pub use model::{DiskPolygon, ObjectState, ObserverModel};
 pub use problem::ObserveProblem;
 
 #[cfg(test)]

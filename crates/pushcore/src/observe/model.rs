@@ -47,6 +47,18 @@ impl ObserverModel {
     }
 }
 
+/// The object's world pose `(x, y, theta)` and velocity `(vx, vy, omega)`,
+/// of its centroid frame, as the simulator reports them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ObjectState {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub omega: f64,
+}
+
 /// Constants of one edge hypothesis.
 #[derive(Clone, Debug)]
 pub struct DiskPolygon {
@@ -176,6 +188,28 @@ impl DiskPolygon {
             return [Jet::constant(fi.i1.x), Jet::constant(fi.i1.y), Jet::constant(fi.i2)];
         }
         friction_jet(&self.object, vb, w)
+    }
+
+    /// The object's world pose and velocity (its centroid frame) for the
+    /// estimate `(u, s, omega, v_T)`, the finger's centre at `pf` moving at
+    /// `vf`; `theta` is `u + c_e + branch`. The centroid's velocity is `v_N N
+    /// + v_T T` with `v_N = v_FN + s omega` (the contact kept).
+    pub fn object_state(&self, x: [f64; 4], pf: Vec2, vf: Vec2, branch: f64) -> ObjectState {
+        let [u, s, omega, v_t] = x;
+        let (su, cu) = u.sin_cos();
+        let theta = u + self.c_e + branch;
+        let bp = self.object.feature(self.edge).map(|f| f.local(s).p).unwrap_or(Vec2::zeros());
+        let pos = pf + Vec2::new(self.r * cu, self.r * su) - rotate(theta, bp);
+        let (n, t) = (Vec2::new(-cu, -su), Vec2::new(-su, cu));
+        let v = n * (n.dot(&vf) + s * omega) + t * v_t;
+        ObjectState { x: pos.x, y: pos.y, theta, vx: v.x, vy: v.y, omega }
+    }
+
+    /// The branch of `theta` that puts the object's orientation at the
+    /// contact `u0` in (-pi, pi], as the simulator starts it.
+    pub fn theta_branch(&self, u0: f64) -> f64 {
+        let th = u0 + self.c_e;
+        crate::geometry::finger::wrap_angle(th) - th
     }
 
     /// The object's world pose for an estimate `(u, s)` with the finger's
