@@ -240,7 +240,7 @@ def test_command_writes_estimates_and_plot(tmp_path):
     import json
 
     d = json.loads(out.read_text())
-    assert set(d["final"]) == {"edge", "s", "omega", "v_t", "converged"} and d["model"] == "rolling"
+    assert set(d["final"]) == {"edge", "s", "omega", "v_t", "x", "y", "theta", "converged"} and d["model"] == "rolling"
     assert {"t", "edge", "s", "omega", "v_t"} <= set(d)
     assert png.stat().st_size > 10000
 
@@ -359,7 +359,8 @@ def test_core_defaults_are_what_observe_uses():
         "restarts": d["restarts"],
         "guard": d["guard"],
     }
-    assert (d["zeta"], d["h_max"], d["restarts"], d["guard"], d["parallel"]) == (10.0, 2e-3, 4, True, True)
+    assert (d["zeta"], d["h_max"], d["restarts"], d["guard"], d["parallel"]) == (10.0, 2e-3, None, True, True)
+    assert (d["bank_spacing"], d["bank_min"], d["bank_max"], d["bank_prune"], d["bank_keep"]) == (2.5e-3, 4, 64, 4.0, 3)
     assert set(OPTION_KEYS) == set(r.options)
     # Noisy readings: the noisy gain and the widened tolerance.
     p = small_problem()

@@ -130,12 +130,12 @@ class GhoStream:
     def __init__(
         self, problem: Mapping[str, Any], edge: int | None = None, t0: float | None = None, u0: float | None = None
     ) -> None: ...
-    def update(self, t: float, u: float) -> tuple[float, float, float, float, float]:
-        """Advances to the reading `(t, u)`; returns `(t, u, s, omega, v_t)`."""
+    def update(self, t: float, u: float) -> tuple[float, ...]:
+        """Advances to the reading `(t, u)`; returns `(t, u, s, omega, v_t, x, y, theta, vx, vy)`."""
     def update_many(self, t: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
         """Feeds many readings; the estimates as arrays."""
-    def estimate(self) -> tuple[float, float, float, float, float]:
-        """The estimate now: `(t, u, s, omega, v_t)`."""
+    def estimate(self) -> tuple[float, ...]:
+        """The estimate now, as `update` returns it."""
     def stats(self) -> dict[str, int]:
         """`n_updates`, `n_steps`, `n_ill_conditioned`."""
 
@@ -148,10 +148,11 @@ def gho_table_tests(
     seeds: Sequence[int],
     parallel: bool = True,
     guard: bool = True,
-    restarts: int = 1,
+    restarts: int | None = 1,
     rate: float = 100.0,
     noise: float = 0.0,
     bias: float = 0.0,
+    radii: tuple[float, float] | None = None,
 ) -> list[dict[str, Any]]: ...
 
 # locate

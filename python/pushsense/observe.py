@@ -57,11 +57,19 @@ PAPER_DUTY: tuple[float, float] = tuple(DEFAULTS["paper_duty"])
 
 
 class Estimate(NamedTuple):
+    """The state estimate `(u, s, omega, v_t)` at `t` and the object's world
+    pose `(x, y, theta)` and centroid velocity `(vx, vy)` it implies."""
+
     t: float
     u: float
     s: float
     omega: float
     v_t: float
+    x: float
+    y: float
+    theta: float
+    vx: float
+    vy: float
 
 
 def _load(problem: Any) -> dict:
@@ -90,13 +98,15 @@ def _with_options(p: dict, options: dict) -> dict:
 
 
 class ObserveResult(Result):
-    """The estimate over time (arrays `t, edge, u, s, omega, v_t`; `u` is the
-    estimated contact) and the final `{"edge", "s", "omega", "v_t",
-    "converged"}`; for an unknown edge, `hypotheses` says what became of
-    each edge's hypothesis. `status` is 0 when converged (the model explains
-    the last `window` of readings open loop), 1 when not; `success` only
-    with status 0. `readings_u` are the readings used, `options` the options
-    in force."""
+    """The estimate over time: arrays `t, edge, u, s, omega, v_t` (`u` is the
+    estimated contact), the object's world pose `x, y, theta` and centroid
+    velocity `vx, vy` (with `omega`; the finger's centre at the origin at
+    the first reading), and the feature in contact (`feature`, "edge";
+    `vertex`, -1); `final` is the last of them with `converged`. For an
+    unknown edge, `hypotheses` says what became of each edge's hypothesis.
+    `status` is 0 when converged (the model explains the last `window` of
+    readings open loop), 1 when not; `success` only with status 0.
+    `readings_u` are the readings used, `options` the options in force."""
 
     def __init__(self, d: dict):
         self.t = np.asarray(d["t"], float)
@@ -104,7 +114,14 @@ class ObserveResult(Result):
         self.s = np.asarray(d["s"], float)
         self.omega = np.asarray(d["omega"], float)
         self.v_t = np.asarray(d["v_t"], float)
+        self.x = np.asarray(d["x"], float)
+        self.y = np.asarray(d["y"], float)
+        self.theta = np.asarray(d["theta"], float)
+        self.vx = np.asarray(d["vx"], float)
+        self.vy = np.asarray(d["vy"], float)
         self.edge = np.full(len(self.t), int(d["edge"]), dtype=np.int64)
+        self.feature = np.full(len(self.t), "edge", dtype=object)
+        self.vertex = np.full(len(self.t), -1, dtype=np.int64)
         self.readings_u = np.asarray(d["readings_u"], float)
         self.converged = bool(d["converged"])
         self.hypotheses = list(d.get("hypotheses", []))
@@ -125,6 +142,9 @@ class ObserveResult(Result):
             "s": float(self.s[-1]),
             "omega": float(self.omega[-1]),
             "v_t": float(self.v_t[-1]),
+            "x": float(self.x[-1]),
+            "y": float(self.y[-1]),
+            "theta": float(self.theta[-1]),
             "converged": self.converged,
         }
 
@@ -132,10 +152,17 @@ class ObserveResult(Result):
         return {
             "t": self.t.tolist(),
             "edge": self.edge.tolist(),
+            "feature": self.feature.tolist(),
+            "vertex": self.vertex.tolist(),
             "u": self.u.tolist(),
             "s": self.s.tolist(),
             "omega": self.omega.tolist(),
             "v_t": self.v_t.tolist(),
+            "x": self.x.tolist(),
+            "y": self.y.tolist(),
+            "theta": self.theta.tolist(),
+            "vx": self.vx.tolist(),
+            "vy": self.vy.tolist(),
             "final": self.final,
             "model": self.model,
             "hypotheses": self.hypotheses,
@@ -155,7 +182,8 @@ class ObserveResult(Result):
         f = self.final
         return (
             f"ObserveResult(edge={f['edge']}, s={f['s']:.6g}, omega={f['omega']:.6g}, "
-            f"v_t={f['v_t']:.6g}, converged={f['converged']})"
+            f"v_t={f['v_t']:.6g}, x={f['x']:.6g}, y={f['y']:.6g}, theta={f['theta']:.6g}, "
+            f"converged={f['converged']})"
         )
 
 
@@ -190,7 +218,8 @@ class GHOObserver:
         self.model = self._g.model
 
     def update(self, t: float, u: float) -> Estimate:
-        """Advances to the reading `(t, u)`; returns the estimate there."""
+        """Advances to the reading `(t, u)`; returns the estimate there, with
+        the object's world pose and velocity."""
         return Estimate(*self._g.update(float(t), float(u)))
 
     def update_many(self, t, u) -> dict[str, np.ndarray]:
@@ -207,10 +236,17 @@ class GHOObserver:
         return {
             "t": e.t,
             "edge": self.edge,
+            "feature": "edge",
+            "vertex": -1,
             "u": e.u,
             "s": e.s,
             "omega": e.omega,
             "v_t": e.v_t,
+            "x": e.x,
+            "y": e.y,
+            "theta": e.theta,
+            "vx": e.vx,
+            "vy": e.vy,
             "model": self.model,
             "correcting": self._g.correcting,
             **self._g.stats(),

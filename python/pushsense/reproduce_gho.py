@@ -56,20 +56,24 @@ def run_row(
     duty=PAPER_DUTY,
     progress: Progress | None = None,
     chunk: int = 16,
-    restarts: int = 4,
+    restarts: int | None = None,
     rate: float = 100.0,
     noise: float = 0.0,
     bias: float = 0.0,
+    radii: tuple[float, float] | None = None,
 ) -> list[dict]:
     """`tests` tests of one row; seeds `seed * 1_000_003 + k` so rows differ.
-    `rate` (Hz), `noise` and `bias` (rad): the readings (the paper's: exact,
-    100 Hz)."""
+    `restarts`: observers per edge (None: the default bank, sized by the
+    edge). `rate` (Hz), `noise` and `bias` (rad): the readings (the paper's:
+    exact, 100 Hz). `radii`: the paper-size polygons, the hull of 4-7 points
+    at 0.7-1 times a radius drawn from `[lo, hi]` m (None: 4-9 points at
+    2-5 cm)."""
     seeds = [seed * 1_000_003 + k for k in range(tests)]
     out: list[dict] = []
     for i in range(0, tests, chunk):
         out.extend(
             _core.gho_table_tests(
-                model, a_f, unknown, zeta, duty, seeds[i : i + chunk], True, True, restarts, rate, noise, bias
+                model, a_f, unknown, zeta, duty, seeds[i : i + chunk], True, True, restarts, rate, noise, bias, radii
             )
         )
         if progress:
@@ -103,16 +107,25 @@ def reproduce(
     stream=None,
     zeta: float = 10.0,
     duty=PAPER_DUTY,
-    restarts: int = 4,
+    restarts: int | None = None,
     progress: bool = True,
+    radii: tuple[float, float] | None = None,
 ) -> dict:
     """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it;
     `progress`: a progress bar per row on stderr; `stream`: where the
-    table goes (default: stdout at the time of the call)."""
+    table goes (default: stdout at the time of the call); `radii`: the
+    paper-size protocol (see `run_row`)."""
     if table not in ("table1", "table2"):
         raise ValueError(f"table: must be table1 or table2, got {table!r}")
     if tests < 1:
         raise ValueError(f"--tests: must be at least 1, got {tests}")
+    if restarts is not None and restarts < 1:
+        raise ValueError(f"--restarts: must be at least 1, got {restarts}")
+    if radii is not None:
+        lo, hi = (float(x) for x in radii)
+        if not (0 < lo < hi < float("inf")):
+            raise ValueError(f"--radii: needs 0 < LO < HI (m), got {lo:g} {hi:g}")
+        radii = (lo, hi)
     unknown = table == "table2"
     paper = PAPER_TABLE2 if unknown else PAPER_TABLE1
     rows = []
@@ -120,10 +133,10 @@ def reproduce(
     for k, row in enumerate(paper):
         model, a_f = row[0], row[1]
         prog = Progress(tests, f"{table} {model:>12} a_F {100 * a_f:.1f} cm/s^2") if progress else None
-        res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts)
+        res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts, radii=radii)
         rows.append({"model": model, "a_f": a_f, "paper": row, "ours": summarize(res), "tests": res})
     wall = time.perf_counter() - t0
-    _print(table, rows, sys.stdout if stream is None else stream, wall)
+    _print(table, rows, sys.stdout if stream is None else stream, wall, radii)
     result = {
         "table": table,
         "tests_per_row": tests,
@@ -131,6 +144,7 @@ def reproduce(
         "zeta": zeta,
         "duty_cycle": duty,
         "restarts": restarts,
+        "radii": radii,
         "wall_s": wall,
         "rows": rows,
     }
@@ -141,9 +155,11 @@ def reproduce(
     return result
 
 
-def _print(table: str, rows: list[dict], stream, wall: float) -> None:
+def _print(table: str, rows: list[dict], stream, wall: float, radii=None) -> None:
     unknown = table == "table2"
     title = "Table 2: unknown contact edge" if unknown else "Table 1: known contact edge"
+    if radii:
+        title += f", polygon radii {100 * radii[0]:g}-{100 * radii[1]:g} cm"
     stream.write(f"\n{title} (paper | pushsense), {wall:.1f} s\n\n")
     head = "| type | a_F (cm/s^2) | tests | successes | ratio | avg time (s) |"
     if unknown:

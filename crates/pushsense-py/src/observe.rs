@@ -9,16 +9,20 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pushcore::locate;
 use pushcore::observe::problem::{self as defaults, ObserveProblem};
 use pushcore::observe::tables::{run_tests, TableConfig};
-use pushcore::observe::{Estimate, Gho, ObserveOutput, ObserverModel};
+use pushcore::observe::{Estimate, Gho, ObjectState, ObserveOutput, ObserverModel};
 use pushcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-fn estimate_tuple(e: &Estimate) -> (f64, f64, f64, f64, f64) {
-    (e.t, e.u, e.s, e.omega, e.v_t)
+/// `(t, u, s, omega, v_t, x, y, theta, vx, vy)`: the estimate and the
+/// object's world pose and velocity.
+type EstimateTuple = (f64, f64, f64, f64, f64, f64, f64, f64, f64, f64);
+
+fn estimate_tuple(e: &Estimate, o: &ObjectState) -> EstimateTuple {
+    (e.t, e.u, e.s, e.omega, e.v_t, o.x, o.y, o.theta, o.vx, o.vy)
 }
 
-fn estimates_dict<'py>(py: Python<'py>, est: &[Estimate]) -> PyResult<Bound<'py, PyDict>> {
+fn estimates_dict<'py>(py: Python<'py>, est: &[Estimate], states: &[ObjectState]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let col = |f: fn(&Estimate) -> f64| PyArray1::from_vec(py, est.iter().map(f).collect());
     d.set_item("t", col(|e| e.t))?;
@@ -26,6 +30,12 @@ fn estimates_dict<'py>(py: Python<'py>, est: &[Estimate]) -> PyResult<Bound<'py,
     d.set_item("s", col(|e| e.s))?;
     d.set_item("omega", col(|e| e.omega))?;
     d.set_item("v_t", col(|e| e.v_t))?;
+    let scol = |f: fn(&ObjectState) -> f64| PyArray1::from_vec(py, states.iter().map(f).collect());
+    d.set_item("x", scol(|o| o.x))?;
+    d.set_item("y", scol(|o| o.y))?;
+    d.set_item("theta", scol(|o| o.theta))?;
+    d.set_item("vx", scol(|o| o.vx))?;
+    d.set_item("vy", scol(|o| o.vy))?;
     Ok(d)
 }
 
@@ -50,7 +60,7 @@ fn options_dict<'py>(py: Python<'py>, p: &ObserveProblem) -> PyResult<Bound<'py,
 /// edge, `converged`, `status` (0 converged, 1 not) and `message`, every
 /// hypothesis, the readings used and the options in force.
 fn observed_dict<'py>(py: Python<'py>, p: &ObserveProblem, out: &ObserveOutput) -> PyResult<Bound<'py, PyDict>> {
-    let d = estimates_dict(py, &out.estimates)?;
+    let d = estimates_dict(py, &out.estimates, &out.states)?;
     d.set_item("edge", out.edge)?;
     d.set_item("converged", out.converged)?;
     d.set_item("status", if out.converged { 0 } else { 1 })?;
@@ -119,11 +129,12 @@ impl GhoStream {
         Ok(GhoStream { inner })
     }
 
-    /// Advances to the reading `(t, u)`; returns `(t, u, s, omega, v_t)`.
-    fn update(&mut self, t: f64, u: f64) -> PyResult<(f64, f64, f64, f64, f64)> {
+    /// Advances to the reading `(t, u)`; returns `(t, u, s, omega, v_t, x,
+    /// y, theta, vx, vy)`.
+    fn update(&mut self, t: f64, u: f64) -> PyResult<EstimateTuple> {
         let g = &mut self.inner;
         let e = guarded(|| g.feed(t, u))?.map_err(to_py)?;
-        Ok(estimate_tuple(&e))
+        Ok(estimate_tuple(&e, &self.inner.object_state(&e)))
     }
 
     /// Feeds many readings (GIL released); returns the estimates as arrays.
@@ -136,12 +147,14 @@ impl GhoStream {
         let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
         let g = &mut self.inner;
         let out = py.detach(|| guarded(|| g.feed_many(&t, &u)))?.map_err(to_py)?;
-        estimates_dict(py, &out)
+        let states: Vec<ObjectState> = out.iter().map(|e| self.inner.object_state(e)).collect();
+        estimates_dict(py, &out, &states)
     }
 
-    /// The estimate now: `(t, u, s, omega, v_t)`.
-    fn estimate(&self) -> (f64, f64, f64, f64, f64) {
-        estimate_tuple(&self.inner.current())
+    /// The estimate now, as [`GhoStream::update`] gives it.
+    fn estimate(&self) -> EstimateTuple {
+        let e = self.inner.current();
+        estimate_tuple(&e, &self.inner.object_state(&e))
     }
 
     #[getter]
@@ -178,7 +191,7 @@ impl GhoStream {
 
 /// Tests of the Table 1/2 protocol for the given seeds (GIL released).
 #[pyfunction]
-#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = 1, rate = 100.0, noise = 0.0, bias = 0.0))]
+#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = Some(1), rate = 100.0, noise = 0.0, bias = 0.0, radii = None))]
 #[allow(clippy::too_many_arguments)]
 fn gho_table_tests<'py>(
     py: Python<'py>,
@@ -190,15 +203,17 @@ fn gho_table_tests<'py>(
     seeds: Vec<u64>,
     parallel: bool,
     guard: bool,
-    restarts: usize,
+    restarts: Option<usize>,
     rate: f64,
     noise: f64,
     bias: f64,
+    radii: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyList>> {
     let model = ObserverModel::from_name(model).ok_or_else(|| {
         to_py(Error::invalid("model", format!("must be \"frictionless\" or \"rolling\", got {model:?}")))
     })?;
-    let cfg = TableConfig { model, a_f, unknown_edge, zeta, duty, guard, restarts: restarts.max(1), rate, noise, bias };
+    let restarts = restarts.map(|k| k.max(1));
+    let cfg = TableConfig { model, a_f, unknown_edge, zeta, duty, guard, restarts, rate, noise, bias, radii };
     let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
     let out = PyList::empty(py);
     for r in &res {
@@ -210,6 +225,7 @@ fn gho_table_tests<'py>(
         d.set_item("edge", r.edge)?;
         d.set_item("chosen_edge", r.chosen_edge)?;
         d.set_item("redraws", r.redraws)?;
+        d.set_item("edge_length", r.edge_length)?;
         out.append(d)?;
     }
     Ok(out)
@@ -231,6 +247,11 @@ fn observe_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("window", defaults::WINDOW)?;
     d.set_item("parallel", defaults::PARALLEL)?;
     d.set_item("restarts", defaults::RESTARTS)?;
+    d.set_item("bank_spacing", defaults::BANK_SPACING)?;
+    d.set_item("bank_min", defaults::BANK_MIN)?;
+    d.set_item("bank_max", defaults::BANK_MAX)?;
+    d.set_item("bank_prune", defaults::BANK_PRUNE)?;
+    d.set_item("bank_keep", defaults::BANK_KEEP)?;
     d.set_item("guard", defaults::GUARD)?;
     d.set_item("stream_horizon", defaults::STREAM_HORIZON)?;
     Ok(d)

@@ -67,7 +67,19 @@ def register(sub) -> None:
         g.add_argument("--tests", type=int, default=200, help="tests per row (default 200)")
         g.add_argument("--seed", type=non_negative_int, default=0, help="seed of the random tests (default 0)")
         g.add_argument(
-            "--restarts", type=int, default=4, help="observers per edge (default 4; 1 is the paper's single observer)"
+            "--restarts",
+            type=int,
+            default=None,
+            help="observers per edge (default: the observer's bank, one per 2.5 mm of the edge; "
+            "1 is the paper's single observer)",
+        )
+        g.add_argument(
+            "--radii",
+            nargs=2,
+            type=float,
+            metavar=("LO", "HI"),
+            help="paper-size polygons: the hull of 4-7 points at 0.7-1 times a radius drawn from [LO, HI] m "
+            "(the paper's: 0.03 0.06); default: 4-9 points at radii 0.02-0.05 m",
         )
         g.add_argument("-o", "--output", help="write every test's result as JSON")
         add_quiet(g)
@@ -172,6 +184,7 @@ def _gho(args: argparse.Namespace) -> int:
         out=args.output,
         restarts=args.restarts,
         progress=not args.quiet,
+        radii=args.radii,
     )
     sys.stdout.flush()
     rows = [
