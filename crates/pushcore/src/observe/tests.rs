@@ -123,3 +123,86 @@ fn probe_observer_cost() {
     }
     eprintln!("{:.2} us per sample", t.elapsed().as_secs_f64() / (n * tr.t.len()) as f64 * 1e6);
 }
+
+/// The estimate's world pose and velocity: with zero gain from the true
+/// state, the simulator's own (to the integrators' accuracy).
+#[test]
+fn object_state_is_the_simulators() {
+    let sc = scenario(0.0, -0.004, 0.3, 0.004, [0.01, 0.025]);
+    let tr = truth(&sc);
+    let cfg = GhoConfig { zeta: 0.0, h_max: H_MAX, ..GhoConfig::default() };
+    let sys = DiskPolygon::new(&sc.finger, std::sync::Arc::new(sc.object.clone()), 3, 0.3, 9.81).unwrap();
+    let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
+    let e0 = Estimate { t: 0.0, u: tr.u[0], s: tr.s[0], omega: tr.omega[0], v_t: v_t(&tr, 0) };
+    let mut obs = Gho::new(sys, cfg, motion, e0).unwrap();
+    let mut worst = [0.0f64; 6];
+    for i in 0..tr.t.len() {
+        let e = if i == 0 { obs.current() } else { obs.feed(tr.t[i], tr.u[i]).unwrap() };
+        let o = obs.object_state(&e);
+        let truth = [tr.x[i], tr.y[i], tr.theta[i], tr.vx[i], tr.vy[i], tr.omega[i]];
+        for (w, (a, b)) in worst.iter_mut().zip([o.x, o.y, o.theta, o.vx, o.vy, o.omega].iter().zip(truth)) {
+            *w = w.max((a - b).abs());
+        }
+    }
+    assert!(worst.iter().all(|&w| w < 1e-9), "{worst:?}");
+}
+
+/// A paper-size polygon (radii 3-6 cm) whose 7.4 cm edge the old default
+/// bank of 4 did not cover: the default bank converges.
+#[test]
+fn the_default_bank_covers_a_long_edge() {
+    use super::tables::{run_test, GhoOutcome, TableConfig};
+    let cfg = TableConfig {
+        model: ObserverModel::Frictionless,
+        a_f: 0.0,
+        unknown_edge: false,
+        zeta: 10.0,
+        duty: Some(super::problem::PAPER_DUTY),
+        guard: true,
+        restarts: Some(4),
+        rate: 100.0,
+        noise: 0.0,
+        bias: 0.0,
+        radii: Some((0.03, 0.06)),
+    };
+    let old = run_test(&cfg, 8).unwrap();
+    assert!(old.edge_length > 0.07 && old.outcome == GhoOutcome::Failure, "{old:?}");
+    let new = run_test(&TableConfig { restarts: None, ..cfg }, 8).unwrap();
+    assert_eq!(new.outcome, GhoOutcome::Success, "{new:?}");
+    assert_eq!((new.edge, new.n_vertices, new.edge_length), (old.edge, old.n_vertices, old.edge_length));
+}
+
+/// `radii` draws other polygons; without it the protocol draws as before
+/// (these seeds' results are those of the protocol before the option).
+#[test]
+fn radii_draw_other_polygons_and_the_default_is_unchanged() {
+    use super::tables::{run_test, GhoOutcome, TableConfig};
+    let cfg = TableConfig {
+        model: ObserverModel::Frictionless,
+        a_f: 0.0,
+        unknown_edge: false,
+        zeta: 10.0,
+        duty: Some(super::problem::PAPER_DUTY),
+        guard: true,
+        restarts: Some(4),
+        rate: 100.0,
+        noise: 0.0,
+        bias: 0.0,
+        radii: None,
+    };
+    // (seed, time, n_vertices, edge, redraws, edge length in mm)
+    let before =
+        [(0, 0.49, 4, 2, 0, 41.7), (1, 0.42, 4, 0, 1, 37.1), (2, 0.24, 3, 2, 1, 94.2), (30, 0.45, 5, 2, 0, 54.1)];
+    for (seed, time, nv, edge, redraws, len) in before {
+        let r = run_test(&cfg, seed).unwrap();
+        assert_eq!((r.outcome, r.n_vertices, r.edge, r.redraws), (GhoOutcome::Success, nv, edge, redraws));
+        assert!((r.time.unwrap() - time).abs() < 1e-9 && (r.edge_length * 1e3 - len).abs() < 0.05, "{r:?}");
+        let p = run_test(&TableConfig { radii: Some((0.03, 0.06)), ..cfg }, seed).unwrap();
+        assert!((p.edge_length - r.edge_length).abs() > 1e-3 || p.n_vertices != r.n_vertices, "{p:?}");
+        assert!(p.n_vertices <= 7);
+    }
+    for bad in [(0.06, 0.03), (0.0, 0.03), (-0.01, 0.03), (0.03, 0.03), (0.03, f64::NAN)] {
+        let e = super::tables::run_tests(&TableConfig { radii: Some(bad), ..cfg }, &[0], false).unwrap_err();
+        assert!(matches!(&e, crate::Error::Invalid { field, .. } if field == "radii"), "{e}");
+    }
+}
