@@ -22,10 +22,12 @@ Observer options (`observer: {...}` or keyword arguments, which win):
 `h_max` (largest RK4 step, 2e-3 s), and for an unknown edge
 `convergence_period` (0.9 s), `track_tol` (2e-3 rad), `window` (0.2 s,
 also the final window that decides `converged`) and `parallel` (True).
-Beyond the paper: `restarts` (4): a known edge is observed by a bank of that
-many observers (the given estimate and points along the edge), the reported
-estimate being the member whose open-loop predictions explain the readings
-best so far (1: the paper's single observer); `guard` (True) keeps the
+Beyond the paper: `restarts` (None): a known edge (and, searching, each
+edge) is observed by a bank of observers started along the edge, one per
+2.5 mm of it, the best 3 kept after `4 / zeta` s; the reported estimate is
+the member whose open-loop predictions explain the readings best so far
+(`k`: a bank of `k` throughout, on the known or chosen edge; 1: the paper's
+single observer); `guard` (True) keeps the
 estimate in a generous box so that a nearly singular Jacobian cannot throw
 it to infinity (False: the paper's plain observer).
 
