@@ -101,9 +101,14 @@ def main(argv=None):
                 ("known edge, GHOObserver.update per sample (Python loop)", stream),
                 ("known edge, GHOObserver.update_many", stream_many),
                 ("known edge, observe(restarts=1)", lambda: ps.observe(p_known, restarts=1)),
-                ("known edge, observe (bank of 4, parallel)", lambda: ps.observe(p_known)),
-                ("unknown edge, observe (6 hypotheses, parallel)", lambda: ps.observe(problem(sc, tr))),
+                ("known edge, observe (default bank, parallel)", lambda: ps.observe(p_known)),
+                ("known edge, observe(restarts=4) (parallel)", lambda: ps.observe(p_known, restarts=4)),
+                ("unknown edge, observe (6 edges' default banks, parallel)", lambda: ps.observe(problem(sc, tr))),
                 ("unknown edge, observe (serial)", lambda: ps.observe(problem(sc, tr), parallel=False)),
+                (
+                    "unknown edge, observe(restarts=4) (6 hypotheses, parallel)",
+                    lambda: ps.observe(problem(sc, tr), restarts=4),
+                ),
             ]
             for label, fn in cases:
                 fn()  # warm up
