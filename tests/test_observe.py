@@ -150,7 +150,7 @@ def test_streaming_equals_batch():
     sc = push()
     tr = ps.simulate(sc)
     p = problem_of(sc, tr, edge=3, initial_estimate={"s": 0.0, "omega": 0.0, "v_t": 0.0})
-    batch = ps.observe(p)
+    batch = ps.observe(p, restarts=1)  # a stream is one observer
     obs = ps.GHOObserver(p)
     rows = [obs.estimate] + [obs.update(t, u) for t, u in zip(tr.t[1:], tr.u[1:])]
     for k in ("t", "u", "s", "omega", "v_t"):

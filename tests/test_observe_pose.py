@@ -64,6 +64,24 @@ def test_the_stream_gives_the_pose_as_the_batch():
     assert np.array_equal(many["x"], batch.x[1:]) and np.array_equal(many["theta"], batch.theta[1:])
 
 
+def test_observe_covers_a_long_edge_by_default():
+    # A 10 cm edge, the contact 3.5 cm from its middle (the default start):
+    # one observer, or a bank of 4, stays centimetres off; the default bank
+    # converges (no duty cycle: the bank pauses its members until pruning).
+    rect = [[0.05, -0.02], [0.05, 0.02], [-0.05, 0.02], [-0.05, -0.02]]
+    sc = push(vertices=rect, edge=1, s=0.035, u=-np.pi / 2 + 0.1, omega=0.5, v_t=0.002, a=0.0, duration=1.5)
+    sc["finger_velocity"] = [0.0, -0.05]
+    tr = ps.simulate(sc)
+    assert tr.status == 0, tr.message
+    p = problem_of(sc, tr, edge=1)
+    for restarts in (1, 4):
+        e = ps.observe(p, restarts=restarts)
+        assert not e.converged and abs(e.s[-1] - tr.s[-1]) > 0.01
+    e = ps.observe(p)
+    assert e.converged and abs(e.s[-1] - tr.s[-1]) < 1e-5
+    assert abs(e.x[-1] - tr.x[-1]) < 1e-5 and abs(e.theta[-1] - tr.theta[-1]) < 1e-4
+
+
 def table_tests(seeds, restarts, radii, model="frictionless"):
     return _core.gho_table_tests(model, 0.0, False, 10.0, (0.1, 0.04), seeds, True, True, restarts, 100.0, 0, 0, radii)
 

@@ -12,7 +12,7 @@
 
 use super::gho::{Estimate, Gho, GhoConfig};
 use super::model::{DiskPolygon, ObjectState};
-use super::problem::{BANK_KEEP, BANK_MAX, BANK_MIN, BANK_PRUNE, BANK_SPACING};
+use super::problem::{BANK_KEEP, BANK_MAX, BANK_MIN, BANK_PRUNE, BANK_SPACING, PAPER_DUTY};
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Finger, Object};
 use crate::mechanics::FingerMotion;
@@ -348,9 +348,9 @@ struct BankMember {
 }
 
 impl BankMember {
-    fn new(spec: &ObserveSpec, edge: usize, start: Estimate) -> Result<BankMember> {
+    fn new(spec: &ObserveSpec, cfg: GhoConfig, edge: usize, start: Estimate) -> Result<BankMember> {
         let base = spec.start(edge)?;
-        let obs = Gho::new(base.sys.clone(), spec.cfg, spec.motion.clone(), start)?;
+        let obs = Gho::new(base.sys.clone(), cfg, spec.motion.clone(), start)?;
         Ok(BankMember { estimates: vec![obs.estimate()], scores: vec![0.0], obs, acc: 0.0, failed: false })
     }
 
@@ -416,7 +416,19 @@ fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankM
     let starts = bank_starts(spec, lo, hi, e0.s);
     let n = starts.len();
     let u0 = spec.readings.u()[0];
-    let make = |&s: &f64| BankMember::new(spec, edge, Estimate { t: 0.0, u: u0, s, omega: e0.omega, v_t: e0.v_t });
+    // The default bank: every member for BANK_PRUNE time constants 1/zeta,
+    // then only the best BANK_KEEP (a given `restarts`: all throughout).
+    // Closed loop every member tracks `u`, so only open-loop stretches tell
+    // them apart: without a duty cycle, the paper's pauses until pruning.
+    let (prune_t, keep) = match spec.restarts {
+        None if spec.cfg.zeta > 0.0 => (BANK_PRUNE / spec.cfg.zeta, BANK_KEEP),
+        _ => (f64::INFINITY, n),
+    };
+    let cfg = match spec.cfg.duty {
+        None if prune_t.is_finite() => GhoConfig { duty: Some(PAPER_DUTY), ..spec.cfg },
+        _ => spec.cfg,
+    };
+    let make = |&s: &f64| BankMember::new(spec, cfg, edge, Estimate { t: 0.0, u: u0, s, omega: e0.omega, v_t: e0.v_t });
     let mut members = starts.iter().map(make).collect::<Result<Vec<_>>>()?;
     let run = |ms: &mut [BankMember], alive: &[bool], end: usize| -> Result<()> {
         let step = |(m, &a): (&mut BankMember, &bool)| if a { m.run_to(spec, end) } else { Ok(()) };
@@ -425,12 +437,6 @@ fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankM
         } else {
             ms.iter_mut().zip(alive.iter()).try_for_each(step)
         }
-    };
-    // The default bank: every member for BANK_PRUNE time constants 1/zeta,
-    // then only the best BANK_KEEP (a given `restarts`: all throughout).
-    let (prune_t, keep) = match spec.restarts {
-        None if spec.cfg.zeta > 0.0 => (BANK_PRUNE / spec.cfg.zeta, BANK_KEEP),
-        _ => (f64::INFINITY, n),
     };
     let t0 = spec.readings.t()[0];
     let i_p = spec.readings.t().partition_point(|&t| t - t0 < prune_t).clamp(1, end);
@@ -441,6 +447,9 @@ fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankM
         order.sort_by(|&a, &b| members[a].scores[i_p - 1].total_cmp(&members[b].scores[i_p - 1]).then(a.cmp(&b)));
         for &k in &order[keep..] {
             alive[k] = false;
+        }
+        for m in &mut members {
+            m.obs.cfg.duty = spec.cfg.duty;
         }
     }
     run(&mut members, &alive, end)?;
