@@ -17,7 +17,13 @@ Optional `observer` settings (also as keyword arguments, which win):
 - `pose_tolerance`: poses whose regions differ by at most this (m, default
   1e-5) are one pose;
 - `max_iterations` (default 30), `parallel` (default true; the answer is
-  the same either way), `table` (a file from `build_locate_table`).
+  the same either way), `table` (a file from `build_locate_table`);
+- `measurement`: what the readings' `u` is, `"contact"` or
+  `"force_direction"` (the force's direction as two bending bridges report
+  it, which contact friction turns off the contact normal by `atan2(T, N)`;
+  then each simulated push predicts that direction from its contact forces).
+  Default: the stream's own `measurement` (`ps.sense(...).readings()` says
+  which), else `"contact"`. Disk and ellipse fingers only.
 """
 
 from __future__ import annotations
@@ -36,7 +42,7 @@ from .scenario import read_mapping
 
 ProblemLike = Union[Mapping[str, Any], str, os.PathLike]
 
-_OPTIONS = ("guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table")
+_OPTIONS = ("guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table", "measurement")
 
 
 class Candidates(list, Result):
@@ -139,6 +145,7 @@ def locate(
     max_iterations: int | None = None,
     table: str | os.PathLike | None = None,
     parallel: bool | None = None,
+    measurement: str | None = None,
 ) -> Candidates:
     """Every initial contact consistent with the readings, best first.
 
@@ -163,6 +170,7 @@ def locate(
             max_iterations=max_iterations,
             table=table,
             parallel=parallel,
+            measurement=measurement,
         ),
     )
     return Candidates(_core.locate(d), d)

@@ -22,13 +22,15 @@
 //!   noise. A kept reading of zero force has no direction: an error.
 //! * Rows: `[{"t": .., "u": ..}, ...]`. Errors name `readings[3].t`.
 //!
-//! The observers use `u` as the contact whatever the measurement; the
-//! force-direction output map is not here yet (see [`Measurement`]).
+//! `locate` predicts what the measurement says ([`Measurement::predict`]);
+//! the GHO observer still takes `u` as the contact whatever it says.
 //!
 //! Every number is finite and the kept readings' times increase strictly.
 //! How many readings are needed, and what the times may be beyond that,
 //! is the caller's to say (see [`Readings::parse`]).
 
+use crate::geometry::finger::wrap_angle;
+use crate::geometry::Finger;
 use crate::input::Node;
 use crate::{Error, Result};
 
@@ -45,9 +47,8 @@ pub enum Layout {
 
 /// What a reading `u` means (`readings.measurement`).
 ///
-/// Note: both observers still take `u` as the contact whatever this says;
-/// it is parsed and kept so that a force-direction stream is labelled as
-/// one.
+/// `locate` fits the predicted measurement ([`Measurement::predict`]); the
+/// GHO observer still takes `u` as the contact whatever this says.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Measurement {
     /// The contact's polar angle on the finger (a three-bridge sensor, or
@@ -68,7 +69,38 @@ impl Measurement {
         }
     }
 
-    fn from_node(n: &Node) -> Result<Measurement> {
+    /// The reading a contact at `u` on `finger` gives, the contact carrying
+    /// the normal force `normal` and the tangential force `tangential` (a
+    /// trajectory's `normal_force` and `tangential_force`: the finger's
+    /// force on the object is `N n + T t`, `n` the finger's outward normal,
+    /// `t` it turned by +90 degrees, towards increasing `u`).
+    ///
+    /// * `Contact`: `u`.
+    /// * `ForceDirection`: the force on the finger, `-(N n + T t)`, read as
+    ///   the two bending bridges do, `atan2(-f_y, -f_x)`: on a disk
+    ///   `u + atan2(T, N)` in (-pi, pi]; on an ellipse finger that angle
+    ///   is the normal's, and the polar angle of the point with that normal
+    ///   is reported (as the sensor model does). Without a tangential force
+    ///   (`T = 0`, as always at `mu_c = 0`) exactly `u`. A line finger's
+    ///   force is along its normal: `u` (its readings are a position, and
+    ///   the problems refuse the force direction on it).
+    pub fn predict(self, finger: &Finger, u: f64, normal: f64, tangential: f64) -> f64 {
+        if self == Measurement::Contact || tangential == 0.0 {
+            return u;
+        }
+        let delta = tangential.atan2(normal);
+        match *finger {
+            Finger::Disk { .. } => wrap_angle(u + delta),
+            Finger::Ellipse { a, b, angle } => {
+                let up = u - angle;
+                let psi = (a * a * up.sin()).atan2(b * b * up.cos()) + delta;
+                wrap_angle(angle + (b * b * psi.sin()).atan2(a * a * psi.cos()))
+            }
+            Finger::Line { .. } => u,
+        }
+    }
+
+    pub(crate) fn from_node(n: &Node) -> Result<Measurement> {
         match n.str()? {
             "contact" => Ok(Measurement::Contact),
             "force_direction" => Ok(Measurement::ForceDirection),

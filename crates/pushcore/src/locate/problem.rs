@@ -6,7 +6,7 @@
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, ObjectShape};
 use crate::input::{Node, Value};
-use crate::readings::Readings;
+use crate::readings::{Measurement, Readings};
 use crate::scenario::{parse_object_value, Scenario};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -41,6 +41,10 @@ pub struct Options {
     /// A precompiled table file (see [`super::table`]) to start from instead
     /// of the guesses.
     pub table: Option<String>,
+    /// What the readings' `u` is (`observer.measurement`): the contact, or
+    /// the force's direction as two bending bridges report it. `None`: what
+    /// the stream says (`readings.measurement`, `contact` unless stated).
+    pub measurement: Option<Measurement>,
 }
 
 /// Default Newton tolerance on the shooting misfit, in the units of `u`.
@@ -61,6 +65,7 @@ impl Default for Options {
             max_iterations: DEFAULT_MAX_ITERATIONS,
             parallel: true,
             table: None,
+            measurement: None,
         }
     }
 }
@@ -137,6 +142,9 @@ impl Options {
                 other => return Err(x.error(format!("must be a file path, got {}", other.kind()))),
             };
         }
+        if let Some(x) = m.opt("measurement") {
+            o.measurement = Some(Measurement::from_node(&x)?);
+        }
         Ok(o)
     }
 }
@@ -172,7 +180,7 @@ pub const DEFAULT_GUESSES_PER_EDGE: usize = 3;
 pub const DEFAULT_GUESSES_ON_ELLIPSE: usize = 10;
 
 const OBSERVER_KEYS: &[&str] =
-    &["guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table"];
+    &["guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table", "measurement"];
 
 /// A parsed locate problem.
 #[derive(Clone, Debug)]
@@ -186,6 +194,11 @@ pub struct Problem {
     /// Search only this edge (`contact.edge` given); `None`: every feature.
     pub edge: Option<usize>,
     pub options: Options,
+    /// What the readings measure, resolved: `observer.measurement`, else
+    /// the stream's own `measurement`, else the contact. The shooting and
+    /// the least squares fit [`Measurement::predict`] of each simulated
+    /// push to the readings.
+    pub measurement: Measurement,
 }
 
 impl Problem {
@@ -275,8 +288,17 @@ impl Problem {
                 ));
             }
         }
+        let measurement = options.measurement.unwrap_or(readings.measurement());
+        if measurement == Measurement::ForceDirection && matches!(scenario.finger, Finger::Line { .. }) {
+            let field = if options.measurement.is_some() { "observer.measurement" } else { "readings.measurement" };
+            return Err(Error::invalid(
+                field,
+                "force_direction needs a disk or ellipse finger: a line finger's readings are a position, \
+                 and its contact force is always along its normal",
+            ));
+        }
         let readings = readings.t().iter().zip(readings.u()).map(|(&t, &u)| Reading { t, u }).collect();
-        Ok(Problem { scenario, readings, edge, options })
+        Ok(Problem { scenario, readings, edge, options, measurement })
     }
 
     /// The initial finger contact (the contract's `u`).

@@ -26,7 +26,7 @@ use super::problem::Problem;
 use crate::geometry::{Curve, ObjectShape};
 use crate::integrate::Integrator;
 use crate::scenario::Scenario;
-use crate::simulate::simulate_at;
+use crate::simulate::{simulate_at, Trajectory};
 use std::f64::consts::PI;
 
 /// Halvings of a Newton step before the iteration gives up.
@@ -121,10 +121,24 @@ impl Domain {
     }
 }
 
+/// The problem's measurement ([`Problem::measurement`]) predicted at each
+/// sample of a simulated push: the contact `u`, or the direction of the
+/// contact force as two bending bridges report it
+/// ([`crate::readings::Measurement::predict`]).
+pub fn predicted(problem: &Problem, tr: &Trajectory) -> Vec<f64> {
+    let m = problem.measurement;
+    if m == crate::readings::Measurement::Contact {
+        return tr.u.clone();
+    }
+    let finger = &problem.scenario.finger;
+    (0..tr.u.len()).map(|k| m.predict(finger, tr.u[k], tr.normal_force[k], tr.tangential_force[k])).collect()
+}
+
 /// What one simulation from a start `(feature, s0)` gave.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shot {
-    /// The push reached every reading asked for: the predicted `u` at each.
+    /// The push reached every reading asked for: the predicted reading
+    /// ([`predicted`]) at each.
     Feasible(Vec<f64>),
     /// It did not: why (`contact_break`, `vertex`, `second_contact`,
     /// `failed`, `invalid`), at which time when an event stopped it, and the
@@ -269,9 +283,11 @@ impl<'a> Shooter<'a> {
         match tr {
             Err(_) => Shot::Infeasible { reason: "invalid", t: Some(0.0), reached: Vec::new() },
             Ok(tr) if tr.status < 0 => Shot::Infeasible { reason: "failed", t: None, reached: Vec::new() },
-            Ok(tr) if tr.status == 0 && tr.u.len() == times.len() => Shot::Feasible(tr.u),
+            Ok(tr) if tr.status == 0 && tr.u.len() == times.len() => Shot::Feasible(predicted(self.problem, &tr)),
             Ok(tr) => match tr.events.last() {
-                Some(e) => Shot::Infeasible { reason: e.kind.as_str(), t: Some(e.t), reached: tr.u },
+                Some(e) => {
+                    Shot::Infeasible { reason: e.kind.as_str(), t: Some(e.t), reached: predicted(self.problem, &tr) }
+                }
                 None => Shot::Infeasible { reason: "failed", t: None, reached: Vec::new() },
             },
         }

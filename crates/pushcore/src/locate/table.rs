@@ -64,11 +64,16 @@ pub fn key(problem: &Problem) -> String {
     sc.contact.s = 0.0;
     sc.sample_rate = 1.0;
     let text = format!(
-        "pushcore {}; {:?}; times {:?}; edge {:?}",
+        "pushcore {}; {:?}; times {:?}; edge {:?}{}",
         env!("CARGO_PKG_VERSION"),
         sc,
         problem.times(),
-        problem.edge
+        problem.edge,
+        // Contact tables keep their keys; a force-direction table differs.
+        match problem.measurement {
+            crate::readings::Measurement::Contact => "",
+            crate::readings::Measurement::ForceDirection => "; force_direction",
+        }
     );
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {

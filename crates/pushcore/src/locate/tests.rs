@@ -330,3 +330,161 @@ fn ambiguity_with_noise_is_the_likelihood_ratio_bound() {
     let (_, ambiguous) = candidates::assemble(&p, vec![found(1, 1e-9), found(4, 2e-9)]);
     assert!(ambiguous);
 }
+
+/// The rolling-and-sliding push of `examples/rolling_sliding.json` (contact
+/// friction 0.15) with contact friction `mu_c`, on a disk or ellipse finger.
+fn friction_push(mu_c: f64, finger: serde_json::Value) -> serde_json::Value {
+    json!({
+        "finger": finger,
+        "object": {"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.05, 0.03], [0.01, 0.05]], "mass": 0.1},
+        "support_friction": 0.3, "contact_friction": mu_c,
+        "contact": {"edge": 0, "s": 0.004, "u": std::f64::consts::FRAC_PI_2},
+        "finger_motion": [
+            {"duration": 0.3, "acceleration": [0.1, 0.25]}, {"duration": 0.5, "acceleration": [-0.2, 0.1]}
+        ],
+    })
+}
+
+/// The direction two bending bridges read, from the trajectory's forces
+/// directly: the force on the finger `-(N n + T t)` (`n` the finger's
+/// outward normal at the contact, `t` it turned by +90 degrees), its angle
+/// `atan2(-f_y, -f_x)` and, on an ellipse, the polar angle of the rim point
+/// with that normal (found by bisection on the rim, not by formula).
+fn bridges_read(finger: &crate::geometry::Finger, u: f64, normal: f64, tangential: f64) -> f64 {
+    use crate::geometry::Curve;
+    let fl = finger.local(finger.param_from_u(u));
+    let n = fl.outward_normal();
+    let t = crate::Vec2::new(-n.y, n.x);
+    let f = -(n * normal + t * tangential);
+    let psi = (-f.y).atan2(-f.x);
+    match *finger {
+        crate::geometry::Finger::Ellipse { .. } => {
+            // The rim point whose normal has angle psi, near u.
+            let normal_angle = |v: f64| {
+                let m = finger.local(finger.param_from_u(v)).outward_normal();
+                crate::geometry::finger::wrap_angle(m.y.atan2(m.x) - psi)
+            };
+            let (mut a, mut b) = (u - 0.5, u + 0.5);
+            assert!(normal_angle(a) < 0.0 && normal_angle(b) > 0.0);
+            for _ in 0..200 {
+                let m = 0.5 * (a + b);
+                if normal_angle(m) < 0.0 {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            crate::geometry::finger::wrap_angle(0.5 * (a + b))
+        }
+        _ => psi,
+    }
+}
+
+#[test]
+fn the_force_direction_prediction_is_the_simulated_forces_direction() {
+    use crate::readings::Measurement;
+    let times: Vec<f64> = (1..=80).map(|k| 0.01 * k as f64).collect();
+    let fingers =
+        [json!({"type": "disk", "radius": 0.01}), json!({"type": "ellipse", "a": 0.012, "b": 0.008, "angle": 0.3})];
+    for finger in fingers {
+        let sc = Scenario::from_value(&Value::from(&friction_push(0.15, finger.clone()))).unwrap();
+        let tr = simulate_at(&sc, &times).unwrap();
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        let (mut worst, mut biggest) = (0.0f64, 0.0f64);
+        for k in 0..tr.u.len() {
+            let (n, t) = (tr.normal_force[k], tr.tangential_force[k]);
+            let want = bridges_read(&sc.finger, tr.u[k], n, t);
+            let got = Measurement::ForceDirection.predict(&sc.finger, tr.u[k], n, t);
+            worst = worst.max(crate::geometry::finger::wrap_angle(got - want).abs());
+            biggest = biggest.max(crate::geometry::finger::wrap_angle(got - tr.u[k]).abs());
+            assert_eq!(Measurement::Contact.predict(&sc.finger, tr.u[k], n, t), tr.u[k]);
+        }
+        assert!(worst < 1e-9, "{finger}: worst error {worst}");
+        // The push rolls and slides: on the disk the force leaves the normal
+        // by up to atan(0.15); on the ellipse the polar angle moves more.
+        let phi = 0.15f64.atan();
+        let disk = matches!(sc.finger, crate::geometry::Finger::Disk { .. });
+        assert!(biggest > 0.8 * phi && (!disk || biggest < phi + 1e-9), "{finger}: largest bias {biggest}");
+    }
+}
+
+/// The locate problem of a push whose readings are what the bridges read
+/// (`force`) or the contact itself, at `times`.
+fn sensed_problem(sc: &serde_json::Value, times: &[f64], force: bool, measurement: Option<&str>) -> Problem {
+    let scen = Scenario::from_value(&Value::from(sc)).unwrap();
+    let tr = simulate_at(&scen, times).unwrap();
+    assert_eq!(tr.status, 0, "{}", tr.message);
+    let u: Vec<f64> = (0..tr.u.len())
+        .map(|k| {
+            if force {
+                bridges_read(&scen.finger, tr.u[k], tr.normal_force[k], tr.tangential_force[k])
+            } else {
+                tr.u[k]
+            }
+        })
+        .collect();
+    let mut p = sc.clone();
+    p["contact"] = json!({"u": sc["contact"]["u"]});
+    p["readings"] = json!({"t": times, "u": u});
+    if let Some(m) = measurement {
+        p["readings"]["measurement"] = json!(m);
+    }
+    Problem::from_value(&Value::from(&p)).unwrap()
+}
+
+#[test]
+fn locate_fits_force_directions_under_contact_friction() {
+    let sc = friction_push(0.15, json!({"type": "disk", "radius": 0.01}));
+    let times = [0.2, 0.4, 0.6, 0.8];
+    // The stream says what it measures; the observer follows it.
+    let p = sensed_problem(&sc, &times, true, Some("force_direction"));
+    assert_eq!(p.measurement, crate::readings::Measurement::ForceDirection);
+    let r = locate(&p).unwrap();
+    assert!(r.success && !r.ambiguous, "{}", r.message);
+    let best = &r.candidates[0];
+    assert_eq!(best.edge, Some(0));
+    assert!((best.s - 0.004).abs() < 1e-7, "s = {}", best.s);
+    // The same readings taken as the contact explain nothing.
+    let mut as_contact = p.clone();
+    as_contact.measurement = crate::readings::Measurement::Contact;
+    let wrong = locate(&as_contact).unwrap();
+    assert!(!wrong.success || (wrong.candidates[0].s - 0.004).abs() > 1e-4, "{}", wrong.message);
+    // observer.measurement overrides the stream's.
+    let mut v = sc.clone();
+    v["contact"] = json!({"u": sc["contact"]["u"]});
+    v["readings"] = json!({"t": [0.4], "u": [1.6], "measurement": "force_direction"});
+    v["observer"] = json!({"measurement": "contact"});
+    assert_eq!(Problem::from_value(&Value::from(&v)).unwrap().measurement, crate::readings::Measurement::Contact);
+}
+
+#[test]
+fn without_contact_friction_the_force_direction_is_the_contact() {
+    // mu_c = 0: T = 0 throughout, so the two measurements give the same
+    // answer, bit for bit.
+    for finger in [json!({"type": "disk", "radius": 0.01}), json!({"type": "ellipse", "a": 0.012, "b": 0.008})] {
+        let sc = friction_push(0.0, finger);
+        let times = [0.2, 0.4, 0.6, 0.8];
+        let a = locate(&sensed_problem(&sc, &times, false, None)).unwrap();
+        let b = locate(&sensed_problem(&sc, &times, false, Some("force_direction"))).unwrap();
+        assert!(a.success);
+        assert_eq!(a, b);
+    }
+}
+
+#[test]
+fn the_force_direction_needs_a_round_finger() {
+    let mut v = hex_push();
+    v["object"] = json!({"type": "ellipse", "a": 0.03, "b": 0.02});
+    v["finger"] = json!({"type": "line", "normal": [0.0, 1.0]});
+    v["contact"] = json!({"u": 0.0});
+    v["readings"] = json!({"t": [0.4], "u": [0.001], "measurement": "force_direction"});
+    let e = Problem::from_value(&Value::from(&v)).unwrap_err().to_string();
+    assert!(e.starts_with("readings.measurement:"), "{e}");
+    v["readings"] = json!({"t": [0.4], "u": [0.001]});
+    v["observer"] = json!({"measurement": "force_direction"});
+    let e = Problem::from_value(&Value::from(&v)).unwrap_err().to_string();
+    assert!(e.starts_with("observer.measurement:"), "{e}");
+    v["observer"] = json!({"measurement": "angle"});
+    let e = Problem::from_value(&Value::from(&v)).unwrap_err().to_string();
+    assert!(e.starts_with("observer.measurement:"), "{e}");
+}
