@@ -1,8 +1,9 @@
 //! Binding of the paper's Table 3 experiment (`pushcore::experiments`): a
 //! row's tests run in the core (GIL released), one dict per result.
 
-use crate::convert::{feature_index, ToPyDict};
+use crate::convert::{feature_index, to_value, ToPyDict};
 use crate::errors::{guarded, to_py};
+use pushcore::experiments::friction;
 use pushcore::experiments::table3::{self, Row, Sensing, Table3TestResult};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -81,7 +82,74 @@ fn table3_rows<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
     Row::ALL.iter().map(|r| r.to_py_dict(py)).collect()
 }
 
+/// The friction study's test `index` of `row` at contact friction `mu_c`
+/// (`pushcore::experiments::friction`): `{"scenario", "true_edge",
+/// "true_s", "redraws"}`, the scenario sampled at `rate` Hz for a sensor.
+#[pyfunction]
+fn friction_push<'py>(
+    py: Python<'py>,
+    row: &str,
+    seed: u64,
+    index: usize,
+    mu_c: f64,
+    rate: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let row = friction::Row::from_key(row).map_err(to_py)?;
+    let g = py.detach(|| guarded(|| friction::generate(row, seed, index, mu_c, rate)))?.map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("scenario", json_to_py(py, &g.scenario)?)?;
+    d.set_item("true_edge", feature_index(g.edge))?;
+    d.set_item("true_s", g.s)?;
+    d.set_item("redraws", g.redraws)?;
+    Ok(d)
+}
+
+/// Locates the friction study's test `index` from `readings` (a sensor's
+/// stream) and judges it (GIL released); `measurement`: the
+/// `observer.measurement` to set, `None` to follow the stream.
+#[pyfunction]
+#[pyo3(signature = (row, seed, index, mu_c, rate, readings, measurement = None))]
+#[allow(clippy::too_many_arguments)]
+fn friction_locate<'py>(
+    py: Python<'py>,
+    row: &str,
+    seed: u64,
+    index: usize,
+    mu_c: f64,
+    rate: f64,
+    readings: &Bound<'py, PyAny>,
+    measurement: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let row = friction::Row::from_key(row).map_err(to_py)?;
+    let tree = to_value(readings, "readings")?;
+    let r = py
+        .detach(|| guarded(|| friction::run_test(row, seed, index, mu_c, rate, &tree, measurement.as_deref())))?
+        .map_err(to_py)?;
+    let d = r.to_py_dict(py)?;
+    d.del_item("problem")?;
+    Ok(d)
+}
+
+/// The friction study's locate rows: key, name, support friction.
+#[pyfunction]
+fn friction_rows<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    friction::Row::ALL
+        .iter()
+        .map(|r| {
+            let d = PyDict::new(py);
+            d.set_item("key", r.key())?;
+            d.set_item("name", r.name())?;
+            d.set_item("support_friction", r.support_friction())?;
+            Ok(d)
+        })
+        .collect()
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(friction_push, m)?)?;
+    m.add_function(wrap_pyfunction!(friction_locate, m)?)?;
+    m.add_function(wrap_pyfunction!(friction_rows, m)?)?;
+    m.add("FRICTION_FINGER_RADIUS", friction::FINGER_RADIUS)?;
     m.add_function(wrap_pyfunction!(table3_run, m)?)?;
     m.add_function(wrap_pyfunction!(table3_rows, m)?)?;
     m.add("POSE_CRITERION", table3::POSE_CRITERION)

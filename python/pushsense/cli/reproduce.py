@@ -37,8 +37,29 @@ targets, at sigma 0.5 degree, no bias, 2000 Hz: locate pooled over its rows
 at least 90%, GHO (known edge) pooled at least 80%."""
 
 
+_FRICTION_DESCRIPTION = """\
+The initial-pose observer on the fingertip sensor's own stream as the
+finger's contact friction grows.
+
+Pushes by the Table 3 protocol with the sensor's 3 cm disk as the finger and
+support friction 0.3, at each contact friction --mu-c, read by the sensor
+model (ps.sense, tared on 200 readings, 0.5 degree of noise at 0.3 N, at
+--rate Hz) and located from that stream (ps.locate). Variants:
+
+* contact: the two-bridge sensor read as the contact (the old behaviour);
+* force_direction: the same stream read as the force's direction, which
+  each simulated push predicts from its contact forces;
+* three_bridge: the sensor with the torsion bridge, whose u is the contact.
+
+Success: the best candidate on the right edge, its centroid within 1 mm and
+its orientation within 1 degree. The target, at mu_c 0.213: pooled at least
+90% with force_direction and three_bridge. The GHO observer is not in this
+study yet."""
+
+
 def register(sub) -> None:
     from ..reproduce import SHAPES
+    from ..reproduce_friction import MU_C, VARIANTS
     from ..reproduce_noise import BIAS_NOISE_DEG, BIASES_DEG, GHO_ROWS, NOISES_DEG, OBSERVERS
 
     p = add_command(
@@ -138,6 +159,36 @@ def register(sub) -> None:
     n.add_argument("--plot", help="plot success against sigma and against bias (PNG, PDF, SVG)")
     add_quiet(n)
     n.set_defaults(run=run)
+
+    f = add_command(
+        what,
+        "friction",
+        help="locate on the sensor's stream against contact friction: contact, force direction, three bridges",
+        description=_FRICTION_DESCRIPTION,
+        failed=None,
+        raw=True,
+    )
+    f.add_argument("--tests", type=int, default=100, help="tests per row per cell (default 100)")
+    f.add_argument(
+        "--seed", type=non_negative_int, default=0, help="random seed (default 0); the same pushes in every variant"
+    )
+    f.add_argument("--rate", type=float, default=2000.0, help="sensor readings per second, Hz (default 2000)")
+    f.add_argument(
+        "--mu-c",
+        nargs="+",
+        type=float,
+        default=list(MU_C),
+        metavar="MU",
+        help="contact frictions (default " + " ".join(f"{m:g}" for m in MU_C) + ")",
+    )
+    f.add_argument(
+        "--variants", nargs="+", default=list(VARIANTS), metavar="VARIANT", help="some of " + " ".join(VARIANTS)
+    )
+    f.add_argument("--rows", nargs="+", metavar="ROW", help="rows (default all): disk-ellipse disk-polygon")
+    f.add_argument("-o", "--output", help="write every figure, the settings and the machine as JSON")
+    f.add_argument("--plot", help="plot success against mu_c per variant (PNG, PDF, SVG)")
+    add_quiet(f)
+    f.set_defaults(run=run)
     p.set_defaults(run=run)
 
 
@@ -148,6 +199,8 @@ def run(args: argparse.Namespace) -> int:
         return _gho(args)
     if args.study == "table3":
         return _table3(args)
+    if args.study == "friction":
+        return _friction(args)
     return _noise(args)
 
 
@@ -229,4 +282,27 @@ def _noise(args: argparse.Namespace) -> int:
         parts.append(f"{name} pooled: " + ", ".join(levels))
     written = wrote_files(args.output, args.plot) if (args.output or args.plot) else ""
     summary(args, *parts, written)
+    return OK
+
+
+def _friction(args: argparse.Namespace) -> int:
+    from ..reproduce_friction import format_friction, friction_study, plot_friction
+
+    res = friction_study(
+        tests=args.tests,
+        seed=args.seed,
+        rate=args.rate,
+        mu_c=args.mu_c,
+        variants=args.variants,
+        rows=args.rows,
+        progress=not args.quiet,
+    )
+    print(format_friction(res))
+    sys.stdout.flush()
+    _write_json(res, args.output)
+    if args.plot:
+        plot_friction(res, args.plot)
+    cells = [f"mu_c {c['mu_c']:g} {c['variant']} {100 * c['pooled']['ratio']:.1f}%" for c in res["cells"]]
+    written = wrote_files(args.output, args.plot) if (args.output or args.plot) else ""
+    summary(args, "locate pooled: " + ", ".join(cells), written)
     return OK

@@ -1,6 +1,7 @@
 //! Experiments that rerun the seed paper's studies: random shapes and
 //! pushes, generated deterministically from a seed, solved in parallel.
 
+pub mod friction;
 pub mod rng;
 pub mod table3;
 

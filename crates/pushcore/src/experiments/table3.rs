@@ -135,7 +135,7 @@ impl Row {
         }
     }
 
-    fn id(self) -> u64 {
+    pub(crate) fn id(self) -> u64 {
         match self {
             Row::EllipseEllipse => 1,
             Row::LineEllipse => 2,
@@ -263,7 +263,7 @@ pub const POSE_CRITERION: f64 = 1e-4;
 pub const NOISY_POSITION: f64 = 1e-3;
 pub const NOISY_ANGLE: f64 = 1.0 * PI / 180.0;
 
-fn ellipse_object(r: &mut StreamRng) -> serde_json::Value {
+pub(crate) fn ellipse_object(r: &mut StreamRng) -> serde_json::Value {
     let a = r.range(0.015, 0.04);
     let b = a * r.range(0.3, 0.9);
     json!({"type": "ellipse", "a": a, "b": b, "mass": 0.1})
@@ -275,7 +275,7 @@ fn ellipse_finger(r: &mut StreamRng) -> serde_json::Value {
     json!({"type": "ellipse", "a": a, "b": b, "angle": r.range(0.0, PI)})
 }
 
-fn polygon_object(r: &mut StreamRng) -> serde_json::Value {
+pub(crate) fn polygon_object(r: &mut StreamRng) -> serde_json::Value {
     loop {
         let n = r.int(3, 8);
         let big = r.range(0.02, 0.04);
@@ -391,7 +391,19 @@ pub fn generate(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<G
 /// Runs test `index`: generate, locate (serially inside), judge.
 pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<Table3TestResult> {
     let generated = generate(row, seed, index, sensing)?;
-    let mut problem = Problem::from_value(&Value::from(&generated.problem))?;
+    let problem = Problem::from_value(&Value::from(&generated.problem))?;
+    locate_and_judge(index, generated, problem, sensing.noisy())
+}
+
+/// Locates test `index` from `problem` (serially inside) and judges the
+/// answer against the truth in `generated`: by the noise-free criterion, or
+/// with `noisy` by the sensor's (see the module documentation).
+pub fn locate_and_judge(
+    index: usize,
+    generated: Generated,
+    mut problem: Problem,
+    noisy: bool,
+) -> Result<Table3TestResult> {
     problem.options.parallel = false;
     let located = locate(&problem)?;
     let object = &problem.scenario.object;
@@ -410,13 +422,13 @@ pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<T
     let right_edge = best.is_some_and(|c| {
         generated.edge.is_none() || c.edge == generated.edge || c.symmetric_to.iter().any(|t| t.edge == generated.edge)
     });
-    let right = if sensing.noisy() {
+    let right = if noisy {
         right_edge && position_error <= NOISY_POSITION && angle_error <= NOISY_ANGLE
     } else {
         error <= POSE_CRITERION
     };
     let strict = located.success && !located.ambiguous && right;
-    let verdict = if sensing.noisy() {
+    let verdict = if noisy {
         // The best candidate judged alone (ambiguity reported by `strict`).
         match best {
             None => Verdict::NotFound,

@@ -1,0 +1,283 @@
+"""`pushsense reproduce friction`: the initial-pose observer on the fingertip
+sensor's own stream as the finger's contact friction grows.
+
+    pushsense reproduce friction [--tests N] [--seed S] [--rate HZ] [--mu-c MU ...]
+                                 [--variants VARIANT ...] [--rows ROW ...]
+                                 [-o OUT.json] [--plot FILE] [--quiet]
+
+The pushes follow the Table 3 protocol with the sensor's 3 cm disk as the
+finger and support friction 0.3 (`pushcore::experiments::friction`), at
+contact friction `mu_c`. Each push is read by the real sensor model,
+`ps.sense(scenario, params, seed=.., calibration=.., tare=200)` at `rate`
+Hz (default 2000): the default sensor with its amplifier noise raised to
+40 nV/sqrt(Hz), 0.5 degree on the force direction at 0.3 N, calibrated on
+the bench once per sensor and tared before every push. `ps.locate` fits the
+stream it gives (`r.readings()`, with its stated noise) by least squares.
+The variants:
+
+* `contact`: the two-bridge sensor read as the contact
+  (`observer.measurement: "contact"`), what the observers did before;
+* `force_direction`: the same readings with the stream's own measurement,
+  the force direction that each simulated push predicts from its contact
+  forces;
+* `three_bridge`: the sensor with the torsion bridge (`bridges = 3`), whose
+  `u` is the contact.
+
+`contact` and `force_direction` read the same stream (the same sensor draw).
+Success is Table 3's sensor criterion: the best candidate on the right edge,
+its centroid within 1 mm and its orientation within 1 degree of the truth.
+The target at the paper's `mu_c = 0.213`: pooled over the rows >= 90% with
+both `force_direction` and `three_bridge`.
+
+The GHO observer is not in this study yet: its rolling model's output map is
+still the contact (see docs/reproductions.md).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import sys
+import time
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from . import _core
+from .reproduce_gho import Progress
+from .reproduce_noise import _choice, _numbers
+
+MU_C = (0.0, 0.1, 0.213, 0.4)
+VARIANTS = ("contact", "force_direction", "three_bridge")
+#: variant -> (bridges, observer.measurement; None: the stream's).
+SENSORS = {"contact": (2, "contact"), "force_direction": (2, None), "three_bridge": (3, None)}
+#: The amplifier's noise density (V/sqrt(Hz)): 0.5 degree on the two-bridge
+#: force direction at 0.3 N (the default 20 nV gives 0.26 degree).
+NOISE_DENSITY = 40e-9
+TARE = 200
+#: The target: (mu_c, variants, pooled ratio at least).
+TARGET = (0.213, ("force_direction", "three_bridge"), 0.90)
+
+
+def _sensor(bridges: int):
+    from .sensor import SensorParams
+
+    return SensorParams(bridges=bridges, amplifier_noise_density=NOISE_DENSITY)
+
+
+def friction_study(
+    tests: int = 100,
+    seed: int = 0,
+    rate: float = 2000.0,
+    mu_c: Sequence[float] = MU_C,
+    variants: Sequence[str] = VARIANTS,
+    rows: Sequence[str] | None = None,
+    progress: bool = True,
+    workers: int | None = None,
+) -> dict:
+    """Success ratios of `ps.locate` on the sensor's stream per contact
+    friction, variant and row (see the module's docstring). `tests`: tests
+    per row per cell; `rate`: Hz; `mu_c`: the contact frictions; `variants`:
+    some of `VARIANTS`; `rows`: some of `_core.friction_rows()` keys (default
+    all). Returns a JSON-able dict: settings, machine, wall time, every
+    cell's figures and the target."""
+    from .sensor import calibrate
+    from .sensor.readings import sense
+
+    if isinstance(tests, bool) or not isinstance(tests, int) or tests < 1:
+        raise ValueError(f"tests: must be a positive integer, got {tests!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
+        raise ValueError(f"seed: must be an integer in [0, 2**32), got {seed!r}")
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (0 < rate <= 1e5):
+        raise ValueError(f"rate: must be a positive number of Hz up to 1e5, got {rate!r}")
+    mus = _numbers("mu_c", mu_c, True)
+    if not mus:
+        raise ValueError("mu_c: must give at least one contact friction")
+    if len(set(mus)) != len(mus):
+        raise ValueError(f"mu_c: repeated entries in {list(mus)!r}")
+    var = _choice("variants", variants, VARIANTS)
+    all_rows = {r["key"]: r for r in _core.friction_rows()}
+    keys = _choice("rows", rows if rows is not None else list(all_rows), list(all_rows))
+    rate = float(rate)
+    workers = workers or os.cpu_count() or 1
+
+    bridges = sorted({SENSORS[v][0] for v in var})
+    params = {b: _sensor(b) for b in bridges}
+    cals = {b: calibrate(params[b], seed=seed) for b in bridges}
+
+    def one(mu: float, key: str, index: int) -> dict[str, dict]:
+        g = _core.friction_push(key, seed, index, mu, rate)
+        out: dict[str, dict] = {}
+        streams: dict[int, dict] = {}
+        for v in var:
+            b, measurement = SENSORS[v]
+            if b not in streams:
+                ss = np.random.SeedSequence([seed, list(all_rows).index(key), index])
+                streams[b] = sense(g["scenario"], params[b], seed=ss, calibration=cals[b], tare=TARE).readings()
+            r = _core.friction_locate(key, seed, index, mu, rate, streams[b], measurement)
+            r["stated_noise_deg"] = math.degrees(streams[b]["noise"])
+            out[v] = r
+        return out
+
+    bar = Progress(len(mus) * len(keys) * tests, "friction", stream=sys.stderr) if progress else None
+    t_all = time.perf_counter()
+    cells = []
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        for mu in mus:
+            t0 = time.perf_counter()
+            per_row: dict[str, dict[str, list[dict]]] = {v: {} for v in var}
+            for key in keys:
+                if bar:
+                    bar.label = f"friction mu_c {mu:5.3f} {key:<13}"
+                results = []
+                for res in pool.map(lambda i, mu=mu, key=key: one(mu, key, i), range(tests)):
+                    results.append(res)
+                    if bar:
+                        bar.advance(1)
+                for v in var:
+                    per_row[v][key] = [r[v] for r in results]
+            for v in var:
+                rows_out = {k: _summary(per_row[v][k]) for k in keys}
+                n = sum(r["tests"] for r in rows_out.values())
+                k = sum(r["successes"] for r in rows_out.values())
+                cells.append(
+                    {
+                        "mu_c": mu,
+                        "variant": v,
+                        "rows": rows_out,
+                        "pooled": {"tests": n, "successes": k, "ratio": k / n},
+                        "seconds": time.perf_counter() - t0,
+                    }
+                )
+    result = {
+        "study": "initial-pose observer on the sensor's stream against contact friction",
+        "settings": {
+            "tests_per_row": tests,
+            "seed": seed,
+            "rate_hz": rate,
+            "mu_c": list(mus),
+            "variants": var,
+            "rows": keys,
+            "sensor": {"amplifier_noise_density": NOISE_DENSITY, "tare": TARE, "calibration_seed": seed},
+        },
+        "protocol": {
+            "table": 3,
+            "pushes": "Table 3's objects and pushes, the sensor's disk finger (radius "
+            f"{_core.FRICTION_FINGER_RADIUS:g} m), support friction 0.3, contact friction mu_c",
+            "readings": f"ps.sense at {rate:g} Hz, tared on {TARE} readings; the stream with its stated noise",
+            "success": "the best candidate on the right edge, its centroid within 1 mm and orientation within "
+            "1 degree of the truth",
+            "strict": "as well: explained within the stated noise, not ambiguous",
+            "seeds": "push: friction_push(row, seed, index, mu_c); sensor: SeedSequence([seed, row, index])",
+        },
+        "gho": "not run: the GHO observer's output map is still the contact",
+        "machine": {"platform": platform.platform(), "cpu_count": os.cpu_count(), "python": platform.python_version()},
+        "pushsense": getattr(_core, "__version__", None),
+        "cells": cells,
+    }
+    result["target"] = _target(result)
+    result["wall_s"] = time.perf_counter() - t_all
+    return result
+
+
+def _summary(res: list[dict]) -> dict:
+    n = len(res)
+    ok = sum(r["verdict"] == "success" for r in res)
+    strict = sum(bool(r["strict"]) for r in res)
+    return {
+        "tests": n,
+        "successes": ok,
+        "ratio": ok / n,
+        "strict_successes": strict,
+        "strict_ratio": strict / n,
+        "wrong": sum(r["verdict"] == "wrong" for r in res),
+        "not_found": sum(r["verdict"] == "not_found" for r in res),
+        "flagged_ambiguous": sum(bool(r["ambiguous"]) for r in res),
+        "mean_stated_noise_deg": sum(r["stated_noise_deg"] for r in res) / n,
+        "redraws": sum(r["redraws"] for r in res),
+        "failed_indices": [r["index"] for r in res if r["verdict"] != "success"],
+    }
+
+
+def _target(result: dict) -> dict:
+    mu, variants, need = TARGET
+    cells = [c for c in result["cells"] if c["mu_c"] == mu and c["variant"] in variants]
+    t = {"mu_c": mu, "variants": list(variants), "pooled_at_least": need, "ratio": None, "met": None}
+    if {c["variant"] for c in cells} != set(variants):
+        t["note"] = f"mu_c {mu:g} with {', '.join(variants)} not all run"
+        return t
+    n = sum(c["pooled"]["tests"] for c in cells)
+    k = sum(c["pooled"]["successes"] for c in cells)
+    t.update(tests=n, successes=k, ratio=k / n, met=k / n >= need)
+    t["by_variant"] = {c["variant"]: c["pooled"]["ratio"] for c in cells}
+    return t
+
+
+def format_friction(result: dict) -> str:
+    """A markdown table: a line per contact friction and variant, a column
+    per row and the pooled figure; then the target."""
+    st = result["settings"]
+    rows = st["rows"]
+    lines = [
+        f"locate on the sensor's stream against contact friction: {st['tests_per_row']} tests per row per cell, "
+        f"seed {st['seed']}, {st['rate_hz']:g} Hz, tared, {result['wall_s']:.1f} s",
+        "",
+        "| mu_c | variant | " + " | ".join(rows) + " | pooled |",
+        "|---|---|" + "---|" * (len(rows) + 1),
+    ]
+    for c in result["cells"]:
+        cells = [_cell(c["rows"][k]) for k in rows]
+        p = c["pooled"]
+        pooled = f"**{p['successes']}/{p['tests']} {100 * p['ratio']:.1f}%**"
+        lines.append(f"| {c['mu_c']:g} | {c['variant']} | " + " | ".join(cells) + f" | {pooled} |")
+    t = result["target"]
+    head = (
+        f"Target: pooled >= {100 * t['pooled_at_least']:.0f}% at mu_c {t['mu_c']:g} with "
+        f"{' and '.join(t['variants'])}: "
+    )
+    if t["met"] is None:
+        lines += ["", head + f"not evaluated ({t['note']})"]
+    else:
+        lines += ["", head + f"{100 * t['ratio']:.1f}%, target {'met' if t['met'] else 'missed'}"]
+    lines.append("GHO: not in this study yet (its output map is still the contact).")
+    return "\n".join(lines)
+
+
+def _cell(r: dict) -> str:
+    return f"{r['successes']}/{r['tests']} {100 * r['ratio']:.0f}% (strict {100 * r['strict_ratio']:.0f}%)"
+
+
+def plot_friction(result: dict, path) -> None:
+    """Success ratio against mu_c per variant, pooled (thick) and per row
+    (thin); a dotted line at the target. PNG, PDF or SVG by the suffix."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    st = result["settings"]
+    colours = {"contact": "tab:grey", "force_direction": "tab:red", "three_bridge": "tab:blue"}
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for v in st["variants"]:
+        cs = sorted((c for c in result["cells"] if c["variant"] == v), key=lambda c: c["mu_c"])
+        xs = [c["mu_c"] for c in cs]
+        for k in st["rows"]:
+            ax.plot(xs, [c["rows"][k]["ratio"] for c in cs], color=colours[v], lw=0.7, alpha=0.45)
+        ax.plot(xs, [c["pooled"]["ratio"] for c in cs], color=colours[v], lw=2.2, marker="o", label=f"{v}, pooled")
+    t = result["target"]
+    ax.axhline(t["pooled_at_least"], color="k", ls=":", lw=1.0)
+    ax.axvline(t["mu_c"], color="k", ls=":", lw=0.6)
+    ax.set_xlabel("contact friction mu_c")
+    ax.set_ylabel("locate success ratio (thin: rows)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title(
+        f"{st['tests_per_row']} tests per row per cell, {st['rate_hz']:g} Hz, tared sensor, seed {st['seed']}",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

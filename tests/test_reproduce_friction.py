@@ -1,0 +1,45 @@
+"""`pushsense reproduce friction`: its options are checked, and a tiny run
+gives a table, a plot and the target's verdict."""
+
+import json
+
+import pytest
+from pushsense.reproduce_friction import format_friction, friction_study, plot_friction
+
+
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        ({"tests": 0}, "tests"),
+        ({"seed": -1}, "seed"),
+        ({"rate": 0}, "rate"),
+        ({"mu_c": [-0.1]}, "mu_c"),
+        ({"mu_c": [0.1, 0.1]}, "mu_c"),
+        ({"mu_c": []}, "mu_c"),
+        ({"variants": ["two_bridge"]}, "variants"),
+        ({"rows": ["ellipse-ellipse"]}, "rows"),
+    ],
+)
+def test_bad_options_name_the_field(kw, field):
+    with pytest.raises(ValueError, match=f"^{field}:"):
+        friction_study(**kw)
+
+
+def test_a_tiny_run_gives_a_table_a_plot_and_the_target(tmp_path):
+    res = friction_study(
+        tests=1,
+        rate=100.0,
+        mu_c=[0.213],
+        variants=["contact", "force_direction"],
+        rows=["disk-polygon"],
+        progress=False,
+    )
+    json.dumps(res)
+    assert [c["variant"] for c in res["cells"]] == ["contact", "force_direction"]
+    # The same stream for both two-bridge variants; the force direction is the one that fits it.
+    fd = res["cells"][1]["rows"]["disk-polygon"]
+    assert fd["tests"] == 1 and fd["successes"] == 1
+    text = format_friction(res)
+    assert "| 0.213 | force_direction |" in text and "not evaluated" in text  # three_bridge not run
+    plot_friction(res, tmp_path / "f.png")
+    assert (tmp_path / "f.png").stat().st_size > 1000
