@@ -1,0 +1,651 @@
+"""Reference simulator through hand-overs: corners, flush contact, free sliding
+and plastic impacts (polygon objects, frictionless finger contact).
+
+Formulation (independent of pushsense and of the paper's closed forms)
+---------------------------------------------------------------------
+State z = (x, y, theta) of the object's centroid frame, zeta = (vx, vy,
+omega); per unit mass the generalised inverse mass is W = diag(1, 1,
+1/rho^2).  Every active contact j is a scalar gap constraint phi_j(z, t) = 0
+with a generalised gradient G_j (3-vector) and the force lambda_j G_j
+(lambda_j >= 0, per unit mass):
+
+* corner k on the finger: the corner is a material point, its world position
+  q = X + R(theta) p_k - f(t) relative to the finger; phi = F(q) with F the
+  finger's implicit function (> 0 outside): disk |q| - r, ellipse
+  sqrt(q^T Q^-1 q) - 1, line n . q.  G = (grad F, grad F . J R p_k), and
+      phi_ddot = G . (A, alpha) - grad F . a_F - omega^2 grad F . R p_k
+                 + qdot^T Hess(F) qdot;
+* a curved finger on the interior of edge i: the support-function signed
+  distance of :mod:`reference.gap` (its gradient and Hessian in (X - f,
+  theta) from sympy);
+* flush on edge i (line finger): the two corner constraints of its ends.
+
+Active constraints are imposed at the acceleration level with Baumgarte
+terms (phi_ddot + 2 k phi_dot + k^2 phi = 0, k = 20/s), the multipliers from
+the |active| x |active| system G W G^T lambda = rhs; support friction as in
+:mod:`reference.simulator` (the fixed point at rest).  Free sliding: no
+constraint; the object comes to rest when sqrt(v^2 + rho^2 omega^2) falls
+to 1e-10 m/s, and then stays at rest.
+
+Events (solve_ivp terminal events on the dense output, rtol 1e-12):
+* edge -> vertex: s reaches an end of the edge (s from the pose);
+* vertex -> edge (curved finger): the finger's normal at the corner leaves
+  the corner's cone of outward normals (a cross product reaches zero);
+* vertex -> flush (line finger): an adjacent corner's gap reaches zero;
+* flush -> vertex: one multiplier reaches zero (that corner lifts off);
+* contact_break: the multiplier of a single contact reaches zero;
+* none -> contact: the signed distance between the finger and the whole
+  outline reaches zero (disk: segment distances; ellipse: the same in the
+  frame that maps the finger to the unit disk; line: the corners).
+Impacts (vertex -> flush, none -> contact) are plastic: impulses Lambda_j
+>= 0 along G_j with G_j . zeta+ = grad F_j . v_F at every active contact; a
+contact whose impulse would pull is dropped (the others take it).  A new
+contact whose multiplier is negative at once breaks at the same instant.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import warnings
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import fsolve
+
+from . import gap as G
+from .fastfriction import make_friction
+from .shapes import PolygonShape, make_shape
+from .simulator import Finger, FingerMotion, _cross, _J, _rot, _wrap, sample_times
+
+EVENT_KINDS = ("vertex", "edge", "flush", "contact_break", "contact", "second_contact", "mode_change", "end")
+REST_SPEED = 1e-10
+
+
+def feat(kind, edge=-1, vertex=-1):
+    return {"feature": kind, "edge": int(edge), "vertex": int(vertex)}
+
+
+class HandoverModel:
+    def __init__(self, scenario, baumgarte=20.0):
+        self.sc = scenario
+        self.finger = Finger(scenario["finger"])
+        self.shape = make_shape(scenario["object"])
+        if not isinstance(self.shape, PolygonShape):
+            raise ValueError("the hand-over reference covers polygon objects")
+        if float(scenario.get("contact_friction", 0.0)) != 0.0:
+            raise ValueError("the hand-over reference covers frictionless finger contact")
+        self.mass = float(scenario["object"].get("mass", 1.0))
+        self.mu = float(scenario.get("support_friction", 0.0))
+        self.g = float(scenario.get("gravity", 9.81))
+        self.fric = make_friction(self.shape) if self.mu > 0 else None
+        self.k = baumgarte
+        self.motion = FingerMotion(scenario.get("finger_velocity", [0.0, 0.0]), scenario.get("finger_motion", []))
+        self.rho2 = self.shape.rho2
+        self.W = np.array([1.0, 1.0, 1.0 / self.rho2])
+        self.P = self.shape.vertices
+        self.nv = len(self.P)
+        self.edges = [self.shape.edge(i) for i in range(self.nv)]
+        fi = self.finger
+        if fi.kind == "ellipse":
+            self.Qinv = np.linalg.inv(fi.Q)
+            ca, sa = math.cos(fi.angle), math.sin(fi.angle)
+            # x' = S x maps the finger onto the unit disk
+            self.S = np.diag([1 / fi.a, 1 / fi.b]) @ np.array([[ca, sa], [-sa, ca]])
+        if fi.kind != "line":
+            self.edge_f = G.polygon_edge_funcs(fi.kind)
+            self.fp = (fi.r,) if fi.kind == "disk" else (fi.a, fi.b, fi.angle)
+        self._akey = None
+        self.stop_on = set(scenario.get("stop_on", []))
+        bad = self.stop_on - set(EVENT_KINDS)
+        if bad:
+            raise ValueError(f"stop_on: unknown event kind {sorted(bad)}")
+
+    # ------------------------------------------------------------------
+    # finger implicit function
+    # ------------------------------------------------------------------
+    def F(self, q):
+        """(F, grad F, Hess F) of the finger's implicit function at q (relative
+        to the finger reference point)."""
+        fi = self.finger
+        if fi.kind == "disk":
+            d = math.hypot(q[0], q[1])
+            n = q / d
+            return d - fi.r, n, (np.eye(2) - np.outer(n, n)) / d
+        if fi.kind == "ellipse":
+            Pq = self.Qinv @ q
+            sg = math.sqrt(q @ Pq)
+            return sg - 1.0, Pq / sg, self.Qinv / sg - np.outer(Pq, Pq) / sg**3
+        return float(fi.n @ q), fi.n.copy(), np.zeros((2, 2))
+
+    # ------------------------------------------------------------------
+    # contact rows
+    # ------------------------------------------------------------------
+    def rows(self, feature, t, y, k):
+        """Constraint rows of the feature's active contacts: list of dicts
+        (G, b: bias incl. Baumgarte, phi, n unit, r contact point - X, u)."""
+        X, th, V, om = y[0:2], y[2], y[3:5], y[5]
+        f, vF, aF = self.motion.state(t, k)
+        Rm = _rot(th)
+        kind = feature["feature"]
+        out = []
+        if kind == "edge":
+            i = feature["edge"]
+            p0, p1, tb, nb, foot = self.edges[i]
+            d = X - f
+            phi, g, H = self.edge_f(d[0], d[1], th, p0[0], p0[1], nb[0], nb[1], *self.fp)
+            g, H = np.array(g), np.array(H)
+            zd = np.array([V[0] - vF[0], V[1] - vF[1], om])
+            phid = g @ zd
+            b = zd @ H @ zd - g[:2] @ aF + 2 * self.k * phid + self.k**2 * phi
+            n = g[:2] / math.hypot(g[0], g[1])
+            yF = f + self.finger.support_point(n)
+            yO = yF + phi * n
+            s = float((Rm.T @ (yO - X) - foot) @ tb)
+            out.append(dict(G=g, b=b, phi=phi, n=n, r=yO - X, u=self.finger.u_of(yF - f), s=s, scale=1.0))
+            return out
+        if kind == "vertex":
+            verts = [feature["vertex"]]
+        elif kind == "flush":
+            verts = [feature["edge"], (feature["edge"] + 1) % self.nv]
+        else:
+            verts = []
+        for v in verts:
+            out.append(self.corner_row(v, X, th, V, om, f, vF, aF, Rm))
+        return out
+
+    def corner_row(self, v, X, th, V, om, f, vF, aF, Rm):
+        rp = Rm @ self.P[v]
+        q = X + rp - f
+        Fv, gF, HF = self.F(q)
+        qd = V + om * _J(rp) - vF
+        G3 = np.array([gF[0], gF[1], gF @ _J(rp)])
+        Fd = gF @ qd
+        b = -gF @ aF - om * om * (gF @ rp) + qd @ HF @ qd + 2 * self.k * Fd + self.k**2 * Fv
+        sc = math.hypot(gF[0], gF[1])
+        return dict(G=G3, b=b, phi=Fv, n=gF / sc, r=rp, u=self.finger.u_of(q), s=math.nan, scale=sc, vertex=v)
+
+    # ------------------------------------------------------------------
+    # support friction and accelerations
+    # ------------------------------------------------------------------
+    def friction_acc(self, th, V, om):
+        if self.fric is None:
+            return np.zeros(2), 0.0
+        Rm = _rot(th)
+        I1, I2 = self.fric(Rm.T @ V, om)
+        c = self.mu * self.g / self.shape.area
+        return -c * (Rm @ I1), -c * I2 / self.rho2
+
+    def _solve_rows(self, rows, Af, alf):
+        if not rows:
+            return np.zeros(0)
+        Gm = np.array([r["G"] for r in rows])
+        M = Gm @ (self.W[:, None] * Gm.T)
+        rhs = -np.array([r["b"] for r in rows]) - Gm[:, :2] @ Af - Gm[:, 2] * alf
+        return np.linalg.solve(M, rhs)
+
+    def _accel(self, rows, Af, alf):
+        lam = self._solve_rows(rows, Af, alf)
+        A = Af.copy()
+        al = alf
+        for L, r in zip(lam, rows):
+            A = A + L * r["G"][:2]
+            al = al + L * r["G"][2] / self.rho2
+        return A, al, lam
+
+    def accelerations(self, feature, t, y, k, rest=None):
+        """(A, alpha, lambda, rows); at rest (zero velocity), friction at the
+        acceleration field (fixed point)."""
+        key = (t, y.tobytes(), feature["feature"], feature["edge"], feature["vertex"], k)
+        if key == self._akey:
+            return self._aval
+        self._akey = key
+        self._aval = self._accelerations(feature, t, y, k)
+        return self._aval
+
+    def _accelerations(self, feature, t, y, k):
+        rows = self.rows(feature, t, y, k)
+        th, V, om = y[2], y[3:5], y[5]
+        rest = V[0] == 0.0 and V[1] == 0.0 and om == 0.0
+        if self.fric is None:
+            A, al, lam = self._accel(rows, np.zeros(2), 0.0)
+            return A, al, lam, rows
+        if not rest:
+            Af, alf = self.friction_acc(th, V, om)
+            A, al, lam = self._accel(rows, Af, alf)
+            return A, al, lam, rows
+        if not rows:
+            return np.zeros(2), 0.0, np.zeros(0), rows
+        A0, al0, _ = self._accel(rows, np.zeros(2), 0.0)
+        sA = max(np.linalg.norm(A0), 1e-300)
+        sal = max(abs(al0), sA / self.shape.R)
+
+        def Fx(x):
+            A, al = x[:2] * sA, x[2] * sal
+            Af, alf = self.friction_acc(th, A, al)
+            A1, al1, _ = self._accel(rows, Af, alf)
+            return np.array([(A1[0] - A[0]) / sA, (A1[1] - A[1]) / sA, (al1 - al) / sal])
+
+        x = np.array([A0[0] / sA, A0[1] / sA, al0 / sal])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            for _ in range(4):
+                x = fsolve(Fx, x, xtol=1e-15)
+        res = float(np.max(np.abs(Fx(x))))
+        if res > 1e-11:
+            raise RuntimeError(f"initial-motion fixed point not solved: residual {res:.2e}")
+        A, al = x[:2] * sA, float(x[2] * sal)
+        Af, alf = self.friction_acc(th, A, al)
+        A, al, lam = self._accel(rows, Af, alf)
+        return A, al, lam, rows
+
+    # ------------------------------------------------------------------
+    # geometry: outline distance, cones
+    # ------------------------------------------------------------------
+    def outline_distance(self, X, th, f):
+        """Signed distance (finger frame scaled to the unit disk for an
+        ellipse) from the finger to the whole outline; and per corner / edge
+        the closest parameters."""
+        Wp = X + (_rot(th) @ self.P.T).T - f
+        fi = self.finger
+        if fi.kind == "line":
+            g = Wp @ fi.n
+            return float(g.min()), g
+        if fi.kind == "ellipse":
+            Wp = Wp @ self.S.T
+            rad = 1.0
+        else:
+            rad = fi.r
+        A, B = Wp, np.roll(Wp, -1, axis=0)
+        D = B - A
+        tt = np.clip(-(A * D).sum(1) / (D * D).sum(1), 0.0, 1.0)
+        C = A + tt[:, None] * D
+        dist = np.hypot(C[:, 0], C[:, 1]) - rad
+        return float(dist.min()), (dist, tt)
+
+    def penetration(self, X, th, f):
+        """Depth of the outline inside the finger, metres (an upper bound for
+        the ellipse); <= 0 when nothing penetrates."""
+        d, _ = self.outline_distance(X, th, f)
+        if self.finger.kind == "ellipse":
+            return -d * max(self.finger.a, self.finger.b)
+        return -d
+
+    def cone(self, v, th, n):
+        """(c_prev, c_next): -n inside corner v's cone of outward normals iff
+        both >= 0."""
+        Rm = _rot(th)
+        n_prev = Rm @ self.edges[(v - 1) % self.nv][3]
+        n_next = Rm @ self.edges[v][3]
+        return _cross(n_prev, -n), _cross(-n, n_next)
+
+    # ------------------------------------------------------------------
+    # initial state
+    # ------------------------------------------------------------------
+    def initial(self):
+        con = self.sc["contact"]
+        fi = self.finger
+        u = float(con["u"])
+        yF, nF = fi.point_normal(u)
+        if "vertex" in con:
+            v = int(con["vertex"])
+            if not 0 <= v < self.nv:
+                raise ValueError("contact.vertex out of range")
+            th = float(con["theta"])
+            X = yF - _rot(th) @ self.P[v]
+            feature = feat("vertex", vertex=v)
+        else:
+            i = int(con.get("edge", 0))
+            p0, p1, tb, nb, foot = self.edges[i]
+            th = float(_wrap(math.atan2(-nF[1], -nF[0]) - math.atan2(nb[1], nb[0])))
+            if fi.kind == "line":
+                X = yF - _rot(th) @ (0.5 * (p0 + p1))
+                feature = feat("flush", edge=i)
+            else:
+                X = yF - _rot(th) @ (foot + float(con["s"]) * tb)
+                feature = feat("edge", edge=i)
+        ov = self.sc.get("object_velocity") or {}
+        om = float(ov.get("omega", 0.0))
+        vt = float(ov.get("v_t", 0.0))
+        vF = self.motion.V[0]
+        y = np.array([X[0], X[1], th, 0.0, 0.0, om])
+        rows = self.rows(feature, 0.0, y, 0)
+        r0 = rows[0]
+        tF = _J(nF)
+        # normal velocity so that the first contact's gap rate is zero
+        Gv = r0["G"]
+        base = vt * tF
+        vn = (Gv[:2] @ vF - Gv[:2] @ base - Gv[2] * om) / (Gv[:2] @ nF)
+        V = base + vn * nF
+        y[3:5] = V
+        if self.penetration(X, th, np.zeros(2)) > 1e-12:
+            raise ValueError("contact: another part of the object lies inside the finger")
+        return y, feature
+
+    # ------------------------------------------------------------------
+    # impacts
+    # ------------------------------------------------------------------
+    def impact(self, rows, zeta, vF):
+        """Plastic impact: the subset of contacts with impulses >= 0 and
+        non-negative normal velocity after.  Returns (zeta+, Lambda, active)."""
+        nr = len(rows)
+        Gm = np.array([r["G"] for r in rows])
+        target = Gm[:, :2] @ vF
+        for size in range(nr, 0, -1):
+            for act in itertools.combinations(range(nr), size):
+                Ga = Gm[list(act)]
+                M = Ga @ (self.W[:, None] * Ga.T)
+                Lam = np.linalg.solve(M, target[list(act)] - Ga @ zeta)
+                if np.any(Lam < -1e-15):
+                    continue
+                zp = zeta + self.W * (Ga.T @ Lam)
+                if np.all(Gm @ zp - target >= -1e-12):
+                    full = np.zeros(nr)
+                    full[list(act)] = Lam
+                    return zp, full, act
+        return zeta.copy(), np.zeros(nr), ()
+
+    # ------------------------------------------------------------------
+    # run
+    # ------------------------------------------------------------------
+    def run(self, t_eval, rtol=1e-12, atol=1e-14):
+        t_eval = np.asarray(t_eval, float)
+        y, feature = self.initial()
+        rest = bool(y[3] == 0 and y[4] == 0 and y[5] == 0 and self.fric is not None)
+        T = self.motion.T
+        nodes = np.unique(np.concatenate([t_eval, [tt for tt in T if 0 < tt < t_eval[-1]]]))
+        self.events = []
+        self.samples = []
+        self.status = 0
+        self.nfev = 0
+        self.work = np.zeros(2)  # contact work, friction work (per unit mass)
+        self.dissipated_impacts = []
+        y, feature, rest, stop = self.settle(0.0, y, feature, rest, 0)
+        self.record(0.0, y, feature, rest, 0)
+        if stop:
+            return self.output()
+        for t0, t1 in zip(nodes[:-1], nodes[1:]):
+            k = self.motion.segment(0.5 * (t0 + t1))
+            if t0 > 0 and t0 in T:
+                y, feature, rest, stop = self.settle(t0, y, feature, rest, k)
+                if stop:
+                    return self.output()
+            tc = t0
+            while tc < t1:
+                fun, evs = self.system(feature, rest, k)
+                yy = np.concatenate([y, self.work])
+                sol = solve_ivp(fun, (tc, t1), yy, method="DOP853", rtol=rtol, atol=atol, events=[e for _, e in evs])
+                if not sol.success:
+                    raise RuntimeError(f"integration failed at t={tc}: {sol.message}")
+                self.nfev += sol.nfev
+                if sol.status == 1:
+                    hits = [(float(te[0]), i) for i, te in enumerate(sol.t_events) if len(te)]
+                    te, i = min(hits)
+                    ye = sol.y_events[i][0]
+                    y, self.work, tc = ye[:6].copy(), ye[6:].copy(), te
+                    y, feature, rest, stop = self.transition(evs[i][0], te, y, feature, rest, k)
+                    if stop:
+                        return self.output()
+                else:
+                    y, self.work, tc = sol.y[:6, -1].copy(), sol.y[6:, -1].copy(), t1
+            if t1 in t_eval:
+                kk = self.motion.segment(np.nextafter(t1, -np.inf)) if t1 == t_eval[-1] else k
+                self.record(t1, y, feature, rest, kk)
+        self.events.append(self.event_record("end", t_eval[-1], y, feature, feature))
+        return self.output()
+
+    def system(self, feature, rest, k):
+        kind = feature["feature"]
+        if kind == "none" and rest:
+            return (lambda t, y: np.zeros(8)), self.free_events(k, rest=True)
+
+        def fun(t, yy):
+            y = yy[:6]
+            A, al, lam, rows = self.accelerations(feature, t, y, k)
+            V, om = y[3:5], y[5]
+            Pc = sum(L * (r["G"][:2] @ V + r["G"][2] * om) for L, r in zip(lam, rows))
+            Af, alf = np.zeros(2), 0.0
+            if self.fric is not None and (V[0] != 0 or V[1] != 0 or om != 0):
+                Af, alf = self.friction_acc(y[2], V, om)
+            Pf = Af @ V + self.rho2 * alf * om
+            return np.array([V[0], V[1], om, A[0], A[1], al, Pc, Pf])
+
+        if kind == "none":
+            return fun, self.free_events(k, rest=False)
+        evs = []
+        nrows = 2 if kind == "flush" else 1
+        for j in range(nrows):
+
+            def lam_j(t, yy, j=j):
+                return self.accelerations(feature, t, yy[:6], k)[2][j]
+
+            lam_j.terminal, lam_j.direction = True, -1
+            evs.append((("lambda", j), lam_j))
+        if kind == "edge":
+            p0, p1, tb, nb, foot = self.edges[feature["edge"]]
+            s0, s1 = (p0 - foot) @ tb, (p1 - foot) @ tb
+
+            def s_lo(t, yy):
+                return self.rows(feature, t, yy[:6], k)[0]["s"] - s0
+
+            def s_hi(t, yy):
+                return s1 - self.rows(feature, t, yy[:6], k)[0]["s"]
+
+            for e in (s_lo, s_hi):
+                e.terminal, e.direction = True, -1
+            evs += [("s_lo", s_lo), ("s_hi", s_hi)]
+        elif kind == "vertex":
+            v = feature["vertex"]
+            if self.finger.kind == "line":
+                for w in ((v - 1) % self.nv, (v + 1) % self.nv):
+
+                    def gap_w(t, yy, w=w):
+                        f = self.motion.state(t, k)[0]
+                        return float(self.finger.n @ (yy[:2] + _rot(yy[2]) @ self.P[w] - f))
+
+                    gap_w.terminal, gap_w.direction = True, -1
+                    evs.append((("land", w), gap_w))
+            else:
+                for side in (0, 1):
+
+                    def cone_s(t, yy, side=side):
+                        r = self.rows(feature, t, yy[:6], k)[0]
+                        return self.cone(v, yy[2], r["n"])[side]
+
+                    cone_s.terminal, cone_s.direction = True, -1
+                    evs.append((("cone", side), cone_s))
+        return fun, evs
+
+    def free_events(self, k, rest):
+        def touch(t, yy):
+            f = self.motion.state(t, k)[0]
+            return self.outline_distance(yy[:2], yy[2], f)[0]
+
+        touch.terminal, touch.direction = True, -1
+        evs = [("touch", touch)]
+        if not rest and self.fric is not None:
+
+            def stops(t, yy):
+                return math.sqrt(yy[3] ** 2 + yy[4] ** 2 + self.rho2 * yy[5] ** 2) - REST_SPEED
+
+            stops.terminal, stops.direction = True, -1
+            evs.append(("rest", stops))
+        return evs
+
+    # ------------------------------------------------------------------
+    def event_record(self, kind, t, y, frm, to, before=None, impulse=None):
+        ev = dict(t=float(t), kind=kind, **{"from": dict(frm), "to": dict(to)})
+        ev.update(x=y[0], y=y[1], theta=y[2], vx=y[3], vy=y[4], omega=y[5])
+        if before is not None:
+            ev["before"] = dict(vx=before[0], vy=before[1], omega=before[2])
+            ev["impulse"] = impulse
+        return ev
+
+    def emit(self, ev):
+        self.events.append(ev)
+        if ev["kind"] in self.stop_on:
+            self.status = 1
+            return True
+        return False
+
+    def settle(self, t, y, feature, rest, k):
+        """Resolve a feature at an instant: drop contacts that would pull
+        (lift-off or break at the same instant).  Returns (..., stop)."""
+        while feature["feature"] != "none":
+            A, al, lam, rows = self.accelerations(feature, t, y, k)
+            if np.all(lam >= 0):
+                break
+            if feature["feature"] == "flush" and len(lam) == 2 and lam.max() >= 0:
+                keep = int(np.argmax(lam))
+                new = feat("vertex", vertex=rows[keep]["vertex"])
+                if self.emit(self.event_record("vertex", t, y, feature, new)):
+                    return y, new, rest, True
+                feature = new
+                continue
+            new = feat("none")
+            if self.emit(self.event_record("contact_break", t, y, feature, new)):
+                return y, new, rest, True
+            feature = new
+        return y, feature, rest, False
+
+    def transition(self, what, te, y, feature, rest, k):
+        f, vF, aF = self.motion.state(te, k)
+        kind = feature["feature"]
+        if what == "rest":
+            y = y.copy()
+            y[3:6] = 0.0
+            return y, feature, True, False
+        if isinstance(what, tuple) and what[0] == "lambda":
+            if kind == "flush":
+                rows = self.rows(feature, te, y, k)
+                keep = rows[1 - what[1]]["vertex"]
+                new = feat("vertex", vertex=keep)
+                ev = "vertex"
+            else:
+                new, ev = feat("none"), "contact_break"
+            if self.emit(self.event_record(ev, te, y, feature, new)):
+                return y, new, rest, True
+            return self.settle(te, y, new, False, k)
+        if what in ("s_lo", "s_hi"):
+            i = feature["edge"]
+            v = i if what == "s_lo" else (i + 1) % self.nv
+            new = feat("vertex", vertex=v)
+            if self.emit(self.event_record("vertex", te, y, feature, new)):
+                return y, new, rest, True
+            return self.settle(te, y, new, rest, k)
+        if isinstance(what, tuple) and what[0] == "cone":
+            v = feature["vertex"]
+            e = (v - 1) % self.nv if what[1] == 0 else v
+            new = feat("edge", edge=e)
+            if self.emit(self.event_record("edge", te, y, feature, new)):
+                return y, new, rest, True
+            return self.settle(te, y, new, rest, k)
+        if isinstance(what, tuple) and what[0] == "land":
+            v, w = feature["vertex"], what[1]
+            e = v if w == (v + 1) % self.nv else w
+            cand = feat("flush", edge=e)
+            return self.impact_to(te, y, feature, cand, "flush", k)
+        if what == "touch":
+            cand = self.touch_feature(y, f)
+            return self.impact_to(te, y, feature, cand, "contact", k)
+        raise RuntimeError(what)
+
+    def touch_feature(self, y, f, tol=1e-9):
+        d, info = self.outline_distance(y[:2], y[2], f)
+        if self.finger.kind == "line":
+            g = info
+            close = [v for v in range(self.nv) if g[v] - d < tol * self.shape.R]
+            if len(close) == 2:
+                a, b = close
+                e = a if b == (a + 1) % self.nv else b
+                return feat("flush", edge=e)
+            return feat("vertex", vertex=int(np.argmin(g)))
+        dist, tt = info
+        i = int(np.argmin(dist))
+        if tt[i] <= 1e-9:
+            return feat("vertex", vertex=i)
+        if tt[i] >= 1 - 1e-9:
+            return feat("vertex", vertex=(i + 1) % self.nv)
+        return feat("edge", edge=i)
+
+    def impact_to(self, te, y, frm, cand, kind, k):
+        f, vF, aF = self.motion.state(te, k)
+        rows = self.rows(cand, te, y, k)
+        zeta = y[3:6].copy()
+        zp, Lam, act = self.impact(rows, zeta, vF)
+        if cand["feature"] == "flush" and len(act) == 1:
+            to = feat("vertex", vertex=rows[act[0]]["vertex"])
+        elif not act:
+            to = frm if frm["feature"] != "none" else cand
+        else:
+            to = cand
+        imp = sum(self.mass * L * r["G"][:2] for L, r in zip(Lam, rows))
+        ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
+        self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
+        y = y.copy()
+        y[3:6] = zp
+        ev = self.event_record(kind, te, y, frm, to, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+        ev["impulses"] = [float(self.mass * L * r["scale"]) for L, r in zip(Lam, rows)]
+        if self.emit(ev):
+            return y, to, False, True
+        return self.settle(te, y, to, False, k)
+
+    # ------------------------------------------------------------------
+    def record(self, t, y, feature, rest, k):
+        f = self.motion.state(t, k)[0]
+        kind = feature["feature"]
+        rec = dict(t=float(t), feature=kind, edge=feature["edge"], vertex=feature["vertex"])
+        rec.update(x=y[0], y=y[1], theta=y[2], vx=y[3], vy=y[4], omega=y[5], finger_x=f[0], finger_y=f[1])
+        if kind == "none":
+            rec.update(u=math.nan, s=math.nan, normal_force=0.0, gap=0.0, forces=[])
+        else:
+            A, al, lam, rows = self.accelerations(feature, t, y, k)
+            N = [self.mass * L * r["scale"] for L, r in zip(lam, rows)]
+            rec["forces"] = N
+            rec["normal_force"] = float(sum(N))
+            rec["gap"] = float(max(abs(r["phi"]) for r in rows))
+            if kind == "flush":
+                us = [r["u"] for r in rows]
+                rec["u"] = float((N[0] * us[0] + N[1] * us[1]) / (N[0] + N[1])) if sum(N) > 0 else 0.5 * sum(us)
+            else:
+                rec["u"] = rows[0]["u"]
+            rec["s"] = rows[0]["s"] if kind == "edge" else math.nan
+        rec["penetration"] = self.penetration(y[:2], y[2], f)
+        rec["kinetic_energy"] = 0.5 * self.mass * (y[3] ** 2 + y[4] ** 2 + self.rho2 * y[5] ** 2)
+        rec["work_contact"] = self.mass * self.work[0]
+        rec["work_friction"] = self.mass * self.work[1]
+        self.samples.append(rec)
+
+    def output(self):
+        keys = [k for k in self.samples[0] if k not in ("forces",)]
+        res = {}
+        for key in keys:
+            vals = [r[key] for r in self.samples]
+            res[key] = np.array(vals, dtype=object if key == "feature" else None)
+        res["feature"] = np.array([str(v) for v in res["feature"]])
+        if self.finger.kind != "line":
+            u = res["u"]
+            ok = ~np.isnan(u)
+            u[ok] = _wrap(u[ok])
+        res["forces"] = [r["forces"] for r in self.samples]
+        res["events"] = self.events
+        res["status"] = self.status
+        res["nfev"] = self.nfev
+        res["impact_dissipation"] = self.dissipated_impacts
+        return res
+
+
+def reference_simulate_handover(scenario: dict, t_eval=None, **kw) -> dict:
+    """Simulate a scenario through every hand-over.  Arrays t, u, s, edge,
+    vertex, feature, x, y, theta, vx, vy, omega, finger_x, finger_y,
+    normal_force, gap (largest active |phi|), penetration (of the whole
+    outline into the finger, m), kinetic_energy, work_contact, work_friction;
+    events (dicts t, kind, from, to, state after; impacts: before, impulse
+    [Px, Py] in N s, impulses per contact); status."""
+    sc = copy.deepcopy(scenario)
+    if t_eval is None:
+        t_eval = sample_times(sc)
+    rtol = kw.pop("rtol", 1e-12)
+    atol = kw.pop("atol", 1e-14)
+    return HandoverModel(sc, **kw).run(t_eval, rtol=rtol, atol=atol)
