@@ -97,6 +97,7 @@ class HandoverModel:
             self.edge_f = G.polygon_edge_funcs(fi.kind)
             self.fp = (fi.r,) if fi.kind == "disk" else (fi.a, fi.b, fi.angle)
         self._akey = None
+        self._fkey = None
         self.stop_on = set(scenario.get("stop_on", []))
         bad = self.stop_on - set(EVENT_KINDS)
         if bad:
@@ -172,10 +173,14 @@ class HandoverModel:
     def friction_acc(self, th, V, om):
         if self.fric is None:
             return np.zeros(2), 0.0
+        key = (th, V[0], V[1], om)
+        if key == self._fkey:
+            return self._fval
         Rm = _rot(th)
         I1, I2 = self.fric(Rm.T @ V, om)
         c = self.mu * self.g / self.shape.area
-        return -c * (Rm @ I1), -c * I2 / self.rho2
+        self._fkey, self._fval = key, (-c * (Rm @ I1), -c * I2 / self.rho2)
+        return self._fval
 
     def _solve_rows(self, rows, Af, alf):
         if not rows:

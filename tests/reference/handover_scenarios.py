@@ -1,0 +1,186 @@
+"""Pushes through hand-overs (contract dicts) for the comparison and
+self-check tests, and the mirror image of a scenario."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+from .shapes import make_shape
+
+HALF_PI = 0.5 * math.pi
+
+
+def nonagon(R=0.03):
+    """A slightly irregular 9-gon (CCW), about R in radius."""
+    return [
+        [
+            R * (1 + 0.08 * math.sin(3 * k + 1)) * math.cos(2 * math.pi * k / 9),
+            R * (1 + 0.08 * math.sin(3 * k + 1)) * math.sin(2 * math.pi * k / 9),
+        ]
+        for k in range(9)
+    ]
+
+
+NONAGON = nonagon()
+BOX = [[0.0, 0.0], [0.04, 0.0], [0.04, 0.03], [0.0, 0.03]]
+TRIANGLE = [[0.0, 0.0], [0.05, 0.0], [0.015, 0.035]]
+DISK = {"type": "disk", "radius": 0.01}
+ELLIPSE = {"type": "ellipse", "a": 0.014, "b": 0.008, "angle": 0.3}
+
+
+def corner_theta(vertices, k, frac, u=HALF_PI):
+    """Orientation that puts the finger's normal at u (disk: +y for u = pi/2)
+    at the fraction frac of corner k's cone of outward normals."""
+    sh = make_shape({"type": "polygon", "vertices": vertices})
+    n0 = sh.edge((k - 1) % sh.n)[3]
+    n1 = sh.edge(k)[3]
+    a0 = math.atan2(n0[1], n0[0])
+    d = (math.atan2(n1[1], n1[0]) - a0) % (2 * math.pi)
+    return (u + math.pi) - (a0 + frac * d)
+
+
+def _push(finger, vertices, contact, motion, duration, mu=0.0, rate=50, **extra):
+    sc = {
+        "finger": copy.deepcopy(finger),
+        "object": {"type": "polygon", "vertices": copy.deepcopy(vertices), "mass": 0.2},
+        "support_friction": mu,
+        "contact_friction": 0.0,
+        "gravity": 9.81,
+        "contact": contact,
+        "finger_motion": motion,
+        "duration": duration,
+        "sample_rate": rate,
+    }
+    sc.update(copy.deepcopy(extra))
+    return sc
+
+
+# name -> scenario; the comment says what the reference finds
+HANDOVER = {
+    # vertex 7 -> edge 7 -> vertex 8 -> edge 8 -> vertex 0 -> contact_break
+    "disk-nonagon-rolling": _push(
+        DISK,
+        NONAGON,
+        {"vertex": 7, "u": HALF_PI, "theta": corner_theta(NONAGON, 7, 0.5)},
+        [{"duration": 1.0, "acceleration": [0.0, 0.5]}],
+        1.0,
+    ),
+    "ellipse-nonagon-rolling": _push(
+        ELLIPSE,
+        NONAGON,
+        {"vertex": 7, "u": HALF_PI, "theta": corner_theta(NONAGON, 7, 0.5)},
+        [{"duration": 0.8, "acceleration": [0.0, 0.5]}],
+        0.8,
+    ),
+    # support friction: vertex -> edge -> vertex -> contact_break at the corner
+    "disk-nonagon-corner_break": _push(
+        DISK,
+        NONAGON,
+        {"edge": 6, "s": 0.008, "u": HALF_PI},
+        [{"duration": 0.8, "acceleration": [0.0, 0.5]}],
+        0.8,
+        mu=0.1,
+    ),
+    # a line finger pivoting on a corner until the edge lands flush
+    "line-box-pivot": _push(
+        {"type": "line", "normal": [0.0, 1.0]},
+        BOX,
+        {"vertex": 0, "u": 0.0, "theta": 0.3},
+        [{"duration": 0.5, "acceleration": [0.0, 0.5]}],
+        0.5,
+        mu=0.3,
+    ),
+    "line-box-pivot-tilted": _push(
+        {"type": "line", "normal": [0.3, 1.0]},
+        BOX,
+        {"vertex": 1, "u": 0.005, "theta": -0.35},
+        [{"duration": 0.5, "acceleration": [0.05, 0.5]}],
+        0.5,
+        mu=0.3,
+    ),
+    "line-triangle-pivot": _push(
+        {"type": "line", "normal": [0.0, 1.0]},
+        TRIANGLE,
+        {"vertex": 0, "u": 0.0, "theta": 0.25},
+        [{"duration": 0.5, "acceleration": [0.0, 0.5]}],
+        0.5,
+        mu=0.3,
+    ),
+    "line-triangle-pivot-tilted": _push(
+        {"type": "line", "normal": [-0.2, 1.0]},
+        TRIANGLE,
+        {"vertex": 1, "u": 0.0, "theta": -0.3},
+        [{"duration": 0.5, "acceleration": [0.0, 0.5]}],
+        0.5,
+        mu=0.3,
+    ),
+    # the finger brakes harder than friction stops the object, then catches it
+    "disk-nonagon-brake": _push(
+        DISK,
+        NONAGON,
+        {"edge": 6, "s": 0.003, "u": HALF_PI},
+        [
+            {"duration": 0.1, "acceleration": [0.0, 1.0]},
+            {"duration": 0.05, "acceleration": [0.0, -6.0]},
+            {"duration": 0.35, "acceleration": [0.0, 2.0]},
+        ],
+        0.5,
+        mu=0.3,
+        finger_velocity=[0.0, 0.1],
+    ),
+    "line-box-brake": _push(
+        {"type": "line", "normal": [0.0, 1.0]},
+        BOX,
+        {"edge": 0, "u": 0.004},
+        [
+            {"duration": 0.1, "acceleration": [0.0, 1.0]},
+            {"duration": 0.05, "acceleration": [0.0, -6.0]},
+            {"duration": 0.35, "acceleration": [0.0, 2.0]},
+        ],
+        0.5,
+        mu=0.3,
+        finger_velocity=[0.0, 0.1],
+    ),
+}
+
+HANDOVER_NAMES = list(HANDOVER)
+
+
+def mirrored(sc):
+    """The scene reflected in the y axis (x -> -x): vertices reversed, so
+    vertex k -> n - 1 - k and edge i -> n - 2 - i (mod n)."""
+    d = copy.deepcopy(sc)
+    f = d["finger"]
+    if f["type"] == "ellipse":
+        f["angle"] = -f.get("angle", 0.0)
+    elif f["type"] == "line":
+        f["normal"] = [-f["normal"][0], f["normal"][1]]
+    c = d["contact"]
+    c["u"] = -c["u"] if f["type"] == "line" else math.pi - c["u"]
+    n = len(d["object"]["vertices"])
+    d["object"]["vertices"] = [[-x, y] for x, y in d["object"]["vertices"]][::-1]
+    if "vertex" in c:
+        c["vertex"] = n - 1 - c["vertex"]
+        # body x axis reflected: R(theta) diag(-1, 1) = diag(-1, 1) R(-theta)
+        c["theta"] = -c["theta"]
+    else:
+        c["edge"] = (n - 2 - c["edge"]) % n
+        if "s" in c:
+            c["s"] = -c["s"]
+    fv = d.get("finger_velocity", [0.0, 0.0])
+    d["finger_velocity"] = [-fv[0], fv[1]]
+    for m in d["finger_motion"]:
+        m["acceleration"] = [-m["acceleration"][0], m["acceleration"][1]]
+    if "object_velocity" in d:
+        ov = d["object_velocity"]
+        d["object_velocity"] = {"omega": -ov.get("omega", 0.0), "v_t": -ov.get("v_t", 0.0)}
+    return d
+
+
+def mirror_vertex(n, k):
+    return -1 if k < 0 else n - 1 - k
+
+
+def mirror_edge(n, i):
+    return -1 if i < 0 else (n - 2 - i) % n
