@@ -57,7 +57,7 @@ from scipy.optimize import fsolve
 from . import gap as G
 from .fastfriction import make_friction
 from .shapes import PolygonShape, make_shape
-from .simulator import Finger, FingerMotion, _cross, _J, _rot, _wrap, sample_times
+from .simulator import _J, Finger, FingerMotion, _cross, _rot, _wrap, sample_times
 
 EVENT_KINDS = ("vertex", "edge", "flush", "contact_break", "contact", "second_contact", "mode_change", "end")
 REST_SPEED = 1e-10

@@ -1,0 +1,189 @@
+"""Self-checks of the hand-over reference (no pushsense needed): energy,
+no penetration of the whole outline, mirror symmetry, agreement with the
+single-contact reference where nothing hands over, and plastic impacts
+against hand-computed cases."""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import pytest
+
+from .handover import HandoverModel, feat, reference_simulate_handover
+from .handover_scenarios import HANDOVER, HANDOVER_NAMES, mirror_edge, mirror_vertex, mirrored
+from .scenarios import scenario
+from .simulator import reference_simulate
+
+
+@functools.cache
+def run(name):
+    return reference_simulate_handover(HANDOVER[name])
+
+
+@functools.cache
+def run_mirrored(name):
+    return reference_simulate_handover(mirrored(HANDOVER[name]))
+
+
+def kinds(res):
+    return [e["kind"] for e in res["events"]]
+
+
+EXPECTED = {
+    "disk-nonagon-rolling": ["edge", "vertex", "edge", "vertex", "end"],
+    "ellipse-nonagon-rolling": ["edge", "vertex", "edge", "vertex", "contact_break", "end"],
+    "disk-nonagon-corner_break": ["vertex", "contact_break", "end"],
+    "line-box-pivot": ["flush", "end"],
+    "line-box-pivot-tilted": ["flush", "end"],
+    "line-triangle-pivot": ["flush", "end"],
+    "line-triangle-pivot-tilted": ["flush", "end"],
+    "disk-nonagon-brake": ["contact_break", "contact", "end"],
+    "line-box-brake": ["contact_break", "contact", "end"],
+}
+
+
+@pytest.mark.parametrize("name", HANDOVER_NAMES)
+def test_events_contact_and_energy(name):
+    res = run(name)
+    assert kinds(res) == EXPECTED[name]
+    assert res["status"] == 0 and len(res["t"]) == round(HANDOVER[name]["duration"] * HANDOVER[name]["sample_rate"]) + 1
+    # no part of the outline inside the finger; active gaps zero
+    assert res["penetration"].max() < 1e-12
+    assert res["gap"].max() < 1e-12
+    assert res["normal_force"].min() >= -1e-12
+    # energy: between impacts KE changes by the contact and friction work
+    # (integrated with the state); impacts only dissipate (finger frame)
+    ke = res["kinetic_energy"]
+    bal = ke - ke[0] - res["work_contact"] - res["work_friction"]
+    jumps = res["impact_dissipation"]
+    assert all(d >= -1e-15 for d in jumps)
+    t_imp = [e["t"] for e in res["events"] if e["kind"] in ("contact", "flush")]
+    assert len(t_imp) == len(jumps)
+    seg = np.searchsorted(t_imp, res["t"], side="right")
+    for j in range(len(t_imp) + 1):
+        b = bal[seg == j]
+        if len(b) > 1:
+            assert np.ptp(b) < 1e-12 * max(1.0, np.abs(res["work_contact"]).max() * 1e3)
+    assert np.all(np.diff(res["work_friction"]) <= 1e-15)
+    # features: s only on edges, u only in contact
+    on_edge = res["feature"] == "edge"
+    assert np.all(np.isnan(res["s"]) == ~on_edge)
+    assert np.all(np.isnan(res["u"]) == (res["feature"] == "none"))
+    assert np.all((res["vertex"] >= 0) == (res["feature"] == "vertex"))
+    assert np.all((res["edge"] >= 0) == np.isin(res["feature"], ["edge", "flush"]))
+
+
+@pytest.mark.parametrize("name", ["disk-nonagon-rolling", "line-box-pivot-tilted", "disk-nonagon-brake"])
+def test_mirror_symmetry(name):
+    a, b = run(name), run_mirrored(name)
+    n = len(HANDOVER[name]["object"]["vertices"])
+    assert kinds(a) == kinds(b)
+    np.testing.assert_allclose([e["t"] for e in b["events"]], [e["t"] for e in a["events"]], atol=1e-10)
+    for ea, eb in zip(a["events"], b["events"]):
+        assert eb["to"]["feature"] == ea["to"]["feature"]
+        assert eb["to"]["vertex"] == mirror_vertex(n, ea["to"]["vertex"])
+        assert eb["to"]["edge"] == mirror_edge(n, ea["to"]["edge"])
+    assert list(b["feature"]) == list(a["feature"])
+    np.testing.assert_allclose(b["x"], -a["x"], atol=1e-11)
+    np.testing.assert_allclose(b["y"], a["y"], atol=1e-11)
+    np.testing.assert_allclose(b["theta"] - b["theta"][0], -(a["theta"] - a["theta"][0]), atol=1e-10)
+    np.testing.assert_allclose(b["omega"], -a["omega"], atol=1e-9)
+
+
+@pytest.mark.parametrize("pair", ["disk_polygon", "ellipse_polygon"])
+@pytest.mark.parametrize("mu", [0.0, 0.3])
+def test_agrees_with_single_contact_reference(pair, mu):
+    sc = scenario(pair, mu, False)
+    a, b = reference_simulate_handover(sc), reference_simulate(sc)
+    assert kinds(a) == ["end"] and set(a["feature"]) == {"edge"}
+    for key in ("u", "s", "x", "y", "theta", "vx", "vy", "omega"):
+        assert np.max(np.abs(a[key] - b[key])) < 1e-12, key
+    # at a finger-acceleration switch either one-sided force is right
+    switches = np.cumsum([m["duration"] for m in sc["finger_motion"]])
+    keep = ~np.isin(np.round(a["t"], 12), np.round(switches, 12))
+    assert np.max(np.abs(a["normal_force"] - b["normal_force"])[keep]) < 1e-10
+
+
+def test_tolerance_and_baumgarte_independence():
+    sc = HANDOVER["ellipse-nonagon-rolling"]
+    a = run("ellipse-nonagon-rolling")
+    b = reference_simulate_handover(sc, rtol=1e-10, atol=1e-12, baumgarte=5.0)
+    assert kinds(a) == kinds(b)
+    assert max(abs(ea["t"] - eb["t"]) for ea, eb in zip(a["events"], b["events"])) < 1e-8
+    for key in ("x", "y", "theta"):
+        assert np.max(np.abs(a[key] - b[key])) < 1e-9
+
+
+def _model(finger, vertices):
+    sc = {
+        "finger": finger,
+        "object": {"type": "polygon", "vertices": vertices, "mass": 2.0},
+        "contact": {"vertex": 0, "u": 0.0, "theta": 0.0},
+        "finger_motion": [{"duration": 1.0, "acceleration": [0.0, 0.0]}],
+    }
+    return HandoverModel(sc)
+
+
+SQUARE = [[-0.02, -0.02], [0.02, -0.02], [0.02, 0.02], [-0.02, 0.02]]
+
+
+def test_impact_single_point_by_hand():
+    """A disk finger moving at v up hits a resting square's bottom edge at
+    s: per unit mass Lambda = v / (1 + s^2/rho^2), omega = Lambda s / rho^2."""
+    m = _model({"type": "disk", "radius": 0.01}, SQUARE)
+    rho2 = 0.04**2 / 6
+    v, s = 0.3, 0.007
+    X = np.array([-s, 0.01 + 0.02])  # the finger at the origin touches (0, 0.01) = edge point s
+    y = np.array([X[0], X[1], 0.0, 0.0, 0.0, 0.0])
+    m.motion.V[0] = np.array([0.0, v])
+    rows = m.rows(feat("edge", edge=0), 0.0, y, 0)
+    zp, Lam, act = m.impact(rows, y[3:6].copy(), np.array([0.0, v]))
+    lam = v / (1 + s * s / rho2)
+    assert act == (0,)
+    assert abs(Lam[0] - lam) < 1e-15 and abs(zp[1] - lam) < 1e-15 and abs(zp[0]) < 1e-18
+    assert abs(zp[2] - lam * s / rho2) < 1e-12
+    # the contact point moves with the finger afterwards; KE (finger frame) drops
+    assert abs(zp[1] + zp[2] * s - v) < 1e-15
+    ke = lambda z: (z[0] ** 2 + (z[1] - v) ** 2 + rho2 * z[2] ** 2) / 2
+    assert ke(zp) < ke(np.zeros(3))
+
+
+def test_impact_two_points_by_hand():
+    """A line finger moving at v hits the flat bottom of a resting square:
+    both corners take m v / 2, no rotation.  The square turning fast enough
+    that one corner recedes: only the other corner takes an impulse."""
+    m = _model({"type": "line", "normal": [0.0, 1.0]}, SQUARE)
+    v = 0.2
+    y = np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.0])
+    rows = m.rows(feat("flush", edge=0), 0.0, y, 0)
+    zp, Lam, act = m.impact(rows, np.zeros(3), np.array([0.0, v]))
+    assert act == (0, 1)
+    np.testing.assert_allclose(Lam, [v / 2, v / 2], rtol=1e-14)
+    np.testing.assert_allclose(zp, [0.0, v, 0.0], atol=1e-15)
+    # spinning (omega > v 0.02/rho^2 = 15/s): holding both would pull at corner 1
+    om = 30.0
+    zp, Lam, act = m.impact(rows, np.array([0.0, 0.0, om]), np.array([0.0, v]))
+    assert act == (0,) and Lam[1] == 0.0 and Lam[0] > 0
+    rho2 = 0.04**2 / 6
+    # hand: corner 0 at r = (-0.02, -0.02): G = (0, 1, -0.02)
+    lam = (v - (-0.02) * om) / (1 + 0.02**2 / rho2)
+    assert abs(Lam[0] - lam) < 1e-14
+    assert zp[1] - 0.02 * zp[2] == pytest.approx(v, abs=1e-15)  # corner 0 moves with the finger
+    assert zp[1] + 0.02 * zp[2] > v  # corner 1 separates
+
+
+def test_stop_on_and_bad_input():
+    sc = dict(HANDOVER["disk-nonagon-corner_break"], stop_on=["vertex"])
+    res = reference_simulate_handover(sc)
+    assert res["status"] == 1 and kinds(res) == ["vertex"]
+    assert res["t"][-1] < res["events"][0]["t"] and set(res["feature"]) == {"edge"}
+    with pytest.raises(ValueError, match="stop_on"):
+        reference_simulate_handover(dict(sc, stop_on=["corner"]))
+    bad = dict(HANDOVER["disk-nonagon-rolling"])
+    with pytest.raises(ValueError, match="vertex"):
+        reference_simulate_handover(dict(bad, contact=dict(bad["contact"], vertex=9)))
+    with pytest.raises(ValueError, match="inside the finger"):
+        reference_simulate_handover(dict(bad, contact=dict(bad["contact"], theta=bad["contact"]["theta"] + 1.2)))
+    assert math.isfinite(run("disk-nonagon-rolling")["u"][-1])
