@@ -4,6 +4,7 @@ self-check tests, and the mirror image of a scenario."""
 from __future__ import annotations
 
 import copy
+import functools
 import math
 
 from .shapes import make_shape
@@ -184,3 +185,11 @@ def mirror_vertex(n, k):
 
 def mirror_edge(n, i):
     return -1 if i < 0 else (n - 2 - i) % n
+
+
+@functools.cache
+def reference(name):
+    """The reference's result for HANDOVER[name] (computed once per process)."""
+    from .handover import reference_simulate_handover
+
+    return reference_simulate_handover(HANDOVER[name])

@@ -12,14 +12,13 @@ import numpy as np
 import pytest
 
 from .handover import HandoverModel, feat, reference_simulate_handover
-from .handover_scenarios import HANDOVER, HANDOVER_NAMES, mirror_edge, mirror_vertex, mirrored
+from .handover_scenarios import HANDOVER, HANDOVER_NAMES, mirror_edge, mirror_vertex, mirrored, reference
 from .scenarios import scenario
 from .simulator import reference_simulate
 
 
-@functools.cache
 def run(name):
-    return reference_simulate_handover(HANDOVER[name])
+    return reference(name)
 
 
 @functools.cache

@@ -1,0 +1,154 @@
+"""pushsense.simulate through hand-overs, against the independent reference.
+
+The reference (tests/reference/handover.py) imposes gap constraints of the
+object's material points (corners) and of its edges on the finger through
+Lagrange multipliers, with the active set switched by solve_ivp events
+(DOP853, rtol 1e-12) and plastic impacts solved as a small complementarity
+problem; its own accuracy here is ~1e-10 (tests/reference/
+test_handover_selfcheck.py).
+
+Demanded at every sample and through every hand-over: the same event kinds
+at the same times (1e-6 s), the same feature at every sample away from the
+event instants, u and theta within 2e-5 rad, x and y (and a line finger's
+u) within 5e-7 m; at impacts the velocities before and the impulse.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import math
+import os
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from reference.handover_scenarios import HANDOVER, HANDOVER_NAMES, reference  # noqa: E402
+
+pytestmark = pytest.mark.handover
+
+EVENT_TOL = 1e-6  # s
+ANGLE_TOL = 2e-5  # rad
+LENGTH_TOL = 5e-7  # m
+IGNORED_KINDS = ("mode_change", "end")
+
+
+def _reference(name):
+    return reference(name)
+
+
+@functools.cache
+def _library(ps, name):
+    return ps.simulate(copy.deepcopy(HANDOVER[name]))
+
+
+def _events(evs):
+    return [e for e in evs if e["kind"] not in IGNORED_KINDS]
+
+
+def _arr(traj, name):
+    return np.asarray(getattr(traj, name), dtype=float)
+
+
+def _angle_diff(a, b):
+    return np.abs(np.angle(np.exp(1j * (np.asarray(a, float) - np.asarray(b, float)))))
+
+
+def _away_from_events(t, evs, margin=2 * EVENT_TOL):
+    keep = np.ones(len(t), bool)
+    for e in evs:
+        keep &= np.abs(t - e["t"]) > margin
+    return keep
+
+
+def _feature_of(d):
+    return (d["feature"], int(d.get("edge", -1) if d.get("edge") is not None else -1), int(d.get("vertex", -1)))
+
+
+@pytest.mark.parametrize("name", HANDOVER_NAMES)
+def test_events_match_reference(ps, name):
+    ref, traj = _reference(name), _library(ps, name)
+    assert traj.status == 0, traj.message
+    got, want = _events(traj.events), _events(ref["events"])
+    assert [e["kind"] for e in got] == [e["kind"] for e in want], (got, want)
+    for g, w in zip(got, want):
+        assert abs(g["t"] - w["t"]) < EVENT_TOL, (g["kind"], g["t"], w["t"])
+        assert _feature_of(g["from"]) == _feature_of(w["from"]), (g, w)
+        assert _feature_of(g["to"]) == _feature_of(w["to"]), (g, w)
+        for key in ("x", "y"):
+            assert abs(g[key] - w[key]) < LENGTH_TOL, (g["kind"], key)
+        assert _angle_diff(g["theta"], w["theta"]) < ANGLE_TOL
+
+
+@pytest.mark.parametrize("name", HANDOVER_NAMES)
+def test_impacts_match_reference(ps, name):
+    """At every impact (flush landing, regained contact): the velocities just
+    before it and the impulse (N s) agree."""
+    ref, traj = _reference(name), _library(ps, name)
+    got = [e for e in traj.events if e["kind"] in ("contact", "flush")]
+    want = [e for e in ref["events"] if e["kind"] in ("contact", "flush")]
+    assert len(got) == len(want)
+    for g, w in zip(got, want):
+        for key in ("vx", "vy", "omega"):
+            assert abs(g["before"][key] - w["before"][key]) < 1e-5, (key, g["before"], w["before"])
+            assert abs(g[key] - w[key]) < 1e-5, (key, g, w)
+        gi = np.atleast_1d(np.asarray(g["impulse"], float))
+        wi = np.asarray(w["impulse"], float)
+        assert abs(np.linalg.norm(gi) - np.linalg.norm(wi)) < 1e-4 * np.linalg.norm(wi) + 1e-9
+        if gi.size == 2:
+            np.testing.assert_allclose(gi, wi, rtol=1e-4, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", HANDOVER_NAMES)
+def test_samples_match_reference(ps, name):
+    sc = HANDOVER[name]
+    ref, traj = _reference(name), _library(ps, name)
+    t = _arr(traj, "t")
+    assert t.shape == ref["t"].shape and np.allclose(t, ref["t"], atol=1e-12)
+    keep = _away_from_events(t, ref["events"])
+    feature = np.asarray(traj.feature).astype(str)
+    bad = np.flatnonzero(keep & (feature != ref["feature"]))
+    assert bad.size == 0, f"feature differs at t = {t[bad][:5]}: {feature[bad][:5]} vs {ref['feature'][bad][:5]}"
+    for key in ("edge", "vertex"):
+        got = np.asarray(getattr(traj, key), dtype=int)
+        assert np.array_equal(got[keep], ref[key][keep].astype(int)), key
+    dx = np.abs(_arr(traj, "x") - ref["x"])
+    dy = np.abs(_arr(traj, "y") - ref["y"])
+    dth = _angle_diff(_arr(traj, "theta"), ref["theta"])
+    u, ru = _arr(traj, "u"), ref["u"].astype(float)
+    assert np.array_equal(np.isnan(u)[keep], np.isnan(ru)[keep]), "u is NaN exactly where there is no contact"
+    both = ~np.isnan(u) & ~np.isnan(ru) & keep
+    if sc["finger"]["type"] == "line":
+        du, utol = np.abs(u - ru)[both], LENGTH_TOL
+    else:
+        du, utol = _angle_diff(u[both], ru[both]), ANGLE_TOL
+    k = int(np.argmax(dx + dy))
+    msg = f"max |dx|+|dy| = {dx[k] + dy[k]:.2e} at t = {t[k]:.3f}; max |dtheta| = {dth.max():.2e}"
+    assert dx.max() < LENGTH_TOL and dy.max() < LENGTH_TOL, msg
+    assert dth.max() < ANGLE_TOL, msg
+    assert du.size == 0 or du.max() < utol, f"max |du| = {du.max():.2e}"
+    # s on an edge (NaN elsewhere)
+    s, rs = _arr(traj, "s"), ref["s"].astype(float)
+    edge = keep & (ref["feature"] == "edge")
+    assert np.all(np.isnan(s[keep & ~edge]))
+    assert np.all(np.abs(s[edge] - rs[edge]) < LENGTH_TOL)
+
+
+def test_pushes_cover_the_hand_overs():
+    """The comparison covers every kind of hand-over (by the reference)."""
+    seen = {}
+    for name in HANDOVER_NAMES:
+        for e in _reference(name)["events"]:
+            seen.setdefault((e["from"]["feature"], e["to"]["feature"]), []).append(name)
+    for pair in [("edge", "vertex"), ("vertex", "edge"), ("vertex", "flush"), ("edge", "none"), ("none", "edge")]:
+        assert pair in seen, pair
+    assert ("flush", "none") in seen and ("none", "flush") in seen
+    assert ("vertex", "none") in seen  # a contact that breaks at a corner
+    # several edge -> corner -> edge hand-overs with a disk and an ellipse finger
+    for name in ("disk-nonagon-rolling", "ellipse-nonagon-rolling"):
+        ks = [e["kind"] for e in _reference(name)["events"]]
+        assert ks.count("vertex") >= 2 and ks.count("edge") >= 2
+    assert math.isfinite(_reference("line-box-brake")["events"][1]["impulse"][1])
