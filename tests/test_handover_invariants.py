@@ -154,7 +154,7 @@ def pushes(draw):
             contact["s"] = float(lo + (hi - lo) * draw(st.floats(0.2, 0.8)))
     tan = np.array([-nF[1], nF[0]])
     amp = draw(st.floats(0.2, 1.0))
-    acc = amp * nF + amp * draw(st.floats(-0.3, 0.3)) * tan
+    acc = amp * nF + amp * draw(st.floats(-0.5, 0.5)) * tan
     sc = {
         "finger": finger,
         "object": {"type": "polygon", "vertices": V, "mass": 0.1},
@@ -167,9 +167,9 @@ def pushes(draw):
     if draw(st.booleans()):  # brake harder than friction, then push again
         sc["finger_velocity"] = (0.08 * nF).tolist()
         sc["finger_motion"] = [
-            {"duration": 0.1, "acceleration": acc.tolist()},
-            {"duration": 0.05, "acceleration": (-5.0 * nF).tolist()},
-            {"duration": 0.25, "acceleration": (2 * acc).tolist()},
+            {"duration": 0.08, "acceleration": acc.tolist()},
+            {"duration": 0.04, "acceleration": (-4.0 * nF).tolist()},
+            {"duration": 0.28, "acceleration": (3 * acc).tolist()},
         ]
     return sc
 

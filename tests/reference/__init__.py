@@ -14,4 +14,7 @@ from the seed paper's closed forms (eqs 7-10 and the polar closed form of
 * :mod:`reference.contact_friction` -- the same with Coulomb friction at the
   finger contact: a no-slip multiplier while rolling, T = +-mu_c N while
   sliding, mode changes as solve_ivp events.
+* :mod:`reference.handover` -- pushes through hand-overs: gap constraints of
+  corners (material points in world coordinates) and edges on the finger,
+  the active set switched by events, plastic impacts.
 """
