@@ -159,6 +159,7 @@ def pushes(draw):
         "finger": finger,
         "object": {"type": "polygon", "vertices": V, "mass": 0.1},
         "support_friction": draw(st.sampled_from([0.0, 0.3])),
+        "contact_friction": draw(st.sampled_from([0.0, 0.0, 0.4])),
         "contact": contact,
         "finger_motion": [{"duration": 0.4, "acceleration": acc.tolist()}],
         "duration": 0.4,
@@ -257,6 +258,7 @@ def test_impacts_dissipate_and_push_along_the_normal(ps, sc):
     rho2 = object_rho2(sc["object"])
     P = centred(sc["object"]["vertices"])
     fi = sc["finger"]
+    mu_c = sc.get("contact_friction", 0.0)
     for e in tr.events:
         if e["kind"] not in IMPACTS:
             continue
@@ -288,8 +290,10 @@ def test_impacts_dissipate_and_push_along_the_normal(ps, sc):
         else:
             assert abs(float(imp) - np.linalg.norm(dv)) <= 1e-9 + 1e-6 * np.linalg.norm(dv)
         if nrm is not None:
-            assert dv @ nrm >= -1e-12
-            assert abs(dv[0] * nrm[1] - dv[1] * nrm[0]) <= 1e-9 + 1e-6 * np.linalg.norm(dv)
+            # frictionless: along the normal; finger friction: inside the cone
+            pn, pt = dv @ nrm, abs(dv[0] * nrm[1] - dv[1] * nrm[0])
+            assert pn >= -1e-12
+            assert pt <= mu_c * pn + 1e-9 + 1e-6 * np.linalg.norm(dv)
         # after a plastic impact no active contact approaches the finger
         if to["feature"] in ("vertex", "flush"):
             ks = [to["vertex"]] if to["feature"] == "vertex" else [to["edge"], (to["edge"] + 1) % len(P)]
