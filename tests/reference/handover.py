@@ -63,8 +63,18 @@ EVENT_KINDS = ("vertex", "edge", "flush", "contact_break", "contact", "second_co
 REST_SPEED = 1e-10
 
 
-def feat(kind, edge=-1, vertex=-1):
-    return {"feature": kind, "edge": int(edge), "vertex": int(vertex)}
+def feat(kind, edge=-1, vertex=-1, mode="frictionless"):
+    """A feature with its finger-friction mode (frictionless, rolling,
+    sliding+ / sliding-: the sign of the tangential force)."""
+    return {"feature": kind, "edge": int(edge), "vertex": int(vertex), "mode": mode}
+
+
+def public(fe):
+    return {"feature": fe["feature"], "edge": fe["edge"], "vertex": fe["vertex"]}
+
+
+def mode_name(mode):
+    return "sliding" if mode.startswith("sliding") else mode
 
 
 class HandoverModel:
@@ -74,8 +84,7 @@ class HandoverModel:
         self.shape = make_shape(scenario["object"])
         if not isinstance(self.shape, PolygonShape):
             raise ValueError("the hand-over reference covers polygon objects")
-        if float(scenario.get("contact_friction", 0.0)) != 0.0:
-            raise ValueError("the hand-over reference covers frictionless finger contact")
+        self.mu_c = float(scenario.get("contact_friction", 0.0))
         self.mass = float(scenario["object"].get("mass", 1.0))
         self.mu = float(scenario.get("support_friction", 0.0))
         self.g = float(scenario.get("gravity", 9.81))
@@ -144,7 +153,16 @@ class HandoverModel:
             yF = f + self.finger.support_point(n)
             yO = yF + phi * n
             s = float((Rm.T @ (yO - X) - foot) @ tb)
-            out.append(dict(G=g, b=b, phi=phi, n=n, r=yO - X, u=self.finger.u_of(yF - f), s=s, scale=1.0))
+            r = yO - X
+            row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0)
+            if self.mu_c > 0:
+                tn = _J(n)
+                w = V + om * _J(r) - vF
+                ndot = H[:2, :] @ zd
+                wt = float(tn @ w)
+                bt = -tn @ aF - om * om * (tn @ r) - (tn @ ndot) * (n @ w) + self.k * wt
+                row.update(Gt=np.array([tn[0], tn[1], _cross(r, tn)]), bt=bt, wt=wt)
+            out.append(row)
             return out
         if kind == "vertex":
             verts = [feature["vertex"]]
@@ -165,7 +183,15 @@ class HandoverModel:
         Fd = gF @ qd
         b = -gF @ aF - om * om * (gF @ rp) + qd @ HF @ qd + 2 * self.k * Fd + self.k**2 * Fv
         sc = math.hypot(gF[0], gF[1])
-        return dict(G=G3, b=b, phi=Fv, n=gF / sc, r=rp, u=self.finger.u_of(q), s=math.nan, scale=sc, vertex=v)
+        n = gF / sc
+        row = dict(G=G3, b=b, phi=Fv, n=n, r=rp, u=self.finger.u_of(q), s=math.nan, scale=sc, vertex=v)
+        if self.mu_c > 0:
+            tn = _J(n)
+            ndot = (HF @ qd - n * (n @ (HF @ qd))) / sc
+            wt = float(tn @ qd)
+            bt = -tn @ aF - om * om * (tn @ rp) + _J(ndot) @ qd + self.k * wt
+            row.update(Gt=np.array([tn[0], tn[1], _cross(rp, tn)]), bt=bt, wt=wt)
+        return row
 
     # ------------------------------------------------------------------
     # support friction and accelerations
@@ -190,19 +216,38 @@ class HandoverModel:
         rhs = -np.array([r["b"] for r in rows]) - Gm[:, :2] @ Af - Gm[:, 2] * alf
         return np.linalg.solve(M, rhs)
 
-    def _accel(self, rows, Af, alf):
-        lam = self._solve_rows(rows, Af, alf)
-        A = Af.copy()
-        al = alf
-        for L, r in zip(lam, rows):
-            A = A + L * r["G"][:2]
-            al = al + L * r["G"][2] / self.rho2
-        return A, al, lam
+    def _accel(self, rows, Af, alf, mode="frictionless"):
+        """(A, alpha, lambda); with finger friction (one contact) the
+        tangential force per unit mass goes to rows[0]["T"] (along t)."""
+        if mode == "frictionless" or not rows:
+            lam = self._solve_rows(rows, Af, alf)
+            A = Af.copy()
+            al = alf
+            for L, r in zip(lam, rows):
+                A = A + L * r["G"][:2]
+                al = al + L * r["G"][2] / self.rho2
+            return A, al, lam
+        (r,) = rows
+        Gn, Gt = r["G"], r["Gt"]
+        qn = r["b"] + Gn[:2] @ Af + Gn[2] * alf
+        if mode == "rolling":
+            qt = r["bt"] + Gt[:2] @ Af + Gt[2] * alf
+            M = np.array([[Gn @ (self.W * Gn), Gn @ (self.W * Gt)], [Gt @ (self.W * Gn), Gt @ (self.W * Gt)]])
+            L, tau = np.linalg.solve(M, -np.array([qn, qt]))
+        else:
+            sig = 1.0 if mode == "sliding+" else -1.0
+            col = Gn + sig * self.mu_c * r["scale"] * Gt
+            L = -qn / (Gn @ (self.W * col))
+            tau = sig * self.mu_c * r["scale"] * L
+        r["T"] = float(tau)
+        A = Af + L * Gn[:2] + tau * Gt[:2]
+        al = alf + (L * Gn[2] + tau * Gt[2]) / self.rho2
+        return A, al, np.array([L])
 
     def accelerations(self, feature, t, y, k, rest=None):
         """(A, alpha, lambda, rows); at rest (zero velocity), friction at the
         acceleration field (fixed point)."""
-        key = (t, y.tobytes(), feature["feature"], feature["edge"], feature["vertex"], k)
+        key = (t, y.tobytes(), feature["feature"], feature["edge"], feature["vertex"], feature["mode"], k)
         if key == self._akey:
             return self._aval
         self._akey = key
@@ -211,25 +256,26 @@ class HandoverModel:
 
     def _accelerations(self, feature, t, y, k):
         rows = self.rows(feature, t, y, k)
+        md = feature["mode"] if len(rows) == 1 else "frictionless"
         th, V, om = y[2], y[3:5], y[5]
         rest = V[0] == 0.0 and V[1] == 0.0 and om == 0.0
         if self.fric is None:
-            A, al, lam = self._accel(rows, np.zeros(2), 0.0)
+            A, al, lam = self._accel(rows, np.zeros(2), 0.0, md)
             return A, al, lam, rows
         if not rest:
             Af, alf = self.friction_acc(th, V, om)
-            A, al, lam = self._accel(rows, Af, alf)
+            A, al, lam = self._accel(rows, Af, alf, md)
             return A, al, lam, rows
         if not rows:
             return np.zeros(2), 0.0, np.zeros(0), rows
-        A0, al0, _ = self._accel(rows, np.zeros(2), 0.0)
+        A0, al0, _ = self._accel(rows, np.zeros(2), 0.0, md)
         sA = max(np.linalg.norm(A0), 1e-300)
         sal = max(abs(al0), sA / self.shape.R)
 
         def Fx(x):
             A, al = x[:2] * sA, x[2] * sal
             Af, alf = self.friction_acc(th, A, al)
-            A1, al1, _ = self._accel(rows, Af, alf)
+            A1, al1, _ = self._accel(rows, Af, alf, md)
             return np.array([(A1[0] - A[0]) / sA, (A1[1] - A[1]) / sA, (al1 - al) / sal])
 
         x = np.array([A0[0] / sA, A0[1] / sA, al0 / sal])
@@ -242,7 +288,7 @@ class HandoverModel:
             raise RuntimeError(f"initial-motion fixed point not solved: residual {res:.2e}")
         A, al = x[:2] * sA, float(x[2] * sal)
         Af, alf = self.friction_acc(th, A, al)
-        A, al, lam = self._accel(rows, Af, alf)
+        A, al, lam = self._accel(rows, Af, alf, md)
         return A, al, lam, rows
 
     # ------------------------------------------------------------------
@@ -324,6 +370,10 @@ class HandoverModel:
         vn = (Gv[:2] @ vF - Gv[:2] @ base - Gv[2] * om) / (Gv[:2] @ nF)
         V = base + vn * nF
         y[3:5] = V
+        if self.mu_c > 0 and feature["feature"] != "flush":
+            wt = self.rows(feature, 0.0, y, 0)[0]["wt"]
+            mode = "resolve" if abs(wt) <= 1e-12 else ("sliding-" if wt > 0 else "sliding+")
+            feature = dict(feature, mode=mode)
         if self.penetration(X, th, np.zeros(2)) > 1e-12:
             raise ValueError("contact: another part of the object lies inside the finger")
         return y, feature
@@ -351,6 +401,28 @@ class HandoverModel:
                     return zp, full, act
         return zeta.copy(), np.zeros(nr), ()
 
+    def coulomb_impact(self, r, zeta, vF):
+        """Plastic impact with finger friction at one contact: sticking if the
+        impulse lies in the cone, else on the cone's edge.  Returns (zeta+,
+        impulse on the object (N s), the mode after)."""
+        Gn, Gt, sc = r["G"], r["Gt"], r["scale"]
+        tn = Gt[:2]
+        M = np.array([[Gn @ (self.W * Gn), Gn @ (self.W * Gt)], [Gt @ (self.W * Gn), Gt @ (self.W * Gt)]])
+        Ln, Lt = np.linalg.solve(M, np.array([Gn[:2] @ vF - Gn @ zeta, tn @ vF - Gt @ zeta]))
+        if Ln >= 0 and abs(Lt) <= self.mu_c * sc * Ln:
+            md = "resolve"
+        else:
+            sig = 1.0 if Lt > 0 else -1.0
+            col = Gn + sig * self.mu_c * sc * Gt
+            Ln = (Gn[:2] @ vF - Gn @ zeta) / (Gn @ (self.W * col))
+            Lt = sig * self.mu_c * sc * Ln
+            md = "sliding+" if sig > 0 else "sliding-"
+        zp = zeta + self.W * (Ln * Gn + Lt * Gt)
+        return zp, self.mass * (Ln * Gn[:2] + Lt * tn), md
+
+    def after_flush(self):
+        return "resolve" if self.mu_c > 0 else "frictionless"
+
     # ------------------------------------------------------------------
     # run
     # ------------------------------------------------------------------
@@ -366,6 +438,14 @@ class HandoverModel:
         self.nfev = 0
         self.work = np.zeros(2)  # contact work, friction work (per unit mass)
         self.dissipated_impacts = []
+        self.cur_mode = None
+        if self.mu_c > 0 and feature["mode"] != "resolve":
+            self.cur_mode = mode_name(feature["mode"])
+        elif self.mu_c > 0:
+            self.cur_mode = mode_name(self.settle(0.0, y, feature, rest, 0)[1]["mode"])
+            self.events = []
+        else:
+            self.cur_mode = "frictionless"
         y, feature, rest, stop = self.settle(0.0, y, feature, rest, 0)
         self.record(0.0, y, feature, rest, 0)
         if stop:
@@ -410,6 +490,8 @@ class HandoverModel:
             A, al, lam, rows = self.accelerations(feature, t, y, k)
             V, om = y[3:5], y[5]
             Pc = sum(L * (r["G"][:2] @ V + r["G"][2] * om) for L, r in zip(lam, rows))
+            if len(rows) == 1 and "T" in rows[0]:
+                Pc += rows[0]["T"] * (rows[0]["Gt"][:2] @ V + rows[0]["Gt"][2] * om)
             Af, alf = np.zeros(2), 0.0
             if self.fric is not None and (V[0] != 0 or V[1] != 0 or om != 0):
                 Af, alf = self.friction_acc(y[2], V, om)
@@ -427,6 +509,29 @@ class HandoverModel:
 
             lam_j.terminal, lam_j.direction = True, -1
             evs.append((("lambda", j), lam_j))
+        md = feature["mode"]
+        if self.mu_c > 0 and kind in ("edge", "vertex"):
+            if md == "rolling":
+
+                def up(t, yy):
+                    A, al, lam, rows = self.accelerations(feature, t, yy[:6], k)
+                    return rows[0]["T"] - self.mu_c * lam[0] * rows[0]["scale"]
+
+                def down(t, yy):
+                    A, al, lam, rows = self.accelerations(feature, t, yy[:6], k)
+                    return rows[0]["T"] + self.mu_c * lam[0] * rows[0]["scale"]
+
+                up.terminal, up.direction = True, 1
+                down.terminal, down.direction = True, -1
+                evs += [("cone+", up), ("cone-", down)]
+            else:
+                sig = 1.0 if md == "sliding+" else -1.0
+
+                def stick(t, yy):
+                    return sig * self.rows(feature, t, yy[:6], k)[0]["wt"]
+
+                stick.terminal, stick.direction = True, 1
+                evs.append(("zero_slip", stick))
         if kind == "edge":
             p0, p1, tb, nb, foot = self.edges[feature["edge"]]
             s0, s1 = (p0 - foot) @ tb, (p1 - foot) @ tb
@@ -480,7 +585,7 @@ class HandoverModel:
 
     # ------------------------------------------------------------------
     def event_record(self, kind, t, y, frm, to, before=None, impulse=None):
-        ev = dict(t=float(t), kind=kind, **{"from": dict(frm), "to": dict(to)})
+        ev = dict(t=float(t), kind=kind, **{"from": public(frm), "to": public(to)})
         ev.update(x=y[0], y=y[1], theta=y[2], vx=y[3], vy=y[4], omega=y[5])
         if before is not None:
             ev["before"] = dict(vx=before[0], vy=before[1], omega=before[2])
@@ -498,17 +603,29 @@ class HandoverModel:
         """Resolve a feature at an instant: drop contacts that would pull
         (lift-off or break at the same instant).  Returns (..., stop)."""
         while feature["feature"] != "none":
+            if self.mu_c > 0 and feature["feature"] == "flush":
+                raise ValueError("flush contact with finger friction is not covered by the reference")
+            if self.mu_c > 0 and feature["mode"] in ("rolling", "resolve"):
+                A, al, lam, rows = self.accelerations(dict(feature, mode="rolling"), t, y, k)
+                N, T = lam[0] * rows[0]["scale"], rows[0]["T"]
+                md = "rolling" if N > 0 and abs(T) <= self.mu_c * N else ("sliding+" if T > 0 else "sliding-")
+                feature = dict(feature, mode=md)
             A, al, lam, rows = self.accelerations(feature, t, y, k)
             if np.all(lam >= 0):
+                if self.mu_c > 0 and mode_name(feature["mode"]) != self.cur_mode:
+                    ev = self.event_record("mode_change", t, y, feature, feature)
+                    ev["mode"] = self.cur_mode = mode_name(feature["mode"])
+                    if self.emit(ev):
+                        return y, feature, rest, True
                 break
             if feature["feature"] == "flush" and len(lam) == 2 and lam.max() >= 0:
                 keep = int(np.argmax(lam))
-                new = feat("vertex", vertex=rows[keep]["vertex"])
+                new = feat("vertex", vertex=rows[keep]["vertex"], mode=self.after_flush())
                 if self.emit(self.event_record("vertex", t, y, feature, new)):
                     return y, new, rest, True
                 feature = new
                 continue
-            new = feat("none")
+            new = feat("none", mode=feature["mode"])
             if self.emit(self.event_record("contact_break", t, y, feature, new)):
                 return y, new, rest, True
             feature = new
@@ -521,28 +638,32 @@ class HandoverModel:
             y = y.copy()
             y[3:6] = 0.0
             return y, feature, True, False
+        if what in ("cone+", "cone-"):
+            return self.settle(te, y, dict(feature, mode="sliding+" if what == "cone+" else "sliding-"), rest, k)
+        if what == "zero_slip":
+            return self.settle(te, y, dict(feature, mode="resolve"), rest, k)
         if isinstance(what, tuple) and what[0] == "lambda":
             if kind == "flush":
                 rows = self.rows(feature, te, y, k)
                 keep = rows[1 - what[1]]["vertex"]
-                new = feat("vertex", vertex=keep)
+                new = feat("vertex", vertex=keep, mode=self.after_flush())
                 ev = "vertex"
             else:
-                new, ev = feat("none"), "contact_break"
+                new, ev = feat("none", mode=feature["mode"]), "contact_break"
             if self.emit(self.event_record(ev, te, y, feature, new)):
                 return y, new, rest, True
             return self.settle(te, y, new, False, k)
         if what in ("s_lo", "s_hi"):
             i = feature["edge"]
             v = i if what == "s_lo" else (i + 1) % self.nv
-            new = feat("vertex", vertex=v)
+            new = feat("vertex", vertex=v, mode=feature["mode"])
             if self.emit(self.event_record("vertex", te, y, feature, new)):
                 return y, new, rest, True
             return self.settle(te, y, new, rest, k)
         if isinstance(what, tuple) and what[0] == "cone":
             v = feature["vertex"]
             e = (v - 1) % self.nv if what[1] == 0 else v
-            new = feat("edge", edge=e)
+            new = feat("edge", edge=e, mode=feature["mode"])
             if self.emit(self.event_record("edge", te, y, feature, new)):
                 return y, new, rest, True
             return self.settle(te, y, new, rest, k)
@@ -578,6 +699,19 @@ class HandoverModel:
         f, vF, aF = self.motion.state(te, k)
         rows = self.rows(cand, te, y, k)
         zeta = y[3:6].copy()
+        if self.mu_c > 0:
+            if len(rows) != 1:
+                raise ValueError("flush contact with finger friction is not covered by the reference")
+            zp, imp, md = self.coulomb_impact(rows[0], zeta, vF)
+            to = dict(cand, mode=md)
+            ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
+            self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
+            y = y.copy()
+            y[3:6] = zp
+            ev = self.event_record(kind, te, y, frm, to, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+            if self.emit(ev):
+                return y, to, False, True
+            return self.settle(te, y, to, False, k)
         zp, Lam, act = self.impact(rows, zeta, vF)
         if cand["feature"] == "flush" and len(act) == 1:
             to = feat("vertex", vertex=rows[act[0]]["vertex"])
@@ -602,10 +736,16 @@ class HandoverModel:
         kind = feature["feature"]
         rec = dict(t=float(t), feature=kind, edge=feature["edge"], vertex=feature["vertex"])
         rec.update(x=y[0], y=y[1], theta=y[2], vx=y[3], vy=y[4], omega=y[5], finger_x=f[0], finger_y=f[1])
+        rec["mode"] = self.cur_mode
+        rec["tangential_force"] = 0.0
+        rec["slip"] = math.nan
         if kind == "none":
             rec.update(u=math.nan, s=math.nan, normal_force=0.0, gap=0.0, forces=[])
         else:
             A, al, lam, rows = self.accelerations(feature, t, y, k)
+            if "T" in rows[0] and len(rows) == 1:
+                rec["tangential_force"] = self.mass * rows[0]["T"]
+                rec["slip"] = rows[0]["wt"]
             N = [self.mass * L * r["scale"] for L, r in zip(lam, rows)]
             rec["forces"] = N
             rec["normal_force"] = float(sum(N))
@@ -627,8 +767,9 @@ class HandoverModel:
         res = {}
         for key in keys:
             vals = [r[key] for r in self.samples]
-            res[key] = np.array(vals, dtype=object if key == "feature" else None)
+            res[key] = np.array(vals, dtype=object if key in ("feature", "mode") else None)
         res["feature"] = np.array([str(v) for v in res["feature"]])
+        res["mode"] = np.array([str(v) for v in res["mode"]])
         if self.finger.kind != "line":
             u = res["u"]
             ok = ~np.isnan(u)

@@ -143,6 +143,31 @@ HANDOVER = {
         mu=0.3,
         finger_velocity=[0.0, 0.1],
     ),
+    # finger friction: rolling on a corner (the object pivots about it), then
+    # sliding on it when the force reaches the cone
+    "disk-nonagon-corner-friction": _push(
+        DISK,
+        NONAGON,
+        {"vertex": 7, "u": HALF_PI, "theta": corner_theta(NONAGON, 7, 0.5)},
+        [{"duration": 1.0, "acceleration": [0.0, 0.5]}],
+        1.0,
+        contact_friction=0.15,
+    ),
+    # finger friction: the finger catches the object with a sliding (Coulomb) impact
+    "disk-nonagon-brake-friction": _push(
+        DISK,
+        NONAGON,
+        {"edge": 6, "s": 0.003, "u": HALF_PI},
+        [
+            {"duration": 0.1, "acceleration": [0.0, 1.0]},
+            {"duration": 0.05, "acceleration": [0.0, -6.0]},
+            {"duration": 0.35, "acceleration": [0.0, 2.0]},
+        ],
+        0.5,
+        mu=0.3,
+        finger_velocity=[0.0, 0.1],
+        contact_friction=0.05,
+    ),
 }
 
 HANDOVER_NAMES = list(HANDOVER)

@@ -11,9 +11,10 @@ import math
 import numpy as np
 import pytest
 
+from .contact_friction import reference_simulate_cf
 from .handover import HandoverModel, feat, reference_simulate_handover
 from .handover_scenarios import HANDOVER, HANDOVER_NAMES, mirror_edge, mirror_vertex, mirrored, reference
-from .scenarios import scenario
+from .scenarios import cf_scenario, scenario
 from .simulator import reference_simulate
 
 
@@ -40,6 +41,8 @@ EXPECTED = {
     "line-triangle-pivot-tilted": ["flush", "end"],
     "disk-nonagon-brake": ["contact_break", "contact", "end"],
     "line-box-brake": ["contact_break", "contact", "end"],
+    "disk-nonagon-corner-friction": ["mode_change", "end"],
+    "disk-nonagon-brake-friction": ["contact_break", "contact", "mode_change", "mode_change", "end"],
 }
 
 
@@ -66,6 +69,13 @@ def test_events_contact_and_energy(name):
         if len(b) > 1:
             assert np.ptp(b) < 1e-12 * max(1.0, np.abs(res["work_contact"]).max() * 1e3)
     assert np.all(np.diff(res["work_friction"]) <= 1e-15)
+    # finger friction: inside the cone; sliding on its edge
+    mu_c = HANDOVER[name].get("contact_friction", 0.0)
+    N, T = res["normal_force"], res["tangential_force"]
+    assert np.all(np.abs(T) <= mu_c * N + 1e-12)
+    sl = (res["mode"] == "sliding") & (res["feature"] != "none")
+    assert np.all(np.abs(np.abs(T[sl]) - mu_c * N[sl]) < 1e-12)
+    assert np.all(T[sl] * res["slip"][sl] <= 0)
     # features: s only on edges, u only in contact
     on_edge = res["feature"] == "edge"
     assert np.all(np.isnan(res["s"]) == ~on_edge)
@@ -186,3 +196,52 @@ def test_stop_on_and_bad_input():
     with pytest.raises(ValueError, match="inside the finger"):
         reference_simulate_handover(dict(bad, contact=dict(bad["contact"], theta=bad["contact"]["theta"] + 1.2)))
     assert math.isfinite(run("disk-nonagon-rolling")["u"][-1])
+
+
+@pytest.mark.parametrize(
+    "case", ["disk_polygon-roll_slide_roll", "disk_polygon-slide_roll_slide", "ellipse_polygon-roll_slide_roll"]
+)
+def test_finger_friction_agrees_with_the_contact_friction_reference(case):
+    """Rolling and sliding on an edge without hand-overs: the same as
+    contact_friction.py (a different formulation of the tangential force)."""
+    sc = cf_scenario(case)
+    a, b = reference_simulate_handover(sc), reference_simulate_cf(sc)
+    ta = [e["t"] for e in a["events"] if e["kind"] == "mode_change"]
+    np.testing.assert_allclose(ta, b["mode_change_times"], atol=1e-9)
+    for key in ("u", "s", "x", "y", "theta"):
+        assert np.max(np.abs(a[key] - b[key])) < 1e-11, key
+    assert np.max(np.abs(a["omega"] - b["omega"])) < 1e-10
+    assert list(a["mode"]) == list(b["mode"])
+
+
+def test_coulomb_impact_by_hand():
+    """A disk finger moving at (vt, v) hits a resting square's bottom edge at
+    its foot (s = 0, h = 0.02 below the centroid): sticking needs
+    Lambda_t / Lambda_n = vt (1 + 0) / (v (1 + h^2/rho^2)); inside the cone
+    it sticks, outside it takes Lambda_t = mu Lambda_n."""
+    rho2 = 0.04**2 / 6
+    h = 0.02
+    v, vt = 0.3, 0.1
+    y = np.array([0.0, 0.01 + h, 0.0, 0.0, 0.0, 0.0])
+    vF = np.array([vt, v])
+    ratio = vt / (v * (1 + h * h / rho2))  # the sticking impulse's tangent / normal
+    for mu, sticks in ((1.5 * ratio, True), (0.5 * ratio, False)):
+        m = _model({"type": "disk", "radius": 0.01}, SQUARE)
+        m.mu_c = mu
+        (row,) = m.rows(feat("edge", edge=0), 0.0, y, 0)
+        zp, imp, md = m.coulomb_impact(row, np.zeros(3), vF)
+        P = imp / 2.0  # per unit mass (mass 2)
+        assert P[1] == pytest.approx(v, rel=1e-14)  # normal impulse through the centroid: Lambda_n = v
+        # the contact point's normal velocity is the finger's
+        assert zp[1] == pytest.approx(v, rel=1e-14)
+        if sticks:
+            assert md == "resolve"
+            # tangential: vt = Lambda_t (1 + h^2/rho^2) -> the contact point moves with the finger
+            assert P[0] == pytest.approx(vt / (1 + h * h / rho2), rel=1e-13)
+            assert zp[0] + h * zp[2] == pytest.approx(vt, rel=1e-12)
+        else:
+            assert md == "sliding-"  # t = J n = (-1, 0): the tangential force (+x) is negative along t
+            assert abs(P[0]) == pytest.approx(mu * P[1], rel=1e-13)
+            assert zp[0] + h * zp[2] < vt
+        ke = lambda z: ((z[0] - vt) ** 2 + (z[1] - v) ** 2 + rho2 * z[2] ** 2) / 2
+        assert ke(zp) < ke(np.zeros(3))
