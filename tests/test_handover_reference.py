@@ -130,6 +130,10 @@ def test_samples_match_reference(ps, name):
     assert dx.max() < LENGTH_TOL and dy.max() < LENGTH_TOL, msg
     assert dth.max() < ANGLE_TOL, msg
     assert du.size == 0 or du.max() < utol, f"max |du| = {du.max():.2e}"
+    if sc.get("contact_friction", 0.0) > 0:
+        touching = keep & (ref["feature"] != "none")
+        mode = np.asarray(traj.mode).astype(str)
+        assert np.array_equal(mode[touching], ref["mode"][touching]), "mode differs"
     # s on an edge (NaN elsewhere)
     s, rs = _arr(traj, "s"), ref["s"].astype(float)
     edge = keep & (ref["feature"] == "edge")
@@ -152,3 +156,6 @@ def test_pushes_cover_the_hand_overs():
         ks = [e["kind"] for e in _reference(name)["events"]]
         assert ks.count("vertex") >= 2 and ks.count("edge") >= 2
     assert math.isfinite(_reference("line-box-brake")["events"][1]["impulse"][1])
+    # finger friction: rolling and sliding on a corner, a Coulomb impact
+    assert set(_reference("disk-nonagon-corner-friction")["mode"][1:]) == {"rolling", "sliding"}
+    assert "contact" in [e["kind"] for e in _reference("disk-nonagon-brake-friction")["events"]]

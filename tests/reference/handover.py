@@ -1,5 +1,5 @@
 """Reference simulator through hand-overs: corners, flush contact, free sliding
-and plastic impacts (polygon objects, frictionless finger contact).
+and plastic impacts (polygon objects; finger friction at single contacts).
 
 Formulation (independent of pushsense and of the paper's closed forms)
 ---------------------------------------------------------------------
@@ -41,6 +41,14 @@ Impacts (vertex -> flush, none -> contact) are plastic: impulses Lambda_j
 >= 0 along G_j with G_j . zeta+ = grad F_j . v_F at every active contact; a
 contact whose impulse would pull is dropped (the others take it).  A new
 contact whose multiplier is negative at once breaks at the same instant.
+
+Finger friction (contact_friction > 0, one contact): a tangential row G_t =
+(t, r x t), t = J n, on the contact's material point; rolling imposes zero
+slip at the acceleration level, sliding uses the force column G_n + sigma
+mu_c |grad F| G_t; events |T| = mu_c N (rolling) and the slip through zero
+(sliding), re-resolved as rolling-if-in-the-cone.  Impacts with friction are
+Coulomb: the sticking impulse if it is in the cone, else on its edge.  Flush
+contact with finger friction is not covered (ValueError).
 """
 
 from __future__ import annotations
