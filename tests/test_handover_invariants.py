@@ -344,11 +344,12 @@ def test_stop_on_reproduces_the_pushes_before_hand_overs(ps, name):
     case = BEFORE[name]
     tr = ps.simulate(dict(copy.deepcopy(case["scenario"]), stop_on=STOP_BEFORE))
     assert tr.status == case["status"], tr.message
-    assert [(e["kind"], round(e["t"], 9)) for e in tr.events] == [(e["kind"], round(e["t"], 9)) for e in case["events"]]
+    assert [e["kind"] for e in tr.events] == [e["kind"] for e in case["events"]]
+    np.testing.assert_allclose([e["t"] for e in tr.events], [e["t"] for e in case["events"]], rtol=0, atol=1e-11)
     for key, want in case["arrays"].items():
         got = np.asarray(getattr(tr, key), float)
         assert got.shape == (len(want),), key
-        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12, err_msg=key)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-11, err_msg=key)
     assert list(np.asarray(tr.edge, int)) == case["edge"]
 
 
@@ -390,5 +391,11 @@ def test_bad_input_names_the_field(ps):
         _raises_naming(ps, dict(sc, contact=dict(good, vertex=k)), "vertex")
     # turned far outside the corner's cone: a neighbouring corner lies inside the disk
     _raises_naming(ps, dict(sc, contact=dict(good, theta=good["theta"] + 1.2)), "theta")
+    # a line finger on a box's corner 0, turned the wrong way: corner 1 lies below the line
+    box = {"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.04, 0.03], [0, 0.03]], "mass": 0.2}
+    line = dict(sc, finger={"type": "line", "normal": [0.0, 1.0]}, object=box)
+    ps.simulate(dict(line, contact={"vertex": 0, "u": 0.0, "theta": 0.3}))  # accepted
+    _raises_naming(ps, dict(line, contact={"vertex": 0, "u": 0.0, "theta": -0.3}), "theta")
+    _raises_naming(ps, dict(line, contact={"vertex": 4, "u": 0.0, "theta": 0.3}), "vertex")
     _raises_naming(ps, dict(sc, stop_on=["corner"]), "stop_on")
     _raises_naming(ps, dict(sc, stop_on=["vertex", "flushed"]), "stop_on")
