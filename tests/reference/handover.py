@@ -602,6 +602,8 @@ class HandoverModel:
 
     def emit(self, ev):
         self.events.append(ev)
+        if len(self.events) > 400:
+            raise RuntimeError(f"more than 400 events by t = {ev['t']} (an accumulation of impacts?)")
         if ev["kind"] in self.stop_on:
             self.status = 1
             return True
