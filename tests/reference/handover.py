@@ -466,6 +466,11 @@ class HandoverModel:
                     return self.output()
             tc = t0
             while tc < t1:
+                if feature["feature"] == "none" and not rest and self.fric is not None:
+                    if math.sqrt(y[3] ** 2 + y[4] ** 2 + self.rho2 * y[5] ** 2) <= REST_SPEED:
+                        y = y.copy()
+                        y[3:6] = 0.0
+                        rest = True
                 fun, evs = self.system(feature, rest, k)
                 yy = np.concatenate([y, self.work])
                 sol = solve_ivp(fun, (tc, t1), yy, method="DOP853", rtol=rtol, atol=atol, events=[e for _, e in evs])
