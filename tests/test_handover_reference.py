@@ -151,6 +151,7 @@ def test_pushes_cover_the_hand_overs():
         assert pair in seen, pair
     assert ("flush", "none") in seen and ("none", "flush") in seen
     assert ("vertex", "none") in seen  # a contact that breaks at a corner
+    assert ("flush", "vertex") in seen  # a flush edge lifting off one corner
     # several edge -> corner -> edge hand-overs with a disk and an ellipse finger
     for name in ("disk-nonagon-rolling", "ellipse-nonagon-rolling"):
         ks = [e["kind"] for e in _reference(name)["events"]]

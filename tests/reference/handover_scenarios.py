@@ -143,6 +143,17 @@ HANDOVER = {
         mu=0.3,
         finger_velocity=[0.0, 0.1],
     ),
+    # flush on an edge the centroid does not lie over: the far corner lifts
+    # off at once (flush -> vertex), the triangle pivots on the near one until
+    # its next edge lands flush
+    "line-triangle-liftoff": _push(
+        {"type": "line", "normal": [0.0, 1.0]},
+        [[0.0, 0.0], [0.02, 0.0], [0.06, 0.035]],
+        {"edge": 0, "u": 0.0},
+        [{"duration": 0.4, "acceleration": [0.0, 0.5]}],
+        0.4,
+        mu=0.3,
+    ),
     # finger friction: rolling on a corner (the object pivots about it), then
     # sliding on it when the force reaches the cone
     "disk-nonagon-corner-friction": _push(

@@ -41,6 +41,7 @@ EXPECTED = {
     "line-triangle-pivot-tilted": ["flush", "end"],
     "disk-nonagon-brake": ["contact_break", "contact", "end"],
     "line-box-brake": ["contact_break", "contact", "end"],
+    "line-triangle-liftoff": ["vertex", "flush", "end"],
     "disk-nonagon-corner-friction": ["mode_change", "end"],
     "disk-nonagon-brake-friction": ["contact_break", "contact", "mode_change", "mode_change", "end"],
 }
