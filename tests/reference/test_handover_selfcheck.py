@@ -85,7 +85,9 @@ def test_events_contact_and_energy(name):
     assert np.all((res["edge"] >= 0) == np.isin(res["feature"], ["edge", "flush"]))
 
 
-@pytest.mark.parametrize("name", ["disk-nonagon-rolling", "line-box-pivot-tilted", "disk-nonagon-brake"])
+@pytest.mark.parametrize(
+    "name", ["disk-nonagon-rolling", "line-box-pivot-tilted", "disk-nonagon-brake", "disk-nonagon-brake-friction"]
+)
 def test_mirror_symmetry(name):
     a, b = run(name), run_mirrored(name)
     n = len(HANDOVER[name]["object"]["vertices"])
