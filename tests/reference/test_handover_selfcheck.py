@@ -6,7 +6,9 @@ against hand-computed cases."""
 from __future__ import annotations
 
 import functools
+import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -248,3 +250,21 @@ def test_coulomb_impact_by_hand():
             assert zp[0] + h * zp[2] < vt
         ke = lambda z: ((z[0] - vt) ** 2 + (z[1] - v) ** 2 + rho2 * z[2] ** 2) / 2
         assert ke(zp) < ke(np.zeros(3))
+
+
+def test_stop_on_agrees_with_the_fixtures_of_the_simulator_before_hand_overs():
+    """The stored trajectories of the simulator before hand-overs (ending at
+    the first corner or break): the reference with the same stop_on gives
+    the same events and samples to the simulator's default accuracy."""
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "fixtures", "stop_on_before.json")
+    with open(path) as fh:
+        cases = json.load(fh)["cases"]
+    for name, case in cases.items():
+        res = reference_simulate_handover(dict(case["scenario"], stop_on=["vertex", "contact_break", "second_contact"]))
+        assert res["status"] == case["status"], name
+        assert kinds(res) == [e["kind"] for e in case["events"]], name
+        np.testing.assert_allclose([e["t"] for e in res["events"]], [e["t"] for e in case["events"]], atol=1e-8)
+        n = len(case["arrays"]["t"])
+        assert len(res["t"]) == n, name
+        for key in ("x", "y", "theta", "u", "s"):
+            np.testing.assert_allclose(res[key], case["arrays"][key], rtol=0, atol=5e-9, err_msg=f"{name} {key}")
