@@ -179,6 +179,22 @@ HANDOVER = {
         finger_velocity=[0.0, 0.1],
         contact_friction=0.05,
     ),
+    # the same, catching it sideways: regained contact at a corner, a break,
+    # regained on an edge, a corner and a break there
+    "disk-nonagon-brake-friction-sideways": _push(
+        DISK,
+        NONAGON,
+        {"edge": 6, "s": 0.003, "u": HALF_PI},
+        [
+            {"duration": 0.1, "acceleration": [0.0, 1.0]},
+            {"duration": 0.05, "acceleration": [0.0, -6.0]},
+            {"duration": 0.35, "acceleration": [1.0, 2.0]},
+        ],
+        0.5,
+        mu=0.3,
+        finger_velocity=[0.0, 0.1],
+        contact_friction=0.05,
+    ),
 }
 
 HANDOVER_NAMES = list(HANDOVER)

@@ -46,6 +46,15 @@ EXPECTED = {
     "line-triangle-liftoff": ["vertex", "flush", "end"],
     "disk-nonagon-corner-friction": ["mode_change", "end"],
     "disk-nonagon-brake-friction": ["contact_break", "contact", "mode_change", "mode_change", "end"],
+    "disk-nonagon-brake-friction-sideways": [
+        "contact_break",
+        "contact",
+        "contact_break",
+        "contact",
+        "vertex",
+        "contact_break",
+        "end",
+    ],
 }
 
 
