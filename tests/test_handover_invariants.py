@@ -186,6 +186,11 @@ def feature(tr):
     return np.asarray(tr.feature).astype(str)
 
 
+def index(d, key):
+    v = d.get(key)
+    return -1 if v is None else int(v)
+
+
 # ---------------------------------------------------------------------------
 # the laws
 # ---------------------------------------------------------------------------
@@ -277,18 +282,23 @@ def test_impacts_dissipate_and_push_along_the_normal(ps, sc):
         if fi["type"] == "line":
             nrm = np.asarray(fi["normal"], float) / np.linalg.norm(fi["normal"])
         elif to["feature"] == "vertex":
-            q = X + Rm @ P[to["vertex"]] - f
+            q = X + Rm @ P[index(to, "vertex")] - f
             nrm = q / np.linalg.norm(q) if fi["type"] == "disk" else None
         elif to["feature"] == "edge":
-            nrm = -(Rm @ edge_normal(P, to["edge"]))
+            nrm = -(Rm @ edge_normal(P, index(to, "edge")))
         else:
             nrm = None
         dv = m * (after[:2] - before[:2])  # the impulse on the object
-        imp = np.asarray(e["impulse"], float)
-        if imp.size == 2:
+        raw = e["impulse"]
+        imp = (
+            np.array([float(v) for v in raw.values()])
+            if isinstance(raw, dict)
+            else np.atleast_1d(np.asarray(raw, float))
+        )
+        if not isinstance(raw, dict) and imp.size == 2:
             np.testing.assert_allclose(imp, dv, atol=1e-9 + 1e-6 * np.linalg.norm(dv))
-        else:
-            assert abs(float(imp) - np.linalg.norm(dv)) <= 1e-9 + 1e-6 * np.linalg.norm(dv)
+        else:  # a magnitude, or components in another frame
+            assert abs(np.linalg.norm(imp) - np.linalg.norm(dv)) <= 1e-9 + 1e-6 * np.linalg.norm(dv)
         if nrm is not None:
             # frictionless: along the normal; finger friction: inside the cone
             pn, pt = dv @ nrm, abs(dv[0] * nrm[1] - dv[1] * nrm[0])
@@ -296,7 +306,8 @@ def test_impacts_dissipate_and_push_along_the_normal(ps, sc):
             assert pt <= mu_c * pn + 1e-9 + 1e-6 * np.linalg.norm(dv)
         # after a plastic impact no active contact approaches the finger
         if to["feature"] in ("vertex", "flush"):
-            ks = [to["vertex"]] if to["feature"] == "vertex" else [to["edge"], (to["edge"] + 1) % len(P)]
+            e0 = index(to, "edge")
+            ks = [index(to, "vertex")] if to["feature"] == "vertex" else [e0, (e0 + 1) % len(P)]
             for k in ks:
                 r = Rm @ P[k]
                 vc = after[:2] + after[2] * np.array([-r[1], r[0]]) - vF
@@ -317,10 +328,8 @@ def test_mirror_symmetry_through_hand_overs(ps, sc):
     for x, y in zip(ea, eb):
         assert abs(x["t"] - y["t"]) < 1e-6
         assert y["to"]["feature"] == x["to"]["feature"]
-        assert int(y["to"]["vertex"]) == mirror_vertex(n, int(x["to"]["vertex"]))
-        assert int(y["to"]["edge"] if y["to"]["edge"] is not None else -1) == mirror_edge(
-            n, int(x["to"]["edge"] if x["to"]["edge"] is not None else -1)
-        )
+        assert index(y["to"], "vertex") == mirror_vertex(n, index(x["to"], "vertex"))
+        assert index(y["to"], "edge") == mirror_edge(n, index(x["to"], "edge"))
     t = np.asarray(a.t)
     keep = np.ones(len(t), bool)
     for e in ea:

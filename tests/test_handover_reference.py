@@ -64,8 +64,21 @@ def _away_from_events(t, evs, margin=2 * EVENT_TOL):
     return keep
 
 
+def _index(d, key):
+    v = d.get(key)
+    return -1 if v is None else int(v)
+
+
 def _feature_of(d):
-    return (d["feature"], int(d.get("edge", -1) if d.get("edge") is not None else -1), int(d.get("vertex", -1)))
+    return (d["feature"], _index(d, "edge"), _index(d, "vertex"))
+
+
+def _impulse(imp):
+    """An impulse as its components: a number, [Px, Py], or a mapping of
+    components (e.g. normal and tangential)."""
+    if isinstance(imp, dict):
+        return np.array([float(v) for v in imp.values()])
+    return np.atleast_1d(np.asarray(imp, float))
 
 
 @pytest.mark.parametrize("name", HANDOVER_NAMES)
@@ -95,10 +108,10 @@ def test_impacts_match_reference(ps, name):
         for key in ("vx", "vy", "omega"):
             assert abs(g["before"][key] - w["before"][key]) < 1e-5, (key, g["before"], w["before"])
             assert abs(g[key] - w[key]) < 1e-5, (key, g, w)
-        gi = np.atleast_1d(np.asarray(g["impulse"], float))
+        gi = _impulse(g["impulse"])
         wi = np.asarray(w["impulse"], float)
         assert abs(np.linalg.norm(gi) - np.linalg.norm(wi)) < 1e-4 * np.linalg.norm(wi) + 1e-9
-        if gi.size == 2:
+        if isinstance(g["impulse"], (list, tuple, np.ndarray)) and gi.size == 2:
             np.testing.assert_allclose(gi, wi, rtol=1e-4, atol=1e-9)
 
 
