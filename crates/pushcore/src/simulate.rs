@@ -1623,6 +1623,7 @@ impl Run {
             let n = sys.setup.geo.vertices.len();
             let k = k % n;
             let from = sys.feature;
+            let y0 = self.y;
             if let Feature::Flush(i) = from {
                 if k != i {
                     self.y[U] += sys
@@ -1634,7 +1635,10 @@ impl Run {
                         .dot(&(sys.setup.vertex_world(&self.y, k) - sys.setup.vertex_world(&self.y, i)));
                 }
             }
-            self.record(tr, sc, sys.setup.event(EventKind::Vertex, t, &self.y, pf, from, Feature::Vertex(k)))?;
+            // `u` on the flush edge before, the state at the corner's `u` after.
+            let mut ev = sys.setup.event(EventKind::Vertex, t, &y0, pf, from, Feature::Vertex(k));
+            ev.state = sys.setup.event(EventKind::Vertex, t, &self.y, pf, from, Feature::Vertex(k)).state;
+            self.record(tr, sc, ev)?;
             self.switch(sys, Feature::Vertex(k), Some(EV_SECOND))?;
             return self.settle(sys, tr, sc);
         }
@@ -1706,8 +1710,11 @@ impl Run {
                 } else {
                     (k, setup.ranges[k].map_or(0.0, |r| r.0), EV_START_VERTEX)
                 };
-                self.record(tr, sc, setup.event(EventKind::Edge, t, &y, pf, from, Feature::Edge(j)))?;
+                // The state after is the edge's pose, at the edge's own `s`.
                 self.y[S] = s;
+                let mut ev = setup.event(EventKind::Edge, t, &y, pf, from, Feature::Edge(j));
+                ev.state = setup.event(EventKind::Edge, t, &self.y, pf, Feature::Edge(j), Feature::Edge(j)).state;
+                self.record(tr, sc, ev)?;
                 self.switch(sys, Feature::Edge(j), Some(mask))?;
                 self.settle(sys, tr, sc)
             }
@@ -1746,7 +1753,10 @@ impl Run {
                 if k != i {
                     self.y[U] += sc.finger.local(y[U]).d1.dot(&(setup.vertex_world(&y, k) - setup.vertex_world(&y, i)));
                 }
-                self.record(tr, sc, setup.event(EventKind::Vertex, t, &y, pf, from, Feature::Vertex(k)))?;
+                // The state after is the corner's pose, at the corner's own `u`.
+                let mut ev = setup.event(EventKind::Vertex, t, &y, pf, from, Feature::Vertex(k));
+                ev.state = setup.event(EventKind::Vertex, t, &self.y, pf, from, Feature::Vertex(k)).state;
+                self.record(tr, sc, ev)?;
                 self.switch(sys, Feature::Vertex(k), Some(EV_SECOND))?;
                 self.settle(sys, tr, sc)
             }
