@@ -1510,7 +1510,8 @@ impl Run {
         // equality) leaves nothing to integrate there.
         let t1 =
             if sys.piece.t1 - t0 <= crate::integrate::TIME_EQ_REL * sys.piece.t1.abs() { t0 } else { sys.piece.t1 };
-        let seg = integrate_segment(sys, &sc.method, t0, self.y, t1, times)
+        let method = free_run_method(sys, &sc.method, &self.y, t0, t1);
+        let seg = integrate_segment(sys, &method, t0, self.y, t1, times)
             .map_err(|e| failed(self.t, format!("(or after) {e}")))?;
         tr.stats.n_rhs += seg.n_rhs;
         tr.stats.n_steps += seg.n_steps;
@@ -1930,6 +1931,45 @@ impl Run {
         self.mode = Some(new);
         Ok(())
     }
+}
+
+/// Fraction of the finger's (or the object's, if smaller) size that the
+/// finger may move relative to a free object in one step.
+const FREE_STEP_FRACTION: f64 = 0.1;
+
+/// The method for a run: off contact, the gap is tested only at the steps'
+/// ends, and an object at rest (or coasting) lets the adaptive step grow
+/// until a disk or ellipse finger can pass right through it within one
+/// step. The step is capped so that the finger moves at most
+/// [`FREE_STEP_FRACTION`] of its size relative to the object per step.
+fn free_run_method(
+    sys: &PushSystem,
+    method: &crate::integrate::Integrator,
+    y: &[f64; NSTATE],
+    t0: f64,
+    t1: f64,
+) -> crate::integrate::Integrator {
+    use crate::integrate::Integrator;
+    let Integrator::Dopri5 { rtol, atol, h0, h_max } = *method else { return *method };
+    if sys.feature != Feature::None {
+        return *method;
+    }
+    let size = match sys.setup.sc.finger {
+        Finger::Disk { radius } => radius,
+        Finger::Ellipse { a, b, .. } => a.min(b),
+        Finger::Line { .. } => return *method,
+    }
+    .min(sys.setup.radius);
+    // The finger's velocity is linear in t over the piece; the free object
+    // only slows down under support friction.
+    let (_, v0, _) = sys.piece.at(t0);
+    let (_, v1, _) = sys.piece.at(t1);
+    let speed = v0.norm().max(v1.norm()) + Vec2::new(y[VX], y[VY]).norm() + y[OMEGA].abs() * sys.setup.radius;
+    if !(speed > 0.0 && size > 0.0) {
+        return *method;
+    }
+    let cap = FREE_STEP_FRACTION * size / speed;
+    Integrator::Dopri5 { rtol, atol, h0, h_max: Some(h_max.map_or(cap, |h| h.min(cap))) }
 }
 
 fn sc_mass(sc: &Scenario) -> f64 {
