@@ -363,6 +363,11 @@ const REST_SPEED: f64 = 1e-10;
 /// rounds to zero as the finger leaves a contact is not a new one. 1e-14
 /// of the finger's size is far below any tolerance of the contact.
 const GAP_SLACK: f64 = 1e-14;
+
+/// A line finger regaining contact at a corner lands flush at once when the
+/// corner's neighbour would touch within this time (s): two corners that
+/// touch within the event tolerance make one two-point impact.
+const TOUCH_TIME_TOL: f64 = 1e-9;
 /// A contact that breaks with the object this close to rest (its stopping
 /// distance under support friction below this, m) leaves it at rest: the
 /// break and the stop coincide, and the friction's direction, undefined
@@ -1032,6 +1037,23 @@ impl<'a> Setup<'a> {
         best
     }
 
+    /// A line finger's corner `k` (at `y[U]`) landing flush on edge `i`
+    /// (`k` one of its ends): the orientation exactly the line's, the
+    /// position keeping corner `k` where it touches, `u` at corner `i`.
+    fn flush_landing(&self, y: &[f64; NSTATE], pf: Vec2, k: usize, i: usize) -> [f64; NSTATE] {
+        let nv = self.geo.vertices.len();
+        let mut z = *y;
+        let fl = self.sc.finger.local(y[U]);
+        let e = (self.geo.vertices[(i + 1) % nv] - self.geo.vertices[i]).normalize();
+        z[THETA] = y[THETA] + wrap_angle(contact_orientation(fl.d1, e) - y[THETA]);
+        let pos = pf + fl.p - self.vertex_world(&z, k);
+        (z[X], z[Y]) = (pos.x, pos.y);
+        if i != k {
+            z[U] += fl.d1.dot(&(self.vertex_world(&z, i) - self.vertex_world(&z, k)));
+        }
+        z
+    }
+
     /// A line finger flush on edge `i`: the smallest height of the corners
     /// off the edge (a non-convex polygon's other corners can land).
     fn flush_other_gap(&self, y: &[f64; NSTATE], pf: Vec2, i: usize) -> (f64, usize) {
@@ -1616,7 +1638,9 @@ impl Run {
             Err(e) => return Err(failed(t, e)),
         };
         // Which corner of a flush edge lets go first, if one pulls.
+        // (Both pulling: the whole edge lets go, a break.)
         let flush_lift = match (sys.feature, r) {
+            (Feature::Flush(_), e) if e.la < 0.0 && e.lb < 0.0 => None,
             (Feature::Flush(i), e) if e.la < 0.0 || e.lb < 0.0 => Some(if e.la < e.lb { i + 1 } else { i }),
             _ => None,
         };
@@ -1674,13 +1698,19 @@ impl Run {
         let nv = setup.geo.vertices.len().max(1);
         let from = sys.feature;
         // A failed evaluation at the event shows as a break; say so.
+        let mut both_off = false;
         if index == EV_BREAK || (index == EV_START_VERTEX && matches!(from, Feature::Flush(_))) {
-            if let Err(e) = sys.rates(t, &y) {
-                return Err(failed(t, e));
+            match sys.rates(t, &y) {
+                Err(e) => return Err(failed(t, e)),
+                // A flush contact whose two corner forces vanish together
+                // breaks directly.
+                Ok(e) => both_off = e.la <= 0.0 && e.lb <= 0.0,
             }
         }
         match (from, index) {
-            (Feature::Edge(_) | Feature::Vertex(_), EV_BREAK) => {
+            (Feature::Edge(_) | Feature::Vertex(_), EV_BREAK) | (Feature::Flush(_), EV_BREAK | EV_START_VERTEX)
+                if !matches!(from, Feature::Flush(_)) || both_off =>
+            {
                 self.stop_at_break(sys);
                 self.record(tr, sc, setup.event(EventKind::ContactBreak, t, &self.y, pf, from, Feature::None))?;
                 self.switch(sys, Feature::None, Some(EV_BREAK))
@@ -1728,19 +1758,7 @@ impl Run {
                 } else {
                     return self.second_contact(sys, tr, sc, j);
                 };
-                // Flush on edge i: the orientation exactly the line's, the
-                // state's u at corner i, then the plastic impact at both corners.
-                let mut z = y;
-                let fl = sc.finger.local(y[U]);
-                let e = (setup.geo.vertices[(i + 1) % nv] - setup.geo.vertices[i]).normalize();
-                z[THETA] = y[THETA] + wrap_angle(contact_orientation(fl.d1, e) - y[THETA]);
-                let pk = pf + fl.p;
-                let pos = pk - setup.vertex_world(&z, k);
-                (z[X], z[Y]) = (pos.x, pos.y);
-                if i != k {
-                    z[U] += fl.d1.dot(&(setup.vertex_world(&z, i) - setup.vertex_world(&z, k)));
-                }
-                self.y = z;
+                self.y = setup.flush_landing(&y, pf, k, i);
                 let to = Feature::Flush(i);
                 let ev = self.impact(sys, to, vf, EventKind::Flush, from)?;
                 self.record(tr, sc, ev)?;
@@ -1834,9 +1852,29 @@ impl Run {
         let (pf, vf, _) = sys.piece.at(t);
         let setup = sys.setup;
         let (_, touch) = setup.free_gap(&self.y, pf);
-        let (to, u, s) = setup.touch_state(&self.y, pf, touch);
+        let (mut to, u, s) = setup.touch_state(&self.y, pf, touch);
         self.y[U] = u;
         self.y[S] = s;
+        // A line finger that touches a corner's neighbour too within the
+        // event tolerance lands flush: one two-point plastic impact.
+        if let (Feature::Vertex(k), Finger::Line { normal }) = (to, &sc.finger) {
+            let nv = setup.geo.vertices.len();
+            let (g, j) = setup.line_vertex_gap(&self.y, pf, k);
+            let rj = setup.vertex_world(&self.y, j);
+            let closing = -normal.dot(&(Vec2::new(self.y[VX], self.y[VY]) + perp(rj) * self.y[OMEGA] - vf));
+            let tol = closing.max(0.0) * TOUCH_TIME_TOL + GAP_SLACK * setup.radius;
+            let edge = if j == (k + 1) % nv {
+                Some(k)
+            } else if (j + 1) % nv == k {
+                Some(j)
+            } else {
+                None
+            };
+            if let Some(i) = edge.filter(|_| g <= tol) {
+                self.y = setup.flush_landing(&self.y, pf, k, i);
+                to = Feature::Flush(i);
+            }
+        }
         let ev = self.impact(sys, to, vf, EventKind::Contact, Feature::None)?;
         self.record(tr, sc, ev)?;
         self.mode = None;
