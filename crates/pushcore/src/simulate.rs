@@ -368,6 +368,10 @@ const GAP_SLACK: f64 = 1e-14;
 /// corner's neighbour would touch within this time (s): two corners that
 /// touch within the event tolerance make one two-point impact.
 const TOUCH_TIME_TOL: f64 = 1e-9;
+
+/// A flush landing whose leaving corner would leave the line slower than
+/// this (m/s) lands flush on both corners.
+const FLUSH_SETTLE_SPEED: f64 = 1e-7;
 /// A contact that breaks with the object this close to rest (its stopping
 /// distance under support friction below this, m) leaves it at rest: the
 /// break and the stop coincide, and the friction's direction, undefined
@@ -1760,9 +1764,11 @@ impl Run {
                 };
                 self.y = setup.flush_landing(&y, pf, k, i);
                 let to = Feature::Flush(i);
-                let ev = self.impact(sys, to, vf, EventKind::Flush, from)?;
+                let (ev, to) = self.impact(sys, to, vf, EventKind::Flush, from)?;
                 self.record(tr, sc, ev)?;
-                self.switch(sys, to, None)?;
+                // On one corner after all: the other leaves the line from zero gap.
+                let mask = matches!(to, Feature::Vertex(_)).then_some(EV_SECOND);
+                self.switch(sys, to, mask)?;
                 self.settle(sys, tr, sc)
             }
             (Feature::Flush(i), EV_BREAK | EV_START_VERTEX) => {
@@ -1823,7 +1829,7 @@ impl Run {
         vf: Vec2,
         kind: EventKind,
         from: Feature,
-    ) -> std::result::Result<Event, Halt> {
+    ) -> std::result::Result<(Event, Feature), Halt> {
         let t = self.t;
         let setup = sys.setup;
         let (pts, count) = setup.contact_points(to, &self.y);
@@ -1835,15 +1841,56 @@ impl Run {
         self.y[VY] += dv.y;
         self.y[OMEGA] += dw;
         let (pf, _, _) = sys.piece.at(t);
-        let mut ev = setup.event(kind, t, &self.y, pf, from, to);
+        // A flush landing in which one corner takes no impulse (the other
+        // leaves the line) goes on on the corner that took it.
+        let y0 = self.y;
+        let mut to = to;
+        let mut settled = None;
+        if let (Feature::Flush(i), 2) = (to, count) {
+            let nv = setup.geo.vertices.len();
+            let single = (sol.lambda[0] > 0.0) != (sol.lambda[1] > 0.0);
+            // The corner that leaves the line, and how fast.
+            let o = if sol.lambda[0] > 0.0 { &pts[1] } else { &pts[0] };
+            let leave = o.n.dot(&(Vec2::new(self.y[VX], self.y[VY]) + perp(o.r) * self.y[OMEGA] - vf));
+            if single && leave <= FLUSH_SETTLE_SPEED {
+                // Rocking between the edge's corners that has died down to
+                // this speed lands flush (no endless run of ever smaller
+                // impacts): the line's normal velocity, no turning.
+                let n = o.n;
+                let v = Vec2::new(self.y[VX], self.y[VY]);
+                let v = v + n * (n.dot(&vf) - n.dot(&v));
+                (self.y[VX], self.y[VY], self.y[OMEGA]) = (v.x, v.y, 0.0);
+                settled = Some((n, o.t));
+            } else if sol.lambda[0] > 0.0 && sol.lambda[1] == 0.0 {
+                to = Feature::Vertex(i);
+            } else if sol.lambda[1] > 0.0 && sol.lambda[0] == 0.0 {
+                let k = (i + 1) % nv;
+                self.y[U] += setup
+                    .sc
+                    .finger
+                    .local(self.y[U])
+                    .d1
+                    .dot(&(setup.vertex_world(&self.y, k) - setup.vertex_world(&self.y, i)));
+                to = Feature::Vertex(k);
+            }
+        }
+        let mut ev = setup.event(kind, t, &y0, pf, from, to);
+        ev.state = setup.event(kind, t, &self.y, pf, from, to).state;
         let m = sc_mass(setup.sc);
         ev.before = Some(before);
-        ev.impulse = Some(Impulse {
-            magnitude: dv.norm() * m,
-            normal: (sol.lambda[0] + sol.lambda[1]) * m,
-            tangential: (sol.tau[0] + sol.tau[1]) * m,
+        ev.impulse = Some(match settled {
+            // The impulse that the settled velocities took.
+            Some((n, tl)) => {
+                let dv = Vec2::new(self.y[VX] - before[0], self.y[VY] - before[1]);
+                Impulse { magnitude: dv.norm() * m, normal: n.dot(&dv) * m, tangential: tl.dot(&dv) * m }
+            }
+            None => Impulse {
+                magnitude: dv.norm() * m,
+                normal: (sol.lambda[0] + sol.lambda[1]) * m,
+                tangential: (sol.tau[0] + sol.tau[1]) * m,
+            },
         });
-        Ok(ev)
+        Ok((ev, to))
     }
 
     /// The finger reached the free object: a plastic impact, then contact.
@@ -1875,7 +1922,7 @@ impl Run {
                 to = Feature::Flush(i);
             }
         }
-        let ev = self.impact(sys, to, vf, EventKind::Contact, Feature::None)?;
+        let (ev, to) = self.impact(sys, to, vf, EventKind::Contact, Feature::None)?;
         self.record(tr, sc, ev)?;
         self.mode = None;
         // The corner's neighbours (or the edge's ends) start at a distance:

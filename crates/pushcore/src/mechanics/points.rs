@@ -162,8 +162,21 @@ pub fn impact(
     };
     let mut sol = try_with(pts, true)?;
     if pts.len() == 2 && (sol.lambda[0] < 0.0 || sol.lambda[1] < 0.0) {
-        // Only the point that pushes takes the impulse.
-        let keep = if sol.lambda[0] >= sol.lambda[1] { 0 } else { 1 };
+        // Only one point takes the impulse: the first whose impulse pushes
+        // and after which the other point does not approach (the plastic
+        // impact's complementarity); else the one that pushed harder.
+        let leaves = |keep: usize, one: &PointSolution| {
+            let o = &pts[1 - keep];
+            let vo = v + one.force + perp(o.r) * (omega + one.moment) - vf;
+            one.lambda[0] >= 0.0 && o.n.dot(&vo) >= -1e-12 * (1.0 + vf.norm())
+        };
+        let mut keep = if sol.lambda[0] >= sol.lambda[1] { 0 } else { 1 };
+        for k in 0..2 {
+            if leaves(k, &try_with(&pts[k..=k], true)?) {
+                keep = k;
+                break;
+            }
+        }
         let one = try_with(&pts[keep..=keep], true)?;
         sol = PointSolution { lambda: [0.0; 2], tau: [0.0; 2], ..one };
         sol.lambda[keep] = one.lambda[0];
