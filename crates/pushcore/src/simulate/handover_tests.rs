@@ -225,3 +225,35 @@ fn a_disk_hands_a_nonagon_from_corner_to_edge_to_corner_with_and_without_frictio
         }
     }
 }
+
+#[test]
+fn a_braking_finger_catches_the_object_again_disk_on_an_edge_and_line_flush() {
+    // The finger brakes harder than friction stops the object, then catches
+    // it at rest: the free run's step must not carry the finger through it,
+    // and a line finger flush on a box breaks and lands flush directly.
+    let box_ = [[0.02, -0.015], [0.02, 0.015], [-0.02, 0.015], [-0.02, -0.015]];
+    for (finger, contact) in [
+        (json!({"type": "disk", "radius": 0.01}), json!({"edge": 0, "s": 0.0, "u": std::f64::consts::PI})),
+        (json!({"type": "line", "normal": [-1.0, 0.0]}), json!({"edge": 0, "u": 0.0})),
+    ] {
+        let (sc, tr) = run(json!({
+            "finger": finger,
+            "object": {"type": "polygon", "mass": 0.2, "vertices": box_},
+            "support_friction": 0.3,
+            "contact": contact,
+            "finger_velocity": [-0.1, 0.0],
+            "finger_motion": [
+                {"duration": 0.1, "acceleration": [-1.0, 0.0]},
+                {"duration": 0.05, "acceleration": [6.0, 0.0]},
+                {"duration": 0.35, "acceleration": [-2.0, 0.0]}
+            ],
+            "duration": 0.5,
+            "sample_rate": 200
+        }));
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        check_physics(&sc, &tr);
+        let kinds: Vec<_> = tr.events.iter().filter(|e| e.kind != EventKind::ModeChange).map(|e| e.kind).collect();
+        assert_eq!(kinds, [EventKind::ContactBreak, EventKind::Contact, EventKind::End], "{:?}", sc.finger);
+        assert!(matches!(tr.events[1].to.feature, Feature::Edge(0) | Feature::Flush(0)), "{:?}", tr.events[1]);
+    }
+}
