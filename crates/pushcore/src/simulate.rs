@@ -363,6 +363,15 @@ const REST_SPEED: f64 = 1e-10;
 /// rounds to zero as the finger leaves a contact is not a new one. 1e-14
 /// of the finger's size is far below any tolerance of the contact.
 const GAP_SLACK: f64 = 1e-14;
+
+/// A line finger regaining contact at a corner lands flush at once when the
+/// corner's neighbour would touch within this time (s): two corners that
+/// touch within the event tolerance make one two-point impact.
+const TOUCH_TIME_TOL: f64 = 1e-9;
+
+/// A flush landing whose leaving corner would leave the line slower than
+/// this (m/s) lands flush on both corners.
+const FLUSH_SETTLE_SPEED: f64 = 1e-7;
 /// A contact that breaks with the object this close to rest (its stopping
 /// distance under support friction below this, m) leaves it at rest: the
 /// break and the stop coincide, and the friction's direction, undefined
@@ -1032,6 +1041,23 @@ impl<'a> Setup<'a> {
         best
     }
 
+    /// A line finger's corner `k` (at `y[U]`) landing flush on edge `i`
+    /// (`k` one of its ends): the orientation exactly the line's, the
+    /// position keeping corner `k` where it touches, `u` at corner `i`.
+    fn flush_landing(&self, y: &[f64; NSTATE], pf: Vec2, k: usize, i: usize) -> [f64; NSTATE] {
+        let nv = self.geo.vertices.len();
+        let mut z = *y;
+        let fl = self.sc.finger.local(y[U]);
+        let e = (self.geo.vertices[(i + 1) % nv] - self.geo.vertices[i]).normalize();
+        z[THETA] = y[THETA] + wrap_angle(contact_orientation(fl.d1, e) - y[THETA]);
+        let pos = pf + fl.p - self.vertex_world(&z, k);
+        (z[X], z[Y]) = (pos.x, pos.y);
+        if i != k {
+            z[U] += fl.d1.dot(&(self.vertex_world(&z, i) - self.vertex_world(&z, k)));
+        }
+        z
+    }
+
     /// A line finger flush on edge `i`: the smallest height of the corners
     /// off the edge (a non-convex polygon's other corners can land).
     fn flush_other_gap(&self, y: &[f64; NSTATE], pf: Vec2, i: usize) -> (f64, usize) {
@@ -1510,7 +1536,8 @@ impl Run {
         // equality) leaves nothing to integrate there.
         let t1 =
             if sys.piece.t1 - t0 <= crate::integrate::TIME_EQ_REL * sys.piece.t1.abs() { t0 } else { sys.piece.t1 };
-        let seg = integrate_segment(sys, &sc.method, t0, self.y, t1, times)
+        let method = free_run_method(sys, &sc.method, &self.y, t0, t1);
+        let seg = integrate_segment(sys, &method, t0, self.y, t1, times)
             .map_err(|e| failed(self.t, format!("(or after) {e}")))?;
         tr.stats.n_rhs += seg.n_rhs;
         tr.stats.n_steps += seg.n_steps;
@@ -1615,7 +1642,9 @@ impl Run {
             Err(e) => return Err(failed(t, e)),
         };
         // Which corner of a flush edge lets go first, if one pulls.
+        // (Both pulling: the whole edge lets go, a break.)
         let flush_lift = match (sys.feature, r) {
+            (Feature::Flush(_), e) if e.la < 0.0 && e.lb < 0.0 => None,
             (Feature::Flush(i), e) if e.la < 0.0 || e.lb < 0.0 => Some(if e.la < e.lb { i + 1 } else { i }),
             _ => None,
         };
@@ -1623,6 +1652,7 @@ impl Run {
             let n = sys.setup.geo.vertices.len();
             let k = k % n;
             let from = sys.feature;
+            let y0 = self.y;
             if let Feature::Flush(i) = from {
                 if k != i {
                     self.y[U] += sys
@@ -1634,7 +1664,10 @@ impl Run {
                         .dot(&(sys.setup.vertex_world(&self.y, k) - sys.setup.vertex_world(&self.y, i)));
                 }
             }
-            self.record(tr, sc, sys.setup.event(EventKind::Vertex, t, &self.y, pf, from, Feature::Vertex(k)))?;
+            // `u` on the flush edge before, the state at the corner's `u` after.
+            let mut ev = sys.setup.event(EventKind::Vertex, t, &y0, pf, from, Feature::Vertex(k));
+            ev.state = sys.setup.event(EventKind::Vertex, t, &self.y, pf, from, Feature::Vertex(k)).state;
+            self.record(tr, sc, ev)?;
             self.switch(sys, Feature::Vertex(k), Some(EV_SECOND))?;
             return self.settle(sys, tr, sc);
         }
@@ -1669,13 +1702,19 @@ impl Run {
         let nv = setup.geo.vertices.len().max(1);
         let from = sys.feature;
         // A failed evaluation at the event shows as a break; say so.
+        let mut both_off = false;
         if index == EV_BREAK || (index == EV_START_VERTEX && matches!(from, Feature::Flush(_))) {
-            if let Err(e) = sys.rates(t, &y) {
-                return Err(failed(t, e));
+            match sys.rates(t, &y) {
+                Err(e) => return Err(failed(t, e)),
+                // A flush contact whose two corner forces vanish together
+                // breaks directly.
+                Ok(e) => both_off = e.la <= 0.0 && e.lb <= 0.0,
             }
         }
         match (from, index) {
-            (Feature::Edge(_) | Feature::Vertex(_), EV_BREAK) => {
+            (Feature::Edge(_) | Feature::Vertex(_), EV_BREAK) | (Feature::Flush(_), EV_BREAK | EV_START_VERTEX)
+                if !matches!(from, Feature::Flush(_)) || both_off =>
+            {
                 self.stop_at_break(sys);
                 self.record(tr, sc, setup.event(EventKind::ContactBreak, t, &self.y, pf, from, Feature::None))?;
                 self.switch(sys, Feature::None, Some(EV_BREAK))
@@ -1706,8 +1745,11 @@ impl Run {
                 } else {
                     (k, setup.ranges[k].map_or(0.0, |r| r.0), EV_START_VERTEX)
                 };
-                self.record(tr, sc, setup.event(EventKind::Edge, t, &y, pf, from, Feature::Edge(j)))?;
+                // The state after is the edge's pose, at the edge's own `s`.
                 self.y[S] = s;
+                let mut ev = setup.event(EventKind::Edge, t, &y, pf, from, Feature::Edge(j));
+                ev.state = setup.event(EventKind::Edge, t, &self.y, pf, Feature::Edge(j), Feature::Edge(j)).state;
+                self.record(tr, sc, ev)?;
                 self.switch(sys, Feature::Edge(j), Some(mask))?;
                 self.settle(sys, tr, sc)
             }
@@ -1720,23 +1762,13 @@ impl Run {
                 } else {
                     return self.second_contact(sys, tr, sc, j);
                 };
-                // Flush on edge i: the orientation exactly the line's, the
-                // state's u at corner i, then the plastic impact at both corners.
-                let mut z = y;
-                let fl = sc.finger.local(y[U]);
-                let e = (setup.geo.vertices[(i + 1) % nv] - setup.geo.vertices[i]).normalize();
-                z[THETA] = y[THETA] + wrap_angle(contact_orientation(fl.d1, e) - y[THETA]);
-                let pk = pf + fl.p;
-                let pos = pk - setup.vertex_world(&z, k);
-                (z[X], z[Y]) = (pos.x, pos.y);
-                if i != k {
-                    z[U] += fl.d1.dot(&(setup.vertex_world(&z, i) - setup.vertex_world(&z, k)));
-                }
-                self.y = z;
+                self.y = setup.flush_landing(&y, pf, k, i);
                 let to = Feature::Flush(i);
-                let ev = self.impact(sys, to, vf, EventKind::Flush, from)?;
+                let (ev, to) = self.impact(sys, to, vf, EventKind::Flush, from)?;
                 self.record(tr, sc, ev)?;
-                self.switch(sys, to, None)?;
+                // On one corner after all: the other leaves the line from zero gap.
+                let mask = matches!(to, Feature::Vertex(_)).then_some(EV_SECOND);
+                self.switch(sys, to, mask)?;
                 self.settle(sys, tr, sc)
             }
             (Feature::Flush(i), EV_BREAK | EV_START_VERTEX) => {
@@ -1746,7 +1778,10 @@ impl Run {
                 if k != i {
                     self.y[U] += sc.finger.local(y[U]).d1.dot(&(setup.vertex_world(&y, k) - setup.vertex_world(&y, i)));
                 }
-                self.record(tr, sc, setup.event(EventKind::Vertex, t, &y, pf, from, Feature::Vertex(k)))?;
+                // The state after is the corner's pose, at the corner's own `u`.
+                let mut ev = setup.event(EventKind::Vertex, t, &y, pf, from, Feature::Vertex(k));
+                ev.state = setup.event(EventKind::Vertex, t, &self.y, pf, from, Feature::Vertex(k)).state;
+                self.record(tr, sc, ev)?;
                 self.switch(sys, Feature::Vertex(k), Some(EV_SECOND))?;
                 self.settle(sys, tr, sc)
             }
@@ -1794,7 +1829,7 @@ impl Run {
         vf: Vec2,
         kind: EventKind,
         from: Feature,
-    ) -> std::result::Result<Event, Halt> {
+    ) -> std::result::Result<(Event, Feature), Halt> {
         let t = self.t;
         let setup = sys.setup;
         let (pts, count) = setup.contact_points(to, &self.y);
@@ -1806,15 +1841,56 @@ impl Run {
         self.y[VY] += dv.y;
         self.y[OMEGA] += dw;
         let (pf, _, _) = sys.piece.at(t);
-        let mut ev = setup.event(kind, t, &self.y, pf, from, to);
+        // A flush landing in which one corner takes no impulse (the other
+        // leaves the line) goes on on the corner that took it.
+        let y0 = self.y;
+        let mut to = to;
+        let mut settled = None;
+        if let (Feature::Flush(i), 2) = (to, count) {
+            let nv = setup.geo.vertices.len();
+            let single = (sol.lambda[0] > 0.0) != (sol.lambda[1] > 0.0);
+            // The corner that leaves the line, and how fast.
+            let o = if sol.lambda[0] > 0.0 { &pts[1] } else { &pts[0] };
+            let leave = o.n.dot(&(Vec2::new(self.y[VX], self.y[VY]) + perp(o.r) * self.y[OMEGA] - vf));
+            if single && leave <= FLUSH_SETTLE_SPEED {
+                // Rocking between the edge's corners that has died down to
+                // this speed lands flush (no endless run of ever smaller
+                // impacts): the line's normal velocity, no turning.
+                let n = o.n;
+                let v = Vec2::new(self.y[VX], self.y[VY]);
+                let v = v + n * (n.dot(&vf) - n.dot(&v));
+                (self.y[VX], self.y[VY], self.y[OMEGA]) = (v.x, v.y, 0.0);
+                settled = Some((n, o.t));
+            } else if sol.lambda[0] > 0.0 && sol.lambda[1] == 0.0 {
+                to = Feature::Vertex(i);
+            } else if sol.lambda[1] > 0.0 && sol.lambda[0] == 0.0 {
+                let k = (i + 1) % nv;
+                self.y[U] += setup
+                    .sc
+                    .finger
+                    .local(self.y[U])
+                    .d1
+                    .dot(&(setup.vertex_world(&self.y, k) - setup.vertex_world(&self.y, i)));
+                to = Feature::Vertex(k);
+            }
+        }
+        let mut ev = setup.event(kind, t, &y0, pf, from, to);
+        ev.state = setup.event(kind, t, &self.y, pf, from, to).state;
         let m = sc_mass(setup.sc);
         ev.before = Some(before);
-        ev.impulse = Some(Impulse {
-            magnitude: dv.norm() * m,
-            normal: (sol.lambda[0] + sol.lambda[1]) * m,
-            tangential: (sol.tau[0] + sol.tau[1]) * m,
+        ev.impulse = Some(match settled {
+            // The impulse that the settled velocities took.
+            Some((n, tl)) => {
+                let dv = Vec2::new(self.y[VX] - before[0], self.y[VY] - before[1]);
+                Impulse { magnitude: dv.norm() * m, normal: n.dot(&dv) * m, tangential: tl.dot(&dv) * m }
+            }
+            None => Impulse {
+                magnitude: dv.norm() * m,
+                normal: (sol.lambda[0] + sol.lambda[1]) * m,
+                tangential: (sol.tau[0] + sol.tau[1]) * m,
+            },
         });
-        Ok(ev)
+        Ok((ev, to))
     }
 
     /// The finger reached the free object: a plastic impact, then contact.
@@ -1823,10 +1899,30 @@ impl Run {
         let (pf, vf, _) = sys.piece.at(t);
         let setup = sys.setup;
         let (_, touch) = setup.free_gap(&self.y, pf);
-        let (to, u, s) = setup.touch_state(&self.y, pf, touch);
+        let (mut to, u, s) = setup.touch_state(&self.y, pf, touch);
         self.y[U] = u;
         self.y[S] = s;
-        let ev = self.impact(sys, to, vf, EventKind::Contact, Feature::None)?;
+        // A line finger that touches a corner's neighbour too within the
+        // event tolerance lands flush: one two-point plastic impact.
+        if let (Feature::Vertex(k), Finger::Line { normal }) = (to, &sc.finger) {
+            let nv = setup.geo.vertices.len();
+            let (g, j) = setup.line_vertex_gap(&self.y, pf, k);
+            let rj = setup.vertex_world(&self.y, j);
+            let closing = -normal.dot(&(Vec2::new(self.y[VX], self.y[VY]) + perp(rj) * self.y[OMEGA] - vf));
+            let tol = closing.max(0.0) * TOUCH_TIME_TOL + GAP_SLACK * setup.radius;
+            let edge = if j == (k + 1) % nv {
+                Some(k)
+            } else if (j + 1) % nv == k {
+                Some(j)
+            } else {
+                None
+            };
+            if let Some(i) = edge.filter(|_| g <= tol) {
+                self.y = setup.flush_landing(&self.y, pf, k, i);
+                to = Feature::Flush(i);
+            }
+        }
+        let (ev, to) = self.impact(sys, to, vf, EventKind::Contact, Feature::None)?;
         self.record(tr, sc, ev)?;
         self.mode = None;
         // The corner's neighbours (or the edge's ends) start at a distance:
@@ -1920,6 +2016,45 @@ impl Run {
         self.mode = Some(new);
         Ok(())
     }
+}
+
+/// Fraction of the finger's (or the object's, if smaller) size that the
+/// finger may move relative to a free object in one step.
+const FREE_STEP_FRACTION: f64 = 0.1;
+
+/// The method for a run: off contact, the gap is tested only at the steps'
+/// ends, and an object at rest (or coasting) lets the adaptive step grow
+/// until a disk or ellipse finger can pass right through it within one
+/// step. The step is capped so that the finger moves at most
+/// [`FREE_STEP_FRACTION`] of its size relative to the object per step.
+fn free_run_method(
+    sys: &PushSystem,
+    method: &crate::integrate::Integrator,
+    y: &[f64; NSTATE],
+    t0: f64,
+    t1: f64,
+) -> crate::integrate::Integrator {
+    use crate::integrate::Integrator;
+    let Integrator::Dopri5 { rtol, atol, h0, h_max } = *method else { return *method };
+    if sys.feature != Feature::None {
+        return *method;
+    }
+    let size = match sys.setup.sc.finger {
+        Finger::Disk { radius } => radius,
+        Finger::Ellipse { a, b, .. } => a.min(b),
+        Finger::Line { .. } => return *method,
+    }
+    .min(sys.setup.radius);
+    // The finger's velocity is linear in t over the piece; the free object
+    // only slows down under support friction.
+    let (_, v0, _) = sys.piece.at(t0);
+    let (_, v1, _) = sys.piece.at(t1);
+    let speed = v0.norm().max(v1.norm()) + Vec2::new(y[VX], y[VY]).norm() + y[OMEGA].abs() * sys.setup.radius;
+    if !(speed > 0.0 && size > 0.0) {
+        return *method;
+    }
+    let cap = FREE_STEP_FRACTION * size / speed;
+    Integrator::Dopri5 { rtol, atol, h0, h_max: Some(h_max.map_or(cap, |h| h.min(cap))) }
 }
 
 fn sc_mass(sc: &Scenario) -> f64 {
