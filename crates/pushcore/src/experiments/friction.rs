@@ -124,6 +124,8 @@ pub fn generate(row: Row, seed: u64, index: usize, mu_c: f64, rate: f64) -> Resu
             "contact": {"u": u0, "s": s},
             "finger_motion": [{"duration": duration, "acceleration": [mag * a.cos(), mag * a.sin()]}],
             "duration": duration, "sample_rate": rate,
+            // The Table 3 pushes end where they always did (the protocol's definition).
+            "stop_on": crate::scenario::LEGACY_STOP_ON.iter().map(|k| k.as_str()).collect::<Vec<_>>(),
         });
         if let Some(e) = edge {
             sc["contact"]["edge"] = json!(e);
