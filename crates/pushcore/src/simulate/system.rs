@@ -1,0 +1,182 @@
+//! The ODE system of one piece of finger motion on one feature: the rates
+//! and the event functions whose zeros are the hand-overs.
+
+use super::*;
+
+/// The rates of the active feature: `r.lambda`, `r.tau` are the totals
+/// over its contacts; `la`, `lb` the normal forces at a flush edge's first
+/// and second corner.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Eval {
+    pub(super) r: Rates,
+    pub(super) la: f64,
+    pub(super) lb: f64,
+}
+
+/// The ODE system of one piece of finger motion on one feature.
+pub(super) struct PushSystem<'a> {
+    pub(super) setup: &'a Setup<'a>,
+    pub(super) piece: Piece,
+    pub(super) feature: Feature,
+    /// The rest event is inactive before this time.
+    pub(super) armed_after: f64,
+    pub(super) mode: ContactMode,
+    /// A sliding run that starts from zero slip: its slip event is inactive
+    /// at this time (the slip is zero there by construction).
+    pub(super) slip_from: f64,
+    /// The event that a hand-over starts on (its function is zero there):
+    /// inactive at that time.
+    pub(super) entry_mask: Option<(usize, f64)>,
+    /// Free sliding: the velocity `(vx, vy, omega * radius)` where the run
+    /// started. The rest event is the velocity's projection on it: it
+    /// changes sign where friction stops the object (an explicit method
+    /// never lands on the stop itself, where the friction's direction jumps).
+    pub(super) rest_ref: Option<[f64; 3]>,
+    pub(super) last: Option<CachedRates>,
+}
+
+/// The rates last evaluated, at `(t, y)`: the event functions and the
+/// right-hand side ask for the same point in turn.
+pub(super) struct CachedRates {
+    pub(super) t: f64,
+    pub(super) y: [f64; NSTATE],
+    pub(super) ev: Eval,
+}
+
+impl<'a> PushSystem<'a> {
+    pub(super) fn pusher(&self) -> &'a Pusher<'a> {
+        let i = match self.feature {
+            Feature::Edge(i) => i,
+            _ => 0,
+        };
+        &self.setup.pushers[i]
+    }
+
+    pub(super) fn rates(&mut self, t: f64, y: &[f64; NSTATE]) -> Result<Eval> {
+        if let Some(c) = &self.last {
+            if c.t == t && c.y == *y {
+                return Ok(c.ev);
+            }
+        }
+        let (_, vf, af) = self.piece.at(t);
+        let ev = self.setup.eval(self.feature, y, vf, af, self.mode)?;
+        self.last = Some(CachedRates { t, y: *y, ev });
+        Ok(ev)
+    }
+
+    /// Smallest clearance between the finger and the edges in `others`, in
+    /// the finger's normalised frame, and the edge attaining it.
+    pub(super) fn second_clearance(&self, t: f64, y: &[f64; NSTATE], others: &[usize]) -> (f64, usize) {
+        let (pf, _, _) = self.piece.at(t);
+        let g = &self.setup.geo;
+        let pos = Vec2::new(y[X], y[Y]) - pf;
+        let n = g.vertices.len();
+        let w = |i: usize| pos + rotate(y[THETA], g.vertices[i % n]);
+        let mut best = (f64::INFINITY, usize::MAX);
+        for &j in others {
+            let c = self.setup.finger().segment_clearance(w(j), w(j + 1));
+            if c < best.0 {
+                best = (c, j);
+            }
+        }
+        best
+    }
+
+    pub(super) fn slip(&self, t: f64, y: &[f64; NSTATE]) -> f64 {
+        let (pf, vf, _) = self.piece.at(t);
+        self.setup.slip(self.feature, y, pf, vf)
+    }
+}
+
+impl OdeSystem<NSTATE> for PushSystem<'_> {
+    fn rhs(&mut self, t: f64, y: &[f64; NSTATE], dy: &mut [f64; NSTATE]) -> Result<()> {
+        *dy = self.rates(t, y)?.r.dy;
+        Ok(())
+    }
+
+    fn n_events(&self) -> usize {
+        N_EVENTS
+    }
+
+    fn events(&mut self, t: f64, y: &[f64; NSTATE], out: &mut [f64]) {
+        // A failed evaluation shows as a break: the integrator then stops on
+        // it and the rhs reports the failure.
+        let ev = self.rates(t, y).ok();
+        let mu_c = self.setup.mu_c();
+        out[EV_BREAK] = match (self.feature, ev) {
+            (Feature::None, _) => {
+                let (pf, _, _) = self.piece.at(t);
+                self.setup.free_gap(y, pf).0 + GAP_SLACK
+            }
+            // Resting contact with no push is not a break.
+            (_, Some(e)) if at_rest(y) && e.r.lambda == 0.0 => 1.0,
+            (Feature::Flush(_), Some(e)) => e.la,
+            (_, Some(e)) => e.r.lambda,
+            (_, None) => -1.0,
+        };
+        out[EV_MODE] = match (self.mode, ev) {
+            _ if self.feature == Feature::None => 1.0,
+            (ContactMode::Frictionless, _) | (_, None) => 1.0,
+            // Resting contact with no push: no force, no cone to leave.
+            (ContactMode::Rolling, Some(e)) if e.r.lambda == 0.0 && e.r.tau == 0.0 => 1.0,
+            (ContactMode::Rolling, Some(e)) => mu_c * e.r.lambda - e.r.tau.abs(),
+            (ContactMode::Sliding { .. }, _) if t <= self.slip_from => 1.0,
+            (ContactMode::Sliding { sigma }, _) => -sigma * self.slip(t, y),
+        };
+        (out[EV_START_VERTEX], out[EV_END_VERTEX], out[EV_SECOND]) = (1.0, 1.0, 1.0);
+        match self.feature {
+            Feature::Edge(i) => {
+                let (lo, hi) = self.setup.ranges[i].unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                out[EV_START_VERTEX] = if lo.is_finite() { y[S] - lo } else { 1.0 };
+                out[EV_END_VERTEX] = if hi.is_finite() { hi - y[S] } else { 1.0 };
+                let others = &self.setup.geo.others[i.min(self.setup.geo.others.len().saturating_sub(1))];
+                if !others.is_empty() {
+                    out[EV_SECOND] = self.second_clearance(t, y, others).0;
+                }
+            }
+            Feature::Vertex(k) => {
+                let (pf, _, _) = self.piece.at(t);
+                if self.setup.is_line() {
+                    out[EV_SECOND] = self.setup.line_vertex_gap(y, pf, k).0;
+                } else {
+                    (out[EV_START_VERTEX], out[EV_END_VERTEX]) = self.setup.cone_sides(y, k);
+                    let others = &self.setup.geo.vertex_others[k];
+                    if !others.is_empty() {
+                        out[EV_SECOND] = self.second_clearance(t, y, others).0;
+                    }
+                }
+            }
+            Feature::Flush(i) => {
+                out[EV_START_VERTEX] = match ev {
+                    Some(e) if at_rest(y) && e.r.lambda == 0.0 => 1.0,
+                    Some(e) => e.lb,
+                    None => -1.0,
+                };
+                if !self.setup.geo.convex {
+                    let (pf, _, _) = self.piece.at(t);
+                    out[EV_SECOND] = self.setup.flush_other_gap(y, pf, i).0;
+                }
+            }
+            Feature::None => {}
+        }
+        out[EV_REST] = if self.feature == Feature::None {
+            match self.rest_ref {
+                Some(r) => {
+                    let w = y[OMEGA] * self.setup.radius;
+                    (y[VX] * r[0] + y[VY] * r[1] + w * r[2]) / (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+                }
+                None => 1.0,
+            }
+        } else if t < self.armed_after {
+            1.0
+        } else {
+            let w = y[OMEGA] * self.setup.radius;
+            (y[VX] * y[VX] + y[VY] * y[VY] + w * w).sqrt() - REST_SPEED
+        };
+        if let Some((i, tm)) = self.entry_mask {
+            if t <= tm {
+                out[i] = 1.0;
+            }
+        }
+    }
+}
