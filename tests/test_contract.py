@@ -181,7 +181,8 @@ def test_command_writes_json_csv_npz_and_plot(tmp_path, base):
     back = ps.Trajectory.load(tmp_path / "out.npz")
     assert back.events == d["events"]
     rows = (tmp_path / "out.csv").read_text().splitlines()
-    assert rows[0].split(",") == ARRAYS and len(rows) == 82
+    # The contract's columns first (the second contact's may follow).
+    assert rows[0].split(",")[: len(ARRAYS)] == ARRAYS and len(rows) == 82
     assert json.loads((tmp_path / "out.meta.json").read_text())["events"] == d["events"]
     r = run_cli("simulate", str(p))
     assert r.returncode == 0 and json.loads(r.stdout)["message"]

@@ -32,10 +32,22 @@ _DTYPES: dict[str, Any] = {"float": float, "int": np.int64, "str": str}
 #: a round trip: containers compare items by identity first).
 NAN = float("nan")
 
-#: Columns a file written before the contact's feature was recorded lacks,
-#: and their values there (such pushes ended at the first hand-over, so
-#: every sample lies on an edge).
-_EARLIER = {"feature": "edge", "vertex": -1}
+#: Columns that files of earlier layouts lack, by group, and their values
+#: there: a file written before the contact's feature was recorded (such
+#: pushes ended at the first hand-over, so every sample lies on an edge),
+#: and one written before two-point contacts were followed (no second
+#: contact anywhere).
+_EARLIER = (
+    {"feature": "edge", "vertex": -1},
+    {
+        "second_feature": "none",
+        "second_edge": -1,
+        "second_vertex": -1,
+        "second_u": NAN,
+        "second_s": NAN,
+        "second_normal_force": 0.0,
+    },
+)
 
 
 def _canonical(v: Any) -> Any:
@@ -68,16 +80,23 @@ class Trajectory(Result):
     Attributes are numpy arrays, one entry per sample time `k / sample_rate`
     (up to `duration` or the stopping event), the columns the core declares
     (`ARRAYS`): `t, u, s, edge, vertex, feature, x, y, theta, vx, vy, omega,
-    finger_x, finger_y, normal_force, tangential_force, mode`. `feature` is
-    the feature in contact (`"edge"`, `"vertex"`, `"flush"` or `"none"`);
-    `edge` (for `edge` and `flush`) and `vertex` (for `vertex`) index it, -1
-    otherwise; `s` is NaN off an edge and `u` NaN without contact.
+    finger_x, finger_y, normal_force, tangential_force, mode`, then the
+    second contact's `second_feature, second_edge, second_vertex, second_u,
+    second_s, second_normal_force`. `feature` is the feature in contact
+    (`"edge"`, `"vertex"`, `"flush"` or `"none"`); `edge` (for `edge` and
+    `flush`) and `vertex` (for `vertex`) index it, -1 otherwise; `s` is NaN
+    off an edge and `u` NaN without contact. A non-convex object touching
+    the finger at a second place too has that contact in the `second_*`
+    columns (`second_feature` `"none"` otherwise); `normal_force` is then the
+    first contact's alone.
 
     `events` is a list of dicts `{"t", "kind", ...}` with kinds `vertex`,
     `edge`, `flush`, `contact_break`, `contact`, `second_contact`,
-    `mode_change`, `end`; an event that switches the feature carries `from`
-    and `to` (`{"feature", "edge", "vertex"}`), every event the object's state
-    just after it, an impact also `before` and `impulse`. They are JSON-able
+    `lift_off`, `mode_change`, `end`; an event that switches the feature
+    carries `from` and `to` (`{"feature", "edge", "vertex"}`), every event
+    the object's state just after it, an impact also `before` and `impulse`,
+    `second_contact` and `lift_off` the `second` part that touched or let
+    go. They are JSON-able
     as they are; a NaN in them is the module's `NAN`, so that events compare
     equal after a round trip through a file.
 
@@ -104,6 +123,12 @@ class Trajectory(Result):
     normal_force: np.ndarray
     tangential_force: np.ndarray
     mode: np.ndarray
+    second_feature: np.ndarray
+    second_edge: np.ndarray
+    second_vertex: np.ndarray
+    second_u: np.ndarray
+    second_s: np.ndarray
+    second_normal_force: np.ndarray
 
     def __init__(
         self,
@@ -280,13 +305,17 @@ def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def _earlier_layout(arrays: Mapping[str, Any]) -> Mapping[str, Any]:
-    """A file of the layout before `feature` and `vertex` (it lacks both)
-    read with them filled in (`_EARLIER`); any other file as it is."""
-    new = [k for k in _EARLIER if k in ARRAYS]
-    if not new or any(k in arrays for k in new) or "t" not in arrays:
+    """A file of an earlier layout (lacking a whole group of `_EARLIER`)
+    read with that group filled in; any other file as it is."""
+    if "t" not in arrays:
         return arrays
     n = np.atleast_1d(np.asarray(arrays["t"])).shape[0]
-    return {**arrays, **{k: [_EARLIER[k]] * n for k in new}}
+    out = dict(arrays)
+    for group in _EARLIER:
+        new = [k for k in group if k in ARRAYS]
+        if new and not any(k in arrays for k in new):
+            out.update({k: [group[k]] * n for k in new})
+    return out
 
 
 def _build(cls: type[Trajectory], p: Path, arrays: Mapping[str, Any], meta: Mapping[str, Any]) -> Trajectory:

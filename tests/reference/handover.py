@@ -149,38 +149,43 @@ class HandoverModel:
         kind = feature["feature"]
         out = []
         if kind == "edge":
-            i = feature["edge"]
-            p0, p1, tb, nb, foot = self.edges[i]
-            d = X - f
-            phi, g, H = self.edge_f(d[0], d[1], th, p0[0], p0[1], nb[0], nb[1], *self.fp)
-            g, H = np.array(g), np.array(H)
-            zd = np.array([V[0] - vF[0], V[1] - vF[1], om])
-            phid = g @ zd
-            b = zd @ H @ zd - g[:2] @ aF + 2 * self.k * phid + self.k**2 * phi
-            n = g[:2] / math.hypot(g[0], g[1])
-            yF = f + self.finger.support_point(n)
-            yO = yF + phi * n
-            s = float((Rm.T @ (yO - X) - foot) @ tb)
-            r = yO - X
-            row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0)
-            if self.mu_c > 0:
-                tn = _J(n)
-                w = V + om * _J(r) - vF
-                ndot = H[:2, :] @ zd
-                wt = float(tn @ w)
-                bt = -tn @ aF - om * om * (tn @ r) - (tn @ ndot) * (n @ w) + self.k * wt
-                row.update(Gt=np.array([tn[0], tn[1], _cross(r, tn)]), bt=bt, wt=wt)
-            out.append(row)
-            return out
-        if kind == "vertex":
-            verts = [feature["vertex"]]
+            out.append(self.edge_row(feature["edge"], X, th, V, om, f, vF, aF, Rm))
+        elif kind == "vertex":
+            out.append(self.corner_row(feature["vertex"], X, th, V, om, f, vF, aF, Rm))
         elif kind == "flush":
-            verts = [feature["edge"], (feature["edge"] + 1) % self.nv]
-        else:
-            verts = []
-        for v in verts:
-            out.append(self.corner_row(v, X, th, V, om, f, vF, aF, Rm))
+            for v in (feature["edge"], (feature["edge"] + 1) % self.nv):
+                out.append(self.corner_row(v, X, th, V, om, f, vF, aF, Rm))
+        sec = feature.get("second")
+        if sec is not None:
+            if sec["feature"] == "edge":
+                out.append(self.edge_row(sec["edge"], X, th, V, om, f, vF, aF, Rm))
+            else:
+                out.append(self.corner_row(sec["vertex"], X, th, V, om, f, vF, aF, Rm))
         return out
+
+    def edge_row(self, i, X, th, V, om, f, vF, aF, Rm):
+        """The row of a curved finger on the interior of edge i."""
+        p0, p1, tb, nb, foot = self.edges[i]
+        d = X - f
+        phi, g, H = self.edge_f(d[0], d[1], th, p0[0], p0[1], nb[0], nb[1], *self.fp)
+        g, H = np.array(g), np.array(H)
+        zd = np.array([V[0] - vF[0], V[1] - vF[1], om])
+        phid = g @ zd
+        b = zd @ H @ zd - g[:2] @ aF + 2 * self.k * phid + self.k**2 * phi
+        n = g[:2] / math.hypot(g[0], g[1])
+        yF = f + self.finger.support_point(n)
+        yO = yF + phi * n
+        s = float((Rm.T @ (yO - X) - foot) @ tb)
+        r = yO - X
+        row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0, edge=i)
+        if self.mu_c > 0:
+            tn = _J(n)
+            w = V + om * _J(r) - vF
+            ndot = H[:2, :] @ zd
+            wt = float(tn @ w)
+            bt = -tn @ aF - om * om * (tn @ r) - (tn @ ndot) * (n @ w) + self.k * wt
+            row.update(Gt=np.array([tn[0], tn[1], _cross(r, tn)]), bt=bt, wt=wt)
+        return row
 
     def corner_row(self, v, X, th, V, om, f, vF, aF, Rm):
         rp = Rm @ self.P[v]
@@ -255,7 +260,9 @@ class HandoverModel:
     def accelerations(self, feature, t, y, k, rest=None):
         """(A, alpha, lambda, rows); at rest (zero velocity), friction at the
         acceleration field (fixed point)."""
-        key = (t, y.tobytes(), feature["feature"], feature["edge"], feature["vertex"], feature["mode"], k)
+        sec = feature.get("second")
+        sec = None if sec is None else (sec["feature"], sec["edge"], sec["vertex"])
+        key = (t, y.tobytes(), feature["feature"], feature["edge"], feature["vertex"], feature["mode"], sec, k)
         if key == self._akey:
             return self._aval
         self._akey = key
@@ -322,6 +329,43 @@ class HandoverModel:
         C = A + tt[:, None] * D
         dist = np.hypot(C[:, 0], C[:, 1]) - rad
         return float(dist.min()), (dist, tt)
+
+    def reflex(self, v):
+        """Corner v is reflex (the outline turns clockwise there)."""
+        e0 = self.P[v] - self.P[(v - 1) % self.nv]
+        e1 = self.P[(v + 1) % self.nv] - self.P[v]
+        return _cross(e0, e1) < 0
+
+    def others(self, feature):
+        """Edges that can touch a convex finger besides the contact's own
+        feature: all but the contact edge (or the corner's two edges) and an
+        edge that meets the contact edge at a convex corner (it can reach the
+        finger only through that corner)."""
+        if feature["feature"] == "edge":
+            i = feature["edge"]
+            skip = {i}
+            if not self.reflex(i):
+                skip.add((i - 1) % self.nv)
+            if not self.reflex((i + 1) % self.nv):
+                skip.add((i + 1) % self.nv)
+        else:
+            v = feature["vertex"]
+            skip = {(v - 1) % self.nv, v}
+        return [j for j in range(self.nv) if j not in skip]
+
+    def other_distance(self, X, th, f, feature):
+        """Smallest outline distance over the other edges that can touch, and
+        what touches there: ("edge", j) or ("vertex", v)."""
+        dist, tt = self.outline_distance(X, th, f)[1]
+        js = self.others(feature)
+        j = min(js, key=lambda j: dist[j])
+        if tt[j] <= 1e-9:
+            what = feat("vertex", vertex=j)
+        elif tt[j] >= 1 - 1e-9:
+            what = feat("vertex", vertex=(j + 1) % self.nv)
+        else:
+            what = feat("edge", edge=j)
+        return float(dist[j]), what
 
     def penetration(self, X, th, f):
         """Depth of the outline inside the finger, metres (an upper bound for
@@ -514,7 +558,8 @@ class HandoverModel:
         if kind == "none":
             return fun, self.free_events(k, rest=False)
         evs = []
-        nrows = 2 if kind == "flush" else 1
+        two = feature.get("second") is not None
+        nrows = 2 if kind == "flush" or two else 1
         for j in range(nrows):
 
             def lam_j(t, yy, j=j):
@@ -522,6 +567,16 @@ class HandoverModel:
 
             lam_j.terminal, lam_j.direction = True, -1
             evs.append((("lambda", j), lam_j))
+        if two:
+            return fun, evs
+        if self.finger.kind != "line" and kind in ("edge", "vertex") and self.others(feature):
+
+            def other(t, yy):
+                f = self.motion.state(t, k)[0]
+                return self.other_distance(yy[:2], yy[2], f, feature)[0]
+
+            other.terminal, other.direction = True, -1
+            evs.append(("second", other))
         md = feature["mode"]
         if self.mu_c > 0 and kind in ("edge", "vertex"):
             if md == "rolling":
@@ -561,7 +616,11 @@ class HandoverModel:
         elif kind == "vertex":
             v = feature["vertex"]
             if self.finger.kind == "line":
-                for w in ((v - 1) % self.nv, (v + 1) % self.nv):
+                # a non-convex outline: any other corner can land
+                near = ((v - 1) % self.nv, (v + 1) % self.nv)
+                if any(self.reflex(w) for w in range(self.nv)):
+                    near = [w for w in range(self.nv) if w != v]
+                for w in near:
 
                     def gap_w(t, yy, w=w):
                         f = self.motion.state(t, k)[0]
@@ -597,8 +656,10 @@ class HandoverModel:
         return evs
 
     # ------------------------------------------------------------------
-    def event_record(self, kind, t, y, frm, to, before=None, impulse=None):
+    def event_record(self, kind, t, y, frm, to, before=None, impulse=None, second=None):
         ev = dict(t=float(t), kind=kind, **{"from": public(frm), "to": public(to)})
+        if second is not None:
+            ev["second"] = public(second)
         ev.update(x=y[0], y=y[1], theta=y[2], vx=y[3], vy=y[4], omega=y[5])
         if before is not None:
             ev["before"] = dict(vx=before[0], vy=before[1], omega=before[2])
@@ -633,6 +694,22 @@ class HandoverModel:
                     if self.emit(ev):
                         return y, feature, rest, True
                 break
+            if feature.get("second") is not None:
+                prim = {k: v for k, v in feature.items() if k != "second"}
+                sec = feature["second"]
+                if lam.max() < 0:
+                    new = feat("none")
+                    if self.emit(self.event_record("contact_break", t, y, prim, new, second=sec)):
+                        return y, new, rest, True
+                    feature = new
+                    continue
+                # the contact that pulls harder lets go
+                gone, keep = (prim, sec) if lam[0] < lam[1] else (sec, prim)
+                keep = dict(keep, mode="frictionless")
+                if self.emit(self.event_record("lift_off", t, y, prim, keep, second=gone)):
+                    return y, keep, rest, True
+                feature = keep
+                continue
             if feature["feature"] == "flush" and len(lam) == 2 and lam.max() >= 0:
                 keep = int(np.argmax(lam))
                 new = feat("vertex", vertex=rows[keep]["vertex"], mode=self.after_flush())
@@ -657,6 +734,26 @@ class HandoverModel:
             return self.settle(te, y, dict(feature, mode="sliding+" if what == "cone+" else "sliding-"), rest, k)
         if what == "zero_slip":
             return self.settle(te, y, dict(feature, mode="resolve"), rest, k)
+        if isinstance(what, tuple) and what[0] == "lambda" and feature.get("second") is not None:
+            prim = {k: v for k, v in feature.items() if k != "second"}
+            sec = feature["second"]
+            lam = self.accelerations(feature, te, y, k)[2]
+            if lam[1 - what[1]] <= 0:
+                new = feat("none")
+                if self.emit(self.event_record("contact_break", te, y, prim, new, second=sec)):
+                    return y, new, rest, True
+                return self.settle(te, y, new, False, k)
+            gone, keep = (prim, sec) if what[1] == 0 else (sec, prim)
+            keep = dict(keep, mode="frictionless")
+            if self.emit(self.event_record("lift_off", te, y, prim, keep, second=gone)):
+                return y, keep, rest, True
+            return self.settle(te, y, keep, rest, k)
+        if what == "second":
+            if self.mu_c > 0:
+                raise ValueError("two-point contact with finger friction is not covered by the reference")
+            touched = self.other_distance(y[:2], y[2], f, feature)[1]
+            cand = dict(feature, second=touched)
+            return self.impact_to(te, y, feature, cand, "second_contact", k)
         if isinstance(what, tuple) and what[0] == "lambda":
             if kind == "flush":
                 rows = self.rows(feature, te, y, k)
@@ -684,6 +781,11 @@ class HandoverModel:
             return self.settle(te, y, new, rest, k)
         if isinstance(what, tuple) and what[0] == "land":
             v, w = feature["vertex"], what[1]
+            if w not in ((v - 1) % self.nv, (v + 1) % self.nv):
+                if self.mu_c > 0:
+                    raise ValueError("two-point contact with finger friction is not covered by the reference")
+                cand = dict(feature, second=feat("vertex", vertex=w))
+                return self.impact_to(te, y, feature, cand, "second_contact", k)
             e = v if w == (v + 1) % self.nv else w
             cand = feat("flush", edge=e)
             return self.impact_to(te, y, feature, cand, "flush", k)
@@ -728,6 +830,19 @@ class HandoverModel:
                 return y, to, False, True
             return self.settle(te, y, to, False, k)
         zp, Lam, act = self.impact(rows, zeta, vF)
+        if kind == "second_contact":
+            prim = {k: v for k, v in cand.items() if k != "second"}
+            imp = sum(self.mass * L * r["G"][:2] for L, r in zip(Lam, rows))
+            ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
+            self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
+            y = y.copy()
+            y[3:6] = zp
+            ev = self.event_record(kind, te, y, prim, prim, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+            ev["second"] = public(cand["second"])
+            ev["impulses"] = [float(self.mass * L * r["scale"]) for L, r in zip(Lam, rows)]
+            if self.emit(ev):
+                return y, cand, False, True
+            return self.settle(te, y, cand, False, k)
         if cand["feature"] == "flush" and len(act) == 1:
             to = feat("vertex", vertex=rows[act[0]]["vertex"])
         elif not act:
@@ -763,7 +878,7 @@ class HandoverModel:
                 rec["slip"] = rows[0]["wt"]
             N = [self.mass * L * r["scale"] for L, r in zip(lam, rows)]
             rec["forces"] = N
-            rec["normal_force"] = float(sum(N))
+            rec["normal_force"] = float(sum(N)) if kind == "flush" else float(N[0])
             rec["gap"] = float(max(abs(r["phi"]) for r in rows))
             if kind == "flush":
                 us = [r["u"] for r in rows]
@@ -771,6 +886,14 @@ class HandoverModel:
             else:
                 rec["u"] = rows[0]["u"]
             rec["s"] = rows[0]["s"] if kind == "edge" else math.nan
+        sec = feature.get("second")
+        if sec is None:
+            rec.update(second_feature="none", second_edge=-1, second_vertex=-1, second_u=math.nan, second_s=math.nan)
+            rec["second_normal_force"] = 0.0
+        else:
+            r2 = rows[1]
+            rec.update(second_feature=sec["feature"], second_edge=sec["edge"], second_vertex=sec["vertex"])
+            rec.update(second_u=r2["u"], second_s=r2["s"], second_normal_force=float(N[1]))
         rec["penetration"] = self.penetration(y[:2], y[2], f)
         rec["kinetic_energy"] = 0.5 * self.mass * (y[3] ** 2 + y[4] ** 2 + self.rho2 * y[5] ** 2)
         rec["work_contact"] = self.mass * self.work[0]
@@ -782,13 +905,15 @@ class HandoverModel:
         res = {}
         for key in keys:
             vals = [r[key] for r in self.samples]
-            res[key] = np.array(vals, dtype=object if key in ("feature", "mode") else None)
+            res[key] = np.array(vals, dtype=object if key in ("feature", "mode", "second_feature") else None)
         res["feature"] = np.array([str(v) for v in res["feature"]])
+        res["second_feature"] = np.array([str(v) for v in res["second_feature"]])
         res["mode"] = np.array([str(v) for v in res["mode"]])
         if self.finger.kind != "line":
-            u = res["u"]
-            ok = ~np.isnan(u)
-            u[ok] = _wrap(u[ok])
+            for key in ("u", "second_u"):
+                u = res[key]
+                ok = ~np.isnan(u)
+                u[ok] = _wrap(u[ok])
         res["forces"] = [r["forces"] for r in self.samples]
         res["events"] = self.events
         res["status"] = self.status

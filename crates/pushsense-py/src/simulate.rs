@@ -59,6 +59,9 @@ impl ToPyDict for Event {
             b.set_item("omega", omega)?;
             d.set_item("before", b)?;
         }
+        if let Some(f) = self.second {
+            d.set_item("second", f.to_py_dict(py)?)?;
+        }
         if let Some(j) = self.impulse {
             d.set_item("impulse", j.magnitude)?;
             d.set_item("impulse_normal", j.normal)?;

@@ -20,6 +20,9 @@ impl Run {
         }
         self.project(sys);
         sys.last = None;
+        if sys.second.is_some() {
+            return self.settle_two(sys, tr, sc);
+        }
         if sys.setup.mu_c() > 0.0 && sys.setup.slip(sys.feature, &self.y, pf, vf).abs() <= ZERO_SLIP {
             self.remove_slip(sys, pf, vf);
         }
@@ -82,6 +85,9 @@ impl Run {
     ) -> std::result::Result<(), Halt> {
         self.project(sys);
         sys.last = None;
+        if sys.second.is_some() {
+            return self.two_point_event(sys, tr, sc, index);
+        }
         let (t, y) = (self.t, self.y);
         let (pf, vf, _) = sys.piece.at(t);
         let setup = sys.setup;
@@ -146,7 +152,7 @@ impl Run {
                 } else if (j + 1) % nv == k {
                     j
                 } else {
-                    return self.second_contact(sys, tr, sc, j);
+                    return self.second_contact(sys, tr, sc, Feature::Vertex(j), j);
                 };
                 self.y = setup.flush_landing(&y, pf, k, i);
                 let to = Feature::Flush(i);
@@ -173,26 +179,27 @@ impl Run {
             }
             (Feature::Edge(i), EV_SECOND) => {
                 let (_, j) = sys.second_clearance(t, &y, &setup.geo.others[i]);
-                self.second_contact(sys, tr, sc, j)
+                self.second_contact(sys, tr, sc, setup.segment_touch(&y, pf, j), j)
             }
             (Feature::Vertex(k), EV_SECOND) => {
                 let (_, j) = sys.second_clearance(t, &y, &setup.geo.vertex_others[k]);
-                self.second_contact(sys, tr, sc, j)
+                self.second_contact(sys, tr, sc, setup.segment_touch(&y, pf, j), j)
             }
             (Feature::Flush(_), EV_SECOND) => {
                 let j = match from {
                     Feature::Flush(i) => setup.flush_other_gap(&y, pf, i).1,
                     _ => 0,
                 };
-                self.second_contact(sys, tr, sc, j)
+                self.third_contact(sys, tr, sc, j)
             }
             _ => Err(failed(t, format!("internal: event {index} on feature {}", from.as_str()))),
         }
     }
 
-    /// Another part of a non-convex object touched the finger: the push
-    /// ends there (named in `stop_on`) or cannot be followed further.
-    pub(super) fn second_contact(
+    /// A third part of a non-convex object touched the finger (a corner
+    /// landing on a line finger already flush): the push ends there (named
+    /// in `stop_on`) or cannot be followed further.
+    pub(super) fn third_contact(
         &mut self,
         sys: &PushSystem,
         tr: &mut Trajectory,
@@ -203,7 +210,10 @@ impl Run {
         let mut ev = sys.setup.event(EventKind::SecondContact, self.t, &self.y, pf, sys.feature, sys.feature);
         ev.feature = Some(j);
         self.record(tr, sc, ev)?;
-        Err(failed(self.t, format!("a second contact (at edge {j}) that this simulator does not follow yet")))
+        Err(failed(
+            self.t,
+            format!("a third contact (corner {j} landing on a flush edge) that this simulator does not follow"),
+        ))
     }
 
     /// A plastic impact onto `to` from the state `self.y` (in `to`'s
@@ -354,7 +364,7 @@ impl Run {
                 Ok(())
             }
             Ok(_) => {
-                if matches!(sys.feature, Feature::Flush(_)) {
+                if matches!(sys.feature, Feature::Flush(_)) || sys.second.is_some() {
                     return self.settle(sys, tr, sc);
                 }
                 let from = sys.feature;
@@ -418,6 +428,9 @@ pub(super) fn sc_mass(sc: &Scenario) -> f64 {
 pub(super) fn resolve_mode(sys: &PushSystem, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<(ContactMode, Eval)> {
     let setup = sys.setup;
     let f = sys.feature;
+    if let Some(sec) = sys.second {
+        return Ok((ContactMode::Frictionless, setup.two_point_rates(f, sec, y, vf, af)?));
+    }
     if let Feature::Edge(_) = f {
         let (m, r) = sys.pusher().resolve_mode(y, vf, af)?;
         return Ok((m, Eval { r, la: r.lambda, lb: 0.0 }));

@@ -18,6 +18,7 @@ mod output;
 mod run;
 mod setup;
 mod system;
+mod two_point;
 
 use handover::*;
 pub use output::*;

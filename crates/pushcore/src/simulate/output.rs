@@ -42,8 +42,12 @@ pub enum EventKind {
     Flush,
     /// The finger reached the free object again (an impact).
     Contact,
-    /// Another part of the object touched the finger.
+    /// Another part of the object touched the finger (an impact): a
+    /// two-point contact begins.
     SecondContact,
+    /// One of a two-point contact's two contacts let go (its normal force
+    /// reached zero): the other carries the contact on alone.
+    LiftOff,
     ModeChange,
     /// The push reached `duration`.
     End,
@@ -51,8 +55,8 @@ pub enum EventKind {
 
 impl EventKind {
     /// Every kind's name, in the contract's order.
-    pub const NAMES: [&'static str; 8] =
-        ["vertex", "edge", "flush", "contact_break", "contact", "second_contact", "mode_change", "end"];
+    pub const NAMES: [&'static str; 9] =
+        ["vertex", "edge", "flush", "contact_break", "contact", "second_contact", "lift_off", "mode_change", "end"];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -62,6 +66,7 @@ impl EventKind {
             EventKind::Flush => "flush",
             EventKind::Contact => "contact",
             EventKind::SecondContact => "second_contact",
+            EventKind::LiftOff => "lift_off",
             EventKind::ModeChange => "mode_change",
             EventKind::End => "end",
         }
@@ -76,6 +81,7 @@ impl EventKind {
             EventKind::ContactBreak,
             EventKind::Contact,
             EventKind::SecondContact,
+            EventKind::LiftOff,
             EventKind::ModeChange,
             EventKind::End,
         ]
@@ -159,6 +165,9 @@ pub struct Event {
     /// parts (summed over the contacts).
     pub before: Option<[f64; 3]>,
     pub impulse: Option<Impulse>,
+    /// For `second_contact`: the part that touched; for `lift_off`: the
+    /// part that let go (`from` and `to` name the primary contact).
+    pub second: Option<FeatureRef>,
 }
 
 /// An impact's impulse (N s).
@@ -214,6 +223,15 @@ pub struct Trajectory {
     pub normal_force: Vec<f64>,
     pub tangential_force: Vec<f64>,
     pub mode: Vec<Mode>,
+    /// A two-point contact's second contact (a non-convex object touching
+    /// the finger at two places): its feature (`None` without one), edge,
+    /// corner, `u` on the finger, `s` on its edge and normal force (N).
+    pub second_feature: Vec<Feature>,
+    pub second_edge: Vec<i64>,
+    pub second_vertex: Vec<i64>,
+    pub second_u: Vec<f64>,
+    pub second_s: Vec<f64>,
+    pub second_normal_force: Vec<f64>,
     pub events: Vec<Event>,
     /// 0: reached `duration`; 1: stopped by an event; -1: integration failed.
     pub status: i32,
@@ -274,7 +292,7 @@ impl Column<'_> {
 }
 
 /// Number of columns of a trajectory.
-pub const N_COLUMNS: usize = 17;
+pub const N_COLUMNS: usize = 23;
 
 impl Trajectory {
     /// The columns, one entry per sample, in the contract's order: the one
@@ -298,6 +316,12 @@ impl Trajectory {
             ("normal_force", Column::Float(&self.normal_force)),
             ("tangential_force", Column::Float(&self.tangential_force)),
             ("mode", Column::Mode(&self.mode)),
+            ("second_feature", Column::Feature(&self.second_feature)),
+            ("second_edge", Column::Int(&self.second_edge)),
+            ("second_vertex", Column::Int(&self.second_vertex)),
+            ("second_u", Column::Float(&self.second_u)),
+            ("second_s", Column::Float(&self.second_s)),
+            ("second_normal_force", Column::Float(&self.second_normal_force)),
         ]
     }
 
@@ -343,6 +367,25 @@ pub(super) fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: 
     tr.normal_force.push(if lambda.is_finite() { lambda * m } else { 0.0 });
     tr.tangential_force.push(if tau.is_finite() { tau * m } else { 0.0 });
     tr.mode.push(if f == Feature::None { Mode::Frictionless } else { Mode::of(sys.mode) });
+    match sys.second {
+        Some(sec) => {
+            let q = setup.second_geo(f, sec, y);
+            tr.second_feature.push(sec);
+            tr.second_edge.push(sec.edge_index(setup.polygon));
+            tr.second_vertex.push(sec.vertex_index());
+            tr.second_u.push(setup.sc.finger.sensor_u(q.u));
+            tr.second_s.push(if matches!(sec, Feature::Edge(_)) { q.s } else { f64::NAN });
+            tr.second_normal_force.push(ev.map_or(0.0, |e| e.lb * m));
+        }
+        None => {
+            tr.second_feature.push(Feature::None);
+            tr.second_edge.push(-1);
+            tr.second_vertex.push(-1);
+            tr.second_u.push(f64::NAN);
+            tr.second_s.push(f64::NAN);
+            tr.second_normal_force.push(0.0);
+        }
+    }
     Ok(())
 }
 
@@ -371,8 +414,14 @@ mod column_tests {
             finger_x: f.clone(),
             finger_y: f.clone(),
             normal_force: f.clone(),
-            tangential_force: f,
+            tangential_force: f.clone(),
             mode: vec![Mode::Frictionless; 3],
+            second_feature: vec![Feature::None; 3],
+            second_edge: vec![-1; 3],
+            second_vertex: vec![-1; 3],
+            second_u: f.clone(),
+            second_s: f.clone(),
+            second_normal_force: f.clone(),
             events: Vec::new(),
             status: 0,
             message: String::new(),

@@ -35,6 +35,8 @@ pub(super) struct Run {
     pub(super) t: f64,
     pub(super) y: [f64; NSTATE],
     pub(super) feature: Feature,
+    /// A two-point contact's second contact.
+    pub(super) second: Option<Feature>,
     /// The contact mode (`None` until first decided).
     pub(super) mode: Option<ContactMode>,
     /// Index of the next sample time to record.
@@ -53,6 +55,7 @@ impl Run {
             t: 0.0,
             y: y0,
             feature,
+            second: None,
             mode: None,
             next_sample: 0,
             recent_changes: Vec::new(),
@@ -66,6 +69,7 @@ impl Run {
             setup,
             piece,
             feature: self.feature,
+            second: self.second,
             armed_after: 0.0,
             mode: if self.feature == Feature::None {
                 ContactMode::Frictionless
@@ -270,6 +274,7 @@ impl Run {
         }
         self.feature = to;
         sys.feature = to;
+        (self.second, sys.second) = (None, None);
         sys.last = None;
         self.entry_mask = mask;
         sys.entry_mask = mask.map(|i| (i, t));

@@ -609,6 +609,7 @@ impl<'a> Setup<'a> {
             state: [pos.x, pos.y, th, y[VX], y[VY], y[OMEGA]],
             before: None,
             impulse: None,
+            second: None,
         }
     }
 }

@@ -18,6 +18,8 @@ pub(super) struct PushSystem<'a> {
     pub(super) setup: &'a Setup<'a>,
     pub(super) piece: Piece,
     pub(super) feature: Feature,
+    /// A two-point contact's second contact (an edge or a corner).
+    pub(super) second: Option<Feature>,
     /// The rest event is inactive before this time.
     pub(super) armed_after: f64,
     pub(super) mode: ContactMode,
@@ -59,7 +61,10 @@ impl<'a> PushSystem<'a> {
             }
         }
         let (_, vf, af) = self.piece.at(t);
-        let ev = self.setup.eval(self.feature, y, vf, af, self.mode)?;
+        let ev = match self.second {
+            Some(sec) => self.setup.two_point_rates(self.feature, sec, y, vf, af)?,
+            None => self.setup.eval(self.feature, y, vf, af, self.mode)?,
+        };
         self.last = Some(CachedRates { t, y: *y, ev });
         Ok(ev)
     }
@@ -124,6 +129,45 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
             (ContactMode::Sliding { sigma }, _) => -sigma * self.slip(t, y),
         };
         (out[EV_START_VERTEX], out[EV_END_VERTEX], out[EV_SECOND]) = (1.0, 1.0, 1.0);
+        if let Some(sec) = self.second {
+            // Two-point contact: the primary's and the second's normal
+            // forces (lift-off), the contacts' margins to their ends.
+            let rest = at_rest(y) && ev.is_some_and(|e| e.la == 0.0 && e.lb == 0.0);
+            (out[EV_BREAK], out[EV_START_VERTEX]) = match ev {
+                _ if rest => (1.0, 1.0),
+                Some(e) => (e.la, e.lb),
+                None => (-1.0, -1.0),
+            };
+            out[EV_END_VERTEX] = self.setup.two_point_margin(self.feature, sec, y);
+        } else {
+            self.single_events(t, y, ev, out);
+        }
+        out[EV_REST] = if self.feature == Feature::None {
+            match self.rest_ref {
+                Some(r) => {
+                    let w = y[OMEGA] * self.setup.radius;
+                    (y[VX] * r[0] + y[VY] * r[1] + w * r[2]) / (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+                }
+                None => 1.0,
+            }
+        } else if t < self.armed_after {
+            1.0
+        } else {
+            let w = y[OMEGA] * self.setup.radius;
+            (y[VX] * y[VX] + y[VY] * y[VY] + w * w).sqrt() - REST_SPEED
+        };
+        if let Some((i, tm)) = self.entry_mask {
+            if t <= tm {
+                out[i] = 1.0;
+            }
+        }
+    }
+}
+
+impl PushSystem<'_> {
+    /// The event functions of a single contact's feature (edge, corner,
+    /// flush): its ends and the other parts that can touch.
+    fn single_events(&mut self, t: f64, y: &[f64; NSTATE], ev: Option<Eval>, out: &mut [f64]) {
         match self.feature {
             Feature::Edge(i) => {
                 let (lo, hi) = self.setup.ranges[i].unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
@@ -158,25 +202,6 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
                 }
             }
             Feature::None => {}
-        }
-        out[EV_REST] = if self.feature == Feature::None {
-            match self.rest_ref {
-                Some(r) => {
-                    let w = y[OMEGA] * self.setup.radius;
-                    (y[VX] * r[0] + y[VY] * r[1] + w * r[2]) / (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
-                }
-                None => 1.0,
-            }
-        } else if t < self.armed_after {
-            1.0
-        } else {
-            let w = y[OMEGA] * self.setup.radius;
-            (y[VX] * y[VX] + y[VY] * y[VY] + w * w).sqrt() - REST_SPEED
-        };
-        if let Some((i, tm)) = self.entry_mask {
-            if t <= tm {
-                out[i] = 1.0;
-            }
         }
     }
 }

@@ -1,0 +1,402 @@
+//! Two-point contact of a non-convex object: the primary contact (an edge
+//! or a corner, the state's `u` and `s`) and a second one (an edge interior
+//! or a corner touching the finger elsewhere), both gap constraints active
+//! with unilateral normal forces, through the point-contact rows of
+//! [`points`](crate::mechanics::points). A flush edge is the line finger's
+//! own two-point contact and keeps its rules.
+//!
+//! Rows (per unit mass, `n` the finger's outward unit normal at the
+//! contact, `t = perp(n)`, `w = v + omega perp(r) - v_F`):
+//! - a corner at `r` (a material point): `n . (v_dot + omega_dot perp(r)) =
+//!   n . alpha'' u_dot^2 + omega^2 n . r + n . a_F`, `u_dot = t . w / |alpha'|`;
+//! - a curved finger on a flat edge (the contact point slides on both): the
+//!   gap `g = n_e . (finger point - edge point)` with `n_e = -n` the edge's
+//!   outward normal gives `g_dot = n . w` and `g_ddot = 0` for
+//!   `n . (v_dot + omega_dot perp(r)) = n . a_F - omega^2 n . r
+//!   + 2 omega t . (v_F - v) + omega rho_F u_dot`, where the finger's normal
+//!   turns with the object, `u_dot = omega |alpha'|^2 / (alpha' x alpha'')`,
+//!   and `rho_F u_dot omega = omega |alpha'| u_dot` (`rho_F` the finger's
+//!   radius of curvature). Along the edge `s_dot = e . (alpha' u_dot - w)`
+//!   with `e` the edge's world direction.
+//!
+//! The second contact's coordinates follow from the primary's pose; its
+//! gap is held at the acceleration level with a Baumgarte term
+//! (`g_ddot + 2 k g_dot + k^2 g = 0`) so that integration error does not
+//! open or close it.
+
+use super::*;
+use crate::geometry::Local;
+
+/// Baumgarte rate (1/s) of the second contact's gap: well above the
+/// push's own rates (a few 1/s), far below the integrator's step rates.
+const SECOND_BAUMGARTE: f64 = 20.0;
+
+/// A contact's geometry on the finger: the finger's local frame at the
+/// contact, the object's offset `r` (world, from the centroid) of the
+/// contact point, the finger parameter, the object parameter `s` (0 at a
+/// corner) and the gap (m, >= 0 outside).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ContactGeo {
+    pub(super) fl: Local,
+    pub(super) r: Vec2,
+    pub(super) u: f64,
+    pub(super) s: f64,
+    pub(super) gap: f64,
+}
+
+impl Setup<'_> {
+    /// The primary contact `f`'s geometry (edge or corner) at `y`.
+    pub(super) fn primary_geo(&self, f: Feature, y: &[f64; NSTATE]) -> ContactGeo {
+        let fl = self.sc.finger.local(y[U]);
+        let r = match f {
+            Feature::Edge(i) => rotate(y[THETA], self.pushers[i].feature.local(y[S]).p),
+            Feature::Vertex(k) | Feature::Flush(k) => self.vertex_world(y, k),
+            Feature::None => Vec2::zeros(),
+        };
+        let s = if matches!(f, Feature::Edge(_)) { y[S] } else { 0.0 };
+        ContactGeo { fl, r, u: y[U], s, gap: 0.0 }
+    }
+
+    /// The second contact `second` (edge `j` or corner `m`) placed by the
+    /// primary `f`'s pose at `y`.
+    pub(super) fn second_geo(&self, f: Feature, second: Feature, y: &[f64; NSTATE]) -> ContactGeo {
+        let p = self.primary_geo(f, y);
+        let th = y[THETA];
+        // The centroid relative to the finger's reference point.
+        let pos = p.fl.p - p.r;
+        let fi = &self.sc.finger;
+        match second {
+            Feature::Edge(j) => {
+                // The finger's outward normal is the edge's inward one.
+                let ne = rotate(th, self.geo.normals[j]);
+                let u = fi.param_with_normal(-ne);
+                let fl = fi.local(u);
+                let r = fl.p - pos;
+                let e = self.pushers[j].feature.local(0.0).d1;
+                let s = e.dot(&rotate(-th, r));
+                let gap = ne.dot(&(fl.p - pos - self.vertex_world(y, j)));
+                ContactGeo { fl, r, u, s, gap }
+            }
+            Feature::Vertex(m) => {
+                let r = self.vertex_world(y, m);
+                let q = pos + r;
+                let u = fi.param_at_point(q);
+                let fl = fi.local(u);
+                let gap = fl.outward_normal().dot(&(q - fl.p));
+                ContactGeo { fl, r, u, s: 0.0, gap }
+            }
+            _ => p,
+        }
+    }
+
+    /// The point row of a contact `c` of kind `kind` (an edge interior or
+    /// a corner), with its `u_dot` and (edge) `s_dot`; `stabilise`: hold
+    /// its gap with the Baumgarte term (not the primary's, which the
+    /// reported pose keeps closed).
+    #[allow(clippy::too_many_arguments)]
+    fn contact_row(
+        &self,
+        kind: Feature,
+        c: &ContactGeo,
+        y: &[f64; NSTATE],
+        vf: Vec2,
+        af: Vec2,
+        (f1, f2): (Vec2, f64),
+        stabilise: bool,
+    ) -> (Point, f64, f64) {
+        let fl = &c.fl;
+        let a1n = fl.d1.norm();
+        let t = fl.d1 / a1n;
+        let n = Vec2::new(fl.d1.y, -fl.d1.x) / a1n;
+        let (v, omega) = (Vec2::new(y[VX], y[VY]), y[OMEGA]);
+        let r = c.r;
+        let w = v + perp(r) * omega - vf;
+        let (cn, udot, sdot) = match kind {
+            Feature::Edge(j) => {
+                let udot = omega * a1n * a1n / cross(fl.d1, fl.d2);
+                let cn = n.dot(&af) - omega * omega * n.dot(&r) + 2.0 * omega * t.dot(&(vf - v)) + omega * a1n * udot;
+                let e = rotate(y[THETA], self.pushers[j].feature.local(0.0).d1);
+                let sdot = e.dot(&(fl.d1 * udot - w));
+                (cn, udot, sdot)
+            }
+            _ => {
+                let udot = t.dot(&w) / a1n;
+                (n.dot(&fl.d2) * udot * udot + omega * omega * n.dot(&r) + n.dot(&af), udot, 0.0)
+            }
+        };
+        let k = SECOND_BAUMGARTE;
+        let cn = if stabilise { cn - 2.0 * k * n.dot(&w) - k * k * c.gap } else { cn };
+        let bn = cn + n.dot(&f1) + n.dot(&perp(r)) * f2;
+        (Point { r, n, t, law: ContactMode::Frictionless, bn, bt: 0.0 }, udot, sdot)
+    }
+
+    /// The two contacts' rows at `y` and the primary's `(u_dot, s_dot)`.
+    pub(super) fn two_points(
+        &self,
+        f: Feature,
+        second: Feature,
+        y: &[f64; NSTATE],
+        vf: Vec2,
+        af: Vec2,
+        fr: (Vec2, f64),
+    ) -> ([Point; 2], f64, f64) {
+        let p = self.primary_geo(f, y);
+        let q = self.second_geo(f, second, y);
+        let (pa, udot, sdot) = self.contact_row(f, &p, y, vf, af, fr, false);
+        let (pb, _, _) = self.contact_row(second, &q, y, vf, af, fr, true);
+        ([pa, pb], udot, sdot)
+    }
+
+    /// The two-point contact's rates (frictionless finger): `la`, `lb` the
+    /// normal forces of the primary and the second contact, `r.lambda` the
+    /// primary's.
+    pub(super) fn two_point_rates(
+        &self,
+        f: Feature,
+        second: Feature,
+        y: &[f64; NSTATE],
+        vf: Vec2,
+        af: Vec2,
+    ) -> Result<Eval> {
+        let p = &self.pushers[0];
+        let rho2 = self.rho2();
+        let th = y[THETA];
+        let dyn_with = |fr: (Vec2, f64)| -> Result<Eval> {
+            let (pts, udot, sdot) = self.two_points(f, second, y, vf, af, fr);
+            let sol = points::solve(&pts, rho2, 0.0)?;
+            let vdot = sol.force - fr.0;
+            let wdot = sol.moment - fr.1;
+            let mut dy = [0.0; NSTATE];
+            (dy[U], dy[S], dy[THETA], dy[X], dy[Y]) = (udot, sdot, y[OMEGA], y[VX], y[VY]);
+            (dy[OMEGA], dy[VX], dy[VY]) = (wdot, vdot.x, vdot.y);
+            Ok(Eval { r: Rates { dy, lambda: sol.lambda[0], tau: 0.0 }, la: sol.lambda[0], lb: sol.lambda[1] })
+        };
+        let fr = if at_rest(y) {
+            let m = initial_motion::solve_with(
+                self.radius,
+                |v, w| p.friction_terms(th, v, w),
+                |fr| dyn_with(fr).map(|e| e.r),
+            )?;
+            if m.v_dot.norm() + m.omega_dot.abs() * self.radius == 0.0 {
+                (Vec2::zeros(), 0.0)
+            } else {
+                p.friction_terms(th, m.v_dot, m.omega_dot)
+            }
+        } else {
+            p.friction_terms(th, Vec2::new(y[VX], y[VY]), y[OMEGA])
+        };
+        let e = dyn_with(fr)?;
+        if e.r.dy.iter().all(|x| x.is_finite()) && e.la.is_finite() && e.lb.is_finite() {
+            Ok(e)
+        } else {
+            Err(Error::Numerical(format!("non-finite state derivative at state {y:?} (two-point contact)")))
+        }
+    }
+
+    /// The margins of a two-point contact's contacts to their ends: an
+    /// edge contact's `s` to the edge's ends, a corner's finger normal to
+    /// the corner's cone of normals (a line finger's corners: none). The
+    /// smallest, > 0 while both contacts are where their rows hold (1
+    /// where neither has an end).
+    pub(super) fn two_point_margin(&self, f: Feature, second: Feature, y: &[f64; NSTATE]) -> f64 {
+        let p = self.primary_geo(f, y);
+        let q = self.second_geo(f, second, y);
+        let m = [(f, p), (second, q)]
+            .iter()
+            .map(|(kind, c)| match *kind {
+                Feature::Edge(j) => match self.ranges[j] {
+                    Some((lo, hi)) => (c.s - lo).min(hi - c.s),
+                    None => f64::INFINITY,
+                },
+                Feature::Vertex(k) if !self.is_line() => {
+                    let nv = self.geo.normals.len();
+                    let m = rotate(-y[THETA], -c.fl.outward_normal());
+                    let (a, b) = (cross(self.geo.normals[(k + nv - 1) % nv], m), cross(m, self.geo.normals[k]));
+                    // Sides of the cone are sines; at the object's radius, metres.
+                    a.min(b) * self.radius
+                }
+                _ => f64::INFINITY,
+            })
+            .fold(f64::INFINITY, f64::min);
+        if m.is_finite() {
+            m
+        } else {
+            1.0
+        }
+    }
+}
+
+impl Setup<'_> {
+    /// What of edge `j` (from a clearance test) touches a disk or ellipse
+    /// finger: its interior, or one of its ends (a corner).
+    pub(super) fn segment_touch(&self, y: &[f64; NSTATE], pf: Vec2, j: usize) -> Feature {
+        let n = self.geo.vertices.len();
+        let pos = Vec2::new(y[X], y[Y]) - pf;
+        let fi = &self.sc.finger;
+        let (a, b) = (fi.to_unit(pos + self.vertex_world(y, j)), fi.to_unit(pos + self.vertex_world(y, j + 1)));
+        let d = b - a;
+        let lam = -a.dot(&d) / d.norm_squared();
+        if lam <= 0.0 {
+            Feature::Vertex(j)
+        } else if lam >= 1.0 {
+            Feature::Vertex((j + 1) % n)
+        } else {
+            Feature::Edge(j)
+        }
+    }
+
+    /// A contact's point for an impact (geometry only).
+    fn impact_point(c: &ContactGeo) -> Point {
+        let n = c.fl.outward_normal();
+        Point { r: c.r, n, t: perp(n), law: ContactMode::Frictionless, bn: 0.0, bt: 0.0 }
+    }
+}
+
+impl Run {
+    /// Another part of a non-convex object (`touch`: an edge's interior or
+    /// a corner; `j` the edge or corner index) touched the finger: a
+    /// plastic impact over both contacts (a contact that would pull takes
+    /// no impulse), then the two-point contact.
+    pub(super) fn second_contact(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        touch: Feature,
+        j: usize,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        let setup = sys.setup;
+        let (pf, vf, _) = sys.piece.at(t);
+        let primary = sys.feature;
+        let before = [self.y[VX], self.y[VY], self.y[OMEGA]];
+        let y0 = self.y;
+        let second = Some(FeatureRef::of(touch, setup.polygon));
+        if setup.mu_c() > 0.0 {
+            let mut ev = setup.event(EventKind::SecondContact, t, &y0, pf, primary, primary);
+            (ev.feature, ev.second) = (Some(j), second);
+            self.record(tr, sc, ev)?;
+            return Err(failed(
+                t,
+                "a two-point contact with finger friction, which this simulator does not follow yet",
+            ));
+        }
+        let p = Setup::impact_point(&setup.primary_geo(primary, &self.y));
+        let q = Setup::impact_point(&setup.second_geo(primary, touch, &self.y));
+        let v = Vec2::new(self.y[VX], self.y[VY]);
+        let (dv, dw, sol) =
+            points::impact(&[p, q], v, self.y[OMEGA], vf, setup.rho2(), 0.0).map_err(|e| failed(t, e))?;
+        self.y[VX] += dv.x;
+        self.y[VY] += dv.y;
+        self.y[OMEGA] += dw;
+        let m = sc_mass(sc);
+        let mut ev = setup.event(EventKind::SecondContact, t, &y0, pf, primary, primary);
+        ev.state = setup.event(EventKind::SecondContact, t, &self.y, pf, primary, primary).state;
+        (ev.feature, ev.second) = (Some(j), second);
+        ev.before = Some(before);
+        ev.impulse =
+            Some(Impulse { magnitude: dv.norm() * m, normal: (sol.lambda[0] + sol.lambda[1]) * m, tangential: 0.0 });
+        self.record(tr, sc, ev)?;
+        self.switch(sys, primary, None)?;
+        self.second = Some(touch);
+        sys.second = Some(touch);
+        self.settle(sys, tr, sc)
+    }
+
+    /// A two-point contact on a new state: both contacts push on, one lets
+    /// go (its force would pull: the one that pulls harder), or both (a
+    /// break).
+    pub(super) fn settle_two(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        let (pf, vf, af) = sys.piece.at(t);
+        let Some(sec) = sys.second else { return Ok(()) };
+        let r = sys.setup.two_point_rates(sys.feature, sec, &self.y, vf, af).map_err(|e| failed(t, e))?;
+        if r.la < 0.0 && r.lb < 0.0 {
+            return self.two_point_break(sys, tr, sc, pf);
+        }
+        if r.la < 0.0 || r.lb < 0.0 {
+            return self.lift_off(sys, tr, sc, r.la < r.lb);
+        }
+        set_mode(sys, tr, ContactMode::Frictionless, t, &self.y, vf, Some(r));
+        self.mode = Some(ContactMode::Frictionless);
+        Ok(())
+    }
+
+    /// An event of a two-point contact: a contact's normal force reached
+    /// zero (it lifts off; both at once: a break), or a contact reached the
+    /// end of its edge or of its corner's range of normals.
+    pub(super) fn two_point_event(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        index: usize,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        let (pf, _, _) = sys.piece.at(t);
+        let e = sys.rates(t, &self.y).map_err(|e| failed(t, e))?;
+        match index {
+            EV_BREAK | EV_START_VERTEX if e.la <= 0.0 && e.lb <= 0.0 => self.two_point_break(sys, tr, sc, pf),
+            EV_BREAK => self.lift_off(sys, tr, sc, true),
+            EV_START_VERTEX => self.lift_off(sys, tr, sc, false),
+            EV_END_VERTEX => Err(failed(
+                t,
+                "a two-point contact reached the end of an edge or of a corner's range of normals, \
+                 which this simulator does not follow yet",
+            )),
+            _ => Err(failed(t, format!("internal: event {index} on a two-point contact"))),
+        }
+    }
+
+    /// Both contacts of a two-point contact let go at once.
+    fn two_point_break(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        pf: Vec2,
+    ) -> std::result::Result<(), Halt> {
+        let from = sys.feature;
+        self.stop_at_break(sys);
+        let mut ev = sys.setup.event(EventKind::ContactBreak, self.t, &self.y, pf, from, Feature::None);
+        ev.second = sys.second.map(|f| FeatureRef::of(f, sys.setup.polygon));
+        self.record(tr, sc, ev)?;
+        self.switch(sys, Feature::None, Some(EV_BREAK))
+    }
+
+    /// One contact of a two-point contact lets go (`primary`: the primary
+    /// one, and the second carries the contact on as the new primary).
+    fn lift_off(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        primary: bool,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        let setup = sys.setup;
+        let (pf, _, _) = sys.piece.at(t);
+        let (prim, Some(sec)) = (sys.feature, sys.second) else { return Ok(()) };
+        let y0 = self.y;
+        let (keep, gone) = if primary {
+            let q = setup.second_geo(prim, sec, &self.y);
+            (self.y[U], self.y[S]) = (q.u, q.s);
+            (sec, prim)
+        } else {
+            (prim, sec)
+        };
+        // `u` of the primary before, the state at the remaining contact after.
+        let mut ev = setup.event(EventKind::LiftOff, t, &y0, pf, prim, keep);
+        ev.state = setup.event(EventKind::LiftOff, t, &self.y, pf, keep, keep).state;
+        ev.second = Some(FeatureRef::of(gone, setup.polygon));
+        self.record(tr, sc, ev)?;
+        // The part that let go starts at zero clearance.
+        self.switch(sys, keep, Some(EV_SECOND))?;
+        self.settle(sys, tr, sc)
+    }
+}
