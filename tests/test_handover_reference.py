@@ -91,6 +91,10 @@ def test_events_match_reference(ps, name):
         assert abs(g["t"] - w["t"]) < EVENT_TOL, (g["kind"], g["t"], w["t"])
         assert _feature_of(g["from"]) == _feature_of(w["from"]), (g, w)
         assert _feature_of(g["to"]) == _feature_of(w["to"]), (g, w)
+        # second_contact, lift_off: the part that touched or let go
+        assert ("second" in g) == ("second" in w), (g, w)
+        if "second" in w:
+            assert _feature_of(g["second"]) == _feature_of(w["second"]), (g, w)
         for key in ("x", "y"):
             assert abs(g[key] - w[key]) < LENGTH_TOL, (g["kind"], key)
         assert _angle_diff(g["theta"], w["theta"]) < ANGLE_TOL
@@ -98,11 +102,12 @@ def test_events_match_reference(ps, name):
 
 @pytest.mark.parametrize("name", HANDOVER_NAMES)
 def test_impacts_match_reference(ps, name):
-    """At every impact (flush landing, regained contact): the velocities just
-    before it and the impulse (N s) agree."""
+    """At every impact (flush landing, regained contact, second contact): the
+    velocities just before it and the impulse (N s) agree."""
     ref, traj = _reference(name), _library(ps, name)
-    got = [e for e in traj.events if e["kind"] in ("contact", "flush")]
-    want = [e for e in ref["events"] if e["kind"] in ("contact", "flush")]
+    impacts = ("contact", "flush", "second_contact")
+    got = [e for e in traj.events if e["kind"] in impacts]
+    want = [e for e in ref["events"] if e["kind"] in impacts]
     assert len(got) == len(want)
     for g, w in zip(got, want):
         for key in ("vx", "vy", "omega"):
@@ -152,6 +157,23 @@ def test_samples_match_reference(ps, name):
     edge = keep & (ref["feature"] == "edge")
     assert np.all(np.isnan(s[keep & ~edge]))
     assert np.all(np.abs(s[edge] - rs[edge]) < LENGTH_TOL)
+    # the second contact of a two-point contact: the same part, u and s
+    second = np.asarray(traj.second_feature).astype(str)
+    assert np.array_equal(second[keep], ref["second_feature"][keep])
+    for key in ("second_edge", "second_vertex"):
+        assert np.array_equal(np.asarray(getattr(traj, key), int)[keep], ref[key][keep].astype(int)), key
+    two = keep & (ref["second_feature"] != "none")
+    u2, ru2 = _arr(traj, "second_u"), ref["second_u"].astype(float)
+    assert np.all(np.isnan(u2[keep & ~two]))
+    du2 = np.abs(u2 - ru2)[two] if sc["finger"]["type"] == "line" else _angle_diff(u2[two], ru2[two])
+    assert du2.size == 0 or du2.max() < utol, f"max |du2| = {du2.max():.2e}"
+    s2, rs2 = _arr(traj, "second_s"), ref["second_s"].astype(float)
+    on2 = two & (ref["second_feature"] == "edge")
+    assert np.all(np.abs(s2[on2] - rs2[on2]) < LENGTH_TOL)
+    # forces (N): 1e-6 of the largest, the reference's own accuracy being ~1e-9
+    for key in ("normal_force", "second_normal_force"):
+        got, want = _arr(traj, key)[keep], ref[key][keep].astype(float)
+        assert np.abs(got - want).max() <= 1e-6 * max(1.0, np.abs(want).max()), key
 
 
 def test_pushes_cover_the_hand_overs():
@@ -173,3 +195,15 @@ def test_pushes_cover_the_hand_overs():
     # finger friction: rolling and sliding on a corner, a Coulomb impact
     assert set(_reference("disk-nonagon-corner-friction")["mode"][1:]) == {"rolling", "sliding"}
     assert "contact" in [e["kind"] for e in _reference("disk-nonagon-brake-friction")["events"]]
+    # two-point contacts of non-convex objects: edge + edge (disk, ellipse),
+    # corner + corner (disk, line), staying wedged and either contact lifting off
+    two = {}
+    for name in HANDOVER_NAMES:
+        for e in _reference(name)["events"]:
+            if e["kind"] in ("second_contact", "lift_off"):
+                two.setdefault((e["kind"], e["to"]["feature"], e["second"]["feature"]), []).append(name)
+    assert ("second_contact", "edge", "edge") in two and ("second_contact", "vertex", "vertex") in two
+    assert ("lift_off", "edge", "edge") in two and ("lift_off", "vertex", "vertex") in two
+    assert set(_reference("disk-L-wedged")["second_feature"][-20:]) == {"edge"}
+    lifts = [e for e in _reference("disk-L-primary-liftoff")["events"] if e["kind"] == "lift_off"]
+    assert lifts[0]["from"]["edge"] == lifts[0]["second"]["edge"] != lifts[0]["to"]["edge"]

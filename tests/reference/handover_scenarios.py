@@ -26,6 +26,11 @@ def nonagon(R=0.03):
 NONAGON = nonagon()
 BOX = [[0.0, 0.0], [0.04, 0.0], [0.04, 0.03], [0.0, 0.03]]
 TRIANGLE = [[0.0, 0.0], [0.05, 0.0], [0.015, 0.035]]
+# non-convex outlines (CCW): an L (reflex corner 3), a U (reflex corners
+# 4 and 5) and a chevron (reflex corner 1)
+L_SHAPE = [[0.0, 0.0], [0.06, 0.0], [0.06, 0.02], [0.02, 0.02], [0.02, 0.06], [0.0, 0.06]]
+U_SHAPE = [[0, 0], [0.07, 0], [0.07, 0.04], [0.05, 0.04], [0.05, 0.015], [0.02, 0.015], [0.02, 0.04], [0, 0.04]]
+CHEVRON = [[0.0, 0.0], [0.02, 0.01], [0.04, 0.0], [0.02, 0.03]]
 DISK = {"type": "disk", "radius": 0.01}
 ELLIPSE = {"type": "ellipse", "a": 0.014, "b": 0.008, "angle": 0.3}
 
@@ -194,6 +199,69 @@ HANDOVER = {
         mu=0.3,
         finger_velocity=[0.0, 0.1],
         contact_friction=0.05,
+    ),
+    # two-point contact in a non-convex object's concave corner: a disk
+    # finger sliding along edge 2 of an L into its corner touches edge 3
+    # (second_contact, an impact) and stays wedged, from rest
+    "disk-L-wedged": _push(
+        {"type": "disk", "radius": 0.008},
+        L_SHAPE,
+        {"edge": 2, "s": -0.008, "u": -HALF_PI},
+        [{"duration": 0.6, "acceleration": [-0.3, -0.3]}],
+        0.6,
+        mu=0.3,
+    ),
+    # ... and the finger turns away from edge 3 until it lets go (lift_off)
+    "disk-L-liftoff": _push(
+        {"type": "disk", "radius": 0.008},
+        L_SHAPE,
+        {"edge": 2, "s": -0.008, "u": -HALF_PI},
+        [{"duration": 0.4, "acceleration": [0.0, 0.0]}, {"duration": 0.6, "acceleration": [0.4, 0.0]}],
+        1.0,
+        mu=0.3,
+        finger_velocity=[-0.05, -0.05],
+    ),
+    # ... or away from edge 2, which lets go: edge 3 carries the contact on,
+    # to its corner, where it breaks
+    "disk-L-primary-liftoff": _push(
+        {"type": "disk", "radius": 0.008},
+        L_SHAPE,
+        {"edge": 2, "s": -0.008, "u": -HALF_PI},
+        [{"duration": 0.3, "acceleration": [0.0, 0.0]}, {"duration": 0.5, "acceleration": [-0.2, 0.5]}],
+        0.8,
+        mu=0.3,
+        finger_velocity=[-0.05, -0.05],
+    ),
+    # an ellipse finger into the corner without support friction, lifting
+    # off, breaking and catching the object again
+    "ellipse-L-wedge": _push(
+        {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4},
+        L_SHAPE,
+        {"edge": 2, "s": -0.01, "u": -1.3},
+        [{"duration": 0.5, "acceleration": [-0.4, -0.2]}, {"duration": 0.3, "acceleration": [0.6, 0.0]}],
+        0.8,
+        finger_velocity=[0.0, -0.02],
+    ),
+    # a disk wider than a U's notch: on corner 3, then corner 6 touches too
+    # (two corners on the finger); the finger turns and corner 6 lets go
+    "disk-U-corners": _push(
+        {"type": "disk", "radius": 0.02},
+        U_SHAPE,
+        {"vertex": 3, "u": -1.2, "theta": 0.0},
+        [{"duration": 0.3, "acceleration": [0.0, 0.0]}, {"duration": 0.5, "acceleration": [0.6, 0.0]}],
+        0.8,
+        mu=0.2,
+        finger_velocity=[-0.02, -0.05],
+    ),
+    # a line finger pivoting a chevron on one tip until the other lands
+    # (two corners that are not an edge's)
+    "line-chevron": _push(
+        {"type": "line", "normal": [0.0, 1.0]},
+        CHEVRON,
+        {"vertex": 0, "u": 0.0, "theta": 0.2},
+        [{"duration": 0.5, "acceleration": [0.0, 0.5]}],
+        0.5,
+        mu=0.3,
     ),
 }
 

@@ -55,6 +55,12 @@ EXPECTED = {
         "contact_break",
         "end",
     ],
+    "disk-L-wedged": ["second_contact", "end"],
+    "disk-L-liftoff": ["second_contact", "lift_off", "contact_break", "end"],
+    "disk-L-primary-liftoff": ["second_contact", "lift_off", "vertex", "contact_break", "end"],
+    "ellipse-L-wedge": ["second_contact", "lift_off", "contact_break", "contact", "end"],
+    "disk-U-corners": ["second_contact", "lift_off", "contact_break", "end"],
+    "line-chevron": ["second_contact", "end"],
 }
 
 
@@ -73,7 +79,7 @@ def test_events_contact_and_energy(name):
     bal = ke - ke[0] - res["work_contact"] - res["work_friction"]
     jumps = res["impact_dissipation"]
     assert all(d >= -1e-15 for d in jumps)
-    t_imp = [e["t"] for e in res["events"] if e["kind"] in ("contact", "flush")]
+    t_imp = [e["t"] for e in res["events"] if e["kind"] in ("contact", "flush", "second_contact")]
     assert len(t_imp) == len(jumps)
     seg = np.searchsorted(t_imp, res["t"], side="right")
     for j in range(len(t_imp) + 1):
@@ -94,10 +100,23 @@ def test_events_contact_and_energy(name):
     assert np.all(np.isnan(res["u"]) == (res["feature"] == "none"))
     assert np.all((res["vertex"] >= 0) == (res["feature"] == "vertex"))
     assert np.all((res["edge"] >= 0) == np.isin(res["feature"], ["edge", "flush"]))
+    # a second contact: its force pushes, its coordinates only while it lasts
+    two = res["second_feature"] != "none"
+    assert np.all(res["second_normal_force"] >= -1e-12)
+    assert np.all(np.isnan(res["second_u"]) == ~two)
+    assert np.all(np.isnan(res["second_s"]) == (res["second_feature"] != "edge"))
 
 
 @pytest.mark.parametrize(
-    "name", ["disk-nonagon-rolling", "line-box-pivot-tilted", "disk-nonagon-brake", "disk-nonagon-brake-friction"]
+    "name",
+    [
+        "disk-nonagon-rolling",
+        "line-box-pivot-tilted",
+        "disk-nonagon-brake",
+        "disk-nonagon-brake-friction",
+        "disk-L-liftoff",
+        "disk-U-corners",
+    ],
 )
 def test_mirror_symmetry(name):
     a, b = run(name), run_mirrored(name)
