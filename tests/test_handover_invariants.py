@@ -341,6 +341,150 @@ def test_mirror_symmetry_through_hand_overs(ps, sc):
 
 
 # ---------------------------------------------------------------------------
+# non-convex objects: two-point contacts
+# ---------------------------------------------------------------------------
+
+
+@st.composite
+def concave_pushes(draw):
+    """A disk or ellipse finger on edge 2 of an L (arm thickness w), near its
+    reflex corner 3 (1 to 6 mm from touching edge 3 for a disk), pushed into
+    the edge and toward the corner (it meets
+    edge 3 and wedges), then possibly turned: either contact may let go."""
+    w = draw(st.floats(0.015, 0.025))
+    V = [[0.0, 0.0], [0.06, 0.0], [0.06, w], [w, w], [w, 0.06], [0.0, 0.06]]
+    P = centred(V)
+    kind = draw(st.sampled_from(["disk", "ellipse"]))
+    finger = {
+        "disk": {"type": "disk", "radius": draw(st.floats(0.005, 0.012))},
+        "ellipse": {"type": "ellipse", "a": 0.012, "b": draw(st.floats(0.006, 0.01)), "angle": draw(st.floats(-1, 1))},
+    }[kind]
+    u = -0.5 * math.pi + draw(st.floats(-0.3, 0.3))
+    nF = finger_point(finger, u)[2]
+    # the contact on edge 2 (direction -x in the body), near corner 3
+    e = P[3] - P[2]
+    e /= np.linalg.norm(e)
+    foot = P[2] - e * (P[2] @ e)
+    size = finger.get("radius", finger.get("a"))
+    s_corner = (P[3] - foot) @ e
+    s = float(s_corner - size - draw(st.floats(0.001, 0.006)))
+    assume(s > (P[2] - foot) @ e + 0.002)
+    # the body's -x (toward the corner) in the world, the edge's normal along -nF
+    th = math.atan2(-nF[1], -nF[0]) - 0.5 * math.pi
+    toward = rot(th) @ np.array([-1.0, 0.0])
+    amp = draw(st.floats(0.2, 0.8))
+    acc = amp * (nF + draw(st.floats(0.5, 1.5)) * toward)
+    motion = [{"duration": 0.3, "acceleration": acc.tolist()}]
+    if draw(st.booleans()):  # then turn the finger
+        ang = draw(st.floats(-math.pi, math.pi))
+        motion.append({"duration": 0.3, "acceleration": (0.8 * np.array([math.cos(ang), math.sin(ang)])).tolist()})
+    return {
+        "finger": finger,
+        "object": {"type": "polygon", "vertices": V, "mass": 0.1},
+        "support_friction": draw(st.sampled_from([0.0, 0.3])),
+        "contact": {"edge": 2, "s": s, "u": u},
+        "finger_velocity": (0.02 * nF).tolist(),
+        "finger_motion": motion,
+        "duration": sum(m["duration"] for m in motion),
+        "sample_rate": 200,
+    }
+
+
+def simulate_concave(ps, sc):
+    """simulate, skipping a drawn start where the finger (an ellipse reaching
+    farther than its contact point) already overlaps edge 3."""
+    try:
+        ps.simulate(dict(copy.deepcopy(sc), duration=0.005))
+    except ValueError as err:
+        assume("overlaps" not in str(err))
+        raise
+    return simulate(ps, sc)
+
+
+def second_gap(sc, tr, i):
+    """The gap (m) at sample i between the finger and the second contact's
+    part: the finger point at second_u to edge second_edge's line, or the
+    corner second_vertex to the finger's boundary."""
+    P = centred(sc["object"]["vertices"])
+    fi = sc["finger"]
+    f = np.array([tr.finger_x[i], tr.finger_y[i]])
+    W = world_corners(P, tr, i) - f
+    j = int(tr.second_edge[i])
+    if j >= 0:
+        nrm = rot(tr.theta[i]) @ edge_normal(P, j)
+        return float(nrm @ (finger_point(fi, tr.second_u[i])[0] - W[j]))
+    return float(level(fi, W[int(tr.second_vertex[i])])[0])
+
+
+@SETTINGS
+@given(concave_pushes())
+def test_nonconvex_nothing_inside_the_finger_and_both_gaps_zero(ps, sc):
+    tr = simulate_concave(ps, sc)
+    P = centred(sc["object"]["vertices"])
+    fi = sc["finger"]
+    fe, second = feature(tr), np.asarray(tr.second_feature).astype(str)
+    for i in range(len(tr.t)):
+        f = np.array([tr.finger_x[i], tr.finger_y[i]])
+        W = world_corners(P, tr, i) - f
+        assert outline_depth(fi, W) < 1e-9, (tr.t[i], fe[i], second[i])
+        if second[i] != "none":
+            assert fe[i] in ("edge", "vertex")
+            assert abs(second_gap(sc, tr, i)) < 1e-9, (tr.t[i], second_gap(sc, tr, i))
+        if fe[i] == "edge":
+            pf = finger_point(fi, tr.u[i])[0]
+            pb, _ = object_point(sc["object"], int(tr.edge[i]), tr.s[i])
+            gap = f + pf - (np.array([tr.x[i], tr.y[i]]) + rot(tr.theta[i]) @ pb)
+            assert np.linalg.norm(gap) < 1e-9
+
+
+@SETTINGS
+@given(concave_pushes())
+def test_nonconvex_forces_push_and_impacts_dissipate(ps, sc):
+    tr = simulate_concave(ps, sc)
+    second = np.asarray(tr.second_feature).astype(str)
+    assert np.all(np.asarray(tr.normal_force) >= -1e-9)
+    assert np.all(np.asarray(tr.second_normal_force) >= -1e-9)
+    assert np.all(np.asarray(tr.second_normal_force)[second == "none"] == 0)
+    assert np.all(np.isnan(np.asarray(tr.second_u)) == (second == "none"))
+    m, rho2 = sc["object"]["mass"], object_rho2(sc["object"])
+    for e in tr.events:
+        if e["kind"] not in IMPACTS + ("second_contact",):
+            continue
+        _, vF = finger_at(sc, e["t"])
+        b = e["before"]
+        before = np.array([b["vx"], b["vy"], b["omega"]])
+        after = np.array([e["vx"], e["vy"], e["omega"]])
+
+        def ke(z):
+            return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
+
+        assert ke(after) <= ke(before) + 1e-12
+        assert e["impulse_normal"] >= -1e-12
+    # every lift-off names the part that let go, and it lets go for good at once
+    for e in tr.events:
+        if e["kind"] == "lift_off":
+            assert e["second"]["feature"] in ("edge", "vertex")
+
+
+@SETTINGS
+@given(concave_pushes())
+def test_nonconvex_mirror_symmetry(ps, sc):
+    a, b = simulate_concave(ps, sc), simulate(ps, mirrored(sc))
+    n = len(sc["object"]["vertices"])
+    ea = [e for e in a.events if e["kind"] != "mode_change"]
+    eb = [e for e in b.events if e["kind"] != "mode_change"]
+    assert [e["kind"] for e in ea] == [e["kind"] for e in eb]
+    for x, y in zip(ea, eb):
+        assert abs(x["t"] - y["t"]) < 1e-6
+        if "second" in x:
+            assert index(y["second"], "edge") == mirror_edge(n, index(x["second"], "edge"))
+            assert index(y["second"], "vertex") == mirror_vertex(n, index(x["second"], "vertex"))
+    np.testing.assert_allclose(b.x, -np.asarray(a.x), atol=5e-7)
+    np.testing.assert_allclose(b.y, a.y, atol=5e-7)
+    np.testing.assert_allclose(b.second_normal_force, a.second_normal_force, atol=1e-6)
+
+
+# ---------------------------------------------------------------------------
 # stop_on: the trajectories before hand-overs
 # ---------------------------------------------------------------------------
 
