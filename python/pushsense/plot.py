@@ -94,6 +94,28 @@ def feature_spans(traj: Trajectory) -> list:
     return [sp for sp in spans if sp[1] > sp[0] or len(spans) == 1]
 
 
+def second_spans(traj: Trajectory) -> list:
+    """`(t0, t1, feature, index)` intervals of a two-point contact's second
+    contact (from the samples: a switch halfway between two)."""
+    if len(traj) == 0 or not hasattr(traj, "second_feature"):
+        return []
+    t = np.asarray(traj.t, float)
+    feat = np.asarray(traj.second_feature, dtype=str)
+    index = np.where(feat == "vertex", np.asarray(traj.second_vertex), np.asarray(traj.second_edge))
+    spans, start = [], None
+    for i in range(len(t) + 1):
+        on = i < len(t) and feat[i] != "none"
+        key = (str(feat[i]), int(index[i])) if on else None
+        if start is not None and (not on or key != start[1]):
+            t1 = float(t[-1]) if i == len(t) else 0.5 * (t[i - 1] + t[i])
+            spans.append((start[0], t1, *start[1]))
+            start = None
+        if on and start is None:
+            t0 = float(t[0]) if i == 0 else 0.5 * (t[i - 1] + t[i])
+            start = (t0, key)
+    return spans
+
+
 def _event_pose(traj: Trajectory, ev: dict) -> tuple[float, float, float, float, float]:
     """`(x, y, theta, finger_x, finger_y)` at an event: the object's state
     the event carries (interpolated from the samples if it carries none)."""
@@ -193,6 +215,11 @@ def plot_trajectory(traj: Trajectory, scenario: Scenario, path: str | os.PathLik
         top.axvspan(t0, t1, color=FEATURE_COLOURS.get(feat, "k"), alpha=0.55, lw=0)
         if total > 0 and (t1 - t0) > 0.06 * total:
             top.text(0.5 * (t0 + t1), 0.5, feat if i < 0 else f"{feat} {i}", ha="center", va="center", fontsize=7)
+    # A two-point contact's second contact: a band along the strip's foot.
+    for t0, t1, feat, i in second_spans(traj):
+        top.axvspan(t0, t1, ymin=0.0, ymax=0.28, color=FEATURE_COLOURS.get(feat, "k"), alpha=0.9, lw=0)
+        if total > 0 and (t1 - t0) > 0.06 * total:
+            top.text(0.5 * (t0 + t1), 0.14, f"+ {feat} {i}", ha="center", va="center", fontsize=6)
     for ev in marked:
         top.axvline(float(ev["t"]), color="k", lw=0.8)
         top.text(float(ev["t"]), 1.02, ev["kind"], rotation=60, fontsize=6, ha="left", va="bottom")
