@@ -46,6 +46,7 @@ _EARLIER = (
         "second_u": NAN,
         "second_s": NAN,
         "second_normal_force": 0.0,
+        "second_mode": "frictionless",
     },
 )
 
@@ -82,7 +83,7 @@ class Trajectory(Result):
     (`ARRAYS`): `t, u, s, edge, vertex, feature, x, y, theta, vx, vy, omega,
     finger_x, finger_y, normal_force, tangential_force, mode`, then the
     second contact's `second_feature, second_edge, second_vertex, second_u,
-    second_s, second_normal_force`. `feature` is the feature in contact
+    second_s, second_normal_force, second_mode`. `feature` is the feature in contact
     (`"edge"`, `"vertex"`, `"flush"` or `"none"`); `edge` (for `edge` and
     `flush`) and `vertex` (for `vertex`) index it, -1 otherwise; `s` is NaN
     off an edge and `u` NaN without contact. A non-convex object touching
@@ -129,6 +130,7 @@ class Trajectory(Result):
     second_u: np.ndarray
     second_s: np.ndarray
     second_normal_force: np.ndarray
+    second_mode: np.ndarray
 
     def __init__(
         self,

@@ -83,8 +83,18 @@ pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
                 }
                 b[i] = rows[i].2;
             }
-            let s =
-                m.lu().solve(&b).ok_or_else(|| Error::Numerical("point contacts: singular Delassus matrix".into()))?;
+            let s = if k == 4 {
+                // Two rolling contacts (not on one line): the object moves
+                // with the finger and the four forces are statically
+                // indeterminate (rank 3); the least-norm ones, through the
+                // pseudo-inverse (singular values below 1e-12 of the largest
+                // are the null direction).
+                let svd = m.svd(true, true);
+                let tol = 1e-12 * svd.singular_values.max();
+                svd.solve(&b, tol).map_err(|e| Error::Numerical(format!("point contacts: {e}")))?
+            } else {
+                m.lu().solve(&b).ok_or_else(|| Error::Numerical("point contacts: singular Delassus matrix".into()))?
+            };
             [s[0], s[1], s[2], s[3]]
         }
     };
@@ -107,6 +117,70 @@ pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
         Ok(out)
     } else {
         Err(Error::Numerical("point contacts: non-finite force".into()))
+    }
+}
+
+/// Two rolling contacts not on one line (their rows' right-hand sides in
+/// `pts`): the object moves with the finger, and the four forces (or
+/// impulses) `x = (lambda_0, lambda_1, tau_0, tau_1)` are statically
+/// indeterminate along the Delassus matrix's null direction `z`. The
+/// feasible ones (both normal forces pushing, both inside their cones
+/// `|tau_i| <= mu_c lambda_i`) are an interval of `x0 + alpha z`, `x0` the
+/// least-norm solution; the one nearest `x0` is taken. Also returns the
+/// interval's width (N/kg, or m/s for impulses; negative: none is feasible,
+/// and the least-norm solution comes back).
+pub fn solve_rolling_pair(pts: &[Point; 2], rho2: f64, mu_c: f64) -> Result<(PointSolution, f64)> {
+    let cols = [(pts[0].n, pts[0].r), (pts[1].n, pts[1].r), (pts[0].t, pts[0].r), (pts[1].t, pts[1].r)];
+    let rhs = [pts[0].bn, pts[1].bn, pts[0].bt, pts[1].bt];
+    let mut m = nalgebra::Matrix4::<f64>::zeros();
+    let mut b = nalgebra::Vector4::<f64>::zeros();
+    for i in 0..4 {
+        for j in 0..4 {
+            m[(i, j)] = coef(cols[i].0, cols[i].1, cols[j].0, cols[j].1, rho2);
+        }
+        b[i] = rhs[i];
+    }
+    let svd = m.svd(true, true);
+    let tol = 1e-12 * svd.singular_values.max();
+    let x0 = svd.solve(&b, tol).map_err(|e| Error::Numerical(format!("point contacts: {e}")))?;
+    let v_t = svd.v_t.ok_or_else(|| Error::Numerical("point contacts: no SVD".into()))?;
+    let k = svd.singular_values.imin();
+    let z = v_t.row(k).transpose();
+    // Each condition c + alpha d >= 0 bounds alpha on one side.
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    let mut infeasible = false;
+    for i in 0..2 {
+        let conds = [
+            (x0[i], z[i]),
+            (mu_c * x0[i] - x0[2 + i], mu_c * z[i] - z[2 + i]),
+            (mu_c * x0[i] + x0[2 + i], mu_c * z[i] + z[2 + i]),
+        ];
+        for (c, d) in conds {
+            if d > 0.0 {
+                lo = lo.max(-c / d);
+            } else if d < 0.0 {
+                hi = hi.min(-c / d);
+            } else if c < 0.0 {
+                infeasible = true;
+            }
+        }
+    }
+    // (Capped: an interval open on one side is as good as a wide one.)
+    let width = if infeasible { -1.0 } else { (hi - lo).min(1e12) };
+    let alpha = if width >= 0.0 { 0.0f64.clamp(lo, hi) } else { 0.0 };
+    let x = x0 + z * alpha;
+    let mut out = PointSolution::default();
+    for (j, &(d, r)) in cols.iter().enumerate() {
+        let f = d * x[j];
+        out.force += f;
+        out.moment += cross(r, f) / rho2;
+    }
+    out.lambda = [x[0], x[1]];
+    out.tau = [x[2], x[3]];
+    if out.force.iter().all(|v| v.is_finite()) && out.moment.is_finite() && width.is_finite() {
+        Ok((out, width))
+    } else {
+        Err(Error::Numerical("point contacts: non-finite force (two rolling contacts)".into()))
     }
 }
 

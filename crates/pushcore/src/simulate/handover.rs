@@ -353,6 +353,9 @@ impl Run {
         if sys.feature == Feature::None {
             return Ok(());
         }
+        if sys.second.is_some() {
+            return self.settle_two(sys, tr, sc);
+        }
         let (pf, _, _) = sys.piece.at(t);
         match mode_for_state(sys, &self.y, pf, vf, af) {
             Ok((m, r)) if r.r.lambda >= 0.0 && r.la >= 0.0 && r.lb >= 0.0 => {
@@ -429,11 +432,11 @@ pub(super) fn resolve_mode(sys: &PushSystem, y: &[f64; NSTATE], vf: Vec2, af: Ve
     let setup = sys.setup;
     let f = sys.feature;
     if let Some(sec) = sys.second {
-        return Ok((ContactMode::Frictionless, setup.two_point_rates(f, sec, y, vf, af)?));
+        return Ok((sys.modes2[0], setup.two_point_rates(f, sec, y, vf, af, sys.modes2)?));
     }
     if let Feature::Edge(_) = f {
         let (m, r) = sys.pusher().resolve_mode(y, vf, af)?;
-        return Ok((m, Eval { r, la: r.lambda, lb: 0.0 }));
+        return Ok((m, Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, slack: f64::INFINITY }));
     }
     let mu_c = setup.mu_c();
     if mu_c == 0.0 {
@@ -457,7 +460,7 @@ pub(super) fn mode_for_state(
 ) -> Result<(ContactMode, Eval)> {
     if let Feature::Edge(_) = sys.feature {
         let (m, r) = sys.pusher().mode_for_state(y, vf, af)?;
-        return Ok((m, Eval { r, la: r.lambda, lb: 0.0 }));
+        return Ok((m, Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, slack: f64::INFINITY }));
     }
     let slip = sys.setup.slip(sys.feature, y, pf, vf);
     if sys.setup.mu_c() > 0.0 && slip.abs() > ZERO_SLIP {

@@ -40,7 +40,9 @@ const EV_SECOND: usize = 3;
 const EV_REST: usize = 4;
 /// Rolling: the force reaches the cone edge; sliding: the slip reaches zero.
 const EV_MODE: usize = 5;
-const N_EVENTS: usize = 6;
+/// A two-point contact's second contact: its mode's event, as `EV_MODE`.
+const EV_MODE2: usize = 6;
+const N_EVENTS: usize = 7;
 /// Mode changes closer together than this (s), several in a row, mean that
 /// no mode is consistent: the run stops with a message instead of chattering.
 const CHATTER_WINDOW: f64 = 1e-9;

@@ -225,13 +225,15 @@ pub struct Trajectory {
     pub mode: Vec<Mode>,
     /// A two-point contact's second contact (a non-convex object touching
     /// the finger at two places): its feature (`None` without one), edge,
-    /// corner, `u` on the finger, `s` on its edge and normal force (N).
+    /// corner, `u` on the finger, `s` on its edge, normal force (N) and
+    /// mode.
     pub second_feature: Vec<Feature>,
     pub second_edge: Vec<i64>,
     pub second_vertex: Vec<i64>,
     pub second_u: Vec<f64>,
     pub second_s: Vec<f64>,
     pub second_normal_force: Vec<f64>,
+    pub second_mode: Vec<Mode>,
     pub events: Vec<Event>,
     /// 0: reached `duration`; 1: stopped by an event; -1: integration failed.
     pub status: i32,
@@ -292,7 +294,7 @@ impl Column<'_> {
 }
 
 /// Number of columns of a trajectory.
-pub const N_COLUMNS: usize = 23;
+pub const N_COLUMNS: usize = 24;
 
 impl Trajectory {
     /// The columns, one entry per sample, in the contract's order: the one
@@ -322,6 +324,7 @@ impl Trajectory {
             ("second_u", Column::Float(&self.second_u)),
             ("second_s", Column::Float(&self.second_s)),
             ("second_normal_force", Column::Float(&self.second_normal_force)),
+            ("second_mode", Column::Mode(&self.second_mode)),
         ]
     }
 
@@ -376,6 +379,7 @@ pub(super) fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: 
             tr.second_u.push(setup.sc.finger.sensor_u(q.u));
             tr.second_s.push(if matches!(sec, Feature::Edge(_)) { q.s } else { f64::NAN });
             tr.second_normal_force.push(ev.map_or(0.0, |e| e.lb * m));
+            tr.second_mode.push(Mode::of(sys.modes2[1]));
         }
         None => {
             tr.second_feature.push(Feature::None);
@@ -384,6 +388,7 @@ pub(super) fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: 
             tr.second_u.push(f64::NAN);
             tr.second_s.push(f64::NAN);
             tr.second_normal_force.push(0.0);
+            tr.second_mode.push(Mode::Frictionless);
         }
     }
     Ok(())
@@ -422,6 +427,7 @@ mod column_tests {
             second_u: f.clone(),
             second_s: f.clone(),
             second_normal_force: f.clone(),
+            second_mode: vec![Mode::Frictionless; 3],
             events: Vec::new(),
             status: 0,
             message: String::new(),

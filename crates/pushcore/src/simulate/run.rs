@@ -37,6 +37,10 @@ pub(super) struct Run {
     pub(super) feature: Feature,
     /// A two-point contact's second contact.
     pub(super) second: Option<Feature>,
+    /// A two-point contact's modes at its two contacts.
+    pub(super) modes2: [ContactMode; 2],
+    /// The second contact was just made (its mode is new, not a change).
+    pub(super) second_new: bool,
     /// The contact mode (`None` until first decided).
     pub(super) mode: Option<ContactMode>,
     /// Index of the next sample time to record.
@@ -56,6 +60,8 @@ impl Run {
             y: y0,
             feature,
             second: None,
+            modes2: [ContactMode::Frictionless; 2],
+            second_new: false,
             mode: None,
             next_sample: 0,
             recent_changes: Vec::new(),
@@ -70,6 +76,8 @@ impl Run {
             piece,
             feature: self.feature,
             second: self.second,
+            modes2: self.modes2,
+            slip_from2: [f64::NEG_INFINITY; 2],
             armed_after: 0.0,
             mode: if self.feature == Feature::None {
                 ContactMode::Frictionless
@@ -114,6 +122,10 @@ impl Run {
     ) -> std::result::Result<(), Halt> {
         if sys.feature == Feature::None {
             return Ok(());
+        }
+        if sys.second.is_some() {
+            // The finger's acceleration jumps: the modes are chosen afresh.
+            return self.settle_two(sys, tr, sc);
         }
         let t0 = sys.piece.t0;
         let (pf, vf, af) = sys.piece.at(t0);
@@ -184,6 +196,7 @@ impl Run {
                 }
                 (_, EV_REST) => self.restart_from_rest(sys, tr, sc, vf, af)?,
                 (Feature::None, EV_BREAK) => self.regain(sys, tr, sc)?,
+                (_, EV_MODE | EV_MODE2) if sys.second.is_some() => self.change_two_modes(sys, tr, sc, index)?,
                 (_, EV_MODE) => self.change_mode(sys, tr, sc, vf, af)?,
                 _ => self.hand_over(sys, tr, sc, index)?,
             }

@@ -244,7 +244,7 @@ impl<'a> Setup<'a> {
         match f {
             Feature::Edge(i) => {
                 let r = self.pushers[i].rates(y, vf, af, mode)?;
-                Ok(Eval { r, la: r.lambda, lb: 0.0 })
+                Ok(Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, slack: f64::INFINITY })
             }
             Feature::Vertex(_) | Feature::Flush(_) => self.point_rates(f, y, vf, af, mode),
             Feature::None => {
@@ -254,7 +254,7 @@ impl<'a> Setup<'a> {
                 let mut dy = [0.0; NSTATE];
                 (dy[THETA], dy[X], dy[Y]) = (w, v.x, v.y);
                 (dy[OMEGA], dy[VX], dy[VY]) = (-f2, -f1.x, -f1.y);
-                Ok(Eval { r: Rates { dy, lambda: 0.0, tau: 0.0 }, la: 0.0, lb: 0.0 })
+                Ok(Eval { r: Rates { dy, lambda: 0.0, tau: 0.0 }, la: 0.0, lb: 0.0, tb: 0.0, slack: f64::INFINITY })
             }
         }
     }
@@ -326,7 +326,7 @@ impl<'a> Setup<'a> {
             (dy[U], dy[S], dy[THETA], dy[X], dy[Y]) = (udot, 0.0, y[OMEGA], y[VX], y[VY]);
             (dy[OMEGA], dy[VX], dy[VY]) = (wdot, vdot.x, vdot.y);
             let lambda = sol.lambda[0] + sol.lambda[1];
-            Ok(Eval { r: Rates { dy, lambda, tau: sol.tau[0] + sol.tau[1] }, la: sol.lambda[0], lb: sol.lambda[1] })
+            Ok(Eval { r: Rates { dy, lambda, tau: sol.tau[0] + sol.tau[1] }, la: sol.lambda[0], lb: sol.lambda[1], tb: 0.0, slack: f64::INFINITY })
         };
         let fr = if at_rest(y) {
             let m = initial_motion::solve_with(

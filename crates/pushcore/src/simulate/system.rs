@@ -4,13 +4,19 @@
 use super::*;
 
 /// The rates of the active feature: `r.lambda`, `r.tau` are the totals
-/// over its contacts; `la`, `lb` the normal forces at a flush edge's first
-/// and second corner.
+/// over its contacts (a two-point contact: the first contact's); `la`, `lb`
+/// the normal forces at a flush edge's first and second corner (or at a
+/// two-point contact's first and second contact), `tb` the second
+/// contact's tangential force.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Eval {
     pub(super) r: Rates,
     pub(super) la: f64,
     pub(super) lb: f64,
+    pub(super) tb: f64,
+    /// Two rolling contacts: the width of their feasible forces' interval
+    /// (see [`points::solve_rolling_pair`]); infinite otherwise.
+    pub(super) slack: f64,
 }
 
 /// The ODE system of one piece of finger motion on one feature.
@@ -20,6 +26,10 @@ pub(super) struct PushSystem<'a> {
     pub(super) feature: Feature,
     /// A two-point contact's second contact (an edge or a corner).
     pub(super) second: Option<Feature>,
+    /// A two-point contact's modes at its two contacts, and the times their
+    /// sliding runs start from zero slip (their slip events inactive then).
+    pub(super) modes2: [ContactMode; 2],
+    pub(super) slip_from2: [f64; 2],
     /// The rest event is inactive before this time.
     pub(super) armed_after: f64,
     pub(super) mode: ContactMode,
@@ -62,7 +72,7 @@ impl<'a> PushSystem<'a> {
         }
         let (_, vf, af) = self.piece.at(t);
         let ev = match self.second {
-            Some(sec) => self.setup.two_point_rates(self.feature, sec, y, vf, af)?,
+            Some(sec) => self.setup.two_point_rates(self.feature, sec, y, vf, af, self.modes2)?,
             None => self.setup.eval(self.feature, y, vf, af, self.mode)?,
         };
         self.last = Some(CachedRates { t, y: *y, ev });
@@ -128,17 +138,47 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
             (ContactMode::Sliding { .. }, _) if t <= self.slip_from => 1.0,
             (ContactMode::Sliding { sigma }, _) => -sigma * self.slip(t, y),
         };
-        (out[EV_START_VERTEX], out[EV_END_VERTEX], out[EV_SECOND]) = (1.0, 1.0, 1.0);
+        (out[EV_START_VERTEX], out[EV_END_VERTEX], out[EV_SECOND], out[EV_MODE2]) = (1.0, 1.0, 1.0, 1.0);
         if let Some(sec) = self.second {
             // Two-point contact: the primary's and the second's normal
             // forces (lift-off), the contacts' margins to their ends.
             let rest = at_rest(y) && ev.is_some_and(|e| e.la == 0.0 && e.lb == 0.0);
+            let jammed = self.modes2 == [ContactMode::Rolling; 2];
             (out[EV_BREAK], out[EV_START_VERTEX]) = match ev {
                 _ if rest => (1.0, 1.0),
+                // Both rolling: the forces stay feasible while the slack
+                // lasts (its event below); they are chosen, not determined.
+                Some(_) if jammed => (1.0, 1.0),
                 Some(e) => (e.la, e.lb),
                 None => (-1.0, -1.0),
             };
             out[EV_END_VERTEX] = self.setup.two_point_margin(self.feature, sec, y);
+            // Each contact's mode: a rolling force reaching its cone's edge,
+            // a sliding slip reaching zero.
+            let (pf, vf, _) = self.piece.at(t);
+            let slips = self.setup.two_point_slips(self.feature, sec, y, pf, vf);
+            for (j, idx) in [(0, EV_MODE), (1, EV_MODE2)] {
+                out[idx] = match (self.modes2[j], ev) {
+                    (ContactMode::Frictionless, _) | (_, None) => 1.0,
+                    (ContactMode::Rolling, Some(e)) if jammed => {
+                        if j == 0 {
+                            e.slack
+                        } else {
+                            1.0
+                        }
+                    }
+                    (ContactMode::Rolling, Some(e)) => {
+                        let (l, tau) = if j == 0 { (e.la, e.r.tau) } else { (e.lb, e.tb) };
+                        if l == 0.0 && tau == 0.0 {
+                            1.0
+                        } else {
+                            mu_c * l - tau.abs()
+                        }
+                    }
+                    (ContactMode::Sliding { .. }, _) if t <= self.slip_from2[j] => 1.0,
+                    (ContactMode::Sliding { sigma }, _) => -sigma * slips[j],
+                };
+            }
         } else {
             self.single_events(t, y, ev, out);
         }

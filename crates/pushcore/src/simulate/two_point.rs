@@ -27,6 +27,9 @@
 use super::*;
 use crate::geometry::Local;
 
+/// The modes of a two-point contact's two contacts (primary, second).
+pub(super) type Modes = [ContactMode; 2];
+
 /// Baumgarte rate (1/s) of the second contact's gap: well above the
 /// push's own rates (a few 1/s), far below the integrator's step rates.
 const SECOND_BAUMGARTE: f64 = 20.0;
@@ -102,6 +105,7 @@ impl Setup<'_> {
         vf: Vec2,
         af: Vec2,
         (f1, f2): (Vec2, f64),
+        law: ContactMode,
         stabilise: bool,
     ) -> (Point, f64, f64) {
         let fl = &c.fl;
@@ -127,10 +131,16 @@ impl Setup<'_> {
         let k = SECOND_BAUMGARTE;
         let cn = if stabilise { cn - 2.0 * k * n.dot(&w) - k * k * c.gap } else { cn };
         let bn = cn + n.dot(&f1) + n.dot(&perp(r)) * f2;
-        (Point { r, n, t, law: ContactMode::Frictionless, bn, bt: 0.0 }, udot, sdot)
+        // Rolling: the material point at the contact keeps the finger's
+        // velocity, t . w_dot = 0 (on an edge too: the contact point's own
+        // motion along t adds omega t . perp(alpha' u_dot) = 0).
+        let ct = omega * omega * t.dot(&r) + t.dot(&af);
+        let bt = ct + t.dot(&f1) + t.dot(&perp(r)) * f2;
+        (Point { r, n, t, law, bn, bt }, udot, sdot)
     }
 
     /// The two contacts' rows at `y` and the primary's `(u_dot, s_dot)`.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn two_points(
         &self,
         f: Feature,
@@ -139,17 +149,27 @@ impl Setup<'_> {
         vf: Vec2,
         af: Vec2,
         fr: (Vec2, f64),
+        modes: Modes,
     ) -> ([Point; 2], f64, f64) {
         let p = self.primary_geo(f, y);
         let q = self.second_geo(f, second, y);
-        let (pa, udot, sdot) = self.contact_row(f, &p, y, vf, af, fr, false);
-        let (pb, _, _) = self.contact_row(second, &q, y, vf, af, fr, true);
+        let (pa, udot, sdot) = self.contact_row(f, &p, y, vf, af, fr, modes[0], false);
+        let (pb, _, _) = self.contact_row(second, &q, y, vf, af, fr, modes[1], true);
         ([pa, pb], udot, sdot)
     }
 
-    /// The two-point contact's rates (frictionless finger): `la`, `lb` the
-    /// normal forces of the primary and the second contact, `r.lambda` the
-    /// primary's.
+    /// The slips `t . w` at a two-point contact's two contacts.
+    pub(super) fn two_point_slips(&self, f: Feature, second: Feature, y: &[f64; NSTATE], _pf: Vec2, vf: Vec2) -> [f64; 2] {
+        let v = Vec2::new(y[VX], y[VY]);
+        [self.primary_geo(f, y), self.second_geo(f, second, y)].map(|c| {
+            let t = c.fl.d1 / c.fl.d1.norm();
+            t.dot(&(v + perp(c.r) * y[OMEGA] - vf))
+        })
+    }
+
+    /// The two-point contact's rates in `modes`: `la`, `lb` the normal
+    /// forces of the primary and the second contact, `r.lambda`, `r.tau` the
+    /// primary's, `tb` the second's tangential force.
     pub(super) fn two_point_rates(
         &self,
         f: Feature,
@@ -157,19 +177,25 @@ impl Setup<'_> {
         y: &[f64; NSTATE],
         vf: Vec2,
         af: Vec2,
+        modes: Modes,
     ) -> Result<Eval> {
         let p = &self.pushers[0];
-        let rho2 = self.rho2();
+        let (rho2, mu_c) = (self.rho2(), self.mu_c());
         let th = y[THETA];
         let dyn_with = |fr: (Vec2, f64)| -> Result<Eval> {
-            let (pts, udot, sdot) = self.two_points(f, second, y, vf, af, fr);
-            let sol = points::solve(&pts, rho2, 0.0)?;
+            let (pts, udot, sdot) = self.two_points(f, second, y, vf, af, fr, modes);
+            let (sol, slack) = if modes == [ContactMode::Rolling; 2] {
+                points::solve_rolling_pair(&pts, rho2, mu_c)?
+            } else {
+                (points::solve(&pts, rho2, mu_c)?, f64::INFINITY)
+            };
             let vdot = sol.force - fr.0;
             let wdot = sol.moment - fr.1;
             let mut dy = [0.0; NSTATE];
             (dy[U], dy[S], dy[THETA], dy[X], dy[Y]) = (udot, sdot, y[OMEGA], y[VX], y[VY]);
             (dy[OMEGA], dy[VX], dy[VY]) = (wdot, vdot.x, vdot.y);
-            Ok(Eval { r: Rates { dy, lambda: sol.lambda[0], tau: 0.0 }, la: sol.lambda[0], lb: sol.lambda[1] })
+            let r = Rates { dy, lambda: sol.lambda[0], tau: sol.tau[0] };
+            Ok(Eval { r, la: sol.lambda[0], lb: sol.lambda[1], tb: sol.tau[1], slack })
         };
         let fr = if at_rest(y) {
             let m = initial_motion::solve_with(
@@ -272,20 +298,15 @@ impl Run {
         let before = [self.y[VX], self.y[VY], self.y[OMEGA]];
         let y0 = self.y;
         let second = Some(FeatureRef::of(touch, setup.polygon));
-        if setup.mu_c() > 0.0 {
-            let mut ev = setup.event(EventKind::SecondContact, t, &y0, pf, primary, primary);
-            (ev.feature, ev.second) = (Some(j), second);
-            self.record(tr, sc, ev)?;
-            return Err(failed(
-                t,
-                "a two-point contact with finger friction, which this simulator does not follow yet",
-            ));
-        }
         let p = Setup::impact_point(&setup.primary_geo(primary, &self.y));
         let q = Setup::impact_point(&setup.second_geo(primary, touch, &self.y));
         let v = Vec2::new(self.y[VX], self.y[VY]);
-        let (dv, dw, sol) =
-            points::impact(&[p, q], v, self.y[OMEGA], vf, setup.rho2(), 0.0).map_err(|e| failed(t, e))?;
+        let (dv, dw, sol) = if setup.mu_c() > 0.0 {
+            coulomb_impact(&[p, q], v, self.y[OMEGA], vf, setup.rho2(), setup.mu_c())
+        } else {
+            points::impact(&[p, q], v, self.y[OMEGA], vf, setup.rho2(), 0.0)
+        }
+        .map_err(|e| failed(t, e))?;
         self.y[VX] += dv.x;
         self.y[VY] += dv.y;
         self.y[OMEGA] += dw;
@@ -295,11 +316,12 @@ impl Run {
         (ev.feature, ev.second) = (Some(j), second);
         ev.before = Some(before);
         ev.impulse =
-            Some(Impulse { magnitude: dv.norm() * m, normal: (sol.lambda[0] + sol.lambda[1]) * m, tangential: 0.0 });
+            Some(Impulse { magnitude: dv.norm() * m, normal: (sol.lambda[0] + sol.lambda[1]) * m, tangential: (sol.tau[0] + sol.tau[1]) * m });
         self.record(tr, sc, ev)?;
         self.switch(sys, primary, None)?;
         self.second = Some(touch);
         sys.second = Some(touch);
+        self.second_new = true;
         self.settle(sys, tr, sc)
     }
 
@@ -312,19 +334,107 @@ impl Run {
         tr: &mut Trajectory,
         sc: &Scenario,
     ) -> std::result::Result<(), Halt> {
+        self.settle_two_from(sys, tr, sc, None, None)
+    }
+
+    /// As [`Run::settle_two`], the contacts' modes chosen among `cands`
+    /// (default: each contact's modes for its slip, see
+    /// [`Setup::mode_candidates`]).
+    pub(super) fn settle_two_from(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        cands: Option<[Vec<ContactMode>; 2]>,
+        exclude: Option<Modes>,
+    ) -> std::result::Result<(), Halt> {
         let t = self.t;
         let (pf, vf, af) = sys.piece.at(t);
         let Some(sec) = sys.second else { return Ok(()) };
-        let r = sys.setup.two_point_rates(sys.feature, sec, &self.y, vf, af).map_err(|e| failed(t, e))?;
-        if r.la < 0.0 && r.lb < 0.0 {
-            return self.two_point_break(sys, tr, sc, pf);
+        let setup = sys.setup;
+        let f = sys.feature;
+        let slips = setup.two_point_slips(f, sec, &self.y, pf, vf);
+        let cands = cands.unwrap_or_else(|| slips.map(|sl| setup.mode_candidates(sl)));
+        let chosen = setup.choose_two_modes(f, sec, &self.y, vf, af, &cands, exclude).map_err(|e| failed(t, e))?;
+        let Some((modes, r)) = chosen else {
+            // No consistent modes with both contacts pushing: the one that
+            // would pull harder without finger friction lets go (both: a break).
+            let free = [ContactMode::Frictionless; 2];
+            let r = setup.two_point_rates(f, sec, &self.y, vf, af, free).map_err(|e| failed(t, e))?;
+            if r.la < 0.0 && r.lb < 0.0 {
+                return self.two_point_break(sys, tr, sc, pf);
+            }
+            if r.la < 0.0 || r.lb < 0.0 {
+                return self.lift_off(sys, tr, sc, r.la < r.lb);
+            }
+            return Err(Halt::Chatter { t });
+        };
+        // Mode changes: the first contact's as for one contact, the second's
+        // naming it in `second` (none for a second contact just made).
+        if self.mode.is_some_and(|m| m != modes[0]) {
+            self.mode_event(sys, tr, sc, t, modes[0])?;
         }
-        if r.la < 0.0 || r.lb < 0.0 {
-            return self.lift_off(sys, tr, sc, r.la < r.lb);
+        if !self.second_new && self.modes2[1] != modes[1] {
+            let mut e = setup.event(EventKind::ModeChange, t, &self.y, pf, f, f);
+            (e.mode, e.second) = (Some(Mode::of(modes[1])), Some(FeatureRef::of(sec, setup.polygon)));
+            self.record(tr, sc, e)?;
         }
-        set_mode(sys, tr, ContactMode::Frictionless, t, &self.y, vf, Some(r));
-        self.mode = Some(ContactMode::Frictionless);
+        self.second_new = false;
+        (sys.modes2, self.modes2) = (modes, modes);
+        sys.mode = modes[0];
+        self.mode = Some(modes[0]);
+        sys.slip_from2 = [0, 1].map(|j| {
+            if modes[j].is_sliding() && slips[j].abs() <= ZERO_SLIP {
+                t
+            } else {
+                f64::NEG_INFINITY
+            }
+        });
+        sys.last = Some(CachedRates { t, y: self.y, ev: r });
         Ok(())
+    }
+
+    /// A two-point contact's mode event (`index`: `EV_MODE` for the first
+    /// contact, `EV_MODE2` for the second): a rolling contact's force reached
+    /// its cone's edge (it slides), or a sliding contact's slip reached zero
+    /// (it rolls, or slides the other way); the other contact's modes are
+    /// chosen afresh, its present one first.
+    pub(super) fn change_two_modes(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        index: usize,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        let (pf, vf, _) = sys.piece.at(t);
+        let Some(sec) = sys.second else { return Ok(()) };
+        let j = if index == EV_MODE { 0 } else { 1 };
+        let e = sys.rates(t, &self.y).map_err(|e| failed(t, e))?;
+        let slips = sys.setup.two_point_slips(sys.feature, sec, &self.y, pf, vf);
+        let mut cands = slips.map(|sl| sys.setup.mode_candidates(sl));
+        let o = 1 - j;
+        let cur = sys.modes2[o];
+        cands[o].retain(|m| *m != cur);
+        cands[o].insert(0, cur);
+        let jammed = sys.modes2 == [ContactMode::Rolling; 2];
+        cands[j] = match sys.modes2[j] {
+            // Both rolling, their feasible forces run out: one (or both)
+            // slides.
+            _ if jammed => sys.setup.mode_candidates(0.0),
+            ContactMode::Rolling => {
+                let tau = if j == 0 { e.r.tau } else { e.tb };
+                vec![ContactMode::Sliding { sigma: tau.signum() }]
+            }
+            ContactMode::Sliding { sigma } => vec![ContactMode::Rolling, ContactMode::Sliding { sigma: -sigma }],
+            m => vec![m],
+        };
+        self.recent_changes.push(t);
+        let n = self.recent_changes.len();
+        if n >= CHATTER_COUNT && t - self.recent_changes[n - CHATTER_COUNT] <= CHATTER_WINDOW {
+            return Err(Halt::Chatter { t });
+        }
+        self.settle_two_from(sys, tr, sc, Some(cands), jammed.then_some([ContactMode::Rolling; 2]))
     }
 
     /// An event of a two-point contact: a contact's normal force reached
@@ -386,6 +496,8 @@ impl Run {
         let (keep, gone) = if primary {
             let q = setup.second_geo(prim, sec, &self.y);
             (self.y[U], self.y[S]) = (q.u, q.s);
+            // The remaining contact's mode is the primary's now.
+            (sys.mode, self.mode) = (self.modes2[1], Some(self.modes2[1]));
             (sec, prim)
         } else {
             (prim, sec)
@@ -399,4 +511,132 @@ impl Run {
         self.switch(sys, keep, Some(EV_SECOND))?;
         self.settle(sys, tr, sc)
     }
+}
+
+impl Setup<'_> {
+    /// A contact's candidate modes for its slip: frictionless without finger
+    /// friction; sliding against a real slip; at zero slip rolling first,
+    /// then sliding either way.
+    pub(super) fn mode_candidates(&self, slip: f64) -> Vec<ContactMode> {
+        if self.mu_c() == 0.0 {
+            vec![ContactMode::Frictionless]
+        } else if slip.abs() > ZERO_SLIP {
+            vec![ContactMode::Sliding { sigma: -slip.signum() }]
+        } else {
+            vec![ContactMode::Rolling, ContactMode::Sliding { sigma: 1.0 }, ContactMode::Sliding { sigma: -1.0 }]
+        }
+    }
+
+    /// The first pair of modes from `cands` (the primary's, the second's)
+    /// that is consistent at `y`: both normal forces pushing, a rolling
+    /// contact's force inside its cone, a sliding contact that starts from
+    /// zero slip slipping against its friction force. `None`: no pair is.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn choose_two_modes(
+        &self,
+        f: Feature,
+        second: Feature,
+        y: &[f64; NSTATE],
+        vf: Vec2,
+        af: Vec2,
+        cands: &[Vec<ContactMode>; 2],
+        exclude: Option<Modes>,
+    ) -> Result<Option<(Modes, Eval)>> {
+        let mu_c = self.mu_c();
+        let geo = [self.primary_geo(f, y), self.second_geo(f, second, y)];
+        let v = Vec2::new(y[VX], y[VY]);
+        for &m0 in &cands[0] {
+            for &m1 in &cands[1] {
+                let modes = [m0, m1];
+                if exclude == Some(modes) {
+                    continue;
+                }
+                // A pair whose rows are singular (no motion consistent with
+                // those laws) is not a candidate.
+                let Ok(e) = self.two_point_rates(f, second, y, vf, af, modes) else { continue };
+                if e.slack < 0.0 {
+                    continue;
+                }
+                let (lam, tau) = ([e.la, e.lb], [e.r.tau, e.tb]);
+                // Tolerances: 1e-12 of the force scale (the forces are O(1)
+                // N/kg), far below any physical threshold.
+                let tol = 1e-12 * (1.0 + lam[0].abs() + lam[1].abs());
+                let ok = (0..2).all(|j| {
+                    let c = &geo[j];
+                    let t = c.fl.d1 / c.fl.d1.norm();
+                    let w = v + perp(c.r) * y[OMEGA] - vf;
+                    let a = Vec2::new(e.r.dy[VX], e.r.dy[VY]);
+                    let slip_dot =
+                        t.dot(&(a + perp(c.r) * e.r.dy[OMEGA])) - (y[OMEGA] * y[OMEGA] * t.dot(&c.r) + t.dot(&af));
+                    lam[j] >= -tol
+                        && match modes[j] {
+                            ContactMode::Rolling => tau[j].abs() <= mu_c * lam[j] + tol,
+                            ContactMode::Sliding { sigma } if t.dot(&w).abs() <= ZERO_SLIP => sigma * slip_dot <= tol,
+                            _ => true,
+                        }
+                });
+                if ok {
+                    return Ok(Some((modes, e)));
+                }
+            }
+        }
+        Ok(None)
+    }
+}
+
+/// A plastic impact with finger friction at two points: the first of the
+/// contact sets (both, the first alone, the second alone) and impulse laws
+/// (sticking, then sliding either way, per contact) whose impulses push,
+/// stick inside their cones or slide against the remaining slip, and after
+/// which a contact left out does not approach. The velocity jump and the
+/// impulses per unit mass.
+fn coulomb_impact(
+    pts: &[Point; 2],
+    v: Vec2,
+    omega: f64,
+    vf: Vec2,
+    rho2: f64,
+    mu_c: f64,
+) -> Result<(Vec2, f64, points::PointSolution)> {
+    let w = |p: &Point, v: Vec2, om: f64| v + perp(p.r) * om - vf;
+    let laws = [ContactMode::Rolling, ContactMode::Sliding { sigma: 1.0 }, ContactMode::Sliding { sigma: -1.0 }];
+    let scale = 1e-12 * (1.0 + (v - vf).norm() + omega.abs() * rho2.sqrt());
+    for set in [&[0usize, 1][..], &[0][..], &[1][..]] {
+        for combo in 0..laws.len().pow(set.len() as u32) {
+            let mut q = [pts[0]; 2];
+            for (k, &i) in set.iter().enumerate() {
+                let law = laws[(combo / laws.len().pow(k as u32)) % laws.len()];
+                q[k] = Point { bn: -pts[i].n.dot(&w(&pts[i], v, omega)), bt: -pts[i].t.dot(&w(&pts[i], v, omega)), law, ..pts[i] };
+            }
+            let both_stick = set.len() == 2 && q[0].law == ContactMode::Rolling && q[1].law == ContactMode::Rolling;
+            let sol = if both_stick {
+                match points::solve_rolling_pair(&q, rho2, mu_c) {
+                    Ok((sol, width)) if width >= 0.0 => sol,
+                    _ => continue,
+                }
+            } else {
+                let Ok(sol) = points::solve(&q[..set.len()], rho2, mu_c) else { continue };
+                sol
+            };
+            let (v1, om1) = (v + sol.force, omega + sol.moment);
+            let ok = set.iter().enumerate().all(|(k, &i)| {
+                let (l, tau) = (sol.lambda[k], sol.tau[k]);
+                let slip = pts[i].t.dot(&w(&pts[i], v1, om1));
+                l >= -scale
+                    && match q[k].law {
+                        ContactMode::Rolling => tau.abs() <= mu_c * l + scale,
+                        ContactMode::Sliding { sigma } => sigma * slip <= scale,
+                        ContactMode::Frictionless => true,
+                    }
+            }) && (0..2).filter(|i| !set.contains(i)).all(|i| pts[i].n.dot(&w(&pts[i], v1, om1)) >= -scale);
+            if ok {
+                let mut out = points::PointSolution { force: sol.force, moment: sol.moment, ..Default::default() };
+                for (k, &i) in set.iter().enumerate() {
+                    (out.lambda[i], out.tau[i]) = (sol.lambda[k], sol.tau[k]);
+                }
+                return Ok((sol.force, sol.moment, out));
+            }
+        }
+    }
+    Err(Error::Numerical("two-point impact: no consistent Coulomb impulse".into()))
 }
