@@ -152,6 +152,9 @@ def test_samples_match_reference(ps, name):
         touching = keep & (ref["feature"] != "none")
         mode = np.asarray(traj.mode).astype(str)
         assert np.array_equal(mode[touching], ref["mode"][touching]), "mode differs"
+        two = keep & (ref["second_feature"] != "none")
+        mode2 = np.asarray(traj.second_mode).astype(str)
+        assert np.array_equal(mode2[two], ref["second_mode"][two]), "second contact's mode differs"
     # s on an edge (NaN elsewhere)
     s, rs = _arr(traj, "s"), ref["s"].astype(float)
     edge = keep & (ref["feature"] == "edge")
@@ -207,3 +210,10 @@ def test_pushes_cover_the_hand_overs():
     assert set(_reference("disk-L-wedged")["second_feature"][-20:]) == {"edge"}
     lifts = [e for e in _reference("disk-L-primary-liftoff")["events"] if e["kind"] == "lift_off"]
     assert lifts[0]["from"]["edge"] == lifts[0]["second"]["edge"] != lifts[0]["to"]["edge"]
+    # with finger friction: both contacts rolling (wedged), and sliding
+    for name in ("disk-L-wedged-friction", "disk-U-corners-friction"):
+        r = _reference(name)
+        both = (r["second_feature"] != "none") & (r["mode"] == "rolling") & (r["second_mode"] == "rolling")
+        assert both.any(), name
+    r = _reference("disk-L-liftoff-friction")
+    assert ((r["second_feature"] != "none") & (r["second_mode"] == "sliding")).any()

@@ -269,8 +269,72 @@ class HandoverModel:
         self._aval = self._accelerations(feature, t, y, k)
         return self._aval
 
+    def _accel_two(self, rows, Af, alf, modes):
+        """Two contacts with finger friction in `modes` (rolling, sliding+,
+        sliding-: the sign of the tangential force): unit-normal rows, the
+        unknowns (N_0, N_1, T_0, T_1) per unit mass.  Both rolling: the
+        object moves with the finger and the forces are indeterminate along
+        the null direction z of the system; of x0 + alpha z (x0 least-norm)
+        the feasible ones (N >= 0, |T| <= mu_c N) are an interval, and the
+        one nearest x0 is taken.  Returns (A, alpha, N, T, slack), slack the
+        interval's width (inf unless both roll; < 0: none feasible)."""
+        Gn = [r["G"] / r["scale"] for r in rows]
+        bn = [r["b"] / r["scale"] for r in rows]
+        Gt = [r["Gt"] for r in rows]
+        bt = [r["bt"] for r in rows]
+        qd = np.array([Af[0], Af[1], alf])
+        cols, rws, rhs, names = [], [], [], []
+        for i, md in enumerate(modes):
+            sig = 0.0 if md == "rolling" else (1.0 if md == "sliding+" else -1.0)
+            cols.append(Gn[i] + sig * self.mu_c * Gt[i])
+            rws.append(Gn[i])
+            rhs.append(-(bn[i] + Gn[i] @ qd))
+            names.append(("N", i, sig))
+        for i, md in enumerate(modes):
+            if md == "rolling":
+                cols.append(Gt[i])
+                rws.append(Gt[i])
+                rhs.append(-(bt[i] + Gt[i] @ qd))
+                names.append(("T", i, 0.0))
+        C, Rw = np.array(cols), np.array(rws)
+        M = Rw @ (self.W[:, None] * C.T)
+        rhs = np.array(rhs)
+        slack = math.inf
+        if len(cols) == 4:
+            x0 = np.linalg.lstsq(M, rhs, rcond=1e-12)[0]
+            z = np.linalg.svd(M)[2][-1]
+            lo, hi, bad = -math.inf, math.inf, False
+            # x = (N0, N1, T0, T1)
+            for i in range(2):
+                for c, d in (
+                    (x0[i], z[i]),
+                    (self.mu_c * x0[i] - x0[2 + i], self.mu_c * z[i] - z[2 + i]),
+                    (self.mu_c * x0[i] + x0[2 + i], self.mu_c * z[i] + z[2 + i]),
+                ):
+                    if d > 0:
+                        lo = max(lo, -c / d)
+                    elif d < 0:
+                        hi = min(hi, -c / d)
+                    elif c < 0:
+                        bad = True
+            slack = -1.0 if bad else min(hi - lo, 1e12)
+            x = x0 + (min(max(0.0, lo), hi) if slack >= 0 else 0.0) * z
+        else:
+            x = np.linalg.solve(M, rhs)
+        N, T = np.zeros(2), np.zeros(2)
+        for val, (kind, i, sig) in zip(x, names):
+            if kind == "N":
+                N[i] = val
+                T[i] += sig * self.mu_c * val
+            else:
+                T[i] = val
+        acc = qd + self.W * (C.T @ x)
+        return acc[:2], float(acc[2]), N, T, slack
+
     def _accelerations(self, feature, t, y, k):
         rows = self.rows(feature, t, y, k)
+        if feature.get("second") is not None and self.mu_c > 0:
+            return self._accel_two_fric(feature, rows, y)
         md = feature["mode"] if len(rows) == 1 else "frictionless"
         th, V, om = y[2], y[3:5], y[5]
         rest = V[0] == 0.0 and V[1] == 0.0 and om == 0.0
@@ -305,6 +369,127 @@ class HandoverModel:
         Af, alf = self.friction_acc(th, A, al)
         A, al, lam = self._accel(rows, Af, alf, md)
         return A, al, lam, rows
+
+    def _accel_two_fric(self, feature, rows, y):
+        """Two-point contact with finger friction (support friction at the
+        acceleration field at rest, as for one contact)."""
+        modes = (feature["mode"], feature["mode2"])
+        th, V, om = y[2], y[3:5], y[5]
+        rest = V[0] == 0.0 and V[1] == 0.0 and om == 0.0
+        if self.fric is None or not rest:
+            Af, alf = (np.zeros(2), 0.0) if self.fric is None else self.friction_acc(th, V, om)
+            A, al, N, T, slack = self._accel_two(rows, Af, alf, modes)
+        else:
+            A0, al0, *_ = self._accel_two(rows, np.zeros(2), 0.0, modes)
+            sA = max(np.linalg.norm(A0), 1e-300)
+            sal = max(abs(al0), sA / self.shape.R)
+
+            def Fx(x):
+                A, al = x[:2] * sA, x[2] * sal
+                Af, alf = self.friction_acc(th, A, al)
+                A1, al1, *_ = self._accel_two(rows, Af, alf, modes)
+                return np.array([(A1[0] - A[0]) / sA, (A1[1] - A[1]) / sA, (al1 - al) / sal])
+
+            x = np.array([A0[0] / sA, A0[1] / sA, al0 / sal])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                for _ in range(4):
+                    x = fsolve(Fx, x, xtol=1e-15)
+            Af, alf = self.friction_acc(th, x[:2] * sA, float(x[2] * sal))
+            A, al, N, T, slack = self._accel_two(rows, Af, alf, modes)
+        for r, Ti in zip(rows, T):
+            r["T"] = float(Ti)
+            r["slack"] = slack
+        return A, al, N / np.array([r["scale"] for r in rows]), rows
+
+    def slip_rate(self, row, A, al, aF, om):
+        """d/dt of the slip t . w at zero slip: t . (A + alpha perp(r)) - t . a_F
+        - omega^2 t . r (a material corner and a contact point rolling on an
+        edge alike)."""
+        tn, r = row["Gt"][:2], row["r"]
+        return float(tn @ (A + al * _J(r)) - tn @ aF - om * om * (tn @ r))
+
+    def mode_cands(self, row):
+        wt = row["wt"]
+        if abs(wt) > 1e-10:
+            return ["sliding-" if wt > 0 else "sliding+"]
+        return ["rolling", "sliding+", "sliding-"]
+
+    def choose_two(self, feature, t, y, k, cands, exclude=None):
+        """The first consistent (mode, mode2) of cands: both normal forces
+        pushing, rolling inside the cone, sliding from zero slip slipping
+        against its force; None if there is none."""
+        f, vF, aF = self.motion.state(t, k)
+        for m0 in cands[0]:
+            for m1 in cands[1]:
+                if exclude == (m0, m1):
+                    continue
+                fe = dict(feature, mode=m0, mode2=m1)
+                try:
+                    A, al, lam, rows = self._accelerations(fe, t, y, k)
+                except np.linalg.LinAlgError:
+                    continue
+                if rows[0]["slack"] < 0:
+                    continue
+                N = [L * r["scale"] for L, r in zip(lam, rows)]
+                tol = 1e-12 * (1 + abs(N[0]) + abs(N[1]))
+                ok = True
+                for j, md in enumerate((m0, m1)):
+                    r = rows[j]
+                    ok &= N[j] >= -tol
+                    if md == "rolling":
+                        ok &= abs(r["T"]) <= self.mu_c * N[j] + tol
+                    elif abs(r["wt"]) <= 1e-10:
+                        sig = 1.0 if md == "sliding+" else -1.0
+                        ok &= sig * self.slip_rate(r, A, al, aF, y[5]) <= tol
+                if ok:
+                    return fe
+        return None
+
+    def settle_two(self, t, y, feature, rest, k, cands=None, exclude=None):
+        """A two-point contact with finger friction at an instant: its modes,
+        or a lift-off / break (the contact that would pull harder without
+        finger friction).  Returns (y, feature, rest, stop, settled)."""
+        rows = self.rows(feature, t, y, k)
+        if cands is None:
+            cands = [self.mode_cands(r) for r in rows]
+        fe = self.choose_two(feature, t, y, k, cands, exclude)
+        prim = {kk: v for kk, v in feature.items() if kk not in ("second", "mode2")}
+        sec = feature["second"]
+        if fe is None:
+            mu = self.mu_c
+            self.mu_c = 0.0
+            try:
+                lam = self._accelerations(dict(feature, mode="frictionless"), t, y, k)[2]
+            finally:
+                self.mu_c = mu
+            if lam.max() < 0:
+                new = feat("none")
+                return (y, new, rest, self.emit(self.event_record("contact_break", t, y, prim, new, second=sec)), False)
+            if lam.min() >= 0:
+                raise RuntimeError(f"no consistent modes for the two contacts at t = {t}")
+            if lam[0] < lam[1]:
+                gone, keep, j = prim, sec, 1
+            else:
+                gone, keep, j = sec, prim, 0
+            keep = dict(keep, mode=("resolve" if abs(rows[j]["wt"]) <= 1e-10 else self.mode_cands(rows[j])[0]))
+            keep.pop("mode2", None)
+            ev = self.event_record("lift_off", t, y, prim, keep, second=gone)
+            return y, keep, rest, self.emit(ev), False
+        if mode_name(fe["mode"]) != self.cur_mode:
+            ev = self.event_record("mode_change", t, y, prim, prim)
+            ev["mode"] = self.cur_mode = mode_name(fe["mode"])
+            if self.emit(ev):
+                return y, fe, rest, True, True
+        if not self.second_new and mode_name(fe["mode2"]) != self.cur_mode2:
+            ev = self.event_record("mode_change", t, y, prim, prim, second=sec)
+            ev["mode"] = mode_name(fe["mode2"])
+            self.cur_mode2 = ev["mode"]
+            if self.emit(ev):
+                return y, fe, rest, True, True
+        self.second_new = False
+        self.cur_mode2 = mode_name(fe["mode2"])
+        return y, fe, rest, False, True
 
     # ------------------------------------------------------------------
     # geometry: outline distance, cones
@@ -472,6 +657,101 @@ class HandoverModel:
         zp = zeta + self.W * (Ln * Gn + Lt * Gt)
         return zp, self.mass * (Ln * Gn[:2] + Lt * tn), md
 
+    def coulomb_impact_two(self, rows, zeta, vF):
+        """Plastic impact with finger friction at two contacts: the first of
+        the contact sets (both, the first, the second) and impulse laws
+        (sticking, sliding+, sliding- per contact) whose impulses push, stick
+        inside the cone or slide against the remaining slip, and after which
+        a contact left out does not approach.  (zeta+, impulse N s)."""
+        Gn = [r["G"] / r["scale"] for r in rows]
+        Gt = [r["Gt"] for r in rows]
+        tol = 1e-12 * (1 + np.linalg.norm(zeta[:2] - vF) + abs(zeta[2]) * math.sqrt(self.rho2))
+        laws = ["rolling", "sliding+", "sliding-"]
+        for act in ((0, 1), (0,), (1,)):
+            for combo in itertools.product(laws, repeat=len(act)):
+                cols, rws, rhs, names = [], [], [], []
+                for i, md in zip(act, combo):
+                    sig = 0.0 if md == "rolling" else (1.0 if md == "sliding+" else -1.0)
+                    cols.append(Gn[i] + sig * self.mu_c * Gt[i])
+                    rws.append(Gn[i])
+                    rhs.append(Gn[i][:2] @ vF - Gn[i] @ zeta)
+                    names.append(("N", i, sig))
+                for i, md in zip(act, combo):
+                    if md == "rolling":
+                        cols.append(Gt[i])
+                        rws.append(Gt[i])
+                        rhs.append(Gt[i][:2] @ vF - Gt[i] @ zeta)
+                        names.append(("T", i, 0.0))
+                C, Rw = np.array(cols), np.array(rws)
+                M = Rw @ (self.W[:, None] * C.T)
+                rhs = np.array(rhs)
+                if len(cols) == 4:
+                    x0 = np.linalg.lstsq(M, rhs, rcond=1e-12)[0]
+                    z = np.linalg.svd(M)[2][-1]
+                    lo, hi, bad = -math.inf, math.inf, False
+                    for i in range(2):
+                        for c, d in (
+                            (x0[i], z[i]),
+                            (self.mu_c * x0[i] - x0[2 + i], self.mu_c * z[i] - z[2 + i]),
+                            (self.mu_c * x0[i] + x0[2 + i], self.mu_c * z[i] + z[2 + i]),
+                        ):
+                            if d > 0:
+                                lo = max(lo, -c / d)
+                            elif d < 0:
+                                hi = min(hi, -c / d)
+                            elif c < 0:
+                                bad = True
+                    if bad or hi < lo:
+                        continue
+                    x = x0 + min(max(0.0, lo), hi) * z
+                else:
+                    try:
+                        x = np.linalg.solve(M, rhs)
+                    except np.linalg.LinAlgError:
+                        continue
+                N, T = {}, {}
+                for val, (kd, i, sig) in zip(x, names):
+                    if kd == "N":
+                        N[i] = val
+                        T[i] = T.get(i, 0.0) + sig * self.mu_c * val
+                    else:
+                        T[i] = val
+                zp = zeta + self.W * (C.T @ x)
+                ok = True
+                for i, md in zip(act, combo):
+                    wt = Gt[i] @ zp - Gt[i][:2] @ vF
+                    ok &= N[i] >= -tol
+                    if md == "rolling":
+                        ok &= abs(T[i]) <= self.mu_c * N[i] + tol
+                    else:
+                        ok &= (1.0 if md == "sliding+" else -1.0) * wt <= tol
+                for i in set((0, 1)) - set(act):
+                    ok &= Gn[i] @ zp - Gn[i][:2] @ vF >= -tol
+                if ok:
+                    imp = self.mass * sum(N[i] * Gn[i][:2] + T[i] * Gt[i][:2] for i in act)
+                    return zp, imp, act
+        raise RuntimeError("two-point impact: no consistent Coulomb impulse")
+
+    def after_second_impact(self, te, y, cand, rows, act, zp, vF, k):
+        """After a second contact's impact: a contact that took no impulse and
+        separates leaves at once (the second: the contact stays single; the
+        primary: it lifts off), else the two-point contact settles."""
+        tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
+        sep = [i not in act and (rows[i]["G"] @ zp - rows[i]["G"][:2] @ vF) / rows[i]["scale"] > tol for i in (0, 1)]
+        prim = {kk: v for kk, v in cand.items() if kk not in ("second", "mode2")}
+        if sep[1]:
+            self.second_new = False
+            return self.settle(te, y, prim, False, k)
+        if sep[0]:
+            keep = dict(cand["second"], mode=prim["mode"] if self.mu_c == 0 else "resolve")
+            if self.mu_c > 0 and abs(rows[1]["wt"]) > 1e-10:
+                keep["mode"] = self.mode_cands(rows[1])[0]
+            self.second_new = False
+            if self.emit(self.event_record("lift_off", te, y, prim, keep, second=prim)):
+                return y, keep, False, True
+            return self.settle(te, y, keep, False, k)
+        return self.settle(te, y, cand, False, k)
+
     def after_flush(self):
         return "resolve" if self.mu_c > 0 else "frictionless"
 
@@ -491,6 +771,8 @@ class HandoverModel:
         self.work = np.zeros(2)  # contact work, friction work (per unit mass)
         self.dissipated_impacts = []
         self.cur_mode = None
+        self.cur_mode2 = "frictionless"
+        self.second_new = False
         if self.mu_c > 0 and feature["mode"] != "resolve":
             self.cur_mode = mode_name(feature["mode"])
         elif self.mu_c > 0:
@@ -547,8 +829,9 @@ class HandoverModel:
             A, al, lam, rows = self.accelerations(feature, t, y, k)
             V, om = y[3:5], y[5]
             Pc = sum(L * (r["G"][:2] @ V + r["G"][2] * om) for L, r in zip(lam, rows))
-            if len(rows) == 1 and "T" in rows[0]:
-                Pc += rows[0]["T"] * (rows[0]["Gt"][:2] @ V + rows[0]["Gt"][2] * om)
+            for r in rows:
+                if "T" in r:
+                    Pc += r["T"] * (r["Gt"][:2] @ V + r["Gt"][2] * om)
             Af, alf = np.zeros(2), 0.0
             if self.fric is not None and (V[0] != 0 or V[1] != 0 or om != 0):
                 Af, alf = self.friction_acc(y[2], V, om)
@@ -567,13 +850,47 @@ class HandoverModel:
 
             lam_j.terminal, lam_j.direction = True, -1
             evs.append((("lambda", j), lam_j))
+        if two and self.mu_c > 0:
+            m0, m1 = feature["mode"], feature["mode2"]
+            if m0 == m1 == "rolling":
+                # both rolling: the feasible forces' interval closing
+                def jam(t, yy):
+                    return self.accelerations(feature, t, yy[:6], k)[3][0]["slack"]
+
+                jam.terminal, jam.direction = True, -1
+                return fun, [("jam", jam)]
+            for j, md in enumerate((m0, m1)):
+                if md == "rolling":
+
+                    def up(t, yy, j=j):
+                        A, al, lam, rows = self.accelerations(feature, t, yy[:6], k)
+                        return rows[j]["T"] - self.mu_c * lam[j] * rows[j]["scale"]
+
+                    def down(t, yy, j=j):
+                        A, al, lam, rows = self.accelerations(feature, t, yy[:6], k)
+                        return rows[j]["T"] + self.mu_c * lam[j] * rows[j]["scale"]
+
+                    up.terminal, up.direction = True, 1
+                    down.terminal, down.direction = True, -1
+                    evs += [(("cone2", j, 1), up), (("cone2", j, -1), down)]
+                else:
+                    sig = 1.0 if md == "sliding+" else -1.0
+
+                    def stick(t, yy, j=j, sig=sig):
+                        return sig * self.rows(feature, t, yy[:6], k)[j]["wt"]
+
+                    stick.terminal, stick.direction = True, 1
+                    evs.append((("slip2", j), stick))
+            return fun, evs
         if two:
             return fun, evs
         if self.finger.kind != "line" and kind in ("edge", "vertex") and self.others(feature):
 
             def other(t, yy):
+                # (a part that just let go starts at zero distance: it must
+                # come within 1e-13 m, a shift of the touch's time ~1e-11 s)
                 f = self.motion.state(t, k)[0]
-                return self.other_distance(yy[:2], yy[2], f, feature)[0]
+                return self.other_distance(yy[:2], yy[2], f, feature)[0] + 1e-13
 
             other.terminal, other.direction = True, -1
             evs.append(("second", other))
@@ -679,6 +996,11 @@ class HandoverModel:
         """Resolve a feature at an instant: drop contacts that would pull
         (lift-off or break at the same instant).  Returns (..., stop)."""
         while feature["feature"] != "none":
+            if self.mu_c > 0 and feature.get("second") is not None:
+                y, feature, rest, stop, settled = self.settle_two(t, y, feature, rest, k)
+                if stop or settled:
+                    return y, feature, rest, stop
+                continue
             if self.mu_c > 0 and feature["feature"] == "flush":
                 raise ValueError("flush contact with finger friction is not covered by the reference")
             if self.mu_c > 0 and feature["mode"] in ("rolling", "resolve"):
@@ -745,12 +1067,36 @@ class HandoverModel:
                 return self.settle(te, y, new, False, k)
             gone, keep = (prim, sec) if what[1] == 0 else (sec, prim)
             keep = dict(keep, mode="frictionless")
+            if self.mu_c > 0:
+                r = self.rows(feature, te, y, k)[1 - what[1]]
+                keep["mode"] = "resolve" if abs(r["wt"]) <= 1e-10 else self.mode_cands(r)[0]
+            prim.pop("mode2", None)
+            keep.pop("mode2", None)
             if self.emit(self.event_record("lift_off", te, y, prim, keep, second=gone)):
                 return y, keep, rest, True
             return self.settle(te, y, keep, rest, k)
+        if what == "jam" or (isinstance(what, tuple) and what[0] in ("cone2", "slip2")):
+            rows = self.rows(feature, te, y, k)
+            cands = [self.mode_cands(r) for r in rows]
+            modes = (feature["mode"], feature["mode2"])
+            exclude = None
+            if what == "jam":
+                cands = [["rolling", "sliding+", "sliding-"]] * 2
+                exclude = ("rolling", "rolling")
+            else:
+                j = what[1]
+                o = 1 - j
+                if abs(rows[o]["wt"]) > 1e-10:
+                    cands[o] = [modes[o]] + [m for m in cands[o] if m != modes[o]]
+                if what[0] == "cone2":
+                    cands[j] = ["sliding+" if what[2] > 0 else "sliding-"]
+                else:
+                    cands[j] = ["rolling", "sliding-" if modes[j] == "sliding+" else "sliding+"]
+            y, fe, rest, stop, settled = self.settle_two(te, y, feature, rest, k, cands, exclude)
+            if stop or settled:
+                return y, fe, rest, stop
+            return self.settle(te, y, fe, rest, k)
         if what == "second":
-            if self.mu_c > 0:
-                raise ValueError("two-point contact with finger friction is not covered by the reference")
             touched = self.other_distance(y[:2], y[2], f, feature)[1]
             cand = dict(feature, second=touched)
             return self.impact_to(te, y, feature, cand, "second_contact", k)
@@ -816,6 +1162,20 @@ class HandoverModel:
         f, vF, aF = self.motion.state(te, k)
         rows = self.rows(cand, te, y, k)
         zeta = y[3:6].copy()
+        if self.mu_c > 0 and kind == "second_contact":
+            zp, imp, act = self.coulomb_impact_two(rows, zeta, vF)
+            ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
+            self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
+            prim = {kk: v for kk, v in cand.items() if kk != "second"}
+            y = y.copy()
+            y[3:6] = zp
+            ev = self.event_record(kind, te, y, prim, prim, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+            ev["second"] = public(cand["second"])
+            self.second_new = True
+            to = dict(cand, mode2="resolve")
+            if self.emit(ev):
+                return y, to, False, True
+            return self.after_second_impact(te, y, to, rows, act, zp, vF, k)
         if self.mu_c > 0:
             if len(rows) != 1:
                 raise ValueError("flush contact with finger friction is not covered by the reference")
@@ -840,9 +1200,10 @@ class HandoverModel:
             ev = self.event_record(kind, te, y, prim, prim, before=zeta, impulse=[float(imp[0]), float(imp[1])])
             ev["second"] = public(cand["second"])
             ev["impulses"] = [float(self.mass * L * r["scale"]) for L, r in zip(Lam, rows)]
+            self.second_new = True
             if self.emit(ev):
                 return y, cand, False, True
-            return self.settle(te, y, cand, False, k)
+            return self.after_second_impact(te, y, cand, rows, act, zp, vF, k)
         if cand["feature"] == "flush" and len(act) == 1:
             to = feat("vertex", vertex=rows[act[0]]["vertex"])
         elif not act:
@@ -873,7 +1234,7 @@ class HandoverModel:
             rec.update(u=math.nan, s=math.nan, normal_force=0.0, gap=0.0, forces=[])
         else:
             A, al, lam, rows = self.accelerations(feature, t, y, k)
-            if "T" in rows[0] and len(rows) == 1:
+            if "T" in rows[0] and (len(rows) == 1 or feature.get("second") is not None):
                 rec["tangential_force"] = self.mass * rows[0]["T"]
                 rec["slip"] = rows[0]["wt"]
             N = [self.mass * L * r["scale"] for L, r in zip(lam, rows)]
@@ -890,10 +1251,12 @@ class HandoverModel:
         if sec is None:
             rec.update(second_feature="none", second_edge=-1, second_vertex=-1, second_u=math.nan, second_s=math.nan)
             rec["second_normal_force"] = 0.0
+            rec["second_mode"] = "frictionless"
         else:
             r2 = rows[1]
             rec.update(second_feature=sec["feature"], second_edge=sec["edge"], second_vertex=sec["vertex"])
             rec.update(second_u=r2["u"], second_s=r2["s"], second_normal_force=float(N[1]))
+            rec["second_mode"] = mode_name(feature.get("mode2", "frictionless"))
         rec["penetration"] = self.penetration(y[:2], y[2], f)
         rec["kinetic_energy"] = 0.5 * self.mass * (y[3] ** 2 + y[4] ** 2 + self.rho2 * y[5] ** 2)
         rec["work_contact"] = self.mass * self.work[0]
@@ -905,9 +1268,12 @@ class HandoverModel:
         res = {}
         for key in keys:
             vals = [r[key] for r in self.samples]
-            res[key] = np.array(vals, dtype=object if key in ("feature", "mode", "second_feature") else None)
+            res[key] = np.array(
+                vals, dtype=object if key in ("feature", "mode", "second_feature", "second_mode") else None
+            )
         res["feature"] = np.array([str(v) for v in res["feature"]])
         res["second_feature"] = np.array([str(v) for v in res["second_feature"]])
+        res["second_mode"] = np.array([str(v) for v in res["second_mode"]])
         res["mode"] = np.array([str(v) for v in res["mode"]])
         if self.finger.kind != "line":
             for key in ("u", "second_u"):

@@ -253,6 +253,51 @@ HANDOVER = {
         mu=0.2,
         finger_velocity=[-0.02, -0.05],
     ),
+    # finger friction (0.4) in the L's corner: the second contact's impact
+    # leaves the first edge (it lifts off at once), the first edge touches
+    # again, both slide, then both roll (the block wedged on the finger)
+    "disk-L-wedged-friction": _push(
+        {"type": "disk", "radius": 0.008},
+        L_SHAPE,
+        {"edge": 2, "s": -0.008, "u": -HALF_PI},
+        [{"duration": 0.6, "acceleration": [-0.3, -0.3]}],
+        0.6,
+        mu=0.3,
+        contact_friction=0.4,
+    ),
+    # ... turning away from edge 3 (rolling, then sliding on both, lift-off)
+    "disk-L-liftoff-friction": _push(
+        {"type": "disk", "radius": 0.008},
+        L_SHAPE,
+        {"edge": 2, "s": -0.008, "u": -HALF_PI},
+        [{"duration": 0.4, "acceleration": [0.0, 0.0]}, {"duration": 0.6, "acceleration": [0.4, 0.0]}],
+        1.0,
+        mu=0.3,
+        finger_velocity=[-0.05, -0.05],
+        contact_friction=0.4,
+    ),
+    # an ellipse finger with grippy friction (1.0) wedged, then turned
+    "ellipse-L-wedge-friction": _push(
+        {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4},
+        L_SHAPE,
+        {"edge": 2, "s": -0.01, "u": -1.3},
+        [{"duration": 0.5, "acceleration": [-0.4, -0.2]}, {"duration": 0.3, "acceleration": [0.6, 0.0]}],
+        0.8,
+        finger_velocity=[0.0, -0.02],
+        contact_friction=1.0,
+    ),
+    # the U's two notch corners on a finger with friction 0.4: rolling on
+    # both, then sliding, corner 6 letting go
+    "disk-U-corners-friction": _push(
+        {"type": "disk", "radius": 0.02},
+        U_SHAPE,
+        {"vertex": 3, "u": -1.2, "theta": 0.0},
+        [{"duration": 0.3, "acceleration": [0.0, 0.0]}, {"duration": 0.5, "acceleration": [0.6, 0.0]}],
+        0.8,
+        mu=0.2,
+        finger_velocity=[-0.02, -0.05],
+        contact_friction=0.4,
+    ),
     # a line finger pivoting a chevron on one tip until the other lands
     # (two corners that are not an edge's)
     "line-chevron": _push(

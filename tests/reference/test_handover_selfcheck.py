@@ -61,6 +61,30 @@ EXPECTED = {
     "ellipse-L-wedge": ["second_contact", "lift_off", "contact_break", "contact", "end"],
     "disk-U-corners": ["second_contact", "lift_off", "contact_break", "end"],
     "line-chevron": ["second_contact", "end"],
+    "disk-L-wedged-friction": ["second_contact", "lift_off", "second_contact", "mode_change", "mode_change", "end"],
+    "disk-L-liftoff-friction": [
+        "second_contact",
+        "lift_off",
+        "second_contact",
+        "mode_change",
+        "mode_change",
+        "mode_change",
+        "mode_change",
+        "lift_off",
+        "vertex",
+        "contact_break",
+        "end",
+    ],
+    "ellipse-L-wedge-friction": ["second_contact", "mode_change", "lift_off", "mode_change", "contact_break", "end"],
+    "disk-U-corners-friction": [
+        "second_contact",
+        "mode_change",
+        "mode_change",
+        "mode_change",
+        "lift_off",
+        "contact_break",
+        "end",
+    ],
 }
 
 
@@ -105,6 +129,7 @@ def test_events_contact_and_energy(name):
     assert np.all(res["second_normal_force"] >= -1e-12)
     assert np.all(np.isnan(res["second_u"]) == ~two)
     assert np.all(np.isnan(res["second_s"]) == (res["second_feature"] != "edge"))
+    assert np.all((res["second_mode"] == "frictionless") | two)
 
 
 @pytest.mark.parametrize(

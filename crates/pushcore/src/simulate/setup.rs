@@ -326,7 +326,13 @@ impl<'a> Setup<'a> {
             (dy[U], dy[S], dy[THETA], dy[X], dy[Y]) = (udot, 0.0, y[OMEGA], y[VX], y[VY]);
             (dy[OMEGA], dy[VX], dy[VY]) = (wdot, vdot.x, vdot.y);
             let lambda = sol.lambda[0] + sol.lambda[1];
-            Ok(Eval { r: Rates { dy, lambda, tau: sol.tau[0] + sol.tau[1] }, la: sol.lambda[0], lb: sol.lambda[1], tb: 0.0, slack: f64::INFINITY })
+            Ok(Eval {
+                r: Rates { dy, lambda, tau: sol.tau[0] + sol.tau[1] },
+                la: sol.lambda[0],
+                lb: sol.lambda[1],
+                tb: 0.0,
+                slack: f64::INFINITY,
+            })
         };
         let fr = if at_rest(y) {
             let m = initial_motion::solve_with(

@@ -159,7 +159,14 @@ impl Setup<'_> {
     }
 
     /// The slips `t . w` at a two-point contact's two contacts.
-    pub(super) fn two_point_slips(&self, f: Feature, second: Feature, y: &[f64; NSTATE], _pf: Vec2, vf: Vec2) -> [f64; 2] {
+    pub(super) fn two_point_slips(
+        &self,
+        f: Feature,
+        second: Feature,
+        y: &[f64; NSTATE],
+        _pf: Vec2,
+        vf: Vec2,
+    ) -> [f64; 2] {
         let v = Vec2::new(y[VX], y[VY]);
         [self.primary_geo(f, y), self.second_geo(f, second, y)].map(|c| {
             let t = c.fl.d1 / c.fl.d1.norm();
@@ -315,13 +322,32 @@ impl Run {
         ev.state = setup.event(EventKind::SecondContact, t, &self.y, pf, primary, primary).state;
         (ev.feature, ev.second) = (Some(j), second);
         ev.before = Some(before);
-        ev.impulse =
-            Some(Impulse { magnitude: dv.norm() * m, normal: (sol.lambda[0] + sol.lambda[1]) * m, tangential: (sol.tau[0] + sol.tau[1]) * m });
+        ev.impulse = Some(Impulse {
+            magnitude: dv.norm() * m,
+            normal: (sol.lambda[0] + sol.lambda[1]) * m,
+            tangential: (sol.tau[0] + sol.tau[1]) * m,
+        });
         self.record(tr, sc, ev)?;
+        // A contact that took no impulse and separates after it leaves at
+        // once: the second (the touch was grazing, the contact stays on the
+        // primary), or the primary (the second carries the contact on).
+        let (v1, om1) = (Vec2::new(self.y[VX], self.y[VY]), self.y[OMEGA]);
+        let tol = 1e-12 * (1.0 + (v - vf).norm() + before[2].abs() * setup.radius);
+        let pq = [p, q];
+        let sep = [0, 1].map(|i| sol.lambda[i] == 0.0 && pq[i].n.dot(&(v1 + perp(pq[i].r) * om1 - vf)) > tol);
+        if sep[1] {
+            self.switch(sys, primary, Some(EV_SECOND))?;
+            return self.settle(sys, tr, sc);
+        }
         self.switch(sys, primary, None)?;
         self.second = Some(touch);
         sys.second = Some(touch);
         self.second_new = true;
+        if sep[0] {
+            let m0 = self.mode.unwrap_or(ContactMode::Frictionless);
+            self.modes2 = [m0, m0];
+            return self.lift_off(sys, tr, sc, true);
+        }
         self.settle(sys, tr, sc)
     }
 
@@ -383,13 +409,8 @@ impl Run {
         (sys.modes2, self.modes2) = (modes, modes);
         sys.mode = modes[0];
         self.mode = Some(modes[0]);
-        sys.slip_from2 = [0, 1].map(|j| {
-            if modes[j].is_sliding() && slips[j].abs() <= ZERO_SLIP {
-                t
-            } else {
-                f64::NEG_INFINITY
-            }
-        });
+        sys.slip_from2 =
+            [0, 1].map(|j| if modes[j].is_sliding() && slips[j].abs() <= ZERO_SLIP { t } else { f64::NEG_INFINITY });
         sys.last = Some(CachedRates { t, y: self.y, ev: r });
         Ok(())
     }
@@ -413,10 +434,15 @@ impl Run {
         let e = sys.rates(t, &self.y).map_err(|e| failed(t, e))?;
         let slips = sys.setup.two_point_slips(sys.feature, sec, &self.y, pf, vf);
         let mut cands = slips.map(|sl| sys.setup.mode_candidates(sl));
+        // The other contact keeps its mode if it can, unless its slip
+        // vanishes too (a disk wedged in a corner: both slips are one
+        // turning about its centre), when both try rolling first.
         let o = 1 - j;
         let cur = sys.modes2[o];
-        cands[o].retain(|m| *m != cur);
-        cands[o].insert(0, cur);
+        if slips[o].abs() > ZERO_SLIP {
+            cands[o].retain(|m| *m != cur);
+            cands[o].insert(0, cur);
+        }
         let jammed = sys.modes2 == [ContactMode::Rolling; 2];
         cands[j] = match sys.modes2[j] {
             // Both rolling, their feasible forces run out: one (or both)
@@ -606,7 +632,12 @@ fn coulomb_impact(
             let mut q = [pts[0]; 2];
             for (k, &i) in set.iter().enumerate() {
                 let law = laws[(combo / laws.len().pow(k as u32)) % laws.len()];
-                q[k] = Point { bn: -pts[i].n.dot(&w(&pts[i], v, omega)), bt: -pts[i].t.dot(&w(&pts[i], v, omega)), law, ..pts[i] };
+                q[k] = Point {
+                    bn: -pts[i].n.dot(&w(&pts[i], v, omega)),
+                    bt: -pts[i].t.dot(&w(&pts[i], v, omega)),
+                    law,
+                    ..pts[i]
+                };
             }
             let both_stick = set.len() == 2 && q[0].law == ContactMode::Rolling && q[1].law == ContactMode::Rolling;
             let sol = if both_stick {
