@@ -310,6 +310,33 @@ mod tests {
     }
 
     #[test]
+    fn two_rolling_contacts_share_the_force_within_both_cones() {
+        // A symmetric wedge (normals 45 degrees either side of +y) pushed
+        // straight up: the motion is the finger's, the forces symmetric and
+        // inside the cones; with friction too small to hold, none is feasible.
+        let rho2 = 2e-4;
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let (na, nb) = (Vec2::new(s, s), Vec2::new(-s, s));
+        let mk = |r: Vec2, n: Vec2| Point { r, n, t: perp(n), law: ContactMode::Rolling, bn: 0.0, bt: 0.0 };
+        let (mut a, mut b) = (mk(Vec2::new(-0.01, -0.01), na), mk(Vec2::new(0.01, -0.01), nb));
+        // The object must accelerate at (0, 1) with no turning.
+        let acc = Vec2::new(0.0, 1.0);
+        (a.bn, a.bt, b.bn, b.bt) = (na.dot(&acc), a.t.dot(&acc), nb.dot(&acc), b.t.dot(&acc));
+        let (sol, width) = solve_rolling_pair(&[a, b], rho2, 0.5).unwrap();
+        assert!(width > 0.0);
+        assert!((sol.force - acc).norm() < 1e-12 && sol.moment.abs() < 1e-9);
+        assert!((sol.lambda[0] - sol.lambda[1]).abs() < 1e-12 && (sol.tau[0] + sol.tau[1]).abs() < 1e-12);
+        for i in 0..2 {
+            assert!(sol.lambda[i] > 0.0 && sol.tau[i].abs() <= 0.5 * sol.lambda[i] + 1e-12);
+        }
+        // Pushed sideways harder than the cones allow: no feasible sharing.
+        let side = Vec2::new(3.0, 1.0);
+        (a.bn, a.bt, b.bn, b.bt) = (na.dot(&side), a.t.dot(&side), nb.dot(&side), b.t.dot(&side));
+        let (_, width) = solve_rolling_pair(&[a, b], rho2, 0.5).unwrap();
+        assert!(width < 0.0);
+    }
+
+    #[test]
     fn a_two_point_impact_never_pulls() {
         let rho2 = 2e-4;
         let n = Vec2::new(0.0, 1.0);

@@ -257,3 +257,84 @@ fn a_braking_finger_catches_the_object_again_disk_on_an_edge_and_line_flush() {
         assert!(matches!(tr.events[1].to.feature, Feature::Edge(0) | Feature::Flush(0)), "{:?}", tr.events[1]);
     }
 }
+
+/// A disk finger sliding along the inner edge 2 of an L into its corner.
+fn wedge_push(mu_c: f64, turn: [f64; 2]) -> serde_json::Value {
+    json!({
+        "finger": {"type": "disk", "radius": 0.008},
+        "object": {"type": "polygon", "mass": 0.1,
+                   "vertices": [[0, 0], [0.06, 0], [0.06, 0.02], [0.02, 0.02], [0.02, 0.06], [0, 0.06]]},
+        "support_friction": 0.3,
+        "contact_friction": mu_c,
+        "contact": {"edge": 2, "s": -0.008, "u": -std::f64::consts::FRAC_PI_2},
+        "finger_velocity": [-0.05, -0.05],
+        "finger_motion": [{"duration": 0.4, "acceleration": [0.0, 0.0]}, {"duration": 0.4, "acceleration": turn}],
+        "duration": 0.8,
+        "sample_rate": 500
+    })
+}
+
+/// The second contact's gap (m): the disk's distance to its edge's line, or
+/// to its corner, less the radius.
+fn second_gap(sc: &Scenario, tr: &Trajectory, k: usize) -> f64 {
+    let Finger::Disk { radius } = sc.finger else { unreachable!() };
+    let pf = Vec2::new(tr.finger_x[k], tr.finger_y[k]);
+    let c = corners(sc, tr, k);
+    let n = c.len();
+    match tr.second_feature[k] {
+        Feature::Edge(j) => {
+            let e = (c[(j + 1) % n] - c[j]).normalize();
+            cross(e, pf - c[j]).abs() - radius
+        }
+        Feature::Vertex(j) => (c[j] - pf).norm() - radius,
+        _ => 0.0,
+    }
+}
+
+#[test]
+fn a_disk_wedged_in_a_concave_corner_pushes_on_both_edges_until_one_lets_go() {
+    let (sc, tr) = run(wedge_push(0.0, [0.4, 0.0]));
+    check_physics(&sc, &tr);
+    let kinds: Vec<_> = tr.events.iter().map(|e| e.kind).collect();
+    assert_eq!(kinds, [EventKind::SecondContact, EventKind::LiftOff, EventKind::End]);
+    let touch = &tr.events[0];
+    assert_eq!(touch.second.map(|f| f.feature), Some(Feature::Edge(3)));
+    assert!(touch.impulse.is_some_and(|j| j.normal > 0.0));
+    let lift = &tr.events[1];
+    assert_eq!((lift.to.feature, lift.second.map(|f| f.feature)), (Feature::Edge(2), Some(Feature::Edge(3))));
+    let mut two = 0;
+    for k in 0..tr.len() {
+        if tr.second_feature[k] == Feature::None {
+            assert!(tr.second_u[k].is_nan() && tr.second_normal_force[k] == 0.0);
+            continue;
+        }
+        two += 1;
+        assert!(second_gap(&sc, &tr, k).abs() < 1e-9, "sample {k}: second gap {:e}", second_gap(&sc, &tr, k));
+        assert!(tr.second_normal_force[k] >= 0.0 && tr.normal_force[k] >= 0.0);
+        let t = tr.t[k];
+        assert!(t > touch.t && t < lift.t + 1e-9);
+    }
+    assert!(two > 100);
+}
+
+#[test]
+fn wedged_with_finger_friction_both_contacts_roll_and_the_block_moves_with_the_finger() {
+    let (sc, tr) = run(wedge_push(0.4, [-0.3, -0.3]));
+    check_physics(&sc, &tr);
+    let mu_c = sc.contact_friction;
+    let mut jammed = 0;
+    for k in 0..tr.len() {
+        let two = tr.second_feature[k] != Feature::None;
+        if two && tr.mode[k] == Mode::Rolling && tr.second_mode[k] == Mode::Rolling {
+            jammed += 1;
+            // Both rolling: the object's velocity is the finger's (no slip at
+            // two points of a translating finger), forces inside both cones.
+            let vf = Vec2::new(tr.finger_x[k] - tr.finger_x[k - 1], tr.finger_y[k] - tr.finger_y[k - 1]) * 500.0;
+            assert!((Vec2::new(tr.vx[k], tr.vy[k]) - vf).norm() < 2e-3 * 0.3 + 1e-9, "sample {k}");
+            assert!(tr.omega[k].abs() < 1e-9, "sample {k}: omega {}", tr.omega[k]);
+            assert!(tr.tangential_force[k].abs() <= mu_c * tr.normal_force[k] + 1e-12);
+            assert!(tr.second_normal_force[k] >= 0.0);
+        }
+    }
+    assert!(jammed > 50, "{jammed} samples with both contacts rolling");
+}
