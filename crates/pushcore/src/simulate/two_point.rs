@@ -13,11 +13,17 @@
 //!   gap `g = n_e . (finger point - edge point)` with `n_e = -n` the edge's
 //!   outward normal gives `g_dot = n . w` and `g_ddot = 0` for
 //!   `n . (v_dot + omega_dot perp(r)) = n . a_F - omega^2 n . r
-//!   + 2 omega t . (v_F - v) + omega rho_F u_dot`, where the finger's normal
-//!   turns with the object, `u_dot = omega |alpha'|^2 / (alpha' x alpha'')`,
-//!   and `rho_F u_dot omega = omega |alpha'| u_dot` (`rho_F` the finger's
-//!   radius of curvature). Along the edge `s_dot = e . (alpha' u_dot - w)`
-//!   with `e` the edge's world direction.
+//!   + 2 omega t . (v_F - v) + omega |alpha'| u_dot`, where the finger's
+//!   normal turns with the object, `u_dot = omega |alpha'|^2 / (alpha' x
+//!   alpha'')` (so the last term is `omega^2` times the finger's radius of
+//!   curvature). Along the edge `s_dot = e . (alpha' u_dot - w)` with `e`
+//!   the edge's world direction.
+//!
+//! Finger friction, per contact: rolling adds the row `t . (v_dot +
+//! omega_dot perp(r)) = omega^2 t . r + t . a_F` (zero slip kept, at a corner
+//! and on an edge alike), sliding makes the force `lambda (n + sigma mu_c t)`.
+//! Both rolling leaves the forces indeterminate (see
+//! [`points::solve_rolling_pair`]).
 //!
 //! The second contact's coordinates follow from the primary's pose; its
 //! gap is held at the acceleration level with a Baumgarte term
