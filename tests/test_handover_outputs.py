@@ -10,6 +10,7 @@ hand-overs."""
 from __future__ import annotations
 
 import json
+import os
 import math
 import pathlib
 
@@ -193,6 +194,31 @@ def test_file_of_the_earlier_layout_is_on_an_edge_throughout(tmp_path, contract_
     with pytest.raises(ps.FieldError) as e:
         ps.Trajectory.load(p)
     assert e.value.field == "trajectory.edge"
+
+
+def test_file_without_the_second_contact_columns_has_none(tmp_path):
+    """A file written before two-point contacts were followed reads with no
+    second contact anywhere; a file with only part of them is refused."""
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    traj = ps.simulate(os.path.join(root, "examples", "wedge_corner.json"))
+    assert (traj.second_feature != "none").any()
+    d = traj.to_dict()
+    second = [k for k in d if k.startswith("second_")]
+    assert len(second) == 7
+    for k in second:
+        del d[k]
+    p = tmp_path / "old.json"
+    p.write_text(json.dumps(d))
+    back = ps.Trajectory.load(p)
+    assert (back.second_feature == "none").all() and np.isnan(back.second_u).all()
+    assert (back.second_normal_force == 0).all() and (back.second_mode == "frictionless").all()
+    np.testing.assert_array_equal(back.u, traj.u)
+    d = traj.to_dict()
+    del d["second_u"]
+    p.write_text(json.dumps(d))
+    with pytest.raises(ps.FieldError) as e:
+        ps.Trajectory.load(p)
+    assert e.value.field == "trajectory.second_u"
 
 
 def test_plot_of_a_handmade_push_with_every_feature(tmp_path, contract_columns):
