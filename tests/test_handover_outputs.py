@@ -10,7 +10,6 @@ hand-overs."""
 from __future__ import annotations
 
 import json
-import os
 import math
 import pathlib
 
@@ -199,8 +198,7 @@ def test_file_of_the_earlier_layout_is_on_an_edge_throughout(tmp_path, contract_
 def test_file_without_the_second_contact_columns_has_none(tmp_path):
     """A file written before two-point contacts were followed reads with no
     second contact anywhere; a file with only part of them is refused."""
-    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
-    traj = ps.simulate(os.path.join(root, "examples", "wedge_corner.json"))
+    traj = ps.simulate(ROOT / "examples" / "wedge_corner.json")
     assert (traj.second_feature != "none").any()
     d = traj.to_dict()
     second = [k for k in d if k.startswith("second_")]

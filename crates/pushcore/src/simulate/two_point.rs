@@ -11,13 +11,13 @@
 //!   n . alpha'' u_dot^2 + omega^2 n . r + n . a_F`, `u_dot = t . w / |alpha'|`;
 //! - a curved finger on a flat edge (the contact point slides on both): the
 //!   gap `g = n_e . (finger point - edge point)` with `n_e = -n` the edge's
-//!   outward normal gives `g_dot = n . w` and `g_ddot = 0` for
-//!   `n . (v_dot + omega_dot perp(r)) = n . a_F - omega^2 n . r
-//!   + 2 omega t . (v_F - v) + omega |alpha'| u_dot`, where the finger's
-//!   normal turns with the object, `u_dot = omega |alpha'|^2 / (alpha' x
-//!   alpha'')` (so the last term is `omega^2` times the finger's radius of
-//!   curvature). Along the edge `s_dot = e . (alpha' u_dot - w)` with `e`
-//!   the edge's world direction.
+//!   outward normal gives `g_dot = n . w` and `g_ddot = 0` for `n .
+//!   (v_dot + omega_dot perp(r)) = n . a_F - omega^2 n . r + 2 omega t .
+//!   (v_F - v) + omega |alpha'| u_dot`, where the finger's normal turns
+//!   with the object, `u_dot = omega |alpha'|^2 / (alpha' x alpha'')` (so
+//!   the last term is `omega^2` times the finger's radius of curvature).
+//!   Along the edge `s_dot = e . (alpha' u_dot - w)` with `e` the edge's
+//!   world direction.
 //!
 //! Finger friction, per contact: rolling adds the row `t . (v_dot +
 //! omega_dot perp(r)) = omega^2 t . r + t . a_F` (zero slip kept, at a corner
