@@ -11,6 +11,7 @@
 //! hypothesis's fate is reported.
 
 use super::gho::{Estimate, Gho, GhoConfig};
+use super::measurement::OutputMap;
 use super::model::{DiskPolygon, ObjectState};
 use super::problem::{BANK_KEEP, BANK_MAX, BANK_MIN, BANK_PRUNE, BANK_SPACING, PAPER_DUTY};
 use crate::geometry::finger::wrap_angle;
@@ -54,6 +55,9 @@ pub struct ObserveSpec {
     /// `Some(k)`: `k` members throughout, on the known (or chosen) edge
     /// only; `Some(1)`: the paper's single observer.
     pub restarts: Option<usize>,
+    /// What the readings are (`observer.measurement`) and the contact
+    /// friction bounding the force's direction ([`OutputMap`]).
+    pub output: OutputMap,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -162,7 +166,8 @@ impl ObserveSpec {
 
     /// The system on `edge`.
     pub fn system(&self, edge: usize) -> Result<DiskPolygon> {
-        DiskPolygon::new(&self.finger, self.object.clone(), edge, self.support_friction, self.gravity)
+        Ok(DiskPolygon::new(&self.finger, self.object.clone(), edge, self.support_friction, self.gravity)?
+            .with_output(self.output))
     }
 
     fn n_edges(&self) -> usize {
@@ -213,10 +218,12 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
     }
     let mut obs = spec.start(edge)?;
     let e0 = est[i0];
-    obs = Gho::new(obs.sys.clone(), GhoConfig { zeta: 0.0, ..spec.cfg }, spec.motion.clone(), e0)?;
+    let first = Estimate { u: spec.readings.u()[i0], ..e0 };
+    obs =
+        Gho::new(obs.sys.clone(), GhoConfig { zeta: 0.0, ..spec.cfg }, spec.motion.clone(), first)?.with_contact(e0.u);
     for i in i0 + 1..n {
-        let e = obs.update(spec.readings.t()[i] - spec.readings.t()[0], spec.readings.u()[i])?;
-        if wrap_angle(e.u - spec.readings.u()[i]).abs() > spec.track_tol {
+        obs.update(spec.readings.t()[i] - spec.readings.t()[0], spec.readings.u()[i])?;
+        if wrap_angle(obs.reading() - spec.readings.u()[i]).abs() > spec.track_tol {
             return Ok(false);
         }
     }
@@ -266,6 +273,7 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
 ///     window: 0.1,
 ///     parallel: false,
 ///     restarts: Some(1),
+///     output: Default::default(),
 /// };
 /// let out = observe(&spec)?;
 /// let (last, n) = (out.estimates.last().unwrap(), tr.len() - 1);
@@ -314,7 +322,7 @@ fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
     };
     let conv = converged(spec, edge, &est)?;
     let sys = spec.system(edge)?;
-    let branch = sys.theta_branch(spec.readings.u()[0]);
+    let branch = sys.theta_branch(est[0].u);
     let states = est
         .iter()
         .map(|e| {
@@ -379,7 +387,7 @@ impl BankMember {
             };
             self.acc *= (-dt / BANK_MEMORY).exp();
             if !self.obs.correcting_at(t) {
-                let d = wrap_angle(e.u - ur[i]);
+                let d = wrap_angle(self.obs.reading() - ur[i]);
                 self.acc += d * d;
             }
             self.estimates.push(e);
@@ -535,7 +543,7 @@ fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
                 }
             }
             Some((ts, es)) => {
-                let d = wrap_angle(e.u - spec.readings.u()[i]);
+                let d = wrap_angle(obs.reading() - spec.readings.u()[i]);
                 if d.abs() > spec.track_tol || !(e.s >= lo && e.s <= hi) {
                     let rms = if n > 0 { (sum2 / n as f64).sqrt() } else { d.abs() };
                     return Ok(Hypothesis {
@@ -561,7 +569,7 @@ fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {
         // The readings end before the convergence period: rank by the
         // innovation at the end.
         None => {
-            let d = wrap_angle(last.u - spec.readings.u()[spec.readings.len() - 1]).abs();
+            let d = wrap_angle(obs.reading() - spec.readings.u()[spec.readings.len() - 1]).abs();
             let fate = if last.s >= lo && last.s <= hi { Fate::Tracked } else { Fate::OutOfRange };
             Ok(Hypothesis { edge, fate, tracked_for: 0.0, lost_at: None, rms: d, estimate: last })
         }

@@ -146,17 +146,21 @@ impl Gho {
                 return Err(Error::invalid(name, format!("must be finite, got {v}")));
             }
         }
+        // The state's contact from the first reading (the reading itself
+        // unless it is the force's direction).
+        let (_, vf, af) = motion.at(t0);
+        let uc = sys.contact_of_reading(cfg.model, u0, &[u0, s, omega, v_t], vf, af);
         Ok(Gho {
             cfg,
             motion,
-            x: [u0, s, omega, v_t],
+            x: [uc, s, omega, v_t],
             t: t0,
             t_start: t0,
             u_last: u0,
             correcting: true,
             stats: GhoStats::default(),
             origin: 0.0,
-            branch: sys.theta_branch(u0),
+            branch: sys.theta_branch(uc),
             sys,
         })
     }
@@ -166,6 +170,20 @@ impl Gho {
     pub fn with_origin(mut self, t0: f64) -> Self {
         self.origin = t0;
         self
+    }
+
+    /// The same observer with the state's contact set to `u` (the first
+    /// reading stays the one given to [`Gho::new`]).
+    pub fn with_contact(mut self, u: f64) -> Self {
+        self.x[0] = u;
+        self
+    }
+
+    /// The reading the estimate predicts now ([`DiskPolygon::reading`]): `u`
+    /// for the contact measurement.
+    pub fn reading(&self) -> f64 {
+        let (_, vf, af) = self.motion.at(self.t);
+        self.sys.reading(self.cfg.model, &self.x, vf, af)
     }
 
     /// The readings' time of the observer's `t = 0`.
@@ -269,6 +287,8 @@ impl Gho {
                     m[(2, j)] = lf.g[j];
                 }
                 let k = SVector::<f64, 4>::new(3.0 * z, 3.0 * z * z, z.powi(3), 0.0);
+                let (_, _, af) = piece.at(t);
+                let k = self.sys.rolling_gain(x, vf, af, &m, z).unwrap_or(k);
                 let d = self.solve(m, k);
                 [d[0], d[1], d[2], 0.0]
             }
@@ -346,7 +366,8 @@ impl Gho {
     fn rhs(&mut self, x: &[f64; 4], t: f64, u_meas: f64, piece: &Piece, gain: &[f64; 4]) -> [f64; 4] {
         let mut dx = self.drift_and_input(x, t, piece);
         if self.correcting_at(t) {
-            let e = wrap_angle(x[0] - u_meas);
+            let (_, vf, af) = piece.at(t);
+            let e = wrap_angle(self.sys.reading(self.cfg.model, x, vf, af) - u_meas);
             for i in 0..4 {
                 dx[i] -= gain[i] * e;
             }

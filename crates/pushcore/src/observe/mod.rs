@@ -5,12 +5,14 @@
 pub mod batch;
 pub mod gho;
 pub mod jet;
+pub mod measurement;
 pub mod model;
 pub mod problem;
 pub mod tables;
 
 pub use batch::{observe, Fate, Hypothesis, ObserveOutput, ObserveSpec};
 pub use gho::{Estimate, Gho, GhoConfig, GhoStats};
+pub use measurement::OutputMap;
 pub use model::{DiskPolygon, ObjectState, ObserverModel};
 pub use problem::ObserveProblem;
 

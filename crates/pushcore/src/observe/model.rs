@@ -15,6 +15,7 @@
 //! [`friction_jet`] with their own exact derivatives.
 
 use super::jet::Jet;
+use super::measurement::OutputMap;
 use crate::geometry::{Curve, Finger, Object, ObjectShape};
 use crate::mechanics::contact::contact_orientation;
 use crate::{rotate, Error, Result, Vec2};
@@ -74,6 +75,8 @@ pub struct DiskPolygon {
     pub c_e: f64,
     /// The edge's range of `s`.
     pub s_range: (f64, f64),
+    /// What the readings are ([`super::measurement`]).
+    pub output: OutputMap,
 }
 
 impl DiskPolygon {
@@ -110,7 +113,14 @@ impl DiskPolygon {
             k: mu * g / mp.area,
             c_e,
             s_range,
+            output: OutputMap::default(),
         })
+    }
+
+    /// The same system read through `output`.
+    pub fn with_output(mut self, output: OutputMap) -> Self {
+        self.output = output;
+        self
     }
 
     /// The drift `f(x)` on jets (`N` derivative variables; 0 for values

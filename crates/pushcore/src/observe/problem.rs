@@ -24,11 +24,12 @@
 
 use super::batch::{observe, ObserveOutput, ObserveSpec};
 use super::gho::{Gho, GhoConfig};
+use super::measurement::OutputMap;
 use super::model::ObserverModel;
 use crate::geometry::{Curve, ObjectShape};
 use crate::input::{Node, Value};
 use crate::mechanics::FingerMotion;
-use crate::readings::Readings;
+use crate::readings::{Measurement, Readings};
 use crate::scenario::{parse_object_value, Scenario};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -89,6 +90,7 @@ pub const OPTION_KEYS: &[&str] = &[
     "parallel",
     "restarts",
     "guard",
+    "measurement",
 ];
 
 /// Keys of an observe problem that are not the push's (or are ignored:
@@ -122,7 +124,8 @@ impl ObserveProblem {
         let top = document(root)?;
         let readings = Readings::parse(&top, 1)?;
         let noise = readings.noise().unwrap_or(0.0);
-        let p = ObserveProblem::parse(&top, readings, noise, None)?;
+        let m = readings.measurement();
+        let p = ObserveProblem::parse(&top, readings, noise, m, None)?;
         p.spec.validate()?;
         Ok(p)
     }
@@ -132,28 +135,35 @@ impl ObserveProblem {
     /// else the first of `readings`.
     pub fn for_stream(root: &Value, edge: Option<&Value>, t0: Option<f64>, u0: Option<f64>) -> Result<ObserveProblem> {
         let top = document(root)?;
-        let (readings, noise) = match (t0, u0) {
+        let (readings, noise, measurement) = match (t0, u0) {
             (Some(t0), Some(u0)) => {
                 for (name, x) in [("t0", t0), ("u0", u0)] {
                     if !x.is_finite() {
                         return Err(Error::invalid(name, format!("must be a finite number, got {x}")));
                     }
                 }
-                (Readings::new(vec![t0], vec![u0], 1)?, 0.0)
+                (Readings::new(vec![t0], vec![u0], 1)?, 0.0, Measurement::Contact)
             }
             (None, None) => {
                 let r = Readings::parse(&top, 1)?;
                 let noise = r.noise().unwrap_or(0.0);
-                (Readings::new(vec![r.t()[0]], vec![r.u()[0]], 1)?, noise)
+                (Readings::new(vec![r.t()[0]], vec![r.u()[0]], 1)?, noise, r.measurement())
             }
             (Some(_), None) => return Err(Error::invalid("u0", "give both t0 and u0 (the first reading), or neither")),
             (None, Some(_)) => return Err(Error::invalid("t0", "give both t0 and u0 (the first reading), or neither")),
         };
         let edge = edge.filter(|v| !matches!(v, Value::Null)).map(|v| Node::at(v, "contact.edge"));
-        ObserveProblem::parse(&top, readings, noise, edge)
+        ObserveProblem::parse(&top, readings, noise, measurement, edge)
     }
 
-    fn parse(top: &Node, readings: Readings, noise: f64, edge_arg: Option<Node>) -> Result<ObserveProblem> {
+    /// `measurement`: the stream's own (`readings.measurement`).
+    fn parse(
+        top: &Node,
+        readings: Readings,
+        noise: f64,
+        measurement: Measurement,
+        edge_arg: Option<Node>,
+    ) -> Result<ObserveProblem> {
         let Value::Map(top_map) = top.value() else { return Err(top.type_error("a mapping")) };
 
         // Options: types here, ranges in ObserveSpec::validate_options.
@@ -199,6 +209,7 @@ impl ObserveProblem {
         let parallel = flag("parallel", PARALLEL)?;
         let guard = flag("guard", GUARD)?;
         let restarts = get("restarts").map(|n| n.index()).transpose()?.or(RESTARTS);
+        let measurement = get("measurement").map(|n| Measurement::from_node(&n)).transpose()?.unwrap_or(measurement);
 
         // The contact: at most the known edge.
         let contact = top.opt("contact");
@@ -262,6 +273,7 @@ impl ObserveProblem {
             window,
             parallel,
             restarts,
+            output: OutputMap { measurement, contact_friction: sc.contact_friction },
         };
         // The system on the known edge (or edge 0): a disk finger, a
         // polygon object, an edge of it.
@@ -416,6 +428,22 @@ mod tests {
     }
 
     #[test]
+    fn the_measurement_follows_the_stream_unless_given() {
+        use crate::readings::Measurement::{Contact, ForceDirection};
+        let out = |extra: &str| problem(extra).unwrap().spec.output;
+        assert_eq!((out("{}").measurement, out("{}").contact_friction), (Contact, 0.0));
+        let fd = r#""readings": {"t": [0.5, 0.51], "u": [1.5, 1.5], "measurement": "force_direction"}"#;
+        assert_eq!(out(&format!("{{{fd}, \"contact_friction\": 0.2}}")).measurement, ForceDirection);
+        assert_eq!(out(&format!("{{{fd}, \"contact_friction\": 0.2}}")).contact_friction, 0.2);
+        let forces = r#"{"readings": {"t": [0.5, 0.51], "fx": [-0.1, -0.1], "fy": [-0.3, -0.3]}}"#;
+        assert_eq!(out(forces).measurement, ForceDirection);
+        assert_eq!(out(&format!("{{{fd}, \"observer\": {{\"measurement\": \"contact\"}}}}")).measurement, Contact);
+        // A stream keeps its readings' measurement.
+        let v = tree(&format!("{{{fd}}}"));
+        assert_eq!(ObserveProblem::for_stream(&v, None, None, None).unwrap().spec.output.measurement, ForceDirection);
+    }
+
+    #[test]
     fn initial_estimate_defaults() {
         let p = problem(r#"{"initial_estimate": {"omega": 0.2}}"#).unwrap();
         let sys = p.spec.system(3).unwrap();
@@ -460,6 +488,11 @@ mod tests {
             (r#"{"observer": {"restarts": 1.5}}"#, "observer.restarts"),
             (r#"{"observer": {"parallel": "yes"}}"#, "observer.parallel"),
             (r#"{"observer": {"guard": 2}}"#, "observer.guard"),
+            (r#"{"observer": {"measurement": "angle"}}"#, "observer.measurement"),
+            (r#"{"observer": {"measurement": 1}}"#, "observer.measurement"),
+            (r#"{"readings": {"t": [0.5, 0.6], "u": [1.5, 1.5], "measurement": "force"}}"#, "readings.measurement"),
+            (r#"{"readings": {"t": [0.5, 0.6], "fx": [1, 0], "fy": [1, 0]}}"#, "readings.fx[1]"),
+            (r#"{"readings": {"t": [0.5, 0.6], "fx": [1, 1]}}"#, "readings.fy"),
             (r#"{"initial_estimate": {"s": "x"}}"#, "initial_estimate.s"),
             (r#"{"initial_estimate": {"x": 1}}"#, "initial_estimate.x"),
             (r#"{"initial_estimate": 1}"#, "initial_estimate"),

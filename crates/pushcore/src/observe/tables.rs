@@ -248,6 +248,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
         window: WINDOW,
         parallel: false,
         restarts: cfg.restarts,
+        output: Default::default(),
     };
     let out = batch::observe(&spec)?;
     let chosen = if cfg.unknown_edge {
