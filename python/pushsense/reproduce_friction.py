@@ -1,8 +1,9 @@
-"""`pushsense reproduce friction`: the initial-pose observer on the fingertip
-sensor's own stream as the finger's contact friction grows.
+"""`pushsense reproduce friction`: both observers on the fingertip sensor's
+own stream as the finger's contact friction grows.
 
     pushsense reproduce friction [--tests N] [--seed S] [--rate HZ] [--mu-c MU ...]
-                                 [--variants VARIANT ...] [--rows ROW ...]
+                                 [--variants VARIANT ...] [--observers locate gho]
+                                 [--rows ROW ...] [--gho-rows ROW ...]
                                  [-o OUT.json] [--plot FILE] [--quiet]
 
 The pushes follow the Table 3 protocol with the sensor's 3 cm disk as the
@@ -29,8 +30,14 @@ its centroid within 1 mm and its orientation within 1 degree of the truth.
 The target at the paper's `mu_c = 0.213`: pooled over the rows >= 90% with
 both `force_direction` and `three_bridge`.
 
-The GHO observer is not in this study yet: its rolling model's output map is
-still the contact (see docs/reproductions.md).
+`gho`: the GHO observer by the Table 1 protocol (`pushcore::observe::tables`,
+the known edge; the unit disk at 5 cm/s, a_F 0 and 2.5 cm/s^2, support
+friction 0.3) with the push's contact friction `mu_c`: the rolling model
+(43) when `mu_c > 0` (a push that slides is redrawn), the frictionless one
+(32) at 0; the same sensor reads it; the noise study's observer settings
+(zeta 3, the paper's duty cycle, 4 observers); success is the pose
+criterion, `s` within 1 mm and `u` within 1 degree for 0.2 s within 2 s.
+The GHO target at `mu_c = 0.213`: pooled over the rolling rows >= 85%.
 """
 
 from __future__ import annotations
@@ -59,6 +66,9 @@ NOISE_DENSITY = 40e-9
 TARE = 200
 #: The target: (mu_c, variants, pooled ratio at least).
 TARGET = (0.213, ("force_direction", "three_bridge"), 0.90)
+#: The GHO target: (mu_c, pooled ratio at least), over the rolling rows.
+GHO_TARGET = (0.213, 0.85)
+OBSERVERS = ("locate", "gho")
 
 
 def _sensor(bridges: int):
@@ -76,13 +86,17 @@ def friction_study(
     rows: Sequence[str] | None = None,
     progress: bool = True,
     workers: int | None = None,
+    observers: Sequence[str] = OBSERVERS,
+    gho_rows: Sequence[str] | None = None,
 ) -> dict:
-    """Success ratios of `ps.locate` on the sensor's stream per contact
-    friction, variant and row (see the module's docstring). `tests`: tests
-    per row per cell; `rate`: Hz; `mu_c`: the contact frictions; `variants`:
-    some of `VARIANTS`; `rows`: some of `_core.friction_rows()` keys (default
-    all). Returns a JSON-able dict: settings, machine, wall time, every
-    cell's figures and the target."""
+    """Success ratios of `ps.locate` and of the GHO observer on the sensor's
+    stream per contact friction, variant and row (see the module's
+    docstring). `tests`: tests per row per cell; `rate`: Hz; `mu_c`: the
+    contact frictions; `variants`: some of `VARIANTS`; `observers`: some of
+    `OBSERVERS`; `rows`, `gho_rows`: some of `_core.friction_rows()` and
+    `_core.friction_gho_rows()` keys (default all). Returns a JSON-able
+    dict: settings, machine, wall time, every cell's figures and the
+    targets."""
     from .sensor import calibrate
     from .sensor.readings import sense
 
@@ -98,8 +112,15 @@ def friction_study(
     if len(set(mus)) != len(mus):
         raise ValueError(f"mu_c: repeated entries in {list(mus)!r}")
     var = _choice("variants", variants, VARIANTS)
+    obs = _choice("observers", observers, OBSERVERS)
     all_rows = {r["key"]: r for r in _core.friction_rows()}
     keys = _choice("rows", rows if rows is not None else list(all_rows), list(all_rows))
+    all_gho = list(_core.friction_gho_rows())
+    gho_keys = _choice("gho_rows", gho_rows if gho_rows is not None else all_gho, all_gho)
+    if "locate" not in obs:
+        keys = []
+    if "gho" not in obs:
+        gho_keys = []
     rate = float(rate)
     workers = workers or os.cpu_count() or 1
 
@@ -121,9 +142,24 @@ def friction_study(
             out[v] = r
         return out
 
-    bar = Progress(len(mus) * len(keys) * tests, "friction", stream=sys.stderr) if progress else None
+    def one_gho(mu: float, key: str, index: int) -> dict[str, dict]:
+        g = _core.friction_gho_push(key, seed, index, mu, rate)
+        out: dict[str, dict] = {}
+        streams: dict[int, dict] = {}
+        for v in var:
+            b, measurement = SENSORS[v]
+            if b not in streams:
+                ss = np.random.SeedSequence([seed, 100 + all_gho.index(key), index])
+                streams[b] = sense(g["scenario"], params[b], seed=ss, calibration=cals[b], tare=TARE).readings()
+            r = _core.friction_gho(key, seed, index, mu, rate, streams[b], measurement)
+            r["stated_noise_deg"] = math.degrees(streams[b]["noise"])
+            out[v] = r
+        return out
+
+    bar = Progress(len(mus) * (len(keys) + len(gho_keys)) * tests, "friction", stream=sys.stderr) if progress else None
     t_all = time.perf_counter()
     cells = []
+    gho_cells: list[dict] = []
     with ThreadPoolExecutor(max_workers=workers) as pool:
         for mu in mus:
             t0 = time.perf_counter()
@@ -142,10 +178,39 @@ def friction_study(
                 rows_out = {k: _summary(per_row[v][k]) for k in keys}
                 n = sum(r["tests"] for r in rows_out.values())
                 k = sum(r["successes"] for r in rows_out.values())
-                cells.append(
+                if keys:
+                    cells.append(
+                        {
+                            "mu_c": mu,
+                            "variant": v,
+                            "rows": rows_out,
+                            "pooled": {"tests": n, "successes": k, "ratio": k / n},
+                            "seconds": time.perf_counter() - t0,
+                        }
+                    )
+            t0 = time.perf_counter()
+            gper: dict[str, dict[str, list[dict]]] = {v: {} for v in var}
+            for key in gho_keys:
+                if bar:
+                    bar.label = f"friction GHO mu_c {mu:5.3f} {key:<9}"
+                results = []
+                for res in pool.map(lambda i, mu=mu, key=key: one_gho(mu, key, i), range(tests)):
+                    results.append(res)
+                    if bar:
+                        bar.advance(1)
+                for v in var:
+                    gper[v][key] = [r[v] for r in results]
+            for v in var:
+                if not gho_keys:
+                    continue
+                rows_out = {k: _gho_summary(gper[v][k]) for k in gho_keys}
+                n = sum(r["tests"] for r in rows_out.values())
+                k = sum(r["successes"] for r in rows_out.values())
+                gho_cells.append(
                     {
                         "mu_c": mu,
                         "variant": v,
+                        "model": "rolling" if mu > 0 else "frictionless",
                         "rows": rows_out,
                         "pooled": {"tests": n, "successes": k, "ratio": k / n},
                         "seconds": time.perf_counter() - t0,
@@ -159,7 +224,9 @@ def friction_study(
             "rate_hz": rate,
             "mu_c": list(mus),
             "variants": var,
+            "observers": obs,
             "rows": keys,
+            "gho_rows": gho_keys,
             "sensor": {"amplifier_noise_density": NOISE_DENSITY, "tare": TARE, "calibration_seed": seed},
         },
         "protocol": {
@@ -172,12 +239,22 @@ def friction_study(
             "strict": "as well: explained within the stated noise, not ambiguous",
             "seeds": "push: friction_push(row, seed, index, mu_c); sensor: SeedSequence([seed, row, index])",
         },
-        "gho": "not run: the GHO observer's output map is still the contact",
+        "gho_protocol": {
+            "table": 1,
+            "pushes": "Table 1's polygons, state and finger (the unit disk at 5 cm/s along +y, a_F 0 or 2.5 "
+            "cm/s^2), support friction 0.3, contact friction mu_c (a push that slides is redrawn)",
+            "observer": "known edge; rolling model (43) when mu_c > 0, frictionless (32) at 0; zeta 3, the "
+            "paper's duty cycle, 4 observers; observer.measurement as the variant says",
+            "success": "s within 1 mm and u within 1 degree of the truth for 0.2 s, starting within 2 s",
+            "seeds": "push: friction_gho_push(row, seed, index, mu_c); sensor: SeedSequence([seed, 100 + row, index])",
+        },
         "machine": {"platform": platform.platform(), "cpu_count": os.cpu_count(), "python": platform.python_version()},
         "pushsense": getattr(_core, "__version__", None),
         "cells": cells,
+        "gho_cells": gho_cells,
     }
     result["target"] = _target(result)
+    result["gho_target"] = _gho_target(result)
     result["wall_s"] = time.perf_counter() - t_all
     return result
 
@@ -201,6 +278,34 @@ def _summary(res: list[dict]) -> dict:
     }
 
 
+def _gho_summary(res: list[dict]) -> dict:
+    n = len(res)
+    ok = [r for r in res if r["outcome"] == "success"]
+    return {
+        "tests": n,
+        "successes": len(ok),
+        "ratio": len(ok) / n,
+        "mean_time_s": sum(r["time"] for r in ok) / len(ok) if ok else None,
+        "mean_stated_noise_deg": sum(r["stated_noise_deg"] for r in res) / n,
+        "redraws": sum(r["redraws"] for r in res),
+        "failed_indices": [r["index"] for r in res if r["outcome"] != "success"],
+    }
+
+
+def _gho_target(result: dict) -> dict:
+    mu, need = GHO_TARGET
+    cells = [c for c in result["gho_cells"] if c["mu_c"] == mu]
+    t = {"mu_c": mu, "rows": "rolling", "pooled_at_least": need, "by_variant": {}, "met_by": []}
+    if not cells:
+        t["note"] = f"GHO at mu_c {mu:g} not run"
+        return t
+    for c in cells:
+        t["by_variant"][c["variant"]] = c["pooled"]["ratio"]
+        if c["pooled"]["ratio"] >= need:
+            t["met_by"].append(c["variant"])
+    return t
+
+
 def _target(result: dict) -> dict:
     mu, variants, need = TARGET
     cells = [c for c in result["cells"] if c["mu_c"] == mu and c["variant"] in variants]
@@ -221,12 +326,17 @@ def format_friction(result: dict) -> str:
     st = result["settings"]
     rows = st["rows"]
     lines = [
-        f"locate on the sensor's stream against contact friction: {st['tests_per_row']} tests per row per cell, "
-        f"seed {st['seed']}, {st['rate_hz']:g} Hz, tared, {result['wall_s']:.1f} s",
-        "",
-        "| mu_c | variant | " + " | ".join(rows) + " | pooled |",
-        "|---|---|" + "---|" * (len(rows) + 1),
+        f"the observers on the sensor's stream against contact friction: {st['tests_per_row']} tests per row per "
+        f"cell, seed {st['seed']}, {st['rate_hz']:g} Hz, tared, {result['wall_s']:.1f} s",
     ]
+    if result["cells"]:
+        lines += [
+            "",
+            "locate, dense stream (Table 3 protocol):",
+            "",
+            "| mu_c | variant | " + " | ".join(rows) + " | pooled |",
+            "|---|---|" + "---|" * (len(rows) + 1),
+        ]
     for c in result["cells"]:
         cells = [_cell(c["rows"][k]) for k in rows]
         p = c["pooled"]
@@ -234,14 +344,37 @@ def format_friction(result: dict) -> str:
         lines.append(f"| {c['mu_c']:g} | {c['variant']} | " + " | ".join(cells) + f" | {pooled} |")
     t = result["target"]
     head = (
-        f"Target: pooled >= {100 * t['pooled_at_least']:.0f}% at mu_c {t['mu_c']:g} with "
+        f"locate target: pooled >= {100 * t['pooled_at_least']:.0f}% at mu_c {t['mu_c']:g} with "
         f"{' and '.join(t['variants'])}: "
     )
-    if t["met"] is None:
-        lines += ["", head + f"not evaluated ({t['note']})"]
-    else:
-        lines += ["", head + f"{100 * t['ratio']:.1f}%, target {'met' if t['met'] else 'missed'}"]
-    lines.append("GHO: not in this study yet (its output map is still the contact).")
+    if result["cells"]:
+        if t["met"] is None:
+            lines += ["", head + f"not evaluated ({t['note']})"]
+        else:
+            lines += ["", head + f"{100 * t['ratio']:.1f}%, target {'met' if t['met'] else 'missed'}"]
+    grows = st["gho_rows"]
+    if result["gho_cells"]:
+        lines += [
+            "",
+            "GHO, known edge (Table 1 protocol; rolling model, frictionless at mu_c 0):",
+            "",
+            "| mu_c | variant | " + " | ".join(grows) + " | pooled |",
+            "|---|---|" + "---|" * (len(grows) + 1),
+        ]
+        for c in result["gho_cells"]:
+            cells = [f"{r['successes']}/{r['tests']} {100 * r['ratio']:.0f}%" for r in (c["rows"][k] for k in grows)]
+            p = c["pooled"]
+            pooled = f"**{p['successes']}/{p['tests']} {100 * p['ratio']:.1f}%**"
+            lines.append(f"| {c['mu_c']:g} | {c['variant']} | " + " | ".join(cells) + f" | {pooled} |")
+        g = result["gho_target"]
+        if g["by_variant"]:
+            got = ", ".join(f"{v} {100 * r:.1f}%" for v, r in g["by_variant"].items())
+            met = ", ".join(g["met_by"]) or "no variant"
+            lines += [
+                "",
+                f"GHO target: pooled >= {100 * g['pooled_at_least']:.0f}% over the rolling rows at mu_c "
+                f"{g['mu_c']:g}: {got}; met by {met}",
+            ]
     return "\n".join(lines)
 
 
@@ -251,7 +384,8 @@ def _cell(r: dict) -> str:
 
 def plot_friction(result: dict, path) -> None:
     """Success ratio against mu_c per variant, pooled (thick) and per row
-    (thin); a dotted line at the target. PNG, PDF or SVG by the suffix."""
+    (thin), locate left and GHO right (the observers run); dotted lines at
+    the targets. PNG, PDF or SVG by the suffix."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -259,22 +393,31 @@ def plot_friction(result: dict, path) -> None:
 
     st = result["settings"]
     colours = {"contact": "tab:grey", "force_direction": "tab:red", "three_bridge": "tab:blue"}
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for v in st["variants"]:
-        cs = sorted((c for c in result["cells"] if c["variant"] == v), key=lambda c: c["mu_c"])
-        xs = [c["mu_c"] for c in cs]
-        for k in st["rows"]:
-            ax.plot(xs, [c["rows"][k]["ratio"] for c in cs], color=colours[v], lw=0.7, alpha=0.45)
-        ax.plot(xs, [c["pooled"]["ratio"] for c in cs], color=colours[v], lw=2.2, marker="o", label=f"{v}, pooled")
-    t = result["target"]
-    ax.axhline(t["pooled_at_least"], color="k", ls=":", lw=1.0)
-    ax.axvline(t["mu_c"], color="k", ls=":", lw=0.6)
-    ax.set_xlabel("contact friction mu_c")
-    ax.set_ylabel("locate success ratio (thin: rows)")
-    ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8)
-    ax.set_title(
+    panels = [
+        (name, cells, rows, target)
+        for name, cells, rows, target in (
+            ("locate, dense stream (Table 3 protocol)", result["cells"], st["rows"], result["target"]),
+            ("GHO, known edge (Table 1 protocol)", result["gho_cells"], st["gho_rows"], result["gho_target"]),
+        )
+        if cells
+    ]
+    fig, axes = plt.subplots(1, max(1, len(panels)), figsize=(6.0 * max(1, len(panels)), 4.5), squeeze=False)
+    for ax, (name, cells, rows, target) in zip(axes[0], panels):
+        for v in st["variants"]:
+            cs = sorted((c for c in cells if c["variant"] == v), key=lambda c: c["mu_c"])
+            xs = [c["mu_c"] for c in cs]
+            for k in rows:
+                ax.plot(xs, [c["rows"][k]["ratio"] for c in cs], color=colours[v], lw=0.7, alpha=0.45)
+            ax.plot(xs, [c["pooled"]["ratio"] for c in cs], color=colours[v], lw=2.2, marker="o", label=f"{v}, pooled")
+        ax.axhline(target["pooled_at_least"], color="k", ls=":", lw=1.0)
+        ax.axvline(target["mu_c"], color="k", ls=":", lw=0.6)
+        ax.set_xlabel("contact friction mu_c")
+        ax.set_ylabel("success ratio (thin: rows)")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower left", fontsize=8)
+        ax.set_title(name, fontsize=10)
+    fig.suptitle(
         f"{st['tests_per_row']} tests per row per cell, {st['rate_hz']:g} Hz, tared sensor, seed {st['seed']}",
         fontsize=9,
     )

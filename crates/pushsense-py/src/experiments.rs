@@ -130,6 +130,64 @@ fn friction_locate<'py>(
     Ok(d)
 }
 
+/// The friction study's GHO test `index` of `row` (Table 1's protocol at
+/// contact friction `mu_c`): the scenario tree, sampled at `rate`, and its
+/// redraws.
+#[pyfunction]
+fn friction_gho_push<'py>(
+    py: Python<'py>,
+    row: &str,
+    seed: u64,
+    index: usize,
+    mu_c: f64,
+    rate: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let row = friction::GhoRow::from_key(row).map_err(to_py)?;
+    let (sc, redraws) = py.detach(|| guarded(|| friction::gho_push(row, seed, index, mu_c, rate)))?.map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("scenario", json_to_py(py, &sc)?)?;
+    d.set_item("redraws", redraws)?;
+    Ok(d)
+}
+
+/// Observes the friction study's GHO test from `readings` (a sensor's
+/// stream) on the known edge and judges it (GIL released); `measurement`:
+/// the `observer.measurement` to set, `None` to follow the stream.
+#[pyfunction]
+#[pyo3(signature = (row, seed, index, mu_c, rate, readings, measurement = None))]
+#[allow(clippy::too_many_arguments)]
+fn friction_gho<'py>(
+    py: Python<'py>,
+    row: &str,
+    seed: u64,
+    index: usize,
+    mu_c: f64,
+    rate: f64,
+    readings: &Bound<'py, PyAny>,
+    measurement: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let row = friction::GhoRow::from_key(row).map_err(to_py)?;
+    let tree = to_value(readings, "readings")?;
+    let r = py
+        .detach(|| guarded(|| friction::run_gho_test(row, seed, index, mu_c, rate, &tree, measurement.as_deref())))?
+        .map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("index", index)?;
+    d.set_item("outcome", r.outcome.as_str())?;
+    d.set_item("time", r.time)?;
+    d.set_item("edge", r.edge)?;
+    d.set_item("n_vertices", r.n_vertices)?;
+    d.set_item("edge_length", r.edge_length)?;
+    d.set_item("redraws", r.redraws)?;
+    Ok(d)
+}
+
+/// The friction study's GHO rows' keys (Table 1's a_F 0 and 2.5 cm/s^2).
+#[pyfunction]
+fn friction_gho_rows() -> Vec<&'static str> {
+    friction::GhoRow::ALL.iter().map(|r| r.key()).collect()
+}
+
 /// The friction study's locate rows: key, name, support friction.
 #[pyfunction]
 fn friction_rows<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
@@ -149,6 +207,9 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(friction_push, m)?)?;
     m.add_function(wrap_pyfunction!(friction_locate, m)?)?;
     m.add_function(wrap_pyfunction!(friction_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(friction_gho_push, m)?)?;
+    m.add_function(wrap_pyfunction!(friction_gho, m)?)?;
+    m.add_function(wrap_pyfunction!(friction_gho_rows, m)?)?;
     m.add("FRICTION_FINGER_RADIUS", friction::FINGER_RADIUS)?;
     m.add_function(wrap_pyfunction!(table3_run, m)?)?;
     m.add_function(wrap_pyfunction!(table3_rows, m)?)?;

@@ -38,23 +38,26 @@ at least 90%, GHO (known edge) pooled at least 80%."""
 
 
 _FRICTION_DESCRIPTION = """\
-The initial-pose observer on the fingertip sensor's own stream as the
-finger's contact friction grows.
+Both observers on the fingertip sensor's own stream as the finger's contact
+friction grows.
 
-Pushes by the Table 3 protocol with the sensor's 3 cm disk as the finger and
-support friction 0.3, at each contact friction --mu-c, read by the sensor
-model (ps.sense, tared on 200 readings, 0.5 degree of noise at 0.3 N, at
---rate Hz) and located from that stream (ps.locate). Variants:
+locate: pushes by the Table 3 protocol with the sensor's 3 cm disk as the
+finger and support friction 0.3. GHO: pushes by the Table 1 protocol (the
+known edge) with the contact friction --mu-c (the rolling model; the
+frictionless one at 0). Each push is read by the sensor model (ps.sense,
+tared on 200 readings, 0.5 degree of noise at 0.3 N, at --rate Hz) and
+observed from that stream. Variants:
 
 * contact: the two-bridge sensor read as the contact (the old behaviour);
 * force_direction: the same stream read as the force's direction, which
-  each simulated push predicts from its contact forces;
+  each model predicts from its contact forces;
 * three_bridge: the sensor with the torsion bridge, whose u is the contact.
 
-Success: the best candidate on the right edge, its centroid within 1 mm and
-its orientation within 1 degree. The target, at mu_c 0.213: pooled at least
-90% with force_direction and three_bridge. The GHO observer is not in this
-study yet."""
+Success: locate, the best candidate on the right edge, its centroid within
+1 mm and its orientation within 1 degree; GHO, s within 1 mm and u within 1
+degree for 0.2 s within 2 s. The targets, at mu_c 0.213: locate pooled at
+least 90% with force_direction and three_bridge; GHO pooled over the
+rolling rows at least 85%."""
 
 
 def register(sub) -> None:
@@ -175,7 +178,7 @@ def register(sub) -> None:
     f = add_command(
         what,
         "friction",
-        help="locate on the sensor's stream against contact friction: contact, force direction, three bridges",
+        help="both observers on the sensor's stream against contact friction: contact, force direction, three bridges",
         description=_FRICTION_DESCRIPTION,
         failed=None,
         raw=True,
@@ -197,6 +200,10 @@ def register(sub) -> None:
         "--variants", nargs="+", default=list(VARIANTS), metavar="VARIANT", help="some of " + " ".join(VARIANTS)
     )
     f.add_argument("--rows", nargs="+", metavar="ROW", help="rows (default all): disk-ellipse disk-polygon")
+    f.add_argument(
+        "--observers", nargs="+", default=["locate", "gho"], metavar="OBS", help="some of locate gho (default both)"
+    )
+    f.add_argument("--gho-rows", nargs="+", metavar="ROW", help="GHO rows (default all): a_F-0 a_F-2.5")
     f.add_argument("-o", "--output", help="write every figure, the settings and the machine as JSON")
     f.add_argument("--plot", help="plot success against mu_c per variant (PNG, PDF, SVG)")
     add_quiet(f)
@@ -309,13 +316,19 @@ def _friction(args: argparse.Namespace) -> int:
         variants=args.variants,
         rows=args.rows,
         progress=not args.quiet,
+        observers=args.observers,
+        gho_rows=args.gho_rows,
     )
     print(format_friction(res))
     sys.stdout.flush()
     _write_json(res, args.output)
     if args.plot:
         plot_friction(res, args.plot)
-    cells = [f"mu_c {c['mu_c']:g} {c['variant']} {100 * c['pooled']['ratio']:.1f}%" for c in res["cells"]]
+    parts = []
+    for name, key in (("locate", "cells"), ("GHO", "gho_cells")):
+        cells = [f"mu_c {c['mu_c']:g} {c['variant']} {100 * c['pooled']['ratio']:.1f}%" for c in res[key]]
+        if cells:
+            parts.append(f"{name} pooled: " + ", ".join(cells))
     written = wrote_files(args.output, args.plot) if (args.output or args.plot) else ""
-    summary(args, "locate pooled: " + ", ".join(cells), written)
+    summary(args, *parts, written)
     return OK

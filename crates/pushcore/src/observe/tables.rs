@@ -32,6 +32,7 @@
 
 use super::batch::{self, Fate, ObserveSpec};
 use super::gho::GhoConfig;
+use super::measurement::OutputMap;
 use super::model::{DiskPolygon, ObserverModel};
 use super::problem::{CONVERGENCE_PERIOD, NOISE_TRACK_FACTOR, TRACK_TOL};
 use crate::experiments::{convex_hull, rng::StreamRng};
@@ -39,7 +40,7 @@ use crate::geometry::{Curve, Finger, Object};
 use crate::mechanics::FingerMotion;
 use crate::readings::Readings;
 use crate::scenario::{MotionPiece, Scenario};
-use crate::simulate::{simulate_at, Mode};
+use crate::simulate::{simulate_at, Mode, Trajectory};
 use crate::{Result, Vec2};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -123,11 +124,13 @@ const WINDOW: f64 = 0.2;
 /// Pushes that end sooner are redrawn (s).
 const MIN_PUSH: f64 = 1.0;
 
-struct Drawn {
-    sc: Scenario,
-    est: (f64, f64, f64),
-    n_vertices: usize,
-    edge_length: f64,
+/// A drawn push: the scenario, the observer's starting estimate `(s,
+/// omega, v_T)`, the polygon's size and the contact edge's length.
+pub struct Drawn {
+    pub sc: Scenario,
+    pub est: (f64, f64, f64),
+    pub n_vertices: usize,
+    pub edge_length: f64,
 }
 
 fn random_polygon(rng: &mut StreamRng, radii: Option<(f64, f64)>) -> Vec<Vec2> {
@@ -154,7 +157,7 @@ fn random_polygon(rng: &mut StreamRng, radii: Option<(f64, f64)>) -> Vec<Vec2> {
     }
 }
 
-fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
+fn draw(cfg: &TableConfig, rng: &mut StreamRng, contact_friction: Option<f64>) -> Result<Drawn> {
     let verts = random_polygon(rng, cfg.radii);
     let n = verts.len();
     let edge = rng.int(0, n - 1);
@@ -172,6 +175,7 @@ fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
         ObserverModel::Frictionless => (0.0, rng.range(-0.004, 0.004)),
         ObserverModel::Rolling => (10.0, vft + w * sys.h),
     };
+    let mu_c = contact_friction.unwrap_or(mu_c);
     let est_s = rng.range(lo + m, hi - m);
     let est_w = rng.range(-1.0, 1.0);
     let est_vt = rng.range(-0.004, 0.004);
@@ -196,27 +200,63 @@ fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
     Ok(Drawn { sc, est: (est_s, est_w, est_vt), n_vertices: n, edge_length: hi - lo })
 }
 
-/// Runs one test.
-pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
+/// The push of test `seed`: drawn until it lasts [`MIN_PUSH`] (and, in
+/// the rolling group, never slides), with its true trajectory at the
+/// protocol's rate and the redraws it took. `contact_friction`: the
+/// contact's `mu_c` instead of the protocol's (0 frictionless, 10 rolling),
+/// with at most `max_redraws` redraws.
+pub fn push(
+    cfg: &TableConfig,
+    seed: u64,
+    contact_friction: Option<f64>,
+    max_redraws: usize,
+) -> Result<(Drawn, Trajectory, usize)> {
     let mut rng = StreamRng::new(seed.wrapping_mul(0x2545F4914F6CDD1D) ^ 0x5851F42D4C957F2D);
     let mut redraws = 0;
-    let (d, tr) = loop {
-        let d = draw(cfg, &mut rng)?;
+    loop {
+        let d = draw(cfg, &mut rng, contact_friction)?;
         let tr = simulate_at(&d.sc, &d.sc.sample_times())?;
         let slid = tr.mode.contains(&Mode::Sliding);
         let lasted = tr.t.last().copied().unwrap_or(0.0);
         if tr.status >= 0 && lasted >= MIN_PUSH && !slid {
-            break (d, tr);
+            return Ok((d, tr, redraws));
         }
         redraws += 1;
-    };
-    let sc = &d.sc;
+        if redraws > max_redraws {
+            return Err(crate::Error::Numerical(format!("test {seed}: no feasible push in {max_redraws} redraws")));
+        }
+    }
+}
+
+/// Runs one test.
+pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
+    let (d, tr, redraws) = push(cfg, seed, None, usize::MAX)?;
     // The readings: the true contact plus the sensor's error, from a stream
     // of its own (the same pushes at every noise level).
     let mut nrng = StreamRng::new(seed ^ 0xA0761D6478BD642F);
     let u_meas: Vec<f64> = tr.u.iter().map(|&u| u + cfg.bias + cfg.noise * gauss(&mut nrng)).collect();
     let noisy = cfg.noise > 0.0 || cfg.bias != 0.0;
     let track_tol = TRACK_TOL.max(NOISE_TRACK_FACTOR * cfg.noise + cfg.bias.abs());
+    let readings = Readings::new(tr.t.clone(), u_meas, 2)?;
+    observe_and_judge(cfg, seed, &d, &tr, redraws, readings, track_tol, noisy, Default::default())
+}
+
+/// Observes the push `d` (true trajectory `tr` at the readings' times)
+/// from `readings` read through `output`, and judges it: with `noisy`,
+/// the pose criterion (`s` within 1 mm, `u` within 1 degree).
+#[allow(clippy::too_many_arguments)]
+pub fn observe_and_judge(
+    cfg: &TableConfig,
+    seed: u64,
+    d: &Drawn,
+    tr: &Trajectory,
+    redraws: usize,
+    readings: Readings,
+    track_tol: f64,
+    noisy: bool,
+    output: OutputMap,
+) -> Result<GhoTestResult> {
+    let sc = &d.sc;
     let object = Arc::new(sc.object.clone());
     let edge = sc.contact.edge;
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
@@ -239,7 +279,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
         support_friction: sc.support_friction,
         gravity: sc.gravity,
         motion,
-        readings: Readings::new(tr.t.clone(), u_meas, 2)?,
+        readings,
         edge: (!cfg.unknown_edge).then_some(edge),
         estimate: Some(d.est),
         cfg: gcfg,
@@ -248,7 +288,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
         window: WINDOW,
         parallel: false,
         restarts: cfg.restarts,
-        output: Default::default(),
+        output,
     };
     let out = batch::observe(&spec)?;
     let chosen = if cfg.unknown_edge {
