@@ -18,6 +18,9 @@ from pushsense.reproduce_friction import format_friction, friction_study, plot_f
         ({"mu_c": []}, "mu_c"),
         ({"variants": ["two_bridge"]}, "variants"),
         ({"rows": ["ellipse-ellipse"]}, "rows"),
+        ({"observers": ["ekf"]}, "observers"),
+        ({"observers": []}, "observers"),
+        ({"gho_rows": ["a_F-1"]}, "gho_rows"),
     ],
 )
 def test_bad_options_name_the_field(kw, field):
@@ -43,3 +46,26 @@ def test_a_tiny_run_gives_a_table_a_plot_and_the_target(tmp_path):
     assert "| 0.213 | force_direction |" in text and "not evaluated" in text  # three_bridge not run
     plot_friction(res, tmp_path / "f.png")
     assert (tmp_path / "f.png").stat().st_size > 1000
+
+
+def test_a_tiny_gho_run_gives_its_table_and_target(tmp_path):
+    res = friction_study(
+        tests=1,
+        rate=200.0,
+        mu_c=[0.0, 0.213],
+        variants=["force_direction", "three_bridge"],
+        observers=["gho"],
+        gho_rows=["a_F-0"],
+        progress=False,
+    )
+    json.dumps(res)
+    assert res["cells"] == [] and len(res["gho_cells"]) == 4
+    assert [c["model"] for c in res["gho_cells"]] == ["frictionless"] * 2 + ["rolling"] * 2
+    # The three-bridge contact at the paper's mu_c: this push is found.
+    tb = res["gho_cells"][3]
+    assert (tb["mu_c"], tb["variant"], tb["rows"]["a_F-0"]["successes"]) == (0.213, "three_bridge", 1)
+    assert set(res["gho_target"]["by_variant"]) == {"force_direction", "three_bridge"}
+    text = format_friction(res)
+    assert "GHO, known edge" in text and "| 0.213 | three_bridge |" in text and "GHO target" in text
+    plot_friction(res, tmp_path / "g.png")
+    assert (tmp_path / "g.png").stat().st_size > 1000

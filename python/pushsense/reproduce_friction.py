@@ -11,8 +11,9 @@ finger and support friction 0.3 (`pushcore::experiments::friction`), at
 contact friction `mu_c`. Each push is read by the real sensor model,
 `ps.sense(scenario, params, seed=.., calibration=.., tare=200)` at `rate`
 Hz (default 2000): the default sensor with its amplifier noise raised to
-40 nV/sqrt(Hz), 0.5 degree on the force direction at 0.3 N, calibrated on
-the bench once per sensor and tared before every push. `ps.locate` fits the
+40 nV/sqrt(Hz), 0.5 degree on the force direction at 0.3 N, the finger's
+known inertia load added back (`inertia_compensation`), calibrated on the
+bench once per sensor and tared before every push. `ps.locate` fits the
 stream it gives (`r.readings()`, with its stated noise) by least squares.
 The variants:
 
@@ -74,7 +75,7 @@ OBSERVERS = ("locate", "gho")
 def _sensor(bridges: int):
     from .sensor import SensorParams
 
-    return SensorParams(bridges=bridges, amplifier_noise_density=NOISE_DENSITY)
+    return SensorParams(bridges=bridges, amplifier_noise_density=NOISE_DENSITY, inertia_compensation=True)
 
 
 def friction_study(
@@ -227,7 +228,12 @@ def friction_study(
             "observers": obs,
             "rows": keys,
             "gho_rows": gho_keys,
-            "sensor": {"amplifier_noise_density": NOISE_DENSITY, "tare": TARE, "calibration_seed": seed},
+            "sensor": {
+                "amplifier_noise_density": NOISE_DENSITY,
+                "inertia_compensation": True,
+                "tare": TARE,
+                "calibration_seed": seed,
+            },
         },
         "protocol": {
             "table": 3,

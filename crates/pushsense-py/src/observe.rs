@@ -53,6 +53,7 @@ fn options_dict<'py>(py: Python<'py>, p: &ObserveProblem) -> PyResult<Bound<'py,
     d.set_item("parallel", s.parallel)?;
     d.set_item("restarts", s.restarts)?;
     d.set_item("guard", s.cfg.guard)?;
+    d.set_item("measurement", s.output.measurement.name())?;
     Ok(d)
 }
 
@@ -236,6 +237,7 @@ fn gho_table_tests<'py>(
 fn observe_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("model", py.None())?;
+    d.set_item("measurement", py.None())?;
     d.set_item("zeta", defaults::ZETA)?;
     d.set_item("noisy_zeta", defaults::NOISY_ZETA)?;
     d.set_item("duty_cycle", py.None())?;

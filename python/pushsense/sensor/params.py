@@ -140,6 +140,11 @@ class SensorParams:
     inertia_bias: bool = True
     """The finger's acceleration loads the beam with the inertia of the disk
     and of the beam below the gauges."""
+    inertia_compensation: bool = False
+    """Add the finger's inertia load back to the force estimate, `m_eff a_F`
+    with the finger's known (commanded) acceleration `a_F`, before `u` is
+    read from it: without it the load tilts the two-bridge direction by up
+    to `m_eff |a_F| / |f|` (0.3 degree at 0.3 m/s^2 and 0.3 N)."""
 
     # The calibration bench's own errors (`calibrate`).
     bench_angle_error: float = math.radians(0.2)
@@ -353,7 +358,7 @@ _PAIRS = {
     "zero_drift": (None, ""),
     "torsion_crosstalk": (0.25, "a fraction below 0.25"),
 }
-_BOOLS = ("thermal_noise", "quantize", "bending_mode", "inertia_bias", "torsion_mode")
+_BOOLS = ("thermal_noise", "quantize", "bending_mode", "inertia_bias", "inertia_compensation", "torsion_mode")
 _INTS = ("adc_bits", "bridges")
 
 

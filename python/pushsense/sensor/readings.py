@@ -440,6 +440,9 @@ def _read(
         volts, saturated = model.adc_voltages(p, y, t - t[0], rng)
     est = cal.apply(volts)
     f_hat = est[:, :2]
+    if p.inertia_compensation and acc is not None:
+        # f_tip = f_contact - m_eff a_F (model.tip_force): the known load back.
+        f_hat = f_hat + beam.effective_mass(p) * np.asarray(acc, float)
     if not (np.all(np.isfinite(volts)) and np.all(np.isfinite(est))):
         raise ValueError("sensor: these parameters overflow the measurement chain (non-finite voltages or forces)")
     u_force = model.contact_angle(f_hat, finger)
