@@ -283,8 +283,8 @@ mod tests {
         let e0 = Estimate { t: 0.0, u: y[0], s: start.0, omega: start.1, v_t: 0.0 };
         let mut obs = Gho::new(sys, cfg, motion, e0).unwrap();
         let mut out = vec![obs.estimate()];
-        for i in 1..tr.t.len() {
-            out.push(obs.update(tr.t[i], y[i]).unwrap());
+        for (&t, &yi) in tr.t.iter().zip(y).skip(1) {
+            out.push(obs.update(t, yi).unwrap());
         }
         out
     }

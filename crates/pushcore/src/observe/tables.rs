@@ -200,7 +200,7 @@ fn draw(cfg: &TableConfig, rng: &mut StreamRng, contact_friction: Option<f64>) -
     Ok(Drawn { sc, est: (est_s, est_w, est_vt), n_vertices: n, edge_length: hi - lo })
 }
 
-/// The push of test `seed`: drawn until it lasts [`MIN_PUSH`] (and, in
+/// The push of test `seed`: drawn until it lasts 1 s (and, in
 /// the rolling group, never slides), with its true trajectory at the
 /// protocol's rate and the redraws it took. `contact_friction`: the
 /// contact's `mu_c` instead of the protocol's (0 frictionless, 10 rolling),
