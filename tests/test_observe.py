@@ -358,7 +358,9 @@ def test_core_defaults_are_what_observe_uses():
         "parallel": d["parallel"],
         "restarts": d["restarts"],
         "guard": d["guard"],
+        "measurement": "contact",
     }
+    assert d["measurement"] is None  # the stream's own
     assert (d["zeta"], d["h_max"], d["restarts"], d["guard"], d["parallel"]) == (10.0, 2e-3, None, True, True)
     assert (d["bank_spacing"], d["bank_min"], d["bank_max"], d["bank_prune"], d["bank_keep"]) == (2.5e-3, 4, 64, 4.0, 3)
     assert set(OPTION_KEYS) == set(r.options)

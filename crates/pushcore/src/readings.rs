@@ -22,8 +22,8 @@
 //!   noise. A kept reading of zero force has no direction: an error.
 //! * Rows: `[{"t": .., "u": ..}, ...]`. Errors name `readings[3].t`.
 //!
-//! `locate` predicts what the measurement says ([`Measurement::predict`]);
-//! the GHO observer still takes `u` as the contact whatever it says.
+//! `locate` predicts what the measurement says ([`Measurement::predict`]),
+//! and so does the GHO observer ([`crate::observe::measurement`]).
 //!
 //! Every number is finite and the kept readings' times increase strictly.
 //! How many readings are needed, and what the times may be beyond that,
@@ -47,8 +47,8 @@ pub enum Layout {
 
 /// What a reading `u` means (`readings.measurement`).
 ///
-/// `locate` fits the predicted measurement ([`Measurement::predict`]); the
-/// GHO observer still takes `u` as the contact whatever this says.
+/// Both observers fit the predicted measurement ([`Measurement::predict`];
+/// the GHO observer's rolling model, [`crate::observe::measurement`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Measurement {
     /// The contact's polar angle on the finger (a three-bridge sensor, or

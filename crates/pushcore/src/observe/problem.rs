@@ -15,8 +15,9 @@
 //! ([`CONVERGENCE_PERIOD`]), `track_tol` ([`TRACK_TOL`]) and `window`
 //! ([`WINDOW`], also the final window that decides `converged`),
 //! `parallel` ([`PARALLEL`]), and beyond the paper `restarts` ([`RESTARTS`],
-//! a bank of observers on a known edge) and `guard` ([`GUARD`]). A null
-//! option takes its default.
+//! a bank of observers on a known edge) and `guard` ([`GUARD`]), and
+//! `measurement` (the stream's own, `readings.measurement`: what `u` is,
+//! [`super::measurement`]). A null option takes its default.
 //!
 //! Stated reading noise `sigma` (`readings.noise`): the tracking tolerance
 //! is at least [`NOISE_TRACK_FACTOR`] `sigma` unless `track_tol` is given,
