@@ -292,6 +292,13 @@ impl Readings {
         self.t.len()
     }
 
+    /// The readings from the `from`-th kept one on (the same noise, layout
+    /// and measurement; fields still named by their input positions).
+    pub fn from_index(&self, from: usize) -> Readings {
+        let k = from.min(self.len());
+        Readings { t: self.t[k..].to_vec(), u: self.u[k..].to_vec(), source: self.source[k..].to_vec(), ..self.clone() }
+    }
+
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }

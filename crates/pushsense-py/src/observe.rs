@@ -191,7 +191,7 @@ impl GhoStream {
 
 /// Tests of the Table 1/2 protocol for the given seeds (GIL released).
 #[pyfunction]
-#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = Some(1), rate = 100.0, noise = 0.0, bias = 0.0, radii = None))]
+#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = Some(1), rate = 100.0, noise = 0.0, bias = 0.0, radii = None, all_pushes = false))]
 #[allow(clippy::too_many_arguments)]
 fn gho_table_tests<'py>(
     py: Python<'py>,
@@ -208,12 +208,14 @@ fn gho_table_tests<'py>(
     noise: f64,
     bias: f64,
     radii: Option<(f64, f64)>,
+    all_pushes: bool,
 ) -> PyResult<Bound<'py, PyList>> {
     let model = ObserverModel::from_name(model).ok_or_else(|| {
         to_py(Error::invalid("model", format!("must be \"frictionless\" or \"rolling\", got {model:?}")))
     })?;
     let restarts = restarts.map(|k| k.max(1));
-    let cfg = TableConfig { model, a_f, unknown_edge, zeta, duty, guard, restarts, rate, noise, bias, radii };
+    let cfg =
+        TableConfig { model, a_f, unknown_edge, zeta, duty, guard, restarts, rate, noise, bias, radii, all_pushes };
     let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
     let out = PyList::empty(py);
     for r in &res {
@@ -226,6 +228,7 @@ fn gho_table_tests<'py>(
         d.set_item("chosen_edge", r.chosen_edge)?;
         d.set_item("redraws", r.redraws)?;
         d.set_item("edge_length", r.edge_length)?;
+        d.set_item("corner_time", r.corner_time)?;
         out.append(d)?;
     }
     Ok(out)

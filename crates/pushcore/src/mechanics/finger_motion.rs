@@ -56,6 +56,19 @@ impl FingerMotion {
         &self.pieces[i]
     }
 
+    /// The motion from `t` on, as a scenario gives it: the position and
+    /// velocity at `t`, and the pieces left (their durations from `t`).
+    pub fn after(&self, t: f64) -> (Vec2, Vec2, Vec<MotionPiece>) {
+        let (p, v, _) = self.at(t);
+        let rest = self
+            .pieces
+            .iter()
+            .filter(|q| q.t1 > t)
+            .map(|q| MotionPiece { duration: q.t1 - q.t0.max(t), acceleration: q.a })
+            .collect();
+        (p, v, rest)
+    }
+
     pub fn at(&self, t: f64) -> (Vec2, Vec2, Vec2) {
         self.piece_at(t).at(t)
     }

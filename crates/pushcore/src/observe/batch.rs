@@ -11,12 +11,14 @@
 //! hypothesis's fate is reported.
 
 use super::gho::{Estimate, Gho, GhoConfig};
+use super::hybrid::observe_through;
 use super::model::{DiskPolygon, ObjectState};
 use super::problem::{BANK_KEEP, BANK_MAX, BANK_MIN, BANK_PRUNE, BANK_SPACING, PAPER_DUTY};
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Finger, Object};
 use crate::mechanics::FingerMotion;
 use crate::readings::Readings;
+use crate::simulate::Feature;
 use crate::{Error, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -27,6 +29,9 @@ pub struct ObserveSpec {
     pub finger: Finger,
     pub object: Arc<Object>,
     pub support_friction: f64,
+    /// The finger contact's friction, for the simulator's model of the
+    /// push beyond the edge (corners, lost contact).
+    pub contact_friction: f64,
     pub gravity: f64,
     /// The finger's motion from the first reading on (times relative to it).
     pub motion: FingerMotion,
@@ -90,8 +95,12 @@ pub struct Hypothesis {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObserveOutput {
+    /// The edge the estimate started on (the known or chosen one).
     pub edge: usize,
     pub estimates: Vec<Estimate>,
+    /// The feature in contact at each estimate (an edge, a corner, or none
+    /// while the contact is lost).
+    pub features: Vec<Feature>,
     /// The object's world pose and velocity at each estimate, the finger's
     /// centre at the origin at the first reading.
     pub states: Vec<ObjectState>,
@@ -255,6 +264,7 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
 ///     finger: sc.finger.clone(),
 ///     object: Arc::new(sc.object.clone()),
 ///     support_friction: sc.support_friction,
+///     contact_friction: sc.contact_friction,
 ///     gravity: sc.gravity,
 ///     motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
 ///     readings: Readings::new(tr.t.clone(), tr.u.clone(), 2)?,
@@ -290,21 +300,23 @@ pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
             let Some(best) = best else {
                 // Every hypothesis left its edge: report the least bad one.
                 let e = hyps.iter().min_by(|a, b| a.rms.total_cmp(&b.rms)).map_or(0, |h| h.edge);
-                let mut out = known(spec, e)?;
+                let mut out = observe_through(spec, e)?;
                 out.converged = false;
                 out.hypotheses = hyps;
                 return Ok(out);
             };
             let e = best.edge;
-            let mut out = known(spec, e)?;
+            let mut out = observe_through(spec, e)?;
             out.hypotheses = hyps;
             return Ok(out);
         }
     };
-    known(spec, edge)
+    observe_through(spec, edge)
 }
 
-fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
+/// The bank (or one observer) on `edge` over all readings, the contact
+/// taken to stay on it.
+pub(super) fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
     let (est, n_ill) = if spec.restarts != Some(1) {
         bank(spec, edge)?
     } else {
@@ -322,9 +334,11 @@ fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
             sys.object_state([e.u, e.s, e.omega, e.v_t], pf, vf, branch)
         })
         .collect();
+    let features = vec![Feature::Edge(edge); est.len()];
     Ok(ObserveOutput {
         edge,
         estimates: est,
+        features,
         states,
         converged: conv,
         hypotheses: Vec::new(),

@@ -4,6 +4,7 @@
 
 pub mod batch;
 pub mod gho;
+pub mod hybrid;
 pub mod jet;
 pub mod model;
 pub mod problem;

@@ -251,6 +251,7 @@ impl ObserveProblem {
             finger: sc.finger.clone(),
             object: Arc::new(sc.object),
             support_friction: sc.support_friction,
+            contact_friction: sc.contact_friction,
             gravity: sc.gravity,
             motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
             readings,

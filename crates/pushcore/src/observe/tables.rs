@@ -35,11 +35,12 @@ use super::gho::GhoConfig;
 use super::model::{DiskPolygon, ObserverModel};
 use super::problem::{CONVERGENCE_PERIOD, NOISE_TRACK_FACTOR, TRACK_TOL};
 use crate::experiments::{convex_hull, rng::StreamRng};
+use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, Object};
 use crate::mechanics::FingerMotion;
 use crate::readings::Readings;
 use crate::scenario::{MotionPiece, Scenario};
-use crate::simulate::{simulate_at, Mode};
+use crate::simulate::{simulate_at, Feature, Mode};
 use crate::{Result, Vec2};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -77,6 +78,11 @@ pub struct TableConfig {
     /// 0.7-1 times a radius drawn from `[lo, hi]` (m); `None`: 4-9 points at
     /// radii 2-5 cm.
     pub radii: Option<(f64, f64)>,
+    /// Every push kept (none redrawn; the push followed through corners,
+    /// breaks and regained contact to 2.2 s), and success judged on the
+    /// world pose: within 1 mm and 1 degree from some time on to the end
+    /// of the readings, for at least 0.2 s.
+    pub all_pushes: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,6 +122,8 @@ pub struct GhoTestResult {
     pub redraws: usize,
     /// Length (m) of the contact edge.
     pub edge_length: f64,
+    /// When the true contact first reached a corner (all pushes only).
+    pub corner_time: Option<f64>,
 }
 
 const HORIZON: f64 = 2.0;
@@ -155,6 +163,14 @@ fn random_polygon(rng: &mut StreamRng, radii: Option<(f64, f64)>) -> Vec<Vec2> {
 }
 
 fn draw(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
+    let mut d = draw_paper(cfg, rng)?;
+    if cfg.all_pushes {
+        d.sc.stop_on.clear();
+    }
+    Ok(d)
+}
+
+fn draw_paper(cfg: &TableConfig, rng: &mut StreamRng) -> Result<Drawn> {
     let verts = random_polygon(rng, cfg.radii);
     let n = verts.len();
     let edge = rng.int(0, n - 1);
@@ -205,6 +221,16 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
         let tr = simulate_at(&d.sc, &d.sc.sample_times())?;
         let slid = tr.mode.contains(&Mode::Sliding);
         let lasted = tr.t.last().copied().unwrap_or(0.0);
+        if cfg.all_pushes {
+            // Every push is kept, but for one that slides on its first edge
+            // in a rolling row (the rolling model (43) does not slide).
+            let first = tr.feature.iter().position(|&f| f != Feature::Edge(d.sc.contact.edge)).unwrap_or(tr.len());
+            if tr.len() >= 2 && !tr.mode[..first].contains(&Mode::Sliding) {
+                break (d, tr);
+            }
+            redraws += 1;
+            continue;
+        }
         if tr.status >= 0 && lasted >= MIN_PUSH && !slid {
             break (d, tr);
         }
@@ -216,6 +242,7 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
     let mut nrng = StreamRng::new(seed ^ 0xA0761D6478BD642F);
     let u_meas: Vec<f64> = tr.u.iter().map(|&u| u + cfg.bias + cfg.noise * gauss(&mut nrng)).collect();
     let noisy = cfg.noise > 0.0 || cfg.bias != 0.0;
+    let kept: Vec<usize> = (0..tr.len()).filter(|&i| u_meas[i].is_finite()).collect();
     let track_tol = TRACK_TOL.max(NOISE_TRACK_FACTOR * cfg.noise + cfg.bias.abs());
     let object = Arc::new(sc.object.clone());
     let edge = sc.contact.edge;
@@ -231,15 +258,19 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
         chosen_edge: None,
         redraws,
         edge_length: d.edge_length,
+        corner_time: tr.feature.iter().position(|f| matches!(f, Feature::Vertex(_))).map(|i| tr.t[i]),
     };
 
     let spec = ObserveSpec {
         finger: sc.finger.clone(),
         object: object.clone(),
         support_friction: sc.support_friction,
+        contact_friction: sc.contact_friction,
         gravity: sc.gravity,
         motion,
-        readings: Readings::new(tr.t.clone(), u_meas, 2)?,
+        // Without contact the sensor reads nothing (`valid: false`): those
+        // readings are dropped.
+        readings: Readings::new(kept.iter().map(|&i| tr.t[i]).collect(), kept.iter().map(|&i| u_meas[i]).collect(), 2)?,
         edge: (!cfg.unknown_edge).then_some(edge),
         estimate: Some(d.est),
         cfg: gcfg,
@@ -261,6 +292,25 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
     } else {
         None
     };
+    if cfg.all_pushes {
+        // The world pose within 1 mm and 1 degree over a final stretch of
+        // at least 0.2 s that lasts to the last reading.
+        let n = kept.len();
+        let close = |k: usize| {
+            let (st, i) = (&out.states[k], kept[k]);
+            let dp = ((st.x - tr.x[i]).powi(2) + (st.y - tr.y[i]).powi(2)).sqrt();
+            dp <= 1e-3 && wrap_angle(st.theta - tr.theta[i]).abs() <= 1f64.to_radians()
+        };
+        let first = (0..n).rev().take_while(|&i| close(i)).last();
+        if let Some(k0) = first {
+            let (t0, t1) = (tr.t[kept[k0]], tr.t[kept[n - 1]]);
+            if t1 - t0 >= WINDOW - 1e-9 {
+                return Ok(GhoTestResult { outcome: GhoOutcome::Success, time: Some(t0), chosen_edge: chosen, ..base });
+            }
+        }
+        let outcome = if cfg.unknown_edge { GhoOutcome::WrongPoint } else { GhoOutcome::Failure };
+        return Ok(GhoTestResult { outcome, chosen_edge: chosen, ..base });
+    }
     let estimates = out.estimates;
     // Success window and range exits.
     let (lo, hi) = object.feature(edge)?.range().unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
@@ -348,6 +398,7 @@ mod tests {
             noise: 0.0,
             bias: 0.0,
             radii: None,
+            all_pushes: false,
         };
         let seeds = [0, 1, 2];
         let a = run_tests(&cfg, &seeds, true).unwrap();

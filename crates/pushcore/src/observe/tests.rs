@@ -164,6 +164,7 @@ fn the_default_bank_covers_a_long_edge() {
         noise: 0.0,
         bias: 0.0,
         radii: Some((0.03, 0.06)),
+        all_pushes: false,
     };
     let old = run_test(&cfg, 8).unwrap();
     assert!(old.edge_length > 0.07 && old.outcome == GhoOutcome::Failure, "{old:?}");
@@ -189,6 +190,7 @@ fn radii_draw_other_polygons_and_the_default_is_unchanged() {
         noise: 0.0,
         bias: 0.0,
         radii: None,
+        all_pushes: false,
     };
     // (seed, time, n_vertices, edge, redraws, edge length in mm)
     let before =

@@ -1,0 +1,338 @@
+//! The observer through corners and lost contact (beyond the paper): a
+//! switching model driven by the simulator's event rules.
+//!
+//! On an edge the GHO bank corrects as in [`super::batch`]. When its
+//! estimate of `s` leaves the edge (the contact has reached a corner: `s`
+//! past the edge's end is the corner itself), or the readings stop for a
+//! while (readings flagged invalid: the contact may be lost), the estimate
+//! at that reading becomes the initial state of the simulator's push: a
+//! corner fixed on the object moving on the finger (the configuration `(u,
+//! theta)`, the velocity `(omega, v_t)`), or the edge contact across the
+//! gap, under the finger's known motion. The simulator's events decide
+//! what follows: the corner handing over to the next edge, the contact
+//! breaking (free sliding under support friction), the finger catching the
+//! object again. While no edge touches, the estimate is that prediction,
+//! open loop; at the first reading with an edge in contact again, a new
+//! bank starts on that edge from the predicted `(s, omega, v_t)` (its first
+//! member) and corrects from there.
+
+use super::batch::{known, ObserveOutput, ObserveSpec};
+use super::gho::Estimate;
+use super::model::{ObjectState, ObserverModel};
+use super::problem::BANK_PRUNE;
+use crate::geometry::finger::wrap_angle;
+use crate::geometry::ObjectShape;
+use crate::mechanics::{initial_state, ContactStart, FingerMotion, Pusher};
+use crate::scenario::{default_method, ContactSpec, DynamicsPath, Scenario, StartFeature};
+use crate::simulate::{simulate_at, Feature, Mode, Trajectory};
+use crate::{Result, Vec2};
+
+/// A gap between readings longer than this many times their median spacing
+/// is a stretch without contact readings: the estimate crosses it open loop.
+pub const GAP_FACTOR: f64 = 3.0;
+/// A bank started from a prediction (after a corner or a gap) ignores its
+/// estimate leaving the edge for this long (s): it starts at the edge's end.
+pub const RESTART_GATE: f64 = 0.05;
+/// Corner hand-over: the corner's orientation is nudged by up to this much
+/// (rad) into the corner's cone of normals when the edge estimate puts it
+/// on the cone's side (rounding).
+const CONE_NUDGE: f64 = 1e-7;
+
+/// Where a simulated stretch starts.
+#[derive(Clone, Copy, Debug)]
+enum Start {
+    /// A corner, the object at `theta`.
+    Vertex { k: usize, theta: f64 },
+    /// An edge contact at `s`.
+    Edge { e: usize, s: f64 },
+}
+
+/// The readings' spacing beyond which a gap is a stretch without contact.
+fn gap_threshold(t: &[f64]) -> f64 {
+    let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    if d.is_empty() {
+        return f64::INFINITY;
+    }
+    let m = d.len() / 2;
+    d.select_nth_unstable_by(m, f64::total_cmp);
+    GAP_FACTOR * d[m]
+}
+
+/// `spec` from reading `i` on: times from `t_i`, the finger's motion from
+/// there (its position then the origin), the edge's starting estimate
+/// `seed` (or the given one).
+fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f64)>) -> ObserveSpec {
+    let ti = spec.readings.t()[i] - spec.readings.t()[0];
+    let (_, vf, rest) = spec.motion.after(ti);
+    let end = spec.motion.pieces.last().map_or(ti, |p| p.t1);
+    ObserveSpec {
+        motion: FingerMotion::new(vf, &rest, end - ti),
+        readings: spec.readings.from_index(i),
+        edge: Some(edge),
+        estimate: seed.or(spec.estimate),
+        ..spec.clone()
+    }
+}
+
+/// The simulator's push from reading `i`, the object's state `st` (world,
+/// its orientation and velocity), the contact at `u` on the finger, sampled at
+/// the readings from `i` on; `None` if the state is not a valid contact.
+fn simulate_from(spec: &ObserveSpec, i: usize, start: Start, u: f64, st: &ObjectState) -> Option<Trajectory> {
+    let t = spec.readings.t();
+    let ti = t[i] - t[0];
+    let (_, vf, rest) = spec.motion.after(ti);
+    let v = Vec2::new(st.vx, st.vy);
+    let v_t = -u.sin() * v.x + u.cos() * v.y;
+    let times: Vec<f64> = t[i..].iter().map(|&x| (x - t[i]).max(0.0)).collect();
+    let duration = times.last().copied().unwrap_or(0.0);
+    if !(duration > 0.0) {
+        return None;
+    }
+    let mut sc = Scenario {
+        finger: spec.finger.clone(),
+        object: (*spec.object).clone(),
+        support_friction: spec.support_friction,
+        contact_friction: spec.contact_friction,
+        gravity: spec.gravity,
+        contact: ContactSpec::edge(0, 0.0, u),
+        object_velocity: Some((st.omega, v_t)),
+        finger_velocity: vf,
+        finger_motion: rest,
+        duration,
+        sample_rate: 100.0,
+        method: default_method(),
+        dynamics: DynamicsPath::Auto,
+        stop_on: Vec::new(),
+    };
+    let tries: &[f64] = match start {
+        Start::Vertex { .. } => &[0.0, CONE_NUDGE, -CONE_NUDGE],
+        Start::Edge { .. } => &[0.0],
+    };
+    for &d in tries {
+        sc.contact = match start {
+            Start::Vertex { k, theta } => {
+                ContactSpec { edge: 0, s: 0.0, u, start: StartFeature::Vertex { vertex: k, theta: theta + d } }
+            }
+            Start::Edge { e, s } => ContactSpec::edge(e, s, u),
+        };
+        if let Ok(tr) = simulate_at(&sc, &times) {
+            if tr.status >= 0 && !tr.is_empty() {
+                return Some(tr);
+            }
+        }
+    }
+    None
+}
+
+/// The observer on `edge` through corners and gaps: estimates, features
+/// and the object's states at every reading.
+pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
+    let (t, u) = (spec.readings.t(), spec.readings.u());
+    let n = t.len();
+    let n_vertices = match &spec.object.shape {
+        ObjectShape::Polygon(p) => p.edges.len(),
+        _ => 1,
+    };
+    let gap = gap_threshold(t);
+    let mut out = ObserveOutput {
+        edge,
+        estimates: Vec::with_capacity(n),
+        features: Vec::with_capacity(n),
+        states: Vec::with_capacity(n),
+        converged: false,
+        hypotheses: Vec::new(),
+        n_ill_conditioned: 0,
+    };
+    // The first bank starts from nothing: its estimate may leave the edge
+    // while it converges (the guard brings it back), so exits count only
+    // after the bank's pruning time.
+    let first_gate = if spec.cfg.zeta > 0.0 { BANK_PRUNE / spec.cfg.zeta } else { 0.0 };
+    let (mut i, mut e_cur, mut seed, mut gate) = (0usize, edge, spec.estimate, first_gate);
+    loop {
+        // An edge stretch from reading i.
+        let ti = t[i] - t[0];
+        let (pfi, _, _) = spec.motion.at(ti);
+        let sub = rebased(spec, i, e_cur, seed);
+        let r = if sub.readings.len() >= 2 { Some(known(&sub, e_cur)?) } else { None };
+        let Some(r) = r else {
+            // One reading left: the seed is the estimate.
+            let (s, w, vt) = seed.unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+            let sys = spec.system(e_cur)?;
+            let (pf, vf, _) = spec.motion.at(ti);
+            let st = sys.object_state([u[i], s, w, vt], pf, vf, sys.theta_branch(u[i]));
+            out.estimates.push(Estimate { t: ti, u: u[i], s, omega: w, v_t: vt });
+            out.states.push(st);
+            out.features.push(Feature::Edge(e_cur));
+            return Ok(out);
+        };
+        out.n_ill_conditioned += r.n_ill_conditioned;
+        let sys = spec.system(e_cur)?;
+        let (lo, hi) = sys.s_range;
+        // Rolling: the simulator's mode rule at each estimate (rules 2-3: the
+        // force leaving the friction cone starts a slide).
+        let pusher = match spec.cfg.model {
+            ObserverModel::Rolling if spec.contact_friction > 0.0 => Some(
+                Pusher::new(&spec.finger, &spec.object, e_cur, spec.support_friction, spec.gravity, true)?
+                    .with_contact_friction(spec.contact_friction)?,
+            ),
+            _ => None,
+        };
+        let mut end = None;
+        for (j, e) in r.estimates.iter().enumerate() {
+            let next_t = if i + j + 1 < n { t[i + j + 1] } else { t[i + j] };
+            if j > 0 && e.t >= gate {
+                if !(e.s >= lo && e.s <= hi) {
+                    // Past the end: the contact is on the corner there.
+                    let k = if e.s > hi { (e_cur + 1) % n_vertices } else { e_cur };
+                    end = Some((j, Some(k)));
+                    break;
+                }
+                // The edge's end before the next reading (the contact's
+                // rate on the edge, (31): s' = v_T - v_FT - omega (r + h)):
+                // the simulator takes over from here and finds the corner.
+                let (_, vf, _) = sub.motion.at(e.t);
+                let v_ft = -e.u.sin() * vf.x + e.u.cos() * vf.y;
+                let s_next = e.s + (e.v_t - v_ft - e.omega * (sys.r + sys.h)) * (next_t - t[i + j]);
+                if !(s_next >= lo && s_next <= hi) || pusher.as_ref().is_some_and(|p| slides(p, spec, e_cur, e, &sub)) {
+                    end = Some((j, None));
+                    break;
+                }
+            }
+            if i + j + 1 < n && next_t - t[i + j] > gap {
+                end = Some((j, None));
+                break;
+            }
+        }
+        let upto = end.map_or(r.estimates.len(), |(j, _)| j);
+        for j in 0..upto {
+            out.estimates.push(r.estimates[j].shifted(ti));
+            out.states.push(shift(r.states[j], pfi));
+            out.features.push(Feature::Edge(e_cur));
+        }
+        let Some((j, corner)) = end else {
+            out.converged = r.converged;
+            return Ok(out);
+        };
+        // The simulated stretch from reading k.
+        let k = i + j;
+        let (e, st) = (r.estimates[j], shift(r.states[j], pfi));
+        let start = match corner {
+            Some(v) => Start::Vertex { k: v, theta: st.theta },
+            None => Start::Edge { e: e_cur, s: e.s.clamp(lo, hi) },
+        };
+        let tr = simulate_from(spec, k, start, e.u, &st);
+        let Some(tr) = tr else {
+            // The state is no valid contact there: the edge estimate goes on.
+            for jj in j..r.estimates.len() {
+                out.estimates.push(r.estimates[jj].shifted(ti));
+                out.states.push(shift(r.states[jj], pfi));
+                out.features.push(Feature::Edge(e_cur));
+            }
+            out.converged = r.converged;
+            return Ok(out);
+        };
+        let pfk = pf_at(spec, k);
+        let tk = t[k] - t[0];
+        // The next edge stretch: at the first reading on an edge after the
+        // contact has left this one (a corner, no contact), or after
+        // RESTART_GATE if the prediction stays on the edge.
+        let mut next = None;
+        let mut left = false;
+        for m in 0..tr.len() {
+            let idx = k + m;
+            let f = tr.feature[m];
+            left |= f != Feature::Edge(e_cur);
+            if m > 0 && idx + 1 < n {
+                // The bank's model must hold there: a sliding contact stays
+                // with the simulator (the rolling model (43) does not slide).
+                let model_holds = match spec.cfg.model {
+                    ObserverModel::Frictionless => true,
+                    ObserverModel::Rolling => tr.mode[m] == Mode::Rolling,
+                };
+                if let (Feature::Edge(e2), true) = (f, model_holds) {
+                    if left || tr.t[m] >= RESTART_GATE {
+                        next = Some((idx, e2, m));
+                        break;
+                    }
+                }
+            }
+            out.estimates.push(sample_estimate(&tr, m, tk));
+            out.states.push(ObjectState {
+                x: tr.x[m] + pfk.x,
+                y: tr.y[m] + pfk.y,
+                theta: tr.theta[m],
+                vx: tr.vx[m],
+                vy: tr.vy[m],
+                omega: tr.omega[m],
+            });
+            out.features.push(tr.feature[m]);
+        }
+        match next {
+            Some((idx, e2, m)) => {
+                let est = sample_estimate(&tr, m, tk);
+                (i, e_cur, seed, gate) = (idx, e2, Some((est.s, est.omega, est.v_t)), RESTART_GATE);
+            }
+            None => {
+                // The prediction to the end (or as far as it went).
+                while out.estimates.len() < n {
+                    let last = *out.estimates.last().expect("at least one estimate");
+                    let idx = out.estimates.len();
+                    out.estimates.push(Estimate { t: t[idx] - t[0], ..last });
+                    let s = *out.states.last().expect("a state");
+                    out.states.push(s);
+                    out.features.push(*out.features.last().expect("a feature"));
+                }
+                out.converged = predicted_tracks(spec, &out.estimates);
+                return Ok(out);
+            }
+        }
+    }
+}
+
+/// Whether the rolling estimate `e` (times of `sub`) would slide: its
+/// contact force outside the friction cone.
+fn slides(p: &Pusher, spec: &ObserveSpec, edge: usize, e: &Estimate, sub: &ObserveSpec) -> bool {
+    let (pf, vf, af) = sub.motion.at(e.t);
+    let start = ContactStart { edge, s: e.s, u: e.u, omega: e.omega, v_t: e.v_t, finger_pos: pf, finger_vel: vf };
+    initial_state(&spec.finger, &spec.object, &start)
+        .and_then(|y| p.resolve_mode(&y, vf, af))
+        .is_ok_and(|(m, _)| m.is_sliding())
+}
+
+fn pf_at(spec: &ObserveSpec, i: usize) -> Vec2 {
+    spec.motion.at(spec.readings.t()[i] - spec.readings.t()[0]).0
+}
+
+fn shift(s: ObjectState, p: Vec2) -> ObjectState {
+    ObjectState { x: s.x + p.x, y: s.y + p.y, ..s }
+}
+
+/// The simulated sample `m` as an estimate (times from the first reading;
+/// `s` NaN off an edge, `u` and `v_t` NaN without contact).
+fn sample_estimate(tr: &Trajectory, m: usize, tk: f64) -> Estimate {
+    let u = tr.u[m];
+    let v_t = -u.sin() * tr.vx[m] + u.cos() * tr.vy[m];
+    Estimate { t: tk + tr.t[m], u, s: tr.s[m], omega: tr.omega[m], v_t }
+}
+
+/// Converged, for a push that ends off an edge: the open-loop prediction's
+/// contact stays within `track_tol` of the readings over the final window.
+fn predicted_tracks(spec: &ObserveSpec, est: &[Estimate]) -> bool {
+    let (t, u) = (spec.readings.t(), spec.readings.u());
+    let n = t.len();
+    let t_end = t[n - 1];
+    let i0 = t.partition_point(|&x| x < t_end - spec.window);
+    i0 + 2 <= n && (i0..n).all(|i| wrap_angle(est[i].u - u[i]).abs() <= spec.track_tol)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaps_are_measured_against_the_median_spacing() {
+        let t = [0.0, 0.01, 0.02, 0.03, 0.1, 0.11];
+        assert!((gap_threshold(&t) - 0.03).abs() < 1e-12);
+        assert_eq!(gap_threshold(&[0.0]), f64::INFINITY);
+    }
+}
