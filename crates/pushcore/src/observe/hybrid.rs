@@ -17,9 +17,8 @@
 //! member) and corrects from there.
 
 use super::batch::{known, ObserveOutput, ObserveSpec};
-use super::gho::Estimate;
+use super::gho::{Estimate, Gho, GhoConfig};
 use super::model::{ObjectState, ObserverModel};
-use super::problem::BANK_PRUNE;
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::ObjectShape;
 use crate::mechanics::{initial_state, ContactStart, FingerMotion, Pusher};
@@ -33,6 +32,32 @@ pub const GAP_FACTOR: f64 = 3.0;
 /// A bank started from a prediction (after a corner or a gap) ignores its
 /// estimate leaving the edge for this long (s): it starts at the edge's end.
 pub const RESTART_GATE: f64 = 0.05;
+/// A proposed hand-over to the simulator is taken when its prediction
+/// explains the readings over the next this many seconds, to
+/// [`VERIFY_FACTOR`] `track_tol`: a bank that has not converged yet
+/// proposes false ones (centimetres off, soon radians off in `u`), while a
+/// prediction from a nearly converged one (1e-3 rad off in `theta`) may
+/// drift a few `track_tol` before the next edge's bank corrects it.
+pub const VERIFY: f64 = 0.1;
+pub const VERIFY_FACTOR: f64 = 10.0;
+/// The edge stretch hands over to the simulator when its estimate would
+/// reach the edge's end within this time (s) or the next reading: the
+/// simulator, from a converged estimate, finds the corner itself, and a
+/// hand-over that comes a reading late starts from an estimate the corner's
+/// readings have already pulled off.
+pub const LOOKAHEAD: f64 = 0.05;
+/// A simulated stretch that stays on its edge this long (s) hands back to
+/// a bank on the edge.
+const STAY: f64 = 0.1;
+/// For this many time constants `1 / zeta` (0.2 s at zeta 10) the first
+/// bank has not converged: a proposal must both explain the readings and
+/// beat the edge model. Measured on the Table 1 pushes followed to the end
+/// (200 a row): 0.2 s follows 92.5-95.3% of those that reach a corner; 0.4
+/// s 89.7-94.6%; 0 gives 91-97.7% but costs the paper-protocol rows up to
+/// 1.5 points (false corners taken early).
+pub const STRICT: f64 = 2.0;
+/// After a refused proposal, the next is looked at this much later (s).
+const HOLD_OFF: f64 = 0.05;
 /// Corner hand-over: the corner's orientation is nudged by up to this much
 /// (rad) into the corner's cone of normals when the edge estimate puts it
 /// on the cone's side (rounding).
@@ -143,10 +168,11 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
         hypotheses: Vec::new(),
         n_ill_conditioned: 0,
     };
-    // The first bank starts from nothing: its estimate may leave the edge
-    // while it converges (the guard brings it back), so exits count only
-    // after the bank's pruning time.
-    let first_gate = if spec.cfg.zeta > 0.0 { BANK_PRUNE / spec.cfg.zeta } else { 0.0 };
+    // Every proposal to leave the edge is checked against the readings
+    // (`explains`, `beats_edge`), so the first bank may propose from the
+    // start.
+    let first_gate = 0.0;
+    let strict_for = if spec.cfg.zeta > 0.0 { STRICT / spec.cfg.zeta } else { 0.0 };
     let (mut i, mut e_cur, mut seed, mut gate) = (0usize, edge, spec.estimate, first_gate);
     loop {
         // An edge stretch from reading i.
@@ -177,65 +203,74 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
             ),
             _ => None,
         };
+        // The first reading where the simulator takes over (a proposal
+        // that its prediction explains the readings after, or a gap).
+        let start_at = |j: usize, corner: Option<usize>| {
+            let (e, st) = (r.estimates[j], shift(r.states[j], pfi));
+            let start = match corner {
+                Some(v) => Start::Vertex { k: v, theta: st.theta },
+                None => Start::Edge { e: e_cur, s: e.s.clamp(lo, hi) },
+            };
+            simulate_from(spec, i + j, start, e.u, &st)
+        };
         let mut end = None;
+        let mut hold_until = f64::NEG_INFINITY;
+        let strict_until = if i == 0 { strict_for } else { 0.0 };
         for (j, e) in r.estimates.iter().enumerate() {
             let next_t = if i + j + 1 < n { t[i + j + 1] } else { t[i + j] };
-            if j > 0 && e.t >= gate {
-                if !(e.s >= lo && e.s <= hi) {
-                    // Past the end: the contact is on the corner there.
-                    let k = if e.s > hi { (e_cur + 1) % n_vertices } else { e_cur };
-                    end = Some((j, Some(k)));
+            if i + j + 1 < n && next_t - t[i + j] > gap {
+                if let Some(tr) = start_at(j, None) {
+                    end = Some((j, tr));
                     break;
                 }
-                // The edge's end before the next reading (the contact's
-                // rate on the edge, (31): s' = v_T - v_FT - omega (r + h)):
-                // the simulator takes over from here and finds the corner.
+            }
+            if j == 0 || e.t < gate || e.t < hold_until {
+                continue;
+            }
+            let proposal = if !(e.s >= lo && e.s <= hi) {
+                // Past the end: the contact is on the corner there.
+                Some(Some(if e.s > hi { (e_cur + 1) % n_vertices } else { e_cur }))
+            } else {
+                // The edge's end within LOOKAHEAD (the contact's
+                // rate on the edge, (31): s' = v_T - v_FT - omega (r + h)),
+                // or rolling that would slide: the simulator takes over
+                // from here and finds the corner or the slide itself.
                 let (_, vf, _) = sub.motion.at(e.t);
                 let v_ft = -e.u.sin() * vf.x + e.u.cos() * vf.y;
-                let s_next = e.s + (e.v_t - v_ft - e.omega * (sys.r + sys.h)) * (next_t - t[i + j]);
-                if !(s_next >= lo && s_next <= hi) || pusher.as_ref().is_some_and(|p| slides(p, spec, e_cur, e, &sub)) {
-                    end = Some((j, None));
+                let ahead = (next_t - t[i + j]).max(LOOKAHEAD);
+                let s_next = e.s + (e.v_t - v_ft - e.omega * (sys.r + sys.h)) * ahead;
+                let slide = pusher.as_ref().is_some_and(|p| slides(p, spec, e_cur, e, &sub));
+                (!(s_next >= lo && s_next <= hi) || slide).then_some(None)
+            };
+            let Some(corner) = proposal else { continue };
+            match start_at(j, corner) {
+                Some(tr)
+                    if accept(explains(spec, i + j, &tr), beats_edge(&sub, e_cur, j, *e, &tr), e.t < strict_until) =>
+                {
+                    end = Some((j, tr));
                     break;
                 }
-            }
-            if i + j + 1 < n && next_t - t[i + j] > gap {
-                end = Some((j, None));
-                break;
+                // An estimate that has not converged yet: the bank goes on.
+                _ => hold_until = e.t + HOLD_OFF,
             }
         }
-        let upto = end.map_or(r.estimates.len(), |(j, _)| j);
+        let upto = end.as_ref().map_or(r.estimates.len(), |(j, _)| *j);
         for j in 0..upto {
             out.estimates.push(r.estimates[j].shifted(ti));
             out.states.push(shift(r.states[j], pfi));
             out.features.push(Feature::Edge(e_cur));
         }
-        let Some((j, corner)) = end else {
+        let Some((j, tr)) = end else {
             out.converged = r.converged;
             return Ok(out);
         };
         // The simulated stretch from reading k.
         let k = i + j;
-        let (e, st) = (r.estimates[j], shift(r.states[j], pfi));
-        let start = match corner {
-            Some(v) => Start::Vertex { k: v, theta: st.theta },
-            None => Start::Edge { e: e_cur, s: e.s.clamp(lo, hi) },
-        };
-        let tr = simulate_from(spec, k, start, e.u, &st);
-        let Some(tr) = tr else {
-            // The state is no valid contact there: the edge estimate goes on.
-            for jj in j..r.estimates.len() {
-                out.estimates.push(r.estimates[jj].shifted(ti));
-                out.states.push(shift(r.states[jj], pfi));
-                out.features.push(Feature::Edge(e_cur));
-            }
-            out.converged = r.converged;
-            return Ok(out);
-        };
         let pfk = pf_at(spec, k);
         let tk = t[k] - t[0];
         // The next edge stretch: at the first reading on an edge after the
         // contact has left this one (a corner, no contact), or after
-        // RESTART_GATE if the prediction stays on the edge.
+        // STAY if the prediction stays on the edge.
         let mut next = None;
         let mut left = false;
         for m in 0..tr.len() {
@@ -250,7 +285,7 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
                     ObserverModel::Rolling => tr.mode[m] == Mode::Rolling,
                 };
                 if let (Feature::Edge(e2), true) = (f, model_holds) {
-                    if left || tr.t[m] >= RESTART_GATE {
+                    if left || tr.t[m] >= STAY {
                         next = Some((idx, e2, m));
                         break;
                     }
@@ -287,6 +322,64 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
             }
         }
     }
+}
+
+/// Whether the prediction `tr` from reading `k` stays within
+/// [`VERIFY_FACTOR`] `track_tol` of the readings for [`VERIFY`] s (readings
+/// without predicted contact fail).
+fn explains(spec: &ObserveSpec, k: usize, tr: &Trajectory) -> bool {
+    let (t, u) = (spec.readings.t(), spec.readings.u());
+    (0..tr.len())
+        .take_while(|&m| t[k + m] - t[k] <= VERIFY)
+        .all(|m| wrap_angle(tr.u[m] - u[k + m]).abs() <= VERIFY_FACTOR * spec.track_tol)
+}
+
+/// A proposal is taken when the prediction explains the readings or beats
+/// the edge model's; while the first bank converges (`strict`), only when
+/// both.
+fn accept(explains: bool, beats: bool, strict: bool) -> bool {
+    if strict {
+        explains && beats
+    } else {
+        explains || beats
+    }
+}
+
+/// The misfit `max |u_hat - u|` over the [`VERIFY`] s after reading `k`
+/// of a prediction `uh` (one entry per reading from `k`).
+fn misfit(t: &[f64], u: &[f64], k: usize, uh: impl Iterator<Item = f64>) -> f64 {
+    let mut worst = 0.0f64;
+    for (m, x) in uh.enumerate() {
+        if k + m >= t.len() || t[k + m] - t[k] > VERIFY {
+            break;
+        }
+        let d = wrap_angle(x - u[k + m]).abs();
+        worst = if d.is_nan() { f64::INFINITY } else { worst.max(d) };
+    }
+    worst
+}
+
+/// Whether the simulator's prediction `tr` from the estimate `e` at
+/// reading `j` of `sub` explains the next [`VERIFY`] s better than the edge model's own open-loop
+/// prediction from the same estimate (the contact still on the edge).
+fn beats_edge(sub: &ObserveSpec, edge: usize, j: usize, e: Estimate, tr: &Trajectory) -> bool {
+    let (t, u) = (sub.readings.t(), sub.readings.u());
+    let sim = misfit(t, u, j, tr.u.iter().copied());
+    let Ok(first) = sub.start(edge) else { return false };
+    let Ok(mut obs) = Gho::new(first.sys.clone(), GhoConfig { zeta: 0.0, ..sub.cfg }, sub.motion.clone(), e) else {
+        return false;
+    };
+    let mut pred = vec![e.u];
+    for m in j + 1..t.len() {
+        if t[m] - t[j] > VERIFY {
+            break;
+        }
+        match obs.update(t[m] - t[0], u[m]) {
+            Ok(x) => pred.push(x.u),
+            Err(_) => return true,
+        }
+    }
+    sim < misfit(t, u, j, pred.into_iter())
 }
 
 /// Whether the rolling estimate `e` (times of `sub`) would slide: its
