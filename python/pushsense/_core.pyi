@@ -182,6 +182,7 @@ def gho_table_tests(
     noise: float = 0.0,
     bias: float = 0.0,
     radii: tuple[float, float] | None = None,
+    all_pushes: bool = False,
 ) -> list[dict[str, Any]]: ...
 
 # locate

@@ -103,9 +103,12 @@ class ObserveResult(Result):
     """The estimate over time: arrays `t, edge, u, s, omega, v_t` (`u` is the
     estimated contact), the object's world pose `x, y, theta` and centroid
     velocity `vx, vy` (with `omega`; the finger's centre at the origin at
-    the first reading), and the feature in contact (`feature`, "edge";
-    `vertex`, -1); `final` is the last of them with `converged`. For an
-    unknown edge, `hypotheses` says what became of each edge's hypothesis.
+    the first reading), and the feature in contact (`feature`: "edge",
+    "vertex" or "none"; `edge` -1 off an edge, `vertex` -1 off a corner;
+    `s` NaN off an edge, `u` and `v_t` NaN without contact); `final` is the
+    last of them with `converged`, `initial_edge` the edge the estimate
+    started on (given or chosen). For an unknown edge, `hypotheses` says
+    what became of each edge's hypothesis.
     `status` is 0 when converged (the model explains the last `window` of
     readings open loop), 1 when not; `success` only with status 0.
     `readings_u` are the readings used, `options` the options in force."""
@@ -121,14 +124,16 @@ class ObserveResult(Result):
         self.theta = np.asarray(d["theta"], float)
         self.vx = np.asarray(d["vx"], float)
         self.vy = np.asarray(d["vy"], float)
-        self.edge = np.full(len(self.t), int(d["edge"]), dtype=np.int64)
-        self.feature = np.full(len(self.t), "edge", dtype=object)
-        self.vertex = np.full(len(self.t), -1, dtype=np.int64)
+        self.initial_edge = int(d["edge"])
+        self.edge = np.asarray(d["edges"], dtype=np.int64)
+        self.feature = np.asarray(d["features"], dtype=object)
+        self.vertex = np.asarray(d["vertices"], dtype=np.int64)
         self.readings_u = np.asarray(d["readings_u"], float)
         self.converged = bool(d["converged"])
         self.hypotheses = list(d.get("hypotheses", []))
         self.model = str(d["model"])
         self.n_ill_conditioned = int(d.get("n_ill_conditioned", 0))
+        self.n_steps = int(d.get("n_steps", 0))
         self.options = dict(d.get("options", {}))
         self.status = int(d["status"])
         self.message = str(d["message"])
@@ -140,13 +145,17 @@ class ObserveResult(Result):
     @property
     def final(self) -> dict:
         return {
+            "feature": str(self.feature[-1]),
             "edge": int(self.edge[-1]),
+            "vertex": int(self.vertex[-1]),
             "s": float(self.s[-1]),
             "omega": float(self.omega[-1]),
             "v_t": float(self.v_t[-1]),
             "x": float(self.x[-1]),
             "y": float(self.y[-1]),
             "theta": float(self.theta[-1]),
+            "vx": float(self.vx[-1]),
+            "vy": float(self.vy[-1]),
             "converged": self.converged,
         }
 
@@ -166,9 +175,11 @@ class ObserveResult(Result):
             "vx": self.vx.tolist(),
             "vy": self.vy.tolist(),
             "final": self.final,
+            "initial_edge": self.initial_edge,
             "model": self.model,
             "hypotheses": self.hypotheses,
             "n_ill_conditioned": self.n_ill_conditioned,
+            "n_steps": self.n_steps,
             "status": self.status,
             "success": self.success,
             "message": self.message,
@@ -183,7 +194,8 @@ class ObserveResult(Result):
     def __repr__(self) -> str:
         f = self.final
         return (
-            f"ObserveResult(edge={f['edge']}, s={f['s']:.6g}, omega={f['omega']:.6g}, "
+            f"ObserveResult(feature={f['feature']}, edge={f['edge']}, vertex={f['vertex']}, s={f['s']:.6g}, "
+            f"omega={f['omega']:.6g}, "
             f"v_t={f['v_t']:.6g}, x={f['x']:.6g}, y={f['y']:.6g}, theta={f['theta']:.6g}, "
             f"converged={f['converged']})"
         )

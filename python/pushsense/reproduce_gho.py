@@ -61,19 +61,35 @@ def run_row(
     noise: float = 0.0,
     bias: float = 0.0,
     radii: tuple[float, float] | None = None,
+    all_pushes: bool = False,
 ) -> list[dict]:
     """`tests` tests of one row; seeds `seed * 1_000_003 + k` so rows differ.
     `restarts`: observers per edge (None: the default bank, sized by the
     edge). `rate` (Hz), `noise` and `bias` (rad): the readings (the paper's:
     exact, 100 Hz). `radii`: the paper-size polygons, the hull of 4-7 points
     at 0.7-1 times a radius drawn from `[lo, hi]` m (None: 4-9 points at
-    2-5 cm)."""
+    2-5 cm). `all_pushes`: every push kept and followed to 2.2 s through
+    corners and lost contact, success on the world pose (1 mm, 1 degree,
+    to the end, for at least 0.2 s)."""
     seeds = [seed * 1_000_003 + k for k in range(tests)]
     out: list[dict] = []
     for i in range(0, tests, chunk):
         out.extend(
             _core.gho_table_tests(
-                model, a_f, unknown, zeta, duty, seeds[i : i + chunk], True, True, restarts, rate, noise, bias, radii
+                model,
+                a_f,
+                unknown,
+                zeta,
+                duty,
+                seeds[i : i + chunk],
+                True,
+                True,
+                restarts,
+                rate,
+                noise,
+                bias,
+                radii,
+                all_pushes,
             )
         )
         if progress:
@@ -96,6 +112,8 @@ def summarize(results: list[dict]) -> dict[str, float]:
         "divergence": count("divergence"),
         "failures": count("failure"),
         "redraws": sum(r["redraws"] for r in results),
+        "corner_tests": sum(r.get("corner_time") is not None for r in results),
+        "corner_successes": sum(r.get("corner_time") is not None and r["outcome"] == "success" for r in results),
     }
 
 
@@ -110,11 +128,14 @@ def reproduce(
     restarts: int | None = None,
     progress: bool = True,
     radii: tuple[float, float] | None = None,
+    all_pushes: bool = False,
 ) -> dict:
     """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it;
     `progress`: a progress bar per row on stderr; `stream`: where the
     table goes (default: stdout at the time of the call); `radii`: the
-    paper-size protocol (see `run_row`)."""
+    paper-size protocol (see `run_row`); `all_pushes`: also the rows on
+    every push, followed through corners and lost contact (see `run_row`),
+    printed after the paper-protocol rows."""
     if table not in ("table1", "table2"):
         raise ValueError(f"table: must be table1 or table2, got {table!r}")
     if tests < 1:
@@ -135,8 +156,21 @@ def reproduce(
         prog = Progress(tests, f"{table} {model:>12} a_F {100 * a_f:.1f} cm/s^2") if progress else None
         res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts, radii=radii)
         rows.append({"model": model, "a_f": a_f, "paper": row, "ours": summarize(res), "tests": res})
+    all_rows = []
+    if all_pushes:
+        for k, row in enumerate(paper):
+            model, a_f = row[0], row[1]
+            label = f"{table} all pushes {model:>12} a_F {100 * a_f:.1f} cm/s^2"
+            prog = Progress(tests, label) if progress else None
+            res = run_row(
+                model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts, radii=radii, all_pushes=True
+            )
+            all_rows.append({"model": model, "a_f": a_f, "ours": summarize(res), "tests": res})
     wall = time.perf_counter() - t0
-    _print(table, rows, sys.stdout if stream is None else stream, wall, radii)
+    out_stream = sys.stdout if stream is None else stream
+    _print(table, rows, out_stream, wall, radii)
+    if all_pushes:
+        _print_all(table, all_rows, out_stream)
     result = {
         "table": table,
         "tests_per_row": tests,
@@ -147,6 +181,7 @@ def reproduce(
         "radii": radii,
         "wall_s": wall,
         "rows": rows,
+        "all_pushes": all_rows if all_pushes else None,
     }
     if out:
         with open(out, "w", encoding="utf-8") as f:
@@ -178,3 +213,25 @@ def _print(table: str, rows: list[dict], stream, wall: float, radii=None) -> Non
     stream.write(
         f"\nPushes redrawn because they ended (vertex, contact break) within 1 s or slid (rolling rows): {redraws}.\n"
     )
+
+
+def _print_all(table: str, rows: list[dict], stream) -> None:
+    """The rows on every push (no redraws for corners or breaks; rolling
+    rows redraw a push that slides on its first edge, as the paper's)."""
+    stream.write(
+        f"\n{'Table 2' if table == 'table2' else 'Table 1'}, all pushes: every push followed to 2.2 s through corners "
+        "and lost contact; success: the world pose within 1 mm and 1 degree from some time on to the end, "
+        "for at least 0.2 s\n\n"
+    )
+    head = "| type | a_F (cm/s^2) | tests | successes | ratio | reach a corner | successes there | ratio there |"
+    stream.write(head + "\n|" + "---|" * (head.count("|") - 1) + "\n")
+    for r in rows:
+        o = r["ours"]
+        ct, cs = o["corner_tests"], o["corner_successes"]
+        there = f"**{100 * cs / ct:.1f}%**" if ct else "-"
+        stream.write(
+            f"| {r['model']} | {100 * r['a_f']:.1f} | {o['tests']} | {o['successes']} | **{100 * o['ratio']:.1f}%** | "
+            f"{ct} | {cs} | {there} |\n"
+        )
+    redraws = sum(r["ours"]["redraws"] for r in rows)
+    stream.write(f"\nPushes redrawn because they slid on their first edge (rolling rows): {redraws}.\n")

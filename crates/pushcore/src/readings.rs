@@ -292,6 +292,42 @@ impl Readings {
         self.t.len()
     }
 
+    /// The readings averaged in blocks of `h` seconds from the first (which
+    /// stays alone): each block's mean time and mean reading (unwrapped onto
+    /// its first), when the readings are at least twice that dense (median
+    /// spacing at most `h / 2`); `None` otherwise.
+    pub fn averaged(&self, h: f64) -> Option<Readings> {
+        let n = self.len();
+        if n < 3 || !(h > 0.0) {
+            return None;
+        }
+        let mut d: Vec<f64> = self.t.windows(2).map(|w| w[1] - w[0]).collect();
+        let m = d.len() / 2;
+        d.select_nth_unstable_by(m, f64::total_cmp);
+        if d[m] > 0.5 * h {
+            return None;
+        }
+        let (mut t, mut u, mut source) = (vec![self.t[0]], vec![self.u[0]], vec![self.source[0]]);
+        let mut i = 1;
+        while i < n {
+            let k = ((self.t[i] - self.t[0]) / h).ceil().max(1.0);
+            let end = self.t[0] + k * h;
+            let (mut st, mut su, mut c) = (0.0, 0.0, 0.0);
+            let u0 = self.u[i];
+            let first = i;
+            while i < n && self.t[i] <= end {
+                st += self.t[i];
+                su += u0 + wrap_angle(self.u[i] - u0);
+                c += 1.0;
+                i += 1;
+            }
+            t.push(st / c);
+            u.push(su / c);
+            source.push(self.source[first]);
+        }
+        Some(Readings { t, u, source, ..self.clone() })
+    }
+
     /// The readings from the `from`-th kept one on (the same noise, layout
     /// and measurement; fields still named by their input positions).
     pub fn from_index(&self, from: usize) -> Readings {

@@ -10,6 +10,7 @@ use pushcore::locate;
 use pushcore::observe::problem::{self as defaults, ObserveProblem};
 use pushcore::observe::tables::{run_tests, TableConfig};
 use pushcore::observe::{Estimate, Gho, ObjectState, ObserveOutput, ObserverModel};
+use pushcore::simulate::Feature;
 use pushcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -62,10 +63,17 @@ fn options_dict<'py>(py: Python<'py>, p: &ObserveProblem) -> PyResult<Bound<'py,
 fn observed_dict<'py>(py: Python<'py>, p: &ObserveProblem, out: &ObserveOutput) -> PyResult<Bound<'py, PyDict>> {
     let d = estimates_dict(py, &out.estimates, &out.states)?;
     d.set_item("edge", out.edge)?;
+    // The feature in contact at each estimate (corners and lost contact
+    // followed by the simulator's model).
+    let fcol = |f: fn(&Feature) -> i64| PyArray1::from_vec(py, out.features.iter().map(f).collect());
+    d.set_item("edges", fcol(|f| f.edge_index(true)))?;
+    d.set_item("vertices", fcol(|f| f.vertex_index()))?;
+    d.set_item("features", out.features.iter().map(|f| f.as_str()).collect::<Vec<_>>())?;
     d.set_item("converged", out.converged)?;
     d.set_item("status", if out.converged { 0 } else { 1 })?;
     d.set_item("message", out.message(&p.spec))?;
     d.set_item("n_ill_conditioned", out.n_ill_conditioned)?;
+    d.set_item("n_steps", out.n_steps)?;
     let hyps = PyList::empty(py);
     for h in &out.hypotheses {
         let hd = PyDict::new(py);

@@ -26,9 +26,10 @@ def register(sub) -> None:
         "observe",
         help="the GHO observer: pose and motion from dense contact readings",
         description=(
-            "Run the GHO observer over the problem's readings and write its estimates of the contact "
-            "(edge, s), the object's rotation rate omega and tangential velocity v_t over time, and the "
-            "final estimate. Without contact.edge every edge is tried."
+            "Run the GHO observer over the problem's readings and write its estimates over time: the contact "
+            "(feature, edge, vertex, s), the object's world pose (x, y, theta) and velocity (vx, vy, omega), "
+            "and the final estimate; corners and lost contact are followed with the simulator's model. "
+            "Without contact.edge every edge is tried."
         ),
         failed="the estimate did not converge (the estimates are still written)",
     )
@@ -68,8 +69,8 @@ def run(args: argparse.Namespace) -> int:
     verdict = "converged" if converged else "did not converge"
     summary(
         args,
-        f"{verdict}, final edge {f['edge']}, s {f['s']:.6g} m, omega {f['omega']:.4g} rad/s, "
-        f"v_t {f['v_t']:.4g} m/s, {len(res.t)} estimates",
+        f"{verdict}, final {f['feature']} (edge {f['edge']}, vertex {f['vertex']}), pose x {f['x']:.6g} m, "
+        f"y {f['y']:.6g} m, theta {f['theta']:.6g} rad, omega {f['omega']:.4g} rad/s, {len(res.t)} estimates",
         wrote(args.output, args.plot),
     )
     return OK if converged else FAILED

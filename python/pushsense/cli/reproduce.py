@@ -102,6 +102,12 @@ def register(sub) -> None:
             help="paper-size polygons: the hull of 4-7 points at 0.7-1 times a radius drawn from [LO, HI] m "
             "(the paper's: 0.03 0.06); default: 4-9 points at radii 0.02-0.05 m",
         )
+        g.add_argument(
+            "--all-pushes",
+            action="store_true",
+            help="also the rows on every random push, none redrawn for corners or breaks, followed to 2.2 s "
+            "(success: the world pose within 1 mm and 1 degree to the end, for at least 0.2 s)",
+        )
         g.add_argument("-o", "--output", help="write every test's result as JSON")
         add_quiet(g)
         g.set_defaults(run=run)
@@ -238,12 +244,18 @@ def _gho(args: argparse.Namespace) -> int:
         restarts=args.restarts,
         progress=not args.quiet,
         radii=args.radii,
+        all_pushes=args.all_pushes,
     )
     sys.stdout.flush()
     rows = [
         f"{r['model']} a_F {100 * r['a_f']:g} cm/s^2 {_ratio(r['ours']['successes'], r['ours']['tests'])}"
         for r in res["rows"]
     ]
+    if res.get("all_pushes"):
+        rows += [
+            f"all pushes {r['model']} a_F {100 * r['a_f']:g} cm/s^2 {_ratio(r['ours']['successes'], r['ours']['tests'])}"
+            for r in res["all_pushes"]
+        ]
     summary(args, "successes: " + ", ".join(rows), wrote_files(args.output) if args.output else "")
     return OK
 
@@ -263,6 +275,11 @@ def _table3(args: argparse.Namespace) -> int:
     sys.stdout.flush()
     _write_json(res, args.output)
     rows = [f"{r['key']} {_ratio(r['successes'], r['tests'])}" for r in res["rows"]]
+    if res.get("all_pushes"):
+        rows += [
+            f"all pushes {r['model']} a_F {100 * r['a_f']:g} cm/s^2 {_ratio(r['ours']['successes'], r['ours']['tests'])}"
+            for r in res["all_pushes"]
+        ]
     summary(args, "successes: " + ", ".join(rows), wrote_files(args.output) if args.output else "")
     return OK
 

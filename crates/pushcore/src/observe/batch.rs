@@ -108,6 +108,8 @@ pub struct ObserveOutput {
     /// Unknown edge: every hypothesis, in edge order.
     pub hypotheses: Vec<Hypothesis>,
     pub n_ill_conditioned: usize,
+    /// RK4 steps taken by every observer involved (the cost).
+    pub n_steps: usize,
 }
 
 impl ObserveOutput {
@@ -317,12 +319,12 @@ pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
 /// The bank (or one observer) on `edge` over all readings, the contact
 /// taken to stay on it.
 pub(super) fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
-    let (est, n_ill) = if spec.restarts != Some(1) {
+    let (est, n_ill, n_steps) = if spec.restarts != Some(1) {
         bank(spec, edge)?
     } else {
         let mut obs = spec.start(edge)?;
         let est = run(&mut obs, spec)?;
-        (est, obs.stats.n_ill_conditioned)
+        (est, obs.stats.n_ill_conditioned, obs.stats.n_steps)
     };
     let conv = converged(spec, edge, &est)?;
     let sys = spec.system(edge)?;
@@ -343,8 +345,16 @@ pub(super) fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
         converged: conv,
         hypotheses: Vec::new(),
         n_ill_conditioned: n_ill,
+        n_steps,
     })
 }
+
+/// A default bank's member whose open-loop misfit is this many times the
+/// best one's at the end of a duty cycle's pause has clearly lost: it stops
+/// there (before the pruning to [`BANK_KEEP`]). On Table 1 (200 tests a
+/// row) 1000 loses no test; 300 lost one and 100 five, for 10-30% fewer
+/// steps at 2000 Hz.
+pub const LOST_FACTOR: f64 = 1000.0;
 
 /// Time constant (s) of the bank's score: the innovation's squares,
 /// exponentially forgotten.
@@ -455,11 +465,36 @@ fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankM
     let t0 = spec.readings.t()[0];
     let i_p = spec.readings.t().partition_point(|&t| t - t0 < prune_t).clamp(1, end);
     let mut alive = vec![true; n];
+    // Before the pruning, at the end of each duty cycle's pause: members
+    // that have clearly lost (an open-loop misfit LOST_FACTOR times the
+    // best one's, and above one reading's track_tol^2) stop there.
+    if keep < n {
+        let (period, _) = cfg.duty.unwrap_or(PAPER_DUTY);
+        let mut c = period;
+        while c < prune_t - 1e-9 {
+            let i_c = spec.readings.t().partition_point(|&t| t - t0 < c).clamp(1, end);
+            if i_c >= i_p {
+                break;
+            }
+            run(&mut members, &alive, i_c)?;
+            let best = (0..n).filter(|&k| alive[k]).map(|k| members[k].scores[i_c - 1]).fold(f64::INFINITY, f64::min);
+            let floor = spec.track_tol * spec.track_tol;
+            let mut order: Vec<usize> = (0..n).filter(|&k| alive[k]).collect();
+            order.sort_by(|&a, &b| members[a].scores[i_c - 1].total_cmp(&members[b].scores[i_c - 1]).then(a.cmp(&b)));
+            for &k in order.iter().skip(keep) {
+                let sc = members[k].scores[i_c - 1];
+                if sc > LOST_FACTOR * best && sc > floor {
+                    alive[k] = false;
+                }
+            }
+            c += period;
+        }
+    }
     run(&mut members, &alive, i_p)?;
     if keep < n && i_p < end {
-        let mut order: Vec<usize> = (0..n).collect();
+        let mut order: Vec<usize> = (0..n).filter(|&k| alive[k]).collect();
         order.sort_by(|&a, &b| members[a].scores[i_p - 1].total_cmp(&members[b].scores[i_p - 1]).then(a.cmp(&b)));
-        for &k in &order[keep..] {
+        for &k in order.iter().skip(keep) {
             alive[k] = false;
         }
         for m in &mut members {
@@ -478,11 +513,48 @@ fn best_member(members: &[BankMember], i: usize) -> usize {
         .unwrap_or(0)
 }
 
-fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
+/// The bank over readings denser than `h_max`: its members read them
+/// averaged over blocks of `h_max` (an RK4 step covers such a block
+/// anyway, and the mean keeps the readings' noise averaged), and the
+/// reported estimate at each reading is interpolated linearly in time
+/// between the best members' at the blocks (extrapolated past the last).
+fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize, usize)> {
+    let Some(avg) = spec.readings.averaged(spec.cfg.h_max) else { return bank_at(spec, edge) };
+    // One RK4 step per block (h_max a hair longer than the blocks, which
+    // rounding could otherwise split in two).
+    let cfg = GhoConfig { h_max: spec.cfg.h_max * (1.0 + 1e-9), ..spec.cfg };
+    let coarse = ObserveSpec { readings: avg, cfg, ..spec.clone() };
+    let (est, n_ill, n_steps) = bank_at(&coarse, edge)?;
+    let t0 = spec.readings.t()[0];
+    let tc: Vec<f64> = est.iter().map(|e| e.t).collect();
+    let out = spec
+        .readings
+        .t()
+        .iter()
+        .map(|&tr| {
+            let t = tr - t0;
+            let j = tc.partition_point(|&x| x <= t).clamp(1, tc.len() - 1);
+            let (a, b) = (&est[j - 1], &est[j]);
+            let w = if b.t > a.t { (t - a.t) / (b.t - a.t) } else { 0.0 };
+            let lerp = |x: f64, y: f64| x + (y - x) * w;
+            Estimate {
+                t,
+                u: lerp(a.u, a.u + wrap_angle(b.u - a.u)),
+                s: lerp(a.s, b.s),
+                omega: lerp(a.omega, b.omega),
+                v_t: lerp(a.v_t, b.v_t),
+            }
+        })
+        .collect();
+    Ok((out, n_ill, n_steps))
+}
+
+fn bank_at(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize, usize)> {
     let len = spec.readings.len();
     let members = bank_members(spec, edge, len)?;
     let out = (0..len).map(|i| members[best_member(&members, i)].estimates[i]).collect();
-    Ok((out, members.iter().map(|m| m.obs.stats.n_ill_conditioned).sum()))
+    let n_ill = members.iter().map(|m| m.obs.stats.n_ill_conditioned).sum();
+    Ok((out, n_ill, members.iter().map(|m| m.obs.stats.n_steps).sum()))
 }
 
 fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {

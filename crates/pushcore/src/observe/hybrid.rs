@@ -167,6 +167,7 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
         converged: false,
         hypotheses: Vec::new(),
         n_ill_conditioned: 0,
+        n_steps: 0,
     };
     // Every proposal to leave the edge is checked against the readings
     // (`explains`, `beats_edge`), so the first bank may propose from the
@@ -192,6 +193,7 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
             return Ok(out);
         };
         out.n_ill_conditioned += r.n_ill_conditioned;
+        out.n_steps += r.n_steps;
         let sys = spec.system(e_cur)?;
         let (lo, hi) = sys.s_range;
         // Rolling: the simulator's mode rule at each estimate (rules 2-3: the
@@ -215,6 +217,7 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
         };
         let mut end = None;
         let mut hold_until = f64::NEG_INFINITY;
+        let mut next_slide_check = f64::NEG_INFINITY;
         let strict_until = if i == 0 { strict_for } else { 0.0 };
         for (j, e) in r.estimates.iter().enumerate() {
             let next_t = if i + j + 1 < n { t[i + j + 1] } else { t[i + j] };
@@ -239,7 +242,12 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
                 let v_ft = -e.u.sin() * vf.x + e.u.cos() * vf.y;
                 let ahead = (next_t - t[i + j]).max(LOOKAHEAD);
                 let s_next = e.s + (e.v_t - v_ft - e.omega * (sys.r + sys.h)) * ahead;
-                let slide = pusher.as_ref().is_some_and(|p| slides(p, spec, e_cur, e, &sub));
+                // (at most once per h_max: the mode rule costs a drift evaluation)
+                let check = pusher.is_some() && e.t >= next_slide_check;
+                if check {
+                    next_slide_check = e.t + spec.cfg.h_max;
+                }
+                let slide = check && pusher.as_ref().is_some_and(|p| slides(p, spec, e_cur, e, &sub));
                 (!(s_next >= lo && s_next <= hi) || slide).then_some(None)
             };
             let Some(corner) = proposal else { continue };
