@@ -315,7 +315,8 @@ impl Readings {
             let (mut st, mut su, mut c) = (0.0, 0.0, 0.0);
             let u0 = self.u[i];
             let first = i;
-            while i < n && self.t[i] <= end {
+            // (the block's first reading always, whatever rounding says of it)
+            while i < n && (i == first || self.t[i] <= end) {
                 st += self.t[i];
                 su += u0 + wrap_angle(self.u[i] - u0);
                 c += 1.0;

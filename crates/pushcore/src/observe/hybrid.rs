@@ -436,4 +436,24 @@ mod tests {
         assert!((gap_threshold(&t) - 0.03).abs() < 1e-12);
         assert_eq!(gap_threshold(&[0.0]), f64::INFINITY);
     }
+
+    #[test]
+    fn dense_readings_average_in_blocks_of_h() {
+        use crate::readings::Readings;
+        // 2000 Hz: four readings a block of 2 ms after the first, whose
+        // times fall on the blocks' ends up to rounding.
+        let t: Vec<f64> = (0..=40).map(|k| 0.3 + k as f64 * 5e-4).collect();
+        let u: Vec<f64> = t.iter().map(|&x| 3.1 + 2.0 * x).collect();
+        let r = Readings::new(t.clone(), u, 2).unwrap();
+        let a = r.averaged(2e-3).unwrap();
+        assert_eq!(a.len(), 11);
+        assert_eq!((a.t()[0], a.u()[0]), (t[0], r.u()[0]));
+        for k in 1..a.len() {
+            // A linear reading's block mean is the reading at the mean time.
+            assert!((a.u()[k] - (3.1 + 2.0 * a.t()[k])).abs() < 1e-12);
+            assert!((a.t()[k] - (0.3 + 2e-3 * k as f64 - 7.5e-4)).abs() < 1e-12, "{k}: {}", a.t()[k]);
+        }
+        // Sparse readings are left alone.
+        assert!(Readings::new(vec![0.0, 0.01, 0.02], vec![0.0; 3], 2).unwrap().averaged(2e-3).is_none());
+    }
 }
