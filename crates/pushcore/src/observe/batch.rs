@@ -356,6 +356,14 @@ pub(super) fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
 /// steps at 2000 Hz.
 pub const LOST_FACTOR: f64 = 1000.0;
 
+/// The bank's reported member changes when another's score is below this
+/// fraction of its own. On pushes followed past the paper's protocol the
+/// reported estimate jumped by a millimetre between converged members
+/// whose tiny scores swapped order (1: the best at every reading); 0.1
+/// follows 88.1 -> 90.4% of Table 1's frictionless a_F 2.5 pushes that
+/// reach a corner.
+pub const SWITCH: f64 = 0.1;
+
 /// Time constant (s) of the bank's score: the innovation's squares,
 /// exponentially forgotten.
 const BANK_MEMORY: f64 = 0.3;
@@ -552,7 +560,20 @@ fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize, usize)
 fn bank_at(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize, usize)> {
     let len = spec.readings.len();
     let members = bank_members(spec, edge, len)?;
-    let out = (0..len).map(|i| members[best_member(&members, i)].estimates[i]).collect();
+    // The member reported stays until another's score is below SWITCH times
+    // its own (converged members' scores are all tiny, and their order
+    // then is noise).
+    let mut cur = best_member(&members, 0);
+    let out = (0..len)
+        .map(|i| {
+            let b = best_member(&members, i);
+            let alive = members[cur].estimates.len() > i && !members[cur].failed;
+            if !alive || members[b].scores[i] < SWITCH * members[cur].scores[i] {
+                cur = b;
+            }
+            members[cur].estimates[i]
+        })
+        .collect();
     let n_ill = members.iter().map(|m| m.obs.stats.n_ill_conditioned).sum();
     Ok((out, n_ill, members.iter().map(|m| m.obs.stats.n_steps).sum()))
 }
