@@ -163,7 +163,17 @@ def reproduce(
             label = f"{table} all pushes {model:>12} a_F {100 * a_f:.1f} cm/s^2"
             prog = Progress(tests, label) if progress else None
             res = run_row(
-                model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts, radii=radii, all_pushes=True
+                model,
+                a_f,
+                unknown,
+                tests,
+                seed * 10 + k,
+                zeta,
+                duty,
+                prog,
+                restarts=restarts,
+                radii=radii,
+                all_pushes=True,
             )
             all_rows.append({"model": model, "a_f": a_f, "ours": summarize(res), "tests": res})
     wall = time.perf_counter() - t0

@@ -252,10 +252,8 @@ def _gho(args: argparse.Namespace) -> int:
         for r in res["rows"]
     ]
     if res.get("all_pushes"):
-        rows += [
-            f"all pushes {r['model']} a_F {100 * r['a_f']:g} cm/s^2 {_ratio(r['ours']['successes'], r['ours']['tests'])}"
-            for r in res["all_pushes"]
-        ]
+        ratio = lambda o: _ratio(o["successes"], o["tests"])  # noqa: E731
+        rows += [f"all pushes {r['model']} a_F {100 * r['a_f']:g} cm/s^2 {ratio(r['ours'])}" for r in res["all_pushes"]]
     summary(args, "successes: " + ", ".join(rows), wrote_files(args.output) if args.output else "")
     return OK
 
@@ -275,11 +273,6 @@ def _table3(args: argparse.Namespace) -> int:
     sys.stdout.flush()
     _write_json(res, args.output)
     rows = [f"{r['key']} {_ratio(r['successes'], r['tests'])}" for r in res["rows"]]
-    if res.get("all_pushes"):
-        rows += [
-            f"all pushes {r['model']} a_F {100 * r['a_f']:g} cm/s^2 {_ratio(r['ours']['successes'], r['ours']['tests'])}"
-            for r in res["all_pushes"]
-        ]
     summary(args, "successes: " + ", ".join(rows), wrote_files(args.output) if args.output else "")
     return OK
 
