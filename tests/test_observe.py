@@ -240,7 +240,9 @@ def test_command_writes_estimates_and_plot(tmp_path):
     import json
 
     d = json.loads(out.read_text())
-    assert set(d["final"]) == {"edge", "s", "omega", "v_t", "x", "y", "theta", "converged"} and d["model"] == "rolling"
+    final = {"feature", "edge", "vertex", "s", "omega", "v_t", "x", "y", "theta", "vx", "vy", "converged"}
+    assert set(d["final"]) == final and d["model"] == "rolling"
+    assert set(d["feature"]) == {"edge"} and set(d["vertex"]) == {-1} and d["initial_edge"] == 3
     assert {"t", "edge", "s", "omega", "v_t"} <= set(d)
     assert png.stat().st_size > 10000
 

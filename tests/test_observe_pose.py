@@ -97,11 +97,13 @@ def test_the_default_bank_covers_a_long_edge():
 def test_radii_change_the_polygons_not_the_default_protocol():
     seeds = [0, 1, 2, 30]
     default = table_tests(seeds, 4, None)
-    # The protocol's results before the option (a bank of 4).
+    # The protocol's draws before the option (a bank of 4; seed 2 converged
+    # at 0.24 s before the bank kept its reported member until another's
+    # score is a tenth of its own).
     assert [(r["outcome"], r["time"], r["n_vertices"], r["edge"], r["redraws"]) for r in default] == [
         ("success", 0.49, 4, 2, 0),
         ("success", 0.42, 4, 0, 1),
-        ("success", 0.24, 3, 2, 1),
+        ("success", 0.58, 3, 2, 1),
         ("success", 0.45, 5, 2, 0),
     ]
     small = table_tests(seeds, 4, (0.015, 0.03))
