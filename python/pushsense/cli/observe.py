@@ -67,10 +67,12 @@ def run(args: argparse.Namespace) -> int:
         message = getattr(res, "message", "") or ""
         print_error(f"the estimate did not converge{': ' + message if message else ''}")
     verdict = "converged" if converged else "did not converge"
+    feature = f["feature"]
+    where = {"edge": f"edge {f['edge']}", "vertex": f"vertex {f['vertex']}"}.get(feature, "without contact")
     summary(
         args,
-        f"{verdict}, final {f['feature']} (edge {f['edge']}, vertex {f['vertex']}), pose x {f['x']:.6g} m, "
-        f"y {f['y']:.6g} m, theta {f['theta']:.6g} rad, omega {f['omega']:.4g} rad/s, {len(res.t)} estimates",
+        f"{verdict}, final {where}, s {f['s']:.6g} m, omega {f['omega']:.4g} rad/s, v_t {f['v_t']:.4g} m/s, "
+        f"pose x {f['x']:.6g} m, y {f['y']:.6g} m, theta {f['theta']:.6g} rad, {len(res.t)} estimates",
         wrote(args.output, args.plot),
     )
     return OK if converged else FAILED
