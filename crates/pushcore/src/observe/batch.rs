@@ -477,7 +477,8 @@ fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankM
     // that have clearly lost (an open-loop misfit LOST_FACTOR times the
     // best one's, and above one reading's track_tol^2) stop there.
     if keep < n {
-        let (period, _) = cfg.duty.unwrap_or(PAPER_DUTY);
+        // (at most 64 looks, whatever the duty cycle's period)
+        let period = cfg.duty.unwrap_or(PAPER_DUTY).0.max(prune_t / 64.0);
         let mut c = period;
         while c < prune_t - 1e-9 {
             let i_c = spec.readings.t().partition_point(|&t| t - t0 < c).clamp(1, end);
