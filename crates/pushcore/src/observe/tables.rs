@@ -409,6 +409,12 @@ mod tests {
                 (y.outcome, y.time.map(f64::to_bits), y.edge, y.redraws)
             );
         }
+        // Followed through corners: the same, serial or parallel.
+        let all = TableConfig { all_pushes: true, restarts: None, ..cfg };
+        let a = run_tests(&all, &seeds, true).unwrap();
+        let b = run_tests(&all, &seeds, false).unwrap();
+        assert_eq!(a, b);
+        let a = run_tests(&cfg, &seeds, true).unwrap();
         let noisy = run_tests(&TableConfig { noise: 0.5f64.to_radians(), zeta: 3.0, ..cfg }, &seeds, true).unwrap();
         for (x, y) in a.iter().zip(&noisy) {
             assert_eq!((x.edge, x.n_vertices, x.redraws), (y.edge, y.n_vertices, y.redraws));
