@@ -10,6 +10,7 @@ use pushcore::locate;
 use pushcore::observe::problem::{self as defaults, ObserveProblem};
 use pushcore::observe::tables::{run_tests, TableConfig};
 use pushcore::observe::{Estimate, Gho, ObjectState, ObserveOutput, ObserverModel};
+use pushcore::simulate::Feature;
 use pushcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -63,10 +64,17 @@ fn options_dict<'py>(py: Python<'py>, p: &ObserveProblem) -> PyResult<Bound<'py,
 fn observed_dict<'py>(py: Python<'py>, p: &ObserveProblem, out: &ObserveOutput) -> PyResult<Bound<'py, PyDict>> {
     let d = estimates_dict(py, &out.estimates, &out.states)?;
     d.set_item("edge", out.edge)?;
+    // The feature in contact at each estimate (corners and lost contact
+    // followed by the simulator's model).
+    let fcol = |f: fn(&Feature) -> i64| PyArray1::from_vec(py, out.features.iter().map(f).collect());
+    d.set_item("edges", fcol(|f| f.edge_index(true)))?;
+    d.set_item("vertices", fcol(|f| f.vertex_index()))?;
+    d.set_item("features", out.features.iter().map(|f| f.as_str()).collect::<Vec<_>>())?;
     d.set_item("converged", out.converged)?;
     d.set_item("status", if out.converged { 0 } else { 1 })?;
     d.set_item("message", out.message(&p.spec))?;
     d.set_item("n_ill_conditioned", out.n_ill_conditioned)?;
+    d.set_item("n_steps", out.n_steps)?;
     let hyps = PyList::empty(py);
     for h in &out.hypotheses {
         let hd = PyDict::new(py);
@@ -192,7 +200,7 @@ impl GhoStream {
 
 /// Tests of the Table 1/2 protocol for the given seeds (GIL released).
 #[pyfunction]
-#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = Some(1), rate = 100.0, noise = 0.0, bias = 0.0, radii = None))]
+#[pyo3(signature = (model, a_f, unknown_edge, zeta, duty, seeds, parallel = true, guard = true, restarts = Some(1), rate = 100.0, noise = 0.0, bias = 0.0, radii = None, all_pushes = false))]
 #[allow(clippy::too_many_arguments)]
 fn gho_table_tests<'py>(
     py: Python<'py>,
@@ -209,12 +217,14 @@ fn gho_table_tests<'py>(
     noise: f64,
     bias: f64,
     radii: Option<(f64, f64)>,
+    all_pushes: bool,
 ) -> PyResult<Bound<'py, PyList>> {
     let model = ObserverModel::from_name(model).ok_or_else(|| {
         to_py(Error::invalid("model", format!("must be \"frictionless\" or \"rolling\", got {model:?}")))
     })?;
     let restarts = restarts.map(|k| k.max(1));
-    let cfg = TableConfig { model, a_f, unknown_edge, zeta, duty, guard, restarts, rate, noise, bias, radii };
+    let cfg =
+        TableConfig { model, a_f, unknown_edge, zeta, duty, guard, restarts, rate, noise, bias, radii, all_pushes };
     let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
     let out = PyList::empty(py);
     for r in &res {
@@ -227,6 +237,7 @@ fn gho_table_tests<'py>(
         d.set_item("chosen_edge", r.chosen_edge)?;
         d.set_item("redraws", r.redraws)?;
         d.set_item("edge_length", r.edge_length)?;
+        d.set_item("corner_time", r.corner_time)?;
         out.append(d)?;
     }
     Ok(out)

@@ -26,9 +26,10 @@ def register(sub) -> None:
         "observe",
         help="the GHO observer: pose and motion from dense contact readings",
         description=(
-            "Run the GHO observer over the problem's readings and write its estimates of the contact "
-            "(edge, s), the object's rotation rate omega and tangential velocity v_t over time, and the "
-            "final estimate. Without contact.edge every edge is tried."
+            "Run the GHO observer over the problem's readings and write its estimates over time: the contact "
+            "(feature, edge, vertex, s), the object's world pose (x, y, theta) and velocity (vx, vy, omega), "
+            "and the final estimate; corners and lost contact are followed with the simulator's model. "
+            "Without contact.edge every edge is tried."
         ),
         failed="the estimate did not converge (the estimates are still written)",
     )
@@ -66,10 +67,12 @@ def run(args: argparse.Namespace) -> int:
         message = getattr(res, "message", "") or ""
         print_error(f"the estimate did not converge{': ' + message if message else ''}")
     verdict = "converged" if converged else "did not converge"
+    feature = f["feature"]
+    where = {"edge": f"edge {f['edge']}", "vertex": f"vertex {f['vertex']}"}.get(feature, "without contact")
     summary(
         args,
-        f"{verdict}, final edge {f['edge']}, s {f['s']:.6g} m, omega {f['omega']:.4g} rad/s, "
-        f"v_t {f['v_t']:.4g} m/s, {len(res.t)} estimates",
+        f"{verdict}, final {where}, s {f['s']:.6g} m, omega {f['omega']:.4g} rad/s, v_t {f['v_t']:.4g} m/s, "
+        f"pose x {f['x']:.6g} m, y {f['y']:.6g} m, theta {f['theta']:.6g} rad, {len(res.t)} estimates",
         wrote(args.output, args.plot),
     )
     return OK if converged else FAILED

@@ -224,6 +224,7 @@ impl GhoRow {
             noise: 0.0,
             bias: 0.0,
             radii: None,
+            all_pushes: false,
         }
     }
 }

@@ -11,6 +11,7 @@
 //! hypothesis's fate is reported.
 
 use super::gho::{Estimate, Gho, GhoConfig};
+use super::hybrid::observe_through;
 use super::measurement::OutputMap;
 use super::model::{DiskPolygon, ObjectState};
 use super::problem::{BANK_KEEP, BANK_MAX, BANK_MIN, BANK_PRUNE, BANK_SPACING, PAPER_DUTY};
@@ -18,6 +19,7 @@ use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Finger, Object};
 use crate::mechanics::FingerMotion;
 use crate::readings::Readings;
+use crate::simulate::Feature;
 use crate::{Error, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -28,6 +30,9 @@ pub struct ObserveSpec {
     pub finger: Finger,
     pub object: Arc<Object>,
     pub support_friction: f64,
+    /// The finger contact's friction, for the simulator's model of the
+    /// push beyond the edge (corners, lost contact).
+    pub contact_friction: f64,
     pub gravity: f64,
     /// The finger's motion from the first reading on (times relative to it).
     pub motion: FingerMotion,
@@ -94,8 +99,12 @@ pub struct Hypothesis {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObserveOutput {
+    /// The edge the estimate started on (the known or chosen one).
     pub edge: usize,
     pub estimates: Vec<Estimate>,
+    /// The feature in contact at each estimate (an edge, a corner, or none
+    /// while the contact is lost).
+    pub features: Vec<Feature>,
     /// The object's world pose and velocity at each estimate, the finger's
     /// centre at the origin at the first reading.
     pub states: Vec<ObjectState>,
@@ -103,6 +112,8 @@ pub struct ObserveOutput {
     /// Unknown edge: every hypothesis, in edge order.
     pub hypotheses: Vec<Hypothesis>,
     pub n_ill_conditioned: usize,
+    /// RK4 steps taken by every observer involved (the cost).
+    pub n_steps: usize,
 }
 
 impl ObserveOutput {
@@ -262,6 +273,7 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
 ///     finger: sc.finger.clone(),
 ///     object: Arc::new(sc.object.clone()),
 ///     support_friction: sc.support_friction,
+///     contact_friction: sc.contact_friction,
 ///     gravity: sc.gravity,
 ///     motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
 ///     readings: Readings::new(tr.t.clone(), tr.u.clone(), 2)?,
@@ -298,27 +310,29 @@ pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
             let Some(best) = best else {
                 // Every hypothesis left its edge: report the least bad one.
                 let e = hyps.iter().min_by(|a, b| a.rms.total_cmp(&b.rms)).map_or(0, |h| h.edge);
-                let mut out = known(spec, e)?;
+                let mut out = observe_through(spec, e)?;
                 out.converged = false;
                 out.hypotheses = hyps;
                 return Ok(out);
             };
             let e = best.edge;
-            let mut out = known(spec, e)?;
+            let mut out = observe_through(spec, e)?;
             out.hypotheses = hyps;
             return Ok(out);
         }
     };
-    known(spec, edge)
+    observe_through(spec, edge)
 }
 
-fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
-    let (est, n_ill) = if spec.restarts != Some(1) {
+/// The bank (or one observer) on `edge` over all readings, the contact
+/// taken to stay on it.
+pub(super) fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
+    let (est, n_ill, n_steps) = if spec.restarts != Some(1) {
         bank(spec, edge)?
     } else {
         let mut obs = spec.start(edge)?;
         let est = run(&mut obs, spec)?;
-        (est, obs.stats.n_ill_conditioned)
+        (est, obs.stats.n_ill_conditioned, obs.stats.n_steps)
     };
     let conv = converged(spec, edge, &est)?;
     let sys = spec.system(edge)?;
@@ -330,15 +344,33 @@ fn known(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
             sys.object_state([e.u, e.s, e.omega, e.v_t], pf, vf, branch)
         })
         .collect();
+    let features = vec![Feature::Edge(edge); est.len()];
     Ok(ObserveOutput {
         edge,
         estimates: est,
+        features,
         states,
         converged: conv,
         hypotheses: Vec::new(),
         n_ill_conditioned: n_ill,
+        n_steps,
     })
 }
+
+/// A default bank's member whose open-loop misfit is this many times the
+/// best one's at the end of a duty cycle's pause has clearly lost: it stops
+/// there (before the pruning to [`BANK_KEEP`]). On Table 1 (200 tests a
+/// row) 1000 loses no test; 300 lost one and 100 five, for 10-30% fewer
+/// steps at 2000 Hz.
+pub const LOST_FACTOR: f64 = 1000.0;
+
+/// The bank's reported member changes when another's score is below this
+/// fraction of its own. On pushes followed past the paper's protocol the
+/// reported estimate jumped by a millimetre between converged members
+/// whose tiny scores swapped order (1: the best at every reading); 0.1
+/// follows 88.1 -> 90.4% of Table 1's frictionless a_F 2.5 pushes that
+/// reach a corner.
+pub const SWITCH: f64 = 0.1;
 
 /// Time constant (s) of the bank's score: the innovation's squares,
 /// exponentially forgotten.
@@ -449,11 +481,37 @@ fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankM
     let t0 = spec.readings.t()[0];
     let i_p = spec.readings.t().partition_point(|&t| t - t0 < prune_t).clamp(1, end);
     let mut alive = vec![true; n];
+    // Before the pruning, at the end of each duty cycle's pause: members
+    // that have clearly lost (an open-loop misfit LOST_FACTOR times the
+    // best one's, and above one reading's track_tol^2) stop there.
+    if keep < n {
+        // (at most 64 looks, whatever the duty cycle's period)
+        let period = cfg.duty.unwrap_or(PAPER_DUTY).0.max(prune_t / 64.0);
+        let mut c = period;
+        while c < prune_t - 1e-9 {
+            let i_c = spec.readings.t().partition_point(|&t| t - t0 < c).clamp(1, end);
+            if i_c >= i_p {
+                break;
+            }
+            run(&mut members, &alive, i_c)?;
+            let best = (0..n).filter(|&k| alive[k]).map(|k| members[k].scores[i_c - 1]).fold(f64::INFINITY, f64::min);
+            let floor = spec.track_tol * spec.track_tol;
+            let mut order: Vec<usize> = (0..n).filter(|&k| alive[k]).collect();
+            order.sort_by(|&a, &b| members[a].scores[i_c - 1].total_cmp(&members[b].scores[i_c - 1]).then(a.cmp(&b)));
+            for &k in order.iter().skip(keep) {
+                let sc = members[k].scores[i_c - 1];
+                if sc > LOST_FACTOR * best && sc > floor {
+                    alive[k] = false;
+                }
+            }
+            c += period;
+        }
+    }
     run(&mut members, &alive, i_p)?;
     if keep < n && i_p < end {
-        let mut order: Vec<usize> = (0..n).collect();
+        let mut order: Vec<usize> = (0..n).filter(|&k| alive[k]).collect();
         order.sort_by(|&a, &b| members[a].scores[i_p - 1].total_cmp(&members[b].scores[i_p - 1]).then(a.cmp(&b)));
-        for &k in &order[keep..] {
+        for &k in order.iter().skip(keep) {
             alive[k] = false;
         }
         for m in &mut members {
@@ -472,11 +530,61 @@ fn best_member(members: &[BankMember], i: usize) -> usize {
         .unwrap_or(0)
 }
 
-fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize)> {
+/// The bank over readings denser than `h_max`: its members read them
+/// averaged over blocks of `h_max` (an RK4 step covers such a block
+/// anyway, and the mean keeps the readings' noise averaged), and the
+/// reported estimate at each reading is interpolated linearly in time
+/// between the best members' at the blocks (extrapolated past the last).
+fn bank(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize, usize)> {
+    let Some(avg) = spec.readings.averaged(spec.cfg.h_max) else { return bank_at(spec, edge) };
+    // One RK4 step per block (h_max a hair longer than the blocks, which
+    // rounding could otherwise split in two).
+    let cfg = GhoConfig { h_max: spec.cfg.h_max * (1.0 + 1e-9), ..spec.cfg };
+    let coarse = ObserveSpec { readings: avg, cfg, ..spec.clone() };
+    let (est, n_ill, n_steps) = bank_at(&coarse, edge)?;
+    let t0 = spec.readings.t()[0];
+    let tc: Vec<f64> = est.iter().map(|e| e.t).collect();
+    let out = spec
+        .readings
+        .t()
+        .iter()
+        .map(|&tr| {
+            let t = tr - t0;
+            let j = tc.partition_point(|&x| x <= t).clamp(1, tc.len() - 1);
+            let (a, b) = (&est[j - 1], &est[j]);
+            let w = if b.t > a.t { (t - a.t) / (b.t - a.t) } else { 0.0 };
+            let lerp = |x: f64, y: f64| x + (y - x) * w;
+            Estimate {
+                t,
+                u: lerp(a.u, a.u + wrap_angle(b.u - a.u)),
+                s: lerp(a.s, b.s),
+                omega: lerp(a.omega, b.omega),
+                v_t: lerp(a.v_t, b.v_t),
+            }
+        })
+        .collect();
+    Ok((out, n_ill, n_steps))
+}
+
+fn bank_at(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize, usize)> {
     let len = spec.readings.len();
     let members = bank_members(spec, edge, len)?;
-    let out = (0..len).map(|i| members[best_member(&members, i)].estimates[i]).collect();
-    Ok((out, members.iter().map(|m| m.obs.stats.n_ill_conditioned).sum()))
+    // The member reported stays until another's score is below SWITCH times
+    // its own (converged members' scores are all tiny, and their order
+    // then is noise).
+    let mut cur = best_member(&members, 0);
+    let out = (0..len)
+        .map(|i| {
+            let b = best_member(&members, i);
+            let alive = members[cur].estimates.len() > i && !members[cur].failed;
+            if !alive || members[b].scores[i] < SWITCH * members[cur].scores[i] {
+                cur = b;
+            }
+            members[cur].estimates[i]
+        })
+        .collect();
+    let n_ill = members.iter().map(|m| m.obs.stats.n_ill_conditioned).sum();
+    Ok((out, n_ill, members.iter().map(|m| m.obs.stats.n_steps).sum()))
 }
 
 fn hypothesis(spec: &ObserveSpec, edge: usize) -> Result<Hypothesis> {

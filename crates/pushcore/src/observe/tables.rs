@@ -36,11 +36,12 @@ use super::measurement::OutputMap;
 use super::model::{DiskPolygon, ObserverModel};
 use super::problem::{CONVERGENCE_PERIOD, NOISE_TRACK_FACTOR, TRACK_TOL};
 use crate::experiments::{convex_hull, rng::StreamRng};
+use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, Object};
 use crate::mechanics::FingerMotion;
 use crate::readings::Readings;
 use crate::scenario::{MotionPiece, Scenario};
-use crate::simulate::{simulate_at, Mode, Trajectory};
+use crate::simulate::{simulate_at, Feature, Mode, Trajectory};
 use crate::{Result, Vec2};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -78,6 +79,11 @@ pub struct TableConfig {
     /// 0.7-1 times a radius drawn from `[lo, hi]` (m); `None`: 4-9 points at
     /// radii 2-5 cm.
     pub radii: Option<(f64, f64)>,
+    /// Every push kept (none redrawn; the push followed through corners,
+    /// breaks and regained contact to 2.2 s), and success judged on the
+    /// world pose: within 1 mm and 1 degree from some time on to the end
+    /// of the readings, for at least 0.2 s.
+    pub all_pushes: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -117,6 +123,8 @@ pub struct GhoTestResult {
     pub redraws: usize,
     /// Length (m) of the contact edge.
     pub edge_length: f64,
+    /// When the true contact first reached a corner (all pushes only).
+    pub corner_time: Option<f64>,
 }
 
 const HORIZON: f64 = 2.0;
@@ -158,6 +166,14 @@ fn random_polygon(rng: &mut StreamRng, radii: Option<(f64, f64)>) -> Vec<Vec2> {
 }
 
 fn draw(cfg: &TableConfig, rng: &mut StreamRng, contact_friction: Option<f64>) -> Result<Drawn> {
+    let mut d = draw_paper(cfg, rng, contact_friction)?;
+    if cfg.all_pushes {
+        d.sc.stop_on.clear();
+    }
+    Ok(d)
+}
+
+fn draw_paper(cfg: &TableConfig, rng: &mut StreamRng, contact_friction: Option<f64>) -> Result<Drawn> {
     let verts = random_polygon(rng, cfg.radii);
     let n = verts.len();
     let edge = rng.int(0, n - 1);
@@ -218,6 +234,19 @@ pub fn push(
         let tr = simulate_at(&d.sc, &d.sc.sample_times())?;
         let slid = tr.mode.contains(&Mode::Sliding);
         let lasted = tr.t.last().copied().unwrap_or(0.0);
+        if cfg.all_pushes {
+            // Every push is kept, but for one that slides on its first edge
+            // in a rolling row (the rolling model (43) does not slide).
+            let first = tr.feature.iter().position(|&f| f != Feature::Edge(d.sc.contact.edge)).unwrap_or(tr.len());
+            if tr.len() >= 2 && !tr.mode[..first].contains(&Mode::Sliding) {
+                return Ok((d, tr, redraws));
+            }
+            redraws += 1;
+            if redraws > max_redraws {
+                return Err(crate::Error::Numerical(format!("test {seed}: no feasible push in {max_redraws} redraws")));
+            }
+            continue;
+        }
         if tr.status >= 0 && lasted >= MIN_PUSH && !slid {
             return Ok((d, tr, redraws));
         }
@@ -236,8 +265,11 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
     let mut nrng = StreamRng::new(seed ^ 0xA0761D6478BD642F);
     let u_meas: Vec<f64> = tr.u.iter().map(|&u| u + cfg.bias + cfg.noise * gauss(&mut nrng)).collect();
     let noisy = cfg.noise > 0.0 || cfg.bias != 0.0;
+    let kept: Vec<usize> = (0..tr.len()).filter(|&i| u_meas[i].is_finite()).collect();
     let track_tol = TRACK_TOL.max(NOISE_TRACK_FACTOR * cfg.noise + cfg.bias.abs());
-    let readings = Readings::new(tr.t.clone(), u_meas, 2)?;
+    // Without contact the sensor reads nothing (`valid: false`): those
+    // readings are dropped.
+    let readings = Readings::new(kept.iter().map(|&i| tr.t[i]).collect(), kept.iter().map(|&i| u_meas[i]).collect(), 2)?;
     observe_and_judge(cfg, seed, &d, &tr, redraws, readings, track_tol, noisy, Default::default())
 }
 
@@ -257,6 +289,10 @@ pub fn observe_and_judge(
     output: OutputMap,
 ) -> Result<GhoTestResult> {
     let sc = &d.sc;
+    // The true trajectory's sample at each kept reading (readings are taken
+    // at the trajectory's times; invalid ones were dropped).
+    let kept: Vec<usize> =
+        readings.t().iter().map(|&t| tr.t.partition_point(|&x| x < t).min(tr.len().saturating_sub(1))).collect();
     let object = Arc::new(sc.object.clone());
     let edge = sc.contact.edge;
     let motion = FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
@@ -271,12 +307,14 @@ pub fn observe_and_judge(
         chosen_edge: None,
         redraws,
         edge_length: d.edge_length,
+        corner_time: tr.feature.iter().position(|f| matches!(f, Feature::Vertex(_))).map(|i| tr.t[i]),
     };
 
     let spec = ObserveSpec {
         finger: sc.finger.clone(),
         object: object.clone(),
         support_friction: sc.support_friction,
+        contact_friction: sc.contact_friction,
         gravity: sc.gravity,
         motion,
         readings,
@@ -302,6 +340,25 @@ pub fn observe_and_judge(
     } else {
         None
     };
+    if cfg.all_pushes {
+        // The world pose within 1 mm and 1 degree over a final stretch of
+        // at least 0.2 s that lasts to the last reading.
+        let n = kept.len();
+        let close = |k: usize| {
+            let (st, i) = (&out.states[k], kept[k]);
+            let dp = ((st.x - tr.x[i]).powi(2) + (st.y - tr.y[i]).powi(2)).sqrt();
+            dp <= 1e-3 && wrap_angle(st.theta - tr.theta[i]).abs() <= 1f64.to_radians()
+        };
+        let first = (0..n).rev().take_while(|&i| close(i)).last();
+        if let Some(k0) = first {
+            let (t0, t1) = (tr.t[kept[k0]], tr.t[kept[n - 1]]);
+            if t1 - t0 >= WINDOW - 1e-9 {
+                return Ok(GhoTestResult { outcome: GhoOutcome::Success, time: Some(t0), chosen_edge: chosen, ..base });
+            }
+        }
+        let outcome = if cfg.unknown_edge { GhoOutcome::WrongPoint } else { GhoOutcome::Failure };
+        return Ok(GhoTestResult { outcome, chosen_edge: chosen, ..base });
+    }
     let estimates = out.estimates;
     // Success window and range exits.
     let (lo, hi) = object.feature(edge)?.range().unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
@@ -389,6 +446,7 @@ mod tests {
             noise: 0.0,
             bias: 0.0,
             radii: None,
+            all_pushes: false,
         };
         let seeds = [0, 1, 2];
         let a = run_tests(&cfg, &seeds, true).unwrap();
@@ -399,6 +457,12 @@ mod tests {
                 (y.outcome, y.time.map(f64::to_bits), y.edge, y.redraws)
             );
         }
+        // Followed through corners: the same, serial or parallel.
+        let all = TableConfig { all_pushes: true, restarts: None, ..cfg };
+        let a = run_tests(&all, &seeds, true).unwrap();
+        let b = run_tests(&all, &seeds, false).unwrap();
+        assert_eq!(a, b);
+        let a = run_tests(&cfg, &seeds, true).unwrap();
         let noisy = run_tests(&TableConfig { noise: 0.5f64.to_radians(), zeta: 3.0, ..cfg }, &seeds, true).unwrap();
         for (x, y) in a.iter().zip(&noisy) {
             assert_eq!((x.edge, x.n_vertices, x.redraws), (y.edge, y.n_vertices, y.redraws));

@@ -164,6 +164,7 @@ fn the_default_bank_covers_a_long_edge() {
         noise: 0.0,
         bias: 0.0,
         radii: Some((0.03, 0.06)),
+        all_pushes: false,
     };
     let old = run_test(&cfg, 8).unwrap();
     assert!(old.edge_length > 0.07 && old.outcome == GhoOutcome::Failure, "{old:?}");
@@ -189,10 +190,13 @@ fn radii_draw_other_polygons_and_the_default_is_unchanged() {
         noise: 0.0,
         bias: 0.0,
         radii: None,
+        all_pushes: false,
     };
-    // (seed, time, n_vertices, edge, redraws, edge length in mm)
+    // (seed, time, n_vertices, edge, redraws, edge length in mm); seed 2
+    // converged at 0.24 s before the bank's reported member changed only
+    // for a score a tenth of its own.
     let before =
-        [(0, 0.49, 4, 2, 0, 41.7), (1, 0.42, 4, 0, 1, 37.1), (2, 0.24, 3, 2, 1, 94.2), (30, 0.45, 5, 2, 0, 54.1)];
+        [(0, 0.49, 4, 2, 0, 41.7), (1, 0.42, 4, 0, 1, 37.1), (2, 0.58, 3, 2, 1, 94.2), (30, 0.45, 5, 2, 0, 54.1)];
     for (seed, time, nv, edge, redraws, len) in before {
         let r = run_test(&cfg, seed).unwrap();
         assert_eq!((r.outcome, r.n_vertices, r.edge, r.redraws), (GhoOutcome::Success, nv, edge, redraws));

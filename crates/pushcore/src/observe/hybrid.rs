@@ -1,0 +1,459 @@
+//! The observer through corners and lost contact (beyond the paper): a
+//! switching model driven by the simulator's event rules.
+//!
+//! On an edge the GHO bank corrects as in [`super::batch`]. When its
+//! estimate of `s` leaves the edge (the contact has reached a corner: `s`
+//! past the edge's end is the corner itself), or the readings stop for a
+//! while (readings flagged invalid: the contact may be lost), the estimate
+//! at that reading becomes the initial state of the simulator's push: a
+//! corner fixed on the object moving on the finger (the configuration `(u,
+//! theta)`, the velocity `(omega, v_t)`), or the edge contact across the
+//! gap, under the finger's known motion. The simulator's events decide
+//! what follows: the corner handing over to the next edge, the contact
+//! breaking (free sliding under support friction), the finger catching the
+//! object again. While no edge touches, the estimate is that prediction,
+//! open loop; at the first reading with an edge in contact again, a new
+//! bank starts on that edge from the predicted `(s, omega, v_t)` (its first
+//! member) and corrects from there.
+
+use super::batch::{known, ObserveOutput, ObserveSpec};
+use super::gho::{Estimate, Gho, GhoConfig};
+use super::model::{ObjectState, ObserverModel};
+use crate::geometry::finger::wrap_angle;
+use crate::geometry::ObjectShape;
+use crate::mechanics::{initial_state, ContactStart, FingerMotion, Pusher};
+use crate::scenario::{default_method, ContactSpec, DynamicsPath, Scenario, StartFeature};
+use crate::simulate::{simulate_at, Feature, Mode, Trajectory};
+use crate::{Result, Vec2};
+
+/// A gap between readings longer than this many times their median spacing
+/// is a stretch without contact readings: the estimate crosses it open loop.
+pub const GAP_FACTOR: f64 = 3.0;
+/// A bank started from a prediction (after a corner or a gap) ignores its
+/// estimate leaving the edge for this long (s): it starts at the edge's end.
+pub const RESTART_GATE: f64 = 0.05;
+/// A proposed hand-over to the simulator is taken when its prediction
+/// explains the readings over the next this many seconds, to
+/// [`VERIFY_FACTOR`] `track_tol`: a bank that has not converged yet
+/// proposes false ones (centimetres off, soon radians off in `u`), while a
+/// prediction from a nearly converged one (1e-3 rad off in `theta`) may
+/// drift a few `track_tol` before the next edge's bank corrects it.
+pub const VERIFY: f64 = 0.1;
+pub const VERIFY_FACTOR: f64 = 10.0;
+/// The edge stretch hands over to the simulator when its estimate would
+/// reach the edge's end within this time (s) or the next reading: the
+/// simulator, from a converged estimate, finds the corner itself, and a
+/// hand-over that comes a reading late starts from an estimate the corner's
+/// readings have already pulled off.
+pub const LOOKAHEAD: f64 = 0.05;
+/// A simulated stretch that stays on its edge this long (s) hands back to
+/// a bank on the edge.
+const STAY: f64 = 0.1;
+/// For this many time constants `1 / zeta` (0.2 s at zeta 10) the first
+/// bank has not converged: a proposal must both explain the readings and
+/// beat the edge model. Measured on the Table 1 pushes followed to the end
+/// (200 a row): 0.2 s follows 92.5-95.3% of those that reach a corner; 0.4
+/// s 89.7-94.6%; 0 gives 91-97.7% but costs the paper-protocol rows up to
+/// 1.5 points (false corners taken early).
+pub const STRICT: f64 = 2.0;
+/// After a refused proposal, the next is looked at this much later (s).
+const HOLD_OFF: f64 = 0.05;
+/// Corner hand-over: the corner's orientation is nudged by up to this much
+/// (rad) into the corner's cone of normals when the edge estimate puts it
+/// on the cone's side (rounding).
+const CONE_NUDGE: f64 = 1e-7;
+
+/// Where a simulated stretch starts.
+#[derive(Clone, Copy, Debug)]
+enum Start {
+    /// A corner, the object at `theta`.
+    Vertex { k: usize, theta: f64 },
+    /// An edge contact at `s`.
+    Edge { e: usize, s: f64 },
+}
+
+/// The readings' spacing beyond which a gap is a stretch without contact.
+fn gap_threshold(t: &[f64]) -> f64 {
+    let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    if d.is_empty() {
+        return f64::INFINITY;
+    }
+    let m = d.len() / 2;
+    d.select_nth_unstable_by(m, f64::total_cmp);
+    GAP_FACTOR * d[m]
+}
+
+/// `spec` from reading `i` on: times from `t_i`, the finger's motion from
+/// there (its position then the origin), the edge's starting estimate
+/// `seed` (or the given one).
+fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f64)>) -> ObserveSpec {
+    let ti = spec.readings.t()[i] - spec.readings.t()[0];
+    let (_, vf, rest) = spec.motion.after(ti);
+    let end = spec.motion.pieces.last().map_or(ti, |p| p.t1);
+    ObserveSpec {
+        motion: FingerMotion::new(vf, &rest, end - ti),
+        readings: spec.readings.from_index(i),
+        edge: Some(edge),
+        estimate: seed.or(spec.estimate),
+        ..spec.clone()
+    }
+}
+
+/// The simulator's push from reading `i`, the object's state `st` (world,
+/// its orientation and velocity), the contact at `u` on the finger, sampled at
+/// the readings from `i` on; `None` if the state is not a valid contact.
+fn simulate_from(spec: &ObserveSpec, i: usize, start: Start, u: f64, st: &ObjectState) -> Option<Trajectory> {
+    let t = spec.readings.t();
+    let ti = t[i] - t[0];
+    let (_, vf, rest) = spec.motion.after(ti);
+    let v = Vec2::new(st.vx, st.vy);
+    let v_t = -u.sin() * v.x + u.cos() * v.y;
+    let times: Vec<f64> = t[i..].iter().map(|&x| (x - t[i]).max(0.0)).collect();
+    let duration = times.last().copied().unwrap_or(0.0);
+    if !(duration > 0.0) {
+        return None;
+    }
+    let mut sc = Scenario {
+        finger: spec.finger.clone(),
+        object: (*spec.object).clone(),
+        support_friction: spec.support_friction,
+        contact_friction: spec.contact_friction,
+        gravity: spec.gravity,
+        contact: ContactSpec::edge(0, 0.0, u),
+        object_velocity: Some((st.omega, v_t)),
+        finger_velocity: vf,
+        finger_motion: rest,
+        duration,
+        sample_rate: 100.0,
+        method: default_method(),
+        dynamics: DynamicsPath::Auto,
+        stop_on: Vec::new(),
+    };
+    let tries: &[f64] = match start {
+        Start::Vertex { .. } => &[0.0, CONE_NUDGE, -CONE_NUDGE],
+        Start::Edge { .. } => &[0.0],
+    };
+    for &d in tries {
+        sc.contact = match start {
+            Start::Vertex { k, theta } => {
+                ContactSpec { edge: 0, s: 0.0, u, start: StartFeature::Vertex { vertex: k, theta: theta + d } }
+            }
+            Start::Edge { e, s } => ContactSpec::edge(e, s, u),
+        };
+        if let Ok(tr) = simulate_at(&sc, &times) {
+            if tr.status >= 0 && !tr.is_empty() {
+                return Some(tr);
+            }
+        }
+    }
+    None
+}
+
+/// The observer on `edge` through corners and gaps: estimates, features
+/// and the object's states at every reading.
+pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
+    let (t, u) = (spec.readings.t(), spec.readings.u());
+    let n = t.len();
+    let n_vertices = match &spec.object.shape {
+        ObjectShape::Polygon(p) => p.edges.len(),
+        _ => 1,
+    };
+    let gap = gap_threshold(t);
+    let mut out = ObserveOutput {
+        edge,
+        estimates: Vec::with_capacity(n),
+        features: Vec::with_capacity(n),
+        states: Vec::with_capacity(n),
+        converged: false,
+        hypotheses: Vec::new(),
+        n_ill_conditioned: 0,
+        n_steps: 0,
+    };
+    // Every proposal to leave the edge is checked against the readings
+    // (`explains`, `beats_edge`), so the first bank may propose from the
+    // start.
+    let first_gate = 0.0;
+    let strict_for = if spec.cfg.zeta > 0.0 { STRICT / spec.cfg.zeta } else { 0.0 };
+    let (mut i, mut e_cur, mut seed, mut gate) = (0usize, edge, spec.estimate, first_gate);
+    loop {
+        // An edge stretch from reading i.
+        let ti = t[i] - t[0];
+        let (pfi, _, _) = spec.motion.at(ti);
+        let sub = rebased(spec, i, e_cur, seed);
+        let r = if sub.readings.len() >= 2 { Some(known(&sub, e_cur)?) } else { None };
+        let Some(r) = r else {
+            // One reading left: the seed is the estimate.
+            let (s, w, vt) = seed.unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+            let sys = spec.system(e_cur)?;
+            let (pf, vf, _) = spec.motion.at(ti);
+            let st = sys.object_state([u[i], s, w, vt], pf, vf, sys.theta_branch(u[i]));
+            out.estimates.push(Estimate { t: ti, u: u[i], s, omega: w, v_t: vt });
+            out.states.push(st);
+            out.features.push(Feature::Edge(e_cur));
+            return Ok(out);
+        };
+        out.n_ill_conditioned += r.n_ill_conditioned;
+        out.n_steps += r.n_steps;
+        let sys = spec.system(e_cur)?;
+        let (lo, hi) = sys.s_range;
+        // Rolling: the simulator's mode rule at each estimate (rules 2-3: the
+        // force leaving the friction cone starts a slide).
+        let pusher = match spec.cfg.model {
+            ObserverModel::Rolling if spec.contact_friction > 0.0 => Some(
+                Pusher::new(&spec.finger, &spec.object, e_cur, spec.support_friction, spec.gravity, true)?
+                    .with_contact_friction(spec.contact_friction)?,
+            ),
+            _ => None,
+        };
+        // The first reading where the simulator takes over (a proposal
+        // that its prediction explains the readings after, or a gap).
+        let start_at = |j: usize, corner: Option<usize>| {
+            let (e, st) = (r.estimates[j], shift(r.states[j], pfi));
+            let start = match corner {
+                Some(v) => Start::Vertex { k: v, theta: st.theta },
+                None => Start::Edge { e: e_cur, s: e.s.clamp(lo, hi) },
+            };
+            simulate_from(spec, i + j, start, e.u, &st)
+        };
+        let mut end = None;
+        let mut hold_until = f64::NEG_INFINITY;
+        let mut next_slide_check = f64::NEG_INFINITY;
+        let strict_until = if i == 0 { strict_for } else { 0.0 };
+        for (j, e) in r.estimates.iter().enumerate() {
+            let next_t = if i + j + 1 < n { t[i + j + 1] } else { t[i + j] };
+            if i + j + 1 < n && next_t - t[i + j] > gap {
+                if let Some(tr) = start_at(j, None) {
+                    end = Some((j, tr));
+                    break;
+                }
+            }
+            if j == 0 || e.t < gate || e.t < hold_until {
+                continue;
+            }
+            let proposal = if !(e.s >= lo && e.s <= hi) {
+                // Past the end: the contact is on the corner there.
+                Some(Some(if e.s > hi { (e_cur + 1) % n_vertices } else { e_cur }))
+            } else {
+                // The edge's end within LOOKAHEAD (the contact's
+                // rate on the edge, (31): s' = v_T - v_FT - omega (r + h)),
+                // or rolling that would slide: the simulator takes over
+                // from here and finds the corner or the slide itself.
+                let (_, vf, _) = sub.motion.at(e.t);
+                let v_ft = -e.u.sin() * vf.x + e.u.cos() * vf.y;
+                let ahead = (next_t - t[i + j]).max(LOOKAHEAD);
+                let s_next = e.s + (e.v_t - v_ft - e.omega * (sys.r + sys.h)) * ahead;
+                // (at most once per h_max: the mode rule costs a drift evaluation)
+                let check = pusher.is_some() && e.t >= next_slide_check;
+                if check {
+                    next_slide_check = e.t + spec.cfg.h_max;
+                }
+                let slide = check && pusher.as_ref().is_some_and(|p| slides(p, spec, e_cur, e, &sub));
+                (!(s_next >= lo && s_next <= hi) || slide).then_some(None)
+            };
+            let Some(corner) = proposal else { continue };
+            match start_at(j, corner) {
+                Some(tr)
+                    if accept(explains(spec, i + j, &tr), beats_edge(&sub, e_cur, j, *e, &tr), e.t < strict_until) =>
+                {
+                    end = Some((j, tr));
+                    break;
+                }
+                // An estimate that has not converged yet: the bank goes on.
+                _ => hold_until = e.t + HOLD_OFF,
+            }
+        }
+        let upto = end.as_ref().map_or(r.estimates.len(), |(j, _)| *j);
+        for j in 0..upto {
+            out.estimates.push(r.estimates[j].shifted(ti));
+            out.states.push(shift(r.states[j], pfi));
+            out.features.push(Feature::Edge(e_cur));
+        }
+        let Some((j, tr)) = end else {
+            out.converged = r.converged;
+            return Ok(out);
+        };
+        // The simulated stretch from reading k.
+        let k = i + j;
+        let pfk = pf_at(spec, k);
+        let tk = t[k] - t[0];
+        // The next edge stretch: at the first reading on an edge after the
+        // contact has left this one (a corner, no contact), or after
+        // STAY if the prediction stays on the edge.
+        let mut next = None;
+        let mut left = false;
+        for m in 0..tr.len() {
+            let idx = k + m;
+            let f = tr.feature[m];
+            left |= f != Feature::Edge(e_cur);
+            if m > 0 && idx + 1 < n {
+                // The bank's model must hold there: a sliding contact stays
+                // with the simulator (the rolling model (43) does not slide).
+                let model_holds = match spec.cfg.model {
+                    ObserverModel::Frictionless => true,
+                    ObserverModel::Rolling => tr.mode[m] == Mode::Rolling,
+                };
+                if let (Feature::Edge(e2), true) = (f, model_holds) {
+                    if left || tr.t[m] >= STAY {
+                        next = Some((idx, e2, m));
+                        break;
+                    }
+                }
+            }
+            out.estimates.push(sample_estimate(&tr, m, tk));
+            out.states.push(ObjectState {
+                x: tr.x[m] + pfk.x,
+                y: tr.y[m] + pfk.y,
+                theta: tr.theta[m],
+                vx: tr.vx[m],
+                vy: tr.vy[m],
+                omega: tr.omega[m],
+            });
+            out.features.push(tr.feature[m]);
+        }
+        match next {
+            Some((idx, e2, m)) => {
+                let est = sample_estimate(&tr, m, tk);
+                (i, e_cur, seed, gate) = (idx, e2, Some((est.s, est.omega, est.v_t)), RESTART_GATE);
+            }
+            None => {
+                // The prediction to the end (or as far as it went).
+                while out.estimates.len() < n {
+                    let last = *out.estimates.last().expect("at least one estimate");
+                    let idx = out.estimates.len();
+                    out.estimates.push(Estimate { t: t[idx] - t[0], ..last });
+                    let s = *out.states.last().expect("a state");
+                    out.states.push(s);
+                    out.features.push(*out.features.last().expect("a feature"));
+                }
+                out.converged = predicted_tracks(spec, &out.estimates);
+                return Ok(out);
+            }
+        }
+    }
+}
+
+/// Whether the prediction `tr` from reading `k` stays within
+/// [`VERIFY_FACTOR`] `track_tol` of the readings for [`VERIFY`] s (readings
+/// without predicted contact fail).
+fn explains(spec: &ObserveSpec, k: usize, tr: &Trajectory) -> bool {
+    let (t, u) = (spec.readings.t(), spec.readings.u());
+    (0..tr.len())
+        .take_while(|&m| t[k + m] - t[k] <= VERIFY)
+        .all(|m| wrap_angle(tr.u[m] - u[k + m]).abs() <= VERIFY_FACTOR * spec.track_tol)
+}
+
+/// A proposal is taken when the prediction explains the readings or beats
+/// the edge model's; while the first bank converges (`strict`), only when
+/// both.
+fn accept(explains: bool, beats: bool, strict: bool) -> bool {
+    if strict {
+        explains && beats
+    } else {
+        explains || beats
+    }
+}
+
+/// The misfit `max |u_hat - u|` over the [`VERIFY`] s after reading `k`
+/// of a prediction `uh` (one entry per reading from `k`).
+fn misfit(t: &[f64], u: &[f64], k: usize, uh: impl Iterator<Item = f64>) -> f64 {
+    let mut worst = 0.0f64;
+    for (m, x) in uh.enumerate() {
+        if k + m >= t.len() || t[k + m] - t[k] > VERIFY {
+            break;
+        }
+        let d = wrap_angle(x - u[k + m]).abs();
+        worst = if d.is_nan() { f64::INFINITY } else { worst.max(d) };
+    }
+    worst
+}
+
+/// Whether the simulator's prediction `tr` from the estimate `e` at
+/// reading `j` of `sub` explains the next [`VERIFY`] s better than the edge model's own open-loop
+/// prediction from the same estimate (the contact still on the edge).
+fn beats_edge(sub: &ObserveSpec, edge: usize, j: usize, e: Estimate, tr: &Trajectory) -> bool {
+    let (t, u) = (sub.readings.t(), sub.readings.u());
+    let sim = misfit(t, u, j, tr.u.iter().copied());
+    let Ok(first) = sub.start(edge) else { return false };
+    let Ok(mut obs) = Gho::new(first.sys.clone(), GhoConfig { zeta: 0.0, ..sub.cfg }, sub.motion.clone(), e) else {
+        return false;
+    };
+    let mut pred = vec![e.u];
+    for m in j + 1..t.len() {
+        if t[m] - t[j] > VERIFY {
+            break;
+        }
+        match obs.update(t[m] - t[0], u[m]) {
+            Ok(x) => pred.push(x.u),
+            Err(_) => return true,
+        }
+    }
+    sim < misfit(t, u, j, pred.into_iter())
+}
+
+/// Whether the rolling estimate `e` (times of `sub`) would slide: its
+/// contact force outside the friction cone.
+fn slides(p: &Pusher, spec: &ObserveSpec, edge: usize, e: &Estimate, sub: &ObserveSpec) -> bool {
+    let (pf, vf, af) = sub.motion.at(e.t);
+    let start = ContactStart { edge, s: e.s, u: e.u, omega: e.omega, v_t: e.v_t, finger_pos: pf, finger_vel: vf };
+    initial_state(&spec.finger, &spec.object, &start)
+        .and_then(|y| p.resolve_mode(&y, vf, af))
+        .is_ok_and(|(m, _)| m.is_sliding())
+}
+
+fn pf_at(spec: &ObserveSpec, i: usize) -> Vec2 {
+    spec.motion.at(spec.readings.t()[i] - spec.readings.t()[0]).0
+}
+
+fn shift(s: ObjectState, p: Vec2) -> ObjectState {
+    ObjectState { x: s.x + p.x, y: s.y + p.y, ..s }
+}
+
+/// The simulated sample `m` as an estimate (times from the first reading;
+/// `s` NaN off an edge, `u` and `v_t` NaN without contact).
+fn sample_estimate(tr: &Trajectory, m: usize, tk: f64) -> Estimate {
+    let u = tr.u[m];
+    let v_t = -u.sin() * tr.vx[m] + u.cos() * tr.vy[m];
+    Estimate { t: tk + tr.t[m], u, s: tr.s[m], omega: tr.omega[m], v_t }
+}
+
+/// Converged, for a push that ends off an edge: the open-loop prediction's
+/// contact stays within `track_tol` of the readings over the final window.
+fn predicted_tracks(spec: &ObserveSpec, est: &[Estimate]) -> bool {
+    let (t, u) = (spec.readings.t(), spec.readings.u());
+    let n = t.len();
+    let t_end = t[n - 1];
+    let i0 = t.partition_point(|&x| x < t_end - spec.window);
+    i0 + 2 <= n && (i0..n).all(|i| wrap_angle(est[i].u - u[i]).abs() <= spec.track_tol)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaps_are_measured_against_the_median_spacing() {
+        let t = [0.0, 0.01, 0.02, 0.03, 0.1, 0.11];
+        assert!((gap_threshold(&t) - 0.03).abs() < 1e-12);
+        assert_eq!(gap_threshold(&[0.0]), f64::INFINITY);
+    }
+
+    #[test]
+    fn dense_readings_average_in_blocks_of_h() {
+        use crate::readings::Readings;
+        // 2000 Hz: four readings a block of 2 ms after the first, whose
+        // times fall on the blocks' ends up to rounding.
+        let t: Vec<f64> = (0..=40).map(|k| 0.3 + k as f64 * 5e-4).collect();
+        let u: Vec<f64> = t.iter().map(|&x| 3.1 + 2.0 * x).collect();
+        let r = Readings::new(t.clone(), u, 2).unwrap();
+        let a = r.averaged(2e-3).unwrap();
+        assert_eq!(a.len(), 11);
+        assert_eq!((a.t()[0], a.u()[0]), (t[0], r.u()[0]));
+        for k in 1..a.len() {
+            // A linear reading's block mean is the reading at the mean time.
+            assert!((a.u()[k] - (3.1 + 2.0 * a.t()[k])).abs() < 1e-12);
+            assert!((a.t()[k] - (0.3 + 2e-3 * k as f64 - 7.5e-4)).abs() < 1e-12, "{k}: {}", a.t()[k]);
+        }
+        // Sparse readings are left alone.
+        assert!(Readings::new(vec![0.0, 0.01, 0.02], vec![0.0; 3], 2).unwrap().averaged(2e-3).is_none());
+    }
+}
