@@ -21,6 +21,12 @@
 //!   `noise / |f|`, the angle's standard deviation for an isotropic force
 //!   noise. A kept reading of zero force has no direction: an error.
 //! * Rows: `[{"t": .., "u": ..}, ...]`. Errors name `readings[3].t`.
+//!   `{"t": .., "u": null}` is an instant without contact (a *gap*).
+//!
+//! Gaps: a stream's readings flagged `valid: false` and the rows whose `u`
+//! is null are kept apart, as times only ([`Readings::gaps`]): `locate`
+//! takes them as evidence that the finger read no contact there; the GHO
+//! observer ignores them.
 //!
 //! `locate` predicts what the measurement says ([`Measurement::predict`]);
 //! the GHO observer still takes `u` as the contact whatever it says.
@@ -117,6 +123,10 @@ pub struct Readings {
     u: Vec<f64>,
     /// Each kept reading's position in the input (before dropping).
     source: Vec<usize>,
+    /// The times of the readings without a contact (`valid: false`, or a
+    /// row's `u: null`), and their positions in the input.
+    gaps: Vec<f64>,
+    gap_source: Vec<usize>,
     noise: Option<f64>,
     layout: Layout,
     measurement: Measurement,
@@ -136,6 +146,8 @@ impl Readings {
             source: (0..t.len()).collect(),
             t,
             u,
+            gaps: Vec::new(),
+            gap_source: Vec::new(),
             noise: None,
             layout: Layout::Columns,
             measurement: Measurement::Contact,
@@ -166,16 +178,38 @@ impl Readings {
     pub fn from_node(n: &Node, min: usize) -> Result<Readings> {
         let r = match n.value() {
             crate::input::Value::List(_) => {
-                let (mut t, mut u) = (Vec::new(), Vec::new());
-                for row in n.list()? {
+                let (mut t, mut u, mut source) = (Vec::new(), Vec::new(), Vec::new());
+                let (mut gaps, mut gap_source) = (Vec::new(), Vec::new());
+                let mut last: Option<(usize, f64)> = None;
+                for (j, row) in n.list()?.into_iter().enumerate() {
                     let row = row.map_keys(&["t", "u"])?;
-                    t.push(row.req("t")?.num()?);
+                    let tj = row.req("t")?.num()?;
+                    // Every row's time, gaps included, follows the one before.
+                    if let Some((i, ti)) = last {
+                        if tj <= ti {
+                            return Err(Error::invalid(
+                                row.path("t"),
+                                format!("must be later than readings[{i}].t ({ti} s), got {tj} s"),
+                            ));
+                        }
+                    }
+                    last = Some((j, tj));
+                    if row.has("u") && row.opt("u").is_none() {
+                        // `u: null`: no contact read at tj.
+                        gaps.push(tj);
+                        gap_source.push(j);
+                        continue;
+                    }
+                    t.push(tj);
                     u.push(row.req("u")?.num()?);
+                    source.push(j);
                 }
                 Readings {
-                    source: (0..t.len()).collect(),
+                    source,
                     t,
                     u,
+                    gaps,
+                    gap_source,
                     noise: None,
                     layout: Layout::Rows,
                     measurement: Measurement::Contact,
@@ -198,9 +232,12 @@ impl Readings {
                     None => Measurement::Contact,
                     Some(x) => Measurement::from_node(&x)?,
                 };
+                let gap_source = dropped(&keep, t.len());
                 Readings {
                     t: keep.iter().map(|&k| t[k]).collect(),
                     u: keep.iter().map(|&k| u[k]).collect(),
+                    gaps: gap_source.iter().map(|&k| t[k]).collect(),
+                    gap_source,
                     source: keep,
                     noise,
                     layout: Layout::Columns,
@@ -254,9 +291,12 @@ impl Readings {
         }
         // sigma_u = sigma_f / |f| per reading; one figure: their rms.
         let noise = noise(&m)?.map(|s| if keep.is_empty() { 0.0 } else { s * (inv_f2 / keep.len() as f64).sqrt() });
+        let gap_source = dropped(&keep, t.len());
         Ok(Readings {
             t: keep.iter().map(|&k| t[k]).collect(),
             u,
+            gaps: gap_source.iter().map(|&k| t[k]).collect(),
+            gap_source,
             source: keep,
             noise,
             layout: Layout::Forces,
@@ -304,6 +344,21 @@ impl Readings {
     /// The readings at those times.
     pub fn u(&self) -> &[f64] {
         &self.u
+    }
+
+    /// The times of the readings without a contact: a stream's `valid:
+    /// false` ones, the rows with `u: null`; in input order.
+    pub fn gaps(&self) -> &[f64] {
+        &self.gaps
+    }
+
+    /// The field of the `k`-th gap's time.
+    pub fn gap_field(&self, k: usize) -> String {
+        let j = self.gap_source.get(k).copied().unwrap_or(k);
+        match self.layout {
+            Layout::Rows => format!("readings[{j}].t"),
+            _ => format!("readings.t[{j}]"),
+        }
     }
 
     /// The stated standard deviation of `u` (`readings.noise`), if stated.
@@ -359,6 +414,15 @@ fn kept(m: &Node, n: usize) -> Result<Vec<usize>> {
     Ok((0..n).filter(|&k| valid[k]).collect())
 }
 
+/// The positions `0..n` not in `keep` (increasing).
+fn dropped(keep: &[usize], n: usize) -> Vec<usize> {
+    let mut kept = vec![false; n];
+    for &k in keep {
+        kept[k] = true;
+    }
+    (0..n).filter(|&k| !kept[k]).collect()
+}
+
 /// `noise`: absent, or finite and >= 0.
 fn noise(m: &Node) -> Result<Option<f64>> {
     match m.opt("noise") {
@@ -412,6 +476,22 @@ mod tests {
         // Times are checked on the kept readings only.
         assert!(parse(r#"{"t": [0.1, 0.05, 0.3], "u": [1, 1, 1], "valid": [true, false, true]}"#, 1).is_ok());
         assert_eq!(field(r#"{"t": [0.1, 0.2, 0.3], "u": [1, 1, 1], "valid": [true, false, false]}"#, 2), "readings");
+    }
+
+    #[test]
+    fn gaps_are_kept_apart_as_times() {
+        let r = parse(r#"[{"t": 0.1, "u": 1.0}, {"t": 0.2, "u": null}, {"t": 0.3, "u": 1.2}]"#, 1).unwrap();
+        assert_eq!((r.t(), r.u(), r.gaps()), (&[0.1, 0.3][..], &[1.0, 1.2][..], &[0.2][..]));
+        assert_eq!((r.t_field(1), r.gap_field(0)), ("readings[2].t".into(), "readings[1].t".into()));
+        let c = parse(r#"{"t": [0.1, 0.2, 0.3], "u": [1, 9, 2], "valid": [true, false, true]}"#, 1).unwrap();
+        assert_eq!((c.gaps(), c.gap_field(0)), (&[0.2][..], "readings.t[1]".into()));
+        // Gaps alone are not enough, and a gap's time is checked like any row's.
+        assert_eq!(field(r#"[{"t": 0.1, "u": null}]"#, 1), "readings");
+        assert_eq!(field(r#"[{"t": 0.2, "u": 1}, {"t": 0.1, "u": null}]"#, 1), "readings[1].t");
+        assert_eq!(field(r#"[{"t": 0.2, "u": null}, {"t": 0.2, "u": 1}]"#, 1), "readings[1].t");
+        assert_eq!(field(r#"[{"t": null, "u": null}]"#, 1), "readings[0].t");
+        assert_eq!(field(r#"[{"t": 0.1, "u": [1]}]"#, 1), "readings[0].u");
+        assert_eq!(field(r#"[{"t": 0.1, "u": 1}, {"t": 0.2, "u": null, "valid": false}]"#, 1), "readings[1].valid");
     }
 
     #[test]
