@@ -24,6 +24,15 @@ Optional `observer` settings (also as keyword arguments, which win):
   then each simulated push predicts that direction from its contact forces).
   Default: the stream's own `measurement` (`ps.sense(...).readings()` says
   which), else `"contact"`. Disk and ellipse fingers only.
+- `follow`: which pushes the shooting follows: `"auto"` (default: first
+  those that keep their initial edge through the last reading, as the
+  paper's, then, if none explains the readings, every push through its
+  corners, flush contact, breaks and regained contact), `"edge"` (only the
+  first kind) or `"all"` (only the second);
+- `gap_force`: a reading without contact (`{"t": .., "u": None}`, or a
+  stream's `valid: False`) rules out a push that touches the finger there
+  with more than this force (N, default 0.02, the sensor's default
+  `force_threshold`).
 """
 
 from __future__ import annotations
@@ -42,7 +51,18 @@ from .scenario import read_mapping
 
 ProblemLike = Union[Mapping[str, Any], str, os.PathLike]
 
-_OPTIONS = ("guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table", "measurement")
+_OPTIONS = (
+    "guesses",
+    "tolerance",
+    "noise",
+    "pose_tolerance",
+    "max_iterations",
+    "parallel",
+    "table",
+    "measurement",
+    "follow",
+    "gap_force",
+)
 
 
 class Candidates(list, Result):
@@ -146,6 +166,8 @@ def locate(
     table: str | os.PathLike | None = None,
     parallel: bool | None = None,
     measurement: str | None = None,
+    follow: str | None = None,
+    gap_force: float | None = None,
 ) -> Candidates:
     """Every initial contact consistent with the readings, best first.
 
@@ -153,7 +175,8 @@ def locate(
     boundary (a simulation per evaluation), roots merged, pushes that break
     contact, reach a vertex or touch another feature before the last reading
     dropped, the rest ranked by their residual over all readings (refined by
-    least squares when the readings are not matched exactly). Contacts that
+    least squares when the readings are not matched exactly). If none
+    explains the readings, the same through every hand-over (`follow`). Contacts that
     put the object on the same region of the plane (an ellipse's `s` and
     `s + pi`, a square's edges) are one candidate (`symmetric_to`); two
     different poses that explain the readings make `ambiguous` true.
@@ -171,6 +194,8 @@ def locate(
             table=table,
             parallel=parallel,
             measurement=measurement,
+            follow=follow,
+            gap_force=gap_force,
         ),
     )
     return Candidates(_core.locate(d), d)

@@ -41,6 +41,12 @@ def register(sub) -> None:
     p.add_argument("--guesses", type=int, help="starting guesses per edge (3) or on an ellipse (10)")
     p.add_argument("--tolerance", type=float, help="Newton's tolerance on u (1e-8)")
     p.add_argument("--noise", type=float, help="standard deviation of the reading noise (0)")
+    p.add_argument(
+        "--follow",
+        choices=("auto", "edge", "all"),
+        help="pushes the shooting follows: auto (default: those that keep their first edge, then every push "
+        "through corners and gaps), edge, all",
+    )
     p.add_argument("--serial", action="store_true", help="one core (same answer)")
     add_quiet(p)
     p.set_defaults(run=run)
@@ -59,7 +65,13 @@ def run(args: argparse.Namespace) -> int:
         build_locate_table(args.problem, args.build_table, resolution=args.resolution, parallel=parallel)
         table = args.build_table
     cands = locate(
-        args.problem, guesses=args.guesses, tolerance=args.tolerance, noise=args.noise, table=table, parallel=parallel
+        args.problem,
+        guesses=args.guesses,
+        tolerance=args.tolerance,
+        noise=args.noise,
+        table=table,
+        parallel=parallel,
+        follow=args.follow,
     )
     emit_json(cands.to_json(), args.output)
     if not cands.success:

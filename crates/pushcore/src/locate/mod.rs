@@ -37,7 +37,7 @@ pub mod table;
 mod tests;
 
 pub use candidates::{region_distance, Candidate, Pose, Root, Twin};
-pub use problem::{Options, Problem, Reading};
+pub use problem::{Follow, Options, Problem, Reading};
 
 use candidates::{assemble, dedupe, Found};
 use rayon::prelude::*;
@@ -82,6 +82,10 @@ pub struct LocateStats {
     /// The shooting was repeated at the last reading (nothing explained
     /// the readings from the first).
     pub fallback: bool,
+    /// The shooting followed every push through its hand-overs (the
+    /// problem's `observer.follow` is `"all"`, or it is `"auto"` and no push
+    /// that keeps its first edge explained the readings).
+    pub through: bool,
     /// Guesses per feature of the last shooting: the problem's, or, when
     /// nothing explained the readings after the fallback, 2 or 4 times as
     /// many ([`DENSER`]).
@@ -165,12 +169,47 @@ pub(crate) fn pmap<T: Sync, R: Send>(parallel: bool, items: &[T], f: impl Fn(&T)
 /// ```
 pub fn locate(problem: &Problem) -> crate::Result<Located> {
     match &problem.options.table {
+        Some(_) if problem.through => Err(crate::Error::invalid(
+            "observer.table",
+            "a table holds pushes that keep their initial edge: with observer.follow \"all\" shoot instead",
+        )),
         Some(path) => {
             let t = table::Table::load(path)?;
-            table::locate_with_table(problem, &t)
+            let first = table::locate_with_table(problem, &t)?;
+            if first.success || problem.options.follow == Follow::Edge {
+                return Ok(first);
+            }
+            Ok(then_through(problem, first))
         }
         None => Ok(locate_by_shooting(problem)),
     }
+}
+
+/// After `first` (pushes that keep their initial edge) explained nothing:
+/// the shooting through every hand-over, returned unless it explains
+/// nothing either and `first` came closer; the work of both counted.
+fn then_through(problem: &Problem, first: Located) -> Located {
+    let mut second = shoot_pushes(&problem.through());
+    let best = |l: &Located| l.candidates.first().map_or(f64::INFINITY, |c| c.residual);
+    let take_first = !second.success && best(&first) < best(&second);
+    let (a, b) = (&first.stats, &mut second.stats);
+    b.starts += a.starts;
+    b.no_root += a.no_root;
+    b.probes += a.probes;
+    b.brackets += a.brackets;
+    b.screened += a.screened;
+    b.simulations += a.simulations;
+    b.coarse_simulations += a.coarse_simulations;
+    b.rhs_evaluations += a.rhs_evaluations;
+    b.refined += a.refined;
+    for (k, n) in &a.infeasible_starts {
+        *b.infeasible_starts.entry(k).or_insert(0) += n;
+    }
+    b.through = true;
+    if take_first {
+        return Located { stats: second.stats, ..first };
+    }
+    second
 }
 
 /// The guesses: `problem.guesses_per_feature()` evenly spread on each
@@ -209,6 +248,9 @@ struct Start {
     feature: usize,
     s: f64,
     misfit: Option<f64>,
+    /// The signature of its push before the target reading (always 0
+    /// unless the problem follows hand-overs).
+    sig: u64,
 }
 
 /// An interval `[a, b]` on a feature over which the misfit changes sign
@@ -220,6 +262,8 @@ struct Bracket {
     fa: f64,
     b: f64,
     fb: f64,
+    /// Both ends' signature.
+    sig: u64,
 }
 
 /// An infeasible start `bad` next to a feasible one `good` (misfit
@@ -231,6 +275,8 @@ struct Probe {
     bad: f64,
     good: f64,
     f_good: f64,
+    /// The feasible start's signature: `bad` is infeasible or has another.
+    sig: u64,
 }
 
 /// A root found at the coarse accuracy and the misfit's slope there (for
@@ -251,9 +297,10 @@ struct Shot {
 
 /// Intervals between neighbouring starts on one feature (in order of `s`)
 /// whose misfits differ in sign (a jump of a wrapped misfit through +-pi
-/// excepted) and that hold none of the roots Newton found from the starts:
-/// each holds a root Newton stepped over. On an ellipse the last start
-/// pairs with the first one's twin.
+/// excepted), whose pushes have the same signature (the misfit is smooth
+/// between them) and that hold none of the roots Newton found from the
+/// starts: each holds a root Newton stepped over. On an ellipse the last
+/// start pairs with the first one's twin.
 fn brackets(problem: &Problem, starts: &[Start], roots: &[Root]) -> Vec<Bracket> {
     let period = symmetry_period(problem);
     let mut out = Vec::new();
@@ -268,7 +315,7 @@ fn brackets(problem: &Problem, starts: &[Start], roots: &[Root]) -> Vec<Bracket>
         for (lo, hi) in pairs {
             let (a, b) = (lo.s, hi.s);
             let (Some(fa), Some(fb)) = (lo.misfit, hi.misfit) else { continue };
-            if fa * fb > 0.0 || (fa - fb).abs() >= std::f64::consts::PI {
+            if fa * fb > 0.0 || (fa - fb).abs() >= std::f64::consts::PI || lo.sig != hi.sig {
                 continue;
             }
             let inside = roots.iter().any(|root| {
@@ -279,7 +326,7 @@ fn brackets(problem: &Problem, starts: &[Start], roots: &[Root]) -> Vec<Bracket>
                 root.feature == f && r > a && r < b
             });
             if !inside {
-                out.push(Bracket { feature: f, a, fa, b, fb });
+                out.push(Bracket { feature: f, a, fa, b, fb, sig: lo.sig });
             }
         }
     }
@@ -385,24 +432,27 @@ impl<'a> Shooting<'a> {
         let guesses = guesses(self.problem);
         stats.starts += guesses.len();
         let coarse = self.coarse;
-        let misfits = self.each(&guesses, stats, |sh, &(f, s)| sh.misfit1(f, s, coarse));
+        let misfits = self.each(&guesses, stats, |sh, &(f, s)| (sh.misfit1(f, s, coarse), sh.signature));
         let mut starts: Vec<Start> = Vec::new();
-        for (&(feature, s), m) in guesses.iter().zip(misfits) {
+        for (&(feature, s), (m, sig)) in guesses.iter().zip(misfits) {
             if let Err(why) = m {
                 *stats.infeasible_starts.entry(why).or_insert(0) += 1;
             }
-            starts.push(Start { feature, s, misfit: m.ok() });
+            starts.push(Start { feature, s, misfit: m.ok(), sig });
         }
         let probes = self.probes(&starts);
         stats.probes += probes.len();
-        let probed = self.each(&probes, stats, |sh, p| probe_feasible(sh, p.feature, p.bad, p.good, p.f_good, coarse));
+        let probed = self.each(&probes, stats, |sh, p| {
+            sh.pin = Some(p.sig);
+            probe_feasible(sh, p.feature, p.bad, p.good, p.f_good, coarse)
+        });
         for (p, found) in probes.iter().zip(probed) {
             if let Some((s, m)) = found {
                 let s = match self.period {
                     Some(per) => -0.5 * per + (s + 0.5 * per).rem_euclid(per),
                     None => s,
                 };
-                starts.push(Start { feature: p.feature, s, misfit: Some(m) });
+                starts.push(Start { feature: p.feature, s, misfit: Some(m), sig: p.sig });
             }
         }
         starts.sort_by(|a, b| a.feature.cmp(&b.feature).then(a.s.total_cmp(&b.s)));
@@ -410,11 +460,14 @@ impl<'a> Shooting<'a> {
     }
 
     /// An infeasible start's feasible neighbours on its feature (on an
-    /// ellipse the first and last starts are neighbours across the period).
+    /// ellipse the first and last starts are neighbours across the period);
+    /// when the problem follows hand-overs, also a feasible start's
+    /// neighbours whose pushes have another signature (the probe then finds
+    /// the neighbour's point nearest the boundary between the two pieces).
     fn probes(&self, starts: &[Start]) -> Vec<Probe> {
         let mut probes = Vec::new();
         for (i, st) in starts.iter().enumerate() {
-            if st.misfit.is_some() {
+            if st.misfit.is_some() && !self.problem.through {
                 continue;
             }
             let f = st.feature;
@@ -434,7 +487,10 @@ impl<'a> Shooting<'a> {
             }
             for (j, shift) in neighbours {
                 if let Some(f_good) = starts[j].misfit {
-                    probes.push(Probe { feature: f, bad: st.s, good: starts[j].s + shift, f_good });
+                    if st.misfit.is_none() || st.sig != starts[j].sig {
+                        let sig = starts[j].sig;
+                        probes.push(Probe { feature: f, bad: st.s, good: starts[j].s + shift, f_good, sig });
+                    }
                 }
             }
         }
@@ -445,8 +501,10 @@ impl<'a> Shooting<'a> {
     fn newton_from_starts(&self, starts: &[Start], stats: &mut LocateStats) -> Vec<CoarseRoot> {
         let feasible: Vec<Start> = starts.iter().copied().filter(|st| st.misfit.is_some()).collect();
         let (coarse, tol) = (self.coarse, self.tol_coarse);
-        let outcomes =
-            self.each(&feasible, stats, |sh, st| newton_from(sh, st.feature, st.s, st.misfit, coarse, tol, None).0);
+        let outcomes = self.each(&feasible, stats, |sh, st| {
+            sh.pin = Some(st.sig);
+            newton_from(sh, st.feature, st.s, st.misfit, coarse, tol, None).0
+        });
         let mut roots = Vec::new();
         for (st, out) in feasible.iter().zip(outcomes) {
             match out {
@@ -465,8 +523,10 @@ impl<'a> Shooting<'a> {
         let br = brackets(self.problem, starts, roots);
         stats.brackets += br.len();
         let (coarse, tol) = (self.coarse, self.tol_coarse);
-        let outcomes =
-            self.each(&br, stats, |sh, b| bracketed(sh, b.feature, (b.a, b.fa), (b.b, b.fb), coarse, tol, None));
+        let outcomes = self.each(&br, stats, |sh, b| {
+            sh.pin = Some(b.sig);
+            bracketed(sh, b.feature, (b.a, b.fa), (b.b, b.fb), coarse, tol, None)
+        });
         let mut found = Vec::new();
         for (b, out) in br.iter().zip(outcomes) {
             if let ShotOutcome::Root { s, misfit, slope } = out {
@@ -528,13 +588,33 @@ impl<'a> Shooting<'a> {
 /// readings 1e-4, a hundred times the coarse simulation's error).
 pub const SCREEN: f64 = 1000.0;
 
+/// Shooting, as `observer.follow` says: with `"auto"` first
+/// [`shoot_pushes`] on the pushes that keep their initial edge through the
+/// last reading (the paper's; gaps are not used there), then, if no
+/// candidate explains the readings, on every push through its hand-overs
+/// ([`Problem::through`], gaps as evidence). The second answer is returned
+/// unless it explains nothing and the first came closer; the work of both
+/// is counted.
+pub fn locate_by_shooting(problem: &Problem) -> Located {
+    if problem.through || problem.options.follow == Follow::Edge {
+        let mut out = shoot_pushes(problem);
+        out.stats.through = problem.through;
+        return out;
+    }
+    let first = shoot_pushes(problem);
+    if first.success {
+        return first;
+    }
+    then_through(problem, first)
+}
+
 /// Shooting (Section 4.2) at the first reading, `shoot_at`, with each
 /// root's twin `s + pi` added on an ellipse; then `finish`. When no
 /// candidate explains all the readings and there are two or more, the
 /// shooting is repeated at the last reading and the roots of both are
 /// pooled (a root of the first reading can hide in a pair of nearby roots
 /// that the guesses straddle; the last reading's roots lie elsewhere).
-pub fn locate_by_shooting(problem: &Problem) -> Located {
+pub fn shoot_pushes(problem: &Problem) -> Located {
     let mut stats = LocateStats { guesses_per_feature: problem.guesses_per_feature(), ..LocateStats::default() };
     let [first, last] = problem.shooting_targets();
     let Shot { roots, ruled_out } = shoot_at(problem, first, &mut stats);

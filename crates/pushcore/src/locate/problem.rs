@@ -45,7 +45,40 @@ pub struct Options {
     /// the force's direction as two bending bridges report it. `None`: what
     /// the stream says (`readings.measurement`, `contact` unless stated).
     pub measurement: Option<Measurement>,
+    /// Which pushes the shooting follows (`observer.follow`).
+    pub follow: Follow,
+    /// A start's push contradicts a reading without contact (a gap) when it
+    /// touches the finger there with a force above this (N): the sensor's
+    /// default `force_threshold`, below which it flags readings invalid.
+    pub gap_force: f64,
 }
+
+/// Which pushes the shooting follows (`observer.follow`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Follow {
+    /// First the pushes that keep their initial edge through the last
+    /// reading (as the paper's shooting); if none explains the readings,
+    /// every push, through every hand-over.
+    #[default]
+    Auto,
+    /// Only pushes that keep their initial edge (`"edge"`).
+    Edge,
+    /// Every push through corners, flush contact and gaps (`"all"`).
+    All,
+}
+
+impl Follow {
+    pub fn name(self) -> &'static str {
+        match self {
+            Follow::Auto => "auto",
+            Follow::Edge => "edge",
+            Follow::All => "all",
+        }
+    }
+}
+
+/// Default `gap_force` (N): the sensor's default `force_threshold`.
+pub const DEFAULT_GAP_FORCE: f64 = 0.02;
 
 /// Default Newton tolerance on the shooting misfit, in the units of `u`.
 /// The default integrator is accurate to about 1e-9 in `u`, so this sits a
@@ -66,6 +99,8 @@ impl Default for Options {
             parallel: true,
             table: None,
             measurement: None,
+            follow: Follow::Auto,
+            gap_force: DEFAULT_GAP_FORCE,
         }
     }
 }
@@ -145,6 +180,21 @@ impl Options {
         if let Some(x) = m.opt("measurement") {
             o.measurement = Some(Measurement::from_node(&x)?);
         }
+        if let Some(x) = m.opt("follow") {
+            o.follow = match x.str()? {
+                "auto" => Follow::Auto,
+                "edge" => Follow::Edge,
+                "all" => Follow::All,
+                other => return Err(x.error(format!("must be \"auto\", \"edge\" or \"all\", got {other:?}"))),
+            };
+        }
+        if let Some(x) = m.opt("gap_force") {
+            let f = x.num()?;
+            if f < 0.0 {
+                return Err(x.error(format!("must be >= 0 (N), got {f}")));
+            }
+            o.gap_force = f;
+        }
         Ok(o)
     }
 }
@@ -179,8 +229,18 @@ pub const DEFAULT_GUESSES_PER_EDGE: usize = 3;
 /// Default starting guesses on an ellipse.
 pub const DEFAULT_GUESSES_ON_ELLIPSE: usize = 10;
 
-const OBSERVER_KEYS: &[&str] =
-    &["guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table", "measurement"];
+const OBSERVER_KEYS: &[&str] = &[
+    "guesses",
+    "tolerance",
+    "noise",
+    "pose_tolerance",
+    "max_iterations",
+    "parallel",
+    "table",
+    "measurement",
+    "follow",
+    "gap_force",
+];
 
 /// A parsed locate problem.
 #[derive(Clone, Debug)]
@@ -191,6 +251,12 @@ pub struct Problem {
     pub scenario: Scenario,
     /// The readings, in time order, `0 < t_1 < ... <= duration`.
     pub readings: Vec<Reading>,
+    /// The times of the readings without contact (gaps), increasing.
+    pub gaps: Vec<f64>,
+    /// The shooting follows every push through its hand-overs (the
+    /// scenario's `stop_on` is empty): [`Problem::through`]. Otherwise a
+    /// corner, a break or a second contact ends a start's push.
+    pub through: bool,
     /// Search only this edge (`contact.edge` given); `None`: every feature.
     pub edge: Option<usize>,
     pub options: Options,
@@ -213,12 +279,12 @@ impl Problem {
         if readings.len() > MAX_READINGS {
             return Err(Error::invalid("readings", format!("at most {MAX_READINGS} readings, got {}", readings.len())));
         }
-        for (k, &t) in readings.t().iter().enumerate() {
-            if t <= 0.0 {
-                return Err(Error::invalid(
-                    readings.t_field(k),
-                    format!("must be > 0 (the contact at t = 0 is contact.u), got {t}"),
-                ));
+        let times = readings.t().iter().enumerate().map(|(k, &t)| (readings.t_field(k), t));
+        let gap_times = readings.gaps().iter().enumerate().map(|(k, &t)| (readings.gap_field(k), t));
+        let all_times: Vec<(String, f64)> = times.chain(gap_times).collect();
+        for (field, t) in &all_times {
+            if *t <= 0.0 {
+                return Err(Error::invalid(field, format!("must be > 0 (the contact at t = 0 is contact.u), got {t}")));
             }
         }
         let observer = top.opt("observer");
@@ -284,14 +350,16 @@ impl Problem {
         // contact makes a start infeasible.
         scenario.stop_on = crate::scenario::LEGACY_STOP_ON.to_vec();
 
-        for (k, &t) in readings.t().iter().enumerate() {
-            if t > scenario.duration * (1.0 + 1e-12) {
+        for (field, t) in &all_times {
+            if *t > scenario.duration * (1.0 + 1e-12) {
                 return Err(Error::invalid(
-                    readings.t_field(k),
+                    field,
                     format!("{t} s is after the end of the push (duration {} s)", scenario.duration),
                 ));
             }
         }
+        let mut gaps = readings.gaps().to_vec();
+        gaps.sort_by(f64::total_cmp);
         let measurement = options.measurement.unwrap_or(readings.measurement());
         if measurement == Measurement::ForceDirection && matches!(scenario.finger, Finger::Line { .. }) {
             let field = if options.measurement.is_some() { "observer.measurement" } else { "readings.measurement" };
@@ -302,7 +370,21 @@ impl Problem {
             ));
         }
         let readings = readings.t().iter().zip(readings.u()).map(|(&t, &u)| Reading { t, u }).collect();
-        Ok(Problem { scenario, readings, edge, options, measurement })
+        let mut p = Problem { scenario, readings, gaps, through: false, edge, options, measurement };
+        if p.options.follow == Follow::All {
+            p = p.through();
+        }
+        Ok(p)
+    }
+
+    /// The same problem with the shooting following every push through its
+    /// hand-overs (corners, edges, flush contact, breaks and regained
+    /// contact): the scenario's `stop_on` emptied.
+    pub fn through(&self) -> Problem {
+        let mut p = self.clone();
+        p.scenario.stop_on.clear();
+        p.through = true;
+        p
     }
 
     /// The initial finger contact (the contract's `u`).

@@ -21,6 +21,18 @@
 //! (a step that would leave it goes half-way to its end) and a step that
 //! lands on an infeasible start, or does not reduce the misfit, is halved
 //! (up to [`MAX_HALVINGS`] times) back towards the last feasible iterate.
+//!
+//! # Through hand-overs
+//!
+//! When the problem follows every push ([`Problem::through`]), a start is
+//! infeasible only when its push is out of contact at a contact reading,
+//! touches the finger at a reading without contact (a gap) with more than
+//! `gap_force`, or fails. `u(t1; s0)` is then smooth only while the
+//! sequence of events before `t1` (hand-overs, breaks, impacts, mode
+//! changes: the *signature*, [`Shooter::signature`]) stays the same. Newton
+//! and the bracketed iteration are *pinned* to their start's signature
+//! ([`Shooter::pin`]): a point with another one counts as infeasible, so
+//! every iteration works on one smooth piece.
 
 use super::problem::Problem;
 use crate::geometry::{Curve, ObjectShape};
@@ -202,6 +214,36 @@ pub struct Shooter<'a> {
     pub sims: usize,
     pub coarse_sims: usize,
     pub rhs: usize,
+    /// The signature of the last simulation: a hash of the events before the
+    /// target reading (kind, feature after, mode), 0 without any and always 0
+    /// unless the problem follows hand-overs.
+    pub signature: u64,
+    /// When set, a target shot ([`Shooter::misfit1`]) with another
+    /// signature is infeasible (`"another event sequence"`).
+    pub pin: Option<u64>,
+}
+
+/// The signature of the events of `tr` up to time `t_end`: FNV-1a over each
+/// event's kind, the feature after it and the new mode.
+fn signature(tr: &Trajectory, t_end: f64) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        h ^= x;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    };
+    for e in tr.events.iter().filter(|e| e.t <= t_end && e.kind != crate::simulate::EventKind::End) {
+        let (f, i) = match e.to.feature {
+            crate::simulate::Feature::Edge(i) => (1, i),
+            crate::simulate::Feature::Vertex(i) => (2, i),
+            crate::simulate::Feature::Flush(i) => (3, i),
+            crate::simulate::Feature::None => (4, 0),
+        };
+        eat(e.kind as u64 + 1);
+        eat(f);
+        eat(i as u64);
+        eat(e.mode.map_or(0, |m| m as u64 + 1));
+    }
+    h
 }
 
 /// The coarse version of an integration method, `None` when there is none.
@@ -249,6 +291,8 @@ impl<'a> Shooter<'a> {
             sims: 0,
             coarse_sims: 0,
             rhs: 0,
+            signature: 0,
+            pin: None,
         }
     }
 
@@ -276,6 +320,11 @@ impl<'a> Shooter<'a> {
         };
         sc.contact.edge = feature;
         sc.contact.s = s;
+        if self.problem.through {
+            let sc = sc.clone();
+            let times = times.to_vec();
+            return self.shoot_through(&sc, &times);
+        }
         let tr = simulate_at(sc, times);
         if let Ok(tr) = &tr {
             self.rhs += tr.stats.n_rhs;
@@ -293,12 +342,52 @@ impl<'a> Shooter<'a> {
         }
     }
 
+    /// [`Shooter::shoot`] for a problem that follows hand-overs: the push
+    /// sampled at the contact readings `times` and at the gaps before the
+    /// last of them; feasible when it touches the finger at every contact
+    /// reading and at no gap with more than `gap_force`. Sets the signature.
+    fn shoot_through(&mut self, sc: &Scenario, times: &[f64]) -> Shot {
+        let t_end = times.last().copied().unwrap_or(0.0);
+        let gaps: Vec<f64> = self.problem.gaps.iter().copied().filter(|&t| t <= t_end).collect();
+        // Merged sample times; `is_gap[k]` marks the gaps.
+        let mut all: Vec<(f64, bool)> = times.iter().map(|&t| (t, false)).chain(gaps.iter().map(|&t| (t, true))).collect();
+        all.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let sample: Vec<f64> = all.iter().map(|x| x.0).collect();
+        self.signature = 0;
+        let tr = match simulate_at(sc, &sample) {
+            Err(_) => return Shot::Infeasible { reason: "invalid", t: Some(0.0), reached: Vec::new() },
+            Ok(tr) => tr,
+        };
+        self.rhs += tr.stats.n_rhs;
+        if tr.status != 0 || tr.u.len() != sample.len() {
+            return Shot::Infeasible { reason: "failed", t: None, reached: Vec::new() };
+        }
+        self.signature = signature(&tr, t_end);
+        let pred = predicted(self.problem, &tr);
+        let gap_force = self.problem.options.gap_force;
+        let mut out = Vec::with_capacity(times.len());
+        for (k, &(t, is_gap)) in all.iter().enumerate() {
+            let touching = tr.feature[k] != crate::simulate::Feature::None;
+            if is_gap {
+                if touching && tr.normal_force[k].hypot(tr.tangential_force[k]) > gap_force {
+                    return Shot::Infeasible { reason: "contact_at_a_gap", t: Some(t), reached: out };
+                }
+            } else if !touching || !pred[k].is_finite() {
+                return Shot::Infeasible { reason: "no_contact_at_a_reading", t: Some(t), reached: out };
+            } else {
+                out.push(pred[k]);
+            }
+        }
+        Shot::Feasible(out)
+    }
+
     /// The shooting misfit `u(t_j; s) - u_j` at the target reading `j`
     /// (wrapped for an angle; `u_j` smoothed for a noisy dense stream,
     /// [`Problem::target_u`]), or why the start is infeasible before `t_j`.
     pub fn misfit1(&mut self, feature: usize, s: f64, coarse: bool) -> Result<f64, &'static str> {
         let h = if coarse { Horizon::TargetCoarse } else { Horizon::Target };
         match self.shoot(feature, s, h) {
+            Shot::Feasible(_) if self.pin.is_some_and(|p| p != self.signature) => Err("another event sequence"),
             Shot::Feasible(u) => match u.first() {
                 Some(p) if self.target < self.problem.readings.len() => Ok(self.problem.misfit(*p, self.target_u)),
                 _ => Err("no readings"),
@@ -362,7 +451,31 @@ pub fn newton(
 }
 
 /// [`newton`] with the misfit at the start already known (`f_start`).
+/// Pinned to the start's signature ([`Shooter::pin`], the caller's when set,
+/// else the start's own), so that it works on one smooth piece.
 pub fn newton_from(
+    sh: &mut Shooter,
+    feature: usize,
+    start: f64,
+    f_start: Option<f64>,
+    coarse: bool,
+    tol: f64,
+    slope: Option<f64>,
+) -> (ShotOutcome, Option<f64>) {
+    if sh.pin.is_some() {
+        return newton_pinned(sh, feature, start, f_start, coarse, tol, slope);
+    }
+    let f = match f_start.map_or_else(|| sh.misfit1(feature, start, coarse), Ok) {
+        Ok(f) => f,
+        Err(why) => return (ShotOutcome::Infeasible(why), None),
+    };
+    sh.pin = Some(sh.signature);
+    let out = newton_pinned(sh, feature, start, Some(f), coarse, tol, slope);
+    sh.pin = None;
+    out
+}
+
+fn newton_pinned(
     sh: &mut Shooter,
     feature: usize,
     start: f64,
