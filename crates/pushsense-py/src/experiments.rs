@@ -4,7 +4,7 @@
 use crate::convert::{feature_index, to_value, ToPyDict};
 use crate::errors::{guarded, to_py};
 use pushcore::experiments::friction;
-use pushcore::experiments::table3::{self, Row, Sensing, Table3TestResult};
+use pushcore::experiments::table3::{self, Protocol, Row, Sensing, Table3TestResult};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -36,6 +36,10 @@ impl ToPyDict for Table3TestResult {
         d.set_item("readings", self.generated.problem["readings"].as_array().map_or(0, |a| a.len()))?;
         d.set_item("true_edge", feature_index(self.generated.edge))?;
         d.set_item("true_s", self.generated.s)?;
+        d.set_item("corners", self.handover.corners)?;
+        d.set_item("breaks", self.handover.breaks)?;
+        d.set_item("gap_readings", self.handover.gap_readings)?;
+        d.set_item("through", self.through)?;
         d.set_item("problem", json_to_py(py, &self.generated.problem)?)?;
         Ok(d)
     }
@@ -56,7 +60,7 @@ impl ToPyDict for Row {
 /// Runs tests `start .. start + count` of a Table 3 row (GIL released);
 /// a list of result dicts, in index order, identical serial or parallel.
 #[pyfunction]
-#[pyo3(signature = (row, seed, start, count, parallel = true, noise = 0.0, bias = 0.0, rate = 0.0))]
+#[pyo3(signature = (row, seed, start, count, parallel = true, noise = 0.0, bias = 0.0, rate = 0.0, protocol = "paper"))]
 #[allow(clippy::too_many_arguments)]
 fn table3_run<'py>(
     py: Python<'py>,
@@ -68,10 +72,12 @@ fn table3_run<'py>(
     noise: f64,
     bias: f64,
     rate: f64,
+    protocol: &str,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let row = Row::from_key(row).map_err(to_py)?;
+    let protocol = Protocol::from_key(protocol).map_err(to_py)?;
     let sensing = Sensing { noise, bias, rate };
-    let results = py.detach(|| guarded(|| table3::run(row, seed, start, count, parallel, sensing)))?;
+    let results = py.detach(|| guarded(|| table3::run_in(row, seed, start, count, parallel, sensing, protocol)))?;
     results.iter().map(|r| r.as_ref().map_err(|e| to_py(e.clone())).and_then(|r| r.to_py_dict(py))).collect()
 }
 

@@ -57,6 +57,21 @@
 //! tell apart is often physical: on a frictionless plane two edges at the
 //! same distance from the centroid give the same push.
 //!
+//! # All pushes
+//!
+//! [`Protocol::AllPushes`] keeps every push as first drawn (only one the
+//! integrator fails on is redrawn): it runs to `T` through whatever its
+//! contact does (corners, the next edge, breaks and regained contact), and
+//! a reading taken while the finger touches nothing is a gap, written
+//! `{"t": .., "u": null}`. The object, finger, contact and push are the
+//! same draws as the paper protocol's first attempt. The locate problem
+//! says `observer.gap_force: 0` (the simulator's readings are exact: a gap
+//! is no contact at all). The verdict is the paper protocol's. A test
+//! whose readings are all gaps cannot be located: it counts as not found.
+//! [`Table3TestResult::corners`] and `breaks` count the push's `vertex`
+//! and `contact_break` events before `T`, to report the pushes that cross
+//! a corner on their own.
+//!
 //! Every test draws from its own random stream ([`StreamRng::stream`] of the seed,
 //! the row and the test's index): a test does not depend on which others
 //! run, so the results are the same serial or parallel, whole or in chunks.
@@ -165,6 +180,42 @@ pub struct Generated {
     pub bias: f64,
 }
 
+/// Which pushes a row keeps (see the module documentation).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Protocol {
+    /// The paper's: pushes that keep their edge to `T`, others redrawn.
+    #[default]
+    Paper,
+    /// Every push as drawn, followed through its hand-overs.
+    AllPushes,
+}
+
+impl Protocol {
+    pub fn key(self) -> &'static str {
+        match self {
+            Protocol::Paper => "paper",
+            Protocol::AllPushes => "all_pushes",
+        }
+    }
+
+    pub fn from_key(k: &str) -> Result<Protocol> {
+        match k {
+            "paper" => Ok(Protocol::Paper),
+            "all_pushes" => Ok(Protocol::AllPushes),
+            _ => Err(Error::invalid("protocol", format!("must be \"paper\" or \"all_pushes\", got {k:?}"))),
+        }
+    }
+}
+
+/// What one push did before `T`: its corners (`vertex` events), breaks
+/// (`contact_break` events) and the readings taken without contact.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Handover {
+    pub corners: usize,
+    pub breaks: usize,
+    pub gap_readings: usize,
+}
+
 /// What reads the finger contact: the paper's two exact readings
 /// (`Sensing::default()`), the same with noise, or a sensor's dense stream.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -253,6 +304,10 @@ pub struct Table3TestResult {
     pub candidates: usize,
     pub simulations: usize,
     pub rhs_evaluations: usize,
+    /// What the push did before `T` (all zero under the paper protocol).
+    pub handover: Handover,
+    /// The observer followed pushes through their hand-overs.
+    pub through: bool,
     pub generated: Generated,
 }
 
@@ -309,7 +364,19 @@ pub(crate) fn polygon_object(r: &mut StreamRng) -> serde_json::Value {
 /// Generates test `index` of `row` from `seed`, read by `sensing` (see the
 /// module documentation).
 pub fn generate(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<Generated> {
+    generate_in(row, seed, index, sensing, Protocol::Paper).map(|(g, _)| g)
+}
+
+/// [`generate`] under `protocol`, with what the push did before `T`.
+pub fn generate_in(
+    row: Row,
+    seed: u64,
+    index: usize,
+    sensing: Sensing,
+    protocol: Protocol,
+) -> Result<(Generated, Handover)> {
     sensing.check()?;
+    let all = protocol == Protocol::AllPushes;
     let mut r = StreamRng::stream(seed, row.id(), index as u64);
     for redraws in 0..10_000 {
         let object = match row {
@@ -348,8 +415,9 @@ pub fn generate(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<G
             sc["contact"]["edge"] = json!(e);
         }
         let mut parsed = Scenario::from_value(&Value::from(&sc))?;
-        // The protocol keeps pushes that stay on their edge.
-        parsed.stop_on = crate::scenario::LEGACY_STOP_ON.to_vec();
+        // The paper protocol keeps pushes that stay on their edge; all
+        // pushes run to T.
+        parsed.stop_on = if all { Vec::new() } else { crate::scenario::LEGACY_STOP_ON.to_vec() };
         // Push along the finger's outward normal at the contact, turned by `dev`.
         let fl = crate::geometry::Curve::local(&parsed.finger, parsed.finger.param_from_u(u0));
         let n = crate::rotate(dev, fl.outward_normal()) * mag;
@@ -374,27 +442,78 @@ pub fn generate(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<G
         let readings: Vec<serde_json::Value> = times
             .iter()
             .zip(&tr.u)
-            .map(|(&t, &u)| {
+            .zip(&tr.feature)
+            .map(|((&t, &u), &f)| {
+                if f == crate::simulate::Feature::None {
+                    return json!({"t": t, "u": null});
+                }
                 let e = if noise > 0.0 { noise * r.normal() } else { 0.0 };
                 json!({"t": t, "u": wrap(u + bias + e)})
             })
             .collect();
+        let count = |k: crate::simulate::EventKind| tr.events.iter().filter(|e| e.kind == k).count();
+        let handover = Handover {
+            corners: count(crate::simulate::EventKind::Vertex),
+            breaks: count(crate::simulate::EventKind::ContactBreak),
+            gap_readings: readings.iter().filter(|x| x["u"].is_null()).count(),
+        };
         let mut problem = sc.clone();
         problem["contact"] = json!({"u": u0});
         problem["readings"] = serde_json::Value::Array(readings);
         if sensing.noisy() {
             problem["observer"] = json!({"noise": noise.hypot(bias), "pose_tolerance": NOISY_POSITION});
         }
-        return Ok(Generated { scenario: sc, problem, edge, s, pose, redraws, noise, bias });
+        if all {
+            if !problem["observer"].is_object() {
+                problem["observer"] = json!({});
+            }
+            problem["observer"]["gap_force"] = json!(0.0);
+        }
+        return Ok((Generated { scenario: sc, problem, edge, s, pose, redraws, noise, bias }, handover));
     }
     Err(Error::Numerical(format!("test {index} of {}: no feasible push in 10000 draws", row.name())))
 }
 
 /// Runs test `index`: generate, locate (serially inside), judge.
 pub fn run_test(row: Row, seed: u64, index: usize, sensing: Sensing) -> Result<Table3TestResult> {
-    let generated = generate(row, seed, index, sensing)?;
+    run_test_in(row, seed, index, sensing, Protocol::Paper)
+}
+
+/// [`run_test`] under `protocol`.
+pub fn run_test_in(
+    row: Row,
+    seed: u64,
+    index: usize,
+    sensing: Sensing,
+    protocol: Protocol,
+) -> Result<Table3TestResult> {
+    let (generated, handover) = generate_in(row, seed, index, sensing, protocol)?;
+    let n = generated.problem["readings"].as_array().map_or(0, |a| a.len());
+    if handover.gap_readings == n {
+        // Every reading a gap: nothing to shoot at, not found.
+        return Ok(Table3TestResult {
+            index,
+            verdict: Verdict::NotFound,
+            error: f64::INFINITY,
+            residual: f64::INFINITY,
+            runner_up: f64::INFINITY,
+            strict: false,
+            ambiguous: false,
+            explained: false,
+            position_error: f64::INFINITY,
+            angle_error: f64::INFINITY,
+            candidates: 0,
+            simulations: 0,
+            rhs_evaluations: 0,
+            handover,
+            through: false,
+            generated,
+        });
+    }
     let problem = Problem::from_value(&Value::from(&generated.problem))?;
-    locate_and_judge(index, generated, problem, sensing.noisy())
+    let mut out = locate_and_judge(index, generated, problem, sensing.noisy())?;
+    out.handover = handover;
+    Ok(out)
 }
 
 /// Locates test `index` from `problem` (serially inside) and judges the
@@ -460,6 +579,8 @@ pub fn locate_and_judge(
         candidates: located.candidates.len(),
         simulations: located.stats.simulations,
         rhs_evaluations: located.stats.rhs_evaluations,
+        handover: Handover::default(),
+        through: located.stats.through,
         generated,
     })
 }
@@ -474,8 +595,21 @@ pub fn run(
     parallel: bool,
     sensing: Sensing,
 ) -> Vec<Result<Table3TestResult>> {
+    run_in(row, seed, start, count, parallel, sensing, Protocol::Paper)
+}
+
+/// [`run`] under `protocol`.
+pub fn run_in(
+    row: Row,
+    seed: u64,
+    start: usize,
+    count: usize,
+    parallel: bool,
+    sensing: Sensing,
+    protocol: Protocol,
+) -> Vec<Result<Table3TestResult>> {
     let idx: Vec<usize> = (start..start + count).collect();
-    crate::locate::pmap(parallel, &idx, |&i| run_test(row, seed, i, sensing))
+    crate::locate::pmap(parallel, &idx, |&i| run_test_in(row, seed, i, sensing, protocol))
 }
 
 #[cfg(test)]

@@ -190,9 +190,16 @@ pub fn assemble(problem: &Problem, mut found: Vec<Found>) -> (Vec<Candidate>, bo
     // of sigma^2 chi^2 with one degree of freedom (the likelihood-ratio
     // test; with two readings nearly the consistency bound itself, with a
     // dense stream far finer).
+    let ambiguous = ambiguity(problem, &out);
+    (out, ambiguous)
+}
+
+/// Whether two or more different poses among `candidates` (ranked) explain
+/// the readings: the rule of [`assemble`].
+pub fn ambiguity(problem: &Problem, out: &[Candidate]) -> bool {
     let sigma = problem.options.noise;
     let k = problem.readings.len() as f64;
-    let ambiguous = match out.iter().position(|c| c.consistent) {
+    match out.iter().position(|c| c.consistent) {
         Some(i0) if sigma > 0.0 => {
             let r0 = out[i0].residual;
             out[i0 + 1..]
@@ -200,8 +207,7 @@ pub fn assemble(problem: &Problem, mut found: Vec<Found>) -> (Vec<Candidate>, bo
                 .any(|c| c.consistent && k * (c.residual.powi(2) - r0.powi(2)) <= CHI2_1_999 * sigma * sigma)
         }
         _ => out.iter().filter(|c| c.consistent).count() >= 2,
-    };
-    (out, ambiguous)
+    }
 }
 
 #[cfg(test)]

@@ -176,7 +176,11 @@ pub fn locate(problem: &Problem) -> crate::Result<Located> {
         Some(path) => {
             let t = table::Table::load(path)?;
             let first = table::locate_with_table(problem, &t)?;
-            if first.success || problem.options.follow == Follow::Edge {
+            if problem.options.follow == Follow::Edge {
+                return Ok(first);
+            }
+            let first = against_gaps(problem, first);
+            if first.success {
                 return Ok(first);
             }
             Ok(then_through(problem, first))
@@ -601,11 +605,60 @@ pub fn locate_by_shooting(problem: &Problem) -> Located {
         out.stats.through = problem.through;
         return out;
     }
-    let first = shoot_pushes(problem);
+    let (t1, tk) = (problem.readings[0].t, problem.readings[problem.readings.len() - 1].t);
+    if problem.gaps.iter().any(|&t| t > t1 && t < tk) {
+        // A gap between contact readings: the contact broke and came back,
+        // which no push that keeps its first edge does.
+        let mut out = shoot_pushes(&problem.through());
+        out.stats.through = true;
+        return out;
+    }
+    let first = against_gaps(problem, shoot_pushes(problem));
     if first.success {
         return first;
     }
     then_through(problem, first)
+}
+
+/// The consistent candidates of pushes that keep their first edge, checked
+/// against the gaps: each simulated through every reading and gap; one whose
+/// push touches the finger at a gap (with more than `gap_force`) no longer
+/// explains the readings. Success, ambiguity and the message follow. Without
+/// gaps the answer is returned as it is.
+fn against_gaps(problem: &Problem, mut located: Located) -> Located {
+    if problem.gaps.is_empty() || !located.success {
+        return located;
+    }
+    let through = problem.through();
+    let todo: Vec<usize> = (0..located.candidates.len()).filter(|&i| located.candidates[i].consistent).collect();
+    let checked = pmap(problem.options.parallel, &todo, |&i| {
+        let c = &located.candidates[i];
+        let mut sh = Shooter::new(&through);
+        let ok = sh.misfits(c.edge.unwrap_or(0), c.s).is_ok();
+        (ok, sh.sims, sh.rhs)
+    });
+    let mut ruled_out = 0;
+    for (&i, (ok, sims, rhs)) in todo.iter().zip(checked) {
+        located.stats.simulations += sims;
+        located.stats.rhs_evaluations += rhs;
+        if !ok {
+            located.candidates[i].consistent = false;
+            ruled_out += 1;
+        }
+    }
+    if ruled_out == 0 {
+        return located;
+    }
+    let n_ok = located.candidates.iter().filter(|c| c.consistent).count();
+    located.success = n_ok > 0;
+    located.ambiguous = candidates::ambiguity(problem, &located.candidates);
+    let accept = located.accept;
+    located.message = match n_ok {
+        0 => format!("no candidate explains the readings and the gaps ({ruled_out} touch the finger at a gap)"),
+        1 => format!("one pose explains the readings (residual <= {accept:.3e}) and the gaps"),
+        n => format!("ambiguous: {n} different poses explain the readings to within {accept:.3e} and the gaps"),
+    };
+    located
 }
 
 /// Shooting (Section 4.2) at the first reading, `shoot_at`, with each

@@ -350,7 +350,8 @@ impl<'a> Shooter<'a> {
         let t_end = times.last().copied().unwrap_or(0.0);
         let gaps: Vec<f64> = self.problem.gaps.iter().copied().filter(|&t| t <= t_end).collect();
         // Merged sample times; `is_gap[k]` marks the gaps.
-        let mut all: Vec<(f64, bool)> = times.iter().map(|&t| (t, false)).chain(gaps.iter().map(|&t| (t, true))).collect();
+        let mut all: Vec<(f64, bool)> =
+            times.iter().map(|&t| (t, false)).chain(gaps.iter().map(|&t| (t, true))).collect();
         all.sort_by(|a, b| a.0.total_cmp(&b.0));
         let sample: Vec<f64> = all.iter().map(|x| x.0).collect();
         self.signature = 0;
