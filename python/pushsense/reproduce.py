@@ -1,7 +1,7 @@
 """Reruns of the seed paper's studies.
 
     pushsense reproduce table1|table2 [--tests N] [--seed S] [--restarts K] [-o OUT.json]
-    pushsense reproduce table3 [--tests N] [--seed S] [--noise SIGMA] [-o OUT.json]
+    pushsense reproduce table3 [--tests N] [--seed S] [--noise SIGMA] [--all-pushes [--rate HZ]] [-o OUT.json]
     pushsense reproduce noise [--tests N] [--seed S] [--rate HZ] [-o OUT.json] [--plot FILE]
 
 `table1`, `table2`: the GHO observer (Section 6.1), in `reproduce_gho`.
@@ -13,7 +13,11 @@ on a frictionless plane (the paper's 1000, 1000 and 200 tests), and ellipse
 the verdict are documented in `pushcore::experiments::table3` and the
 README; the tests are generated and solved in Rust, in parallel, each from
 its own random stream of the seed, so the figures do not depend on the
-number of cores or on the chunking used for the progress bar.
+number of cores or on the chunking used for the progress bar. With
+`--all-pushes` each row is run a second time keeping every push as drawn
+(none redrawn for corners or breaks), read at `--rate` Hz (gaps as
+`u: null`), with the pushes that cross a corner and those that lose
+contact reported on their own.
 """
 
 from __future__ import annotations
@@ -37,6 +41,11 @@ SHAPES = {
 
 VERDICTS = ("success", "wrong", "ambiguous", "not_found")
 
+#: Default reading rate of the all-pushes rows (Hz): the trajectories'
+#: default sample rate; the paper's two readings (rate 0) leave most pushes
+#: that lose contact with one contact reading or none.
+ALL_PUSHES_RATE = 100.0
+
 
 def run_table3_row(
     key: str,
@@ -47,14 +56,18 @@ def run_table3_row(
     bias: float = 0.0,
     rate: float = 0.0,
     progress: Progress | None = None,
+    protocol: str = "paper",
 ) -> list[dict]:
     """Tests `0 .. n` of the Table 3 row `key`, in chunks (for the progress
-    bar); each test is its own random stream, so chunking changes nothing."""
+    bar); each test is its own random stream, so chunking changes nothing.
+    `protocol`: `"paper"` (pushes that keep their edge) or `"all_pushes"`."""
     chunk = max(8, 4 * (os.cpu_count() or 1))
     results: list[dict] = []
     for start in range(0, n, chunk):
         count = min(chunk, n - start)
-        results.extend(_core.table3_run(key, seed, start, count, parallel, float(noise), float(bias), float(rate)))
+        results.extend(
+            _core.table3_run(key, seed, start, count, parallel, float(noise), float(bias), float(rate), protocol)
+        )
         if progress:
             progress.advance(count)
     return results
@@ -78,13 +91,19 @@ def table3(
     progress: bool = True,
     rows: Iterable[str] | None = None,
     noise: float = 0.0,
+    all_pushes: bool = False,
+    rate: float = ALL_PUSHES_RATE,
 ) -> dict:
     """Runs the Table 3 protocol. `tests`: tests per row (default: the
     paper's counts). `rows`: a subset of the row keys `ellipse-ellipse`,
     `line-ellipse`, `ellipse-polygon`, `polygon-friction`. `noise`: standard
     deviation of Gaussian noise added to the readings, in rad (times 1 cm on
     the line finger), declared to the observer; 0 (the paper's setting)
-    gives the simulator's exact readings. Returns a JSON-able
+    gives the simulator's exact readings. `all_pushes`: also run every row
+    keeping every push as drawn (followed through corners, breaks and
+    regained contact), read at `rate` Hz (0: the paper's two readings at
+    `T/2` and `T`), into `all_pushes_rows`, with the subsets of pushes that
+    cross a corner and that lose contact. Returns a JSON-able
     dict with one summary per row (and the paper's figures) and every
     unsuccessful test's problem, so that it can be rerun with `ps.locate`."""
     if tests is not None and (isinstance(tests, bool) or not isinstance(tests, int) or tests < 1):
@@ -93,6 +112,8 @@ def table3(
         raise ValueError(f"noise: must be a finite non-negative number, got {noise!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
         raise ValueError(f"seed: must be an integer in [0, 2**64), got {seed!r}")
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (0 <= rate <= 1e5):
+        raise ValueError(f"rate: must be 0 (two readings) or a rate up to 1e5 Hz, got {rate!r}")
     all_rows = _core.table3_rows()
     keys = [r["key"] for r in all_rows]
     wanted = list(rows) if rows is not None else keys
@@ -100,6 +121,7 @@ def table3(
         if k not in keys:
             raise ValueError(f"rows: unknown row {k!r}; expected some of {', '.join(keys)}")
     out_rows: list[dict] = []
+    all_pushes_rows: list[dict] = []
     failures: list[dict] = []
     t_all = time.perf_counter()
     for row in all_rows:
@@ -141,7 +163,24 @@ def table3(
         for r in results:
             if r["verdict"] != "success":
                 failures.append({"row": row["key"], **r})
-    return {
+        if all_pushes:
+            t0 = time.perf_counter()
+            label = f"{row['key'] + ' all':<16}"
+            results = run_table3_row(
+                row["key"],
+                n,
+                seed,
+                parallel,
+                noise,
+                rate=rate,
+                progress=Progress(n, label) if progress else None,
+                protocol="all_pushes",
+            )
+            all_pushes_rows.append(_all_pushes_row(row, results, time.perf_counter() - t0))
+            for r in results:
+                if r["verdict"] != "success":
+                    failures.append({"row": row["key"], "protocol": "all_pushes", **r})
+    out = {
         "table": "Table 3 of Jia and Erdmann, 'Pose and Motion from Contact', Section 6.2",
         "seed": seed,
         "noise": noise,
@@ -164,6 +203,45 @@ def table3(
         "rows": out_rows,
         "failures": failures,
         "seconds": time.perf_counter() - t_all,
+    }
+    if all_pushes:
+        out["all_pushes"] = {
+            "rate": rate,
+            "rule": (
+                "every push as first drawn, run to T through corners, breaks and regained contact (only an "
+                "integrator failure is redrawn); readings at t = k / rate (0: at T/2 and T), u: null where "
+                "the finger touches nothing; success as in the paper protocol"
+            ),
+        }
+        out["all_pushes_rows"] = all_pushes_rows
+    return out
+
+
+
+def _subset(results: list[dict]) -> dict:
+    n = len(results)
+    c = verdict_counts(results)
+    return {"tests": n, "successes": c["success"], "ratio": c["success"] / n if n else None, **c}
+
+
+def _all_pushes_row(row: dict, results: list[dict], seconds: float) -> dict:
+    """A row of the all-pushes protocol: every test, those that cross a
+    corner (a `vertex` event before `T`), those that lose contact."""
+    finger, obj = SHAPES[row["key"]]
+    n = len(results)
+    return {
+        "key": row["key"],
+        "name": row["name"],
+        "finger": finger,
+        "object": obj,
+        "support_friction": row["support_friction"],
+        **_subset(results),
+        "corners": _subset([r for r in results if r["corners"] > 0]),
+        "breaks": _subset([r for r in results if r["breaks"] > 0]),
+        "through": sum(bool(r["through"]) for r in results),
+        "seconds": seconds,
+        "ms_per_test": 1e3 * seconds / n,
+        "mean_simulations": sum(r["simulations"] for r in results) / n,
     }
 
 
@@ -193,4 +271,27 @@ def format_table3(result: dict) -> str:
             + (f"{r['strict_successes']} | {r['flagged_ambiguous']} | " if noisy else "")
             + f"{r['ms_per_test']:.1f} |"
         )
+    if result.get("all_pushes_rows"):
+        rate = result["all_pushes"]["rate"]
+        reads = f"read at {rate:g} Hz" if rate else "read at T/2 and T"
+        lines += [
+            "",
+            f"All pushes (none redrawn, followed through corners and lost contact, {reads}):",
+            "",
+            "| finger | object | support friction | tests | successes | ratio "
+            "| crossing a corner: tests | successes | ratio | losing contact: tests | successes | ratio "
+            "| wrong | ambiguous | not found | ms/test |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+
+        def pct(x: dict) -> str:
+            return f"{100 * x['ratio']:.1f}%" if x["tests"] else "-"
+
+        for r in result["all_pushes_rows"]:
+            c, b = r["corners"], r["breaks"]
+            lines.append(
+                f"| {r['finger']} | {r['object']} | {r['support_friction']:g} | {r['tests']} | {r['successes']} | "
+                f"{pct(r)} | {c['tests']} | {c['successes']} | {pct(c)} | {b['tests']} | {b['successes']} | "
+                f"{pct(b)} | {r['wrong']} | {r['ambiguous']} | {r['not_found']} | {r['ms_per_test']:.1f} |"
+            )
     return "\n".join(lines)

@@ -126,6 +126,18 @@ def register(sub) -> None:
         help="Gaussian noise on the readings, rad (x 1 cm on the line finger); default 0, exact readings",
     )
     t.add_argument("--rows", nargs="+", metavar="ROW", help="only these rows: " + " ".join(SHAPES))
+    t.add_argument(
+        "--all-pushes",
+        action="store_true",
+        help="also run every row keeping every push (none redrawn for corners or breaks), followed through "
+        "corners and lost contact; reports the pushes that cross a corner and those that lose contact",
+    )
+    t.add_argument(
+        "--rate",
+        type=float,
+        default=None,
+        help="readings per second of the --all-pushes rows (default 100; 0: the paper's two, at T/2 and T)",
+    )
     t.add_argument("--serial", action="store_true", help="one core (same figures)")
     add_quiet(t)
     t.add_argument("-o", "--output", help="write every figure and each failure's problem as JSON")
@@ -258,11 +270,18 @@ def _table3(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         rows=args.rows,
         noise=args.noise,
+        all_pushes=args.all_pushes,
+        **({} if args.rate is None else {"rate": args.rate}),
     )
     print(format_table3(res))
     sys.stdout.flush()
     _write_json(res, args.output)
     rows = [f"{r['key']} {_ratio(r['successes'], r['tests'])}" for r in res["rows"]]
+    rows += [
+        f"{r['key']} all pushes {_ratio(r['successes'], r['tests'])} "
+        f"(crossing a corner {_ratio(r['corners']['successes'], r['corners']['tests'])})"
+        for r in res.get("all_pushes_rows", [])
+    ]
     summary(args, "successes: " + ", ".join(rows), wrote_files(args.output) if args.output else "")
     return OK
 
