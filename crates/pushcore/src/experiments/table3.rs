@@ -706,6 +706,55 @@ mod tests {
     }
 
     #[test]
+    fn all_pushes_keep_the_first_draw_and_read_gaps_as_null() {
+        let (mut corners, mut gaps) = (0, 0);
+        for row in [Row::EllipsePolygon, Row::PolygonFriction] {
+            for i in 0..6 {
+                let (g, h) = generate_in(row, 2, i, Sensing::default(), Protocol::AllPushes).unwrap();
+                let (g2, h2) = generate_in(row, 2, i, Sensing::default(), Protocol::AllPushes).unwrap();
+                assert_eq!((&g.problem, h), (&g2.problem, h2));
+                // The first draw: the paper protocol's push when it kept it.
+                let paper = generate(row, 2, i, Sensing::default()).unwrap();
+                if paper.redraws == 0 {
+                    assert_eq!(paper.scenario, g.scenario);
+                }
+                assert_eq!(g.redraws, 0);
+                assert_eq!(g.problem["observer"]["gap_force"], json!(0.0));
+                let rd = g.problem["readings"].as_array().unwrap();
+                assert_eq!(rd.iter().filter(|x| x["u"].is_null()).count(), h.gap_readings);
+                // The push as simulated to T: a null reading exactly where nothing touches.
+                let sc = Scenario::from_value(&Value::from(&g.scenario)).unwrap();
+                let times: Vec<f64> = rd.iter().map(|x| x["t"].as_f64().unwrap()).collect();
+                let tr = simulate_at(&sc, &times).unwrap();
+                assert_eq!(tr.status, 0);
+                for (x, f) in rd.iter().zip(&tr.feature) {
+                    assert_eq!(x["u"].is_null(), *f == crate::simulate::Feature::None);
+                }
+                let count = |k| tr.events.iter().filter(|e| e.kind == k).count();
+                assert_eq!(h.corners, count(crate::simulate::EventKind::Vertex));
+                corners += h.corners;
+                gaps += h.gap_readings;
+            }
+        }
+        assert!(corners > 0 && gaps > 0, "{corners} corners, {gaps} gaps");
+        assert!(Protocol::from_key("some").unwrap_err().to_string().starts_with("protocol:"));
+    }
+
+    #[test]
+    fn all_pushes_at_a_rate_are_located_and_parallel_equals_serial() {
+        let s = Sensing { rate: 100.0, ..Sensing::default() };
+        for row in [Row::EllipsePolygon, Row::EllipseEllipse] {
+            let a = run_in(row, 4, 0, 4, true, s, Protocol::AllPushes);
+            let b = run_in(row, 4, 0, 4, false, s, Protocol::AllPushes);
+            for (x, y) in a.iter().zip(&b) {
+                let (x, y) = (x.as_ref().unwrap(), y.as_ref().unwrap());
+                assert_eq!((x.verdict, x.error.to_bits(), x.handover), (y.verdict, y.error.to_bits(), y.handover));
+                assert_eq!(x.verdict, Verdict::Success, "{} test {}: {:?}", row.name(), x.index, x.handover);
+            }
+        }
+    }
+
+    #[test]
     fn a_few_tests_of_each_row_run_and_parallel_equals_serial() {
         for row in Row::ALL {
             let a = run(row, 5, 0, 3, true, Sensing::default());

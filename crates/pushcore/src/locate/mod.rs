@@ -30,6 +30,8 @@
 //! boundary for repeated queries of one push.
 
 pub mod candidates;
+#[cfg(test)]
+mod handover_tests;
 pub mod problem;
 pub mod shooting;
 pub mod table;

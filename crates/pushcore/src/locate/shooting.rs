@@ -272,6 +272,12 @@ impl<'a> Shooter<'a> {
         // whole push for a hand-built one without.
         first.duration = times.get(target).copied().unwrap_or(problem.scenario.duration);
         all.duration = times.last().copied().unwrap_or(problem.scenario.duration);
+        if problem.through {
+            // Through every reading and every gap.
+            if let Some(&g) = problem.gaps.last() {
+                all.duration = all.duration.max(g);
+            }
+        }
         let mut first_coarse = first.clone();
         let mut all_coarse = all.clone();
         if let Some(m) = coarse_method(&first.method) {
@@ -343,12 +349,13 @@ impl<'a> Shooter<'a> {
     }
 
     /// [`Shooter::shoot`] for a problem that follows hand-overs: the push
-    /// sampled at the contact readings `times` and at the gaps before the
-    /// last of them; feasible when it touches the finger at every contact
-    /// reading and at no gap with more than `gap_force`. Sets the signature.
+    /// sampled at the contact readings `times` and at the gaps up to the
+    /// horizon (`sc.duration`); feasible when it touches the finger at every
+    /// contact reading and at no gap with more than `gap_force`. Sets the
+    /// signature (of the events up to the last contact reading).
     fn shoot_through(&mut self, sc: &Scenario, times: &[f64]) -> Shot {
         let t_end = times.last().copied().unwrap_or(0.0);
-        let gaps: Vec<f64> = self.problem.gaps.iter().copied().filter(|&t| t <= t_end).collect();
+        let gaps: Vec<f64> = self.problem.gaps.iter().copied().filter(|&t| t <= sc.duration).collect();
         // Merged sample times; `is_gap[k]` marks the gaps.
         let mut all: Vec<(f64, bool)> =
             times.iter().map(|&t| (t, false)).chain(gaps.iter().map(|&t| (t, true))).collect();
