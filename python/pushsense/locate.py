@@ -67,8 +67,10 @@ _OPTIONS = (
 
 class Candidates(list, Result):
     """The observer's answer: a list of candidate dicts, best first, each
-    `{"edge", "s", "residual", "pose": {"x", "y", "theta"}, "consistent",
-    "misfits", "symmetric_to": [...]}` (`edge` is -1 on an ellipse), with
+    `{"edge", "s", "feature", "vertex", "residual", "pose": {"x", "y",
+    "theta"}, "consistent", "misfits", "symmetric_to": [...]}` (`edge` is -1
+    on an ellipse; `feature` is `"edge"`, or for a line finger on a polygon
+    `"vertex"`, a corner start, or `"flush"`, with `s` NaN), with
 
     - `status`: 0 when a pose explains the readings (a candidate is
       `consistent`), 1 when none does;
@@ -122,9 +124,15 @@ class Candidates(list, Result):
         (readings and observer settings dropped) for `ps.simulate`."""
         c = self[i]
         sc = {k: copy.deepcopy(v) for k, v in self._problem.items() if k not in ("readings", "observer")}
-        contact = {"u": sc["contact"]["u"], "s": c["s"]}
-        if c["edge"] >= 0:
-            contact["edge"] = c["edge"]
+        feature = c.get("feature", "edge")
+        if feature == "vertex":
+            contact = {"u": sc["contact"]["u"], "vertex": c["vertex"], "theta": c["pose"]["theta"]}
+        elif feature == "flush":
+            contact = {"u": sc["contact"]["u"], "edge": c["edge"]}
+        else:
+            contact = {"u": sc["contact"]["u"], "s": c["s"]}
+            if c["edge"] >= 0:
+                contact["edge"] = c["edge"]
         sc["contact"] = contact
         return sc
 

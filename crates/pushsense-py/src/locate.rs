@@ -27,11 +27,33 @@ impl ToPyDict for Pose {
     }
 }
 
+/// The start's feature, as trajectories name it: `edge` (an edge contact,
+/// or the ellipse's boundary), `vertex` (a corner under a line finger),
+/// `flush` (an edge flush on a line finger).
+fn start_feature(vertex: Option<usize>, flush: bool) -> &'static str {
+    match (vertex, flush) {
+        (Some(_), _) => "vertex",
+        (None, true) => "flush",
+        (None, false) => "edge",
+    }
+}
+
+/// `s`: NaN off an edge contact, as in trajectories.
+fn start_s(vertex: Option<usize>, flush: bool, s: f64) -> f64 {
+    if vertex.is_some() || flush {
+        f64::NAN
+    } else {
+        s
+    }
+}
+
 impl ToPyDict for Twin {
     fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("edge", feature_index(self.edge))?;
-        d.set_item("s", self.s)?;
+        d.set_item("s", start_s(self.vertex, self.flush, self.s))?;
+        d.set_item("feature", start_feature(self.vertex, self.flush))?;
+        d.set_item("vertex", feature_index(self.vertex))?;
         d.set_item("residual", self.residual)?;
         d.set_item("pose", self.pose.to_py_dict(py)?)?;
         Ok(d)
@@ -42,7 +64,9 @@ impl ToPyDict for Candidate {
     fn to_py_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("edge", feature_index(self.edge))?;
-        d.set_item("s", self.s)?;
+        d.set_item("s", start_s(self.vertex, self.flush, self.s))?;
+        d.set_item("feature", start_feature(self.vertex, self.flush))?;
+        d.set_item("vertex", feature_index(self.vertex))?;
         d.set_item("residual", self.residual)?;
         d.set_item("pose", self.pose.to_py_dict(py)?)?;
         d.set_item("consistent", self.consistent)?;

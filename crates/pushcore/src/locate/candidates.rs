@@ -27,6 +27,32 @@ pub fn initial_pose(sc: &Scenario, feature: usize, s: f64, u0: f64) -> Result<Po
     Ok(Pose { x: y[X], y: y[Y], theta: y[THETA] })
 }
 
+/// The initial pose of the start `(feature, s)` of a problem: an edge
+/// contact ([`initial_pose`]), or, for a line finger on a polygon
+/// ([`Problem::corners`]), corner `feature` at orientation `s` or edge
+/// `feature - n` flush, centred at `u0`.
+pub fn pose_of(problem: &Problem, feature: usize, s: f64) -> Result<Pose> {
+    let sc = &problem.scenario;
+    let ObjectShape::Polygon(p) = &sc.object.shape else { return initial_pose(sc, feature, s, problem.u0()) };
+    if !problem.corners {
+        return initial_pose(sc, feature, s, problem.u0());
+    }
+    use crate::geometry::Curve;
+    let n = p.vertices.len();
+    let fl = sc.finger.local(sc.finger.param_from_u(problem.u0()));
+    // The finger starts at the world origin: the contact point is fl.p.
+    let (theta, body) = if feature < n {
+        (s, p.vertices[feature])
+    } else {
+        let i = feature - n;
+        let e = (p.vertices[(i + 1) % n] - p.vertices[i]).normalize();
+        let theta = crate::geometry::finger::wrap_angle(crate::mechanics::contact::contact_orientation(fl.d1, e));
+        (theta, (p.vertices[i] + p.vertices[(i + 1) % n]) * 0.5)
+    };
+    let pos = fl.p - rotate(theta, body);
+    Ok(Pose { x: pos.x, y: pos.y, theta })
+}
+
 /// How far apart the regions the object occupies at poses `a` and `b` are
 /// (m); zero exactly when they are the same region.
 ///
@@ -56,8 +82,12 @@ pub fn region_distance(object: &Object, a: Pose, b: Pose) -> f64 {
 /// (a symmetry of the object): the same pose, reported with it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Twin {
-    /// Polygon edge, `None` on an ellipse.
+    /// Polygon edge, `None` on an ellipse and for a corner start.
     pub edge: Option<usize>,
+    /// The corner of a corner start (a line finger on a polygon).
+    pub vertex: Option<usize>,
+    /// A flush start on `edge` (a line finger on a polygon).
+    pub flush: bool,
     pub s: f64,
     pub residual: f64,
     pub pose: Pose,
@@ -66,9 +96,14 @@ pub struct Twin {
 /// One initial pose consistent with (or closest to) the readings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
-    /// Polygon edge, `None` on an ellipse.
+    /// Polygon edge, `None` on an ellipse and for a corner start.
     pub edge: Option<usize>,
-    /// The initial object contact (contract coordinates).
+    /// The corner of a corner start (a line finger on a polygon).
+    pub vertex: Option<usize>,
+    /// A flush start on `edge` (a line finger on a polygon).
+    pub flush: bool,
+    /// The initial object contact (contract coordinates); for a corner
+    /// start the object's orientation (rad), 0 for a flush start.
     pub s: f64,
     /// Root mean square of the misfits (units of `u`).
     pub residual: f64,
@@ -155,11 +190,18 @@ pub fn assemble(problem: &Problem, mut found: Vec<Found>) -> (Vec<Candidate>, bo
     found.sort_by(|a, b| {
         a.residual().total_cmp(&b.residual()).then(a.feature.cmp(&b.feature)).then(a.s.total_cmp(&b.s))
     });
-    let edge_of = |f: usize| matches!(sc.object.shape, ObjectShape::Polygon(_)).then_some(f);
+    let nf = sc.object.n_features();
+    let edge_of = |f: usize| match sc.object.shape {
+        ObjectShape::Polygon(_) if problem.corners => (f >= nf).then(|| f - nf),
+        ObjectShape::Polygon(_) => Some(f),
+        ObjectShape::Ellipse { .. } => None,
+    };
+    let vertex_of = |f: usize| (problem.corners && f < nf).then_some(f);
+    let flush_of = |f: usize| problem.corners && f >= nf;
     let same_s = same_root_tolerance(problem);
     let mut out: Vec<Candidate> = Vec::new();
     for f in found {
-        let Ok(pose) = initial_pose(sc, f.feature, f.s, problem.u0()) else { continue };
+        let Ok(pose) = pose_of(problem, f.feature, f.s) else { continue };
         let residual = f.residual();
         let group =
             out.iter().position(|c| region_distance(&sc.object, c.pose, pose) <= problem.options.pose_tolerance);
@@ -167,14 +209,25 @@ pub fn assemble(problem: &Problem, mut found: Vec<Found>) -> (Vec<Candidate>, bo
             Some(k) => {
                 let c = &mut out[k];
                 let dom = Domain::of(problem, f.feature);
-                let dup = |e: Option<usize>, s: f64| e == edge_of(f.feature) && dom.diff(s, f.s).abs() <= same_s;
-                if dup(c.edge, c.s) || c.symmetric_to.iter().any(|t| dup(t.edge, t.s)) {
+                let key = (edge_of(f.feature), vertex_of(f.feature));
+                let dup =
+                    |e: Option<usize>, v: Option<usize>, s: f64| (e, v) == key && dom.diff(s, f.s).abs() <= same_s;
+                if dup(c.edge, c.vertex, c.s) || c.symmetric_to.iter().any(|t| dup(t.edge, t.vertex, t.s)) {
                     continue;
                 }
-                c.symmetric_to.push(Twin { edge: edge_of(f.feature), s: f.s, residual, pose });
+                c.symmetric_to.push(Twin {
+                    edge: edge_of(f.feature),
+                    vertex: vertex_of(f.feature),
+                    flush: flush_of(f.feature),
+                    s: f.s,
+                    residual,
+                    pose,
+                });
             }
             None => out.push(Candidate {
                 edge: edge_of(f.feature),
+                vertex: vertex_of(f.feature),
+                flush: flush_of(f.feature),
                 s: f.s,
                 residual,
                 misfits: f.misfits,

@@ -193,3 +193,57 @@ fn bad_gaps_and_options_name_the_field() {
     q["observer"] = json!({"follow": "all", "table": "x.json"});
     assert!(locate(&parse(&q)).unwrap_err().to_string().starts_with("observer.table:"));
 }
+
+/// A line finger pushes a 6 x 4 cm box from its corner 0 at 0.3 rad: the
+/// box pivots until its edge 0 lands flush (0.258 s) and is pushed flat.
+fn flat_pusher_on_a_box() -> serde_json::Value {
+    json!({
+        "finger": {"type": "line", "normal": [0.0, 1.0]},
+        "object": {"type": "polygon", "mass": 0.1,
+                   "vertices": [[-0.03, -0.02], [0.03, -0.02], [0.03, 0.02], [-0.03, 0.02]]},
+        "support_friction": 0.3,
+        "contact": {"vertex": 0, "u": 0.004, "theta": 0.3},
+        "finger_motion": [{"duration": 0.8, "acceleration": [0.0, 0.4]}],
+    })
+}
+
+#[test]
+fn a_flat_pusher_on_a_box_that_lands_flush_is_located() {
+    let times = [0.2, 0.4, 0.6, 0.8];
+    let (sc, tr, p) = problem_of(flat_pusher_on_a_box(), &times);
+    let tr0 = simulate_at(&sc, &[0.0, 0.2]).unwrap();
+    assert!(kinds(&tr).contains(&EventKind::Flush), "{:?}", kinds(&tr));
+    assert_eq!((tr.feature[0], tr.feature[1]), (Feature::Vertex(0), Feature::Flush(0)));
+    let problem = parse(&p);
+    assert!(problem.corners && problem.through);
+    // Corner k touches alone for orientations over its exterior angle.
+    let (lo, hi) = problem::corner_range(&problem.scenario, 0).unwrap();
+    assert!(lo.abs() < 1e-15 && (hi - std::f64::consts::FRAC_PI_2).abs() < 1e-15, "{lo} {hi}");
+    let r = locate(&problem).unwrap();
+    assert!(r.success && !r.ambiguous, "{}", r.message);
+    let best = &r.candidates[0];
+    // Corner 0 at 0.3 rad, or its twin under the box's half-turn (corner 2).
+    let right = |v: Option<usize>| v == Some(0) || v == Some(2);
+    assert!(right(best.vertex) && best.edge.is_none() && !best.flush, "{best:?}");
+    assert!(best.symmetric_to.iter().all(|t| right(t.vertex)));
+    let truth = Pose { x: tr0.x[0], y: tr0.y[0], theta: tr0.theta[0] };
+    assert_eq!(truth.theta, 0.3);
+    assert!(region_distance(&sc.object, best.pose, truth) < 1e-8, "{:?} vs {truth:?}", best.pose);
+    // The flush starts are candidates too; none explains the pivot.
+    assert!(r.candidates.iter().any(|c| c.flush && !c.consistent));
+    // A push that starts flush is among the candidates, but a box pushed
+    // flat reads the same centre of pressure on either face: ambiguous.
+    let mut flush = flat_pusher_on_a_box();
+    flush["contact"] = json!({"edge": 0, "u": 0.004});
+    let (fsc, _, p) = problem_of(flush, &times);
+    let f0 = simulate_at(&fsc, &[0.0]).unwrap();
+    let ftruth = Pose { x: f0.x[0], y: f0.y[0], theta: f0.theta[0] };
+    let r = locate(&parse(&p)).unwrap();
+    assert!(r.success && r.ambiguous, "{}", r.message);
+    let c = r.candidates.iter().find(|c| region_distance(&sc.object, c.pose, ftruth) < 1e-9).unwrap();
+    assert!(c.consistent && c.flush && matches!(c.edge, Some(0) | Some(2)), "{c:?}");
+    // A line finger on a polygon searches every corner and edge.
+    let mut q = p.clone();
+    q["contact"] = json!({"u": 0.004, "edge": 1});
+    assert!(Problem::from_value(&Value::from(&q)).unwrap_err().to_string().starts_with("contact.edge:"));
+}

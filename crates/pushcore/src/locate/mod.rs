@@ -628,7 +628,7 @@ pub fn locate_by_shooting(problem: &Problem) -> Located {
 /// explains the readings. Success, ambiguity and the message follow. Without
 /// gaps the answer is returned as it is.
 fn against_gaps(problem: &Problem, mut located: Located) -> Located {
-    if problem.gaps.is_empty() || !located.success {
+    if problem.gaps.is_empty() || !located.success || problem.corners {
         return located;
     }
     let through = problem.through();
@@ -672,7 +672,20 @@ fn against_gaps(problem: &Problem, mut located: Located) -> Located {
 pub fn shoot_pushes(problem: &Problem) -> Located {
     let mut stats = LocateStats { guesses_per_feature: problem.guesses_per_feature(), ..LocateStats::default() };
     let [first, last] = problem.shooting_targets();
-    let Shot { roots, ruled_out } = shoot_at(problem, first, &mut stats);
+    let Shot { roots, mut ruled_out } = shoot_at(problem, first, &mut stats);
+    // A line finger's flush starts (no parameter): each simulated through
+    // every reading, joining the candidates as they are.
+    let flush = problem.flush_features();
+    let flush_found = pmap(problem.options.parallel, &flush, |&f| {
+        let mut sh = Shooter::new(problem);
+        (sh.misfits(f, 0.0).ok().map(|misfits| Found { feature: f, s: 0.0, misfits }), sh.sims, sh.rhs)
+    });
+    for (found, sims, rhs) in flush_found {
+        stats.starts += 1;
+        stats.simulations += sims;
+        stats.rhs_evaluations += rhs;
+        ruled_out.extend(found);
+    }
     let mut located = finish(
         problem,
         with_twins(problem, roots.clone()),

@@ -199,6 +199,27 @@ impl Options {
     }
 }
 
+/// The orientations `(lo, hi)` (rad, `hi - lo` the corner's exterior
+/// angle) at which corner `k` of the polygon touches a line finger alone:
+/// the object's outward normal at the contact, `-n` (`n` the line's normal,
+/// towards the object), strictly between the outward normals of the
+/// corner's edges `k - 1` and `k` turned by the orientation. At `lo` edge
+/// `k` lies flush, at `hi` edge `k - 1`.
+pub fn corner_range(sc: &Scenario, k: usize) -> Option<(f64, f64)> {
+    let (ObjectShape::Polygon(p), Finger::Line { normal, .. }) = (&sc.object.shape, &sc.finger) else { return None };
+    let n = p.vertices.len();
+    if k >= n {
+        return None;
+    }
+    let out = |j: usize| {
+        let e = p.vertices[(j + 1) % n] - p.vertices[j];
+        (-e.x).atan2(e.y) // angle of (e_y, -e_x), the outward normal of a CCW edge
+    };
+    let phi = wrap_angle(out(k) - out((k + n - 1) % n));
+    let lo = wrap_angle((-normal.y).atan2(-normal.x) - out(k));
+    (phi > 0.0).then_some((lo, lo + phi))
+}
+
 /// The 99.9% point of the chi-square distribution with `nu` degrees of
 /// freedom, by the Wilson-Hilferty cube-root approximation (within 3% of
 /// the exact value for `nu = 1`, 1% from `nu = 5`).
@@ -257,6 +278,11 @@ pub struct Problem {
     /// scenario's `stop_on` is empty): [`Problem::through`]. Otherwise a
     /// corner, a break or a second contact ends a start's push.
     pub through: bool,
+    /// A line finger on a polygon: the push starts on a corner (feature `k`
+    /// of `0..n`, its parameter the object's orientation, [`corner_range`])
+    /// or flush on an edge (feature `n + i`, no parameter). Such problems
+    /// always follow hand-overs.
+    pub corners: bool,
     /// Search only this edge (`contact.edge` given); `None`: every feature.
     pub edge: Option<usize>,
     pub options: Options,
@@ -311,9 +337,17 @@ impl Problem {
             ));
         }
         let object = parse_object_value(root)?;
-        crate::scenario::reject_line_on_polygon(root, &object, "locate")?;
+        // (A bad finger is reported when the scenario is parsed below.)
+        let line = top.opt("finger").and_then(|f| f.opt("type")).is_some_and(|t| t.str().ok() == Some("line"));
+        let corners = line && matches!(object.shape, ObjectShape::Polygon(_));
         let edge = match contact.opt("edge") {
             None => None,
+            Some(e) if corners => {
+                return Err(e.error(
+                    "a line finger on a polygon starts on a corner or flush on an edge: locate searches them all \
+                     (omit contact.edge)",
+                ))
+            }
             Some(e) => {
                 let i = e.index()?;
                 match &object.shape {
@@ -339,7 +373,10 @@ impl Problem {
         if let Some(u) = contact.opt("u") {
             c.insert("u".to_string(), u.value().clone());
         }
-        c.insert("s".to_string(), Value::Num(s_mid));
+        if !corners {
+            // (A line finger on a polygon: the placeholder is flush on edge 0.)
+            c.insert("s".to_string(), Value::Num(s_mid));
+        }
         if matches!(object.shape, ObjectShape::Polygon(_)) {
             c.insert("edge".to_string(), Value::Num(e0 as f64));
         }
@@ -370,8 +407,8 @@ impl Problem {
             ));
         }
         let readings = readings.t().iter().zip(readings.u()).map(|(&t, &u)| Reading { t, u }).collect();
-        let mut p = Problem { scenario, readings, gaps, through: false, edge, options, measurement };
-        if p.options.follow == Follow::All {
+        let mut p = Problem { scenario, readings, gaps, through: false, corners, edge, options, measurement };
+        if p.options.follow == Follow::All || corners {
             p = p.through();
         }
         Ok(p)
@@ -412,12 +449,23 @@ impl Problem {
     }
 
     /// The features searched: every edge of a polygon (or the one given), the
-    /// single feature (index 0) of an ellipse.
+    /// single feature (index 0) of an ellipse; every corner of a polygon
+    /// under a line finger (its flush starts are tried apart, [`Problem::flush_features`]).
     pub fn features(&self) -> Vec<usize> {
         match (&self.scenario.object.shape, self.edge) {
+            (ObjectShape::Polygon(p), _) if self.corners => (0..p.vertices.len()).collect(),
             (ObjectShape::Polygon(_), Some(e)) => vec![e],
             (ObjectShape::Polygon(p), None) => (0..p.edges.len()).collect(),
             (ObjectShape::Ellipse { .. }, _) => vec![0],
+        }
+    }
+
+    /// The flush starts of a line finger on a polygon, as features `n + i`
+    /// (edge `i` flush, centred at `u0`); none otherwise.
+    pub fn flush_features(&self) -> Vec<usize> {
+        match &self.scenario.object.shape {
+            ObjectShape::Polygon(p) if self.corners => (0..p.vertices.len()).map(|i| p.vertices.len() + i).collect(),
+            _ => Vec::new(),
         }
     }
 

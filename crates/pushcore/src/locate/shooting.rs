@@ -57,6 +57,14 @@ pub enum Domain {
 
 impl Domain {
     pub fn of(problem: &Problem, feature: usize) -> Domain {
+        if problem.corners {
+            // A corner's orientations; a flush start (feature n + i) is a
+            // single point, s = 0.
+            return match super::problem::corner_range(&problem.scenario, feature) {
+                Some((lo, hi)) if feature < problem.scenario.object.n_features() => Domain::Interval { lo, hi },
+                _ => Domain::Interval { lo: -1.0, hi: 1.0 },
+            };
+        }
         match problem.scenario.object.feature(feature).ok().and_then(|f| f.range()) {
             Some((lo, hi)) => Domain::Interval { lo, hi },
             None => Domain::Periodic,
@@ -326,6 +334,16 @@ impl<'a> Shooter<'a> {
         };
         sc.contact.edge = feature;
         sc.contact.s = s;
+        if self.problem.corners {
+            let n = self.problem.scenario.object.n_features();
+            sc.contact.s = 0.0;
+            sc.contact.start = if feature < n {
+                crate::scenario::StartFeature::Vertex { vertex: feature, theta: s }
+            } else {
+                sc.contact.edge = feature - n;
+                crate::scenario::StartFeature::Flush
+            };
+        }
         if self.problem.through {
             let sc = sc.clone();
             let times = times.to_vec();
