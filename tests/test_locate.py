@@ -339,7 +339,10 @@ def test_a_finger_pulling_away_gives_no_candidates(tmp_path):
     )
     cands = ps.locate(prob)
     assert not cands.success and len(cands) == 0
-    assert cands.stats["infeasible_starts"] == {"contact_break": 18}
+    # Every start breaks contact at once: first among the pushes that keep
+    # their edge, then (followed through the break) with no contact at 0.4 s.
+    assert cands.stats["infeasible_starts"] == {"contact_break": 18, "no_contact_at_a_reading": 18}
+    assert cands.stats["through"]
     p = tmp_path / "p.json"
     p.write_text(json.dumps(prob))
     r = subprocess.run([sys.executable, "-m", "pushsense.cli", "locate", str(p)], capture_output=True, text=True)

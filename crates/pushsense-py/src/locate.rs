@@ -91,6 +91,7 @@ impl ToPyDict for LocateStats {
         d.set_item("screened", self.screened)?;
         d.set_item("fallback", self.fallback)?;
         d.set_item("through", self.through)?;
+        d.set_item("dropouts", self.dropouts)?;
         d.set_item("guesses_per_feature", self.guesses_per_feature)?;
         d.set_item("roots", self.roots)?;
         d.set_item("infeasible_roots", self.infeasible_roots)?;

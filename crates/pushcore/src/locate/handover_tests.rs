@@ -134,7 +134,8 @@ fn a_gap_is_evidence_a_candidate_must_agree_with() {
     let truth = true_pose(&sc);
     assert!(r2.candidates.iter().any(|c| c.consistent && region_distance(&sc.object, c.pose, truth) < 1e-7));
     // A dense stream whose contact reading at 0.6 s (0.017 N) is flagged
-    // invalid, for a sensor that reads down to 5 mN: that rules the truth out.
+    // invalid, for a sensor that reads down to 5 mN: no push agrees with
+    // that, so the flag is read as a dropout.
     let times: Vec<f64> = (1..=115).map(|k| k as f64 / 100.0).collect();
     let (_, tr, dense) = problem_of(lost_and_regained(), &times);
     let valid: Vec<bool> = tr.feature.iter().enumerate().map(|(k, f)| *f != Feature::None && k != 59).collect();
@@ -144,12 +145,22 @@ fn a_gap_is_evidence_a_candidate_must_agree_with() {
     stream["readings"] = json!({"t": times, "u": u, "valid": valid});
     stream["observer"] = json!({"gap_force": 0.005});
     let r = locate(&parse(&stream)).unwrap();
-    assert!(r.candidates.iter().all(|c| !c.consistent || region_distance(&sc.object, c.pose, truth) > 1e-4));
-    // Told that the sensor reads nothing below 1 N, the same stream fits.
+    assert!(r.success && !r.ambiguous && r.stats.dropouts, "{}", r.message);
+    assert!(region_distance(&sc.object, r.candidates[0].pose, truth) < 1e-7);
+    // Told that the sensor reads nothing below 1 N, the same stream fits
+    // with the flag as a gap.
     stream["observer"] = json!({"gap_force": 1.0});
     let r = locate(&parse(&stream)).unwrap();
-    assert!(r.success && !r.ambiguous, "{}", r.message);
+    assert!(r.success && !r.ambiguous && !r.stats.dropouts, "{}", r.message);
     assert!(region_distance(&sc.object, r.candidates[0].pose, truth) < 1e-7);
+    // Without the flag, the truth's own gaps rule out pushes that touch
+    // there: the through-stage's answer uses them.
+    let mut stream2 = dense.clone();
+    let valid2: Vec<bool> = tr.feature.iter().map(|f| *f != Feature::None).collect();
+    stream2["readings"] = json!({"t": times, "u": u, "valid": valid2});
+    stream2["observer"] = json!({"gap_force": 0.0});
+    let r = locate(&parse(&stream2)).unwrap();
+    assert!(r.success && !r.ambiguous && r.stats.through && !r.stats.dropouts, "{}", r.message);
 }
 
 #[test]

@@ -88,6 +88,9 @@ pub struct LocateStats {
     /// problem's `observer.follow` is `"all"`, or it is `"auto"` and no push
     /// that keeps its first edge explained the readings).
     pub through: bool,
+    /// No push agreed with the readings without contact: they were read as
+    /// sensor dropouts and the answer is from the other readings.
+    pub dropouts: bool,
     /// Guesses per feature of the last shooting: the problem's, or, when
     /// nothing explained the readings after the fallback, 2 or 4 times as
     /// many ([`DENSER`]).
@@ -198,7 +201,16 @@ fn then_through(problem: &Problem, first: Located) -> Located {
     let mut second = shoot_pushes(&problem.through());
     let best = |l: &Located| l.candidates.first().map_or(f64::INFINITY, |c| c.residual);
     let take_first = !second.success && best(&first) < best(&second);
-    let (a, b) = (&first.stats, &mut second.stats);
+    add_work(&mut second.stats, &first.stats);
+    second.stats.through = true;
+    if take_first {
+        return Located { stats: second.stats, ..first };
+    }
+    second
+}
+
+/// Adds the work counted in `a` to `b`.
+fn add_work(b: &mut LocateStats, a: &LocateStats) {
     b.starts += a.starts;
     b.no_root += a.no_root;
     b.probes += a.probes;
@@ -211,11 +223,7 @@ fn then_through(problem: &Problem, first: Located) -> Located {
     for (k, n) in &a.infeasible_starts {
         *b.infeasible_starts.entry(k).or_insert(0) += n;
     }
-    b.through = true;
-    if take_first {
-        return Located { stats: second.stats, ..first };
-    }
-    second
+    b.through |= a.through;
 }
 
 /// The guesses: `problem.guesses_per_feature()` evenly spread on each
@@ -601,18 +609,38 @@ pub const SCREEN: f64 = 1000.0;
 /// ([`Problem::through`], gaps as evidence). The second answer is returned
 /// unless it explains nothing and the first came closer; the work of both
 /// is counted.
+///
+/// When nothing explains the readings and the gaps, the gaps are read as
+/// sensor dropouts (a sensor also flags a reading invalid when a channel
+/// saturates, or the force dips below its threshold in contact) and the
+/// search is repeated without them; an answer found so says so
+/// (`stats.dropouts`).
 pub fn locate_by_shooting(problem: &Problem) -> Located {
+    let out = follow_pushes(problem);
+    if out.success || problem.gaps.is_empty() {
+        return out;
+    }
+    let mut plain = problem.clone();
+    plain.gaps.clear();
+    let mut again = follow_pushes(&plain);
+    add_work(&mut again.stats, &out.stats);
+    if !again.success {
+        return Located { stats: again.stats, ..out };
+    }
+    again.stats.dropouts = true;
+    again.message = format!(
+        "{}; no push agrees with the {} readings without contact: they were read as dropouts",
+        again.message,
+        problem.gaps.len()
+    );
+    again
+}
+
+/// The pushes `observer.follow` names (see [`locate_by_shooting`]).
+fn follow_pushes(problem: &Problem) -> Located {
     if problem.through || problem.options.follow == Follow::Edge {
         let mut out = shoot_pushes(problem);
         out.stats.through = problem.through;
-        return out;
-    }
-    let (t1, tk) = (problem.readings[0].t, problem.readings[problem.readings.len() - 1].t);
-    if problem.gaps.iter().any(|&t| t > t1 && t < tk) {
-        // A gap between contact readings: the contact broke and came back,
-        // which no push that keeps its first edge does.
-        let mut out = shoot_pushes(&problem.through());
-        out.stats.through = true;
         return out;
     }
     let first = against_gaps(problem, shoot_pushes(problem));
