@@ -249,7 +249,8 @@ def test_the_commands(tmp_path):
     assert r.returncode == 2 and "observer.follow" in r.stderr
     out = tmp_path / "t3.json"
     r = subprocess.run(
-        [*cli, "reproduce", "table3", "--tests", "3", "--rows", "ellipse-polygon", "--all-pushes", "-q", "-o", str(out)],
+        [*cli, "reproduce", "table3", "--tests", "3", "--rows", "ellipse-polygon", "--all-pushes", "-q"]
+        + ["-o", str(out)],
         capture_output=True,
         text=True,
     )

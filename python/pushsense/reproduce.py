@@ -217,7 +217,6 @@ def table3(
     return out
 
 
-
 def _subset(results: list[dict]) -> dict:
     n = len(results)
     c = verdict_counts(results)
