@@ -643,6 +643,17 @@ fn follow_pushes(problem: &Problem) -> Located {
         out.stats.through = problem.through;
         return out;
     }
+    let t1 = problem.readings[0].t;
+    if problem.gaps.iter().any(|&g| g > t1) {
+        // The contact broke after the first contact reading: a push that
+        // keeps its first edge to the last contact reading and then lets go
+        // is one explanation, one through corners another; every push is
+        // searched, so that both are weighed. (Gaps before the first
+        // contact reading are a push's start below the sensor's threshold.)
+        let mut out = shoot_pushes(&problem.through());
+        out.stats.through = true;
+        return out;
+    }
     let first = against_gaps(problem, shoot_pushes(problem));
     if first.success {
         return first;
