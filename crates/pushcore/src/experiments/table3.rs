@@ -68,7 +68,7 @@
 //! says `observer.gap_force: 0` (the simulator's readings are exact: a gap
 //! is no contact at all). The verdict is the paper protocol's. A test
 //! whose readings are all gaps cannot be located: it counts as not found.
-//! [`Table3TestResult::corners`] and `breaks` count the push's `vertex`
+//! [`Handover`] (`Table3TestResult::handover`) counts the push's `vertex`
 //! and `contact_break` events before `T`, to report the pushes that cross
 //! a corner on their own.
 //!

@@ -23,6 +23,15 @@
 //!    readings); those within [`Options::accept`] explain the readings, and
 //!    two or more different poses that do are an *ambiguity*.
 //!
+//! That is the paper's shooting, over pushes that keep their initial edge.
+//! [`Options::follow`] extends it to every push through its hand-overs
+//! (corners, the next edge, flush contact, breaks and regained contact,
+//! [`Problem::through`]): the misfit is then smooth only within one event
+//! sequence, and every iteration is pinned to its start's (see
+//! [`shooting`]); readings without contact (gaps) rule out pushes that
+//! touch the finger there ([`locate_by_shooting`]). A line finger on a
+//! polygon starts on a corner or flush ([`Problem::corners`]).
+//!
 //! Guesses and candidates are independent and are evaluated in parallel
 //! (rayon) when `Options::parallel` is set; the work list is fixed before
 //! and the results are taken in its order, so the answer is the same bits
