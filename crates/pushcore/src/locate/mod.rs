@@ -664,19 +664,21 @@ fn follow_pushes(problem: &Problem) -> Located {
         return out;
     }
     let first = against_gaps(problem, shoot_pushes(problem));
-    // A first-edge push within NEAR accept: what it misses is the noise
-    // model's (a bias, contact friction), not a hand-over, which misses
-    // the readings after it by far more.
-    let near = first.candidates.first().is_some_and(|c| c.residual <= NEAR * first.accept);
+    // With stated noise, a first-edge push within NEAR accept: what it
+    // misses is the noise model's (a bias, contact friction), not a
+    // hand-over, which misses the readings after it by far more.
+    let noisy = problem.options.noise > 0.0;
+    let near = noisy && first.candidates.first().is_some_and(|c| c.residual <= NEAR * first.accept);
     if first.success || near {
         return first;
     }
     then_through(problem, first)
 }
 
-/// With `follow: "auto"` and no gap after the first contact reading, the
-/// pushes through hand-overs are searched only when no push that keeps its
-/// first edge comes within this many times the acceptance level.
+/// With `follow: "auto"`, stated noise and no gap after the first contact
+/// reading, the pushes through hand-overs are searched only when no push
+/// that keeps its first edge comes within this many times the acceptance
+/// level.
 pub const NEAR: f64 = 3.0;
 
 /// The consistent candidates of pushes that keep their first edge, checked
