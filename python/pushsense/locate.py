@@ -24,6 +24,15 @@ Optional `observer` settings (also as keyword arguments, which win):
   then each simulated push predicts that direction from its contact forces).
   Default: the stream's own `measurement` (`ps.sense(...).readings()` says
   which), else `"contact"`. Disk and ellipse fingers only.
+- `follow`: which pushes the shooting follows: `"auto"` (default: first
+  those that keep their initial edge through the last reading, as the
+  paper's, then, if none explains the readings, every push through its
+  corners, flush contact, breaks and regained contact), `"edge"` (only the
+  first kind) or `"all"` (only the second);
+- `gap_force`: a reading without contact (`{"t": .., "u": None}`, or a
+  stream's `valid: False`) rules out a push that touches the finger there
+  with more than this force (N, default 0.02, the sensor's default
+  `force_threshold`).
 """
 
 from __future__ import annotations
@@ -42,13 +51,26 @@ from .scenario import read_mapping
 
 ProblemLike = Union[Mapping[str, Any], str, os.PathLike]
 
-_OPTIONS = ("guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table", "measurement")
+_OPTIONS = (
+    "guesses",
+    "tolerance",
+    "noise",
+    "pose_tolerance",
+    "max_iterations",
+    "parallel",
+    "table",
+    "measurement",
+    "follow",
+    "gap_force",
+)
 
 
 class Candidates(list, Result):
     """The observer's answer: a list of candidate dicts, best first, each
-    `{"edge", "s", "residual", "pose": {"x", "y", "theta"}, "consistent",
-    "misfits", "symmetric_to": [...]}` (`edge` is -1 on an ellipse), with
+    `{"edge", "s", "feature", "vertex", "residual", "pose": {"x", "y",
+    "theta"}, "consistent", "misfits", "symmetric_to": [...]}` (`edge` is -1
+    on an ellipse; `feature` is `"edge"`, or for a line finger on a polygon
+    `"vertex"`, a corner start, or `"flush"`, with `s` NaN), with
 
     - `status`: 0 when a pose explains the readings (a candidate is
       `consistent`), 1 when none does;
@@ -102,9 +124,15 @@ class Candidates(list, Result):
         (readings and observer settings dropped) for `ps.simulate`."""
         c = self[i]
         sc = {k: copy.deepcopy(v) for k, v in self._problem.items() if k not in ("readings", "observer")}
-        contact = {"u": sc["contact"]["u"], "s": c["s"]}
-        if c["edge"] >= 0:
-            contact["edge"] = c["edge"]
+        feature = c.get("feature", "edge")
+        if feature == "vertex":
+            contact = {"u": sc["contact"]["u"], "vertex": c["vertex"], "theta": c["pose"]["theta"]}
+        elif feature == "flush":
+            contact = {"u": sc["contact"]["u"], "edge": c["edge"]}
+        else:
+            contact = {"u": sc["contact"]["u"], "s": c["s"]}
+            if c["edge"] >= 0:
+                contact["edge"] = c["edge"]
         sc["contact"] = contact
         return sc
 
@@ -146,6 +174,8 @@ def locate(
     table: str | os.PathLike | None = None,
     parallel: bool | None = None,
     measurement: str | None = None,
+    follow: str | None = None,
+    gap_force: float | None = None,
 ) -> Candidates:
     """Every initial contact consistent with the readings, best first.
 
@@ -153,7 +183,8 @@ def locate(
     boundary (a simulation per evaluation), roots merged, pushes that break
     contact, reach a vertex or touch another feature before the last reading
     dropped, the rest ranked by their residual over all readings (refined by
-    least squares when the readings are not matched exactly). Contacts that
+    least squares when the readings are not matched exactly). If none
+    explains the readings, the same through every hand-over (`follow`). Contacts that
     put the object on the same region of the plane (an ellipse's `s` and
     `s + pi`, a square's edges) are one candidate (`symmetric_to`); two
     different poses that explain the readings make `ambiguous` true.
@@ -171,6 +202,8 @@ def locate(
             table=table,
             parallel=parallel,
             measurement=measurement,
+            follow=follow,
+            gap_force=gap_force,
         ),
     )
     return Candidates(_core.locate(d), d)

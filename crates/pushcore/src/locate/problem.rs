@@ -45,7 +45,40 @@ pub struct Options {
     /// the force's direction as two bending bridges report it. `None`: what
     /// the stream says (`readings.measurement`, `contact` unless stated).
     pub measurement: Option<Measurement>,
+    /// Which pushes the shooting follows (`observer.follow`).
+    pub follow: Follow,
+    /// A start's push contradicts a reading without contact (a gap) when it
+    /// touches the finger there with a force above this (N): the sensor's
+    /// default `force_threshold`, below which it flags readings invalid.
+    pub gap_force: f64,
 }
+
+/// Which pushes the shooting follows (`observer.follow`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Follow {
+    /// First the pushes that keep their initial edge through the last
+    /// reading (as the paper's shooting); if none explains the readings,
+    /// every push, through every hand-over.
+    #[default]
+    Auto,
+    /// Only pushes that keep their initial edge (`"edge"`).
+    Edge,
+    /// Every push through corners, flush contact and gaps (`"all"`).
+    All,
+}
+
+impl Follow {
+    pub fn name(self) -> &'static str {
+        match self {
+            Follow::Auto => "auto",
+            Follow::Edge => "edge",
+            Follow::All => "all",
+        }
+    }
+}
+
+/// Default `gap_force` (N): the sensor's default `force_threshold`.
+pub const DEFAULT_GAP_FORCE: f64 = 0.02;
 
 /// Default Newton tolerance on the shooting misfit, in the units of `u`.
 /// The default integrator is accurate to about 1e-9 in `u`, so this sits a
@@ -66,6 +99,8 @@ impl Default for Options {
             parallel: true,
             table: None,
             measurement: None,
+            follow: Follow::Auto,
+            gap_force: DEFAULT_GAP_FORCE,
         }
     }
 }
@@ -145,8 +180,44 @@ impl Options {
         if let Some(x) = m.opt("measurement") {
             o.measurement = Some(Measurement::from_node(&x)?);
         }
+        if let Some(x) = m.opt("follow") {
+            o.follow = match x.str()? {
+                "auto" => Follow::Auto,
+                "edge" => Follow::Edge,
+                "all" => Follow::All,
+                other => return Err(x.error(format!("must be \"auto\", \"edge\" or \"all\", got {other:?}"))),
+            };
+        }
+        if let Some(x) = m.opt("gap_force") {
+            let f = x.num()?;
+            if f < 0.0 {
+                return Err(x.error(format!("must be >= 0 (N), got {f}")));
+            }
+            o.gap_force = f;
+        }
         Ok(o)
     }
+}
+
+/// The orientations `(lo, hi)` (rad, `hi - lo` the corner's exterior
+/// angle) at which corner `k` of the polygon touches a line finger alone:
+/// the object's outward normal at the contact, `-n` (`n` the line's normal,
+/// towards the object), strictly between the outward normals of the
+/// corner's edges `k - 1` and `k` turned by the orientation. At `lo` edge
+/// `k` lies flush, at `hi` edge `k - 1`.
+pub fn corner_range(sc: &Scenario, k: usize) -> Option<(f64, f64)> {
+    let (ObjectShape::Polygon(p), Finger::Line { normal, .. }) = (&sc.object.shape, &sc.finger) else { return None };
+    let n = p.vertices.len();
+    if k >= n {
+        return None;
+    }
+    let out = |j: usize| {
+        let e = p.vertices[(j + 1) % n] - p.vertices[j];
+        (-e.x).atan2(e.y) // angle of (e_y, -e_x), the outward normal of a CCW edge
+    };
+    let phi = wrap_angle(out(k) - out((k + n - 1) % n));
+    let lo = wrap_angle((-normal.y).atan2(-normal.x) - out(k));
+    (phi > 0.0).then_some((lo, lo + phi))
 }
 
 /// The 99.9% point of the chi-square distribution with `nu` degrees of
@@ -179,8 +250,18 @@ pub const DEFAULT_GUESSES_PER_EDGE: usize = 3;
 /// Default starting guesses on an ellipse.
 pub const DEFAULT_GUESSES_ON_ELLIPSE: usize = 10;
 
-const OBSERVER_KEYS: &[&str] =
-    &["guesses", "tolerance", "noise", "pose_tolerance", "max_iterations", "parallel", "table", "measurement"];
+const OBSERVER_KEYS: &[&str] = &[
+    "guesses",
+    "tolerance",
+    "noise",
+    "pose_tolerance",
+    "max_iterations",
+    "parallel",
+    "table",
+    "measurement",
+    "follow",
+    "gap_force",
+];
 
 /// A parsed locate problem.
 #[derive(Clone, Debug)]
@@ -191,6 +272,17 @@ pub struct Problem {
     pub scenario: Scenario,
     /// The readings, in time order, `0 < t_1 < ... <= duration`.
     pub readings: Vec<Reading>,
+    /// The times of the readings without contact (gaps), increasing.
+    pub gaps: Vec<f64>,
+    /// The shooting follows every push through its hand-overs (the
+    /// scenario's `stop_on` is empty): [`Problem::through`]. Otherwise a
+    /// corner, a break or a second contact ends a start's push.
+    pub through: bool,
+    /// A line finger on a polygon: the push starts on a corner (feature `k`
+    /// of `0..n`, its parameter the object's orientation, [`corner_range`])
+    /// or flush on an edge (feature `n + i`, no parameter). Such problems
+    /// always follow hand-overs.
+    pub corners: bool,
     /// Search only this edge (`contact.edge` given); `None`: every feature.
     pub edge: Option<usize>,
     pub options: Options,
@@ -213,12 +305,12 @@ impl Problem {
         if readings.len() > MAX_READINGS {
             return Err(Error::invalid("readings", format!("at most {MAX_READINGS} readings, got {}", readings.len())));
         }
-        for (k, &t) in readings.t().iter().enumerate() {
-            if t <= 0.0 {
-                return Err(Error::invalid(
-                    readings.t_field(k),
-                    format!("must be > 0 (the contact at t = 0 is contact.u), got {t}"),
-                ));
+        let times = readings.t().iter().enumerate().map(|(k, &t)| (readings.t_field(k), t));
+        let gap_times = readings.gaps().iter().enumerate().map(|(k, &t)| (readings.gap_field(k), t));
+        let all_times: Vec<(String, f64)> = times.chain(gap_times).collect();
+        for (field, t) in &all_times {
+            if *t <= 0.0 {
+                return Err(Error::invalid(field, format!("must be > 0 (the contact at t = 0 is contact.u), got {t}")));
             }
         }
         let observer = top.opt("observer");
@@ -245,9 +337,17 @@ impl Problem {
             ));
         }
         let object = parse_object_value(root)?;
-        crate::scenario::reject_line_on_polygon(root, &object, "locate")?;
+        // (A bad finger is reported when the scenario is parsed below.)
+        let line = top.opt("finger").and_then(|f| f.opt("type")).is_some_and(|t| t.str().ok() == Some("line"));
+        let corners = line && matches!(object.shape, ObjectShape::Polygon(_));
         let edge = match contact.opt("edge") {
             None => None,
+            Some(e) if corners => {
+                return Err(e.error(
+                    "a line finger on a polygon starts on a corner or flush on an edge: locate searches them all \
+                     (omit contact.edge)",
+                ))
+            }
             Some(e) => {
                 let i = e.index()?;
                 match &object.shape {
@@ -273,7 +373,10 @@ impl Problem {
         if let Some(u) = contact.opt("u") {
             c.insert("u".to_string(), u.value().clone());
         }
-        c.insert("s".to_string(), Value::Num(s_mid));
+        if !corners {
+            // (A line finger on a polygon: the placeholder is flush on edge 0.)
+            c.insert("s".to_string(), Value::Num(s_mid));
+        }
         if matches!(object.shape, ObjectShape::Polygon(_)) {
             c.insert("edge".to_string(), Value::Num(e0 as f64));
         }
@@ -284,14 +387,16 @@ impl Problem {
         // contact makes a start infeasible.
         scenario.stop_on = crate::scenario::LEGACY_STOP_ON.to_vec();
 
-        for (k, &t) in readings.t().iter().enumerate() {
-            if t > scenario.duration * (1.0 + 1e-12) {
+        for (field, t) in &all_times {
+            if *t > scenario.duration * (1.0 + 1e-12) {
                 return Err(Error::invalid(
-                    readings.t_field(k),
+                    field,
                     format!("{t} s is after the end of the push (duration {} s)", scenario.duration),
                 ));
             }
         }
+        let mut gaps = readings.gaps().to_vec();
+        gaps.sort_by(f64::total_cmp);
         let measurement = options.measurement.unwrap_or(readings.measurement());
         if measurement == Measurement::ForceDirection && matches!(scenario.finger, Finger::Line { .. }) {
             let field = if options.measurement.is_some() { "observer.measurement" } else { "readings.measurement" };
@@ -302,7 +407,21 @@ impl Problem {
             ));
         }
         let readings = readings.t().iter().zip(readings.u()).map(|(&t, &u)| Reading { t, u }).collect();
-        Ok(Problem { scenario, readings, edge, options, measurement })
+        let mut p = Problem { scenario, readings, gaps, through: false, corners, edge, options, measurement };
+        if p.options.follow == Follow::All || corners {
+            p = p.through();
+        }
+        Ok(p)
+    }
+
+    /// The same problem with the shooting following every push through its
+    /// hand-overs (corners, edges, flush contact, breaks and regained
+    /// contact): the scenario's `stop_on` emptied.
+    pub fn through(&self) -> Problem {
+        let mut p = self.clone();
+        p.scenario.stop_on.clear();
+        p.through = true;
+        p
     }
 
     /// The initial finger contact (the contract's `u`).
@@ -330,12 +449,23 @@ impl Problem {
     }
 
     /// The features searched: every edge of a polygon (or the one given), the
-    /// single feature (index 0) of an ellipse.
+    /// single feature (index 0) of an ellipse; every corner of a polygon
+    /// under a line finger (its flush starts are tried apart, [`Problem::flush_features`]).
     pub fn features(&self) -> Vec<usize> {
         match (&self.scenario.object.shape, self.edge) {
+            (ObjectShape::Polygon(p), _) if self.corners => (0..p.vertices.len()).collect(),
             (ObjectShape::Polygon(_), Some(e)) => vec![e],
             (ObjectShape::Polygon(p), None) => (0..p.edges.len()).collect(),
             (ObjectShape::Ellipse { .. }, _) => vec![0],
+        }
+    }
+
+    /// The flush starts of a line finger on a polygon, as features `n + i`
+    /// (edge `i` flush, centred at `u0`); none otherwise.
+    pub fn flush_features(&self) -> Vec<usize> {
+        match &self.scenario.object.shape {
+            ObjectShape::Polygon(p) if self.corners => (0..p.vertices.len()).map(|i| p.vertices.len() + i).collect(),
+            _ => Vec::new(),
         }
     }
 
