@@ -167,7 +167,8 @@ def push(finger, obj, edge, frac_or_s, u0, mag, dev, dur, mu):
     return sc
 
 
-@FAST
+# Most random pushes leave their edge (the assume below), so filtering is expected.
+@settings(FAST, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(
     n=st.integers(3, 7),
     seed=st.integers(0, 2**32 - 1),
