@@ -269,7 +269,8 @@ pub fn run_test(cfg: &TableConfig, seed: u64) -> Result<GhoTestResult> {
     let track_tol = TRACK_TOL.max(NOISE_TRACK_FACTOR * cfg.noise + cfg.bias.abs());
     // Without contact the sensor reads nothing (`valid: false`): those
     // readings are dropped.
-    let readings = Readings::new(kept.iter().map(|&i| tr.t[i]).collect(), kept.iter().map(|&i| u_meas[i]).collect(), 2)?;
+    let readings =
+        Readings::new(kept.iter().map(|&i| tr.t[i]).collect(), kept.iter().map(|&i| u_meas[i]).collect(), 2)?;
     observe_and_judge(cfg, seed, &d, &tr, redraws, readings, track_tol, noisy, Default::default())
 }
 
