@@ -18,6 +18,7 @@ mod output;
 mod run;
 mod setup;
 mod system;
+mod touch;
 mod two_point;
 
 use handover::*;

@@ -117,10 +117,6 @@ impl<'a> Setup<'a> {
         Ok(setup)
     }
 
-    pub(super) fn finger(&self) -> &'a Finger {
-        &self.sc.finger
-    }
-
     pub(super) fn is_line(&self) -> bool {
         matches!(self.sc.finger, Finger::Line { .. })
     }
@@ -198,14 +194,11 @@ impl<'a> Setup<'a> {
         let y = &self.y0;
         let bad = match self.feature0 {
             Feature::Edge(i) if !self.geo.others.is_empty() && !self.geo.others[i].is_empty() => {
-                let others = &self.geo.others[i];
-                if let Some((c, j)) = clearance(self, y, pf, others) {
-                    if c <= 0.0 {
-                        return Err(Error::invalid(
-                            "contact",
-                            format!("the object overlaps or touches the finger away from the contact (edge {j})"),
-                        ));
-                    }
+                if let Some(j) = self.overlapping_edge(y, pf, &self.geo.others[i]) {
+                    return Err(Error::invalid(
+                        "contact",
+                        format!("the object overlaps or touches the finger away from the contact (edge {j})"),
+                    ));
                 }
                 None
             }
@@ -214,8 +207,7 @@ impl<'a> Setup<'a> {
                     let (g, j) = self.line_vertex_gap(y, pf, k);
                     (g <= 0.0).then_some(("contact.theta", j))
                 } else {
-                    let others = &self.geo.vertex_others[k];
-                    clearance(self, y, pf, others).filter(|(c, _)| *c <= 0.0).map(|(_, j)| ("contact.theta", j))
+                    self.overlapping_edge(y, pf, &self.geo.vertex_others[k]).map(|j| ("contact.theta", j))
                 }
             }
             Feature::Flush(i) if !self.geo.convex => {
@@ -451,28 +443,7 @@ impl<'a> Setup<'a> {
                 }
                 best
             }
-            (ObjectShape::Polygon(_), f) => {
-                let n = self.geo.vertices.len();
-                let mut best = (f64::INFINITY, Touch::Vertex(0));
-                for j in 0..n {
-                    let (a, b) =
-                        (f.to_unit(pos + self.vertex_world(y, j)), f.to_unit(pos + self.vertex_world(y, j + 1)));
-                    let d = b - a;
-                    let lam = -a.dot(&d) / d.norm_squared();
-                    let c = (a + d * lam.clamp(0.0, 1.0)).norm() - 1.0;
-                    if c < best.0 {
-                        let touch = if lam <= 0.0 {
-                            Touch::Vertex(j)
-                        } else if lam >= 1.0 {
-                            Touch::Vertex((j + 1) % n)
-                        } else {
-                            Touch::Edge(j)
-                        };
-                        best = (c, touch);
-                    }
-                }
-                best
-            }
+            (ObjectShape::Polygon(_), _) => self.outline_touch(y, pf),
             (ObjectShape::Ellipse { a, b }, Finger::Line { normal }) => {
                 let d = rotate(-th, -normal);
                 let h = (a * a * d.x * d.x + b * b * d.y * d.y).sqrt();
@@ -626,19 +597,6 @@ impl<'a> Setup<'a> {
 pub(super) enum Touch {
     Vertex(usize),
     Edge(usize),
-}
-
-/// Smallest clearance of the `others` edges from a disk or ellipse finger.
-pub(super) fn clearance(setup: &Setup, y: &[f64; NSTATE], pf: Vec2, others: &[usize]) -> Option<(f64, usize)> {
-    let pos = Vec2::new(y[X], y[Y]) - pf;
-    let mut best: Option<(f64, usize)> = None;
-    for &j in others {
-        let c = setup.sc.finger.segment_clearance(pos + setup.vertex_world(y, j), pos + setup.vertex_world(y, j + 1));
-        if best.is_none_or(|(b, _)| c < b) {
-            best = Some((c, j));
-        }
-    }
-    best
 }
 
 /// The state for a contact at the finger parameter `up` (local `fl`) and

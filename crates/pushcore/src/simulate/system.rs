@@ -79,22 +79,12 @@ impl<'a> PushSystem<'a> {
         Ok(ev)
     }
 
-    /// Smallest clearance between the finger and the edges in `others`, in
-    /// the finger's normalised frame, and the edge attaining it.
+    /// Smallest clearance between the finger and the edges in `others`
+    /// (parry's queries: metres for a disk, the normalised frame for an
+    /// ellipse), and the edge attaining it.
     pub(super) fn second_clearance(&self, t: f64, y: &[f64; NSTATE], others: &[usize]) -> (f64, usize) {
         let (pf, _, _) = self.piece.at(t);
-        let g = &self.setup.geo;
-        let pos = Vec2::new(y[X], y[Y]) - pf;
-        let n = g.vertices.len();
-        let w = |i: usize| pos + rotate(y[THETA], g.vertices[i % n]);
-        let mut best = (f64::INFINITY, usize::MAX);
-        for &j in others {
-            let c = self.setup.finger().segment_clearance(w(j), w(j + 1));
-            if c < best.0 {
-                best = (c, j);
-            }
-        }
-        best
+        self.setup.edges_clearance(y, pf, others).unwrap_or((f64::INFINITY, usize::MAX))
     }
 
     pub(super) fn slip(&self, t: f64, y: &[f64; NSTATE]) -> f64 {

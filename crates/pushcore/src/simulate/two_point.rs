@@ -266,24 +266,6 @@ impl Setup<'_> {
 }
 
 impl Setup<'_> {
-    /// What of edge `j` (from a clearance test) touches a disk or ellipse
-    /// finger: its interior, or one of its ends (a corner).
-    pub(super) fn segment_touch(&self, y: &[f64; NSTATE], pf: Vec2, j: usize) -> Feature {
-        let n = self.geo.vertices.len();
-        let pos = Vec2::new(y[X], y[Y]) - pf;
-        let fi = &self.sc.finger;
-        let (a, b) = (fi.to_unit(pos + self.vertex_world(y, j)), fi.to_unit(pos + self.vertex_world(y, j + 1)));
-        let d = b - a;
-        let lam = -a.dot(&d) / d.norm_squared();
-        if lam <= 0.0 {
-            Feature::Vertex(j)
-        } else if lam >= 1.0 {
-            Feature::Vertex((j + 1) % n)
-        } else {
-            Feature::Edge(j)
-        }
-    }
-
     /// A contact's point for an impact (geometry only).
     fn impact_point(c: &ContactGeo) -> Point {
         let n = c.fl.outward_normal();
