@@ -146,7 +146,7 @@ impl Polygon {
 /// for a non-convex polygon an ear-clipping triangulation whose triangles are
 /// each taken as a convex polygon and summed (the sum applies the
 /// parallel-axis shift). parry 0.25's `from_triangle` gives wrong inertias for
-/// some triangles (its `from_trimesh` carries a TODO to that effect), which
+/// some triangles (its `from_trimesh` says so in its source), which
 /// the shoelace test below caught, so it is not used.
 fn parry_mass(vertices: &[Vec2], convex: bool) -> Option<ParryMass> {
     let pts: Vec<Point<f64>> = vertices.iter().map(|v| Point::new(v.x, v.y)).collect();

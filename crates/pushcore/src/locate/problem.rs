@@ -266,7 +266,7 @@ const OBSERVER_KEYS: &[&str] = &[
 /// A parsed locate problem.
 #[derive(Clone, Debug)]
 pub struct Problem {
-    /// The push, with a placeholder initial contact (edge 0 / the first
+    /// The push, with a nominal initial contact (edge 0 / the first
     /// searched edge, mid-edge) that the observer replaces by each guess;
     /// `scenario.contact.u` is the initial finger contact `u0`.
     pub scenario: Scenario,
@@ -362,7 +362,7 @@ impl Problem {
                 }
             }
         };
-        // A placeholder contact that the scenario parser accepts: the middle
+        // A nominal contact that the scenario parser accepts: the middle
         // of the (first searched) edge, or s = 0 on an ellipse.
         let e0 = edge.unwrap_or(0);
         let s_mid = match object.feature(e0)?.range() {
@@ -374,7 +374,7 @@ impl Problem {
             c.insert("u".to_string(), u.value().clone());
         }
         if !corners {
-            // (A line finger on a polygon: the placeholder is flush on edge 0.)
+            // (A line finger on a polygon: the nominal contact is flush on edge 0.)
             c.insert("s".to_string(), Value::Num(s_mid));
         }
         if matches!(object.shape, ObjectShape::Polygon(_)) {

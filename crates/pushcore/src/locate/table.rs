@@ -55,7 +55,7 @@ pub struct Table {
 
 /// The fingerprint of a problem's push, without the readings' `u`: a
 /// 64-bit FNV-1a hash of the parsed scenario (every field, in its `Debug`
-/// form, which prints numbers exactly; the placeholder contact and the
+/// form, which prints numbers exactly; the nominal contact and the
 /// sampling normalised), the reading times, the searched edge and the
 /// pushcore version. A field added to the scenario later is covered too.
 pub fn key(problem: &Problem) -> String {

@@ -231,7 +231,7 @@ impl ObserveProblem {
         };
 
         // The push from the first reading on: the problem's own keys with a
-        // placeholder contact (edge 0, mid-edge, the first reading) that the
+        // nominal contact (edge 0, mid-edge, the first reading) that the
         // scenario parser accepts, over STREAM_HORIZON.
         let object = parse_object_value(top.value())?;
         crate::scenario::reject_line_on_polygon(top.value(), &object, "observe")?;
