@@ -64,24 +64,6 @@ impl Finger {
             }
         }
     }
-
-    /// Signed clearance of a segment `[p, q]` (finger frame) from a disk or
-    /// ellipse finger, in the finger's normalised frame (the ellipse mapped to
-    /// the unit disk): it has the sign of the true gap and vanishes exactly at
-    /// touching, which is all an event function needs. `+inf` for a line.
-    pub fn segment_clearance(&self, p: Vec2, q: Vec2) -> f64 {
-        match *self {
-            Finger::Disk { radius } => point_segment_distance(Vec2::zeros(), p, q) - radius,
-            Finger::Ellipse { a, b, angle } => {
-                let m = |x: Vec2| {
-                    let y = rotate(-angle, x);
-                    Vec2::new(y.x / a, y.y / b)
-                };
-                point_segment_distance(Vec2::zeros(), m(p), m(q)) - 1.0
-            }
-            Finger::Line { .. } => f64::INFINITY,
-        }
-    }
 }
 
 impl Finger {
@@ -209,6 +191,8 @@ pub fn wrap_angle(x: f64) -> f64 {
     }
 }
 
+/// Distance from `x` to the segment `p q` (a brute-force check for tests).
+#[cfg(test)]
 pub(crate) fn point_segment_distance(x: Vec2, p: Vec2, q: Vec2) -> f64 {
     let d = q - p;
     let l2 = d.norm_squared();
