@@ -298,6 +298,34 @@ impl<'a> Setup<'a> {
         (pts, count, udot)
     }
 
+    /// The support friction `(force, moment)` to evaluate the rates at `y`
+    /// with (`dyn_with` the rates given a friction): at rest the one of the
+    /// initial motion [`initial_motion::solve_with`] finds (none if the
+    /// object stays put), otherwise the one of the object's velocity.
+    #[inline]
+    pub(super) fn support_friction(
+        &self,
+        y: &[f64; NSTATE],
+        dyn_with: &impl Fn((Vec2, f64)) -> Result<Eval>,
+    ) -> Result<(Vec2, f64)> {
+        let p = &self.pushers[0];
+        let th = y[THETA];
+        Ok(if at_rest(y) {
+            let m = initial_motion::solve_with(
+                self.radius,
+                |v, w| p.friction_terms(th, v, w),
+                |fr| dyn_with(fr).map(|e| e.r),
+            )?;
+            if m.v_dot.norm() + m.omega_dot.abs() * self.radius == 0.0 {
+                (Vec2::zeros(), 0.0)
+            } else {
+                p.friction_terms(th, m.v_dot, m.omega_dot)
+            }
+        } else {
+            p.friction_terms(th, Vec2::new(y[VX], y[VY]), y[OMEGA])
+        })
+    }
+
     pub(super) fn point_rates(
         &self,
         f: Feature,
@@ -306,9 +334,7 @@ impl<'a> Setup<'a> {
         af: Vec2,
         mode: ContactMode,
     ) -> Result<Eval> {
-        let p = &self.pushers[0];
         let (rho2, mu_c) = (self.rho2(), self.mu_c());
-        let th = y[THETA];
         let dyn_with = |fr: (Vec2, f64)| -> Result<Eval> {
             let (pts, count, udot) = self.points(f, y, vf, af, mode, fr);
             let sol = points::solve(&pts[..count], rho2, mu_c)?;
@@ -326,21 +352,7 @@ impl<'a> Setup<'a> {
                 slack: f64::INFINITY,
             })
         };
-        let fr = if at_rest(y) {
-            let m = initial_motion::solve_with(
-                self.radius,
-                |v, w| p.friction_terms(th, v, w),
-                |fr| dyn_with(fr).map(|e| e.r),
-            )?;
-            if m.v_dot.norm() + m.omega_dot.abs() * self.radius == 0.0 {
-                (Vec2::zeros(), 0.0)
-            } else {
-                p.friction_terms(th, m.v_dot, m.omega_dot)
-            }
-        } else {
-            p.friction_terms(th, Vec2::new(y[VX], y[VY]), y[OMEGA])
-        };
-        let e = dyn_with(fr)?;
+        let e = dyn_with(self.support_friction(y, &dyn_with)?)?;
         if e.r.dy.iter().all(|x| x.is_finite()) && e.r.lambda.is_finite() && e.r.tau.is_finite() {
             Ok(e)
         } else {

@@ -192,9 +192,7 @@ impl Setup<'_> {
         af: Vec2,
         modes: Modes,
     ) -> Result<Eval> {
-        let p = &self.pushers[0];
         let (rho2, mu_c) = (self.rho2(), self.mu_c());
-        let th = y[THETA];
         let dyn_with = |fr: (Vec2, f64)| -> Result<Eval> {
             let (pts, udot, sdot) = self.two_points(f, second, y, vf, af, fr, modes);
             let (sol, slack) = if modes == [ContactMode::Rolling; 2] {
@@ -210,21 +208,7 @@ impl Setup<'_> {
             let r = Rates { dy, lambda: sol.lambda[0], tau: sol.tau[0] };
             Ok(Eval { r, la: sol.lambda[0], lb: sol.lambda[1], tb: sol.tau[1], slack })
         };
-        let fr = if at_rest(y) {
-            let m = initial_motion::solve_with(
-                self.radius,
-                |v, w| p.friction_terms(th, v, w),
-                |fr| dyn_with(fr).map(|e| e.r),
-            )?;
-            if m.v_dot.norm() + m.omega_dot.abs() * self.radius == 0.0 {
-                (Vec2::zeros(), 0.0)
-            } else {
-                p.friction_terms(th, m.v_dot, m.omega_dot)
-            }
-        } else {
-            p.friction_terms(th, Vec2::new(y[VX], y[VY]), y[OMEGA])
-        };
-        let e = dyn_with(fr)?;
+        let e = dyn_with(self.support_friction(y, &dyn_with)?)?;
         if e.r.dy.iter().all(|x| x.is_finite()) && e.la.is_finite() && e.lb.is_finite() {
             Ok(e)
         } else {
