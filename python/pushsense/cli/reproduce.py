@@ -303,6 +303,22 @@ def _table3(args: argparse.Namespace) -> int:
     return OK
 
 
+def _report(args: argparse.Namespace, res: dict, text: str, plot) -> None:
+    """Prints a study's table `text`, writes `res` to `--output` and plots
+    it with `plot` to `--plot` (each if asked)."""
+    print(text)
+    sys.stdout.flush()
+    _write_json(res, args.output)
+    if args.plot:
+        plot(res, args.plot)
+
+
+def _summarise(args: argparse.Namespace, parts: list[str]) -> None:
+    """The closing summary: `parts`, then the files written (if any)."""
+    written = wrote_files(args.output, args.plot) if (args.output or args.plot) else ""
+    summary(args, *parts, written)
+
+
 def _noise(args: argparse.Namespace) -> int:
     from ..reproduce_noise import format_noise, noise_study, plot_noise
 
@@ -317,11 +333,7 @@ def _noise(args: argparse.Namespace) -> int:
         gho_rows=args.gho_rows,
         locate_rows=args.locate_rows,
     )
-    print(format_noise(res))
-    sys.stdout.flush()
-    _write_json(res, args.output)
-    if args.plot:
-        plot_noise(res, args.plot)
+    _report(args, res, format_noise(res), plot_noise)
     parts = []
     for name, o in res["observers"].items():
         levels = [
@@ -329,8 +341,7 @@ def _noise(args: argparse.Namespace) -> int:
             for lv in o["levels"]
         ]
         parts.append(f"{name} pooled: " + ", ".join(levels))
-    written = wrote_files(args.output, args.plot) if (args.output or args.plot) else ""
-    summary(args, *parts, written)
+    _summarise(args, parts)
     return OK
 
 
@@ -348,16 +359,11 @@ def _friction(args: argparse.Namespace) -> int:
         observers=args.observers,
         gho_rows=args.gho_rows,
     )
-    print(format_friction(res))
-    sys.stdout.flush()
-    _write_json(res, args.output)
-    if args.plot:
-        plot_friction(res, args.plot)
+    _report(args, res, format_friction(res), plot_friction)
     parts = []
     for name, key in (("locate", "cells"), ("GHO", "gho_cells")):
         cells = [f"mu_c {c['mu_c']:g} {c['variant']} {100 * c['pooled']['ratio']:.1f}%" for c in res[key]]
         if cells:
             parts.append(f"{name} pooled: " + ", ".join(cells))
-    written = wrote_files(args.output, args.plot) if (args.output or args.plot) else ""
-    summary(args, *parts, written)
+    _summarise(args, parts)
     return OK
