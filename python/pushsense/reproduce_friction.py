@@ -158,23 +158,31 @@ def friction_study(
         return out
 
     bar = Progress(len(mus) * (len(keys) + len(gho_keys)) * tests, "friction", stream=sys.stderr) if progress else None
+
+    def run_rows(pool, row_keys, label, run, mu) -> dict[str, dict[str, list[dict]]]:
+        """Runs `run(mu, key, i)` for each test `i` of each row `key` in
+        `pool`, the progress bar labelled `label(key)`: the results by
+        variant, then row."""
+        per: dict[str, dict[str, list[dict]]] = {v: {} for v in var}
+        for key in row_keys:
+            if bar:
+                bar.label = label(key)
+            results = []
+            for res in pool.map(lambda i, key=key: run(mu, key, i), range(tests)):
+                results.append(res)
+                if bar:
+                    bar.advance(1)
+            for v in var:
+                per[v][key] = [r[v] for r in results]
+        return per
+
     t_all = time.perf_counter()
     cells = []
     gho_cells: list[dict] = []
     with ThreadPoolExecutor(max_workers=workers) as pool:
         for mu in mus:
             t0 = time.perf_counter()
-            per_row: dict[str, dict[str, list[dict]]] = {v: {} for v in var}
-            for key in keys:
-                if bar:
-                    bar.label = f"friction mu_c {mu:5.3f} {key:<13}"
-                results = []
-                for res in pool.map(lambda i, mu=mu, key=key: one(mu, key, i), range(tests)):
-                    results.append(res)
-                    if bar:
-                        bar.advance(1)
-                for v in var:
-                    per_row[v][key] = [r[v] for r in results]
+            per_row = run_rows(pool, keys, lambda key, mu=mu: f"friction mu_c {mu:5.3f} {key:<13}", one, mu)
             for v in var:
                 rows_out = {k: _summary(per_row[v][k]) for k in keys}
                 n = sum(r["tests"] for r in rows_out.values())
@@ -190,17 +198,7 @@ def friction_study(
                         }
                     )
             t0 = time.perf_counter()
-            gper: dict[str, dict[str, list[dict]]] = {v: {} for v in var}
-            for key in gho_keys:
-                if bar:
-                    bar.label = f"friction GHO mu_c {mu:5.3f} {key:<9}"
-                results = []
-                for res in pool.map(lambda i, mu=mu, key=key: one_gho(mu, key, i), range(tests)):
-                    results.append(res)
-                    if bar:
-                        bar.advance(1)
-                for v in var:
-                    gper[v][key] = [r[v] for r in results]
+            gper = run_rows(pool, gho_keys, lambda key, mu=mu: f"friction GHO mu_c {mu:5.3f} {key:<9}", one_gho, mu)
             for v in var:
                 if not gho_keys:
                     continue
