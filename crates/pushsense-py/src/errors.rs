@@ -47,6 +47,12 @@ pub(crate) fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
     })
 }
 
+/// Runs core code with the GIL released, a panic [`guarded`] and its error
+/// mapped by [`to_py`].
+pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> pushcore::Result<T> + Send) -> PyResult<T> {
+    py.detach(|| guarded(f))?.map_err(to_py)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FieldError", m.py().get_type::<FieldError>())
 }

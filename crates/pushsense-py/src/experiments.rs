@@ -2,7 +2,7 @@
 //! row's tests run in the core (GIL released), one dict per result.
 
 use crate::convert::{feature_index, to_value, ToPyDict};
-use crate::errors::{guarded, to_py};
+use crate::errors::{detached, guarded, to_py};
 use pushcore::experiments::friction;
 use pushcore::experiments::table3::{self, Protocol, Row, Sensing, Table3TestResult};
 use pyo3::prelude::*;
@@ -101,7 +101,7 @@ fn friction_push<'py>(
     rate: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let row = friction::Row::from_key(row).map_err(to_py)?;
-    let g = py.detach(|| guarded(|| friction::generate(row, seed, index, mu_c, rate)))?.map_err(to_py)?;
+    let g = detached(py, || friction::generate(row, seed, index, mu_c, rate))?;
     let d = PyDict::new(py);
     d.set_item("scenario", json_to_py(py, &g.scenario)?)?;
     d.set_item("true_edge", feature_index(g.edge))?;
@@ -128,9 +128,7 @@ fn friction_locate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let row = friction::Row::from_key(row).map_err(to_py)?;
     let tree = to_value(readings, "readings")?;
-    let r = py
-        .detach(|| guarded(|| friction::run_test(row, seed, index, mu_c, rate, &tree, measurement.as_deref())))?
-        .map_err(to_py)?;
+    let r = detached(py, || friction::run_test(row, seed, index, mu_c, rate, &tree, measurement.as_deref()))?;
     let d = r.to_py_dict(py)?;
     d.del_item("problem")?;
     Ok(d)
@@ -149,7 +147,7 @@ fn friction_gho_push<'py>(
     rate: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let row = friction::GhoRow::from_key(row).map_err(to_py)?;
-    let (sc, redraws) = py.detach(|| guarded(|| friction::gho_push(row, seed, index, mu_c, rate)))?.map_err(to_py)?;
+    let (sc, redraws) = detached(py, || friction::gho_push(row, seed, index, mu_c, rate))?;
     let d = PyDict::new(py);
     d.set_item("scenario", json_to_py(py, &sc)?)?;
     d.set_item("redraws", redraws)?;
@@ -174,9 +172,7 @@ fn friction_gho<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let row = friction::GhoRow::from_key(row).map_err(to_py)?;
     let tree = to_value(readings, "readings")?;
-    let r = py
-        .detach(|| guarded(|| friction::run_gho_test(row, seed, index, mu_c, rate, &tree, measurement.as_deref())))?
-        .map_err(to_py)?;
+    let r = detached(py, || friction::run_gho_test(row, seed, index, mu_c, rate, &tree, measurement.as_deref()))?;
     let d = PyDict::new(py);
     d.set_item("index", index)?;
     d.set_item("outcome", r.outcome.as_str())?;
