@@ -317,13 +317,16 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
             }
             None => {
                 // The prediction to the end (or as far as it went).
+                // Non-empty here: `simulate_from` returns only non-empty
+                // trajectories and the loop above pushes its m = 0 sample
+                // (the break needs m > 0).
                 while out.estimates.len() < n {
-                    let last = *out.estimates.last().expect("at least one estimate");
+                    let last = *out.estimates.last().expect("non-empty: the m = 0 sample was pushed");
                     let idx = out.estimates.len();
                     out.estimates.push(Estimate { t: t[idx] - t[0], ..last });
-                    let s = *out.states.last().expect("a state");
+                    let s = *out.states.last().expect("non-empty: pushed with each estimate");
                     out.states.push(s);
-                    out.features.push(*out.features.last().expect("a feature"));
+                    out.features.push(*out.features.last().expect("non-empty: pushed with each estimate"));
                 }
                 out.converged = predicted_tracks(spec, &out.estimates);
                 return Ok(out);
