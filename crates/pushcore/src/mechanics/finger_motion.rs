@@ -30,7 +30,7 @@ pub struct FingerMotion {
 }
 
 impl FingerMotion {
-    /// Pieces covering `[0, duration]` exactly.
+    /// Pieces covering `[0, duration]` exactly (one empty piece when `duration` is 0).
     pub fn new(v0: Vec2, motion: &[MotionPiece], duration: f64) -> Self {
         let mut pieces = Vec::with_capacity(motion.len() + 1);
         let (mut t, mut p, mut v) = (0.0, Vec2::zeros(), v0);
@@ -44,8 +44,10 @@ impl FingerMotion {
             pieces.push(piece);
             (t, p, v) = (t1, p1, v1);
         }
-        if t < duration {
-            pieces.push(Piece { t0: t, t1: duration, p0: p, v0: v, a: Vec2::zeros() });
+        // At least one piece, so `piece_at` has one to give even for a
+        // zero duration (the parser refuses that; Rust callers may not).
+        if t < duration || pieces.is_empty() {
+            pieces.push(Piece { t0: t, t1: duration.max(t), p0: p, v0: v, a: Vec2::zeros() });
         }
         FingerMotion { pieces }
     }

@@ -338,3 +338,13 @@ fn wedged_with_finger_friction_both_contacts_roll_and_the_block_moves_with_the_f
     }
     assert!(jammed > 50, "{jammed} samples with both contacts rolling");
 }
+
+#[test]
+fn a_scenario_built_with_zero_duration_gives_its_start_without_panicking() {
+    // The parser refuses `duration: 0`; a Scenario built in Rust may still carry it.
+    let mut sc = Scenario::from_json_str(&corner_push().to_string()).unwrap();
+    sc.duration = 0.0;
+    let tr = simulate_at(&sc, &[0.0]).unwrap();
+    assert_eq!(tr.status, 0);
+    assert_eq!(tr.t, vec![0.0]);
+}
