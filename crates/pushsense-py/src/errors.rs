@@ -47,6 +47,18 @@ pub(crate) fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
     })
 }
 
+/// Runs core code with the GIL held, a panic [`guarded`] and its error
+/// mapped by [`to_py`].
+pub(crate) fn caught<T>(f: impl FnOnce() -> pushcore::Result<T>) -> PyResult<T> {
+    guarded(f)?.map_err(to_py)
+}
+
+/// Runs core code that cannot fail with the GIL released, a panic
+/// [`guarded`].
+pub(crate) fn released<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| guarded(f))
+}
+
 /// Runs core code with the GIL released, a panic [`guarded`] and its error
 /// mapped by [`to_py`].
 pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> pushcore::Result<T> + Send) -> PyResult<T> {

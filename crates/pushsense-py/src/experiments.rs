@@ -2,7 +2,7 @@
 //! row's tests run in the core (GIL released), one dict per result.
 
 use crate::convert::{feature_index, to_value, ToPyDict};
-use crate::errors::{detached, guarded, to_py};
+use crate::errors::{detached, released, to_py};
 use pushcore::experiments::friction;
 use pushcore::experiments::table3::{self, Protocol, Row, Sensing, Table3TestResult};
 use pyo3::prelude::*;
@@ -77,7 +77,7 @@ fn table3_run<'py>(
     let row = Row::from_key(row).map_err(to_py)?;
     let protocol = Protocol::from_key(protocol).map_err(to_py)?;
     let sensing = Sensing { noise, bias, rate };
-    let results = py.detach(|| guarded(|| table3::run_in(row, seed, start, count, parallel, sensing, protocol)))?;
+    let results = released(py, || table3::run_in(row, seed, start, count, parallel, sensing, protocol))?;
     results.iter().map(|r| r.as_ref().map_err(|e| to_py(e.clone())).and_then(|r| r.to_py_dict(py))).collect()
 }
 

@@ -3,7 +3,7 @@
 //! the core, numbers out.
 
 use crate::convert::{to_value, ToPyDict};
-use crate::errors::{guarded, to_py};
+use crate::errors::caught;
 use numpy::PyArray1;
 use pushcore::geometry::Object;
 use pyo3::prelude::*;
@@ -36,7 +36,7 @@ fn friction_integrals<'py>(
     omega: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
     let (obj, v, omega) = (to_value(obj, "object")?, to_value(v, "v")?, to_value(omega, "omega")?);
-    let fi = guarded(|| pushcore::scenario::friction_integrals_value(&obj, &v, &omega))?.map_err(to_py)?;
+    let fi = caught(|| pushcore::scenario::friction_integrals_value(&obj, &v, &omega))?;
     Ok((PyArray1::from_slice(py, &[fi.i1.x, fi.i1.y]), fi.i2))
 }
 
@@ -45,7 +45,7 @@ fn friction_integrals<'py>(
 #[pyfunction]
 fn object_properties<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
     let v = to_value(obj, "object")?;
-    let object = guarded(|| Object::from_value(&v))?.map_err(to_py)?;
+    let object = caught(|| Object::from_value(&v))?;
     object.to_py_dict(py)
 }
 

@@ -3,7 +3,7 @@
 //! work, errors through the crate's one mapping.
 
 use crate::convert::{dict_list, feature_index, to_tree, ToPyDict};
-use crate::errors::{field_error, guarded, to_py};
+use crate::errors::{caught, detached, field_error};
 use pushcore::locate::{table::Table, Candidate, LocateStats, Located, Pose, Problem, Twin};
 use pushcore::scenario::Value;
 use pyo3::prelude::*;
@@ -14,7 +14,7 @@ fn parse_problem(problem: &Bound<'_, PyAny>) -> PyResult<Problem> {
     let Value::Map(_) = &v else {
         return Err(field_error("problem", "must be a mapping"));
     };
-    guarded(|| Problem::from_value(&v))?.map_err(to_py)
+    caught(|| Problem::from_value(&v))
 }
 
 impl ToPyDict for Pose {
@@ -131,7 +131,7 @@ impl ToPyDict for Table {
 #[pyfunction]
 fn locate<'py>(py: Python<'py>, problem: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
     let p = parse_problem(problem)?;
-    let r = py.detach(|| guarded(|| pushcore::locate::locate(&p)))?.map_err(to_py)?;
+    let r = detached(py, || pushcore::locate::locate(&p))?;
     r.to_py_dict(py)
 }
 
@@ -145,9 +145,7 @@ fn build_locate_table<'py>(
     resolution: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = parse_problem(problem)?;
-    let t = py
-        .detach(|| guarded(|| Table::build(&p, resolution).and_then(|t| t.save(&path).map(|_| t))))?
-        .map_err(to_py)?;
+    let t = detached(py, || Table::build(&p, resolution).and_then(|t| t.save(&path).map(|_| t)))?;
     let d = t.to_py_dict(py)?;
     d.set_item("path", &path)?;
     Ok(d)

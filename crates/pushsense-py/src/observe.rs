@@ -4,7 +4,7 @@
 //! Table 1/2 protocol. Arrays out as numpy; the GIL released around the work.
 
 use crate::convert::to_value;
-use crate::errors::{guarded, to_py};
+use crate::errors::{caught, detached, to_py};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pushcore::locate;
 use pushcore::observe::problem::{self as defaults, ObserveProblem};
@@ -100,15 +100,11 @@ fn observed_dict<'py>(py: Python<'py>, p: &ObserveProblem, out: &ObserveOutput) 
 #[pyfunction]
 fn observe<'py>(py: Python<'py>, problem: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
     let v = to_value(problem, "")?;
-    let (p, out) = py
-        .detach(|| {
-            guarded(|| {
-                let p = ObserveProblem::from_value(&v)?;
-                let out = p.observe()?;
-                Ok::<_, Error>((p, out))
-            })
-        })?
-        .map_err(to_py)?;
+    let (p, out) = detached(py, || {
+        let p = ObserveProblem::from_value(&v)?;
+        let out = p.observe()?;
+        Ok::<_, Error>((p, out))
+    })?;
     observed_dict(py, &p, &out)
 }
 
@@ -134,7 +130,7 @@ impl GhoStream {
     ) -> PyResult<GhoStream> {
         let v = to_value(problem, "")?;
         let edge = edge.map(|e| to_value(e, "contact.edge")).transpose()?;
-        let inner = guarded(|| ObserveProblem::for_stream(&v, edge.as_ref(), t0, u0)?.stream())?.map_err(to_py)?;
+        let inner = caught(|| ObserveProblem::for_stream(&v, edge.as_ref(), t0, u0)?.stream())?;
         Ok(GhoStream { inner })
     }
 
@@ -142,7 +138,7 @@ impl GhoStream {
     /// y, theta, vx, vy)`.
     fn update(&mut self, t: f64, u: f64) -> PyResult<EstimateTuple> {
         let g = &mut self.inner;
-        let e = guarded(|| g.feed(t, u))?.map_err(to_py)?;
+        let e = caught(|| g.feed(t, u))?;
         Ok(estimate_tuple(&e, &self.inner.object_state(&e)))
     }
 
@@ -155,7 +151,7 @@ impl GhoStream {
     ) -> PyResult<Bound<'py, PyDict>> {
         let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
         let g = &mut self.inner;
-        let out = py.detach(|| guarded(|| g.feed_many(&t, &u)))?.map_err(to_py)?;
+        let out = detached(py, || g.feed_many(&t, &u))?;
         let states: Vec<ObjectState> = out.iter().map(|e| self.inner.object_state(e)).collect();
         estimates_dict(py, &out, &states)
     }
@@ -225,7 +221,7 @@ fn gho_table_tests<'py>(
     let restarts = restarts.map(|k| k.max(1));
     let cfg =
         TableConfig { model, a_f, unknown_edge, zeta, duty, guard, restarts, rate, noise, bias, radii, all_pushes };
-    let res = py.detach(|| guarded(|| run_tests(&cfg, &seeds, parallel)))?.map_err(to_py)?;
+    let res = detached(py, || run_tests(&cfg, &seeds, parallel))?;
     let out = PyList::empty(py);
     for r in &res {
         let d = PyDict::new(py);

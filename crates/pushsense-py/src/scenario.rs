@@ -2,7 +2,7 @@
 //! `CoreScenario` out.
 
 use crate::convert::to_tree;
-use crate::errors::{guarded, to_py};
+use crate::errors::caught;
 use numpy::PyArray1;
 use pushcore::scenario::Scenario;
 use pyo3::prelude::*;
@@ -17,7 +17,7 @@ pub(crate) struct CoreScenario {
 #[pyfunction]
 fn parse_scenario(d: &Bound<'_, PyAny>) -> PyResult<CoreScenario> {
     let v = to_tree(d, "scenario")?;
-    let inner = guarded(|| Scenario::from_value(&v))?.map_err(to_py)?;
+    let inner = caught(|| Scenario::from_value(&v))?;
     Ok(CoreScenario { inner })
 }
 

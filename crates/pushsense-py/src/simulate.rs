@@ -3,7 +3,7 @@
 //! one list of columns.
 
 use crate::convert::{column, dict_list, ToPyDict};
-use crate::errors::{guarded, to_py};
+use crate::errors::{detached, released, to_py};
 use crate::scenario::CoreScenario;
 use pushcore::batch;
 use pushcore::scenario::Scenario;
@@ -96,7 +96,7 @@ impl ToPyDict for SimStats {
 #[pyfunction]
 fn simulate<'py>(py: Python<'py>, scenario: &CoreScenario) -> PyResult<Bound<'py, PyDict>> {
     let sc = &scenario.inner;
-    let tr = py.detach(|| guarded(|| pushcore::simulate::simulate(sc)))?.map_err(to_py)?;
+    let tr = detached(py, || pushcore::simulate::simulate(sc))?;
     tr.to_py_dict(py)
 }
 
@@ -113,7 +113,7 @@ fn simulate_many<'py>(
 ) -> PyResult<Vec<Bound<'py, PyAny>>> {
     let inner: Vec<Scenario> = scenarios.iter().map(|s| s.inner.clone()).collect();
     let results =
-        py.detach(|| guarded(|| if parallel { batch::simulate_many(&inner) } else { batch::simulate_serial(&inner) }))?;
+        released(py, || if parallel { batch::simulate_many(&inner) } else { batch::simulate_serial(&inner) })?;
     results
         .iter()
         .map(|r| match r {
