@@ -46,9 +46,13 @@ def scenario(mu_c, rate, duration=1.5):
     return sc
 
 
-def problem(sc, tr, edge=None):
+def problem(sc, tr, edge=None, measurement="contact"):
     p = {k: v for k, v in sc.items() if k not in ("contact", "object_velocity", "sample_rate", "duration")}
-    p["readings"] = {"t": tr.t.tolist(), "u": tr.u.tolist()}
+    if measurement == "force_direction":  # the force's direction, as two bending bridges report it
+        u = tr.u + np.arctan2(tr.tangential_force, tr.normal_force)
+        p["readings"] = {"t": tr.t.tolist(), "u": u.tolist(), "measurement": measurement}
+    else:
+        p["readings"] = {"t": tr.t.tolist(), "u": tr.u.tolist()}
     if edge is not None:
         p["contact"] = {"edge": edge}
     return p
@@ -103,6 +107,16 @@ def main(argv=None):
                 ("known edge, observe(restarts=1)", lambda: ps.observe(p_known, restarts=1)),
                 ("known edge, observe (default bank, parallel)", lambda: ps.observe(p_known)),
                 ("known edge, observe(restarts=4) (parallel)", lambda: ps.observe(p_known, restarts=4)),
+            ]
+            if mu_c > 0:  # the output maps' cost, one observer started on the truth
+                truth = {"s": float(tr.s[0]), "omega": 0.0, "v_t": 0.0}  # rolling from rest
+                p_contact = {**p_known, "initial_estimate": truth}
+                p_force = {**problem(sc, tr, edge=3, measurement="force_direction"), "initial_estimate": truth}
+                cases += [
+                    ("known edge, from the truth, contact map", lambda: ps.observe(p_contact, restarts=1)),
+                    ("known edge, from the truth, force-direction map", lambda: ps.observe(p_force, restarts=1)),
+                ]
+            cases += [
                 ("unknown edge, observe (6 edges' default banks, parallel)", lambda: ps.observe(problem(sc, tr))),
                 ("unknown edge, observe (serial)", lambda: ps.observe(problem(sc, tr), parallel=False)),
                 (

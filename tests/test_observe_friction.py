@@ -110,3 +110,30 @@ def test_a_bad_inertia_compensation_names_the_field(value):
     with pytest.raises(ps.FieldError) as e:
         SensorParams.from_dict({"inertia_compensation": value})
     assert e.value.field == "sensor.inertia_compensation"
+
+
+def test_a_force_direction_estimate_stays_in_the_cone_of_its_reading():
+    # Rolling from rest at mu_c 1: the force leaves the normal by up to 41
+    # degrees and the force-direction observer does not converge, but its
+    # contact stays within the friction cone of the reading (atan(mu_c) plus
+    # the guard's 0.05 rad), where the contact of any push lies.
+    hexagon = [[0.03, 0.0], [0.02, 0.025], [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]]
+    sc = {
+        "finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "vertices": hexagon, "mass": 0.2},
+        "support_friction": 0.3,
+        "contact_friction": 1.0,
+        "contact": {"edge": 3, "s": -0.004, "u": 1.5},
+        "finger_motion": [{"duration": 0.9, "acceleration": [0.0, 0.25]}],
+        "sample_rate": 2000,
+    }
+    tr = ps.simulate(sc)
+    y = tr.u + np.arctan2(tr.tangential_force, tr.normal_force)
+    assert np.max(np.abs(y - tr.u)) > np.radians(30)
+    p = gho_problem(sc, {"t": tr.t.tolist(), "u": y.tolist(), "measurement": "force_direction"})
+    est = ps.observe(p, restarts=1, model="rolling")
+    on_edge = est.feature == "edge"
+    assert on_edge.sum() > 100
+    k = np.searchsorted(tr.t, est.t[on_edge])
+    off = np.abs((est.u[on_edge] - y[k] + np.pi) % (2 * np.pi) - np.pi)
+    assert np.all(off <= np.arctan(1.0) + 0.05 + 1e-9)

@@ -93,6 +93,10 @@ pub struct GhoStats {
 /// `d chi` with a condition number beyond this is treated as singular.
 const MAX_COND: f64 = 1e12;
 
+/// Room beyond the friction cone for a force-direction reading's noise
+/// (rad): a few times the sensor's 0.5 degree.
+const U_MARGIN: f64 = 0.05;
+
 /// The estimate `(u, s, omega, v_T)`; for the rolling model `v_T` follows
 /// from (41): `v_T = v_FT + omega h`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -334,10 +338,18 @@ impl Gho {
         SVector::zeros()
     }
 
-    /// Guarded observer: the estimate kept in the box of [`GhoConfig::guard`].
-    fn project(&self, x: &mut [f64; 4]) {
+    /// Guarded observer: the estimate kept in the box of [`GhoConfig::guard`];
+    /// read as the force's direction `y`, the contact kept within the
+    /// friction cone of it (`|u - y| <= atan(mu_c)`, the force lying in the
+    /// cone, plus `U_MARGIN` for the reading's noise).
+    fn project(&self, x: &mut [f64; 4], y: f64) {
         if !self.cfg.guard {
             return;
+        }
+        let out = self.sys.output;
+        if !out.is_contact(self.cfg.model) {
+            let cone = out.contact_friction.atan() + U_MARGIN;
+            x[0] = y + wrap_angle(x[0] - y).clamp(-cone, cone);
         }
         let (lo, hi) = self.sys.s_range;
         let m = 0.5 * (hi - lo);
@@ -415,7 +427,7 @@ impl Gho {
                 for j in 0..4 {
                     x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
                 }
-                self.project(&mut x);
+                self.project(&mut x, meas(tb));
                 self.stats.n_steps += 1;
             }
             a = b;
