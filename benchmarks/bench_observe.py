@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 import pushsense as ps
+from pushsense import _core
 
 HEXAGON = [[0.03, 0.0], [0.02, 0.025], [-0.015, 0.03], [-0.032, 0.0], [-0.018, -0.028], [0.02, -0.026]]
 
@@ -46,16 +47,41 @@ def scenario(mu_c, rate, duration=1.5):
     return sc
 
 
-def problem(sc, tr, edge=None, measurement="contact"):
+def problem(sc, tr, edge=None):
     p = {k: v for k, v in sc.items() if k not in ("contact", "object_velocity", "sample_rate", "duration")}
-    if measurement == "force_direction":  # the force's direction, as two bending bridges report it
-        u = tr.u + np.arctan2(tr.tangential_force, tr.normal_force)
-        p["readings"] = {"t": tr.t.tolist(), "u": u.tolist(), "measurement": measurement}
-    else:
-        p["readings"] = {"t": tr.t.tolist(), "u": tr.u.tolist()}
+    p["readings"] = {"t": tr.t.tolist(), "u": tr.u.tolist()}
     if edge is not None:
         p["contact"] = {"edge": edge}
     return p
+
+
+def output_maps(rows, res, repeats):
+    """The output maps' cost: one rolling observer started on the truth of
+    the friction study's first three Table 1 pushes (mu_c 0.213, 2.2 s at
+    2000 Hz), fed the contact `u` or the force's direction
+    `u + atan2(T, N)` (as two bending bridges report it), both exact."""
+    drop = ("contact", "object_velocity", "sample_rate", "duration", "stop_on")
+    for index in range(3):
+        sc = _core.friction_gho_push("a_F-0", 0, index, 0.213, 2000.0)["scenario"]
+        tr = ps.simulate(sc)
+        n, span = len(tr.t) - 1, tr.t[-1] - tr.t[0]
+        base = {k: v for k, v in sc.items() if k not in drop}
+        base["contact"] = {"edge": sc["contact"]["edge"]}
+        base["initial_estimate"] = {"s": float(tr.s[0]), "omega": float(tr.omega[0]), "v_t": 0.0}
+        force = tr.u + np.arctan2(tr.tangential_force, tr.normal_force)
+        for measurement, u in (("contact", tr.u), ("force_direction", force)):
+            readings = {"t": tr.t.tolist(), "u": u.tolist(), "measurement": measurement}
+            p = {**base, "readings": readings}
+
+            def fn(p=p):
+                return ps.observe(p, restarts=1, model="rolling")
+
+            est = fn()
+            assert est.converged, (index, measurement)
+            w = median_time(fn, repeats)
+            label = f"push {index}, from the truth, {measurement} map"
+            rows.append(("rolling mu_c 0.213", 2000, label, w / n, span / w))
+            res.setdefault("output maps", {})[label] = {"wall_s": w, "per_sample_s": w / n, "realtime_factor": span / w}
 
 
 def median_time(fn, repeats):
@@ -107,16 +133,6 @@ def main(argv=None):
                 ("known edge, observe(restarts=1)", lambda: ps.observe(p_known, restarts=1)),
                 ("known edge, observe (default bank, parallel)", lambda: ps.observe(p_known)),
                 ("known edge, observe(restarts=4) (parallel)", lambda: ps.observe(p_known, restarts=4)),
-            ]
-            if mu_c > 0:  # the output maps' cost, one observer started on the truth
-                truth = {"s": float(tr.s[0]), "omega": 0.0, "v_t": 0.0}  # rolling from rest
-                p_contact = {**p_known, "initial_estimate": truth}
-                p_force = {**problem(sc, tr, edge=3, measurement="force_direction"), "initial_estimate": truth}
-                cases += [
-                    ("known edge, from the truth, contact map", lambda: ps.observe(p_contact, restarts=1)),
-                    ("known edge, from the truth, force-direction map", lambda: ps.observe(p_force, restarts=1)),
-                ]
-            cases += [
                 ("unknown edge, observe (6 edges' default banks, parallel)", lambda: ps.observe(problem(sc, tr))),
                 ("unknown edge, observe (serial)", lambda: ps.observe(problem(sc, tr), parallel=False)),
                 (
@@ -135,6 +151,7 @@ def main(argv=None):
                     "realtime_factor": span / w,
                     "samples": n,
                 }
+    output_maps(rows, res, repeats)
     res["machine"]["loadavg_end"] = os.getloadavg()
     print(f"# GHO observer benchmarks ({'quick' if args.quick else 'full'})\n")
     print(
