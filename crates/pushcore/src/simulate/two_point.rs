@@ -216,35 +216,57 @@ impl Setup<'_> {
         }
     }
 
-    /// The margins of a two-point contact's contacts to their ends: an
-    /// edge contact's `s` to the edge's ends, a corner's finger normal to
-    /// the corner's cone of normals (a line finger's corners: none). The
-    /// smallest, > 0 while both contacts are where their rows hold (1
-    /// where neither has an end).
-    pub(super) fn two_point_margin(&self, f: Feature, second: Feature, y: &[f64; NSTATE]) -> f64 {
+    /// The margins of a two-point contact's contacts to their ends, per
+    /// contact (primary, second) and side: an edge contact's `s` to the
+    /// edge's start and end, a corner's finger normal to its cone's sides
+    /// toward the previous and the next edge (sines, times the object's
+    /// radius: metres); infinite where a contact has no end (a line
+    /// finger's corner, an unbounded edge).
+    pub(super) fn two_point_margins(&self, f: Feature, second: Feature, y: &[f64; NSTATE]) -> [[f64; 2]; 2] {
         let p = self.primary_geo(f, y);
         let q = self.second_geo(f, second, y);
-        let m = [(f, p), (second, q)]
-            .iter()
-            .map(|(kind, c)| match *kind {
-                Feature::Edge(j) => match self.ranges[j] {
-                    Some((lo, hi)) => (c.s - lo).min(hi - c.s),
-                    None => f64::INFINITY,
-                },
-                Feature::Vertex(k) if !self.is_line() => {
-                    let nv = self.geo.normals.len();
-                    let m = rotate(-y[THETA], -c.fl.outward_normal());
-                    let (a, b) = (cross(self.geo.normals[(k + nv - 1) % nv], m), cross(m, self.geo.normals[k]));
-                    // Sides of the cone are sines; at the object's radius, metres.
-                    a.min(b) * self.radius
-                }
-                _ => f64::INFINITY,
-            })
-            .fold(f64::INFINITY, f64::min);
+        [(f, p), (second, q)].map(|(kind, c)| match kind {
+            Feature::Edge(j) => match self.ranges[j] {
+                Some((lo, hi)) => [c.s - lo, hi - c.s],
+                None => [f64::INFINITY; 2],
+            },
+            Feature::Vertex(k) if !self.is_line() => {
+                let nv = self.geo.normals.len();
+                let m = rotate(-y[THETA], -c.fl.outward_normal());
+                let (a, b) = (cross(self.geo.normals[(k + nv - 1) % nv], m), cross(m, self.geo.normals[k]));
+                [a * self.radius, b * self.radius]
+            }
+            _ => [f64::INFINITY; 2],
+        })
+    }
+
+    /// The smallest of [`Setup::two_point_margins`]: > 0 while both
+    /// contacts are where their rows hold (1 where neither has an end).
+    pub(super) fn two_point_margin(&self, f: Feature, second: Feature, y: &[f64; NSTATE]) -> f64 {
+        let m = self.two_point_margins(f, second, y).iter().flatten().fold(f64::INFINITY, |a, &b| a.min(b));
         if m.is_finite() {
             m
         } else {
             1.0
+        }
+    }
+
+    /// Where a two-point contact's contact `c` (an edge or a corner)
+    /// goes past its end `side` (0: the edge's start or the cone's side
+    /// toward the previous edge, 1: the edge's end or the side toward the
+    /// next edge): the same rules as a single contact's hand-overs, edge
+    /// `i` to its corner `i` or `i + 1`, corner `k` to edge `k - 1` (at
+    /// its end) or edge `k` (at its start). The new feature and its `s`.
+    pub(super) fn handed_over(&self, c: Feature, side: usize) -> Option<(Feature, f64)> {
+        let nv = self.geo.vertices.len();
+        match c {
+            Feature::Edge(i) => Some((Feature::Vertex(if side == 0 { i } else { (i + 1) % nv }), 0.0)),
+            Feature::Vertex(k) if side == 0 => {
+                let j = (k + nv - 1) % nv;
+                Some((Feature::Edge(j), self.ranges[j].map_or(0.0, |r| r.1)))
+            }
+            Feature::Vertex(k) => Some((Feature::Edge(k), self.ranges[k].map_or(0.0, |r| r.0))),
+            _ => None,
         }
     }
 }
@@ -452,13 +474,100 @@ impl Run {
             EV_BREAK | EV_START_VERTEX if e.la <= 0.0 && e.lb <= 0.0 => self.two_point_break(sys, tr, sc, pf),
             EV_BREAK => self.lift_off(sys, tr, sc, true),
             EV_START_VERTEX => self.lift_off(sys, tr, sc, false),
-            EV_END_VERTEX => Err(failed(
-                t,
-                "a two-point contact reached the end of an edge or of a corner's range of normals, \
-                 which this simulator does not follow yet",
-            )),
+            EV_END_VERTEX => self.two_point_handover(sys, tr, sc),
             _ => Err(failed(t, format!("internal: event {index} on a two-point contact"))),
         }
+    }
+
+    /// One contact of a two-point contact reached the end of its edge (it
+    /// hands over to the corner there) or its corner's finger normal left
+    /// the corner's cone (it hands over to the adjacent edge), by the
+    /// single contact's rules; the other contact stays. The event (`vertex`
+    /// or `edge`) names the primary contact in `from` and `to` (before and
+    /// after); a hand-over of the second contact carries its new feature in
+    /// `second`.
+    fn two_point_handover(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        let setup = sys.setup;
+        let (pf, _, _) = sys.piece.at(t);
+        let (prim, Some(sec)) = (sys.feature, sys.second) else { return Ok(()) };
+        let y0 = self.y;
+        let m = setup.two_point_margins(prim, sec, &self.y);
+        // The contact and side whose margin reached zero: the smallest.
+        let (c, side) = [(0, 0), (0, 1), (1, 0), (1, 1)]
+            .into_iter()
+            .min_by(|a, b| m[a.0][a.1].total_cmp(&m[b.0][b.1]))
+            .unwrap_or((0, 0));
+        let (from_c, other) = if c == 0 { (prim, sec) } else { (sec, prim) };
+        let Some((to_c, s_new)) = setup.handed_over(from_c, side) else {
+            return Err(failed(t, format!("internal: hand-over of a {} contact", from_c.as_str())));
+        };
+        if let Feature::Vertex(k) = to_c {
+            if let ObjectShape::Polygon(p) = &sc.object.shape {
+                if !p.convex_vertex[k] {
+                    return Err(failed(t, format!("the contact reached reflex corner {k} without a third contact")));
+                }
+            }
+        }
+        // Both contacts on one feature (or a corner on the other's edge)
+        // would be one contact: not a two-point contact any more.
+        let nv = setup.geo.vertices.len();
+        let overlaps = |a: Feature, b: Feature| match (a, b) {
+            (Feature::Vertex(k), Feature::Edge(i)) | (Feature::Edge(i), Feature::Vertex(k)) => {
+                k == i || k == (i + 1) % nv
+            }
+            _ => a == b,
+        };
+        if overlaps(to_c, other) {
+            return Err(failed(
+                t,
+                format!(
+                    "a two-point contact's {} hands over to {} {}, which the other contact touches",
+                    from_c.as_str(),
+                    to_c.as_str(),
+                    match to_c {
+                        Feature::Edge(i) | Feature::Vertex(i) => i,
+                        _ => 0,
+                    }
+                ),
+            ));
+        }
+        let kind = if matches!(to_c, Feature::Vertex(_)) { EventKind::Vertex } else { EventKind::Edge };
+        let new_prim = if c == 0 { to_c } else { prim };
+        if c == 0 {
+            self.y[S] = s_new;
+        }
+        let mut ev = setup.event(kind, t, &y0, pf, prim, new_prim);
+        ev.state = setup.event(kind, t, &self.y, pf, new_prim, new_prim).state;
+        if let Feature::Vertex(k) = to_c {
+            ev.feature = Some(k);
+        }
+        if c == 1 {
+            ev.second = Some(FeatureRef::of(to_c, setup.polygon));
+        }
+        self.record(tr, sc, ev)?;
+        self.recent_handovers.push(t);
+        let n = self.recent_handovers.len();
+        if n >= HANDOVER_COUNT && t - self.recent_handovers[n - HANDOVER_COUNT] <= HANDOVER_WINDOW {
+            return Err(failed(
+                t,
+                "a two-point contact hands over back and forth between features (a grazing contact that no \
+                 single feature is consistent with)",
+            ));
+        }
+        // The new feature's margin starts at zero: masked where it starts.
+        (self.feature, sys.feature) = (new_prim, new_prim);
+        let new_sec = if c == 1 { to_c } else { sec };
+        (self.second, sys.second) = (Some(new_sec), Some(new_sec));
+        sys.last = None;
+        self.entry_mask = Some(EV_END_VERTEX);
+        sys.entry_mask = Some((EV_END_VERTEX, t));
+        self.settle(sys, tr, sc)
     }
 
     /// Both contacts of a two-point contact let go at once.
