@@ -217,3 +217,11 @@ def test_pushes_cover_the_hand_overs():
         assert both.any(), name
     r = _reference("disk-L-liftoff-friction")
     assert ((r["second_feature"] != "none") & (r["second_mode"] == "sliding")).any()
+    # a hand-over within a two-point contact: the wedged contact on edge 4
+    # slides off its end onto corner 4 while edge 5 stays on
+    r = _reference("ellipse-step-wedge")
+    (h,) = [e for e in r["events"] if e["kind"] == "vertex"]
+    assert (h["from"]["edge"], h["to"]["vertex"]) == (4, 4) and "second" not in h
+    after = r["t"] > h["t"] + 2 * EVENT_TOL
+    two = after & (r["feature"] == "vertex") & (r["second_feature"] == "edge")
+    assert two.any() and set(r["second_edge"][two]) == {5}

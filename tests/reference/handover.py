@@ -858,7 +858,7 @@ class HandoverModel:
                     return self.accelerations(feature, t, yy[:6], k)[3][0]["slack"]
 
                 jam.terminal, jam.direction = True, -1
-                return fun, [("jam", jam)]
+                return fun, [("jam", jam)] + self.two_point_end_events(feature, k)
             for j, md in enumerate((m0, m1)):
                 if md == "rolling":
 
@@ -881,9 +881,9 @@ class HandoverModel:
 
                     stick.terminal, stick.direction = True, 1
                     evs.append((("slip2", j), stick))
-            return fun, evs
+            return fun, evs + self.two_point_end_events(feature, k)
         if two:
-            return fun, evs
+            return fun, evs + self.two_point_end_events(feature, k)
         if self.finger.kind != "line" and kind in ("edge", "vertex") and self.others(feature):
 
             def other(t, yy):
@@ -955,6 +955,67 @@ class HandoverModel:
                     cone_s.terminal, cone_s.direction = True, -1
                     evs.append((("cone", side), cone_s))
         return fun, evs
+
+    # ------------------------------------------------------------------
+    # two-point contact: a contact reaching its edge's end or leaving its
+    # corner's cone hands over within the two-point contact
+    # ------------------------------------------------------------------
+    def two_point_end_events(self, feature, k):
+        """Events of a two-point contact's contacts j (0: primary, 1:
+        second) reaching their ends: an edge's s at either end of the edge, a
+        corner's finger normal at either side of its cone (curved finger)."""
+        evs = []
+        parts = [feature, feature["second"]]
+        for j, part in enumerate(parts):
+            if part["feature"] == "edge":
+                p0, p1, tb, nb, foot = self.edges[part["edge"]]
+                ends = ((p0 - foot) @ tb, (p1 - foot) @ tb)
+                for side in (0, 1):
+
+                    def s_end(t, yy, j=j, side=side, ends=ends):
+                        s = self.rows(feature, t, yy[:6], k)[j]["s"]
+                        return s - ends[0] if side == 0 else ends[1] - s
+
+                    s_end.terminal, s_end.direction = True, -1
+                    evs.append((("end2", j, side), s_end))
+            elif part["feature"] == "vertex" and self.finger.kind != "line":
+                v = part["vertex"]
+                for side in (0, 1):
+
+                    def cone_end(t, yy, j=j, side=side, v=v):
+                        r = self.rows(feature, t, yy[:6], k)[j]
+                        return self.cone(v, yy[2], r["n"])[side]
+
+                    cone_end.terminal, cone_end.direction = True, -1
+                    evs.append((("end2", j, side), cone_end))
+        return evs
+
+    def two_point_hand_over(self, j, side, te, y, feature, rest, k):
+        """Contact j of a two-point contact hands over: edge i to corner i
+        (side 0) or i + 1 (side 1); corner v to edge v - 1 (side 0) or edge v
+        (side 1).  The event names the primary before and after in from/to;
+        the second's hand-over names its new part in `second`."""
+        part = feature if j == 0 else feature["second"]
+        if part["feature"] == "edge":
+            i = part["edge"]
+            v = i if side == 0 else (i + 1) % self.nv
+            if self.reflex(v):
+                raise RuntimeError(f"a two-point contact reached reflex corner {v}")
+            new, kind = feat("vertex", vertex=v), "vertex"
+        else:
+            v = part["vertex"]
+            new, kind = feat("edge", edge=(v - 1) % self.nv if side == 0 else v), "edge"
+        prim = {kk: val for kk, val in feature.items() if kk not in ("second", "mode2")}
+        if j == 0:
+            to = dict(feature, feature=new["feature"], edge=new["edge"], vertex=new["vertex"])
+            new_prim = {kk: val for kk, val in to.items() if kk not in ("second", "mode2")}
+            ev = self.event_record(kind, te, y, prim, new_prim)
+        else:
+            to = dict(feature, second=dict(new, mode=feature["second"].get("mode", "frictionless")))
+            ev = self.event_record(kind, te, y, prim, prim, second=new)
+        if self.emit(ev):
+            return y, to, rest, True
+        return self.settle(te, y, to, rest, k)
 
     def free_events(self, k, rest):
         def touch(t, yy):
@@ -1096,6 +1157,8 @@ class HandoverModel:
             if stop or settled:
                 return y, fe, rest, stop
             return self.settle(te, y, fe, rest, k)
+        if isinstance(what, tuple) and what[0] == "end2":
+            return self.two_point_hand_over(what[1], what[2], te, y, feature, rest, k)
         if what == "second":
             touched = self.other_distance(y[:2], y[2], f, feature)[1]
             cand = dict(feature, second=touched)

@@ -310,6 +310,22 @@ HANDOVER = {
     ),
 }
 
+# an L whose concave corner's lower edge (4) is short, ending at a convex
+# corner (4) above a step down: an ellipse finger wedged in the corner
+# (edges 4 and 5) turns the object until its contact on edge 4 slides off
+# the edge's end onto corner 4 (a hand-over within the two-point contact),
+# and corner 4 later lets go (lift_off)
+STEP_L = [[0.0, 0.0], [0.06, 0.0], [0.06, 0.015], [0.033, 0.015], [0.033, 0.02]]
+STEP_L += [[0.02, 0.02], [0.02, 0.06], [0.0, 0.06]]
+HANDOVER["ellipse-step-wedge"] = _push(
+    {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4},
+    STEP_L,
+    {"edge": 4, "s": -0.01177, "u": -1.3},
+    [{"duration": 0.48, "acceleration": [-0.4, -0.2]}],
+    0.48,
+    finger_velocity=[0.0, -0.02],
+)
+
 HANDOVER_NAMES = list(HANDOVER)
 
 

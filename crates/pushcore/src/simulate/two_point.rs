@@ -752,3 +752,139 @@ fn coulomb_impact(
     }
     Err(Error::Numerical("two-point impact: no consistent Coulomb impulse".into()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// An L whose concave corner's lower edge (4, 13 mm) ends at a convex
+    /// corner (4) above a step: an ellipse finger wedged on edges 4 and 5
+    /// turns the object until its contact on edge 4 slides off onto corner 4.
+    fn step_wedge(mirror: bool) -> Scenario {
+        let m = if mirror { -1.0 } else { 1.0 };
+        let mut v = vec![
+            [0.0, 0.0],
+            [0.06, 0.0],
+            [0.06, 0.015],
+            [0.033, 0.015],
+            [0.033, 0.02],
+            [0.02, 0.02],
+            [0.02, 0.06],
+            [0.0, 0.06],
+        ];
+        let (mut edge, mut u) = (4, -1.3);
+        if mirror {
+            // x -> -x: vertices reversed, edge i -> n - 2 - i, u -> pi - u.
+            v = v.iter().rev().map(|p| [-p[0], p[1]]).collect();
+            (edge, u) = (2, std::f64::consts::PI + 1.3);
+        }
+        let sc = json!({
+            "finger": {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4 * m},
+            "object": {"type": "polygon", "mass": 0.2, "vertices": v},
+            "support_friction": 0.0,
+            "contact": {"edge": edge, "s": -0.01177 * m, "u": u},
+            "finger_velocity": [0.0, -0.02],
+            "finger_motion": [{"duration": 0.48, "acceleration": [-0.4 * m, -0.2]}],
+            "duration": 0.48,
+            "sample_rate": 500
+        });
+        Scenario::from_json_str(&sc.to_string()).unwrap()
+    }
+
+    /// Least clearance (in the finger's unit-disk frame) of the whole outline
+    /// from an ellipse finger at sample `k`: < 1 means inside.
+    fn ellipse_clearance(sc: &Scenario, tr: &Trajectory, k: usize) -> f64 {
+        let (ObjectShape::Polygon(p), Finger::Ellipse { a, b, angle }) = (&sc.object.shape, &sc.finger) else {
+            unreachable!()
+        };
+        let pf = Vec2::new(tr.finger_x[k], tr.finger_y[k]);
+        let to_disk = |q: Vec2| {
+            let l = rotate(-angle, q - pf);
+            Vec2::new(l.x / a, l.y / b)
+        };
+        let c: Vec<Vec2> =
+            p.vertices.iter().map(|v| to_disk(Vec2::new(tr.x[k], tr.y[k]) + rotate(tr.theta[k], *v))).collect();
+        let n = c.len();
+        (0..n)
+            .map(|i| crate::geometry::finger::point_segment_distance(Vec2::zeros(), c[i], c[(i + 1) % n]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_wedged_contact_slides_off_its_edge_onto_the_corner_within_the_two_point_contact() {
+        for mirror in [false, true] {
+            let sc = step_wedge(mirror);
+            let tr = simulate(&sc).unwrap();
+            assert_eq!(tr.status, 0, "{}", tr.message);
+            let n = 8;
+            let (e4, v4, e5) = if mirror { (n - 2 - 4, n - 1 - 4, n - 2 - 5) } else { (4, 4, 5) };
+            let kinds: Vec<_> = tr.events.iter().map(|e| e.kind).collect();
+            use EventKind::*;
+            assert_eq!(kinds, [SecondContact, Vertex, LiftOff, End], "mirror {mirror}");
+            // The hand-over concerns the primary contact: from edge 4 to
+            // corner 4, the second (edge 5) staying on.
+            let h = &tr.events[1];
+            assert_eq!(
+                (h.from, h.to),
+                (FeatureRef::of(Feature::Edge(e4), true), FeatureRef::of(Feature::Vertex(v4), true))
+            );
+            assert_eq!(h.feature, Some(v4));
+            assert!(h.second.is_none());
+            let i = tr.t.partition_point(|&t| t < h.t);
+            assert_eq!((tr.feature[i - 1], tr.second_feature[i - 1]), (Feature::Edge(e4), Feature::Edge(e5)));
+            assert_eq!((tr.feature[i], tr.second_feature[i]), (Feature::Vertex(v4), Feature::Edge(e5)));
+            assert!(tr.s[i].is_nan() && tr.second_s[i].is_finite());
+            // Not an impact: the state is continuous through it (2 ms apart,
+            // the velocities within their change over that time).
+            let dv = (tr.vx[i] - tr.vx[i - 1]).hypot(tr.vy[i] - tr.vy[i - 1]);
+            assert!(dv < 1e-3, "{dv}");
+            for k in 0..tr.len() {
+                // Nothing of the outline inside the finger (1e-9 m at the
+                // finger's smaller semi-axis, 7 mm).
+                let c = ellipse_clearance(&sc, &tr, k);
+                assert!(c >= 1.0 - 1e-9 / 0.007, "sample {k}: clearance {c}");
+                assert!(tr.normal_force[k] >= -1e-12 && tr.second_normal_force[k] >= -1e-12, "sample {k}");
+                if tr.second_feature[k] != Feature::None {
+                    // Both contacts closed: the clearance touches 1.
+                    assert!((c - 1.0).abs() < 1e-9 / 0.007, "sample {k}: clearance {c}");
+                }
+            }
+        }
+        // Mirror symmetry: the same events at the same times, x mirrored.
+        let (a, b) = (simulate(&step_wedge(false)).unwrap(), simulate(&step_wedge(true)).unwrap());
+        for (p, q) in a.events.iter().zip(&b.events) {
+            assert!((p.t - q.t).abs() < 1e-9, "{} {}", p.t, q.t);
+        }
+        for k in 0..a.len() {
+            assert!((a.x[k] + b.x[k]).abs() < 1e-9 && (a.y[k] - b.y[k]).abs() < 1e-9, "sample {k}");
+            assert!((a.theta[k] + b.theta[k]).abs() < 1e-8, "sample {k}");
+        }
+    }
+
+    #[test]
+    fn a_two_point_contact_hands_over_by_the_single_contact_rules() {
+        let sc = step_wedge(false);
+        let setup = Setup::new(&sc).unwrap();
+        // Edge 4 to its start corner 4 or end corner 5; corner 4 to edge 3 (at
+        // its end) or edge 4 (at its start).
+        assert_eq!(setup.handed_over(Feature::Edge(4), 0), Some((Feature::Vertex(4), 0.0)));
+        assert_eq!(setup.handed_over(Feature::Edge(4), 1), Some((Feature::Vertex(5), 0.0)));
+        let (lo3, hi3) = setup.ranges[3].unwrap();
+        let (lo4, _) = setup.ranges[4].unwrap();
+        assert!(lo3 < hi3);
+        assert_eq!(setup.handed_over(Feature::Vertex(4), 0), Some((Feature::Edge(3), hi3)));
+        assert_eq!(setup.handed_over(Feature::Vertex(4), 1), Some((Feature::Edge(4), lo4)));
+        assert_eq!(setup.handed_over(Feature::None, 0), None);
+        // At the start the margins are each contact's distance to its ends
+        // (edge 4: s from the start pose, 13 mm long).
+        let y = setup.y0;
+        let m = setup.two_point_margins(Feature::Edge(4), Feature::Edge(5), &y);
+        assert!((m[0][0] + m[0][1] - 0.013).abs() < 1e-12, "{m:?}");
+        assert!((m[0][0] - (y[S] - setup.ranges[4].unwrap().0)).abs() < 1e-15);
+        assert_eq!(
+            setup.two_point_margin(Feature::Edge(4), Feature::Edge(5), &y),
+            m.iter().flatten().cloned().fold(f64::INFINITY, f64::min)
+        );
+    }
+}
