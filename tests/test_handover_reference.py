@@ -26,7 +26,15 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from reference.handover_scenarios import HANDOVER, HANDOVER_NAMES, reference  # noqa: E402
+from reference.handover import reference_simulate_handover  # noqa: E402
+from reference.handover_scenarios import (  # noqa: E402
+    HANDOVER,
+    HANDOVER_NAMES,
+    THIRD,
+    THIRD_NAMES,
+    mirrored,
+    reference,
+)
 
 pytestmark = pytest.mark.handover
 
@@ -225,3 +233,26 @@ def test_pushes_cover_the_hand_overs():
     after = r["t"] > h["t"] + 2 * EVENT_TOL
     two = after & (r["feature"] == "vertex") & (r["second_feature"] == "edge")
     assert two.any() and set(r["second_edge"][two]) == {5}
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+@pytest.mark.parametrize("name", THIRD_NAMES)
+def test_a_third_contact_stops_the_push_where_the_reference_finds_it(ps, name, mirror):
+    """A third part touching a two-point contact is not followed: the push
+    stops with status -1 at the touch, which the reference finds at the same
+    instant, on the same part; the samples before it agree."""
+    sc = mirrored(THIRD[name]) if mirror else THIRD[name]
+    ref, traj = reference_simulate_handover(sc), ps.simulate(copy.deepcopy(sc))
+    assert ref["status"] == -1 and traj.status == -1
+    assert "third contact" in traj.message, traj.message
+    got, want = _events(traj.events), _events(ref["events"])
+    assert [e["kind"] for e in got] == [e["kind"] for e in want]
+    for g, w in zip(got, want):
+        assert abs(g["t"] - w["t"]) < EVENT_TOL, (g["kind"], g["t"], w["t"])
+        assert _feature_of(g["second"]) == _feature_of(w["second"]), (g, w)
+    t = _arr(traj, "t")
+    assert t.shape == ref["t"].shape and np.allclose(t, ref["t"], atol=1e-12)
+    assert np.array_equal(np.asarray(traj.feature).astype(str), ref["feature"])
+    assert np.abs(_arr(traj, "x") - ref["x"]).max() < LENGTH_TOL
+    assert np.abs(_arr(traj, "y") - ref["y"]).max() < LENGTH_TOL
+    assert _angle_diff(_arr(traj, "theta"), ref["theta"]).max() < ANGLE_TOL

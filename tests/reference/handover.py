@@ -988,7 +988,26 @@ class HandoverModel:
 
                     cone_end.terminal, cone_end.direction = True, -1
                     evs.append((("end2", j, side), cone_end))
+        if self.finger.kind != "line" and self.third_edges(feature):
+
+            def third(t, yy):
+                f = self.motion.state(t, k)[0]
+                return self.third_distance(yy[:2], yy[2], f, feature)[0]
+
+            third.terminal, third.direction = True, -1
+            evs.append(("third", third))
         return evs
+
+    def third_edges(self, feature):
+        """Edges that can touch besides both contacts of a two-point contact."""
+        sec = self.others(feature["second"])
+        return [j for j in self.others(feature) if j in sec]
+
+    def third_distance(self, X, th, f, feature):
+        """Smallest outline distance over third_edges, and the edge."""
+        dist = self.outline_distance(X, th, f)[1][0]
+        j = min(self.third_edges(feature), key=lambda j: dist[j])
+        return float(dist[j]), j
 
     def two_point_hand_over(self, j, side, te, y, feature, rest, k):
         """Contact j of a two-point contact hands over: edge i to corner i
@@ -1159,6 +1178,13 @@ class HandoverModel:
             return self.settle(te, y, fe, rest, k)
         if isinstance(what, tuple) and what[0] == "end2":
             return self.two_point_hand_over(what[1], what[2], te, y, feature, rest, k)
+        if what == "third":
+            # a third contact: not followed, the push stops there (status -1)
+            j = self.third_distance(y[:2], y[2], f, feature)[1]
+            prim = {kk: v for kk, v in feature.items() if kk not in ("second", "mode2")}
+            self.emit(self.event_record("second_contact", te, y, prim, prim, second=feat("edge", edge=j)))
+            self.status = -1
+            return y, feature, rest, True
         if what == "second":
             touched = self.other_distance(y[:2], y[2], f, feature)[1]
             cand = dict(feature, second=touched)

@@ -374,3 +374,28 @@ def reference(name):
     from .handover import reference_simulate_handover
 
     return reference_simulate_handover(HANDOVER[name])
+
+
+# third contacts (not followed: the push stops there with status -1, at the
+# instant the reference finds the touch): a long ellipse finger in the U's
+# notch slides along its floor (edge 4) to the left wall (edge 5), wedges
+# there and turns the block until its far end reaches the right wall (edge 3)
+THIRD = {
+    "ellipse-U-third": _push(
+        {"type": "ellipse", "a": 0.016, "b": 0.005, "angle": 1.1},
+        U_SHAPE,
+        {"edge": 4, "s": -0.012, "u": -2.1214372411860545},
+        [{"duration": 0.6, "acceleration": [-0.3, 0.0]}],
+        0.6,
+        mu=0.3,
+        finger_velocity=[-0.02, 0.0],
+    ),
+}
+THIRD_NAMES = list(THIRD)
+
+
+@functools.cache
+def third_reference(name):
+    from .handover import reference_simulate_handover
+
+    return reference_simulate_handover(THIRD[name])

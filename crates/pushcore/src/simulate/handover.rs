@@ -190,30 +190,32 @@ impl Run {
                     Feature::Flush(i) => setup.flush_other_gap(&y, pf, i).1,
                     _ => 0,
                 };
-                self.third_contact(sys, tr, sc, j)
+                self.third_contact(sys, tr, sc, j, &format!("corner {j} landing on a flush edge"))
             }
             _ => Err(failed(t, format!("internal: event {index} on feature {}", from.as_str()))),
         }
     }
 
     /// A third part of a non-convex object touched the finger (a corner
-    /// landing on a line finger already flush): the push ends there (named
-    /// in `stop_on`) or cannot be followed further.
+    /// landing on a line finger already flush, or a third part of a
+    /// two-point contact, `what`): the push ends there (named in `stop_on`)
+    /// or cannot be followed further.
     pub(super) fn third_contact(
         &mut self,
         sys: &PushSystem,
         tr: &mut Trajectory,
         sc: &Scenario,
         j: usize,
+        what: &str,
     ) -> std::result::Result<(), Halt> {
         let (pf, _, _) = sys.piece.at(self.t);
         let mut ev = sys.setup.event(EventKind::SecondContact, self.t, &self.y, pf, sys.feature, sys.feature);
         ev.feature = Some(j);
+        // The part that touched: a line finger's corner, a curved finger's edge.
+        let part = if sys.setup.is_line() { Feature::Vertex(j) } else { Feature::Edge(j) };
+        ev.second = Some(FeatureRef::of(part, sys.setup.polygon));
         self.record(tr, sc, ev)?;
-        Err(failed(
-            self.t,
-            format!("a third contact (corner {j} landing on a flush edge) that this simulator does not follow"),
-        ))
+        Err(failed(self.t, format!("a third contact ({what}) that this simulator does not follow")))
     }
 
     /// A plastic impact onto `to` from the state `self.y` (in `to`'s

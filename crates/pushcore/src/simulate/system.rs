@@ -87,6 +87,32 @@ impl<'a> PushSystem<'a> {
         self.setup.edges_clearance(y, pf, others).unwrap_or((f64::INFINITY, usize::MAX))
     }
 
+    /// A two-point contact (the primary and `sec`): the smallest clearance
+    /// of the parts that neither contact's feature excludes (the edges that
+    /// can touch besides both, or a line finger's other corners), and the
+    /// edge or corner attaining it; infinite if there are none.
+    pub(super) fn third_clearance(&self, t: f64, y: &[f64; NSTATE], sec: Feature) -> (f64, usize) {
+        let (pf, _, _) = self.piece.at(t);
+        let setup = self.setup;
+        let none = (f64::INFINITY, usize::MAX);
+        if let Finger::Line { normal } = setup.sc.finger {
+            let on = |f: Feature, w: usize| matches!(f, Feature::Vertex(k) if k == w);
+            let pos = Vec2::new(y[X], y[Y]) - pf;
+            return (0..setup.geo.vertices.len())
+                .filter(|&w| !on(self.feature, w) && !on(sec, w))
+                .map(|w| (normal.dot(&(pos + setup.vertex_world(y, w))), w))
+                .fold(none, |a, b| if b.0 < a.0 { b } else { a });
+        }
+        let list = |f: Feature| match f {
+            Feature::Edge(i) => setup.geo.others.get(i),
+            Feature::Vertex(k) => setup.geo.vertex_others.get(k),
+            _ => None,
+        };
+        let (Some(a), Some(b)) = (list(self.feature), list(sec)) else { return none };
+        let common: Vec<usize> = a.iter().copied().filter(|j| b.contains(j)).collect();
+        setup.edges_clearance(y, pf, &common).unwrap_or(none)
+    }
+
     pub(super) fn slip(&self, t: f64, y: &[f64; NSTATE]) -> f64 {
         let (pf, vf, _) = self.piece.at(t);
         self.setup.slip(self.feature, y, pf, vf)
@@ -143,6 +169,8 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
                 None => (-1.0, -1.0),
             };
             out[EV_END_VERTEX] = self.setup.two_point_margin(self.feature, sec, y);
+            // A third part touching (not followed: the push stops there).
+            out[EV_SECOND] = self.third_clearance(t, y, sec).0;
             // Each contact's mode: a rolling force reaching its cone's edge,
             // a sliding slip reaching zero.
             let (pf, vf, _) = self.piece.at(t);

@@ -475,6 +475,11 @@ impl Run {
             EV_BREAK => self.lift_off(sys, tr, sc, true),
             EV_START_VERTEX => self.lift_off(sys, tr, sc, false),
             EV_END_VERTEX => self.two_point_handover(sys, tr, sc),
+            EV_SECOND => {
+                let j = sys.second.map_or(usize::MAX, |sec| sys.third_clearance(t, &self.y, sec).1);
+                let what = if sys.setup.is_line() { format!("corner {j}") } else { format!("edge {j}") };
+                self.third_contact(sys, tr, sc, j, &format!("{what} touching the finger while two parts already do"))
+            }
             _ => Err(failed(t, format!("internal: event {index} on a two-point contact"))),
         }
     }
@@ -886,5 +891,38 @@ mod tests {
             setup.two_point_margin(Feature::Edge(4), Feature::Edge(5), &y),
             m.iter().flatten().cloned().fold(f64::INFINITY, f64::min)
         );
+    }
+
+    #[test]
+    fn a_third_part_touching_a_two_point_contact_stops_the_push_naming_it() {
+        // A long ellipse finger slides along the U's notch floor (edge 4) to
+        // its left wall (edge 5) and turns the block there until its far end
+        // meets the right wall (edge 3).
+        let sc = json!({
+            "finger": {"type": "ellipse", "a": 0.016, "b": 0.005, "angle": 1.1},
+            "object": {"type": "polygon", "mass": 0.2,
+                       "vertices": [[0, 0], [0.07, 0], [0.07, 0.04], [0.05, 0.04], [0.05, 0.015],
+                                    [0.02, 0.015], [0.02, 0.04], [0, 0.04]]},
+            "support_friction": 0.3,
+            "contact": {"edge": 4, "s": -0.012, "u": -2.1214372411860545},
+            "finger_velocity": [-0.02, 0.0],
+            "finger_motion": [{"duration": 0.6, "acceleration": [-0.3, 0.0]}],
+            "duration": 0.6,
+            "sample_rate": 500
+        });
+        let sc = Scenario::from_json_str(&sc.to_string()).unwrap();
+        let tr = simulate(&sc).unwrap();
+        assert_eq!(tr.status, -1);
+        assert!(tr.message.contains("third contact (edge 3"), "{}", tr.message);
+        let kinds: Vec<_> = tr.events.iter().map(|e| e.kind).collect();
+        assert_eq!(kinds, [EventKind::SecondContact, EventKind::SecondContact]);
+        let third = &tr.events[1];
+        assert_eq!(third.second, Some(FeatureRef::of(Feature::Edge(3), true)));
+        // Up to there the outline stays outside the finger and both contacts closed.
+        let k = tr.len() - 1;
+        assert_eq!((tr.feature[k], tr.second_feature[k]), (Feature::Edge(4), Feature::Edge(5)));
+        for k in 0..tr.len() {
+            assert!(ellipse_clearance(&sc, &tr, k) >= 1.0 - 1e-9 / 0.005, "sample {k}");
+        }
     }
 }
