@@ -446,6 +446,28 @@ class HandoverModel:
                     return fe
         return None
 
+    def alone_consistent(self, feature, t, y, k, j):
+        """Two-point contact: whether contact j alone (finger friction, its
+        mode by the one-contact rule: rolling if the force is in the cone,
+        else sliding) pushes while the other contact's gap opens (its
+        constraint row's acceleration G . zeta_dot + b >= 0)."""
+        rows = self.rows(feature, t, y, k)
+        part = {kk: v for kk, v in feature.items() if kk not in ("second", "mode2")} if j == 0 else feature["second"]
+        one = feat(part["feature"], edge=part["edge"], vertex=part["vertex"])
+        wt = rows[j]["wt"]
+        if abs(wt) > 1e-10:
+            md = "sliding-" if wt > 0 else "sliding+"
+        else:
+            A, al, lam, rr = self._accelerations(dict(one, mode="rolling"), t, y, k)
+            N, T = lam[0] * rr[0]["scale"], rr[0]["T"]
+            md = "rolling" if N > 0 and abs(T) <= self.mu_c * N else ("sliding+" if T > 0 else "sliding-")
+        A, al, lam, _ = self._accelerations(dict(one, mode=md), t, y, k)
+        if lam[0] < -1e-12 * (1 + abs(lam[0])):
+            return False
+        r = rows[1 - j]
+        acc = r["G"][:2] @ A + r["G"][2] * al + r["b"]
+        return bool(acc >= -1e-12 * (1 + abs(r["b"])))
+
     def settle_two(self, t, y, feature, rest, k, cands=None, exclude=None):
         """A two-point contact with finger friction at an instant: its modes,
         or a lift-off / break (the contact that would pull harder without
@@ -466,9 +488,14 @@ class HandoverModel:
             if lam.max() < 0:
                 new = feat("none")
                 return (y, new, rest, self.emit(self.event_record("contact_break", t, y, prim, new, second=sec)), False)
-            if lam.min() >= 0:
+            alone = [self.alone_consistent(feature, t, y, k, j) for j in (0, 1)]
+            if alone[0] != alone[1]:
+                # one contact alone pushes consistently, the other separating
+                j = 0 if alone[0] else 1
+                gone, keep = (sec, prim) if j == 0 else (prim, sec)
+            elif lam.min() >= 0:
                 raise RuntimeError(f"no consistent modes for the two contacts at t = {t}")
-            if lam[0] < lam[1]:
+            elif lam[0] < lam[1]:
                 gone, keep, j = prim, sec, 1
             else:
                 gone, keep, j = sec, prim, 0

@@ -326,6 +326,19 @@ HANDOVER["ellipse-step-wedge"] = _push(
     finger_velocity=[0.0, -0.02],
 )
 
+# finger friction 0.4, an L with a shorter lower arm: the wedging impact
+# sticks both contacts, and no mode pair is consistent with both pushing;
+# edge 3 alone rolls on while edge 2 separates (lift_off at the impact)
+HANDOVER["ellipse-L-stick-liftoff-friction"] = _push(
+    {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4},
+    [[0.0, 0.0], [0.035, 0.0], [0.035, 0.02], [0.02, 0.02], [0.02, 0.06], [0.0, 0.06]],
+    {"edge": 2, "s": -0.018, "u": -1.3},
+    [{"duration": 0.5, "acceleration": [-0.4, -0.2]}, {"duration": 0.3, "acceleration": [0.6, 0.0]}],
+    0.8,
+    finger_velocity=[0.0, -0.02],
+    contact_friction=0.4,
+)
+
 HANDOVER_NAMES = list(HANDOVER)
 
 

@@ -384,6 +384,17 @@ impl Run {
             if r.la < 0.0 && r.lb < 0.0 {
                 return self.two_point_break(sys, tr, sc, pf);
             }
+            // With finger friction, one contact alone may push consistently
+            // while the other separates (the complementarity problem's
+            // single-contact sides): that one carries the contact on.
+            if setup.mu_c() > 0.0 {
+                let alone = [0, 1].map(|c| setup.alone_consistent(f, sec, &self.y, pf, vf, af, c));
+                match alone {
+                    [Ok(true), Ok(false)] => return self.lift_off(sys, tr, sc, false),
+                    [Ok(false), Ok(true)] => return self.lift_off(sys, tr, sc, true),
+                    _ => {}
+                }
+            }
             if r.la < 0.0 || r.lb < 0.0 {
                 return self.lift_off(sys, tr, sc, r.la < r.lb);
             }
@@ -637,6 +648,57 @@ impl Setup<'_> {
         } else {
             vec![ContactMode::Rolling, ContactMode::Sliding { sigma: 1.0 }, ContactMode::Sliding { sigma: -1.0 }]
         }
+    }
+
+    /// Whether contact `c` of a two-point contact (0: the primary, 1: the
+    /// second) alone pushes in a consistent mode (rules 2-3 of the mode
+    /// choice) while the other separates: its gap's acceleration under that
+    /// motion is not negative.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn alone_consistent(
+        &self,
+        f: Feature,
+        second: Feature,
+        y: &[f64; NSTATE],
+        pf: Vec2,
+        vf: Vec2,
+        af: Vec2,
+        c: usize,
+    ) -> Result<bool> {
+        let geo = [self.primary_geo(f, y), self.second_geo(f, second, y)];
+        let kinds = [f, second];
+        let mut yc = *y;
+        if c == 1 {
+            (yc[U], yc[S]) = (geo[1].u, geo[1].s);
+        }
+        let kind = kinds[c];
+        let mu_c = self.mu_c();
+        let slip = self.slip(kind, &yc, pf, vf);
+        let mode = if mu_c == 0.0 {
+            ContactMode::Frictionless
+        } else if slip.abs() > ZERO_SLIP {
+            ContactMode::Sliding { sigma: -slip.signum() }
+        } else {
+            let r = self.eval(kind, &yc, vf, af, ContactMode::Rolling)?;
+            if r.r.lambda > 0.0 && r.r.tau.abs() <= mu_c * r.r.lambda {
+                ContactMode::Rolling
+            } else {
+                ContactMode::Sliding { sigma: r.r.tau.signum() }
+            }
+        };
+        let e = self.eval(kind, &yc, vf, af, mode)?;
+        // Tolerances: 1e-12 of the force and acceleration scales (N/kg,
+        // m/s^2 of order 1), far below any physical threshold.
+        if e.r.lambda < -1e-12 * (1.0 + e.r.lambda.abs()) {
+            return Ok(false);
+        }
+        let o = 1 - c;
+        let zero = (Vec2::zeros(), 0.0);
+        let (p, _, _) = self.contact_row(kinds[o], &geo[o], y, vf, af, zero, ContactMode::Frictionless, o == 1);
+        let a = Vec2::new(e.r.dy[VX], e.r.dy[VY]) + perp(p.r) * e.r.dy[OMEGA];
+        // `bn` (support friction left out) is the acceleration along `n`
+        // that keeps the gap closed: more opens it.
+        Ok(p.n.dot(&a) - p.bn >= -1e-12 * (1.0 + a.norm() + p.bn.abs()))
     }
 
     /// The first pair of modes from `cands` (the primary's, the second's)
