@@ -987,4 +987,42 @@ mod tests {
             assert!(ellipse_clearance(&sc, &tr, k) >= 1.0 - 1e-9 / 0.005, "sample {k}");
         }
     }
+
+    #[test]
+    fn a_sticking_wedge_with_no_consistent_pair_goes_on_on_the_contact_that_alone_is_consistent() {
+        // The wedging impact sticks both contacts (friction 0.4); with both
+        // pushing no mode pair is consistent, while edge 3 alone rolls on and
+        // edge 2 separates.
+        let sc = json!({
+            "finger": {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4},
+            "object": {"type": "polygon", "mass": 0.2,
+                       "vertices": [[0, 0], [0.035, 0], [0.035, 0.02], [0.02, 0.02], [0.02, 0.06], [0, 0.06]]},
+            "support_friction": 0.0,
+            "contact_friction": 0.4,
+            "contact": {"edge": 2, "s": -0.018, "u": -1.3},
+            "finger_velocity": [0.0, -0.02],
+            "finger_motion": [{"duration": 0.3, "acceleration": [-0.4, -0.2]}],
+            "duration": 0.3,
+            "sample_rate": 500
+        });
+        let sc = Scenario::from_json_str(&sc.to_string()).unwrap();
+        let setup = Setup::new(&sc).unwrap();
+        let tr = simulate(&sc).unwrap();
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        let (touch, lift) = (&tr.events[0], &tr.events[1]);
+        assert_eq!((touch.kind, lift.kind), (EventKind::SecondContact, EventKind::LiftOff));
+        assert_eq!(touch.t, lift.t);
+        assert_eq!(lift.second, Some(FeatureRef::of(Feature::Edge(2), true)));
+        assert_eq!(lift.to, FeatureRef::of(Feature::Edge(3), true));
+        // At the impact both contacts stick: the object moves with the finger.
+        let (_, vf, _) = setup.motion.at(touch.t);
+        assert!((touch.state[3] - vf.x).abs() < 1e-12 && (touch.state[4] - vf.y).abs() < 1e-12);
+        // From there the block rolls on edge 3 alone, pushing, within the cone.
+        let k0 = tr.t.partition_point(|&t| t <= lift.t);
+        for k in k0..tr.len() {
+            assert_eq!((tr.feature[k], tr.second_feature[k]), (Feature::Edge(3), Feature::None), "sample {k}");
+            assert!(tr.normal_force[k] > 0.0 && tr.tangential_force[k].abs() <= 0.4 * tr.normal_force[k] + 1e-12);
+            assert!(ellipse_clearance(&sc, &tr, k) >= 1.0 - 1e-9 / 0.007, "sample {k}");
+        }
+    }
 }
