@@ -40,6 +40,14 @@ pub(super) type Modes = [ContactMode; 2];
 /// push's own rates (a few 1/s), far below the integrator's step rates.
 const SECOND_BAUMGARTE: f64 = 20.0;
 
+/// This many hand-overs within `ACCUMULATION_WINDOW` (s) when a second
+/// contact touches mean an accumulation of impacts (touching, letting go
+/// and touching again ever faster) that no feature sequence resolves: the
+/// push stops with a message instead of crawling toward the accumulation
+/// point. A physical push makes a few hand-overs per millisecond at most.
+const ACCUMULATION_COUNT: usize = 64;
+const ACCUMULATION_WINDOW: f64 = 1e-6;
+
 /// A contact's geometry on the finger: the finger's local frame at the
 /// contact, the object's offset `r` (world, from the centroid) of the
 /// contact point, the finger parameter, the object parameter `s` (0 at a
@@ -293,6 +301,14 @@ impl Run {
         j: usize,
     ) -> std::result::Result<(), Halt> {
         let t = self.t;
+        let n = self.recent_handovers.len();
+        if n >= ACCUMULATION_COUNT && t - self.recent_handovers[n - ACCUMULATION_COUNT] <= ACCUMULATION_WINDOW {
+            return Err(failed(
+                t,
+                "an accumulation of impacts at a two-point contact (the contacts touch and let go ever \
+                 faster), which this simulator does not resolve",
+            ));
+        }
         let setup = sys.setup;
         let (pf, vf, _) = sys.piece.at(t);
         let primary = sys.feature;
@@ -1025,4 +1041,18 @@ mod tests {
             assert!(ellipse_clearance(&sc, &tr, k) >= 1.0 - 1e-9 / 0.007, "sample {k}");
         }
     }
+
+    #[test]
+    fn an_accumulation_of_impacts_in_a_wedge_stops_with_a_message() {
+        // An ellipse finger with friction 0.4 meeting an L's second inner
+        // edge: touch, lift-off, break and regained contact repeat ever
+        // faster (found by the random wedge pushes). The push stops there
+        // with status -1 instead of crawling toward the accumulation point.
+        let sc = Scenario::from_json_str(SC).unwrap();
+        let tr = simulate(&sc).unwrap();
+        assert_eq!(tr.status, -1);
+        assert!(tr.message.contains("accumulation of impacts"), "{}", tr.message);
+        assert!(tr.events.len() < 4 * ACCUMULATION_COUNT, "{}", tr.events.len());
+    }
+    const SC: &str = r#"{"finger": {"type": "ellipse", "a": 0.012, "b": 0.007209183903922518, "angle": 0.7994909924700546}, "object": {"type": "polygon", "vertices": [[0.0, 0.0], [0.06, 0.0], [0.06, 0.024192360245848338], [0.024192360245848338, 0.024192360245848338], [0.024192360245848338, 0.06], [0.0, 0.06]], "mass": 0.1}, "support_friction": 0.3, "contact": {"edge": 2, "s": -0.017459051880968884, "u": -1.4777546384357514}, "finger_velocity": [0.009601008571155948, -0.017544817879265377], "finger_motion": [{"duration": 0.3, "acceleration": [-0.24601382189222276, -0.8406133283976838]}, {"duration": 0.3, "acceleration": [-0.7816951316917033, 0.1701549913740134]}], "duration": 0.6, "sample_rate": 200, "contact_friction": 0.4}"#;
 }
