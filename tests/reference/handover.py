@@ -446,6 +446,28 @@ class HandoverModel:
                     return fe
         return None
 
+    def alone_consistent(self, feature, t, y, k, j):
+        """Two-point contact: whether contact j alone (finger friction, its
+        mode by the one-contact rule: rolling if the force is in the cone,
+        else sliding) pushes while the other contact's gap opens (its
+        constraint row's acceleration G . zeta_dot + b >= 0)."""
+        rows = self.rows(feature, t, y, k)
+        part = {kk: v for kk, v in feature.items() if kk not in ("second", "mode2")} if j == 0 else feature["second"]
+        one = feat(part["feature"], edge=part["edge"], vertex=part["vertex"])
+        wt = rows[j]["wt"]
+        if abs(wt) > 1e-10:
+            md = "sliding-" if wt > 0 else "sliding+"
+        else:
+            A, al, lam, rr = self._accelerations(dict(one, mode="rolling"), t, y, k)
+            N, T = lam[0] * rr[0]["scale"], rr[0]["T"]
+            md = "rolling" if N > 0 and abs(T) <= self.mu_c * N else ("sliding+" if T > 0 else "sliding-")
+        A, al, lam, _ = self._accelerations(dict(one, mode=md), t, y, k)
+        if lam[0] < -1e-12 * (1 + abs(lam[0])):
+            return False
+        r = rows[1 - j]
+        acc = r["G"][:2] @ A + r["G"][2] * al + r["b"]
+        return bool(acc >= -1e-12 * (1 + abs(r["b"])))
+
     def settle_two(self, t, y, feature, rest, k, cands=None, exclude=None):
         """A two-point contact with finger friction at an instant: its modes,
         or a lift-off / break (the contact that would pull harder without
@@ -466,9 +488,14 @@ class HandoverModel:
             if lam.max() < 0:
                 new = feat("none")
                 return (y, new, rest, self.emit(self.event_record("contact_break", t, y, prim, new, second=sec)), False)
-            if lam.min() >= 0:
+            alone = [self.alone_consistent(feature, t, y, k, j) for j in (0, 1)]
+            if alone[0] != alone[1]:
+                # one contact alone pushes consistently, the other separating
+                j = 0 if alone[0] else 1
+                gone, keep = (sec, prim) if j == 0 else (prim, sec)
+            elif lam.min() >= 0:
                 raise RuntimeError(f"no consistent modes for the two contacts at t = {t}")
-            if lam[0] < lam[1]:
+            elif lam[0] < lam[1]:
                 gone, keep, j = prim, sec, 1
             else:
                 gone, keep, j = sec, prim, 0
@@ -858,7 +885,7 @@ class HandoverModel:
                     return self.accelerations(feature, t, yy[:6], k)[3][0]["slack"]
 
                 jam.terminal, jam.direction = True, -1
-                return fun, [("jam", jam)]
+                return fun, [("jam", jam)] + self.two_point_end_events(feature, k)
             for j, md in enumerate((m0, m1)):
                 if md == "rolling":
 
@@ -881,9 +908,9 @@ class HandoverModel:
 
                     stick.terminal, stick.direction = True, 1
                     evs.append((("slip2", j), stick))
-            return fun, evs
+            return fun, evs + self.two_point_end_events(feature, k)
         if two:
-            return fun, evs
+            return fun, evs + self.two_point_end_events(feature, k)
         if self.finger.kind != "line" and kind in ("edge", "vertex") and self.others(feature):
 
             def other(t, yy):
@@ -955,6 +982,86 @@ class HandoverModel:
                     cone_s.terminal, cone_s.direction = True, -1
                     evs.append((("cone", side), cone_s))
         return fun, evs
+
+    # ------------------------------------------------------------------
+    # two-point contact: a contact reaching its edge's end or leaving its
+    # corner's cone hands over within the two-point contact
+    # ------------------------------------------------------------------
+    def two_point_end_events(self, feature, k):
+        """Events of a two-point contact's contacts j (0: primary, 1:
+        second) reaching their ends: an edge's s at either end of the edge, a
+        corner's finger normal at either side of its cone (curved finger)."""
+        evs = []
+        parts = [feature, feature["second"]]
+        for j, part in enumerate(parts):
+            if part["feature"] == "edge":
+                p0, p1, tb, nb, foot = self.edges[part["edge"]]
+                ends = ((p0 - foot) @ tb, (p1 - foot) @ tb)
+                for side in (0, 1):
+
+                    def s_end(t, yy, j=j, side=side, ends=ends):
+                        s = self.rows(feature, t, yy[:6], k)[j]["s"]
+                        return s - ends[0] if side == 0 else ends[1] - s
+
+                    s_end.terminal, s_end.direction = True, -1
+                    evs.append((("end2", j, side), s_end))
+            elif part["feature"] == "vertex" and self.finger.kind != "line":
+                v = part["vertex"]
+                for side in (0, 1):
+
+                    def cone_end(t, yy, j=j, side=side, v=v):
+                        r = self.rows(feature, t, yy[:6], k)[j]
+                        return self.cone(v, yy[2], r["n"])[side]
+
+                    cone_end.terminal, cone_end.direction = True, -1
+                    evs.append((("end2", j, side), cone_end))
+        if self.finger.kind != "line" and self.third_edges(feature):
+
+            def third(t, yy):
+                f = self.motion.state(t, k)[0]
+                return self.third_distance(yy[:2], yy[2], f, feature)[0]
+
+            third.terminal, third.direction = True, -1
+            evs.append(("third", third))
+        return evs
+
+    def third_edges(self, feature):
+        """Edges that can touch besides both contacts of a two-point contact."""
+        sec = self.others(feature["second"])
+        return [j for j in self.others(feature) if j in sec]
+
+    def third_distance(self, X, th, f, feature):
+        """Smallest outline distance over third_edges, and the edge."""
+        dist = self.outline_distance(X, th, f)[1][0]
+        j = min(self.third_edges(feature), key=lambda j: dist[j])
+        return float(dist[j]), j
+
+    def two_point_hand_over(self, j, side, te, y, feature, rest, k):
+        """Contact j of a two-point contact hands over: edge i to corner i
+        (side 0) or i + 1 (side 1); corner v to edge v - 1 (side 0) or edge v
+        (side 1).  The event names the primary before and after in from/to;
+        the second's hand-over names its new part in `second`."""
+        part = feature if j == 0 else feature["second"]
+        if part["feature"] == "edge":
+            i = part["edge"]
+            v = i if side == 0 else (i + 1) % self.nv
+            if self.reflex(v):
+                raise RuntimeError(f"a two-point contact reached reflex corner {v}")
+            new, kind = feat("vertex", vertex=v), "vertex"
+        else:
+            v = part["vertex"]
+            new, kind = feat("edge", edge=(v - 1) % self.nv if side == 0 else v), "edge"
+        prim = {kk: val for kk, val in feature.items() if kk not in ("second", "mode2")}
+        if j == 0:
+            to = dict(feature, feature=new["feature"], edge=new["edge"], vertex=new["vertex"])
+            new_prim = {kk: val for kk, val in to.items() if kk not in ("second", "mode2")}
+            ev = self.event_record(kind, te, y, prim, new_prim)
+        else:
+            to = dict(feature, second=dict(new, mode=feature["second"].get("mode", "frictionless")))
+            ev = self.event_record(kind, te, y, prim, prim, second=new)
+        if self.emit(ev):
+            return y, to, rest, True
+        return self.settle(te, y, to, rest, k)
 
     def free_events(self, k, rest):
         def touch(t, yy):
@@ -1096,6 +1203,15 @@ class HandoverModel:
             if stop or settled:
                 return y, fe, rest, stop
             return self.settle(te, y, fe, rest, k)
+        if isinstance(what, tuple) and what[0] == "end2":
+            return self.two_point_hand_over(what[1], what[2], te, y, feature, rest, k)
+        if what == "third":
+            # a third contact: not followed, the push stops there (status -1)
+            j = self.third_distance(y[:2], y[2], f, feature)[1]
+            prim = {kk: v for kk, v in feature.items() if kk not in ("second", "mode2")}
+            self.emit(self.event_record("second_contact", te, y, prim, prim, second=feat("edge", edge=j)))
+            self.status = -1
+            return y, feature, rest, True
         if what == "second":
             touched = self.other_distance(y[:2], y[2], f, feature)[1]
             cand = dict(feature, second=touched)

@@ -310,6 +310,35 @@ HANDOVER = {
     ),
 }
 
+# an L whose concave corner's lower edge (4) is short, ending at a convex
+# corner (4) above a step down: an ellipse finger wedged in the corner
+# (edges 4 and 5) turns the object until its contact on edge 4 slides off
+# the edge's end onto corner 4 (a hand-over within the two-point contact),
+# and corner 4 later lets go (lift_off)
+STEP_L = [[0.0, 0.0], [0.06, 0.0], [0.06, 0.015], [0.033, 0.015], [0.033, 0.02]]
+STEP_L += [[0.02, 0.02], [0.02, 0.06], [0.0, 0.06]]
+HANDOVER["ellipse-step-wedge"] = _push(
+    {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4},
+    STEP_L,
+    {"edge": 4, "s": -0.01177, "u": -1.3},
+    [{"duration": 0.48, "acceleration": [-0.4, -0.2]}],
+    0.48,
+    finger_velocity=[0.0, -0.02],
+)
+
+# finger friction 0.4, an L with a shorter lower arm: the wedging impact
+# sticks both contacts, and no mode pair is consistent with both pushing;
+# edge 3 alone rolls on while edge 2 separates (lift_off at the impact)
+HANDOVER["ellipse-L-stick-liftoff-friction"] = _push(
+    {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4},
+    [[0.0, 0.0], [0.035, 0.0], [0.035, 0.02], [0.02, 0.02], [0.02, 0.06], [0.0, 0.06]],
+    {"edge": 2, "s": -0.018, "u": -1.3},
+    [{"duration": 0.5, "acceleration": [-0.4, -0.2]}, {"duration": 0.3, "acceleration": [0.6, 0.0]}],
+    0.8,
+    finger_velocity=[0.0, -0.02],
+    contact_friction=0.4,
+)
+
 HANDOVER_NAMES = list(HANDOVER)
 
 
@@ -358,3 +387,28 @@ def reference(name):
     from .handover import reference_simulate_handover
 
     return reference_simulate_handover(HANDOVER[name])
+
+
+# third contacts (not followed: the push stops there with status -1, at the
+# instant the reference finds the touch): a long ellipse finger in the U's
+# notch slides along its floor (edge 4) to the left wall (edge 5), wedges
+# there and turns the block until its far end reaches the right wall (edge 3)
+THIRD = {
+    "ellipse-U-third": _push(
+        {"type": "ellipse", "a": 0.016, "b": 0.005, "angle": 1.1},
+        U_SHAPE,
+        {"edge": 4, "s": -0.012, "u": -2.1214372411860545},
+        [{"duration": 0.6, "acceleration": [-0.3, 0.0]}],
+        0.6,
+        mu=0.3,
+        finger_velocity=[-0.02, 0.0],
+    ),
+}
+THIRD_NAMES = list(THIRD)
+
+
+@functools.cache
+def third_reference(name):
+    from .handover import reference_simulate_handover
+
+    return reference_simulate_handover(THIRD[name])

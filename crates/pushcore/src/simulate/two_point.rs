@@ -40,6 +40,14 @@ pub(super) type Modes = [ContactMode; 2];
 /// push's own rates (a few 1/s), far below the integrator's step rates.
 const SECOND_BAUMGARTE: f64 = 20.0;
 
+/// This many hand-overs within `ACCUMULATION_WINDOW` (s) when a second
+/// contact touches mean an accumulation of impacts (touching, letting go
+/// and touching again ever faster) that no feature sequence resolves: the
+/// push stops with a message instead of crawling toward the accumulation
+/// point. A physical push makes a few hand-overs per millisecond at most.
+const ACCUMULATION_COUNT: usize = 64;
+const ACCUMULATION_WINDOW: f64 = 1e-6;
+
 /// A contact's geometry on the finger: the finger's local frame at the
 /// contact, the object's offset `r` (world, from the centroid) of the
 /// contact point, the finger parameter, the object parameter `s` (0 at a
@@ -216,35 +224,57 @@ impl Setup<'_> {
         }
     }
 
-    /// The margins of a two-point contact's contacts to their ends: an
-    /// edge contact's `s` to the edge's ends, a corner's finger normal to
-    /// the corner's cone of normals (a line finger's corners: none). The
-    /// smallest, > 0 while both contacts are where their rows hold (1
-    /// where neither has an end).
-    pub(super) fn two_point_margin(&self, f: Feature, second: Feature, y: &[f64; NSTATE]) -> f64 {
+    /// The margins of a two-point contact's contacts to their ends, per
+    /// contact (primary, second) and side: an edge contact's `s` to the
+    /// edge's start and end, a corner's finger normal to its cone's sides
+    /// toward the previous and the next edge (sines, times the object's
+    /// radius: metres); infinite where a contact has no end (a line
+    /// finger's corner, an unbounded edge).
+    pub(super) fn two_point_margins(&self, f: Feature, second: Feature, y: &[f64; NSTATE]) -> [[f64; 2]; 2] {
         let p = self.primary_geo(f, y);
         let q = self.second_geo(f, second, y);
-        let m = [(f, p), (second, q)]
-            .iter()
-            .map(|(kind, c)| match *kind {
-                Feature::Edge(j) => match self.ranges[j] {
-                    Some((lo, hi)) => (c.s - lo).min(hi - c.s),
-                    None => f64::INFINITY,
-                },
-                Feature::Vertex(k) if !self.is_line() => {
-                    let nv = self.geo.normals.len();
-                    let m = rotate(-y[THETA], -c.fl.outward_normal());
-                    let (a, b) = (cross(self.geo.normals[(k + nv - 1) % nv], m), cross(m, self.geo.normals[k]));
-                    // Sides of the cone are sines; at the object's radius, metres.
-                    a.min(b) * self.radius
-                }
-                _ => f64::INFINITY,
-            })
-            .fold(f64::INFINITY, f64::min);
+        [(f, p), (second, q)].map(|(kind, c)| match kind {
+            Feature::Edge(j) => match self.ranges[j] {
+                Some((lo, hi)) => [c.s - lo, hi - c.s],
+                None => [f64::INFINITY; 2],
+            },
+            Feature::Vertex(k) if !self.is_line() => {
+                let nv = self.geo.normals.len();
+                let m = rotate(-y[THETA], -c.fl.outward_normal());
+                let (a, b) = (cross(self.geo.normals[(k + nv - 1) % nv], m), cross(m, self.geo.normals[k]));
+                [a * self.radius, b * self.radius]
+            }
+            _ => [f64::INFINITY; 2],
+        })
+    }
+
+    /// The smallest of [`Setup::two_point_margins`]: > 0 while both
+    /// contacts are where their rows hold (1 where neither has an end).
+    pub(super) fn two_point_margin(&self, f: Feature, second: Feature, y: &[f64; NSTATE]) -> f64 {
+        let m = self.two_point_margins(f, second, y).iter().flatten().fold(f64::INFINITY, |a, &b| a.min(b));
         if m.is_finite() {
             m
         } else {
             1.0
+        }
+    }
+
+    /// Where a two-point contact's contact `c` (an edge or a corner)
+    /// goes past its end `side` (0: the edge's start or the cone's side
+    /// toward the previous edge, 1: the edge's end or the side toward the
+    /// next edge): the same rules as a single contact's hand-overs, edge
+    /// `i` to its corner `i` or `i + 1`, corner `k` to edge `k - 1` (at
+    /// its end) or edge `k` (at its start). The new feature and its `s`.
+    pub(super) fn handed_over(&self, c: Feature, side: usize) -> Option<(Feature, f64)> {
+        let nv = self.geo.vertices.len();
+        match c {
+            Feature::Edge(i) => Some((Feature::Vertex(if side == 0 { i } else { (i + 1) % nv }), 0.0)),
+            Feature::Vertex(k) if side == 0 => {
+                let j = (k + nv - 1) % nv;
+                Some((Feature::Edge(j), self.ranges[j].map_or(0.0, |r| r.1)))
+            }
+            Feature::Vertex(k) => Some((Feature::Edge(k), self.ranges[k].map_or(0.0, |r| r.0))),
+            _ => None,
         }
     }
 }
@@ -271,6 +301,14 @@ impl Run {
         j: usize,
     ) -> std::result::Result<(), Halt> {
         let t = self.t;
+        let n = self.recent_handovers.len();
+        if n >= ACCUMULATION_COUNT && t - self.recent_handovers[n - ACCUMULATION_COUNT] <= ACCUMULATION_WINDOW {
+            return Err(failed(
+                t,
+                "an accumulation of impacts at a two-point contact (the contacts touch and let go ever \
+                 faster), which this simulator does not resolve",
+            ));
+        }
         let setup = sys.setup;
         let (pf, vf, _) = sys.piece.at(t);
         let primary = sys.feature;
@@ -362,6 +400,17 @@ impl Run {
             if r.la < 0.0 && r.lb < 0.0 {
                 return self.two_point_break(sys, tr, sc, pf);
             }
+            // With finger friction, one contact alone may push consistently
+            // while the other separates (the complementarity problem's
+            // single-contact sides): that one carries the contact on.
+            if setup.mu_c() > 0.0 {
+                let alone = [0, 1].map(|c| setup.alone_consistent(f, sec, &self.y, pf, vf, af, c));
+                match alone {
+                    [Ok(true), Ok(false)] => return self.lift_off(sys, tr, sc, false),
+                    [Ok(false), Ok(true)] => return self.lift_off(sys, tr, sc, true),
+                    _ => {}
+                }
+            }
             if r.la < 0.0 || r.lb < 0.0 {
                 return self.lift_off(sys, tr, sc, r.la < r.lb);
             }
@@ -452,13 +501,105 @@ impl Run {
             EV_BREAK | EV_START_VERTEX if e.la <= 0.0 && e.lb <= 0.0 => self.two_point_break(sys, tr, sc, pf),
             EV_BREAK => self.lift_off(sys, tr, sc, true),
             EV_START_VERTEX => self.lift_off(sys, tr, sc, false),
-            EV_END_VERTEX => Err(failed(
-                t,
-                "a two-point contact reached the end of an edge or of a corner's range of normals, \
-                 which this simulator does not follow yet",
-            )),
+            EV_END_VERTEX => self.two_point_handover(sys, tr, sc),
+            EV_SECOND => {
+                let j = sys.second.map_or(usize::MAX, |sec| sys.third_clearance(t, &self.y, sec).1);
+                let what = if sys.setup.is_line() { format!("corner {j}") } else { format!("edge {j}") };
+                self.third_contact(sys, tr, sc, j, &format!("{what} touching the finger while two parts already do"))
+            }
             _ => Err(failed(t, format!("internal: event {index} on a two-point contact"))),
         }
+    }
+
+    /// One contact of a two-point contact reached the end of its edge (it
+    /// hands over to the corner there) or its corner's finger normal left
+    /// the corner's cone (it hands over to the adjacent edge), by the
+    /// single contact's rules; the other contact stays. The event (`vertex`
+    /// or `edge`) names the primary contact in `from` and `to` (before and
+    /// after); a hand-over of the second contact carries its new feature in
+    /// `second`.
+    fn two_point_handover(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+    ) -> std::result::Result<(), Halt> {
+        let t = self.t;
+        let setup = sys.setup;
+        let (pf, _, _) = sys.piece.at(t);
+        let (prim, Some(sec)) = (sys.feature, sys.second) else { return Ok(()) };
+        let y0 = self.y;
+        let m = setup.two_point_margins(prim, sec, &self.y);
+        // The contact and side whose margin reached zero: the smallest.
+        let (c, side) = [(0, 0), (0, 1), (1, 0), (1, 1)]
+            .into_iter()
+            .min_by(|a, b| m[a.0][a.1].total_cmp(&m[b.0][b.1]))
+            .unwrap_or((0, 0));
+        let (from_c, other) = if c == 0 { (prim, sec) } else { (sec, prim) };
+        let Some((to_c, s_new)) = setup.handed_over(from_c, side) else {
+            return Err(failed(t, format!("internal: hand-over of a {} contact", from_c.as_str())));
+        };
+        if let Feature::Vertex(k) = to_c {
+            if let ObjectShape::Polygon(p) = &sc.object.shape {
+                if !p.convex_vertex[k] {
+                    return Err(failed(t, format!("the contact reached reflex corner {k} without a third contact")));
+                }
+            }
+        }
+        // Both contacts on one feature (or a corner on the other's edge)
+        // would be one contact: not a two-point contact any more.
+        let nv = setup.geo.vertices.len();
+        let overlaps = |a: Feature, b: Feature| match (a, b) {
+            (Feature::Vertex(k), Feature::Edge(i)) | (Feature::Edge(i), Feature::Vertex(k)) => {
+                k == i || k == (i + 1) % nv
+            }
+            _ => a == b,
+        };
+        if overlaps(to_c, other) {
+            return Err(failed(
+                t,
+                format!(
+                    "a two-point contact's {} hands over to {} {}, which the other contact touches",
+                    from_c.as_str(),
+                    to_c.as_str(),
+                    match to_c {
+                        Feature::Edge(i) | Feature::Vertex(i) => i,
+                        _ => 0,
+                    }
+                ),
+            ));
+        }
+        let kind = if matches!(to_c, Feature::Vertex(_)) { EventKind::Vertex } else { EventKind::Edge };
+        let new_prim = if c == 0 { to_c } else { prim };
+        if c == 0 {
+            self.y[S] = s_new;
+        }
+        let mut ev = setup.event(kind, t, &y0, pf, prim, new_prim);
+        ev.state = setup.event(kind, t, &self.y, pf, new_prim, new_prim).state;
+        if let Feature::Vertex(k) = to_c {
+            ev.feature = Some(k);
+        }
+        if c == 1 {
+            ev.second = Some(FeatureRef::of(to_c, setup.polygon));
+        }
+        self.record(tr, sc, ev)?;
+        self.recent_handovers.push(t);
+        let n = self.recent_handovers.len();
+        if n >= HANDOVER_COUNT && t - self.recent_handovers[n - HANDOVER_COUNT] <= HANDOVER_WINDOW {
+            return Err(failed(
+                t,
+                "a two-point contact hands over back and forth between features (a grazing contact that no \
+                 single feature is consistent with)",
+            ));
+        }
+        // The new feature's margin starts at zero: masked where it starts.
+        (self.feature, sys.feature) = (new_prim, new_prim);
+        let new_sec = if c == 1 { to_c } else { sec };
+        (self.second, sys.second) = (Some(new_sec), Some(new_sec));
+        sys.last = None;
+        self.entry_mask = Some(EV_END_VERTEX);
+        sys.entry_mask = Some((EV_END_VERTEX, t));
+        self.settle(sys, tr, sc)
     }
 
     /// Both contacts of a two-point contact let go at once.
@@ -523,6 +664,57 @@ impl Setup<'_> {
         } else {
             vec![ContactMode::Rolling, ContactMode::Sliding { sigma: 1.0 }, ContactMode::Sliding { sigma: -1.0 }]
         }
+    }
+
+    /// Whether contact `c` of a two-point contact (0: the primary, 1: the
+    /// second) alone pushes in a consistent mode (rules 2-3 of the mode
+    /// choice) while the other separates: its gap's acceleration under that
+    /// motion is not negative.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn alone_consistent(
+        &self,
+        f: Feature,
+        second: Feature,
+        y: &[f64; NSTATE],
+        pf: Vec2,
+        vf: Vec2,
+        af: Vec2,
+        c: usize,
+    ) -> Result<bool> {
+        let geo = [self.primary_geo(f, y), self.second_geo(f, second, y)];
+        let kinds = [f, second];
+        let mut yc = *y;
+        if c == 1 {
+            (yc[U], yc[S]) = (geo[1].u, geo[1].s);
+        }
+        let kind = kinds[c];
+        let mu_c = self.mu_c();
+        let slip = self.slip(kind, &yc, pf, vf);
+        let mode = if mu_c == 0.0 {
+            ContactMode::Frictionless
+        } else if slip.abs() > ZERO_SLIP {
+            ContactMode::Sliding { sigma: -slip.signum() }
+        } else {
+            let r = self.eval(kind, &yc, vf, af, ContactMode::Rolling)?;
+            if r.r.lambda > 0.0 && r.r.tau.abs() <= mu_c * r.r.lambda {
+                ContactMode::Rolling
+            } else {
+                ContactMode::Sliding { sigma: r.r.tau.signum() }
+            }
+        };
+        let e = self.eval(kind, &yc, vf, af, mode)?;
+        // Tolerances: 1e-12 of the force and acceleration scales (N/kg,
+        // m/s^2 of order 1), far below any physical threshold.
+        if e.r.lambda < -1e-12 * (1.0 + e.r.lambda.abs()) {
+            return Ok(false);
+        }
+        let o = 1 - c;
+        let zero = (Vec2::zeros(), 0.0);
+        let (p, _, _) = self.contact_row(kinds[o], &geo[o], y, vf, af, zero, ContactMode::Frictionless, o == 1);
+        let a = Vec2::new(e.r.dy[VX], e.r.dy[VY]) + perp(p.r) * e.r.dy[OMEGA];
+        // `bn` (support friction left out) is the acceleration along `n`
+        // that keeps the gap closed: more opens it.
+        Ok(p.n.dot(&a) - p.bn >= -1e-12 * (1.0 + a.norm() + p.bn.abs()))
     }
 
     /// The first pair of modes from `cands` (the primary's, the second's)
@@ -642,4 +834,225 @@ fn coulomb_impact(
         }
     }
     Err(Error::Numerical("two-point impact: no consistent Coulomb impulse".into()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// An L whose concave corner's lower edge (4, 13 mm) ends at a convex
+    /// corner (4) above a step: an ellipse finger wedged on edges 4 and 5
+    /// turns the object until its contact on edge 4 slides off onto corner 4.
+    fn step_wedge(mirror: bool) -> Scenario {
+        let m = if mirror { -1.0 } else { 1.0 };
+        let mut v = vec![
+            [0.0, 0.0],
+            [0.06, 0.0],
+            [0.06, 0.015],
+            [0.033, 0.015],
+            [0.033, 0.02],
+            [0.02, 0.02],
+            [0.02, 0.06],
+            [0.0, 0.06],
+        ];
+        let (mut edge, mut u) = (4, -1.3);
+        if mirror {
+            // x -> -x: vertices reversed, edge i -> n - 2 - i, u -> pi - u.
+            v = v.iter().rev().map(|p| [-p[0], p[1]]).collect();
+            (edge, u) = (2, std::f64::consts::PI + 1.3);
+        }
+        let sc = json!({
+            "finger": {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4 * m},
+            "object": {"type": "polygon", "mass": 0.2, "vertices": v},
+            "support_friction": 0.0,
+            "contact": {"edge": edge, "s": -0.01177 * m, "u": u},
+            "finger_velocity": [0.0, -0.02],
+            "finger_motion": [{"duration": 0.48, "acceleration": [-0.4 * m, -0.2]}],
+            "duration": 0.48,
+            "sample_rate": 500
+        });
+        Scenario::from_json_str(&sc.to_string()).unwrap()
+    }
+
+    /// Least clearance (in the finger's unit-disk frame) of the whole outline
+    /// from an ellipse finger at sample `k`: < 1 means inside.
+    fn ellipse_clearance(sc: &Scenario, tr: &Trajectory, k: usize) -> f64 {
+        let (ObjectShape::Polygon(p), Finger::Ellipse { a, b, angle }) = (&sc.object.shape, &sc.finger) else {
+            unreachable!()
+        };
+        let pf = Vec2::new(tr.finger_x[k], tr.finger_y[k]);
+        let to_disk = |q: Vec2| {
+            let l = rotate(-angle, q - pf);
+            Vec2::new(l.x / a, l.y / b)
+        };
+        let c: Vec<Vec2> =
+            p.vertices.iter().map(|v| to_disk(Vec2::new(tr.x[k], tr.y[k]) + rotate(tr.theta[k], *v))).collect();
+        let n = c.len();
+        (0..n)
+            .map(|i| crate::geometry::finger::point_segment_distance(Vec2::zeros(), c[i], c[(i + 1) % n]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_wedged_contact_slides_off_its_edge_onto_the_corner_within_the_two_point_contact() {
+        for mirror in [false, true] {
+            let sc = step_wedge(mirror);
+            let tr = simulate(&sc).unwrap();
+            assert_eq!(tr.status, 0, "{}", tr.message);
+            let n = 8;
+            let (e4, v4, e5) = if mirror { (n - 2 - 4, n - 1 - 4, n - 2 - 5) } else { (4, 4, 5) };
+            let kinds: Vec<_> = tr.events.iter().map(|e| e.kind).collect();
+            use EventKind::*;
+            assert_eq!(kinds, [SecondContact, Vertex, LiftOff, End], "mirror {mirror}");
+            // The hand-over concerns the primary contact: from edge 4 to
+            // corner 4, the second (edge 5) staying on.
+            let h = &tr.events[1];
+            assert_eq!(
+                (h.from, h.to),
+                (FeatureRef::of(Feature::Edge(e4), true), FeatureRef::of(Feature::Vertex(v4), true))
+            );
+            assert_eq!(h.feature, Some(v4));
+            assert!(h.second.is_none());
+            let i = tr.t.partition_point(|&t| t < h.t);
+            assert_eq!((tr.feature[i - 1], tr.second_feature[i - 1]), (Feature::Edge(e4), Feature::Edge(e5)));
+            assert_eq!((tr.feature[i], tr.second_feature[i]), (Feature::Vertex(v4), Feature::Edge(e5)));
+            assert!(tr.s[i].is_nan() && tr.second_s[i].is_finite());
+            // Not an impact: the state is continuous through it (2 ms apart,
+            // the velocities within their change over that time).
+            let dv = (tr.vx[i] - tr.vx[i - 1]).hypot(tr.vy[i] - tr.vy[i - 1]);
+            assert!(dv < 1e-3, "{dv}");
+            for k in 0..tr.len() {
+                // Nothing of the outline inside the finger (1e-9 m at the
+                // finger's smaller semi-axis, 7 mm).
+                let c = ellipse_clearance(&sc, &tr, k);
+                assert!(c >= 1.0 - 1e-9 / 0.007, "sample {k}: clearance {c}");
+                assert!(tr.normal_force[k] >= -1e-12 && tr.second_normal_force[k] >= -1e-12, "sample {k}");
+                if tr.second_feature[k] != Feature::None {
+                    // Both contacts closed: the clearance touches 1.
+                    assert!((c - 1.0).abs() < 1e-9 / 0.007, "sample {k}: clearance {c}");
+                }
+            }
+        }
+        // Mirror symmetry: the same events at the same times, x mirrored.
+        let (a, b) = (simulate(&step_wedge(false)).unwrap(), simulate(&step_wedge(true)).unwrap());
+        for (p, q) in a.events.iter().zip(&b.events) {
+            assert!((p.t - q.t).abs() < 1e-9, "{} {}", p.t, q.t);
+        }
+        for k in 0..a.len() {
+            assert!((a.x[k] + b.x[k]).abs() < 1e-9 && (a.y[k] - b.y[k]).abs() < 1e-9, "sample {k}");
+            assert!((a.theta[k] + b.theta[k]).abs() < 1e-8, "sample {k}");
+        }
+    }
+
+    #[test]
+    fn a_two_point_contact_hands_over_by_the_single_contact_rules() {
+        let sc = step_wedge(false);
+        let setup = Setup::new(&sc).unwrap();
+        // Edge 4 to its start corner 4 or end corner 5; corner 4 to edge 3 (at
+        // its end) or edge 4 (at its start).
+        assert_eq!(setup.handed_over(Feature::Edge(4), 0), Some((Feature::Vertex(4), 0.0)));
+        assert_eq!(setup.handed_over(Feature::Edge(4), 1), Some((Feature::Vertex(5), 0.0)));
+        let (lo3, hi3) = setup.ranges[3].unwrap();
+        let (lo4, _) = setup.ranges[4].unwrap();
+        assert!(lo3 < hi3);
+        assert_eq!(setup.handed_over(Feature::Vertex(4), 0), Some((Feature::Edge(3), hi3)));
+        assert_eq!(setup.handed_over(Feature::Vertex(4), 1), Some((Feature::Edge(4), lo4)));
+        assert_eq!(setup.handed_over(Feature::None, 0), None);
+        // At the start the margins are each contact's distance to its ends
+        // (edge 4: s from the start pose, 13 mm long).
+        let y = setup.y0;
+        let m = setup.two_point_margins(Feature::Edge(4), Feature::Edge(5), &y);
+        assert!((m[0][0] + m[0][1] - 0.013).abs() < 1e-12, "{m:?}");
+        assert!((m[0][0] - (y[S] - setup.ranges[4].unwrap().0)).abs() < 1e-15);
+        assert_eq!(
+            setup.two_point_margin(Feature::Edge(4), Feature::Edge(5), &y),
+            m.iter().flatten().cloned().fold(f64::INFINITY, f64::min)
+        );
+    }
+
+    #[test]
+    fn a_third_part_touching_a_two_point_contact_stops_the_push_naming_it() {
+        // A long ellipse finger slides along the U's notch floor (edge 4) to
+        // its left wall (edge 5) and turns the block there until its far end
+        // meets the right wall (edge 3).
+        let sc = json!({
+            "finger": {"type": "ellipse", "a": 0.016, "b": 0.005, "angle": 1.1},
+            "object": {"type": "polygon", "mass": 0.2,
+                       "vertices": [[0, 0], [0.07, 0], [0.07, 0.04], [0.05, 0.04], [0.05, 0.015],
+                                    [0.02, 0.015], [0.02, 0.04], [0, 0.04]]},
+            "support_friction": 0.3,
+            "contact": {"edge": 4, "s": -0.012, "u": -2.1214372411860545},
+            "finger_velocity": [-0.02, 0.0],
+            "finger_motion": [{"duration": 0.6, "acceleration": [-0.3, 0.0]}],
+            "duration": 0.6,
+            "sample_rate": 500
+        });
+        let sc = Scenario::from_json_str(&sc.to_string()).unwrap();
+        let tr = simulate(&sc).unwrap();
+        assert_eq!(tr.status, -1);
+        assert!(tr.message.contains("third contact (edge 3"), "{}", tr.message);
+        let kinds: Vec<_> = tr.events.iter().map(|e| e.kind).collect();
+        assert_eq!(kinds, [EventKind::SecondContact, EventKind::SecondContact]);
+        let third = &tr.events[1];
+        assert_eq!(third.second, Some(FeatureRef::of(Feature::Edge(3), true)));
+        // Up to there the outline stays outside the finger and both contacts closed.
+        let k = tr.len() - 1;
+        assert_eq!((tr.feature[k], tr.second_feature[k]), (Feature::Edge(4), Feature::Edge(5)));
+        for k in 0..tr.len() {
+            assert!(ellipse_clearance(&sc, &tr, k) >= 1.0 - 1e-9 / 0.005, "sample {k}");
+        }
+    }
+
+    #[test]
+    fn a_sticking_wedge_with_no_consistent_pair_goes_on_on_the_contact_that_alone_is_consistent() {
+        // The wedging impact sticks both contacts (friction 0.4); with both
+        // pushing no mode pair is consistent, while edge 3 alone rolls on and
+        // edge 2 separates.
+        let sc = json!({
+            "finger": {"type": "ellipse", "a": 0.012, "b": 0.007, "angle": 0.4},
+            "object": {"type": "polygon", "mass": 0.2,
+                       "vertices": [[0, 0], [0.035, 0], [0.035, 0.02], [0.02, 0.02], [0.02, 0.06], [0, 0.06]]},
+            "support_friction": 0.0,
+            "contact_friction": 0.4,
+            "contact": {"edge": 2, "s": -0.018, "u": -1.3},
+            "finger_velocity": [0.0, -0.02],
+            "finger_motion": [{"duration": 0.3, "acceleration": [-0.4, -0.2]}],
+            "duration": 0.3,
+            "sample_rate": 500
+        });
+        let sc = Scenario::from_json_str(&sc.to_string()).unwrap();
+        let setup = Setup::new(&sc).unwrap();
+        let tr = simulate(&sc).unwrap();
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        let (touch, lift) = (&tr.events[0], &tr.events[1]);
+        assert_eq!((touch.kind, lift.kind), (EventKind::SecondContact, EventKind::LiftOff));
+        assert_eq!(touch.t, lift.t);
+        assert_eq!(lift.second, Some(FeatureRef::of(Feature::Edge(2), true)));
+        assert_eq!(lift.to, FeatureRef::of(Feature::Edge(3), true));
+        // At the impact both contacts stick: the object moves with the finger.
+        let (_, vf, _) = setup.motion.at(touch.t);
+        assert!((touch.state[3] - vf.x).abs() < 1e-12 && (touch.state[4] - vf.y).abs() < 1e-12);
+        // From there the block rolls on edge 3 alone, pushing, within the cone.
+        let k0 = tr.t.partition_point(|&t| t <= lift.t);
+        for k in k0..tr.len() {
+            assert_eq!((tr.feature[k], tr.second_feature[k]), (Feature::Edge(3), Feature::None), "sample {k}");
+            assert!(tr.normal_force[k] > 0.0 && tr.tangential_force[k].abs() <= 0.4 * tr.normal_force[k] + 1e-12);
+            assert!(ellipse_clearance(&sc, &tr, k) >= 1.0 - 1e-9 / 0.007, "sample {k}");
+        }
+    }
+
+    #[test]
+    fn an_accumulation_of_impacts_in_a_wedge_stops_with_a_message() {
+        // An ellipse finger with friction 0.4 meeting an L's second inner
+        // edge: touch, lift-off, break and regained contact repeat ever
+        // faster (found by the random wedge pushes). The push stops there
+        // with status -1 instead of crawling toward the accumulation point.
+        let sc = Scenario::from_json_str(SC).unwrap();
+        let tr = simulate(&sc).unwrap();
+        assert_eq!(tr.status, -1);
+        assert!(tr.message.contains("accumulation of impacts"), "{}", tr.message);
+        assert!(tr.events.len() < 4 * ACCUMULATION_COUNT, "{}", tr.events.len());
+    }
+    const SC: &str = r#"{"finger": {"type": "ellipse", "a": 0.012, "b": 0.007209183903922518, "angle": 0.7994909924700546}, "object": {"type": "polygon", "vertices": [[0.0, 0.0], [0.06, 0.0], [0.06, 0.024192360245848338], [0.024192360245848338, 0.024192360245848338], [0.024192360245848338, 0.06], [0.0, 0.06]], "mass": 0.1}, "support_friction": 0.3, "contact": {"edge": 2, "s": -0.017459051880968884, "u": -1.4777546384357514}, "finger_velocity": [0.009601008571155948, -0.017544817879265377], "finger_motion": [{"duration": 0.3, "acceleration": [-0.24601382189222276, -0.8406133283976838]}, {"duration": 0.3, "acceleration": [-0.7816951316917033, 0.1701549913740134]}], "duration": 0.6, "sample_rate": 200, "contact_friction": 0.4}"#;
 }
