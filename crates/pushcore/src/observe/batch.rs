@@ -63,6 +63,11 @@ pub struct ObserveSpec {
     /// What the readings are (`observer.measurement`) and the contact
     /// friction bounding the force's direction ([`OutputMap`]).
     pub output: OutputMap,
+    /// The seeded member's head start in the bank's choice of the reported
+    /// member (a bank started from the simulator's prediction after a
+    /// corner or a gap): the others' scores start this much higher,
+    /// forgotten as the scores are. 0: none.
+    pub seed_prior: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -286,6 +291,7 @@ fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> 
 ///     parallel: false,
 ///     restarts: Some(1),
 ///     output: Default::default(),
+///     seed_prior: 0.0,
 /// };
 /// let out = observe(&spec)?;
 /// let (last, n) = (out.estimates.last().unwrap(), tr.len() - 1);
@@ -383,15 +389,32 @@ struct BankMember {
     estimates: Vec<Estimate>,
     scores: Vec<f64>,
     acc: f64,
+    /// The head start against it (see [`ObserveSpec::seed_prior`]) at each
+    /// reading: counted in the choice of the reported member only.
+    prior: Vec<f64>,
+    prior_acc: f64,
     /// It blew up: out of the running from there on.
     failed: bool,
 }
 
 impl BankMember {
-    fn new(spec: &ObserveSpec, cfg: GhoConfig, edge: usize, start: Estimate) -> Result<BankMember> {
+    fn new(spec: &ObserveSpec, cfg: GhoConfig, edge: usize, start: Estimate, prior: f64) -> Result<BankMember> {
         let base = spec.start(edge)?;
         let obs = Gho::new(base.sys.clone(), cfg, spec.motion.clone(), start)?;
-        Ok(BankMember { estimates: vec![obs.estimate()], scores: vec![0.0], obs, acc: 0.0, failed: false })
+        Ok(BankMember {
+            estimates: vec![obs.estimate()],
+            scores: vec![0.0],
+            obs,
+            acc: 0.0,
+            prior: vec![prior],
+            prior_acc: prior,
+            failed: false,
+        })
+    }
+
+    /// Its score at reading `i` in the choice of the reported member.
+    fn choice(&self, i: usize) -> f64 {
+        self.scores[i] + self.prior[i]
     }
 
     /// Runs on to reading `end` (exclusive).
@@ -399,13 +422,15 @@ impl BankMember {
         let (tr, ur) = (spec.readings.t(), spec.readings.u());
         let t0 = tr[0];
         for i in self.estimates.len()..end {
+            let (t, dt) = (tr[i] - t0, tr[i] - tr[i - 1]);
+            self.prior_acc *= (-dt / BANK_MEMORY).exp();
+            self.prior.push(self.prior_acc);
             if self.failed {
                 let last = self.estimates[i - 1];
                 self.estimates.push(last);
                 self.scores.push(f64::INFINITY);
                 continue;
             }
-            let (t, dt) = (tr[i] - t0, tr[i] - tr[i - 1]);
             let e = match self.obs.update(t, ur[i]) {
                 Ok(e) => e,
                 Err(Error::Numerical(_)) => {
@@ -468,8 +493,14 @@ fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankM
         None if prune_t.is_finite() => GhoConfig { duty: Some(PAPER_DUTY), ..spec.cfg },
         _ => spec.cfg,
     };
-    let make = |&s: &f64| BankMember::new(spec, cfg, edge, Estimate { t: 0.0, u: u0, s, omega: e0.omega, v_t: e0.v_t });
-    let mut members = starts.iter().map(make).collect::<Result<Vec<_>>>()?;
+    let mut members = starts
+        .iter()
+        .enumerate()
+        .map(|(k, &s)| {
+            let prior = if k == 0 { 0.0 } else { spec.seed_prior };
+            BankMember::new(spec, cfg, edge, Estimate { t: 0.0, u: u0, s, omega: e0.omega, v_t: e0.v_t }, prior)
+        })
+        .collect::<Result<Vec<_>>>()?;
     let run = |ms: &mut [BankMember], alive: &[bool], end: usize| -> Result<()> {
         let step = |(m, &a): (&mut BankMember, &bool)| if a { m.run_to(spec, end) } else { Ok(()) };
         if spec.parallel {
@@ -526,7 +557,7 @@ fn bank_members(spec: &ObserveSpec, edge: usize, end: usize) -> Result<Vec<BankM
 fn best_member(members: &[BankMember], i: usize) -> usize {
     (0..members.len())
         .filter(|&k| members[k].estimates.len() > i)
-        .min_by(|&a, &b| members[a].scores[i].total_cmp(&members[b].scores[i]).then(a.cmp(&b)))
+        .min_by(|&a, &b| members[a].choice(i).total_cmp(&members[b].choice(i)).then(a.cmp(&b)))
         .unwrap_or(0)
 }
 
@@ -577,7 +608,7 @@ fn bank_at(spec: &ObserveSpec, edge: usize) -> Result<(Vec<Estimate>, usize, usi
         .map(|i| {
             let b = best_member(&members, i);
             let alive = members[cur].estimates.len() > i && !members[cur].failed;
-            if !alive || members[b].scores[i] < SWITCH * members[cur].scores[i] {
+            if !alive || members[b].choice(i) < SWITCH * members[cur].choice(i) {
                 cur = b;
             }
             members[cur].estimates[i]

@@ -56,6 +56,29 @@ const STAY: f64 = 0.1;
 /// s 89.7-94.6%; 0 gives 91-97.7% but costs the paper-protocol rows up to
 /// 1.5 points (false corners taken early).
 pub const STRICT: f64 = 2.0;
+/// After a corner, the simulator's prediction is followed on the next edge
+/// until it is this many `track_tol` off a reading; a bank takes over from
+/// there. A bank started at once (near `omega = 0`, just after the
+/// landing's impact, `d chi` nearly singular) moved `s` by millimetres on
+/// micro-radians of innovation. Measured on pushes across two different
+/// corners (`benchmarks/study_gho_corners.py`, 100 tests): a bank at once
+/// 85%, 0.5 `track_tol` 93% (with the fit below 97%); 1 `track_tol` as good
+/// there but lost two early-corner rolling pushes of Table 1 (50 a row).
+pub const FOLLOW: f64 = 0.5;
+/// A bank started from the simulator's prediction reports its seeded
+/// member unless another's score beats it by more than this many squared
+/// `track_tol`s (forgotten as the scores are): a converged estimate carried
+/// through a corner is better than the spread members, which the bank's
+/// first open-loop pauses do not yet tell apart (Table 1, all pushes, 50 a
+/// row: one more success in each frictionless row).
+pub const SEED_PRIOR: f64 = 100.0;
+/// The hand-over state is fitted to the readings over this horizon (s)
+/// after it ([`fit_start`]): about a corner's stretch (0.06 s and 0.1 s
+/// follow one push fewer of the two-corner set above).
+pub const FIT_HORIZON: f64 = 0.15;
+const FIT_ITERATIONS: usize = 4;
+/// The fit stops once its RMS misfit is within this many `track_tol`.
+const FIT_DONE: f64 = 0.05;
 /// After a refused proposal, the next is looked at this much later (s).
 const HOLD_OFF: f64 = 0.05;
 /// Corner hand-over: the corner's orientation is nudged by up to this much
@@ -95,6 +118,7 @@ fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f6
         readings: spec.readings.from_index(i),
         edge: Some(edge),
         estimate: seed.or(spec.estimate),
+        seed_prior: if seed.is_some() { SEED_PRIOR * spec.track_tol * spec.track_tol } else { spec.seed_prior },
         ..spec.clone()
     }
 }
@@ -103,12 +127,24 @@ fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f6
 /// its orientation and velocity), the contact at `u` on the finger, sampled at
 /// the readings from `i` on; `None` if the state is not a valid contact.
 fn simulate_from(spec: &ObserveSpec, i: usize, start: Start, u: f64, st: &ObjectState) -> Option<Trajectory> {
+    simulate_for(spec, i, start, u, st, f64::INFINITY)
+}
+
+/// [`simulate_from`] over the readings within `horizon` (s) of reading `i`.
+fn simulate_for(
+    spec: &ObserveSpec,
+    i: usize,
+    start: Start,
+    u: f64,
+    st: &ObjectState,
+    horizon: f64,
+) -> Option<Trajectory> {
     let t = spec.readings.t();
     let ti = t[i] - t[0];
     let (_, vf, rest) = spec.motion.after(ti);
     let v = Vec2::new(st.vx, st.vy);
     let v_t = -u.sin() * v.x + u.cos() * v.y;
-    let times: Vec<f64> = t[i..].iter().map(|&x| (x - t[i]).max(0.0)).collect();
+    let times: Vec<f64> = t[i..].iter().map(|&x| (x - t[i]).max(0.0)).take_while(|&x| x <= horizon).collect();
     let duration = times.last().copied().unwrap_or(0.0);
     if !(duration > 0.0) {
         return None;
@@ -147,6 +183,125 @@ fn simulate_from(spec: &ObserveSpec, i: usize, start: Start, u: f64, st: &Object
         }
     }
     None
+}
+
+/// The hand-over state refined by the readings after it (a moving-horizon
+/// fit through the simulator): off the edge the simulator's model has the
+/// contact `u` as its output, so its state is observable from the readings
+/// as the edge model's is. The parameters are the reading `u`, the corner's
+/// orientation `theta` (or the edge contact `s`), `omega` and `v_t`; the
+/// cost the squared misfit of the predicted `u` over [`FIT_HORIZON`] s;
+/// Gauss-Newton with Levenberg damping on forward differences, at most
+/// [`FIT_ITERATIONS`] steps, each taken only if it lowers the cost.
+/// Returns the refined start and the prediction from it (to the end), or
+/// `None` if the fit did not improve on `(start, u, st)`.
+fn fit_start(
+    spec: &ObserveSpec,
+    k: usize,
+    start: Start,
+    u: f64,
+    st: &ObjectState,
+) -> Option<(Start, f64, ObjectState, Trajectory)> {
+    let (t, ur) = (spec.readings.t(), spec.readings.u());
+    let m_end = t[k..].partition_point(|&x| x - t[k] <= FIT_HORIZON);
+    if m_end < 6 {
+        return None;
+    }
+    let v_t0 = -u.sin() * st.vx + u.cos() * st.vy;
+    let p0 = [
+        u,
+        match start {
+            Start::Vertex { theta, .. } => theta,
+            Start::Edge { s, .. } => s,
+        },
+        st.omega,
+        v_t0,
+    ];
+    let unpack = |p: &[f64; 4]| {
+        let start = match start {
+            Start::Vertex { k, .. } => Start::Vertex { k, theta: p[1] },
+            Start::Edge { e, .. } => Start::Edge { e, s: p[1] },
+        };
+        let st = ObjectState { theta: p[1], vx: -p[0].sin() * p[3], vy: p[0].cos() * p[3], omega: p[2], ..*st };
+        (start, p[0], st)
+    };
+    // The residuals over the horizon (None: the prediction fails or
+    // loses the contact there).
+    let resid = |p: &[f64; 4]| -> Option<Vec<f64>> {
+        let (s1, u1, st1) = unpack(p);
+        let tr = simulate_for(spec, k, s1, u1, &st1, FIT_HORIZON)?;
+        if tr.len() < m_end {
+            return None;
+        }
+        let r: Vec<f64> = (0..m_end).map(|m| wrap_angle(tr.u[m] - ur[k + m])).collect();
+        r.iter().all(|x| x.is_finite()).then_some(r)
+    };
+    let cost = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
+    let mut p = p0;
+    let mut r = resid(&p)?;
+    let c0 = cost(&r);
+    let mut c = c0;
+    // Forward-difference steps: a micro-radian, a micrometre, ...
+    let h = [1e-6, 1e-6, 1e-5, 1e-6];
+    let mut lambda = 1e-3;
+    for _ in 0..FIT_ITERATIONS {
+        if c <= (FIT_DONE * spec.track_tol).powi(2) * m_end as f64 {
+            break;
+        }
+        let mut jac = Vec::with_capacity(4);
+        for a in 0..4 {
+            let mut q = p;
+            q[a] += h[a];
+            let rq = resid(&q)?;
+            jac.push(rq.iter().zip(&r).map(|(x, y)| (x - y) / h[a]).collect::<Vec<f64>>());
+        }
+        // Normal equations, scaled to unit diagonal.
+        let mut jtj = [[0.0; 4]; 4];
+        let mut jtr = [0.0; 4];
+        for a in 0..4 {
+            for b in 0..4 {
+                jtj[a][b] = jac[a].iter().zip(&jac[b]).map(|(x, y)| x * y).sum();
+            }
+            jtr[a] = jac[a].iter().zip(&r).map(|(x, y)| x * y).sum();
+        }
+        let d: Vec<f64> = (0..4).map(|a| jtj[a][a].sqrt().max(1e-300)).collect();
+        let mut improved = false;
+        for _ in 0..4 {
+            let mut a_m = nalgebra::Matrix4::<f64>::zeros();
+            let mut b_v = nalgebra::Vector4::<f64>::zeros();
+            for a in 0..4 {
+                for b in 0..4 {
+                    a_m[(a, b)] = jtj[a][b] / (d[a] * d[b]);
+                }
+                a_m[(a, a)] += lambda;
+                b_v[a] = -jtr[a] / d[a];
+            }
+            let Some(x) = a_m.lu().solve(&b_v) else { break };
+            let mut q = p;
+            for a in 0..4 {
+                q[a] += x[a] / d[a];
+            }
+            if let Some(rq) = resid(&q) {
+                let cq = cost(&rq);
+                if cq < c {
+                    (p, r, c) = (q, rq, cq);
+                    lambda = (lambda * 0.1).max(1e-9);
+                    improved = true;
+                    break;
+                }
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    if !(c < c0) {
+        return None;
+    }
+    let (s1, u1, st1) = unpack(&p);
+    let tr = simulate_from(spec, k, s1, u1, &st1)?;
+    Some((s1, u1, st1, tr))
 }
 
 /// The observer on `edge` through corners and gaps: estimates, features
@@ -207,13 +362,17 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
         };
         // The first reading where the simulator takes over (a proposal
         // that its prediction explains the readings after, or a gap).
-        let start_at = |j: usize, corner: Option<usize>| {
+        let start_of = |j: usize, corner: Option<usize>| {
             let (e, st) = (r.estimates[j], shift(r.states[j], pfi));
             let start = match corner {
                 Some(v) => Start::Vertex { k: v, theta: st.theta },
                 None => Start::Edge { e: e_cur, s: e.s.clamp(lo, hi) },
             };
-            simulate_from(spec, i + j, start, e.u, &st)
+            (start, e.u, st)
+        };
+        let start_at = |j: usize, corner: Option<usize>| {
+            let (start, u0, st) = start_of(j, corner);
+            simulate_from(spec, i + j, start, u0, &st)
         };
         let mut end = None;
         let mut hold_until = f64::NEG_INFINITY;
@@ -255,6 +414,11 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
                 Some(tr)
                     if accept(explains(spec, i + j, &tr), beats_edge(&sub, e_cur, j, *e, &tr), e.t < strict_until) =>
                 {
+                    let (start, u0, st) = start_of(j, corner);
+                    let tr = match fit_start(spec, i + j, start, u0, &st) {
+                        Some((_, _, _, fitted)) => fitted,
+                        None => tr,
+                    };
                     end = Some((j, tr));
                     break;
                 }
@@ -293,7 +457,12 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
                     ObserverModel::Rolling => tr.mode[m] == Mode::Rolling,
                 };
                 if let (Feature::Edge(e2), true) = (f, model_holds) {
-                    if left || tr.t[m] >= STAY {
+                    // On the next edge the prediction goes on while it
+                    // explains the readings: a bank started there (near
+                    // omega = 0, just after the landing's impact) corrects
+                    // `s` by millimetres on micro-radians of innovation.
+                    let drift = wrap_angle(tr.u[m] - u[idx]).abs() > FOLLOW * spec.track_tol;
+                    if (left && drift) || (!left && tr.t[m] >= STAY) {
                         next = Some((idx, e2, m));
                         break;
                     }

@@ -276,6 +276,7 @@ impl ObserveProblem {
             parallel,
             restarts,
             output: OutputMap { measurement, contact_friction: sc.contact_friction },
+            seed_prior: 0.0,
         };
         // The system on the known edge (or edge 0): a disk finger, a
         // polygon object, an edge of it.

@@ -328,6 +328,7 @@ pub fn observe_and_judge(
         parallel: false,
         restarts: cfg.restarts,
         output,
+        seed_prior: 0.0,
     };
     let out = batch::observe(&spec)?;
     let chosen = if cfg.unknown_edge {
