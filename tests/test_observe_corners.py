@@ -24,7 +24,7 @@ def readings_problem(sc, tr, edge):
 
 def pose_errors(est, tr):
     """Position (m) and orientation (rad) errors at each estimate."""
-    i = np.searchsorted(tr.t, est.t)
+    i = np.searchsorted(tr.t, est.t - 1e-9)  # (times equal up to rounding)
     assert np.allclose(tr.t[i], est.t)
     dp = np.hypot(est.x - tr.x[i], est.y - tr.y[i])
     dth = np.abs((est.theta - tr.theta[i] + np.pi) % (2 * np.pi) - np.pi)
@@ -65,6 +65,44 @@ def test_a_push_over_corners_is_followed_to_the_end():
     late = est.t >= 0.5
     assert dp[late].max() < 2e-4 and dth[late].max() < np.radians(0.2), (dp[late].max(), dth[late].max())
     assert est.final["feature"] == "vertex" and est.final["vertex"] == 0
+
+
+# A frictionless 5-gon: corner 0 at 1.48 s, edge 0, corner 1 at 1.95 s
+# (where the contact breaks).
+PENTAGON = [
+    [0.04975998163848536, 0.009524943076682262],
+    [0.03493703361833395, 0.036840569999637925],
+    [-0.016250037396633776, 0.04953752454420384],
+    [-0.05094422839185474, 0.008030500539281053],
+    [0.03756346187301228, -0.04304807758242594],
+]
+
+
+def test_a_push_across_two_different_corners_ends_within_a_millimetre():
+    sc = {
+        "finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "vertices": PENTAGON, "mass": 0.1},
+        "support_friction": 0.2402653262839452,
+        "contact": {"edge": 4, "s": 0.009931316388723202, "u": 1.6290586523764223},
+        "object_velocity": {"omega": -0.8819713792651518, "v_t": 0.0020781182076181166},
+        "finger_velocity": [0.0, 0.05],
+        "finger_motion": [{"duration": 2.3, "acceleration": [0.0, 0.025]}],
+        "duration": 2.2,
+        "sample_rate": 200,
+    }
+    tr = ps.simulate(sc)
+    corners = [e["to"]["vertex"] for e in tr.events if e["kind"] == "vertex"]
+    assert corners == [0, 1], tr.events
+    est = ps.observe(readings_problem(sc, tr, 4))
+    assert runs(est)[-3:] == [("edge", 4, -1), ("vertex", -1, 0), ("edge", 0, -1)]
+    dp, dth = pose_errors(est, tr)
+    # Through corner 0 (the hand-over fitted to the corner's readings, the
+    # prediction followed onto edge 0) the pose stays within 0.1 mm; the
+    # last 0.2 s of readings, up to corner 1, within 1 mm and 1 degree.
+    through = (est.t >= tr.events[0]["t"] - 0.05) & (est.t <= tr.events[1]["t"] + 0.05)
+    assert dp[through].max() < 1e-4 and dth[through].max() < np.radians(0.05), (dp[through].max(), dth[through].max())
+    end = est.t >= est.t[-1] - 0.2
+    assert dp[end].max() < 1e-3 and dth[end].max() < np.radians(1.0), (dp[end].max(), dth[end].max())
 
 
 def test_lost_and_regained_contact_is_crossed_open_loop():

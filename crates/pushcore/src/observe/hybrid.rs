@@ -19,6 +19,7 @@
 use super::batch::{known, ObserveOutput, ObserveSpec};
 use super::gho::{Estimate, Gho, GhoConfig};
 use super::model::{ObjectState, ObserverModel};
+use super::problem::TRACK_TOL;
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::ObjectShape;
 use crate::mechanics::{initial_state, ContactStart, FingerMotion, Pusher};
@@ -118,7 +119,13 @@ fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f6
         readings: spec.readings.from_index(i),
         edge: Some(edge),
         estimate: seed.or(spec.estimate),
-        seed_prior: if seed.is_some() { SEED_PRIOR * spec.track_tol * spec.track_tol } else { spec.seed_prior },
+        // (readings of stated noise, whose tolerance is widened: none; their
+        // prediction is a noisy estimate's, and the prior cost 3 points of
+        // the noise study's 88.5% at 0.5 degree, 50 a row)
+        seed_prior: match seed {
+            Some(_) if spec.track_tol <= TRACK_TOL => SEED_PRIOR * spec.track_tol * spec.track_tol,
+            _ => 0.0,
+        },
         ..spec.clone()
     }
 }
@@ -601,6 +608,122 @@ fn predicted_tracks(spec: &ObserveSpec, est: &[Estimate]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::Scenario;
+
+    /// Test 50 of `benchmarks/study_gho_corners.py`: a frictionless 5-gon
+    /// whose push reaches corner 0 at 1.482 s, lands on edge 0 and reaches
+    /// corner 1 at 1.945 s (where the contact breaks).
+    const TWO_CORNERS: &str = r#"{"finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "mass": 0.1, "vertices": [[0.04975998163848536, 0.009524943076682262],
+            [0.03493703361833395, 0.036840569999637925], [-0.016250037396633776, 0.04953752454420384],
+            [-0.05094422839185474, 0.008030500539281053], [0.03756346187301228, -0.04304807758242594]]},
+        "support_friction": 0.2402653262839452, "contact_friction": 0.0,
+        "contact": {"edge": 4, "s": 0.009931316388723202, "u": 1.6290586523764223},
+        "object_velocity": {"omega": -0.8819713792651518, "v_t": 0.0020781182076181166},
+        "finger_velocity": [0.0, 0.05], "finger_motion": [{"duration": 2.3, "acceleration": [0.0, 0.025]}],
+        "duration": 2.2, "sample_rate": 200}"#;
+
+    fn two_corners() -> (Trajectory, ObserveSpec) {
+        use crate::readings::Readings;
+        let sc = Scenario::from_json_str(TWO_CORNERS).unwrap();
+        let tr = simulate_at(&sc, &sc.sample_times()).unwrap();
+        let kinds: Vec<_> = tr.events.iter().map(|e| e.kind.as_str()).collect();
+        assert_eq!(&kinds[..4], ["vertex", "edge", "vertex", "contact_break"], "{kinds:?}");
+        // The readings while in contact.
+        let keep: Vec<usize> = (0..tr.len()).filter(|&i| tr.u[i].is_finite()).collect();
+        let readings =
+            Readings::new(keep.iter().map(|&i| tr.t[i]).collect(), keep.iter().map(|&i| tr.u[i]).collect(), 2).unwrap();
+        let spec = ObserveSpec {
+            finger: sc.finger.clone(),
+            object: std::sync::Arc::new(sc.object.clone()),
+            support_friction: sc.support_friction,
+            contact_friction: sc.contact_friction,
+            gravity: sc.gravity,
+            motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
+            readings,
+            edge: Some(4),
+            estimate: None,
+            cfg: GhoConfig::default(),
+            convergence_period: 0.9,
+            track_tol: TRACK_TOL,
+            window: 0.2,
+            parallel: false,
+            restarts: None,
+            output: Default::default(),
+            seed_prior: 0.0,
+        };
+        (tr, spec)
+    }
+
+    #[test]
+    fn the_corner_fit_pulls_a_perturbed_hand_over_state_to_the_truth() {
+        let (tr, spec) = two_corners();
+        // The first reading on corner 0, and the true state there.
+        let k = tr.feature.iter().position(|f| *f == Feature::Vertex(0)).unwrap();
+        let truth =
+            ObjectState { x: tr.x[k], y: tr.y[k], theta: tr.theta[k], vx: tr.vx[k], vy: tr.vy[k], omega: tr.omega[k] };
+        let u = tr.u[k];
+        let err = |st: &ObjectState, p: &Trajectory| {
+            let m = p.len().min(40) - 1; // 0.2 s on
+            ((st.theta - truth.theta).abs(), (p.theta[m] - tr.theta[k + m]).abs())
+        };
+        // An estimate a little off: 5 mrad in theta (into the corner's cone
+        // of normals: the edge has just left), 0.05 rad/s in omega.
+        let off = ObjectState { theta: truth.theta - 5e-3, omega: truth.omega + 0.05, ..truth };
+        let start = Start::Vertex { k: 0, theta: off.theta };
+        let open = simulate_from(&spec, k, start, u, &off).unwrap();
+        let (Start::Vertex { k: v, theta }, _, st, fitted) = fit_start(&spec, k, start, u, &off).unwrap() else {
+            panic!("the fit keeps the corner")
+        };
+        assert_eq!(v, 0);
+        assert!((theta - st.theta).abs() < 1e-15);
+        let (e0, e0_later) = err(&off, &open);
+        let (e1, e1_later) = err(&st, &fitted);
+        // The readings pull theta and omega most of the way back, and the
+        // prediction from the fit stays closer to the truth.
+        // The readings pull the start back (theta and omega trade off over
+        // the corner's first readings: 5 -> 0.8 mrad, 0.05 -> 0.03 rad/s),
+        // and the prediction from the fit follows the truth (3.7 mrad ->
+        // 0.05 mrad 0.2 s on).
+        assert!(e1 < 0.5 * e0, "theta error {e0} -> {e1}");
+        assert!((st.omega - truth.omega).abs() < 0.04, "omega {} vs {}", st.omega, truth.omega);
+        assert!(e1_later < 0.1 * e0_later, "theta 0.2 s on: {e0_later} -> {e1_later}");
+        // From the truth there is nothing to improve.
+        let exact = Start::Vertex { k: 0, theta: truth.theta };
+        if let Some((_, _, st, _)) = fit_start(&spec, k, exact, u, &truth) {
+            assert!((st.theta - truth.theta).abs() < 1e-6 && (st.omega - truth.omega).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn a_push_across_two_different_corners_is_followed_to_the_end() {
+        let (tr, spec) = two_corners();
+        let out = observe_through(&spec, 4).unwrap();
+        let t0 = spec.readings.t()[0];
+        let mut runs: Vec<Feature> = Vec::new();
+        for f in &out.features {
+            if runs.last() != Some(f) {
+                runs.push(*f);
+            }
+        }
+        // (an early false corner, taken while the first bank converged,
+        // hands back to edge 4 within 0.1 s)
+        assert_eq!(&runs[runs.len() - 3..], [Feature::Edge(4), Feature::Vertex(0), Feature::Edge(0)], "{runs:?}");
+        // The world pose within 1 mm and 1 degree over the last 0.2 s of
+        // readings (0.2 s before corner 1, where the contact breaks), and
+        // well within that after corner 0.
+        let t_end = spec.readings.t().last().unwrap() - t0;
+        let mut worst_late = (0.0f64, 0.0f64);
+        for (e, st) in out.estimates.iter().zip(&out.states) {
+            let i = tr.t.partition_point(|&x| x < e.t + t0 - 1e-9);
+            let dp = (st.x - tr.x[i]).hypot(st.y - tr.y[i]);
+            let dth = wrap_angle(st.theta - tr.theta[i]).abs();
+            if e.t >= t_end - 0.2 {
+                worst_late = (worst_late.0.max(dp), worst_late.1.max(dth));
+            }
+        }
+        assert!(worst_late.0 < 1e-3 && worst_late.1 < 1f64.to_radians(), "{worst_late:?}");
+    }
 
     #[test]
     fn gaps_are_measured_against_the_median_spacing() {
