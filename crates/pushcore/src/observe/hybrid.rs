@@ -109,8 +109,9 @@ fn gap_threshold(t: &[f64]) -> f64 {
 
 /// `spec` from reading `i` on: times from `t_i`, the finger's motion from
 /// there (its position then the origin), the edge's starting estimate
-/// `seed` (or the given one).
-fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f64)>) -> ObserveSpec {
+/// `seed` (or the given one); `carried`: the seed is the prediction carried
+/// through a corner (its bank gets [`SEED_PRIOR`]).
+fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f64)>, carried: bool) -> ObserveSpec {
     let ti = spec.readings.t()[i] - spec.readings.t()[0];
     let (_, vf, rest) = spec.motion.after(ti);
     let end = spec.motion.pieces.last().map_or(ti, |p| p.t1);
@@ -122,9 +123,10 @@ fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f6
         // (readings of stated noise, whose tolerance is widened: none; their
         // prediction is a noisy estimate's, and the prior cost 3 points of
         // the noise study's 88.5% at 0.5 degree, 50 a row)
-        seed_prior: match seed {
-            Some(_) if spec.track_tol <= TRACK_TOL => SEED_PRIOR * spec.track_tol * spec.track_tol,
-            _ => 0.0,
+        seed_prior: if carried && seed.is_some() && spec.track_tol <= TRACK_TOL {
+            SEED_PRIOR * spec.track_tol * spec.track_tol
+        } else {
+            0.0
         },
         ..spec.clone()
     }
@@ -336,12 +338,12 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
     // start.
     let first_gate = 0.0;
     let strict_for = if spec.cfg.zeta > 0.0 { STRICT / spec.cfg.zeta } else { 0.0 };
-    let (mut i, mut e_cur, mut seed, mut gate) = (0usize, edge, spec.estimate, first_gate);
+    let (mut i, mut e_cur, mut seed, mut gate, mut carried) = (0usize, edge, spec.estimate, first_gate, false);
     loop {
         // An edge stretch from reading i.
         let ti = t[i] - t[0];
         let (pfi, _, _) = spec.motion.at(ti);
-        let sub = rebased(spec, i, e_cur, seed);
+        let sub = rebased(spec, i, e_cur, seed, carried);
         let r = if sub.readings.len() >= 2 { Some(known(&sub, e_cur)?) } else { None };
         let Some(r) = r else {
             // One reading left: the seed is the estimate.
@@ -489,6 +491,11 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
         match next {
             Some((idx, e2, m)) => {
                 let est = sample_estimate(&tr, m, tk);
+                // (the head start only on another edge: a prediction back on
+                // this edge is mostly a false corner taken while the bank
+                // converged, whose estimate is not the object's; Table 1
+                // lost 5 tests of 800 with it)
+                carried = left && e2 != e_cur;
                 (i, e_cur, seed, gate) = (idx, e2, Some((est.s, est.omega, est.v_t)), RESTART_GATE);
             }
             None => {
