@@ -11,10 +11,13 @@
 //! gap, under the finger's known motion. The simulator's events decide
 //! what follows: the corner handing over to the next edge, the contact
 //! breaking (free sliding under support friction), the finger catching the
-//! object again. While no edge touches, the estimate is that prediction,
-//! open loop; at the first reading with an edge in contact again, a new
-//! bank starts on that edge from the predicted `(s, omega, v_t)` (its first
-//! member) and corrects from there.
+//! object again. The hand-over state is first fitted to the next readings
+//! through the simulator ([`FIT_HORIZON`]): off the edge `u` is still the
+//! model's output. While no edge touches, the estimate is that prediction;
+//! with an edge in contact again, the prediction is followed until it
+//! drifts from the readings ([`FOLLOW`]), and a new bank starts on that
+//! edge from the predicted `(s, omega, v_t)` (its first member) and
+//! corrects from there.
 
 use super::batch::{known, ObserveOutput, ObserveSpec};
 use super::gho::{Estimate, Gho, GhoConfig};
@@ -63,8 +66,9 @@ pub const STRICT: f64 = 2.0;
 /// landing's impact, `d chi` nearly singular) moved `s` by millimetres on
 /// micro-radians of innovation. Measured on pushes across two different
 /// corners (`benchmarks/study_gho_corners.py`, 100 tests): a bank at once
-/// 85%, 0.5 `track_tol` 93% (with the fit below 97%); 1 `track_tol` as good
-/// there but lost two early-corner rolling pushes of Table 1 (50 a row).
+/// 85%; followed to 1 `track_tol` 93%, with the fit below 97%; to 0.5
+/// `track_tol` with the fit 97%, and unlike 1 it loses none of Table 1's
+/// early-corner rolling pushes (50 a row).
 pub const FOLLOW: f64 = 0.5;
 /// A bank started from the simulator's prediction reports its seeded
 /// member unless another's score beats it by more than this many squared
@@ -74,7 +78,7 @@ pub const FOLLOW: f64 = 0.5;
 /// row: one more success in each frictionless row).
 pub const SEED_PRIOR: f64 = 100.0;
 /// The hand-over state is fitted to the readings over this horizon (s)
-/// after it ([`fit_start`]): about a corner's stretch (0.06 s and 0.1 s
+/// after it (the moving-horizon fit): about a corner's stretch (0.06 s and 0.1 s
 /// follow one push fewer of the two-corner set above).
 pub const FIT_HORIZON: f64 = 0.15;
 const FIT_ITERATIONS: usize = 4;
