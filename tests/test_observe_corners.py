@@ -1,6 +1,7 @@
 """The GHO observer through corners and lost contact: the estimate hands
 over to the simulator's model at a corner and when the readings stop, and
-a new bank takes over on the next edge; a line finger (flush) is refused
+a new bank takes over on the next edge; a push across two different
+corners ends within 1 mm and 1 degree; a line finger (flush) is refused
 with a clear message; `reproduce table1 --all-pushes` counts pushes that
 reach a corner."""
 
