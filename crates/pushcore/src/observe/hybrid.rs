@@ -11,14 +11,18 @@
 //! gap, under the finger's known motion. The simulator's events decide
 //! what follows: the corner handing over to the next edge, the contact
 //! breaking (free sliding under support friction), the finger catching the
-//! object again. While no edge touches, the estimate is that prediction,
-//! open loop; at the first reading with an edge in contact again, a new
-//! bank starts on that edge from the predicted `(s, omega, v_t)` (its first
-//! member) and corrects from there.
+//! object again. The hand-over state is first fitted to the next readings
+//! through the simulator ([`FIT_HORIZON`]): off the edge `u` is still the
+//! model's output. While no edge touches, the estimate is that prediction;
+//! with an edge in contact again, the prediction is followed until it
+//! drifts from the readings ([`FOLLOW`]), and a new bank starts on that
+//! edge from the predicted `(s, omega, v_t)` (its first member) and
+//! corrects from there.
 
 use super::batch::{known, ObserveOutput, ObserveSpec};
 use super::gho::{Estimate, Gho, GhoConfig};
 use super::model::{ObjectState, ObserverModel};
+use super::problem::TRACK_TOL;
 use crate::geometry::finger::wrap_angle;
 use crate::geometry::ObjectShape;
 use crate::mechanics::{initial_state, ContactStart, FingerMotion, Pusher};
@@ -56,6 +60,30 @@ const STAY: f64 = 0.1;
 /// s 89.7-94.6%; 0 gives 91-97.7% but costs the paper-protocol rows up to
 /// 1.5 points (false corners taken early).
 pub const STRICT: f64 = 2.0;
+/// After a corner, the simulator's prediction is followed on the next edge
+/// until it is this many `track_tol` off a reading; a bank takes over from
+/// there. A bank started at once (near `omega = 0`, just after the
+/// landing's impact, `d chi` nearly singular) moved `s` by millimetres on
+/// micro-radians of innovation. Measured on pushes across two different
+/// corners (`benchmarks/study_gho_corners.py`, 100 tests): a bank at once
+/// 85%; followed to 1 `track_tol` 93%, with the fit below 97%; to 0.5
+/// `track_tol` with the fit 97%, and unlike 1 it loses none of Table 1's
+/// early-corner rolling pushes (50 a row).
+pub const FOLLOW: f64 = 0.5;
+/// A bank started from the simulator's prediction reports its seeded
+/// member unless another's score beats it by more than this many squared
+/// `track_tol`s (forgotten as the scores are): a converged estimate carried
+/// through a corner is better than the spread members, which the bank's
+/// first open-loop pauses do not yet tell apart (Table 1, all pushes, 50 a
+/// row: one more success in each frictionless row).
+pub const SEED_PRIOR: f64 = 100.0;
+/// The hand-over state is fitted to the readings over this horizon (s)
+/// after it (the moving-horizon fit): about a corner's stretch (0.06 s and 0.1 s
+/// follow one push fewer of the two-corner set above).
+pub const FIT_HORIZON: f64 = 0.15;
+const FIT_ITERATIONS: usize = 4;
+/// The fit stops once its RMS misfit is within this many `track_tol`.
+const FIT_DONE: f64 = 0.05;
 /// After a refused proposal, the next is looked at this much later (s).
 const HOLD_OFF: f64 = 0.05;
 /// Corner hand-over: the corner's orientation is nudged by up to this much
@@ -85,8 +113,9 @@ fn gap_threshold(t: &[f64]) -> f64 {
 
 /// `spec` from reading `i` on: times from `t_i`, the finger's motion from
 /// there (its position then the origin), the edge's starting estimate
-/// `seed` (or the given one).
-fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f64)>) -> ObserveSpec {
+/// `seed` (or the given one); `carried`: the seed is the prediction carried
+/// through a corner (its bank gets [`SEED_PRIOR`]).
+fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f64)>, carried: bool) -> ObserveSpec {
     let ti = spec.readings.t()[i] - spec.readings.t()[0];
     let (_, vf, rest) = spec.motion.after(ti);
     let end = spec.motion.pieces.last().map_or(ti, |p| p.t1);
@@ -95,6 +124,14 @@ fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f6
         readings: spec.readings.from_index(i),
         edge: Some(edge),
         estimate: seed.or(spec.estimate),
+        // (readings of stated noise, whose tolerance is widened: none; their
+        // prediction is a noisy estimate's, and the prior cost 3 points of
+        // the noise study's 88.5% at 0.5 degree, 50 a row)
+        seed_prior: if carried && seed.is_some() && spec.track_tol <= TRACK_TOL {
+            SEED_PRIOR * spec.track_tol * spec.track_tol
+        } else {
+            0.0
+        },
         ..spec.clone()
     }
 }
@@ -103,12 +140,24 @@ fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f6
 /// its orientation and velocity), the contact at `u` on the finger, sampled at
 /// the readings from `i` on; `None` if the state is not a valid contact.
 fn simulate_from(spec: &ObserveSpec, i: usize, start: Start, u: f64, st: &ObjectState) -> Option<Trajectory> {
+    simulate_for(spec, i, start, u, st, f64::INFINITY)
+}
+
+/// [`simulate_from`] over the readings within `horizon` (s) of reading `i`.
+fn simulate_for(
+    spec: &ObserveSpec,
+    i: usize,
+    start: Start,
+    u: f64,
+    st: &ObjectState,
+    horizon: f64,
+) -> Option<Trajectory> {
     let t = spec.readings.t();
     let ti = t[i] - t[0];
     let (_, vf, rest) = spec.motion.after(ti);
     let v = Vec2::new(st.vx, st.vy);
     let v_t = -u.sin() * v.x + u.cos() * v.y;
-    let times: Vec<f64> = t[i..].iter().map(|&x| (x - t[i]).max(0.0)).collect();
+    let times: Vec<f64> = t[i..].iter().map(|&x| (x - t[i]).max(0.0)).take_while(|&x| x <= horizon).collect();
     let duration = times.last().copied().unwrap_or(0.0);
     if !(duration > 0.0) {
         return None;
@@ -149,6 +198,125 @@ fn simulate_from(spec: &ObserveSpec, i: usize, start: Start, u: f64, st: &Object
     None
 }
 
+/// The hand-over state refined by the readings after it (a moving-horizon
+/// fit through the simulator): off the edge the simulator's model has the
+/// contact `u` as its output, so its state is observable from the readings
+/// as the edge model's is. The parameters are the reading `u`, the corner's
+/// orientation `theta` (or the edge contact `s`), `omega` and `v_t`; the
+/// cost the squared misfit of the predicted `u` over [`FIT_HORIZON`] s;
+/// Gauss-Newton with Levenberg damping on forward differences, at most
+/// [`FIT_ITERATIONS`] steps, each taken only if it lowers the cost.
+/// Returns the refined start and the prediction from it (to the end), or
+/// `None` if the fit did not improve on `(start, u, st)`.
+fn fit_start(
+    spec: &ObserveSpec,
+    k: usize,
+    start: Start,
+    u: f64,
+    st: &ObjectState,
+) -> Option<(Start, f64, ObjectState, Trajectory)> {
+    let (t, ur) = (spec.readings.t(), spec.readings.u());
+    let m_end = t[k..].partition_point(|&x| x - t[k] <= FIT_HORIZON);
+    if m_end < 6 {
+        return None;
+    }
+    let v_t0 = -u.sin() * st.vx + u.cos() * st.vy;
+    let p0 = [
+        u,
+        match start {
+            Start::Vertex { theta, .. } => theta,
+            Start::Edge { s, .. } => s,
+        },
+        st.omega,
+        v_t0,
+    ];
+    let unpack = |p: &[f64; 4]| {
+        let start = match start {
+            Start::Vertex { k, .. } => Start::Vertex { k, theta: p[1] },
+            Start::Edge { e, .. } => Start::Edge { e, s: p[1] },
+        };
+        let st = ObjectState { theta: p[1], vx: -p[0].sin() * p[3], vy: p[0].cos() * p[3], omega: p[2], ..*st };
+        (start, p[0], st)
+    };
+    // The residuals over the horizon (None: the prediction fails or
+    // loses the contact there).
+    let resid = |p: &[f64; 4]| -> Option<Vec<f64>> {
+        let (s1, u1, st1) = unpack(p);
+        let tr = simulate_for(spec, k, s1, u1, &st1, FIT_HORIZON)?;
+        if tr.len() < m_end {
+            return None;
+        }
+        let r: Vec<f64> = (0..m_end).map(|m| wrap_angle(tr.u[m] - ur[k + m])).collect();
+        r.iter().all(|x| x.is_finite()).then_some(r)
+    };
+    let cost = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
+    let mut p = p0;
+    let mut r = resid(&p)?;
+    let c0 = cost(&r);
+    let mut c = c0;
+    // Forward-difference steps: a micro-radian, a micrometre, ...
+    let h = [1e-6, 1e-6, 1e-5, 1e-6];
+    let mut lambda = 1e-3;
+    for _ in 0..FIT_ITERATIONS {
+        if c <= (FIT_DONE * spec.track_tol).powi(2) * m_end as f64 {
+            break;
+        }
+        let mut jac = Vec::with_capacity(4);
+        for a in 0..4 {
+            let mut q = p;
+            q[a] += h[a];
+            let rq = resid(&q)?;
+            jac.push(rq.iter().zip(&r).map(|(x, y)| (x - y) / h[a]).collect::<Vec<f64>>());
+        }
+        // Normal equations, scaled to unit diagonal.
+        let mut jtj = [[0.0; 4]; 4];
+        let mut jtr = [0.0; 4];
+        for a in 0..4 {
+            for b in 0..4 {
+                jtj[a][b] = jac[a].iter().zip(&jac[b]).map(|(x, y)| x * y).sum();
+            }
+            jtr[a] = jac[a].iter().zip(&r).map(|(x, y)| x * y).sum();
+        }
+        let d: Vec<f64> = (0..4).map(|a| jtj[a][a].sqrt().max(1e-300)).collect();
+        let mut improved = false;
+        for _ in 0..4 {
+            let mut a_m = nalgebra::Matrix4::<f64>::zeros();
+            let mut b_v = nalgebra::Vector4::<f64>::zeros();
+            for a in 0..4 {
+                for b in 0..4 {
+                    a_m[(a, b)] = jtj[a][b] / (d[a] * d[b]);
+                }
+                a_m[(a, a)] += lambda;
+                b_v[a] = -jtr[a] / d[a];
+            }
+            let Some(x) = a_m.lu().solve(&b_v) else { break };
+            let mut q = p;
+            for a in 0..4 {
+                q[a] += x[a] / d[a];
+            }
+            if let Some(rq) = resid(&q) {
+                let cq = cost(&rq);
+                if cq < c {
+                    (p, r, c) = (q, rq, cq);
+                    lambda = (lambda * 0.1).max(1e-9);
+                    improved = true;
+                    break;
+                }
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    if !(c < c0) {
+        return None;
+    }
+    let (s1, u1, st1) = unpack(&p);
+    let tr = simulate_from(spec, k, s1, u1, &st1)?;
+    Some((s1, u1, st1, tr))
+}
+
 /// The observer on `edge` through corners and gaps: estimates, features
 /// and the object's states at every reading.
 pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
@@ -174,12 +342,12 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
     // start.
     let first_gate = 0.0;
     let strict_for = if spec.cfg.zeta > 0.0 { STRICT / spec.cfg.zeta } else { 0.0 };
-    let (mut i, mut e_cur, mut seed, mut gate) = (0usize, edge, spec.estimate, first_gate);
+    let (mut i, mut e_cur, mut seed, mut gate, mut carried) = (0usize, edge, spec.estimate, first_gate, false);
     loop {
         // An edge stretch from reading i.
         let ti = t[i] - t[0];
         let (pfi, _, _) = spec.motion.at(ti);
-        let sub = rebased(spec, i, e_cur, seed);
+        let sub = rebased(spec, i, e_cur, seed, carried);
         let r = if sub.readings.len() >= 2 { Some(known(&sub, e_cur)?) } else { None };
         let Some(r) = r else {
             // One reading left: the seed is the estimate.
@@ -207,13 +375,17 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
         };
         // The first reading where the simulator takes over (a proposal
         // that its prediction explains the readings after, or a gap).
-        let start_at = |j: usize, corner: Option<usize>| {
+        let start_of = |j: usize, corner: Option<usize>| {
             let (e, st) = (r.estimates[j], shift(r.states[j], pfi));
             let start = match corner {
                 Some(v) => Start::Vertex { k: v, theta: st.theta },
                 None => Start::Edge { e: e_cur, s: e.s.clamp(lo, hi) },
             };
-            simulate_from(spec, i + j, start, e.u, &st)
+            (start, e.u, st)
+        };
+        let start_at = |j: usize, corner: Option<usize>| {
+            let (start, u0, st) = start_of(j, corner);
+            simulate_from(spec, i + j, start, u0, &st)
         };
         let mut end = None;
         let mut hold_until = f64::NEG_INFINITY;
@@ -255,6 +427,11 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
                 Some(tr)
                     if accept(explains(spec, i + j, &tr), beats_edge(&sub, e_cur, j, *e, &tr), e.t < strict_until) =>
                 {
+                    let (start, u0, st) = start_of(j, corner);
+                    let tr = match fit_start(spec, i + j, start, u0, &st) {
+                        Some((_, _, _, fitted)) => fitted,
+                        None => tr,
+                    };
                     end = Some((j, tr));
                     break;
                 }
@@ -293,7 +470,12 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
                     ObserverModel::Rolling => tr.mode[m] == Mode::Rolling,
                 };
                 if let (Feature::Edge(e2), true) = (f, model_holds) {
-                    if left || tr.t[m] >= STAY {
+                    // On the next edge the prediction goes on while it
+                    // explains the readings: a bank started there (near
+                    // omega = 0, just after the landing's impact) corrects
+                    // `s` by millimetres on micro-radians of innovation.
+                    let drift = wrap_angle(tr.u[m] - u[idx]).abs() > FOLLOW * spec.track_tol;
+                    if (left && drift) || (!left && tr.t[m] >= STAY) {
                         next = Some((idx, e2, m));
                         break;
                     }
@@ -313,6 +495,11 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
         match next {
             Some((idx, e2, m)) => {
                 let est = sample_estimate(&tr, m, tk);
+                // (the head start only on another edge: a prediction back on
+                // this edge is mostly a false corner taken while the bank
+                // converged, whose estimate is not the object's; Table 1
+                // lost 5 tests of 800 with it)
+                carried = left && e2 != e_cur;
                 (i, e_cur, seed, gate) = (idx, e2, Some((est.s, est.omega, est.v_t)), RESTART_GATE);
             }
             None => {
@@ -432,6 +619,122 @@ fn predicted_tracks(spec: &ObserveSpec, est: &[Estimate]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::Scenario;
+
+    /// Test 50 of `benchmarks/study_gho_corners.py`: a frictionless 5-gon
+    /// whose push reaches corner 0 at 1.482 s, lands on edge 0 and reaches
+    /// corner 1 at 1.945 s (where the contact breaks).
+    const TWO_CORNERS: &str = r#"{"finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "mass": 0.1, "vertices": [[0.04975998163848536, 0.009524943076682262],
+            [0.03493703361833395, 0.036840569999637925], [-0.016250037396633776, 0.04953752454420384],
+            [-0.05094422839185474, 0.008030500539281053], [0.03756346187301228, -0.04304807758242594]]},
+        "support_friction": 0.2402653262839452, "contact_friction": 0.0,
+        "contact": {"edge": 4, "s": 0.009931316388723202, "u": 1.6290586523764223},
+        "object_velocity": {"omega": -0.8819713792651518, "v_t": 0.0020781182076181166},
+        "finger_velocity": [0.0, 0.05], "finger_motion": [{"duration": 2.3, "acceleration": [0.0, 0.025]}],
+        "duration": 2.2, "sample_rate": 200}"#;
+
+    fn two_corners() -> (Trajectory, ObserveSpec) {
+        use crate::readings::Readings;
+        let sc = Scenario::from_json_str(TWO_CORNERS).unwrap();
+        let tr = simulate_at(&sc, &sc.sample_times()).unwrap();
+        let kinds: Vec<_> = tr.events.iter().map(|e| e.kind.as_str()).collect();
+        assert_eq!(&kinds[..4], ["vertex", "edge", "vertex", "contact_break"], "{kinds:?}");
+        // The readings while in contact.
+        let keep: Vec<usize> = (0..tr.len()).filter(|&i| tr.u[i].is_finite()).collect();
+        let readings =
+            Readings::new(keep.iter().map(|&i| tr.t[i]).collect(), keep.iter().map(|&i| tr.u[i]).collect(), 2).unwrap();
+        let spec = ObserveSpec {
+            finger: sc.finger.clone(),
+            object: std::sync::Arc::new(sc.object.clone()),
+            support_friction: sc.support_friction,
+            contact_friction: sc.contact_friction,
+            gravity: sc.gravity,
+            motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
+            readings,
+            edge: Some(4),
+            estimate: None,
+            cfg: GhoConfig::default(),
+            convergence_period: 0.9,
+            track_tol: TRACK_TOL,
+            window: 0.2,
+            parallel: false,
+            restarts: None,
+            output: Default::default(),
+            seed_prior: 0.0,
+        };
+        (tr, spec)
+    }
+
+    #[test]
+    fn the_corner_fit_pulls_a_perturbed_hand_over_state_to_the_truth() {
+        let (tr, spec) = two_corners();
+        // The first reading on corner 0, and the true state there.
+        let k = tr.feature.iter().position(|f| *f == Feature::Vertex(0)).unwrap();
+        let truth =
+            ObjectState { x: tr.x[k], y: tr.y[k], theta: tr.theta[k], vx: tr.vx[k], vy: tr.vy[k], omega: tr.omega[k] };
+        let u = tr.u[k];
+        let err = |st: &ObjectState, p: &Trajectory| {
+            let m = p.len().min(40) - 1; // 0.2 s on
+            ((st.theta - truth.theta).abs(), (p.theta[m] - tr.theta[k + m]).abs())
+        };
+        // An estimate a little off: 5 mrad in theta (into the corner's cone
+        // of normals: the edge has just left), 0.05 rad/s in omega.
+        let off = ObjectState { theta: truth.theta - 5e-3, omega: truth.omega + 0.05, ..truth };
+        let start = Start::Vertex { k: 0, theta: off.theta };
+        let open = simulate_from(&spec, k, start, u, &off).unwrap();
+        let (Start::Vertex { k: v, theta }, _, st, fitted) = fit_start(&spec, k, start, u, &off).unwrap() else {
+            panic!("the fit keeps the corner")
+        };
+        assert_eq!(v, 0);
+        assert!((theta - st.theta).abs() < 1e-15);
+        let (e0, e0_later) = err(&off, &open);
+        let (e1, e1_later) = err(&st, &fitted);
+        // The readings pull theta and omega most of the way back, and the
+        // prediction from the fit stays closer to the truth.
+        // The readings pull the start back (theta and omega trade off over
+        // the corner's first readings: 5 -> 0.8 mrad, 0.05 -> 0.03 rad/s),
+        // and the prediction from the fit follows the truth (3.7 mrad ->
+        // 0.05 mrad 0.2 s on).
+        assert!(e1 < 0.5 * e0, "theta error {e0} -> {e1}");
+        assert!((st.omega - truth.omega).abs() < 0.04, "omega {} vs {}", st.omega, truth.omega);
+        assert!(e1_later < 0.1 * e0_later, "theta 0.2 s on: {e0_later} -> {e1_later}");
+        // From the truth there is nothing to improve.
+        let exact = Start::Vertex { k: 0, theta: truth.theta };
+        if let Some((_, _, st, _)) = fit_start(&spec, k, exact, u, &truth) {
+            assert!((st.theta - truth.theta).abs() < 1e-6 && (st.omega - truth.omega).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn a_push_across_two_different_corners_is_followed_to_the_end() {
+        let (tr, spec) = two_corners();
+        let out = observe_through(&spec, 4).unwrap();
+        let t0 = spec.readings.t()[0];
+        let mut runs: Vec<Feature> = Vec::new();
+        for f in &out.features {
+            if runs.last() != Some(f) {
+                runs.push(*f);
+            }
+        }
+        // (an early false corner, taken while the first bank converged,
+        // hands back to edge 4 within 0.1 s)
+        assert_eq!(&runs[runs.len() - 3..], [Feature::Edge(4), Feature::Vertex(0), Feature::Edge(0)], "{runs:?}");
+        // The world pose within 1 mm and 1 degree over the last 0.2 s of
+        // readings (0.2 s before corner 1, where the contact breaks), and
+        // well within that after corner 0.
+        let t_end = spec.readings.t().last().unwrap() - t0;
+        let mut worst_late = (0.0f64, 0.0f64);
+        for (e, st) in out.estimates.iter().zip(&out.states) {
+            let i = tr.t.partition_point(|&x| x < e.t + t0 - 1e-9);
+            let dp = (st.x - tr.x[i]).hypot(st.y - tr.y[i]);
+            let dth = wrap_angle(st.theta - tr.theta[i]).abs();
+            if e.t >= t_end - 0.2 {
+                worst_late = (worst_late.0.max(dp), worst_late.1.max(dth));
+            }
+        }
+        assert!(worst_late.0 < 1e-3 && worst_late.1 < 1f64.to_radians(), "{worst_late:?}");
+    }
 
     #[test]
     fn gaps_are_measured_against_the_median_spacing() {
