@@ -245,8 +245,9 @@ pub(crate) fn integrate<const N: usize, S: OdeSystem<N>>(
             let (ta, ya) = (t, y);
             let yb = ynew;
             let dense_needed = run.samples.needs_interior(ta, tb);
-            let fired = run.events.step_end(run.sys.sys, tb, &yb)?;
-            if fired || dense_needed {
+            let mut fired = run.events.step_end(run.sys.sys, tb, &yb)?;
+            let check = !fired && run.sys.sys.checks_interior();
+            if fired || dense_needed || check {
                 let dense = Dense::new(ta, h, &ya, &yb, &k);
                 let state = |s: f64| -> [f64; N] {
                     if s >= tb {
@@ -257,9 +258,24 @@ pub(crate) fn integrate<const N: usize, S: OdeSystem<N>>(
                         dense.eval(s)
                     }
                 };
+                // The end of the bracket to locate the event in: the step's,
+                // or a time inside it where the system found an event
+                // function <= 0 between the step ends.
+                let mut hi = tb;
+                if check {
+                    if let Some(s) = run.sys.sys.interior_event(ta, &ya, tb, &yb, &state).filter(|&s| s > ta && s < tb)
+                    {
+                        if run.events.step_end(run.sys.sys, s, &state(s))? {
+                            (fired, hi) = (true, s);
+                        } else {
+                            // Not an event after all: the values at tb again.
+                            run.events.step_end(run.sys.sys, tb, &yb)?;
+                        }
+                    }
+                }
                 if fired {
                     let mut st = |_: &mut Counted<'_, S>, s: f64| Ok(state(s));
-                    let (index, te) = run.events.locate(&mut run.sys, ta, tb, &mut st)?;
+                    let (index, te) = run.events.locate(&mut run.sys, ta, hi, &mut st)?;
                     let ye = state(te);
                     check_state("state y", te, &ye)?;
                     run.samples.emit(ta, &ya, te, &ye, |s| Ok(state(s)))?;

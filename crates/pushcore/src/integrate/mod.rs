@@ -44,7 +44,8 @@
 //! * An event function that dips below zero and comes back within a single
 //!   step is not seen (only step ends are checked), as in every
 //!   sign-change event detector; keep `dt` / `h_max` below the time scale of
-//!   such features.
+//!   such features, or (DOPRI5) let the system search the step's
+//!   interpolant for such a dip ([`OdeSystem::interior_event`]).
 
 mod dopri5;
 mod events;
@@ -83,6 +84,28 @@ pub trait OdeSystem<const N: usize> {
     /// (only that direction); every event is terminal. A non-finite value is
     /// an error.
     fn events(&mut self, _t: f64, _y: &[f64; N], _out: &mut [f64]) {}
+
+    /// Whether DOPRI5 asks [`OdeSystem::interior_event`] after every
+    /// accepted step on which no event fired at the step ends.
+    fn checks_interior(&self) -> bool {
+        false
+    }
+
+    /// A time `s` in `(ta, tb)` at which an event function is `<= 0` on the
+    /// accepted step's interpolant `state`, if the system finds one: an
+    /// event that dips below zero and comes back within one step, which the
+    /// step-end check cannot see. The event is then located in `(ta, s]`.
+    /// Asked only where [`OdeSystem::checks_interior`] says so.
+    fn interior_event(
+        &mut self,
+        _ta: f64,
+        _ya: &[f64; N],
+        _tb: f64,
+        _yb: &[f64; N],
+        _state: &dyn Fn(f64) -> [f64; N],
+    ) -> Option<f64> {
+        None
+    }
 }
 
 /// The integration method and its parameters.

@@ -225,8 +225,12 @@ impl Run {
         let t1 =
             if sys.piece.t1 - t0 <= crate::integrate::TIME_EQ_REL * sys.piece.t1.abs() { t0 } else { sys.piece.t1 };
         let method = free_run_method(sys, &sc.method, &self.y, t0, t1);
-        let seg = integrate_segment(sys, &method, t0, self.y, t1, times)
-            .map_err(|e| failed(self.t, format!("(or after) {e}")))?;
+        let seg = if sys.feature == Feature::None {
+            integrate_segment(&mut FreeRun { sys, last: None }, &method, t0, self.y, t1, times)
+        } else {
+            integrate_segment(sys, &method, t0, self.y, t1, times)
+        }
+        .map_err(|e| failed(self.t, format!("(or after) {e}")))?;
         tr.stats.n_rhs += seg.n_rhs;
         tr.stats.n_steps += seg.n_steps;
         tr.stats.n_rejected += seg.n_rejected;
@@ -356,4 +360,63 @@ pub(super) fn free_run_method(
     }
     let cap = FREE_STEP_FRACTION * size / speed;
     Integrator::Dopri5 { rtol, atol, h0, h_max: Some(h_max.map_or(cap, |h| h.min(cap))) }
+}
+
+/// A free run's system: the push's, with every step also searched for a
+/// touch between its ends ([`Setup::hidden_touch`]), so that the finger or
+/// a corner cannot pass through between two steps with the gap positive at
+/// both (DOPRI5; a fixed-step RK4 run checks its grid points only).
+pub(super) struct FreeRun<'s, 'a> {
+    pub(super) sys: &'s mut PushSystem<'a>,
+    /// The distance to the finger at the last step's end: the next step's
+    /// start.
+    pub(super) last: Option<(f64, [f64; NSTATE], f64)>,
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Tests: check the free runs' step ends only (the search inside the
+    /// steps off), to show what it catches.
+    pub(super) static STEP_ENDS_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+impl OdeSystem<NSTATE> for FreeRun<'_, '_> {
+    fn rhs(&mut self, t: f64, y: &[f64; NSTATE], dy: &mut [f64; NSTATE]) -> Result<()> {
+        self.sys.rhs(t, y, dy)
+    }
+
+    fn n_events(&self) -> usize {
+        self.sys.n_events()
+    }
+
+    fn events(&mut self, t: f64, y: &[f64; NSTATE], out: &mut [f64]) {
+        self.sys.events(t, y, out)
+    }
+
+    fn checks_interior(&self) -> bool {
+        #[cfg(test)]
+        if STEP_ENDS_ONLY.with(|c| c.get()) {
+            return false;
+        }
+        true
+    }
+
+    fn interior_event(
+        &mut self,
+        ta: f64,
+        ya: &[f64; NSTATE],
+        tb: f64,
+        yb: &[f64; NSTATE],
+        state: &dyn Fn(f64) -> [f64; NSTATE],
+    ) -> Option<f64> {
+        let setup = self.sys.setup;
+        let piece = self.sys.piece;
+        let da = match self.last {
+            Some((t, y, d)) if t == ta && y == *ya => d,
+            _ => setup.free_distance(ya, piece.at(ta).0),
+        };
+        let db = setup.free_distance(yb, piece.at(tb).0);
+        self.last = Some((tb, *yb, db));
+        setup.hidden_touch(&piece, (ta, ya, da), (tb, yb, db), state)
+    }
 }
