@@ -660,3 +660,49 @@ fn chained_segments_with_piecewise_constant_acceleration() {
         assert!(e < 1e-12, "{name}: {e:e}");
     }
 }
+
+/// `y' = 1` with the event `(y - 0.5)^2 - 1e-6`, which dips below zero for
+/// 2 ms around t = 0.55 and comes back: between two step ends of a run
+/// whose steps are 0.1 s, unless the system searches inside the steps.
+struct Dip {
+    search: bool,
+}
+
+impl OdeSystem<1> for Dip {
+    fn rhs(&mut self, _t: f64, _y: &[f64; 1], dy: &mut [f64; 1]) -> Result<()> {
+        dy[0] = 1.0;
+        Ok(())
+    }
+    fn n_events(&self) -> usize {
+        1
+    }
+    fn events(&mut self, _t: f64, y: &[f64; 1], out: &mut [f64]) {
+        out[0] = (y[0] - 0.55).powi(2) - 1e-6;
+    }
+    fn checks_interior(&self) -> bool {
+        self.search
+    }
+    fn interior_event(
+        &mut self,
+        ta: f64,
+        _ya: &[f64; 1],
+        tb: f64,
+        _yb: &[f64; 1],
+        state: &dyn Fn(f64) -> [f64; 1],
+    ) -> Option<f64> {
+        // A scan of the interpolant (the real systems bound the gap instead).
+        (1..1000).map(|i| ta + (tb - ta) * i as f64 / 1000.0).find(|&s| (state(s)[0] - 0.55).powi(2) < 1e-6)
+    }
+}
+
+#[test]
+fn an_event_inside_a_step_is_located_when_the_system_finds_it() {
+    let m = Integrator::Dopri5 { rtol: 1e-9, atol: 1e-9, h0: Some(0.1), h_max: Some(0.1) };
+    let seg = integrate_segment(&mut Dip { search: false }, &m, 0.0, [0.0], 1.0, &[]).unwrap();
+    assert!(seg.event.is_none(), "the step ends alone miss it");
+    let seg = integrate_segment(&mut Dip { search: true }, &m, 0.0, [0.0], 1.0, &[1.0]).unwrap();
+    let ev = seg.event.expect("found inside the step");
+    assert!((ev.t - 0.549).abs() <= EVENT_TIME_TOL + 1e-15, "{}", ev.t);
+    assert_eq!(seg.end.0, ev.t);
+    assert!(seg.samples.is_empty());
+}
