@@ -72,7 +72,11 @@ const GAP_SLACK: f64 = 1e-14;
 const TOUCH_TIME_TOL: f64 = 1e-9;
 
 /// A flush landing whose leaving corner would leave the line slower than
-/// this (m/s) lands flush on both corners.
+/// this (m/s) lands flush on both corners. A box taller than sqrt(2) times
+/// its landing edge rocks between that edge's corners, each rock slower
+/// by a constant factor (rocking_tests.rs): this ends the rocking at a
+/// speed that means something (14 impacts there) instead of at roundoff
+/// (83, the last ones nanometres and 1e-9 s apart).
 const FLUSH_SETTLE_SPEED: f64 = 1e-7;
 /// A contact that breaks with the object this close to rest (its stopping
 /// distance under support friction below this, m) leaves it at rest: the
@@ -186,3 +190,5 @@ fn check_sample_times(sc: &Scenario, sample_times: &[f64]) -> Result<()> {
 
 #[cfg(test)]
 mod handover_tests;
+#[cfg(test)]
+mod rocking_tests;
