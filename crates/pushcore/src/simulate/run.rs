@@ -327,11 +327,11 @@ impl Run {
 /// finger may move relative to a free object in one step.
 pub(super) const FREE_STEP_FRACTION: f64 = 0.1;
 
-/// The method for a run: off contact, the gap is tested only at the steps'
-/// ends, and an object at rest (or coasting) lets the adaptive step grow
-/// until a disk or ellipse finger can pass right through it within one
-/// step. The step is capped so that the finger moves at most
-/// [`FREE_STEP_FRACTION`] of its size relative to the object per step.
+/// The method for a run: off contact the step is capped so that the finger
+/// moves at most [`FREE_STEP_FRACTION`] of its size relative to the object
+/// per step. A touch between two step ends is caught by [`FreeRun`]'s
+/// check inside the steps whatever the step; the cap keeps the free runs'
+/// steps (and so their numbers) as they were before that check.
 pub(super) fn free_run_method(
     sys: &PushSystem,
     method: &crate::integrate::Integrator,
