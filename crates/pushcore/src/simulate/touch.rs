@@ -735,12 +735,10 @@ mod tests {
         assert_eq!(checked, 240, "every object and finger");
     }
 
-    #[test]
-    fn closing_speed_bound_holds_along_a_free_slide() {
-        use serde_json::json;
-        // Pushed off-centre, then the finger brakes away: the box spins
-        // and slides free under support friction (0.4).
-        let v = json!({
+    /// Pushed off-centre, then the finger brakes away: the box spins and
+    /// slides free under support friction (0.4); sampled at `rate` Hz.
+    fn spinning_free_slide(rate: f64) -> (Scenario, Trajectory) {
+        let v = serde_json::json!({
             "finger": {"type": "disk", "radius": 0.005},
             "object": {"type": "polygon", "mass": 0.2,
                        "vertices": [[0.02, -0.015], [0.02, 0.015], [-0.02, 0.015], [-0.02, -0.015]]},
@@ -750,11 +748,17 @@ mod tests {
             "finger_motion": [{"duration": 0.05, "acceleration": [-1.0, 0.0]},
                               {"duration": 0.25, "acceleration": [6.0, 1.0]}],
             "duration": 0.3,
-            "sample_rate": 1000
+            "sample_rate": rate
         });
         let sc = Scenario::from_json_str(&v.to_string()).unwrap();
-        let setup = Setup::new(&sc).unwrap();
         let tr = simulate(&sc).unwrap();
+        (sc, tr)
+    }
+
+    #[test]
+    fn closing_speed_bound_holds_along_a_free_slide() {
+        let (sc, tr) = spinning_free_slide(1000.0);
+        let setup = Setup::new(&sc).unwrap();
         let free: Vec<usize> = (0..tr.len()).filter(|&k| tr.feature[k] == Feature::None && tr.t[k] > 0.05).collect();
         assert!(free.len() > 100 && tr.omega[free[0]].abs() > 1.0, "{:?}", tr.events);
         let state = |k: usize| [0.0, 0.0, tr.theta[k], tr.x[k], tr.y[k], tr.omega[k], tr.vx[k], tr.vy[k]];
@@ -785,27 +789,13 @@ mod tests {
 
     #[test]
     fn separation_bound_holds_along_a_free_slide() {
-        use serde_json::json;
         // A spinning box sliding free (as above); for axes in every
         // direction, the corners' lowest height along the axis (relative to
         // the finger's support) never falls more than HIDDEN_DEPTH below
         // zero before the time `reach` gives, the height at the start set
         // to 0.1 mm by the support.
-        let v = json!({
-            "finger": {"type": "disk", "radius": 0.005},
-            "object": {"type": "polygon", "mass": 0.2,
-                       "vertices": [[0.02, -0.015], [0.02, 0.015], [-0.02, 0.015], [-0.02, -0.015]]},
-            "support_friction": 0.4,
-            "contact": {"edge": 0, "s": 0.012, "u": std::f64::consts::PI},
-            "finger_velocity": [-0.3, 0.0],
-            "finger_motion": [{"duration": 0.05, "acceleration": [-1.0, 0.0]},
-                              {"duration": 0.25, "acceleration": [6.0, 1.0]}],
-            "duration": 0.3,
-            "sample_rate": 4000
-        });
-        let sc = Scenario::from_json_str(&v.to_string()).unwrap();
+        let (sc, tr) = spinning_free_slide(4000.0);
         let setup = Setup::new(&sc).unwrap();
-        let tr = simulate(&sc).unwrap();
         let free: Vec<usize> = (0..tr.len()).filter(|&k| tr.feature[k] == Feature::None && tr.t[k] > 0.05).collect();
         let state = |k: usize| [0.0, 0.0, tr.theta[k], tr.x[k], tr.y[k], tr.omega[k], tr.vx[k], tr.vy[k]];
         let no_state = |_: f64| [0.0; NSTATE];
