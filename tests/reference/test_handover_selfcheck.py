@@ -76,6 +76,18 @@ EXPECTED = {
         "end",
     ],
     "ellipse-L-wedge-friction": ["second_contact", "mode_change", "lift_off", "mode_change", "contact_break", "end"],
+    "ellipse-step-wedge": ["second_contact", "vertex", "lift_off", "end"],
+    "ellipse-L-stick-liftoff-friction": [
+        "second_contact",
+        "lift_off",
+        "mode_change",
+        "contact_break",
+        "contact",
+        "mode_change",
+        "vertex",
+        "contact_break",
+        "end",
+    ],
     "disk-U-corners-friction": [
         "second_contact",
         "mode_change",
