@@ -10,7 +10,9 @@ test_handover_selfcheck.py).
 Demanded at every sample and through every hand-over: the same event kinds
 at the same times (1e-6 s), the same feature at every sample away from the
 event instants, u and theta within 2e-5 rad, x and y (and a line finger's
-u) within 5e-7 m; at impacts the velocities before and the impulse.
+u) within 5e-7 m, s on an edge within 5e-7 m (on an ellipse object, its
+parametric angle, within 2e-5 rad); at impacts the velocities before and
+the impulse.
 """
 
 from __future__ import annotations
@@ -167,7 +169,10 @@ def test_samples_match_reference(ps, name):
     s, rs = _arr(traj, "s"), ref["s"].astype(float)
     edge = keep & (ref["feature"] == "edge")
     assert np.all(np.isnan(s[keep & ~edge]))
-    assert np.all(np.abs(s[edge] - rs[edge]) < LENGTH_TOL)
+    if sc["object"]["type"] == "ellipse":
+        assert np.all(_angle_diff(s[edge], rs[edge]) < ANGLE_TOL)  # parametric angle, any branch
+    else:
+        assert np.all(np.abs(s[edge] - rs[edge]) < LENGTH_TOL)
     # the second contact of a two-point contact: the same part, u and s
     second = np.asarray(traj.second_feature).astype(str)
     assert np.array_equal(second[keep], ref["second_feature"][keep])
@@ -225,6 +230,11 @@ def test_pushes_cover_the_hand_overs():
         assert both.any(), name
     r = _reference("disk-L-liftoff-friction")
     assert ((r["second_feature"] != "none") & (r["second_mode"] == "sliding")).any()
+    # an ellipse object lost and regained while it still slides and spins
+    evs = _reference("disk-ellipse-brake")["events"]
+    (hit,) = [e for e in evs if e["kind"] == "contact"]
+    assert [e["kind"] for e in evs].count("contact_break") == 2
+    assert abs(hit["before"]["vy"]) > 0.01 and abs(hit["before"]["omega"]) > 0.5
     # a hand-over within a two-point contact: the wedged contact on edge 4
     # slides off its end onto corner 4 while edge 5 stays on
     r = _reference("ellipse-step-wedge")

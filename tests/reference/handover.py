@@ -1,5 +1,6 @@
 """Reference simulator through hand-overs: corners, flush contact, free sliding
-and plastic impacts (polygon objects; finger friction at single contacts).
+and plastic impacts (polygon objects, and ellipse objects with a disk finger;
+finger friction at single contacts).
 
 Formulation (independent of pushsense and of the paper's closed forms)
 ---------------------------------------------------------------------
@@ -18,7 +19,13 @@ with a generalised gradient G_j (3-vector) and the force lambda_j G_j
 * a curved finger on the interior of edge i: the support-function signed
   distance of :mod:`reference.gap` (its gradient and Hessian in (X - f,
   theta) from sympy);
-* flush on edge i (line finger): the two corner constraints of its ends.
+* flush on edge i (line finger): the two corner constraints of its ends;
+* a disk finger on an ellipse object (no edges, no corners: feature edge,
+  edge -1): the separating-direction gap phi = max_psi n . (X - f) -
+  h_O(n) - r of :mod:`reference.gap` (the signed distance), its envelope
+  Hessian; the contact point moves on the outline (s its parametric angle).
+  Its events: contact_break, and in free sliding the touch (phi reaching
+  zero, psi by Newton from its last value, a global scan when that fails).
 
 Active constraints are imposed at the acceleration level with Baumgarte
 terms (phi_ddot + 2 k phi_dot + k^2 phi = 0, k = 20/s), the multipliers from
@@ -64,8 +71,8 @@ from scipy.optimize import fsolve
 
 from . import gap as G
 from .fastfriction import make_friction
-from .shapes import PolygonShape, make_shape
-from .simulator import _J, Finger, FingerMotion, _cross, _rot, _wrap, sample_times
+from .shapes import EllipseShape, PolygonShape, make_shape
+from .simulator import _J, Contact, Finger, FingerMotion, _cross, _obj_point_normal, _rot, _wrap, sample_times
 
 EVENT_KINDS = ("vertex", "edge", "flush", "contact_break", "contact", "second_contact", "mode_change", "end")
 REST_SPEED = 1e-10
@@ -90,8 +97,13 @@ class HandoverModel:
         self.sc = scenario
         self.finger = Finger(scenario["finger"])
         self.shape = make_shape(scenario["object"])
-        if not isinstance(self.shape, PolygonShape):
-            raise ValueError("the hand-over reference covers polygon objects")
+        # an ellipse object (disk finger): one edge-free contact, feature
+        # "edge" with edge -1
+        self.ell = isinstance(self.shape, EllipseShape)
+        if self.ell and self.finger.kind != "disk":
+            raise ValueError("the hand-over reference covers ellipse objects with a disk finger")
+        if not self.ell and not isinstance(self.shape, PolygonShape):
+            raise ValueError("the hand-over reference covers polygon and ellipse objects")
         self.mu_c = float(scenario.get("contact_friction", 0.0))
         self.mass = float(scenario["object"].get("mass", 1.0))
         self.mu = float(scenario.get("support_friction", 0.0))
@@ -101,10 +113,17 @@ class HandoverModel:
         self.motion = FingerMotion(scenario.get("finger_velocity", [0.0, 0.0]), scenario.get("finger_motion", []))
         self.rho2 = self.shape.rho2
         self.W = np.array([1.0, 1.0, 1.0 / self.rho2])
-        self.P = self.shape.vertices
-        self.nv = len(self.P)
-        self.edges = [self.shape.edge(i) for i in range(self.nv)]
         fi = self.finger
+        if self.ell:
+            self.P = np.zeros((0, 2))
+            self.edges = []
+            # the separating-direction gap of reference.gap (disk = ellipse
+            # with equal axes), psi by Newton from its last value
+            self.ec = Contact(Finger(scenario["finger"]), self.shape, 0)
+        else:
+            self.P = self.shape.vertices
+            self.edges = [self.shape.edge(i) for i in range(len(self.P))]
+        self.nv = len(self.P)
         if fi.kind == "ellipse":
             self.Qinv = np.linalg.inv(fi.Q)
             ca, sa = math.cos(fi.angle), math.sin(fi.angle)
@@ -148,7 +167,9 @@ class HandoverModel:
         Rm = _rot(th)
         kind = feature["feature"]
         out = []
-        if kind == "edge":
+        if kind == "edge" and self.ell:
+            out.append(self.ellipse_row(X, th, V, om, f, vF, aF, Rm))
+        elif kind == "edge":
             out.append(self.edge_row(feature["edge"], X, th, V, om, f, vF, aF, Rm))
         elif kind == "vertex":
             out.append(self.corner_row(feature["vertex"], X, th, V, om, f, vF, aF, Rm))
@@ -178,6 +199,31 @@ class HandoverModel:
         s = float((Rm.T @ (yO - X) - foot) @ tb)
         r = yO - X
         row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0, edge=i)
+        if self.mu_c > 0:
+            tn = _J(n)
+            w = V + om * _J(r) - vF
+            ndot = H[:2, :] @ zd
+            wt = float(tn @ w)
+            bt = -tn @ aF - om * om * (tn @ r) - (tn @ ndot) * (n @ w) + self.k * wt
+            row.update(Gt=np.array([tn[0], tn[1], _cross(r, tn)]), bt=bt, wt=wt)
+        return row
+
+    def ellipse_row(self, X, th, V, om, f, vF, aF, Rm):
+        """The row of the finger on an ellipse object: phi = max_psi G (the
+        signed distance), its gradient and envelope Hessian in (X - f,
+        theta); the contact point the object's support point along -n; s
+        its parametric angle, atan2(y_b / b, x_b / a)."""
+        phi, g, H = self.ec.eval(X - f, th)
+        zd = np.array([V[0] - vF[0], V[1] - vF[1], om])
+        phid = g @ zd
+        b = zd @ H @ zd - g[:2] @ aF + 2 * self.k * phid + self.k**2 * phi
+        n = self.ec.normal(th)
+        QO = Rm @ np.diag([self.shape.a**2, self.shape.b**2]) @ Rm.T
+        r = -G.support_grad(n, QO)
+        pb = Rm.T @ r
+        s = float(math.atan2(pb[1] / self.shape.b, pb[0] / self.shape.a))
+        yF = f + self.finger.support_point(n)
+        row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0, edge=-1)
         if self.mu_c > 0:
             tn = _J(n)
             w = V + om * _J(r) - vF
@@ -525,6 +571,8 @@ class HandoverModel:
         """Signed distance (finger frame scaled to the unit disk for an
         ellipse) from the finger to the whole outline; and per corner / edge
         the closest parameters."""
+        if self.ell:
+            return float(self.ec.eval(X - f, th)[0]), None
         Wp = X + (_rot(th) @ self.P.T).T - f
         fi = self.finger
         if fi.kind == "line":
@@ -552,7 +600,9 @@ class HandoverModel:
         """Edges that can touch a convex finger besides the contact's own
         feature: all but the contact edge (or the corner's two edges) and an
         edge that meets the contact edge at a convex corner (it can reach the
-        finger only through that corner)."""
+        finger only through that corner).  None on an ellipse (convex)."""
+        if self.ell:
+            return []
         if feature["feature"] == "edge":
             i = feature["edge"]
             skip = {i}
@@ -603,7 +653,15 @@ class HandoverModel:
         fi = self.finger
         u = float(con["u"])
         yF, nF = fi.point_normal(u)
-        if "vertex" in con:
+        if self.ell:
+            s = float(con["s"])
+            pb, nb = _obj_point_normal(self.shape, -1, s)
+            th = float(_wrap(math.atan2(-nF[1], -nF[0]) - math.atan2(nb[1], nb[0])))
+            X = yF - _rot(th) @ pb
+            self.ec.psi = math.atan2(nF[1], nF[0])
+            self.ec.solve_psi(X, th)
+            feature = feat("edge", edge=-1)
+        elif "vertex" in con:
             v = int(con["vertex"])
             if not 0 <= v < self.nv:
                 raise ValueError("contact.vertex out of range")
@@ -944,7 +1002,7 @@ class HandoverModel:
 
                 stick.terminal, stick.direction = True, 1
                 evs.append(("zero_slip", stick))
-        if kind == "edge":
+        if kind == "edge" and not self.ell:
             p0, p1, tb, nb, foot = self.edges[feature["edge"]]
             s0, s1 = (p0 - foot) @ tb, (p1 - foot) @ tb
 
@@ -1257,6 +1315,8 @@ class HandoverModel:
         raise RuntimeError(what)
 
     def touch_feature(self, y, f, tol=1e-9):
+        if self.ell:
+            return feat("edge", edge=-1)
         d, info = self.outline_distance(y[:2], y[2], f)
         if self.finger.kind == "line":
             g = info

@@ -339,12 +339,34 @@ HANDOVER["ellipse-L-stick-liftoff-friction"] = _push(
     contact_friction=0.4,
 )
 
+# an ellipse object (the contact point moves on the outline, no edges): the
+# finger brakes harder than support friction stops it, loses it, catches it
+# again while it still slides and spins, and loses it once more as it
+# turns off sideways
+HANDOVER["disk-ellipse-brake"] = {
+    "finger": copy.deepcopy(DISK),
+    "object": {"type": "ellipse", "a": 0.04, "b": 0.025, "mass": 0.2},
+    "support_friction": 0.2,
+    "contact_friction": 0.0,
+    "gravity": 9.81,
+    "contact": {"s": -1.2, "u": HALF_PI},
+    "finger_motion": [
+        {"duration": 0.1, "acceleration": [0.0, 1.0]},
+        {"duration": 0.03, "acceleration": [0.0, -6.0]},
+        {"duration": 0.37, "acceleration": [0.5, 3.0]},
+    ],
+    "duration": 0.5,
+    "sample_rate": 50,
+    "finger_velocity": [0.0, 0.1],
+}
+
 HANDOVER_NAMES = list(HANDOVER)
 
 
 def mirrored(sc):
     """The scene reflected in the y axis (x -> -x): vertices reversed, so
-    vertex k -> n - 1 - k and edge i -> n - 2 - i (mod n)."""
+    vertex k -> n - 1 - k and edge i -> n - 2 - i (mod n); an ellipse
+    object's parameter s -> pi - s."""
     d = copy.deepcopy(sc)
     f = d["finger"]
     if f["type"] == "ellipse":
@@ -353,13 +375,18 @@ def mirrored(sc):
         f["normal"] = [-f["normal"][0], f["normal"][1]]
     c = d["contact"]
     c["u"] = -c["u"] if f["type"] == "line" else math.pi - c["u"]
-    n = len(d["object"]["vertices"])
-    d["object"]["vertices"] = [[-x, y] for x, y in d["object"]["vertices"]][::-1]
-    if "vertex" in c:
+    if d["object"]["type"] == "ellipse":
+        # symmetric in its own y axis: (a cos s, b sin s) -> (a cos(pi - s), b sin(pi - s))
+        c["s"] = math.pi - c["s"]
+    elif "vertex" in c:
+        n = len(d["object"]["vertices"])
+        d["object"]["vertices"] = [[-x, y] for x, y in d["object"]["vertices"]][::-1]
         c["vertex"] = n - 1 - c["vertex"]
         # body x axis reflected: R(theta) diag(-1, 1) = diag(-1, 1) R(-theta)
         c["theta"] = -c["theta"]
     else:
+        n = len(d["object"]["vertices"])
+        d["object"]["vertices"] = [[-x, y] for x, y in d["object"]["vertices"]][::-1]
         c["edge"] = (n - 2 - c["edge"]) % n
         if "s" in c:
             c["s"] = -c["s"]

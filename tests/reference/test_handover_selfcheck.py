@@ -76,6 +76,19 @@ EXPECTED = {
         "end",
     ],
     "ellipse-L-wedge-friction": ["second_contact", "mode_change", "lift_off", "mode_change", "contact_break", "end"],
+    "disk-ellipse-brake": ["contact_break", "contact", "contact_break", "end"],
+    "ellipse-step-wedge": ["second_contact", "vertex", "lift_off", "end"],
+    "ellipse-L-stick-liftoff-friction": [
+        "second_contact",
+        "lift_off",
+        "mode_change",
+        "contact_break",
+        "contact",
+        "mode_change",
+        "vertex",
+        "contact_break",
+        "end",
+    ],
     "disk-U-corners-friction": [
         "second_contact",
         "mode_change",
@@ -123,7 +136,10 @@ def test_events_contact_and_energy(name):
     assert np.all(np.isnan(res["s"]) == ~on_edge)
     assert np.all(np.isnan(res["u"]) == (res["feature"] == "none"))
     assert np.all((res["vertex"] >= 0) == (res["feature"] == "vertex"))
-    assert np.all((res["edge"] >= 0) == np.isin(res["feature"], ["edge", "flush"]))
+    if HANDOVER[name]["object"]["type"] == "ellipse":
+        assert np.all(res["edge"] == -1)  # no edges: the contact's place is s
+    else:
+        assert np.all((res["edge"] >= 0) == np.isin(res["feature"], ["edge", "flush"]))
     # a second contact: its force pushes, its coordinates only while it lasts
     two = res["second_feature"] != "none"
     assert np.all(res["second_normal_force"] >= -1e-12)
@@ -141,11 +157,12 @@ def test_events_contact_and_energy(name):
         "disk-nonagon-brake-friction",
         "disk-L-liftoff",
         "disk-U-corners",
+        "disk-ellipse-brake",
     ],
 )
 def test_mirror_symmetry(name):
     a, b = run(name), run_mirrored(name)
-    n = len(HANDOVER[name]["object"]["vertices"])
+    n = len(HANDOVER[name]["object"].get("vertices", []))
     assert kinds(a) == kinds(b)
     np.testing.assert_allclose([e["t"] for e in b["events"]], [e["t"] for e in a["events"]], atol=1e-10)
     for ea, eb in zip(a["events"], b["events"]):
@@ -321,3 +338,41 @@ def test_stop_on_agrees_with_the_fixtures_of_the_simulator_before_hand_overs():
         assert len(res["t"]) == n, name
         for key in ("x", "y", "theta", "u", "s"):
             np.testing.assert_allclose(res[key], case["arrays"][key], rtol=0, atol=5e-9, err_msg=f"{name} {key}")
+
+
+def test_ellipse_object_gap_and_contact_point_by_brute_force():
+    """An ellipse object: the separating-direction gap against a disk finger
+    is the distance from the finger's centre to the outline (densely
+    sampled, then refined by a bounded scalar search) less the radius; in
+    contact the finger's point (u) and the object's point (s) coincide."""
+    from scipy.optimize import minimize_scalar
+
+    sc = HANDOVER["disk-ellipse-brake"]
+    m = HandoverModel(sc)
+    a, b, r = sc["object"]["a"], sc["object"]["b"], sc["finger"]["radius"]
+    rng = np.random.default_rng(3)
+    tt = np.linspace(-math.pi, math.pi, 4097)
+    for _ in range(40):
+        th = rng.uniform(-math.pi, math.pi)
+        c = rng.uniform(0.03, 0.08) * np.array([math.cos(q := rng.uniform(-math.pi, math.pi)), math.sin(q)])
+        cb = np.array([[math.cos(th), math.sin(th)], [-math.sin(th), math.cos(th)]]) @ c  # centre in the body frame
+        d2 = lambda s: (a * math.cos(s) - cb[0]) ** 2 + (b * math.sin(s) - cb[1]) ** 2
+        k = int(np.argmin([d2(s) for s in tt]))
+        best = minimize_scalar(
+            d2, bounds=(tt[max(k - 1, 0)], tt[min(k + 1, 4096)]), method="bounded", options={"xatol": 1e-13}
+        )
+        brute = math.sqrt(best.fun) - r
+        if brute < 1e-3:
+            continue  # the finger's centre near or inside the outline
+        m.ec.psi = None  # a fresh global search
+        got = m.outline_distance(np.zeros(2), th, c)[0]
+        assert abs(got - brute) < 1e-11, (got, brute)
+    res = run("disk-ellipse-brake")
+    on = res["feature"] == "edge"
+    assert on.sum() > 5 and (~on).sum() > 5
+    for i in np.flatnonzero(on):
+        th, s, u = res["theta"][i], res["s"][i], res["u"][i]
+        Rm = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+        po = np.array([res["x"][i], res["y"][i]]) + Rm @ [a * math.cos(s), b * math.sin(s)]
+        pf = np.array([res["finger_x"][i], res["finger_y"][i]]) + r * np.array([math.cos(u), math.sin(u)])
+        assert np.linalg.norm(po - pf) < 1e-11
