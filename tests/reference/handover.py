@@ -1,6 +1,6 @@
 """Reference simulator through hand-overs: corners, flush contact, free sliding
 and plastic impacts (polygon objects, and ellipse objects with a disk finger;
-finger friction at single contacts).
+finger friction at single, flush and two-point contacts).
 
 Formulation (independent of pushsense and of the paper's closed forms)
 ---------------------------------------------------------------------
@@ -55,7 +55,11 @@ slip at the acceleration level, sliding uses the force column G_n + sigma
 mu_c |grad F| G_t; events |T| = mu_c N (rolling) and the slip through zero
 (sliding), re-resolved as rolling-if-in-the-cone.  Impacts with friction are
 Coulomb: the sticking impulse if it is in the cone, else on its edge.  Flush
-contact with finger friction is not covered (ValueError).
+with finger friction: the two corners' normal rows and one tangential row
+(both corners on the line slip alike and a force along the line has the
+same moment anywhere on it), so they roll or slide together, the cone on
+the total force (_accel_flush); the landing impact likewise
+(coulomb_impact_flush).
 """
 
 from __future__ import annotations
@@ -278,6 +282,8 @@ class HandoverModel:
     def _accel(self, rows, Af, alf, mode="frictionless"):
         """(A, alpha, lambda); with finger friction (one contact) the
         tangential force per unit mass goes to rows[0]["T"] (along t)."""
+        if len(rows) == 2 and mode != "frictionless":
+            return self._accel_flush(rows, Af, alf, mode)
         if mode == "frictionless" or not rows:
             lam = self._solve_rows(rows, Af, alf)
             A = Af.copy()
@@ -302,6 +308,35 @@ class HandoverModel:
         A = Af + L * Gn[:2] + tau * Gt[:2]
         al = alf + (L * Gn[2] + tau * Gt[2]) / self.rho2
         return A, al, np.array([L])
+
+    def _accel_flush(self, rows, Af, alf, mode):
+        """Flush on a line finger with finger friction: the two corners'
+        normal rows and one tangential row.  Both corners lie on the line,
+        so their slips t . w are equal (t . perp(r) = r . n, the same for
+        both) and a force along the line has the same moment at either:
+        only the total tangential force T counts, the corners roll or slide
+        together, and per-corner cones |T_j| <= mu_c N_j admit a split iff
+        |T| <= mu_c (N_0 + N_1).  Rolling: unknowns (N_0, N_1, T), zero
+        slip acceleration; sliding: T = sigma mu_c (N_0 + N_1).  T goes to
+        rows[0]["T"] (along t, per unit mass)."""
+        Gn = [r["G"] for r in rows]
+        qd = np.array([Af[0], Af[1], alf])
+        Gt, bt = rows[0]["Gt"], rows[0]["bt"]
+        if mode == "rolling":
+            C = np.array([Gn[0], Gn[1], Gt])
+            rhs = -np.array([rows[0]["b"] + Gn[0] @ qd, rows[1]["b"] + Gn[1] @ qd, bt + Gt @ qd])
+            L0, L1, tau = np.linalg.solve(C @ (self.W[:, None] * C.T), rhs)
+        else:
+            sig = 1.0 if mode == "sliding+" else -1.0
+            cols = np.array([g + sig * self.mu_c * Gt for g in Gn])
+            Rw = np.array(Gn)
+            rhs = -np.array([rows[0]["b"] + Gn[0] @ qd, rows[1]["b"] + Gn[1] @ qd])
+            L0, L1 = np.linalg.solve(Rw @ (self.W[:, None] * cols.T), rhs)
+            tau = sig * self.mu_c * (L0 + L1)
+        rows[0]["T"] = float(tau)
+        rows[1]["T"] = 0.0
+        acc = qd + self.W * (L0 * Gn[0] + L1 * Gn[1] + tau * Gt)
+        return acc[:2], float(acc[2]), np.array([L0, L1])
 
     def accelerations(self, feature, t, y, k, rest=None):
         """(A, alpha, lambda, rows); at rest (zero velocity), friction at the
@@ -381,7 +416,7 @@ class HandoverModel:
         rows = self.rows(feature, t, y, k)
         if feature.get("second") is not None and self.mu_c > 0:
             return self._accel_two_fric(feature, rows, y)
-        md = feature["mode"] if len(rows) == 1 else "frictionless"
+        md = feature["mode"] if len(rows) == 1 or feature["feature"] == "flush" else "frictionless"
         th, V, om = y[2], y[3:5], y[5]
         rest = V[0] == 0.0 and V[1] == 0.0 and om == 0.0
         if self.fric is None:
@@ -692,7 +727,7 @@ class HandoverModel:
         vn = (Gv[:2] @ vF - Gv[:2] @ base - Gv[2] * om) / (Gv[:2] @ nF)
         V = base + vn * nF
         y[3:5] = V
-        if self.mu_c > 0 and feature["feature"] != "flush":
+        if self.mu_c > 0:
             wt = self.rows(feature, 0.0, y, 0)[0]["wt"]
             mode = "resolve" if abs(wt) <= 1e-12 else ("sliding-" if wt > 0 else "sliding+")
             feature = dict(feature, mode=mode)
@@ -741,6 +776,37 @@ class HandoverModel:
             md = "sliding+" if sig > 0 else "sliding-"
         zp = zeta + self.W * (Ln * Gn + Lt * Gt)
         return zp, self.mass * (Ln * Gn[:2] + Lt * tn), md
+
+    def coulomb_impact_flush(self, rows, zeta, vF):
+        """A flush landing with finger friction: plastic at both corners
+        (their normal velocities the finger's) with one tangential impulse
+        (see _accel_flush): sticking (zero slip after) if Lambda_0, Lambda_1
+        >= 0 and |Lambda_t| <= mu_c (Lambda_0 + Lambda_1), else on the
+        cone's edge, Lambda_t = sigma mu_c (Lambda_0 + Lambda_1) with sigma
+        the sticking impulse's sign.  If a corner's impulse would pull: the
+        other corner alone (coulomb_impact), when the dropped corner does
+        not approach.  Returns (zeta+, impulse N s, mode after, active)."""
+        Gn = [r["G"] for r in rows]
+        Gt = rows[0]["Gt"]
+        tgt = [g[:2] @ vF - g @ zeta for g in Gn]
+        C = np.array([Gn[0], Gn[1], Gt])
+        L0, L1, Lt = np.linalg.solve(C @ (self.W[:, None] * C.T), np.array(tgt + [Gt[:2] @ vF - Gt @ zeta]))
+        md = "resolve"
+        if not (min(L0, L1) >= 0 and abs(Lt) <= self.mu_c * (L0 + L1)):
+            sig = 1.0 if Lt > 0 else -1.0
+            cols = np.array([g + sig * self.mu_c * Gt for g in Gn])
+            L0, L1 = np.linalg.solve(np.array(Gn) @ (self.W[:, None] * cols.T), np.array(tgt))
+            Lt = sig * self.mu_c * (L0 + L1)
+            md = "sliding+" if sig > 0 else "sliding-"
+        if min(L0, L1) >= 0:
+            zp = zeta + self.W * (L0 * Gn[0] + L1 * Gn[1] + Lt * Gt)
+            return zp, self.mass * (L0 * Gn[0][:2] + L1 * Gn[1][:2] + Lt * Gt[:2]), md, (0, 1)
+        for j in (0, 1) if L0 >= L1 else (1, 0):
+            zp, imp, md = self.coulomb_impact(rows[j], zeta, vF)
+            o = Gn[1 - j]
+            if o @ zp - o[:2] @ vF >= -1e-12 * (1 + np.linalg.norm(zeta[:2] - vF)):
+                return zp, imp, md, (j,)
+        raise RuntimeError("flush impact: no consistent Coulomb impulse")
 
     def coulomb_impact_two(self, rows, zeta, vF):
         """Plastic impact with finger friction at two contacts: the first of
@@ -837,8 +903,12 @@ class HandoverModel:
             return self.settle(te, y, keep, False, k)
         return self.settle(te, y, cand, False, k)
 
-    def after_flush(self):
-        return "resolve" if self.mu_c > 0 else "frictionless"
+    def after_flush(self, row):
+        """The mode of the corner a flush edge keeps: re-resolved if it does
+        not slip, else sliding against its slip."""
+        if self.mu_c == 0:
+            return "frictionless"
+        return "resolve" if abs(row["wt"]) <= 1e-10 else self.mode_cands(row)[0]
 
     # ------------------------------------------------------------------
     # run
@@ -980,16 +1050,17 @@ class HandoverModel:
             other.terminal, other.direction = True, -1
             evs.append(("second", other))
         md = feature["mode"]
-        if self.mu_c > 0 and kind in ("edge", "vertex"):
+        if self.mu_c > 0 and kind in ("edge", "vertex", "flush"):
             if md == "rolling":
+                # (flush: the total normal force; a line's rows have scale 1)
 
                 def up(t, yy):
                     A, al, lam, rows = self.accelerations(feature, t, yy[:6], k)
-                    return rows[0]["T"] - self.mu_c * lam[0] * rows[0]["scale"]
+                    return rows[0]["T"] - self.mu_c * lam.sum() * rows[0]["scale"]
 
                 def down(t, yy):
                     A, al, lam, rows = self.accelerations(feature, t, yy[:6], k)
-                    return rows[0]["T"] + self.mu_c * lam[0] * rows[0]["scale"]
+                    return rows[0]["T"] + self.mu_c * lam.sum() * rows[0]["scale"]
 
                 up.terminal, up.direction = True, 1
                 down.terminal, down.direction = True, -1
@@ -1166,11 +1237,9 @@ class HandoverModel:
                 if stop or settled:
                     return y, feature, rest, stop
                 continue
-            if self.mu_c > 0 and feature["feature"] == "flush":
-                raise ValueError("flush contact with finger friction is not covered by the reference")
             if self.mu_c > 0 and feature["mode"] in ("rolling", "resolve"):
                 A, al, lam, rows = self.accelerations(dict(feature, mode="rolling"), t, y, k)
-                N, T = lam[0] * rows[0]["scale"], rows[0]["T"]
+                N, T = lam.sum() * rows[0]["scale"], rows[0]["T"]
                 md = "rolling" if N > 0 and abs(T) <= self.mu_c * N else ("sliding+" if T > 0 else "sliding-")
                 feature = dict(feature, mode=md)
             A, al, lam, rows = self.accelerations(feature, t, y, k)
@@ -1199,7 +1268,7 @@ class HandoverModel:
                 continue
             if feature["feature"] == "flush" and len(lam) == 2 and lam.max() >= 0:
                 keep = int(np.argmax(lam))
-                new = feat("vertex", vertex=rows[keep]["vertex"], mode=self.after_flush())
+                new = feat("vertex", vertex=rows[keep]["vertex"], mode=self.after_flush(rows[keep]))
                 if self.emit(self.event_record("vertex", t, y, feature, new)):
                     return y, new, rest, True
                 feature = new
@@ -1277,8 +1346,7 @@ class HandoverModel:
         if isinstance(what, tuple) and what[0] == "lambda":
             if kind == "flush":
                 rows = self.rows(feature, te, y, k)
-                keep = rows[1 - what[1]]["vertex"]
-                new = feat("vertex", vertex=keep, mode=self.after_flush())
+                new = feat("vertex", vertex=rows[1 - what[1]]["vertex"], mode=self.after_flush(rows[1 - what[1]]))
                 ev = "vertex"
             else:
                 new, ev = feat("none", mode=feature["mode"]), "contact_break"
@@ -1353,10 +1421,12 @@ class HandoverModel:
                 return y, to, False, True
             return self.after_second_impact(te, y, to, rows, act, zp, vF, k)
         if self.mu_c > 0:
-            if len(rows) != 1:
-                raise ValueError("flush contact with finger friction is not covered by the reference")
-            zp, imp, md = self.coulomb_impact(rows[0], zeta, vF)
-            to = dict(cand, mode=md)
+            if len(rows) == 2:
+                zp, imp, md, act = self.coulomb_impact_flush(rows, zeta, vF)
+                to = dict(cand, mode=md) if len(act) == 2 else feat("vertex", vertex=rows[act[0]]["vertex"], mode=md)
+            else:
+                zp, imp, md = self.coulomb_impact(rows[0], zeta, vF)
+                to = dict(cand, mode=md)
             ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
             self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
             y = y.copy()
@@ -1410,7 +1480,7 @@ class HandoverModel:
             rec.update(u=math.nan, s=math.nan, normal_force=0.0, gap=0.0, forces=[])
         else:
             A, al, lam, rows = self.accelerations(feature, t, y, k)
-            if "T" in rows[0] and (len(rows) == 1 or feature.get("second") is not None):
+            if "T" in rows[0] and (len(rows) == 1 or feature.get("second") is not None or kind == "flush"):
                 rec["tangential_force"] = self.mass * rows[0]["T"]
                 rec["slip"] = rows[0]["wt"]
             N = [self.mass * L * r["scale"] for L, r in zip(lam, rows)]

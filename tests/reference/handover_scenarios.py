@@ -360,6 +360,43 @@ HANDOVER["disk-ellipse-brake"] = {
     "finger_velocity": [0.0, 0.1],
 }
 
+# flush contact with finger friction (0.3): the corner slides on the line
+# until the edge lands flush (a sticking impact), then the finger's
+# acceleration along the line makes the flush edge slide, roll again when
+# its slip stops and slide the other way
+HANDOVER["line-box-pivot-friction"] = _push(
+    {"type": "line", "normal": [0.0, 1.0]},
+    BOX,
+    {"vertex": 0, "u": 0.0, "theta": 0.3},
+    [
+        {"duration": 0.25, "acceleration": [0.0, 0.5]},
+        {"duration": 0.15, "acceleration": [0.8, 0.5]},
+        {"duration": 0.2, "acceleration": [-0.8, 0.5]},
+    ],
+    0.6,
+    mu=0.3,
+    contact_friction=0.3,
+)
+# ... the finger moving along the line: the landing's impulse is on the
+# cone's edge (a sliding impact) and the flush edge slides on
+HANDOVER["line-box-pivot-friction-sliding"] = _push(
+    {"type": "line", "normal": [0.0, 1.0]},
+    BOX,
+    {"vertex": 0, "u": 0.0, "theta": 0.3},
+    [{"duration": 0.5, "acceleration": [0.0, 0.5]}],
+    0.5,
+    mu=0.3,
+    contact_friction=0.3,
+    finger_velocity=[0.15, 0.0],
+)
+# ... flush at the start, lifting off one corner at once, which rolls,
+# slides, and lands the next edge flush
+HANDOVER["line-triangle-liftoff-friction"] = dict(
+    copy.deepcopy(HANDOVER["line-triangle-liftoff"]), contact_friction=0.3
+)
+# ... lost flush and regained flush
+HANDOVER["line-box-brake-friction"] = dict(copy.deepcopy(HANDOVER["line-box-brake"]), contact_friction=0.3)
+
 HANDOVER_NAMES = list(HANDOVER)
 
 

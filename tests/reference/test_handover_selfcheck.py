@@ -77,6 +77,10 @@ EXPECTED = {
     ],
     "ellipse-L-wedge-friction": ["second_contact", "mode_change", "lift_off", "mode_change", "contact_break", "end"],
     "disk-ellipse-brake": ["contact_break", "contact", "contact_break", "end"],
+    "line-box-pivot-friction": ["flush", "mode_change", "mode_change", "mode_change", "mode_change", "end"],
+    "line-box-pivot-friction-sliding": ["flush", "end"],
+    "line-triangle-liftoff-friction": ["vertex", "mode_change", "flush", "mode_change", "end"],
+    "line-box-brake-friction": ["contact_break", "contact", "end"],
     "ellipse-step-wedge": ["second_contact", "vertex", "lift_off", "end"],
     "ellipse-L-stick-liftoff-friction": [
         "second_contact",
@@ -376,3 +380,70 @@ def test_ellipse_object_gap_and_contact_point_by_brute_force():
         po = np.array([res["x"][i], res["y"][i]]) + Rm @ [a * math.cos(s), b * math.sin(s)]
         pf = np.array([res["finger_x"][i], res["finger_y"][i]]) + r * np.array([math.cos(u), math.sin(u)])
         assert np.linalg.norm(po - pf) < 1e-11
+
+
+@pytest.mark.parametrize("name", ["line-box-pivot-friction", "line-box-pivot-friction-sliding"])
+def test_flush_friction_per_corner(name):
+    """Flush with finger friction, the aggregate (one tangential force T on
+    the line) against Coulomb at each corner (the two-point machinery:
+    unknowns N_j, T_j, |T_j| <= mu_c N_j, both rolling or both sliding):
+    the same accelerations at every flush sample, the per-corner forces a
+    split of T in the cones; and the flush landing's impulse by a brute
+    force over impulses: the plastic normal conditions leave the tangential
+    impulse free, and Coulomb picks the sticking one if it is in the cone,
+    else the one on the cone's edge nearest it."""
+    sc = HANDOVER[name]
+    m = HandoverModel(sc)
+    res = run(name)
+    mu = sc["contact_friction"]
+    fl = np.flatnonzero((res["feature"] == "flush") & (np.diff(res["t"], prepend=-1) > 0))[1:]
+    assert fl.size > 5
+    for i in fl:
+        t = res["t"][i]
+        y = np.array([res[k][i] for k in ("x", "y", "theta", "vx", "vy", "omega")])
+        kseg = m.motion.segment(t if t < res["t"][-1] else np.nextafter(t, 0))
+        md = {"rolling": "rolling", "sliding": None}[res["mode"][i]]
+        fe = feat("flush", edge=res["edge"][i], mode=md or "sliding+")
+        if md is None:
+            # the sign: against the slip
+            wt = m.rows(fe, t, y, kseg)[0]["wt"]
+            fe["mode"] = "sliding-" if wt > 0 else "sliding+"
+        A, al, lam, rows = m.accelerations(fe, t, y, kseg)
+        Af, alf = m.friction_acc(y[2], y[3:5], y[5])
+        A2, al2, N, T, slack = m._accel_two(rows, Af, alf, (fe["mode"], fe["mode"]))
+        assert np.linalg.norm(A - A2) < 1e-9 * (1 + np.linalg.norm(A)) and abs(al - al2) < 1e-9 * (1 + abs(al))
+        np.testing.assert_allclose(N, lam, rtol=1e-8, atol=1e-12)
+        assert slack >= 0 and np.all(np.abs(T) <= mu * N + 1e-12)
+        assert abs(T.sum() - rows[0]["T"]) < 1e-9 * (1 + abs(rows[0]["T"]))
+    # the landing impulse by brute force
+    (ev,) = [e for e in res["events"] if e["kind"] == "flush"]
+    before = np.array([ev["before"][k] for k in ("vx", "vy", "omega")])
+    t = ev["t"]
+    y = np.array([ev[k] for k in ("x", "y", "theta")] + list(before))
+    kseg = m.motion.segment(t)
+    vF = m.motion.state(t, kseg)[1]
+    rows = m.rows(feat("flush", edge=ev["to"]["edge"], mode="rolling"), t, y, kseg)
+    Gn, Gt = [r["G"] for r in rows], rows[0]["Gt"]
+    M = np.array([[g @ (m.W * h) for h in Gn] for g in Gn])
+
+    def scan(grid):
+        best = None
+        for Lt in grid:
+            # the normal impulses making both corners' normal velocities the finger's
+            L = np.linalg.solve(M, [g[:2] @ vF - g @ before - Lt * (g @ (m.W * Gt)) for g in Gn])
+            if L.min() < 0 or abs(Lt) > mu * L.sum():
+                continue
+            zp = before + m.W * (L[0] * Gn[0] + L[1] * Gn[1] + Lt * Gt)
+            slip = Gt @ zp - Gt[:2] @ vF
+            if best is None or abs(slip) < abs(best[0]):
+                best = (slip, zp, Lt)
+        return best
+
+    best = scan(np.linspace(-0.2, 0.2, 4001))  # per unit mass, N s / kg
+    best = scan(np.linspace(best[2] - 2e-4, best[2] + 2e-4, 4001))
+    after = np.array([ev[k] for k in ("vx", "vy", "omega")])
+    np.testing.assert_allclose(after, best[1], rtol=0, atol=1e-6 * np.abs(after).max())
+    if name.endswith("sliding"):
+        assert abs(best[0]) > 1e-3  # the cone's edge: it still slips after
+    else:
+        assert abs(best[0]) < 1e-5
