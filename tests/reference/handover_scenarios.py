@@ -360,6 +360,13 @@ HANDOVER["disk-ellipse-brake"] = {
     "finger_velocity": [0.0, 0.1],
 }
 
+# ... with finger friction (0.3): rolling, lost, caught again with a
+# Coulomb impact, rolling, then sliding on the ellipse
+HANDOVER["disk-ellipse-brake-friction"] = dict(
+    copy.deepcopy(HANDOVER["disk-ellipse-brake"]), contact_friction=0.3, duration=0.32
+)
+HANDOVER["disk-ellipse-brake-friction"]["finger_motion"][2]["duration"] = 0.19
+
 # flush contact with finger friction (0.3): the corner slides on the line
 # until the edge lands flush (a sticking impact), then the finger's
 # acceleration along the line makes the flush edge slide, roll again when

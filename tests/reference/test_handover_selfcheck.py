@@ -77,6 +77,7 @@ EXPECTED = {
     ],
     "ellipse-L-wedge-friction": ["second_contact", "mode_change", "lift_off", "mode_change", "contact_break", "end"],
     "disk-ellipse-brake": ["contact_break", "contact", "contact_break", "end"],
+    "disk-ellipse-brake-friction": ["contact_break", "contact", "mode_change", "end"],
     "line-box-pivot-friction": ["flush", "mode_change", "mode_change", "mode_change", "mode_change", "end"],
     "line-box-pivot-friction-sliding": ["flush", "end"],
     "line-triangle-liftoff-friction": ["vertex", "mode_change", "flush", "mode_change", "end"],
@@ -162,6 +163,7 @@ def test_events_contact_and_energy(name):
         "disk-L-liftoff",
         "disk-U-corners",
         "disk-ellipse-brake",
+        "disk-ellipse-brake-friction",
     ],
 )
 def test_mirror_symmetry(name):
