@@ -230,6 +230,12 @@ def test_pushes_cover_the_hand_overs():
         assert both.any(), name
     r = _reference("disk-L-liftoff-friction")
     assert ((r["second_feature"] != "none") & (r["second_mode"] == "sliding")).any()
+    # flush with finger friction: rolling and sliding along the line after a
+    # sticking landing; sliding on after a landing on the cone's edge
+    r = _reference("line-box-pivot-friction")
+    assert set(r["mode"][r["feature"] == "flush"]) == {"rolling", "sliding"}
+    r = _reference("line-box-pivot-friction-sliding")
+    assert set(r["mode"][r["feature"] == "flush"]) == {"sliding"}
     # an ellipse object lost and regained while it still slides and spins
     evs = _reference("disk-ellipse-brake")["events"]
     (hit,) = [e for e in evs if e["kind"] == "contact"]

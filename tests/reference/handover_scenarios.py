@@ -401,6 +401,11 @@ HANDOVER["line-box-pivot-friction-sliding"] = _push(
 HANDOVER["line-triangle-liftoff-friction"] = dict(
     copy.deepcopy(HANDOVER["line-triangle-liftoff"]), contact_friction=0.3
 )
+# ... the finger moving along the line: the flush edge slides, and the
+# corner it keeps slides on
+HANDOVER["line-triangle-liftoff-friction-sliding"] = dict(
+    copy.deepcopy(HANDOVER["line-triangle-liftoff-friction"]), finger_velocity=[0.1, 0.0]
+)
 # ... lost flush and regained flush
 HANDOVER["line-box-brake-friction"] = dict(copy.deepcopy(HANDOVER["line-box-brake"]), contact_friction=0.3)
 

@@ -82,6 +82,7 @@ EXPECTED = {
     "line-box-pivot-friction-sliding": ["flush", "end"],
     "line-triangle-liftoff-friction": ["vertex", "mode_change", "flush", "mode_change", "end"],
     "line-box-brake-friction": ["contact_break", "contact", "end"],
+    "line-triangle-liftoff-friction-sliding": ["vertex", "flush", "end"],
     "ellipse-step-wedge": ["second_contact", "vertex", "lift_off", "end"],
     "ellipse-L-stick-liftoff-friction": [
         "second_contact",
