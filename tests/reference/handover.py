@@ -1,5 +1,6 @@
 """Reference simulator through hand-overs: corners, flush contact, free sliding
-and plastic impacts (polygon objects; finger friction at single contacts).
+and plastic impacts (polygon objects, and ellipse objects with a disk finger;
+finger friction at single, flush and two-point contacts).
 
 Formulation (independent of pushsense and of the paper's closed forms)
 ---------------------------------------------------------------------
@@ -18,7 +19,13 @@ with a generalised gradient G_j (3-vector) and the force lambda_j G_j
 * a curved finger on the interior of edge i: the support-function signed
   distance of :mod:`reference.gap` (its gradient and Hessian in (X - f,
   theta) from sympy);
-* flush on edge i (line finger): the two corner constraints of its ends.
+* flush on edge i (line finger): the two corner constraints of its ends;
+* a disk finger on an ellipse object (no edges, no corners: feature edge,
+  edge -1): the separating-direction gap phi = max_psi n . (X - f) -
+  h_O(n) - r of :mod:`reference.gap` (the signed distance), its envelope
+  Hessian; the contact point moves on the outline (s its parametric angle).
+  Its events: contact_break, and in free sliding the touch (phi reaching
+  zero, psi by Newton from its last value, a global scan when that fails).
 
 Active constraints are imposed at the acceleration level with Baumgarte
 terms (phi_ddot + 2 k phi_dot + k^2 phi = 0, k = 20/s), the multipliers from
@@ -48,7 +55,11 @@ slip at the acceleration level, sliding uses the force column G_n + sigma
 mu_c |grad F| G_t; events |T| = mu_c N (rolling) and the slip through zero
 (sliding), re-resolved as rolling-if-in-the-cone.  Impacts with friction are
 Coulomb: the sticking impulse if it is in the cone, else on its edge.  Flush
-contact with finger friction is not covered (ValueError).
+with finger friction: the two corners' normal rows and one tangential row
+(both corners on the line slip alike and a force along the line has the
+same moment anywhere on it), so they roll or slide together, the cone on
+the total force (_accel_flush); the landing impact likewise
+(coulomb_impact_flush).
 """
 
 from __future__ import annotations
@@ -64,8 +75,8 @@ from scipy.optimize import fsolve
 
 from . import gap as G
 from .fastfriction import make_friction
-from .shapes import PolygonShape, make_shape
-from .simulator import _J, Finger, FingerMotion, _cross, _rot, _wrap, sample_times
+from .shapes import EllipseShape, PolygonShape, make_shape
+from .simulator import _J, Contact, Finger, FingerMotion, _cross, _obj_point_normal, _rot, _wrap, sample_times
 
 EVENT_KINDS = ("vertex", "edge", "flush", "contact_break", "contact", "second_contact", "mode_change", "end")
 REST_SPEED = 1e-10
@@ -90,8 +101,13 @@ class HandoverModel:
         self.sc = scenario
         self.finger = Finger(scenario["finger"])
         self.shape = make_shape(scenario["object"])
-        if not isinstance(self.shape, PolygonShape):
-            raise ValueError("the hand-over reference covers polygon objects")
+        # an ellipse object (disk finger): one edge-free contact, feature
+        # "edge" with edge -1
+        self.ell = isinstance(self.shape, EllipseShape)
+        if self.ell and self.finger.kind != "disk":
+            raise ValueError("the hand-over reference covers ellipse objects with a disk finger")
+        if not self.ell and not isinstance(self.shape, PolygonShape):
+            raise ValueError("the hand-over reference covers polygon and ellipse objects")
         self.mu_c = float(scenario.get("contact_friction", 0.0))
         self.mass = float(scenario["object"].get("mass", 1.0))
         self.mu = float(scenario.get("support_friction", 0.0))
@@ -101,10 +117,17 @@ class HandoverModel:
         self.motion = FingerMotion(scenario.get("finger_velocity", [0.0, 0.0]), scenario.get("finger_motion", []))
         self.rho2 = self.shape.rho2
         self.W = np.array([1.0, 1.0, 1.0 / self.rho2])
-        self.P = self.shape.vertices
-        self.nv = len(self.P)
-        self.edges = [self.shape.edge(i) for i in range(self.nv)]
         fi = self.finger
+        if self.ell:
+            self.P = np.zeros((0, 2))
+            self.edges = []
+            # the separating-direction gap of reference.gap (disk = ellipse
+            # with equal axes), psi by Newton from its last value
+            self.ec = Contact(Finger(scenario["finger"]), self.shape, 0)
+        else:
+            self.P = self.shape.vertices
+            self.edges = [self.shape.edge(i) for i in range(len(self.P))]
+        self.nv = len(self.P)
         if fi.kind == "ellipse":
             self.Qinv = np.linalg.inv(fi.Q)
             ca, sa = math.cos(fi.angle), math.sin(fi.angle)
@@ -148,7 +171,9 @@ class HandoverModel:
         Rm = _rot(th)
         kind = feature["feature"]
         out = []
-        if kind == "edge":
+        if kind == "edge" and self.ell:
+            out.append(self.ellipse_row(X, th, V, om, f, vF, aF, Rm))
+        elif kind == "edge":
             out.append(self.edge_row(feature["edge"], X, th, V, om, f, vF, aF, Rm))
         elif kind == "vertex":
             out.append(self.corner_row(feature["vertex"], X, th, V, om, f, vF, aF, Rm))
@@ -178,6 +203,31 @@ class HandoverModel:
         s = float((Rm.T @ (yO - X) - foot) @ tb)
         r = yO - X
         row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0, edge=i)
+        if self.mu_c > 0:
+            tn = _J(n)
+            w = V + om * _J(r) - vF
+            ndot = H[:2, :] @ zd
+            wt = float(tn @ w)
+            bt = -tn @ aF - om * om * (tn @ r) - (tn @ ndot) * (n @ w) + self.k * wt
+            row.update(Gt=np.array([tn[0], tn[1], _cross(r, tn)]), bt=bt, wt=wt)
+        return row
+
+    def ellipse_row(self, X, th, V, om, f, vF, aF, Rm):
+        """The row of the finger on an ellipse object: phi = max_psi G (the
+        signed distance), its gradient and envelope Hessian in (X - f,
+        theta); the contact point the object's support point along -n; s
+        its parametric angle, atan2(y_b / b, x_b / a)."""
+        phi, g, H = self.ec.eval(X - f, th)
+        zd = np.array([V[0] - vF[0], V[1] - vF[1], om])
+        phid = g @ zd
+        b = zd @ H @ zd - g[:2] @ aF + 2 * self.k * phid + self.k**2 * phi
+        n = self.ec.normal(th)
+        QO = Rm @ np.diag([self.shape.a**2, self.shape.b**2]) @ Rm.T
+        r = -G.support_grad(n, QO)
+        pb = Rm.T @ r
+        s = float(math.atan2(pb[1] / self.shape.b, pb[0] / self.shape.a))
+        yF = f + self.finger.support_point(n)
+        row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0, edge=-1)
         if self.mu_c > 0:
             tn = _J(n)
             w = V + om * _J(r) - vF
@@ -232,6 +282,8 @@ class HandoverModel:
     def _accel(self, rows, Af, alf, mode="frictionless"):
         """(A, alpha, lambda); with finger friction (one contact) the
         tangential force per unit mass goes to rows[0]["T"] (along t)."""
+        if len(rows) == 2 and mode != "frictionless":
+            return self._accel_flush(rows, Af, alf, mode)
         if mode == "frictionless" or not rows:
             lam = self._solve_rows(rows, Af, alf)
             A = Af.copy()
@@ -256,6 +308,35 @@ class HandoverModel:
         A = Af + L * Gn[:2] + tau * Gt[:2]
         al = alf + (L * Gn[2] + tau * Gt[2]) / self.rho2
         return A, al, np.array([L])
+
+    def _accel_flush(self, rows, Af, alf, mode):
+        """Flush on a line finger with finger friction: the two corners'
+        normal rows and one tangential row.  Both corners lie on the line,
+        so their slips t . w are equal (t . perp(r) = r . n, the same for
+        both) and a force along the line has the same moment at either:
+        only the total tangential force T counts, the corners roll or slide
+        together, and per-corner cones |T_j| <= mu_c N_j admit a split iff
+        |T| <= mu_c (N_0 + N_1).  Rolling: unknowns (N_0, N_1, T), zero
+        slip acceleration; sliding: T = sigma mu_c (N_0 + N_1).  T goes to
+        rows[0]["T"] (along t, per unit mass)."""
+        Gn = [r["G"] for r in rows]
+        qd = np.array([Af[0], Af[1], alf])
+        Gt, bt = rows[0]["Gt"], rows[0]["bt"]
+        if mode == "rolling":
+            C = np.array([Gn[0], Gn[1], Gt])
+            rhs = -np.array([rows[0]["b"] + Gn[0] @ qd, rows[1]["b"] + Gn[1] @ qd, bt + Gt @ qd])
+            L0, L1, tau = np.linalg.solve(C @ (self.W[:, None] * C.T), rhs)
+        else:
+            sig = 1.0 if mode == "sliding+" else -1.0
+            cols = np.array([g + sig * self.mu_c * Gt for g in Gn])
+            Rw = np.array(Gn)
+            rhs = -np.array([rows[0]["b"] + Gn[0] @ qd, rows[1]["b"] + Gn[1] @ qd])
+            L0, L1 = np.linalg.solve(Rw @ (self.W[:, None] * cols.T), rhs)
+            tau = sig * self.mu_c * (L0 + L1)
+        rows[0]["T"] = float(tau)
+        rows[1]["T"] = 0.0
+        acc = qd + self.W * (L0 * Gn[0] + L1 * Gn[1] + tau * Gt)
+        return acc[:2], float(acc[2]), np.array([L0, L1])
 
     def accelerations(self, feature, t, y, k, rest=None):
         """(A, alpha, lambda, rows); at rest (zero velocity), friction at the
@@ -335,7 +416,7 @@ class HandoverModel:
         rows = self.rows(feature, t, y, k)
         if feature.get("second") is not None and self.mu_c > 0:
             return self._accel_two_fric(feature, rows, y)
-        md = feature["mode"] if len(rows) == 1 else "frictionless"
+        md = feature["mode"] if len(rows) == 1 or feature["feature"] == "flush" else "frictionless"
         th, V, om = y[2], y[3:5], y[5]
         rest = V[0] == 0.0 and V[1] == 0.0 and om == 0.0
         if self.fric is None:
@@ -525,6 +606,8 @@ class HandoverModel:
         """Signed distance (finger frame scaled to the unit disk for an
         ellipse) from the finger to the whole outline; and per corner / edge
         the closest parameters."""
+        if self.ell:
+            return float(self.ec.eval(X - f, th)[0]), None
         Wp = X + (_rot(th) @ self.P.T).T - f
         fi = self.finger
         if fi.kind == "line":
@@ -552,7 +635,9 @@ class HandoverModel:
         """Edges that can touch a convex finger besides the contact's own
         feature: all but the contact edge (or the corner's two edges) and an
         edge that meets the contact edge at a convex corner (it can reach the
-        finger only through that corner)."""
+        finger only through that corner).  None on an ellipse (convex)."""
+        if self.ell:
+            return []
         if feature["feature"] == "edge":
             i = feature["edge"]
             skip = {i}
@@ -603,7 +688,15 @@ class HandoverModel:
         fi = self.finger
         u = float(con["u"])
         yF, nF = fi.point_normal(u)
-        if "vertex" in con:
+        if self.ell:
+            s = float(con["s"])
+            pb, nb = _obj_point_normal(self.shape, -1, s)
+            th = float(_wrap(math.atan2(-nF[1], -nF[0]) - math.atan2(nb[1], nb[0])))
+            X = yF - _rot(th) @ pb
+            self.ec.psi = math.atan2(nF[1], nF[0])
+            self.ec.solve_psi(X, th)
+            feature = feat("edge", edge=-1)
+        elif "vertex" in con:
             v = int(con["vertex"])
             if not 0 <= v < self.nv:
                 raise ValueError("contact.vertex out of range")
@@ -634,7 +727,7 @@ class HandoverModel:
         vn = (Gv[:2] @ vF - Gv[:2] @ base - Gv[2] * om) / (Gv[:2] @ nF)
         V = base + vn * nF
         y[3:5] = V
-        if self.mu_c > 0 and feature["feature"] != "flush":
+        if self.mu_c > 0:
             wt = self.rows(feature, 0.0, y, 0)[0]["wt"]
             mode = "resolve" if abs(wt) <= 1e-12 else ("sliding-" if wt > 0 else "sliding+")
             feature = dict(feature, mode=mode)
@@ -683,6 +776,37 @@ class HandoverModel:
             md = "sliding+" if sig > 0 else "sliding-"
         zp = zeta + self.W * (Ln * Gn + Lt * Gt)
         return zp, self.mass * (Ln * Gn[:2] + Lt * tn), md
+
+    def coulomb_impact_flush(self, rows, zeta, vF):
+        """A flush landing with finger friction: plastic at both corners
+        (their normal velocities the finger's) with one tangential impulse
+        (see _accel_flush): sticking (zero slip after) if Lambda_0, Lambda_1
+        >= 0 and |Lambda_t| <= mu_c (Lambda_0 + Lambda_1), else on the
+        cone's edge, Lambda_t = sigma mu_c (Lambda_0 + Lambda_1) with sigma
+        the sticking impulse's sign.  If a corner's impulse would pull: the
+        other corner alone (coulomb_impact), when the dropped corner does
+        not approach.  Returns (zeta+, impulse N s, mode after, active)."""
+        Gn = [r["G"] for r in rows]
+        Gt = rows[0]["Gt"]
+        tgt = [g[:2] @ vF - g @ zeta for g in Gn]
+        C = np.array([Gn[0], Gn[1], Gt])
+        L0, L1, Lt = np.linalg.solve(C @ (self.W[:, None] * C.T), np.array(tgt + [Gt[:2] @ vF - Gt @ zeta]))
+        md = "resolve"
+        if not (min(L0, L1) >= 0 and abs(Lt) <= self.mu_c * (L0 + L1)):
+            sig = 1.0 if Lt > 0 else -1.0
+            cols = np.array([g + sig * self.mu_c * Gt for g in Gn])
+            L0, L1 = np.linalg.solve(np.array(Gn) @ (self.W[:, None] * cols.T), np.array(tgt))
+            Lt = sig * self.mu_c * (L0 + L1)
+            md = "sliding+" if sig > 0 else "sliding-"
+        if min(L0, L1) >= 0:
+            zp = zeta + self.W * (L0 * Gn[0] + L1 * Gn[1] + Lt * Gt)
+            return zp, self.mass * (L0 * Gn[0][:2] + L1 * Gn[1][:2] + Lt * Gt[:2]), md, (0, 1)
+        for j in (0, 1) if L0 >= L1 else (1, 0):
+            zp, imp, md = self.coulomb_impact(rows[j], zeta, vF)
+            o = Gn[1 - j]
+            if o @ zp - o[:2] @ vF >= -1e-12 * (1 + np.linalg.norm(zeta[:2] - vF)):
+                return zp, imp, md, (j,)
+        raise RuntimeError("flush impact: no consistent Coulomb impulse")
 
     def coulomb_impact_two(self, rows, zeta, vF):
         """Plastic impact with finger friction at two contacts: the first of
@@ -779,8 +903,12 @@ class HandoverModel:
             return self.settle(te, y, keep, False, k)
         return self.settle(te, y, cand, False, k)
 
-    def after_flush(self):
-        return "resolve" if self.mu_c > 0 else "frictionless"
+    def after_flush(self, row):
+        """The mode of the corner a flush edge keeps: re-resolved if it does
+        not slip, else sliding against its slip."""
+        if self.mu_c == 0:
+            return "frictionless"
+        return "resolve" if abs(row["wt"]) <= 1e-10 else self.mode_cands(row)[0]
 
     # ------------------------------------------------------------------
     # run
@@ -922,16 +1050,17 @@ class HandoverModel:
             other.terminal, other.direction = True, -1
             evs.append(("second", other))
         md = feature["mode"]
-        if self.mu_c > 0 and kind in ("edge", "vertex"):
+        if self.mu_c > 0 and kind in ("edge", "vertex", "flush"):
             if md == "rolling":
+                # (flush: the total normal force; a line's rows have scale 1)
 
                 def up(t, yy):
                     A, al, lam, rows = self.accelerations(feature, t, yy[:6], k)
-                    return rows[0]["T"] - self.mu_c * lam[0] * rows[0]["scale"]
+                    return rows[0]["T"] - self.mu_c * lam.sum() * rows[0]["scale"]
 
                 def down(t, yy):
                     A, al, lam, rows = self.accelerations(feature, t, yy[:6], k)
-                    return rows[0]["T"] + self.mu_c * lam[0] * rows[0]["scale"]
+                    return rows[0]["T"] + self.mu_c * lam.sum() * rows[0]["scale"]
 
                 up.terminal, up.direction = True, 1
                 down.terminal, down.direction = True, -1
@@ -944,7 +1073,7 @@ class HandoverModel:
 
                 stick.terminal, stick.direction = True, 1
                 evs.append(("zero_slip", stick))
-        if kind == "edge":
+        if kind == "edge" and not self.ell:
             p0, p1, tb, nb, foot = self.edges[feature["edge"]]
             s0, s1 = (p0 - foot) @ tb, (p1 - foot) @ tb
 
@@ -1108,11 +1237,9 @@ class HandoverModel:
                 if stop or settled:
                     return y, feature, rest, stop
                 continue
-            if self.mu_c > 0 and feature["feature"] == "flush":
-                raise ValueError("flush contact with finger friction is not covered by the reference")
             if self.mu_c > 0 and feature["mode"] in ("rolling", "resolve"):
                 A, al, lam, rows = self.accelerations(dict(feature, mode="rolling"), t, y, k)
-                N, T = lam[0] * rows[0]["scale"], rows[0]["T"]
+                N, T = lam.sum() * rows[0]["scale"], rows[0]["T"]
                 md = "rolling" if N > 0 and abs(T) <= self.mu_c * N else ("sliding+" if T > 0 else "sliding-")
                 feature = dict(feature, mode=md)
             A, al, lam, rows = self.accelerations(feature, t, y, k)
@@ -1141,7 +1268,7 @@ class HandoverModel:
                 continue
             if feature["feature"] == "flush" and len(lam) == 2 and lam.max() >= 0:
                 keep = int(np.argmax(lam))
-                new = feat("vertex", vertex=rows[keep]["vertex"], mode=self.after_flush())
+                new = feat("vertex", vertex=rows[keep]["vertex"], mode=self.after_flush(rows[keep]))
                 if self.emit(self.event_record("vertex", t, y, feature, new)):
                     return y, new, rest, True
                 feature = new
@@ -1219,8 +1346,7 @@ class HandoverModel:
         if isinstance(what, tuple) and what[0] == "lambda":
             if kind == "flush":
                 rows = self.rows(feature, te, y, k)
-                keep = rows[1 - what[1]]["vertex"]
-                new = feat("vertex", vertex=keep, mode=self.after_flush())
+                new = feat("vertex", vertex=rows[1 - what[1]]["vertex"], mode=self.after_flush(rows[1 - what[1]]))
                 ev = "vertex"
             else:
                 new, ev = feat("none", mode=feature["mode"]), "contact_break"
@@ -1257,6 +1383,8 @@ class HandoverModel:
         raise RuntimeError(what)
 
     def touch_feature(self, y, f, tol=1e-9):
+        if self.ell:
+            return feat("edge", edge=-1)
         d, info = self.outline_distance(y[:2], y[2], f)
         if self.finger.kind == "line":
             g = info
@@ -1293,10 +1421,12 @@ class HandoverModel:
                 return y, to, False, True
             return self.after_second_impact(te, y, to, rows, act, zp, vF, k)
         if self.mu_c > 0:
-            if len(rows) != 1:
-                raise ValueError("flush contact with finger friction is not covered by the reference")
-            zp, imp, md = self.coulomb_impact(rows[0], zeta, vF)
-            to = dict(cand, mode=md)
+            if len(rows) == 2:
+                zp, imp, md, act = self.coulomb_impact_flush(rows, zeta, vF)
+                to = dict(cand, mode=md) if len(act) == 2 else feat("vertex", vertex=rows[act[0]]["vertex"], mode=md)
+            else:
+                zp, imp, md = self.coulomb_impact(rows[0], zeta, vF)
+                to = dict(cand, mode=md)
             ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
             self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
             y = y.copy()
@@ -1350,7 +1480,7 @@ class HandoverModel:
             rec.update(u=math.nan, s=math.nan, normal_force=0.0, gap=0.0, forces=[])
         else:
             A, al, lam, rows = self.accelerations(feature, t, y, k)
-            if "T" in rows[0] and (len(rows) == 1 or feature.get("second") is not None):
+            if "T" in rows[0] and (len(rows) == 1 or feature.get("second") is not None or kind == "flush"):
                 rec["tangential_force"] = self.mass * rows[0]["T"]
                 rec["slip"] = rows[0]["wt"]
             N = [self.mass * L * r["scale"] for L, r in zip(lam, rows)]

@@ -76,6 +76,13 @@ EXPECTED = {
         "end",
     ],
     "ellipse-L-wedge-friction": ["second_contact", "mode_change", "lift_off", "mode_change", "contact_break", "end"],
+    "disk-ellipse-brake": ["contact_break", "contact", "contact_break", "end"],
+    "disk-ellipse-brake-friction": ["contact_break", "contact", "mode_change", "end"],
+    "line-box-pivot-friction": ["flush", "mode_change", "mode_change", "mode_change", "mode_change", "end"],
+    "line-box-pivot-friction-sliding": ["flush", "end"],
+    "line-triangle-liftoff-friction": ["vertex", "mode_change", "flush", "mode_change", "end"],
+    "line-box-brake-friction": ["contact_break", "contact", "end"],
+    "line-triangle-liftoff-friction-sliding": ["vertex", "flush", "end"],
     "ellipse-step-wedge": ["second_contact", "vertex", "lift_off", "end"],
     "ellipse-L-stick-liftoff-friction": [
         "second_contact",
@@ -135,7 +142,10 @@ def test_events_contact_and_energy(name):
     assert np.all(np.isnan(res["s"]) == ~on_edge)
     assert np.all(np.isnan(res["u"]) == (res["feature"] == "none"))
     assert np.all((res["vertex"] >= 0) == (res["feature"] == "vertex"))
-    assert np.all((res["edge"] >= 0) == np.isin(res["feature"], ["edge", "flush"]))
+    if HANDOVER[name]["object"]["type"] == "ellipse":
+        assert np.all(res["edge"] == -1)  # no edges: the contact's place is s
+    else:
+        assert np.all((res["edge"] >= 0) == np.isin(res["feature"], ["edge", "flush"]))
     # a second contact: its force pushes, its coordinates only while it lasts
     two = res["second_feature"] != "none"
     assert np.all(res["second_normal_force"] >= -1e-12)
@@ -153,11 +163,13 @@ def test_events_contact_and_energy(name):
         "disk-nonagon-brake-friction",
         "disk-L-liftoff",
         "disk-U-corners",
+        "disk-ellipse-brake",
+        "disk-ellipse-brake-friction",
     ],
 )
 def test_mirror_symmetry(name):
     a, b = run(name), run_mirrored(name)
-    n = len(HANDOVER[name]["object"]["vertices"])
+    n = len(HANDOVER[name]["object"].get("vertices", []))
     assert kinds(a) == kinds(b)
     np.testing.assert_allclose([e["t"] for e in b["events"]], [e["t"] for e in a["events"]], atol=1e-10)
     for ea, eb in zip(a["events"], b["events"]):
@@ -333,3 +345,108 @@ def test_stop_on_agrees_with_the_fixtures_of_the_simulator_before_hand_overs():
         assert len(res["t"]) == n, name
         for key in ("x", "y", "theta", "u", "s"):
             np.testing.assert_allclose(res[key], case["arrays"][key], rtol=0, atol=5e-9, err_msg=f"{name} {key}")
+
+
+def test_ellipse_object_gap_and_contact_point_by_brute_force():
+    """An ellipse object: the separating-direction gap against a disk finger
+    is the distance from the finger's centre to the outline (densely
+    sampled, then refined by a bounded scalar search) less the radius; in
+    contact the finger's point (u) and the object's point (s) coincide."""
+    from scipy.optimize import minimize_scalar
+
+    sc = HANDOVER["disk-ellipse-brake"]
+    m = HandoverModel(sc)
+    a, b, r = sc["object"]["a"], sc["object"]["b"], sc["finger"]["radius"]
+    rng = np.random.default_rng(3)
+    tt = np.linspace(-math.pi, math.pi, 4097)
+    for _ in range(40):
+        th = rng.uniform(-math.pi, math.pi)
+        c = rng.uniform(0.03, 0.08) * np.array([math.cos(q := rng.uniform(-math.pi, math.pi)), math.sin(q)])
+        cb = np.array([[math.cos(th), math.sin(th)], [-math.sin(th), math.cos(th)]]) @ c  # centre in the body frame
+        d2 = lambda s: (a * math.cos(s) - cb[0]) ** 2 + (b * math.sin(s) - cb[1]) ** 2
+        k = int(np.argmin([d2(s) for s in tt]))
+        best = minimize_scalar(
+            d2, bounds=(tt[max(k - 1, 0)], tt[min(k + 1, 4096)]), method="bounded", options={"xatol": 1e-13}
+        )
+        brute = math.sqrt(best.fun) - r
+        if brute < 1e-3:
+            continue  # the finger's centre near or inside the outline
+        m.ec.psi = None  # a fresh global search
+        got = m.outline_distance(np.zeros(2), th, c)[0]
+        assert abs(got - brute) < 1e-11, (got, brute)
+    res = run("disk-ellipse-brake")
+    on = res["feature"] == "edge"
+    assert on.sum() > 5 and (~on).sum() > 5
+    for i in np.flatnonzero(on):
+        th, s, u = res["theta"][i], res["s"][i], res["u"][i]
+        Rm = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+        po = np.array([res["x"][i], res["y"][i]]) + Rm @ [a * math.cos(s), b * math.sin(s)]
+        pf = np.array([res["finger_x"][i], res["finger_y"][i]]) + r * np.array([math.cos(u), math.sin(u)])
+        assert np.linalg.norm(po - pf) < 1e-11
+
+
+@pytest.mark.parametrize("name", ["line-box-pivot-friction", "line-box-pivot-friction-sliding"])
+def test_flush_friction_per_corner(name):
+    """Flush with finger friction, the aggregate (one tangential force T on
+    the line) against Coulomb at each corner (the two-point machinery:
+    unknowns N_j, T_j, |T_j| <= mu_c N_j, both rolling or both sliding):
+    the same accelerations at every flush sample, the per-corner forces a
+    split of T in the cones; and the flush landing's impulse by a brute
+    force over impulses: the plastic normal conditions leave the tangential
+    impulse free, and Coulomb picks the sticking one if it is in the cone,
+    else the one on the cone's edge nearest it."""
+    sc = HANDOVER[name]
+    m = HandoverModel(sc)
+    res = run(name)
+    mu = sc["contact_friction"]
+    fl = np.flatnonzero((res["feature"] == "flush") & (np.diff(res["t"], prepend=-1) > 0))[1:]
+    assert fl.size > 5
+    for i in fl:
+        t = res["t"][i]
+        y = np.array([res[k][i] for k in ("x", "y", "theta", "vx", "vy", "omega")])
+        kseg = m.motion.segment(t if t < res["t"][-1] else np.nextafter(t, 0))
+        md = {"rolling": "rolling", "sliding": None}[res["mode"][i]]
+        fe = feat("flush", edge=res["edge"][i], mode=md or "sliding+")
+        if md is None:
+            # the sign: against the slip
+            wt = m.rows(fe, t, y, kseg)[0]["wt"]
+            fe["mode"] = "sliding-" if wt > 0 else "sliding+"
+        A, al, lam, rows = m.accelerations(fe, t, y, kseg)
+        Af, alf = m.friction_acc(y[2], y[3:5], y[5])
+        A2, al2, N, T, slack = m._accel_two(rows, Af, alf, (fe["mode"], fe["mode"]))
+        assert np.linalg.norm(A - A2) < 1e-9 * (1 + np.linalg.norm(A)) and abs(al - al2) < 1e-9 * (1 + abs(al))
+        np.testing.assert_allclose(N, lam, rtol=1e-8, atol=1e-12)
+        assert slack >= 0 and np.all(np.abs(T) <= mu * N + 1e-12)
+        assert abs(T.sum() - rows[0]["T"]) < 1e-9 * (1 + abs(rows[0]["T"]))
+    # the landing impulse by brute force
+    (ev,) = [e for e in res["events"] if e["kind"] == "flush"]
+    before = np.array([ev["before"][k] for k in ("vx", "vy", "omega")])
+    t = ev["t"]
+    y = np.array([ev[k] for k in ("x", "y", "theta")] + list(before))
+    kseg = m.motion.segment(t)
+    vF = m.motion.state(t, kseg)[1]
+    rows = m.rows(feat("flush", edge=ev["to"]["edge"], mode="rolling"), t, y, kseg)
+    Gn, Gt = [r["G"] for r in rows], rows[0]["Gt"]
+    M = np.array([[g @ (m.W * h) for h in Gn] for g in Gn])
+
+    def scan(grid):
+        best = None
+        for Lt in grid:
+            # the normal impulses making both corners' normal velocities the finger's
+            L = np.linalg.solve(M, [g[:2] @ vF - g @ before - Lt * (g @ (m.W * Gt)) for g in Gn])
+            if L.min() < 0 or abs(Lt) > mu * L.sum():
+                continue
+            zp = before + m.W * (L[0] * Gn[0] + L[1] * Gn[1] + Lt * Gt)
+            slip = Gt @ zp - Gt[:2] @ vF
+            if best is None or abs(slip) < abs(best[0]):
+                best = (slip, zp, Lt)
+        return best
+
+    best = scan(np.linspace(-0.2, 0.2, 4001))  # per unit mass, N s / kg
+    best = scan(np.linspace(best[2] - 2e-4, best[2] + 2e-4, 4001))
+    after = np.array([ev[k] for k in ("vx", "vy", "omega")])
+    np.testing.assert_allclose(after, best[1], rtol=0, atol=1e-6 * np.abs(after).max())
+    if name.endswith("sliding"):
+        assert abs(best[0]) > 1e-3  # the cone's edge: it still slips after
+    else:
+        assert abs(best[0]) < 1e-5
