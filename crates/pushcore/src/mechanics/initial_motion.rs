@@ -17,6 +17,11 @@ use super::idx::*;
 use super::NSTATE;
 use crate::{Error, Result, Vec2};
 
+/// A normal force per unit mass (m/s^2) below which the frictionless start
+/// is round-off, not a push: a finger moving along the contact's tangent
+/// leaves ~1e-16, which Newton cannot resolve against the friction terms.
+const LAMBDA_FLOOR: f64 = 1e-12;
+
 /// Accelerations at the start of motion and the normal force per unit mass.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InitialMotion {
@@ -66,8 +71,9 @@ where
     let mut q = [r0.dy[VX], r0.dy[VY], r0.dy[OMEGA] * len];
     let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
     let scale = norm(q);
-    if scale == 0.0 || r0.lambda <= 0.0 {
-        // No push (or a pull): nothing moves; the caller reads lambda.
+    if scale == 0.0 || r0.lambda <= LAMBDA_FLOOR {
+        // No push (or a pull, or a push at round-off: a finger moving along
+        // the contact's tangent): nothing moves; the caller reads lambda.
         return Ok(InitialMotion { v_dot: Vec2::zeros(), omega_dot: 0.0, lambda: r0.lambda });
     }
     let resid = |q: [f64; 3]| -> Result<([f64; 3], f64)> {

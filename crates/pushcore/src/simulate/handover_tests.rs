@@ -348,3 +348,27 @@ fn a_scenario_built_with_zero_duration_gives_its_start_without_panicking() {
     assert_eq!(tr.status, 0);
     assert_eq!(tr.t, vec![0.0]);
 }
+
+#[test]
+fn a_finger_moving_along_the_contact_edge_from_rest_lets_go_and_leaves_the_object() {
+    // The finger's acceleration along the edge's tangent: no push, so the
+    // contact breaks at once and the object stays at rest (the initial-motion
+    // problem's normal force is round-off, not a push).
+    for (verts, mu_c) in
+        [(json!([[0, 0], [0.04, 0], [0.04, 0.03], [0, 0.03]]), 0.0), (json!([[0, 0], [0.05, 0], [0.03, 0.03]]), 0.3)]
+    {
+        let mut v = corner_push();
+        v["object"]["vertices"] = verts;
+        v["contact_friction"] = json!(mu_c);
+        v["finger_motion"] = json!([{"duration": 0.8, "acceleration": [0.3, 0.0]}]);
+        let (sc, tr) = run(v);
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        let kinds: Vec<EventKind> = tr.events.iter().map(|e| e.kind).collect();
+        assert_eq!(kinds, vec![EventKind::ContactBreak, EventKind::End]);
+        let k = tr.len() - 1;
+        let moved = (tr.x[k] - tr.x[0]).abs().max((tr.y[k] - tr.y[0]).abs()).max((tr.theta[k] - tr.theta[0]).abs());
+        assert!(moved < 1e-15, "the object moved by {moved}");
+        // The finger slides along the edge, then past its corner: never inside.
+        assert!((0..tr.len()).all(|k| outline_gap(&sc, &tr, k) >= -1e-9));
+    }
+}
