@@ -225,7 +225,7 @@ fn run(obs: &mut Gho, spec: &ObserveSpec) -> Result<Vec<Estimate>> {
 
 /// Open-loop replay of the last `window` from the estimate at its start:
 /// does the model explain the readings there without correction?
-fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> {
+pub(super) fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Result<bool> {
     let n = est.len();
     let t_end = spec.readings.t()[n - 1] - spec.readings.t()[0];
     let i0 = spec.readings.t()[..n].partition_point(|&t| t - spec.readings.t()[0] < t_end - spec.window);

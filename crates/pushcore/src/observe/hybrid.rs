@@ -19,7 +19,7 @@
 //! edge from the predicted `(s, omega, v_t)` (its first member) and
 //! corrects from there.
 
-use super::batch::{known, ObserveOutput, ObserveSpec};
+use super::batch::{converged, known, ObserveOutput, ObserveSpec};
 use super::gho::{Estimate, Gho, GhoConfig};
 use super::model::{ObjectState, ObserverModel};
 use super::problem::TRACK_TOL;
@@ -82,6 +82,18 @@ pub const SEED_PRIOR: f64 = 100.0;
 /// follow one push fewer of the two-corner set above).
 pub const FIT_HORIZON: f64 = 0.15;
 const FIT_ITERATIONS: usize = 4;
+/// The recovery ([`reseed`]): its starts' horizon (s), how often it is
+/// tried along a stretch that did not converge (s), the starts per edge and
+/// per corner, how many of the best are fitted, the accept level (RMS, in
+/// `track_tol`) and how many re-seeds a run may take.
+pub const RESEED_HORIZON: f64 = 0.25;
+pub const RESEED_EVERY: f64 = 0.1;
+const RESEED_S: usize = 5;
+const RESEED_THETA: usize = 3;
+const RESEED_FIT: usize = 6;
+pub const RESEED_ACCEPT: f64 = 1.0;
+const RESEED_MAX: usize = 3;
+const RESEED_TRACK: f64 = 3.0;
 /// The fit stops once its RMS misfit is within this many `track_tol`.
 const FIT_DONE: f64 = 0.05;
 /// After a refused proposal, the next is looked at this much later (s).
@@ -214,9 +226,10 @@ fn fit_start(
     start: Start,
     u: f64,
     st: &ObjectState,
+    horizon: f64,
 ) -> Option<(Start, f64, ObjectState, Trajectory)> {
     let (t, ur) = (spec.readings.t(), spec.readings.u());
-    let m_end = t[k..].partition_point(|&x| x - t[k] <= FIT_HORIZON);
+    let m_end = t[k..].partition_point(|&x| x - t[k] <= horizon);
     if m_end < 6 {
         return None;
     }
@@ -242,7 +255,7 @@ fn fit_start(
     // loses the contact there).
     let resid = |p: &[f64; 4]| -> Option<Vec<f64>> {
         let (s1, u1, st1) = unpack(p);
-        let tr = simulate_for(spec, k, s1, u1, &st1, FIT_HORIZON)?;
+        let tr = simulate_for(spec, k, s1, u1, &st1, horizon)?;
         if tr.len() < m_end {
             return None;
         }
@@ -318,8 +331,18 @@ fn fit_start(
 }
 
 /// The observer on `edge` through corners and gaps: estimates, features
-/// and the object's states at every reading.
+/// and the object's states at every reading. A run that does not converge
+/// is run again with the recovery ([`reseed`]), kept if that one converges.
 pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
+    let out = through(spec, edge, false)?;
+    if out.converged {
+        return Ok(out);
+    }
+    let again = through(spec, edge, true)?;
+    Ok(if again.converged { again } else { ObserveOutput { n_steps: out.n_steps + again.n_steps, ..out } })
+}
+
+fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutput> {
     let (t, u) = (spec.readings.t(), spec.readings.u());
     let n = t.len();
     let n_vertices = match &spec.object.shape {
@@ -343,6 +366,7 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
     let first_gate = 0.0;
     let strict_for = if spec.cfg.zeta > 0.0 { STRICT / spec.cfg.zeta } else { 0.0 };
     let (mut i, mut e_cur, mut seed, mut gate, mut carried) = (0usize, edge, spec.estimate, first_gate, false);
+    let mut reseeds = 0usize;
     loop {
         // An edge stretch from reading i.
         let ti = t[i] - t[0];
@@ -428,7 +452,7 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
                     if accept(explains(spec, i + j, &tr), beats_edge(&sub, e_cur, j, *e, &tr), e.t < strict_until) =>
                 {
                     let (start, u0, st) = start_of(j, corner);
-                    let tr = match fit_start(spec, i + j, start, u0, &st) {
+                    let tr = match fit_start(spec, i + j, start, u0, &st, FIT_HORIZON) {
                         Some((_, _, _, fitted)) => fitted,
                         None => tr,
                     };
@@ -437,6 +461,21 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
                 }
                 // An estimate that has not converged yet: the bank goes on.
                 _ => hold_until = e.t + HOLD_OFF,
+            }
+        }
+        // The recovery: the bank never converged on this edge (to the end,
+        // or by its hand-over), or the contact left it unseen: candidates
+        // re-seeded from the readings.
+        let unconverged = match &end {
+            None => !r.converged,
+            Some((j, _)) => !converged(&sub, e_cur, &r.estimates[..=*j]).unwrap_or(false),
+        };
+        if recover && unconverged && reseeds < RESEED_MAX {
+            let last = end.as_ref().map_or(n, |(j, _)| i + j + 1);
+            let guess = |k: usize| (r.estimates[k - i].omega, r.estimates[k - i].v_t);
+            if let Some((k, tr)) = reseed(spec, i, last, e_cur, n_vertices, guess) {
+                reseeds += 1;
+                end = Some((k - i, tr));
             }
         }
         let upto = end.as_ref().map_or(r.estimates.len(), |(j, _)| *j);
@@ -450,75 +489,203 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
             return Ok(out);
         };
         // The simulated stretch from reading k.
-        let k = i + j;
-        let pfk = pf_at(spec, k);
-        let tk = t[k] - t[0];
-        // The next edge stretch: at the first reading on an edge after the
-        // contact has left this one (a corner, no contact), or after
-        // STAY if the prediction stays on the edge.
-        let mut next = None;
-        let mut left = false;
-        for m in 0..tr.len() {
-            let idx = k + m;
-            let f = tr.feature[m];
-            left |= f != Feature::Edge(e_cur);
-            if m > 0 && idx + 1 < n {
-                // The bank's model must hold there: a sliding contact stays
-                // with the simulator (the rolling model (43) does not slide).
-                let model_holds = match spec.cfg.model {
-                    ObserverModel::Frictionless => true,
-                    ObserverModel::Rolling => tr.mode[m] == Mode::Rolling,
-                };
-                if let (Feature::Edge(e2), true) = (f, model_holds) {
-                    // On the next edge the prediction goes on while it
-                    // explains the readings: a bank started there (near
-                    // omega = 0, just after the landing's impact) corrects
-                    // `s` by millimetres on micro-radians of innovation.
-                    let drift = wrap_angle(tr.u[m] - u[idx]).abs() > FOLLOW * spec.track_tol;
-                    if (left && drift) || (!left && tr.t[m] >= STAY) {
-                        next = Some((idx, e2, m));
-                        break;
+        let (mut k, mut tr) = (i + j, tr);
+        loop {
+            let pfk = pf_at(spec, k);
+            let tk = t[k] - t[0];
+            // The next edge stretch: at the first reading on an edge after the
+            // contact has left this one (a corner, no contact), or after
+            // STAY if the prediction stays on the edge.
+            let mut next = None;
+            let mut left = false;
+            for m in 0..tr.len() {
+                let idx = k + m;
+                let f = tr.feature[m];
+                left |= f != Feature::Edge(e_cur);
+                if m > 0 && idx + 1 < n {
+                    // The bank's model must hold there: a sliding contact stays
+                    // with the simulator (the rolling model (43) does not slide).
+                    let model_holds = match spec.cfg.model {
+                        ObserverModel::Frictionless => true,
+                        ObserverModel::Rolling => tr.mode[m] == Mode::Rolling,
+                    };
+                    if let (Feature::Edge(e2), true) = (f, model_holds) {
+                        // On the next edge the prediction goes on while it
+                        // explains the readings: a bank started there (near
+                        // omega = 0, just after the landing's impact) corrects
+                        // `s` by millimetres on micro-radians of innovation.
+                        let drift = wrap_angle(tr.u[m] - u[idx]).abs() > FOLLOW * spec.track_tol;
+                        if (left && drift) || (!left && tr.t[m] >= STAY) {
+                            next = Some((idx, e2, m));
+                            break;
+                        }
                     }
                 }
+                out.estimates.push(sample_estimate(&tr, m, tk));
+                out.states.push(ObjectState {
+                    x: tr.x[m] + pfk.x,
+                    y: tr.y[m] + pfk.y,
+                    theta: tr.theta[m],
+                    vx: tr.vx[m],
+                    vy: tr.vy[m],
+                    omega: tr.omega[m],
+                });
+                out.features.push(tr.feature[m]);
             }
-            out.estimates.push(sample_estimate(&tr, m, tk));
-            out.states.push(ObjectState {
-                x: tr.x[m] + pfk.x,
-                y: tr.y[m] + pfk.y,
-                theta: tr.theta[m],
-                vx: tr.vx[m],
-                vy: tr.vy[m],
-                omega: tr.omega[m],
-            });
-            out.features.push(tr.feature[m]);
-        }
-        match next {
-            Some((idx, e2, m)) => {
-                let est = sample_estimate(&tr, m, tk);
-                // (the head start only on another edge: a prediction back on
-                // this edge is mostly a false corner taken while the bank
-                // converged, whose estimate is not the object's; Table 1
-                // lost 5 tests of 800 with it)
-                carried = left && e2 != e_cur;
-                (i, e_cur, seed, gate) = (idx, e2, Some((est.s, est.omega, est.v_t)), RESTART_GATE);
-            }
-            None => {
-                // The prediction to the end (or as far as it went).
-                // Non-empty here: `simulate_from` returns only non-empty
-                // trajectories and the loop above pushes its m = 0 sample
-                // (the break needs m > 0).
-                while out.estimates.len() < n {
-                    let last = *out.estimates.last().expect("non-empty: the m = 0 sample was pushed");
-                    let idx = out.estimates.len();
-                    out.estimates.push(Estimate { t: t[idx] - t[0], ..last });
-                    let s = *out.states.last().expect("non-empty: pushed with each estimate");
-                    out.states.push(s);
-                    out.features.push(*out.features.last().expect("non-empty: pushed with each estimate"));
+            match next {
+                Some((idx, e2, m)) => {
+                    let est = sample_estimate(&tr, m, tk);
+                    // (the head start only on another edge: a prediction back on
+                    // this edge is mostly a false corner taken while the bank
+                    // converged, whose estimate is not the object's; Table 1
+                    // lost 5 tests of 800 with it)
+                    carried = left && e2 != e_cur;
+                    (i, e_cur, seed, gate) = (idx, e2, Some((est.s, est.omega, est.v_t)), RESTART_GATE);
+                    break;
                 }
-                out.converged = predicted_tracks(spec, &out.estimates);
-                return Ok(out);
+                None => {
+                    // The prediction to the end (or as far as it went).
+                    // Non-empty here: `simulate_from` returns only non-empty
+                    // trajectories and the loop above pushes its m = 0 sample
+                    // (the break needs m > 0).
+                    while out.estimates.len() < n {
+                        let last = *out.estimates.last().expect("non-empty: the m = 0 sample was pushed");
+                        let idx = out.estimates.len();
+                        out.estimates.push(Estimate { t: t[idx] - t[0], ..last });
+                        let s = *out.states.last().expect("non-empty: pushed with each estimate");
+                        out.states.push(s);
+                        out.features.push(*out.features.last().expect("non-empty: pushed with each estimate"));
+                    }
+                    out.converged = predicted_tracks(spec, &out.estimates);
+                    if !out.converged && recover && reseeds < RESEED_MAX {
+                        let guess = |m: usize| (out.estimates[m].omega, out.estimates[m].v_t);
+                        if let Some((k2, tr2)) = reseed(spec, k, n, e_cur, n_vertices, guess) {
+                            reseeds += 1;
+                            out.estimates.truncate(k2);
+                            out.states.truncate(k2);
+                            out.features.truncate(k2);
+                            (k, tr) = (k2, tr2);
+                            continue;
+                        }
+                    }
+                    return Ok(out);
+                }
             }
         }
+    }
+}
+
+/// Recovery, scanned from reading `from` every [`RESEED_EVERY`] s: a small
+/// bank of starts over the features next to `edge` (its `s` spread along it
+/// and its neighbours', its corners' orientations spread over their cones of
+/// normals) with the velocity `guess(k)` of the current estimate; the
+/// [`RESEED_FIT`] whose simulated `u` explains the next [`RESEED_HORIZON`]
+/// s best are fitted ([`fit_start`]) and the best fit is taken if its RMS
+/// misfit is within [`RESEED_ACCEPT`] `track_tol`. Returns the reading and
+/// the prediction from there.
+fn reseed(
+    spec: &ObserveSpec,
+    from: usize,
+    to: usize,
+    edge: usize,
+    n_vertices: usize,
+    guess: impl Fn(usize) -> (f64, f64),
+) -> Option<(usize, Trajectory)> {
+    let (t, u) = (spec.readings.t(), spec.readings.u());
+    let n = t.len();
+    let t_end = t[n - 1];
+    let mut next_t = t[from] + RESEED_EVERY / 2.0;
+    for k in from + 1..to {
+        if t_end - t[k] < FIT_HORIZON {
+            return None;
+        }
+        if t[k] < next_t {
+            continue;
+        }
+        next_t = t[k] + RESEED_EVERY;
+        let (w, vt) = guess(k);
+        let tk = t[k] - t[0];
+        let (pf, vf, _) = spec.motion.at(tk);
+        let w = if w.is_finite() { w } else { 0.0 };
+        let vt = if vt.is_finite() { vt } else { -u[k].sin() * vf.x + u[k].cos() * vf.y };
+        let mut cands: Vec<(f64, Start, ObjectState)> = Vec::new();
+        let nv = n_vertices;
+        let mut push = |start: Start, st: ObjectState| {
+            if let Some(tr) = simulate_for(spec, k, start, u[k], &st, RESEED_HORIZON) {
+                let c = misfit_rms(t, u, k, &tr, RESEED_HORIZON);
+                if c.is_finite() {
+                    cands.push((c, start, st));
+                }
+            }
+        };
+        let theta_on = |e: usize| {
+            spec.system(e).ok().map(|sys| sys.object_state([u[k], 0.0, w, vt], pf, vf, sys.theta_branch(u[k])))
+        };
+        for e in [(edge + nv - 1) % nv, edge, (edge + 1) % nv] {
+            let Ok(sys) = spec.system(e) else { continue };
+            let (lo, hi) = sys.s_range;
+            for q in 0..RESEED_S {
+                let s = lo + (hi - lo) * (q as f64 + 0.5) / RESEED_S as f64;
+                let st = sys.object_state([u[k], s, w, vt], pf, vf, sys.theta_branch(u[k]));
+                push(Start::Edge { e, s }, st);
+            }
+        }
+        // Corner v joins edges v - 1 and v: its normals lie between theirs.
+        for v in [edge, (edge + 1) % nv] {
+            let (Some(a), Some(b)) = (theta_on((v + nv - 1) % nv), theta_on(v)) else { continue };
+            let d = wrap_angle(b.theta - a.theta);
+            for q in 0..RESEED_THETA {
+                let theta = a.theta + d * (q as f64 + 0.5) / RESEED_THETA as f64;
+                let st = ObjectState { theta, ..a };
+                push(Start::Vertex { k: v, theta }, st);
+            }
+        }
+        cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Of the fits within the accept level, the one whose prediction
+        // stays with the readings longest (ties: the smaller misfit), as
+        // the unknown edge's hypotheses are chosen.
+        let mut best: Option<(f64, f64, Trajectory)> = None;
+        for (_, start, st) in cands.into_iter().take(RESEED_FIT) {
+            let fitted = fit_start(spec, k, start, u[k], &st, RESEED_HORIZON)
+                .map(|(_, _, _, tr)| tr)
+                .or_else(|| simulate_from(spec, k, start, u[k], &st));
+            let Some(tr) = fitted else { continue };
+            let c = misfit_rms(t, u, k, &tr, RESEED_HORIZON);
+            if !(c <= RESEED_ACCEPT * spec.track_tol) {
+                continue;
+            }
+            let held = tracks_for(t, u, k, &tr, RESEED_TRACK * spec.track_tol);
+            if best.as_ref().is_none_or(|(h, b, _)| held > *h || (held == *h && c < *b)) {
+                best = Some((held, c, tr));
+            }
+        }
+        if let Some((_, _, tr)) = best {
+            return Some((k, tr));
+        }
+    }
+    None
+}
+
+/// How long (s) the prediction `tr` from reading `k` stays within `tol` of
+/// the readings.
+fn tracks_for(t: &[f64], u: &[f64], k: usize, tr: &Trajectory, tol: f64) -> f64 {
+    let m = (0..tr.len().min(t.len() - k)).find(|&m| !(wrap_angle(tr.u[m] - u[k + m]).abs() <= tol));
+    t[k + m.unwrap_or(tr.len().min(t.len() - k)).saturating_sub(1).max(0)] - t[k]
+}
+
+/// The RMS of `u_hat - u` over the `horizon` after reading `k` (infinite
+/// if the prediction `tr` ends before it or loses the contact there).
+fn misfit_rms(t: &[f64], u: &[f64], k: usize, tr: &Trajectory, horizon: f64) -> f64 {
+    let m_end = t[k..].partition_point(|&x| x - t[k] <= horizon);
+    if tr.len() < m_end || m_end == 0 {
+        return f64::INFINITY;
+    }
+    let ss: f64 = (0..m_end).map(|m| wrap_angle(tr.u[m] - u[k + m]).powi(2)).sum();
+    let r = (ss / m_end as f64).sqrt();
+    if r.is_nan() {
+        f64::INFINITY
+    } else {
+        r
     }
 }
 
@@ -683,7 +850,8 @@ mod tests {
         let off = ObjectState { theta: truth.theta - 5e-3, omega: truth.omega + 0.05, ..truth };
         let start = Start::Vertex { k: 0, theta: off.theta };
         let open = simulate_from(&spec, k, start, u, &off).unwrap();
-        let (Start::Vertex { k: v, theta }, _, st, fitted) = fit_start(&spec, k, start, u, &off).unwrap() else {
+        let (Start::Vertex { k: v, theta }, _, st, fitted) = fit_start(&spec, k, start, u, &off, FIT_HORIZON).unwrap()
+        else {
             panic!("the fit keeps the corner")
         };
         assert_eq!(v, 0);
@@ -701,7 +869,7 @@ mod tests {
         assert!(e1_later < 0.1 * e0_later, "theta 0.2 s on: {e0_later} -> {e1_later}");
         // From the truth there is nothing to improve.
         let exact = Start::Vertex { k: 0, theta: truth.theta };
-        if let Some((_, _, st, _)) = fit_start(&spec, k, exact, u, &truth) {
+        if let Some((_, _, st, _)) = fit_start(&spec, k, exact, u, &truth, FIT_HORIZON) {
             assert!((st.theta - truth.theta).abs() < 1e-6 && (st.omega - truth.omega).abs() < 1e-5);
         }
     }
