@@ -802,11 +802,18 @@ mod tests {
         "duration": 2.2, "sample_rate": 200}"#;
 
     fn two_corners() -> (Trajectory, ObserveSpec) {
-        use crate::readings::Readings;
-        let sc = Scenario::from_json_str(TWO_CORNERS).unwrap();
-        let tr = simulate_at(&sc, &sc.sample_times()).unwrap();
+        let (tr, spec) = push_of(TWO_CORNERS);
         let kinds: Vec<_> = tr.events.iter().map(|e| e.kind.as_str()).collect();
         assert_eq!(&kinds[..4], ["vertex", "edge", "vertex", "contact_break"], "{kinds:?}");
+        (tr, spec)
+    }
+
+    /// The true push of `json` and the problem of following it from its
+    /// readings while in contact, the first edge known.
+    fn push_of(json: &str) -> (Trajectory, ObserveSpec) {
+        use crate::readings::Readings;
+        let sc = Scenario::from_json_str(json).unwrap();
+        let tr = simulate_at(&sc, &sc.sample_times()).unwrap();
         // The readings while in contact.
         let keep: Vec<usize> = (0..tr.len()).filter(|&i| tr.u[i].is_finite()).collect();
         let readings =
@@ -819,7 +826,7 @@ mod tests {
             gravity: sc.gravity,
             motion: FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration),
             readings,
-            edge: Some(4),
+            edge: Some(sc.contact.edge),
             estimate: None,
             cfg: GhoConfig::default(),
             convergence_period: 0.9,
@@ -902,6 +909,58 @@ mod tests {
             }
         }
         assert!(worst_late.0 < 1e-3 && worst_late.1 < 1f64.to_radians(), "{worst_late:?}");
+    }
+
+    /// Test 17 of `benchmarks/study_gho_corners.py`: a frictionless 9-gon
+    /// (R about 5.5 cm) turning at -1.6 rad/s whose contact reaches corner
+    /// 4 at 0.605 s and lands on edge 3 at 0.64 s, where it stays to 2.165
+    /// s. The first bank has not converged by the corner (6.5 mm off).
+    const EARLY_CORNER: &str = r#"{"finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "mass": 0.1, "vertices": [[0.03309305007790521, 0.043628723773531934],
+            [-0.009817089779837482, 0.05157235462468218], [-0.0381560576925526, 0.03778923258758828],
+            [-0.05370168103946125, 0.006005134395599403], [-0.042314271699793356, -0.029192291648521045],
+            [-0.03446646996520042, -0.04303541156436599], [0.0053940853455919655, -0.0559044937355959],
+            [0.0393547234676363, -0.03156582176398237], [0.049193013288502084, -0.00363325704441374]]},
+        "support_friction": 0.030734531996038095, "contact_friction": 0.0,
+        "contact": {"edge": 4, "s": 0.0052077930860642205, "u": 1.3746325187415114},
+        "object_velocity": {"omega": -1.6486352267512876, "v_t": 0.0006019218796225216},
+        "finger_velocity": [0.0, 0.05], "finger_motion": [{"duration": 2.3, "acceleration": [0.0, 0.025]}],
+        "duration": 2.2, "sample_rate": 200}"#;
+
+    /// The worst world-pose error `(position, orientation)` of `out` over
+    /// the last 0.2 s of the readings.
+    fn worst_late(tr: &Trajectory, spec: &ObserveSpec, out: &ObserveOutput) -> (f64, f64) {
+        let t0 = spec.readings.t()[0];
+        let t_end = spec.readings.t().last().unwrap() - t0;
+        let mut worst = (0.0f64, 0.0f64);
+        for (e, st) in out.estimates.iter().zip(&out.states).filter(|(e, _)| e.t >= t_end - 0.2) {
+            let i = tr.t.partition_point(|&x| x < e.t + t0 - 1e-9);
+            let dp = (st.x - tr.x[i]).hypot(st.y - tr.y[i]);
+            worst = (worst.0.max(dp), worst.1.max(wrap_angle(st.theta - tr.theta[i]).abs()));
+        }
+        worst
+    }
+
+    #[test]
+    fn an_estimate_left_on_the_wrong_edge_is_recovered_from_the_readings() {
+        let (tr, spec) = push_of(EARLY_CORNER);
+        let k = tr.feature.iter().position(|f| *f == Feature::Vertex(4)).unwrap();
+        assert!((tr.t[k] - 0.605).abs() < 0.01 && tr.feature[k + 10] == Feature::Edge(3), "{}", tr.t[k]);
+        // Without the recovery: the unconverged first bank's false corners
+        // leave the estimate on edge 4 to the end, centimetres off.
+        let plain = through(&spec, 4, false).unwrap();
+        assert!(!plain.converged);
+        assert_eq!(*plain.features.last().unwrap(), Feature::Edge(4));
+        assert!(worst_late(&tr, &spec, &plain).0 > 1e-2, "{:?}", worst_late(&tr, &spec, &plain));
+        // With it: re-seeded from the readings, the estimate ends on edge 3
+        // (then corner 3, where the readings end), converged, the pose
+        // within 1 mm and 1 degree over the last 0.2 s.
+        let out = observe_through(&spec, 4).unwrap();
+        assert!(out.converged);
+        let on3 = out.features.iter().rposition(|f| *f == Feature::Edge(3)).unwrap();
+        assert!(spec.readings.t()[on3] - spec.readings.t()[0] > 2.1, "{:?}", out.features.last());
+        let (dp, dth) = worst_late(&tr, &spec, &out);
+        assert!(dp < 1e-3 && dth < 1f64.to_radians(), "{dp} m, {dth} rad");
     }
 
     #[test]
