@@ -44,6 +44,12 @@ pub const RESTART_GATE: f64 = 0.05;
 /// drift a few `track_tol` before the next edge's bank corrects it.
 pub const VERIFY: f64 = 0.1;
 pub const VERIFY_FACTOR: f64 = 10.0;
+/// With stated noise `track_tol` is widened to 4 sigma, and 10 of it
+/// accepts nearly any proposal: there the prediction must explain the next
+/// [`VERIFY`] s to an RMS misfit of this many `track_tol` (2 sigma; a right
+/// one's is about sigma). Noise study, 0.5 degree, 200 a row: 89.5 ->
+/// 90.4% (0.35 the same, 0.75 90.2%).
+pub const NOISY_VERIFY_RMS: f64 = 0.5;
 /// The edge stretch hands over to the simulator when its estimate would
 /// reach the edge's end within this time (s) or the next reading: the
 /// simulator, from a converged estimate, finds the corner itself, and a
@@ -335,7 +341,10 @@ fn fit_start(
 /// is run again with the recovery ([`reseed`]), kept if that one converges.
 pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput> {
     let out = through(spec, edge, false)?;
-    if out.converged {
+    // (not on readings of stated noise, whose tolerance is widened: there
+    // an unconverged estimate is common and the scan costs minutes at
+    // 2000 Hz)
+    if out.converged || spec.track_tol > TRACK_TOL {
         return Ok(out);
     }
     let again = through(spec, edge, true)?;
@@ -691,9 +700,14 @@ fn misfit_rms(t: &[f64], u: &[f64], k: usize, tr: &Trajectory, horizon: f64) -> 
 
 /// Whether the prediction `tr` from reading `k` stays within
 /// [`VERIFY_FACTOR`] `track_tol` of the readings for [`VERIFY`] s (readings
-/// without predicted contact fail).
+/// without predicted contact fail); with a widened tolerance, to
+/// [`NOISY_VERIFY_RMS`] in RMS.
 fn explains(spec: &ObserveSpec, k: usize, tr: &Trajectory) -> bool {
     let (t, u) = (spec.readings.t(), spec.readings.u());
+    if spec.track_tol > TRACK_TOL {
+        // Widened for stated noise (track_tol 4 sigma): the RMS misfit.
+        return misfit_rms(t, u, k, tr, VERIFY) <= NOISY_VERIFY_RMS * spec.track_tol;
+    }
     (0..tr.len())
         .take_while(|&m| t[k + m] - t[k] <= VERIFY)
         .all(|m| wrap_angle(tr.u[m] - u[k + m]).abs() <= VERIFY_FACTOR * spec.track_tol)
