@@ -194,9 +194,10 @@ fn radii_draw_other_polygons_and_the_default_is_unchanged() {
     };
     // (seed, time, n_vertices, edge, redraws, edge length in mm); seed 2
     // converged at 0.24 s before the bank's reported member changed only
-    // for a score a tenth of its own.
+    // for a score a tenth of its own; seed 1 at 0.42 s before an
+    // unconverged run was re-seeded from the readings.
     let before =
-        [(0, 0.49, 4, 2, 0, 41.7), (1, 0.42, 4, 0, 1, 37.1), (2, 0.58, 3, 2, 1, 94.2), (30, 0.45, 5, 2, 0, 54.1)];
+        [(0, 0.49, 4, 2, 0, 41.7), (1, 0.05, 4, 0, 1, 37.1), (2, 0.58, 3, 2, 1, 94.2), (30, 0.45, 5, 2, 0, 54.1)];
     for (seed, time, nv, edge, redraws, len) in before {
         let r = run_test(&cfg, seed).unwrap();
         assert_eq!((r.outcome, r.n_vertices, r.edge, r.redraws), (GhoOutcome::Success, nv, edge, redraws));
