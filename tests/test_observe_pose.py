@@ -66,19 +66,21 @@ def test_the_stream_gives_the_pose_as_the_batch():
 
 def test_observe_covers_a_long_edge_by_default():
     # A 10 cm edge, the contact 3.5 cm from its middle (the default start):
-    # one observer, or a bank of 4, stays centimetres off; the default bank
-    # converges (no duty cycle: the bank pauses its members until pruning).
+    # the default bank converges (no duty cycle: the bank pauses its members
+    # until pruning). One observer, or a bank of 4, stays centimetres off on
+    # its own; its unconverged run is then re-seeded from the readings (a
+    # second run, counted in n_steps), which converges.
     rect = [[0.05, -0.02], [0.05, 0.02], [-0.05, 0.02], [-0.05, -0.02]]
     sc = push(vertices=rect, edge=1, s=0.035, u=-np.pi / 2 + 0.1, omega=0.5, v_t=0.002, a=0.0, duration=1.5)
     sc["finger_velocity"] = [0.0, -0.05]
     tr = ps.simulate(sc)
     assert tr.status == 0, tr.message
     p = problem_of(sc, tr, edge=1)
-    for restarts in (1, 4):
-        e = ps.observe(p, restarts=restarts)
-        assert not e.converged and abs(e.s[-1] - tr.s[-1]) > 0.01
     e = ps.observe(p)
     assert e.converged and abs(e.s[-1] - tr.s[-1]) < 1e-5
+    for restarts in (1, 4):
+        r = ps.observe(p, restarts=restarts)
+        assert r.converged and abs(r.s[-1] - tr.s[-1]) < 1e-4
     assert abs(e.x[-1] - tr.x[-1]) < 1e-5 and abs(e.theta[-1] - tr.theta[-1]) < 1e-4
 
 
@@ -99,10 +101,11 @@ def test_radii_change_the_polygons_not_the_default_protocol():
     default = table_tests(seeds, 4, None)
     # The protocol's draws before the option (a bank of 4; seed 2 converged
     # at 0.24 s before the bank kept its reported member until another's
-    # score is a tenth of its own).
+    # score is a tenth of its own; seed 1 at 0.42 s before an unconverged
+    # run was re-seeded from the readings).
     assert [(r["outcome"], r["time"], r["n_vertices"], r["edge"], r["redraws"]) for r in default] == [
         ("success", 0.49, 4, 2, 0),
-        ("success", 0.42, 4, 0, 1),
+        ("success", 0.05, 4, 0, 1),
         ("success", 0.58, 3, 2, 1),
         ("success", 0.45, 5, 2, 0),
     ]

@@ -352,7 +352,10 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
         return Ok(out);
     }
     let again = through(spec, edge, true)?;
-    Ok(if again.converged { again } else { ObserveOutput { n_steps: out.n_steps + again.n_steps, ..out } })
+    // (the cost counts both runs)
+    let (n_steps, n_ill) = (out.n_steps + again.n_steps, out.n_ill_conditioned + again.n_ill_conditioned);
+    let kept = if again.converged { again } else { out };
+    Ok(ObserveOutput { n_steps, n_ill_conditioned: n_ill, ..kept })
 }
 
 fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutput> {
