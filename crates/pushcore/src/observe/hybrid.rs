@@ -17,7 +17,10 @@
 //! with an edge in contact again, the prediction is followed until it
 //! drifts from the readings ([`FOLLOW`]), and a new bank starts on that
 //! edge from the predicted `(s, omega, v_t)` (its first member) and
-//! corrects from there.
+//! corrects from there. A run that does not converge is run again with a
+//! recovery: where a stretch had not converged, a small bank of starts over
+//! the neighbouring features is fitted to the readings through the
+//! simulator, and the one that follows them longest taken.
 
 use super::batch::{converged, known, ObserveOutput, ObserveSpec};
 use super::gho::{Estimate, Gho, GhoConfig};
@@ -482,11 +485,11 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
         // The recovery: the bank never converged on this edge (to the end,
         // or by its hand-over), or the contact left it unseen: candidates
         // re-seeded from the readings.
-        let unconverged = match &end {
+        let unconverged = || match &end {
             None => !r.converged,
             Some((j, _)) => !converged(&sub, e_cur, &r.estimates[..=*j]).unwrap_or(false),
         };
-        if recover && unconverged && reseeds < RESEED_MAX {
+        if recover && reseeds < RESEED_MAX && unconverged() {
             let last = end.as_ref().map_or(n, |(j, _)| i + j + 1);
             let guess = |k: usize| (r.estimates[k - i].omega, r.estimates[k - i].v_t);
             if let Some((k, tr)) = reseed(spec, i, last, e_cur, n_vertices, guess) {
