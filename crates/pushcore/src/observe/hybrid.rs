@@ -350,8 +350,8 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
     let out = through(spec, edge, false)?;
     // (not on readings of stated noise, whose tolerance is widened: there
     // an unconverged estimate is common and the scan costs minutes at
-    // 2000 Hz)
-    if out.converged || spec.track_tol > TRACK_TOL {
+    // 2000 Hz; nor with `zeta` 0, which asks for no correction)
+    if out.converged || spec.track_tol > TRACK_TOL || spec.cfg.zeta == 0.0 {
         return Ok(out);
     }
     let again = through(spec, edge, true)?;
