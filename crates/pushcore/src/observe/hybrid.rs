@@ -563,17 +563,17 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
                     break;
                 }
                 None => {
-                    // The prediction to the end (or as far as it went).
-                    // Non-empty here: `simulate_from` returns only non-empty
-                    // trajectories and the loop above pushes its m = 0 sample
-                    // (the break needs m > 0).
-                    while out.estimates.len() < n {
-                        let last = *out.estimates.last().expect("non-empty: the m = 0 sample was pushed");
-                        let idx = out.estimates.len();
-                        out.estimates.push(Estimate { t: t[idx] - t[0], ..last });
-                        let s = *out.states.last().expect("non-empty: pushed with each estimate");
-                        out.states.push(s);
-                        out.features.push(*out.features.last().expect("non-empty: pushed with each estimate"));
+                    // The prediction to the end (or as far as it went), the
+                    // last sample held (the loop above pushed at least its
+                    // m = 0 sample).
+                    if let (Some(&last), Some(&state), Some(&feature)) =
+                        (out.estimates.last(), out.states.last(), out.features.last())
+                    {
+                        for idx in out.estimates.len()..n {
+                            out.estimates.push(Estimate { t: t[idx] - t[0], ..last });
+                            out.states.push(state);
+                            out.features.push(feature);
+                        }
                     }
                     out.converged = predicted_tracks(spec, &out.estimates);
                     if !out.converged && recover && reseeds < RESEED_MAX {
