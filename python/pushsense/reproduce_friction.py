@@ -129,33 +129,38 @@ def friction_study(
     params = {b: _sensor(b) for b in bridges}
     cals = {b: calibrate(params[b], seed=seed) for b in bridges}
 
-    def one(mu: float, key: str, index: int) -> dict[str, dict]:
-        g = _core.friction_push(key, seed, index, mu, rate)
+    def each_variant(scenario: dict, stream_key: int, index: int, judge) -> dict[str, dict]:
+        """`judge(readings, measurement)` per variant, each sensor's stream
+        sensed once from `scenario` (seeded by `stream_key` and `index`)."""
         out: dict[str, dict] = {}
         streams: dict[int, dict] = {}
         for v in var:
             b, measurement = SENSORS[v]
             if b not in streams:
-                ss = np.random.SeedSequence([seed, list(all_rows).index(key), index])
-                streams[b] = sense(g["scenario"], params[b], seed=ss, calibration=cals[b], tare=TARE).readings()
-            r = _core.friction_locate(key, seed, index, mu, rate, streams[b], measurement)
+                ss = np.random.SeedSequence([seed, stream_key, index])
+                streams[b] = sense(scenario, params[b], seed=ss, calibration=cals[b], tare=TARE).readings()
+            r = judge(streams[b], measurement)
             r["stated_noise_deg"] = math.degrees(streams[b]["noise"])
             out[v] = r
         return out
 
+    def one(mu: float, key: str, index: int) -> dict[str, dict]:
+        g = _core.friction_push(key, seed, index, mu, rate)
+        return each_variant(
+            g["scenario"],
+            list(all_rows).index(key),
+            index,
+            lambda readings, m: _core.friction_locate(key, seed, index, mu, rate, readings, m),
+        )
+
     def one_gho(mu: float, key: str, index: int) -> dict[str, dict]:
         g = _core.friction_gho_push(key, seed, index, mu, rate)
-        out: dict[str, dict] = {}
-        streams: dict[int, dict] = {}
-        for v in var:
-            b, measurement = SENSORS[v]
-            if b not in streams:
-                ss = np.random.SeedSequence([seed, 100 + all_gho.index(key), index])
-                streams[b] = sense(g["scenario"], params[b], seed=ss, calibration=cals[b], tare=TARE).readings()
-            r = _core.friction_gho(key, seed, index, mu, rate, streams[b], measurement)
-            r["stated_noise_deg"] = math.degrees(streams[b]["noise"])
-            out[v] = r
-        return out
+        return each_variant(
+            g["scenario"],
+            100 + all_gho.index(key),
+            index,
+            lambda readings, m: _core.friction_gho(key, seed, index, mu, rate, readings, m),
+        )
 
     bar = Progress(len(mus) * (len(keys) + len(gho_keys)) * tests, "friction", stream=sys.stderr) if progress else None
 
