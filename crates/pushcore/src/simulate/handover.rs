@@ -369,7 +369,7 @@ impl Run {
                 Ok(())
             }
             Ok(_) => {
-                if matches!(sys.feature, Feature::Flush(_)) || sys.second.is_some() {
+                if matches!(sys.feature, Feature::Flush(_)) {
                     return self.settle(sys, tr, sc);
                 }
                 let from = sys.feature;
