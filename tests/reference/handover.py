@@ -96,6 +96,27 @@ def mode_name(mode):
     return "sliding" if mode.startswith("sliding") else mode
 
 
+def cone_interval(x0, z, mu_c):
+    """The range `[lo, hi]` of `a` for which the forces `x0 + a z` of two
+    rolling contacts, `x = (N0, N1, T0, T1)`, push (`N >= 0`) and lie in
+    both friction cones (`|T| <= mu_c N`); `bad` when a constraint fails
+    for every `a`."""
+    lo, hi, bad = -math.inf, math.inf, False
+    for i in range(2):
+        for c, d in (
+            (x0[i], z[i]),
+            (mu_c * x0[i] - x0[2 + i], mu_c * z[i] - z[2 + i]),
+            (mu_c * x0[i] + x0[2 + i], mu_c * z[i] + z[2 + i]),
+        ):
+            if d > 0:
+                lo = max(lo, -c / d)
+            elif d < 0:
+                hi = min(hi, -c / d)
+            elif c < 0:
+                bad = True
+    return lo, hi, bad
+
+
 class HandoverModel:
     def __init__(self, scenario, baumgarte=20.0):
         self.sc = scenario
@@ -384,20 +405,7 @@ class HandoverModel:
         if len(cols) == 4:
             x0 = np.linalg.lstsq(M, rhs, rcond=1e-12)[0]
             z = np.linalg.svd(M)[2][-1]
-            lo, hi, bad = -math.inf, math.inf, False
-            # x = (N0, N1, T0, T1)
-            for i in range(2):
-                for c, d in (
-                    (x0[i], z[i]),
-                    (self.mu_c * x0[i] - x0[2 + i], self.mu_c * z[i] - z[2 + i]),
-                    (self.mu_c * x0[i] + x0[2 + i], self.mu_c * z[i] + z[2 + i]),
-                ):
-                    if d > 0:
-                        lo = max(lo, -c / d)
-                    elif d < 0:
-                        hi = min(hi, -c / d)
-                    elif c < 0:
-                        bad = True
+            lo, hi, bad = cone_interval(x0, z, self.mu_c)
             slack = -1.0 if bad else min(hi - lo, 1e12)
             x = x0 + (min(max(0.0, lo), hi) if slack >= 0 else 0.0) * z
         else:
@@ -839,19 +847,7 @@ class HandoverModel:
                 if len(cols) == 4:
                     x0 = np.linalg.lstsq(M, rhs, rcond=1e-12)[0]
                     z = np.linalg.svd(M)[2][-1]
-                    lo, hi, bad = -math.inf, math.inf, False
-                    for i in range(2):
-                        for c, d in (
-                            (x0[i], z[i]),
-                            (self.mu_c * x0[i] - x0[2 + i], self.mu_c * z[i] - z[2 + i]),
-                            (self.mu_c * x0[i] + x0[2 + i], self.mu_c * z[i] + z[2 + i]),
-                        ):
-                            if d > 0:
-                                lo = max(lo, -c / d)
-                            elif d < 0:
-                                hi = min(hi, -c / d)
-                            elif c < 0:
-                                bad = True
+                    lo, hi, bad = cone_interval(x0, z, self.mu_c)
                     if bad or hi < lo:
                         continue
                     x = x0 + min(max(0.0, lo), hi) * z
