@@ -366,6 +366,9 @@ HANDOVER["disk-ellipse-brake-friction"] = dict(
     copy.deepcopy(HANDOVER["disk-ellipse-brake"]), contact_friction=0.3, duration=0.32
 )
 HANDOVER["disk-ellipse-brake-friction"]["finger_motion"][2]["duration"] = 0.19
+# ... on to 0.5 s: sliding on the ellipse, it is lost again as it turns off
+# sideways (the break leaves no closing normal velocity to touch again on)
+HANDOVER["disk-ellipse-brake-friction-lost"] = dict(copy.deepcopy(HANDOVER["disk-ellipse-brake"]), contact_friction=0.3)
 
 # flush contact with finger friction (0.3): the corner slides on the line
 # until the edge lands flush (a sticking impact), then the finger's

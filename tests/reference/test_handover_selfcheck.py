@@ -78,6 +78,7 @@ EXPECTED = {
     "ellipse-L-wedge-friction": ["second_contact", "mode_change", "lift_off", "mode_change", "contact_break", "end"],
     "disk-ellipse-brake": ["contact_break", "contact", "contact_break", "end"],
     "disk-ellipse-brake-friction": ["contact_break", "contact", "mode_change", "end"],
+    "disk-ellipse-brake-friction-lost": ["contact_break", "contact", "mode_change", "contact_break", "end"],
     "line-box-pivot-friction": ["flush", "mode_change", "mode_change", "mode_change", "mode_change", "end"],
     "line-box-pivot-friction-sliding": ["flush", "end"],
     "line-triangle-liftoff-friction": ["vertex", "mode_change", "flush", "mode_change", "end"],

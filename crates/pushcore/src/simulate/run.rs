@@ -287,6 +287,7 @@ impl Run {
             ));
         }
         if to == Feature::None {
+            self.release(sys);
             self.stop_at_break(sys);
         }
         self.feature = to;
@@ -299,6 +300,23 @@ impl Run {
             sys.mode = ContactMode::Frictionless;
         }
         Ok(())
+    }
+
+    /// At a break the contact's normal velocity is zero (the constraint held
+    /// up to this instant); what the integration left of it, if closing, is
+    /// drift (4e-10 m/s on an ellipse after 0.33 s), and the free object would
+    /// touch again within a microsecond on it. So a closing normal velocity
+    /// at the contact being left is taken out of the object's velocity.
+    fn release(&mut self, sys: &PushSystem) {
+        let (pts, count) = sys.setup.contact_points(self.feature, &self.y);
+        let (_, vf, _) = sys.piece.at(self.t);
+        for p in &pts[..count] {
+            let v = Vec2::new(self.y[VX], self.y[VY]);
+            let wn = p.n.dot(&(v + perp(p.r) * self.y[OMEGA] - vf));
+            if wn < 0.0 {
+                (self.y[VX], self.y[VY]) = (v.x - wn * p.n.x, v.y - wn * p.n.y);
+            }
+        }
     }
 
     /// A break with the object this close to rest leaves it at rest.
