@@ -1,5 +1,5 @@
 """Reference simulator through hand-overs: corners, flush contact, free sliding
-and plastic impacts (polygon objects, and ellipse objects with a disk finger;
+and plastic impacts (polygon objects, and ellipse objects with any finger;
 finger friction at single, flush and two-point contacts).
 
 Formulation (independent of pushsense and of the paper's closed forms)
@@ -20,10 +20,12 @@ with a generalised gradient G_j (3-vector) and the force lambda_j G_j
   distance of :mod:`reference.gap` (its gradient and Hessian in (X - f,
   theta) from sympy);
 * flush on edge i (line finger): the two corner constraints of its ends;
-* a disk finger on an ellipse object (no edges, no corners: feature edge,
-  edge -1): the separating-direction gap phi = max_psi n . (X - f) -
-  h_O(n) - r of :mod:`reference.gap` (the signed distance), its envelope
-  Hessian; the contact point moves on the outline (s its parametric angle).
+* a finger on an ellipse object (no edges, no corners: feature edge,
+  edge -1): a disk or ellipse finger by the separating-direction gap
+  phi = max_psi n . (X - f) - h_O(n) - h_F(n) of :mod:`reference.gap` (the
+  signed distance), its envelope Hessian; a line finger by phi = n . (X -
+  f) - h_O(n); the contact point moves on the outline (s its parametric
+  angle; on a line, u is the object's support point dropped onto it).
   Its events: contact_break, and in free sliding the touch (phi reaching
   zero, psi by Newton from its last value, a global scan when that fails).
 
@@ -122,11 +124,9 @@ class HandoverModel:
         self.sc = scenario
         self.finger = Finger(scenario["finger"])
         self.shape = make_shape(scenario["object"])
-        # an ellipse object (disk finger): one edge-free contact, feature
+        # an ellipse object (any finger): one edge-free contact, feature
         # "edge" with edge -1
         self.ell = isinstance(self.shape, EllipseShape)
-        if self.ell and self.finger.kind != "disk":
-            raise ValueError("the hand-over reference covers ellipse objects with a disk finger")
         if not self.ell and not isinstance(self.shape, PolygonShape):
             raise ValueError("the hand-over reference covers polygon and ellipse objects")
         self.mu_c = float(scenario.get("contact_friction", 0.0))
@@ -143,7 +143,8 @@ class HandoverModel:
             self.P = np.zeros((0, 2))
             self.edges = []
             # the separating-direction gap of reference.gap (disk = ellipse
-            # with equal axes), psi by Newton from its last value
+            # with equal axes; psi by Newton from its last value), or a line
+            # finger's n . d - h_O(n)
             self.ec = Contact(Finger(scenario["finger"]), self.shape, 0)
         else:
             self.P = self.shape.vertices
@@ -247,7 +248,8 @@ class HandoverModel:
         r = -G.support_grad(n, QO)
         pb = Rm.T @ r
         s = float(math.atan2(pb[1] / self.shape.b, pb[0] / self.shape.a))
-        yF = f + self.finger.support_point(n)
+        # a line has no support point: the object's, dropped onto the line
+        yF = X + r - phi * n if self.finger.kind == "line" else f + self.finger.support_point(n)
         row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0, edge=-1)
         if self.mu_c > 0:
             tn = _J(n)
@@ -676,7 +678,7 @@ class HandoverModel:
         """Depth of the outline inside the finger, metres (an upper bound for
         the ellipse); <= 0 when nothing penetrates."""
         d, _ = self.outline_distance(X, th, f)
-        if self.finger.kind == "ellipse":
+        if self.finger.kind == "ellipse" and not self.ell:
             return -d * max(self.finger.a, self.finger.b)
         return -d
 
@@ -701,8 +703,9 @@ class HandoverModel:
             pb, nb = _obj_point_normal(self.shape, -1, s)
             th = float(_wrap(math.atan2(-nF[1], -nF[0]) - math.atan2(nb[1], nb[0])))
             X = yF - _rot(th) @ pb
-            self.ec.psi = math.atan2(nF[1], nF[0])
-            self.ec.solve_psi(X, th)
+            if self.ec.kind == "ell_ell":
+                self.ec.psi = math.atan2(nF[1], nF[0])
+                self.ec.solve_psi(X, th)
             feature = feat("edge", edge=-1)
         elif "vertex" in con:
             v = int(con["vertex"])

@@ -370,6 +370,16 @@ HANDOVER["disk-ellipse-brake-friction"]["finger_motion"][2]["duration"] = 0.19
 # sideways (the break leaves no closing normal velocity to touch again on)
 HANDOVER["disk-ellipse-brake-friction-lost"] = dict(copy.deepcopy(HANDOVER["disk-ellipse-brake"]), contact_friction=0.3)
 
+# the same brake and catch with an ellipse finger and with a flat pusher
+# (normal tilted), frictionless and with finger friction (0.3)
+for _name, _finger, _u in (
+    ("ellipse-ellipse-brake", ELLIPSE, HALF_PI),
+    ("line-ellipse-brake", {"type": "line", "normal": [-0.2, 1.0]}, 0.0),
+):
+    HANDOVER[_name] = dict(copy.deepcopy(HANDOVER["disk-ellipse-brake"]), finger=copy.deepcopy(_finger))
+    HANDOVER[_name]["contact"]["u"] = _u
+    HANDOVER[_name + "-friction"] = dict(copy.deepcopy(HANDOVER[_name]), contact_friction=0.3)
+
 # flush contact with finger friction (0.3): the corner slides on the line
 # until the edge lands flush (a sticking impact), then the finger's
 # acceleration along the line makes the flush edge slide, roll again when

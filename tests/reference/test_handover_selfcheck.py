@@ -79,6 +79,17 @@ EXPECTED = {
     "disk-ellipse-brake": ["contact_break", "contact", "contact_break", "end"],
     "disk-ellipse-brake-friction": ["contact_break", "contact", "mode_change", "end"],
     "disk-ellipse-brake-friction-lost": ["contact_break", "contact", "mode_change", "contact_break", "end"],
+    "ellipse-ellipse-brake": ["contact_break", "contact", "contact_break", "end"],
+    "ellipse-ellipse-brake-friction": [
+        "mode_change",
+        "contact_break",
+        "contact",
+        "mode_change",
+        "contact_break",
+        "end",
+    ],
+    "line-ellipse-brake": ["contact_break", "contact", "end"],
+    "line-ellipse-brake-friction": ["mode_change", "contact_break", "contact", "mode_change", "end"],
     "line-box-pivot-friction": ["flush", "mode_change", "mode_change", "mode_change", "mode_change", "end"],
     "line-box-pivot-friction-sliding": ["flush", "end"],
     "line-triangle-liftoff-friction": ["vertex", "mode_change", "flush", "mode_change", "end"],
@@ -166,6 +177,8 @@ def test_events_contact_and_energy(name):
         "disk-U-corners",
         "disk-ellipse-brake",
         "disk-ellipse-brake-friction",
+        "ellipse-ellipse-brake-friction",
+        "line-ellipse-brake-friction",
     ],
 )
 def test_mirror_symmetry(name):
