@@ -149,7 +149,7 @@ def observe(problem: Mapping[str, Any]) -> dict[str, Any]:
     """The batch GHO observer over an observe problem; arrays, edge, status, message, hypotheses, options."""
 
 class GhoStream:
-    """One GHO observer on a known edge, fed readings in their own time."""
+    """The GHO observer on a known edge, fed readings in their own time; with `follow` it hands over at corners."""
 
     correcting: bool
     @property
@@ -157,8 +157,15 @@ class GhoStream:
     @property
     def model(self) -> str: ...
     def __init__(
-        self, problem: Mapping[str, Any], edge: int | None = None, t0: float | None = None, u0: float | None = None
+        self,
+        problem: Mapping[str, Any],
+        edge: int | None = None,
+        t0: float | None = None,
+        u0: float | None = None,
+        follow: bool = True,
     ) -> None: ...
+    def feature(self) -> tuple[str, int, int]:
+        """`(feature, edge, vertex)` in contact now (-1 where none)."""
     def update(self, t: float, u: float) -> tuple[float, ...]:
         """Advances to the reading `(t, u)`; returns `(t, u, s, omega, v_t, x, y, theta, vx, vy)`."""
     def update_many(self, t: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
@@ -166,7 +173,7 @@ class GhoStream:
     def estimate(self) -> tuple[float, ...]:
         """The estimate now, as `update` returns it."""
     def stats(self) -> dict[str, int]:
-        """`n_updates`, `n_steps`, `n_ill_conditioned`."""
+        """`n_updates`, `n_steps`, `n_ill_conditioned`, `hand_overs`."""
 
 def gho_table_tests(
     model: str,

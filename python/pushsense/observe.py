@@ -210,9 +210,16 @@ def observe(problem: Any, **options: Any) -> ObserveResult:
 class GHOObserver:
     """A streaming GHO observer on a known edge: feed it `update(t, u)` as
     the sensor reports (100 to 2000 Hz). Between readings it integrates the
-    model with RK4, the reading interpolated linearly, so a stream and
-    `observe(..., restarts=1)` on the same readings give the same numbers
-    (a stream is one observer, not a bank).
+    model with RK4, the reading interpolated linearly, so on an edge a
+    stream and `observe(..., restarts=1)` on the same readings give the
+    same numbers (a stream is one observer, not a bank).
+
+    With `follow` (the default) it goes on past corners: when the estimate
+    leaves its edge, the simulator's prediction from that estimate is the
+    estimate (fitted to the readings once 0.15 s of them have come), and
+    when the prediction has the next edge in contact and drifts from the
+    readings, an observer on that edge takes over; `follow=False` keeps
+    one edge. `state` says which feature is in contact.
 
     `problem` needs what `observe` needs except the readings; pass the first
     reading as `t0`, `u0` (or give `readings` with at least one).
@@ -224,12 +231,25 @@ class GHOObserver:
         edge: int | None = None,
         t0: float | None = None,
         u0: float | None = None,
+        follow: bool = True,
         **options: Any,
     ):
+        if not isinstance(follow, bool):
+            raise field_error("follow", f"must be true or false, got {follow!r}")
         p = _with_options(_load(problem), options)
-        self._g = _core.GhoStream(p, edge, t0, u0)
-        self.edge = self._g.edge
+        self._g = _core.GhoStream(p, edge, t0, u0, follow)
         self.model = self._g.model
+        self.follow = follow
+
+    @property
+    def edge(self) -> int:
+        """The edge in contact now (-1 on a corner or without contact)."""
+        return self._g.edge
+
+    @property
+    def feature(self) -> str:
+        """The feature in contact now: `edge`, `vertex` or `none`."""
+        return self._g.feature()[0]
 
     def update(self, t: float, u: float) -> Estimate:
         """Advances to the reading `(t, u)`; returns the estimate there, with
@@ -237,8 +257,11 @@ class GHOObserver:
         return Estimate(*self._g.update(float(t), float(u)))
 
     def update_many(self, t, u) -> dict[str, np.ndarray]:
-        """Feeds arrays of readings at once (the loop in Rust)."""
-        return self._g.update_many(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(u, dtype=float))
+        """Feeds arrays of readings at once (the loop in Rust); the
+        estimates' arrays, with `feature`, `edge` and `vertex` at each."""
+        out = self._g.update_many(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(u, dtype=float))
+        out["feature"] = np.asarray(out["feature"], dtype=str)
+        return out
 
     @property
     def estimate(self) -> Estimate:
@@ -247,11 +270,12 @@ class GHOObserver:
     @property
     def state(self) -> dict:
         e = self.estimate
+        feature, edge, vertex = self._g.feature()
         return {
             "t": e.t,
-            "edge": self.edge,
-            "feature": "edge",
-            "vertex": -1,
+            "edge": edge,
+            "feature": feature,
+            "vertex": vertex,
             "u": e.u,
             "s": e.s,
             "omega": e.omega,

@@ -376,6 +376,13 @@ impl Readings {
         Readings { t: self.t[k..].to_vec(), u: self.u[k..].to_vec(), source: self.source[k..].to_vec(), ..self.clone() }
     }
 
+    /// Appends a stream's reading after the last (checked by the caller).
+    pub fn push(&mut self, t: f64, u: f64) {
+        self.source.push(self.source.last().map_or(0, |&k| k + 1));
+        self.t.push(t);
+        self.u.push(u);
+    }
+
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }

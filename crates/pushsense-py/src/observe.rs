@@ -9,7 +9,7 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pushcore::locate;
 use pushcore::observe::problem::{self as defaults, ObserveProblem};
 use pushcore::observe::tables::{run_tests, TableConfig};
-use pushcore::observe::{Estimate, Gho, ObjectState, ObserveOutput, ObserverModel};
+use pushcore::observe::{Estimate, FollowStream, ObjectState, ObserveOutput, ObserverModel};
 use pushcore::simulate::Feature;
 use pushcore::Error;
 use pyo3::prelude::*;
@@ -108,29 +108,42 @@ fn observe<'py>(py: Python<'py>, problem: &Bound<'py, PyAny>) -> PyResult<Bound<
     observed_dict(py, &p, &out)
 }
 
-/// One GHO observer on a known edge, fed one reading at a time, in the
-/// readings' own time (the core keeps the time origin).
+/// The GHO observer on a known edge, fed one reading at a time, in the
+/// readings' own time (the core keeps the time origin); with `follow` it
+/// hands over at corners ([`FollowStream`]).
 #[pyclass(module = "pushsense._core", name = "GhoStream")]
 pub struct GhoStream {
-    inner: Gho,
+    inner: FollowStream,
+}
+
+/// `(feature, edge, vertex)` of a streamed estimate (-1 where none).
+fn feature_tuple(f: Feature) -> (&'static str, i64, i64) {
+    let (e, v) = match f {
+        Feature::Edge(e) | Feature::Flush(e) => (e as i64, -1),
+        Feature::Vertex(k) => (-1, k as i64),
+        Feature::None => (-1, -1),
+    };
+    (f.as_str(), e, v)
 }
 
 #[pymethods]
 impl GhoStream {
     /// `problem` as for `observe` (readings optional); `edge` overrides
     /// `contact.edge`; `t0, u0` the first reading (else the first of
-    /// `readings`).
+    /// `readings`); `follow`: hand over at corners.
     #[new]
-    #[pyo3(signature = (problem, edge = None, t0 = None, u0 = None))]
+    #[pyo3(signature = (problem, edge = None, t0 = None, u0 = None, follow = true))]
     fn new(
         problem: &Bound<'_, PyAny>,
         edge: Option<&Bound<'_, PyAny>>,
         t0: Option<f64>,
         u0: Option<f64>,
+        follow: bool,
     ) -> PyResult<GhoStream> {
         let v = to_value(problem, "")?;
         let edge = edge.map(|e| to_value(e, "contact.edge")).transpose()?;
-        let inner = caught(|| ObserveProblem::for_stream(&v, edge.as_ref(), t0, u0)?.stream())?;
+        let mut inner = caught(|| ObserveProblem::for_stream(&v, edge.as_ref(), t0, u0)?.follow_stream())?;
+        inner.follow = follow;
         Ok(GhoStream { inner })
     }
 
@@ -139,10 +152,11 @@ impl GhoStream {
     fn update(&mut self, t: f64, u: f64) -> PyResult<EstimateTuple> {
         let g = &mut self.inner;
         let e = caught(|| g.feed(t, u))?;
-        Ok(estimate_tuple(&e, &self.inner.object_state(&e)))
+        Ok(estimate_tuple(&e.estimate, &e.state))
     }
 
-    /// Feeds many readings (GIL released); returns the estimates as arrays.
+    /// Feeds many readings (GIL released); returns the estimates as arrays,
+    /// with the feature in contact at each.
     fn update_many<'py>(
         &mut self,
         py: Python<'py>,
@@ -150,46 +164,65 @@ impl GhoStream {
         u: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
+        if t.len() != u.len() {
+            return Err(to_py(Error::invalid(
+                "readings.u",
+                format!("has {} entries, readings.t has {}", u.len(), t.len()),
+            )));
+        }
         let g = &mut self.inner;
-        let out = detached(py, || g.feed_many(&t, &u))?;
-        let states: Vec<ObjectState> = out.iter().map(|e| self.inner.object_state(e)).collect();
-        estimates_dict(py, &out, &states)
+        let out =
+            detached(py, || t.iter().zip(&u).map(|(&ti, &ui)| g.feed(ti, ui)).collect::<Result<Vec<_>, Error>>())?;
+        let est: Vec<Estimate> = out.iter().map(|e| e.estimate).collect();
+        let states: Vec<ObjectState> = out.iter().map(|e| e.state).collect();
+        let d = estimates_dict(py, &est, &states)?;
+        let feats: Vec<_> = out.iter().map(|e| feature_tuple(e.feature)).collect();
+        d.set_item("feature", feats.iter().map(|f| f.0).collect::<Vec<_>>())?;
+        d.set_item("edge", PyArray1::from_vec(py, feats.iter().map(|f| f.1).collect()))?;
+        d.set_item("vertex", PyArray1::from_vec(py, feats.iter().map(|f| f.2).collect()))?;
+        Ok(d)
     }
 
     /// The estimate now, as [`GhoStream::update`] gives it.
     fn estimate(&self) -> EstimateTuple {
         let e = self.inner.current();
-        estimate_tuple(&e, &self.inner.object_state(&e))
+        estimate_tuple(&e.estimate, &e.state)
+    }
+
+    /// `(feature, edge, vertex)` in contact now.
+    fn feature(&self) -> (&'static str, i64, i64) {
+        feature_tuple(self.inner.current().feature)
     }
 
     #[getter]
     fn correcting(&self) -> bool {
-        self.inner.correcting
+        self.inner.correcting()
     }
 
     #[setter]
     fn set_correcting(&mut self, on: bool) {
-        self.inner.correcting = on;
+        self.inner.set_correcting(on);
     }
 
-    /// The contact edge observed.
+    /// The edge in contact now (-1 off an edge).
     #[getter]
-    fn edge(&self) -> usize {
-        self.inner.sys.edge
+    fn edge(&self) -> i64 {
+        self.inner.edge().map_or(-1, |e| e as i64)
     }
 
     /// The model observed ("frictionless" or "rolling").
     #[getter]
     fn model(&self) -> &'static str {
-        self.inner.cfg.model.as_str()
+        self.inner.model().as_str()
     }
 
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let s = self.inner.stats;
-        d.set_item("n_updates", s.n_updates)?;
-        d.set_item("n_steps", s.n_steps)?;
-        d.set_item("n_ill_conditioned", s.n_ill_conditioned)?;
+        let (n_steps, n_ill) = self.inner.counts();
+        d.set_item("n_updates", self.inner.n_updates)?;
+        d.set_item("n_steps", n_steps)?;
+        d.set_item("n_ill_conditioned", n_ill)?;
+        d.set_item("hand_overs", self.inner.hand_overs)?;
         Ok(d)
     }
 }

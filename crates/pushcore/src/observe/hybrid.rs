@@ -61,7 +61,7 @@ pub const NOISY_VERIFY_RMS: f64 = 0.5;
 pub const LOOKAHEAD: f64 = 0.05;
 /// A simulated stretch that stays on its edge this long (s) hands back to
 /// a bank on the edge.
-const STAY: f64 = 0.1;
+pub const STAY: f64 = 0.1;
 /// For this many time constants `1 / zeta` (0.2 s at zeta 10) the first
 /// bank has not converged: a proposal must both explain the readings and
 /// beat the edge model. Measured on the Table 1 pushes followed to the end
@@ -118,7 +118,7 @@ const CONE_NUDGE: f64 = 1e-7;
 
 /// Where a simulated stretch starts.
 #[derive(Clone, Copy, Debug)]
-enum Start {
+pub(super) enum Start {
     /// A corner, the object at `theta`.
     Vertex { k: usize, theta: f64 },
     /// An edge contact at `s`.
@@ -178,11 +178,23 @@ fn simulate_for(
     horizon: f64,
 ) -> Option<Trajectory> {
     let t = spec.readings.t();
-    let ti = t[i] - t[0];
+    let times: Vec<f64> = t[i..].iter().map(|&x| (x - t[i]).max(0.0)).take_while(|&x| x <= horizon).collect();
+    simulate_at_times(spec, t[i] - t[0], start, u, st, &times)
+}
+
+/// The simulator's push from the time `ti` after the first reading (the
+/// finger then at the origin), sampled at `times` after `ti`.
+pub(super) fn simulate_at_times(
+    spec: &ObserveSpec,
+    ti: f64,
+    start: Start,
+    u: f64,
+    st: &ObjectState,
+    times: &[f64],
+) -> Option<Trajectory> {
     let (_, vf, rest) = spec.motion.after(ti);
     let v = Vec2::new(st.vx, st.vy);
     let v_t = -u.sin() * v.x + u.cos() * v.y;
-    let times: Vec<f64> = t[i..].iter().map(|&x| (x - t[i]).max(0.0)).take_while(|&x| x <= horizon).collect();
     let duration = times.last().copied().unwrap_or(0.0);
     if !(duration > 0.0) {
         return None;
@@ -214,7 +226,7 @@ fn simulate_for(
             }
             Start::Edge { e, s } => ContactSpec::edge(e, s, u),
         };
-        if let Ok(tr) = simulate_at(&sc, &times) {
+        if let Ok(tr) = simulate_at(&sc, times) {
             if tr.status >= 0 && !tr.is_empty() {
                 return Some(tr);
             }
@@ -233,7 +245,7 @@ fn simulate_for(
 /// [`FIT_ITERATIONS`] steps, each taken only if it lowers the cost.
 /// Returns the refined start and the prediction from it (to the end), or
 /// `None` if the fit did not improve on `(start, u, st)`.
-fn fit_start(
+pub(super) fn fit_start(
     spec: &ObserveSpec,
     k: usize,
     start: Start,

@@ -9,6 +9,7 @@ pub mod jet;
 pub mod measurement;
 pub mod model;
 pub mod problem;
+pub mod stream;
 pub mod tables;
 
 pub use batch::{observe, Fate, Hypothesis, ObserveOutput, ObserveSpec};
@@ -16,6 +17,7 @@ pub use gho::{Estimate, Gho, GhoConfig, GhoStats};
 pub use measurement::OutputMap;
 pub use model::{DiskPolygon, ObjectState, ObserverModel};
 pub use problem::ObserveProblem;
+pub use stream::{FollowStream, StreamEstimate};
 
 #[cfg(test)]
 mod tests;

@@ -27,6 +27,7 @@ use super::batch::{observe, ObserveOutput, ObserveSpec};
 use super::gho::{Gho, GhoConfig};
 use super::measurement::OutputMap;
 use super::model::ObserverModel;
+use super::stream::FollowStream;
 use crate::geometry::{Curve, ObjectShape};
 use crate::input::{Node, Value};
 use crate::mechanics::FingerMotion;
@@ -318,6 +319,14 @@ impl ObserveProblem {
         self.spec.validate_options()?;
         self.spec.readings.at_least(1)?;
         Ok(self.spec.start(edge)?.with_origin(self.t0()))
+    }
+
+    /// The streaming observer that hands over at corners
+    /// ([`FollowStream`]).
+    pub fn follow_stream(&self) -> Result<FollowStream> {
+        let gho = self.stream()?;
+        let edge = gho.sys.edge;
+        FollowStream::new(self.spec.clone(), gho, edge)
     }
 }
 
