@@ -8,15 +8,19 @@ one (contact friction 1, from rest). Each push is drawn until the true
 push (2.2 s at 200 Hz) reaches two different corners, the first after
 0.35 s. The observer (`ps.observe`, the edge known, its defaults) is fed
 the true contact; success: the world pose within 1 mm and 1 degree over
-the last 0.2 s of the readings.
+the last 0.2 s of the readings. With `--stream` the streaming observer
+(`ps.GHOObserver`, one observer from mid-edge, no bank) is fed the
+readings with contact one at a time instead, and judged over the last 0.2
+s of those.
 
-    python3 benchmarks/study_gho_corners.py --tests 50 [--seed 0] [-o OUT.json]
+    python3 benchmarks/study_gho_corners.py --tests 50 [--seed 0] [--stream] [-o OUT.json]
 """
 
 import argparse
 import json
 import sys
 import time
+from types import SimpleNamespace
 
 import numpy as np
 import pushsense as ps
@@ -83,6 +87,19 @@ def problem(sc, tr):
     return p
 
 
+def streamed(p):
+    """The streaming observer over the readings with contact of `p`: the
+    estimates' arrays (the first reading starts it)."""
+    r = p["readings"]
+    ok = np.asarray(r["valid"], bool)
+    t, u = np.asarray(r["t"])[ok], np.asarray(r["u"])[ok]
+    q = dict(p, readings={"t": [float(t[0])], "u": [float(u[0])]})
+    g = ps.GHOObserver(q)
+    out = g.update_many(t[1:], u[1:])
+    out["hand_overs"] = g.state["hand_overs"]
+    return SimpleNamespace(**out)
+
+
 def errors(est, tr):
     i = np.searchsorted(tr.t, est.t - 1e-9)
     dp = np.hypot(est.x - tr.x[i], est.y - tr.y[i])
@@ -94,6 +111,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tests", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--stream", action="store_true", help="the streaming observer (GHOObserver) instead of ps.observe")
     ap.add_argument("-o", "--out")
     a = ap.parse_args(argv)
     rng = np.random.default_rng(a.seed)
@@ -101,7 +119,7 @@ def main(argv=None):
     for k in range(a.tests):
         sc, tr, corners, rolling, a_f = draw(rng)
         t0 = time.perf_counter()
-        est = ps.observe(problem(sc, tr))
+        est = streamed(problem(sc, tr)) if a.stream else ps.observe(problem(sc, tr))
         wall += time.perf_counter() - t0
         sim_time += tr.t[-1]
         dp, dth = errors(est, tr)
@@ -121,7 +139,7 @@ def main(argv=None):
                 "end_dth": float(dth[end].max()),
                 "after_first_corner_dp": float(dp[after].max()),
                 "before_first_corner_dp": float(dp[~after][-20:].max()),
-                "converged": bool(est.final["converged"]),
+                "converged": None if a.stream else bool(est.final["converged"]),
             }
         )
         r = rows[-1]
@@ -135,7 +153,12 @@ def main(argv=None):
     print(f"success {n_ok}/{len(rows)} = {100 * n_ok / len(rows):.1f}%  ({sim_time / wall:.0f}x real time)")
     if a.out:
         with open(a.out, "w") as f:
-            json.dump({"tests": a.tests, "seed": a.seed, "successes": n_ok, "rows": rows}, f, indent=1)
+            json.dump(
+                {"tests": a.tests, "seed": a.seed, "observer": "stream" if a.stream else "batch", "successes": n_ok}
+                | {"real_time_factor": sim_time / wall, "rows": rows},
+                f,
+                indent=1,
+            )
     return 0
 
 

@@ -362,3 +362,68 @@ fn sample(tr: &Trajectory, tau: f64, tk: f64) -> (Estimate, ObjectState, Feature
 fn shift(s: ObjectState, p: Vec2) -> ObjectState {
     ObjectState { x: s.x + p.x, y: s.y + p.y, ..s }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::observe::ObserveProblem;
+    use crate::scenario::Scenario;
+    use crate::simulate::simulate_at;
+
+    /// Test 2 of `benchmarks/study_gho_corners.py` (seed 0): frictionless,
+    /// edge 2 -> corner 2 (1.36 s) -> edge 1 (1.51 s) -> corner 1 (1.84 s),
+    /// where the contact breaks.
+    const PUSH: &str = r#"{"finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "mass": 0.1, "vertices": [[0.02413756289371631, 0.0016284777297991685],
+            [-0.019232686156244044, 0.017151042574034072], [-0.02449703248175103, 0.00178595680659828],
+            [-0.0218750027050431, -0.013822744654674252], [0.02040282352366139, -0.013487153188563786]]},
+        "support_friction": 0.24205591858328848, "contact_friction": 0.0,
+        "contact": {"edge": 2, "s": -2.453177158799109e-05, "u": 1.3661639822195775},
+        "object_velocity": {"omega": -0.9023823119394918, "v_t": 0.003627557275131179},
+        "finger_velocity": [0.0, 0.05], "finger_motion": [{"duration": 2.3, "acceleration": [0.0, 0.0]}],
+        "duration": 2.2, "sample_rate": 200}"#;
+
+    fn streamed(follow: bool) -> (Trajectory, Vec<StreamEstimate>, usize) {
+        let sc = Scenario::from_json_str(PUSH).unwrap();
+        let tr = simulate_at(&sc, &sc.sample_times()).unwrap();
+        let keep: Vec<usize> = (0..tr.len()).filter(|&i| tr.u[i].is_finite()).collect();
+        let problem: serde_json::Value = serde_json::from_str(PUSH).unwrap();
+        let mut p = problem.as_object().unwrap().clone();
+        for k in ["contact", "object_velocity", "duration", "sample_rate"] {
+            p.remove(k);
+        }
+        p.insert("contact".into(), serde_json::json!({"edge": 2}));
+        let v = crate::input::Value::from_json_str(&serde_json::Value::Object(p).to_string(), "problem").unwrap();
+        let (t0, u0) = (tr.t[keep[0]], tr.u[keep[0]]);
+        let mut s = ObserveProblem::for_stream(&v, None, Some(t0), Some(u0)).unwrap().follow_stream().unwrap();
+        s.follow = follow;
+        let out = keep[1..].iter().map(|&i| s.feed(tr.t[i], tr.u[i]).unwrap()).collect();
+        (tr, out, s.hand_overs)
+    }
+
+    fn worst_late(tr: &Trajectory, out: &[StreamEstimate]) -> (f64, f64) {
+        let t_end = out.last().unwrap().estimate.t;
+        let mut worst = (0.0f64, 0.0f64);
+        for e in out.iter().filter(|e| e.estimate.t >= t_end - 0.2) {
+            let i = tr.t.partition_point(|&x| x < e.estimate.t - 1e-9);
+            let dp = (e.state.x - tr.x[i]).hypot(e.state.y - tr.y[i]);
+            worst = (worst.0.max(dp), worst.1.max(wrap_angle(e.state.theta - tr.theta[i]).abs()));
+        }
+        worst
+    }
+
+    #[test]
+    fn a_stream_across_two_corners_is_followed_to_the_end() {
+        let (tr, out, hand_overs) = streamed(true);
+        let (dp, dth) = worst_late(&tr, &out);
+        assert!(dp < 1e-3 && dth < 1f64.to_radians(), "{dp} m {dth} rad");
+        assert!(hand_overs >= 1);
+        assert!(out.iter().any(|e| e.feature == Feature::Vertex(2)));
+        assert!(out.iter().any(|e| e.feature == Feature::Edge(1)));
+        // without following, the estimate stays on edge 2, centimetres off
+        let (tr, out, hand_overs) = streamed(false);
+        assert_eq!(hand_overs, 0);
+        assert!(out.iter().all(|e| e.feature == Feature::Edge(2)));
+        assert!(worst_late(&tr, &out).0 > 1e-2);
+    }
+}
