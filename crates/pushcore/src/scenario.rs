@@ -349,24 +349,6 @@ fn parse_finger(n: &Node) -> Result<Finger> {
     }
 }
 
-/// The observers and `locate` follow one edge contact of a disk or ellipse
-/// finger, or a line finger on an ellipse: `what` (the command) rejects a
-/// line finger on a polygon, naming `finger.type`.
-pub fn reject_line_on_polygon(root: &Value, object: &Object, what: &str) -> Result<()> {
-    let top = Node::root(root);
-    let finger = parse_finger(&top.req("finger")?)?;
-    if matches!(finger, Finger::Line { .. }) && matches!(object.shape, ObjectShape::Polygon(_)) {
-        return Err(Error::invalid(
-            "finger.type",
-            format!(
-                "{what} follows a single edge contact, which a line finger on a polygon does not make (it \
-                 touches at a corner or flush along an edge); use an ellipse object, or a disk or ellipse finger"
-            ),
-        ));
-    }
-    Ok(())
-}
-
 /// Parses the `object` entry of a tree `{"object": {...}, ...}` (a scenario
 /// or a problem) on its own.
 pub fn parse_object_value(root: &Value) -> Result<Object> {

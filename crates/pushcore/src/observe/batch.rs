@@ -175,6 +175,9 @@ impl ObserveSpec {
     /// disk finger and a polygon object, and the edge (if given) one of its
     /// edges ([`DiskPolygon::new`] checks those).
     pub fn validate(&self) -> Result<()> {
+        if super::flat::is_flat(self) {
+            return super::flat::validate(self);
+        }
         self.validate_options()?;
         self.readings.at_least(2)?;
         self.system(self.edge.unwrap_or(0)).map(|_| ())
@@ -300,6 +303,10 @@ pub(super) fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Re
 /// # Ok::<(), pushcore::Error>(())
 /// ```
 pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
+    if super::flat::is_flat(spec) {
+        // A line finger on a polygon: corners and flush contact only.
+        return super::flat::observe_flat(spec);
+    }
     spec.validate()?;
     let edge = match spec.edge {
         Some(e) => e,

@@ -3,6 +3,7 @@
 //! parser ([`problem`]), which holds every default.
 
 pub mod batch;
+pub mod flat;
 pub mod gho;
 pub mod hybrid;
 pub mod jet;

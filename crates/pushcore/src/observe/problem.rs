@@ -24,6 +24,7 @@
 //! and the default gain is [`NOISY_ZETA`] unless `zeta` is given.
 
 use super::batch::{observe, ObserveOutput, ObserveSpec};
+use super::flat;
 use super::gho::{Gho, GhoConfig};
 use super::measurement::OutputMap;
 use super::model::ObserverModel;
@@ -48,6 +49,10 @@ pub const H_MAX: f64 = 2e-3;
 pub const CONVERGENCE_PERIOD: f64 = 0.9;
 /// Default tracking tolerance `|u_hat - u|` (rad).
 pub const TRACK_TOL: f64 = 2e-3;
+/// On a line finger `u` is a length (m): the default tracking tolerance is
+/// [`TRACK_TOL`] times this length, a 1 cm fingertip's radius (2e-5 m), as
+/// the noise of a line finger's readings is stated (an angle times 1 cm).
+pub const LINE_SCALE: f64 = 0.01;
 /// With stated reading noise `sigma`, the default tracking tolerance is at
 /// least this many `sigma`.
 pub const NOISE_TRACK_FACTOR: f64 = 4.0;
@@ -234,14 +239,17 @@ impl ObserveProblem {
         // nominal contact (edge 0, mid-edge, the first reading) that the
         // scenario parser accepts, over STREAM_HORIZON.
         let object = parse_object_value(top.value())?;
-        crate::scenario::reject_line_on_polygon(top.value(), &object, "observe")?;
         let s_mid = match object.feature(0)?.range() {
             Some((lo, hi)) => 0.5 * (lo + hi),
             None => 0.0,
         };
         let mut c = BTreeMap::new();
         c.insert("u".to_string(), Value::Num(readings.u()[0]));
-        c.insert("s".to_string(), Value::Num(s_mid));
+        // (a line finger on a polygon: the nominal contact is flush on edge 0)
+        let line = top.opt("finger").and_then(|f| f.opt("type")).is_some_and(|t| t.str().ok() == Some("line"));
+        if !(line && matches!(object.shape, ObjectShape::Polygon(_))) {
+            c.insert("s".to_string(), Value::Num(s_mid));
+        }
         if matches!(object.shape, ObjectShape::Polygon(_)) {
             c.insert("edge".to_string(), Value::Num(0.0));
         }
@@ -278,6 +286,9 @@ impl ObserveProblem {
             output: OutputMap { measurement, contact_friction: sc.contact_friction },
             seed_prior: 0.0,
         };
+        if flat::is_flat(&spec) {
+            return ObserveProblem::flat(top, spec, given("track_tol"), noise);
+        }
         // The system on the known edge (or edge 0): a disk finger, a
         // polygon object, an edge of it.
         let sys = spec.system(edge.unwrap_or(0))?;
@@ -292,6 +303,49 @@ impl ObserveProblem {
                 None => spec.finger_v_t(spec.readings.u()[0]),
             };
             spec.estimate = Some((s, omega, v_t));
+        }
+        Ok(ObserveProblem { spec })
+    }
+
+    /// A line finger on a polygon ([`flat`]): `u` in metres, so the
+    /// default `track_tol` is [`TRACK_TOL`] at a 1 cm fingertip's radius
+    /// ([`LINE_SCALE`]); its readings must be the contact; the edge, if
+    /// given, one of the polygon's; `initial_estimate` gives the seeds'
+    /// velocities `omega` and `v_t` (a line finger has no edge contact `s`).
+    fn flat(top: &Node, mut spec: ObserveSpec, track_tol_given: bool, noise: f64) -> Result<ObserveProblem> {
+        if !track_tol_given {
+            spec.track_tol = (TRACK_TOL * LINE_SCALE).max(NOISE_TRACK_FACTOR * noise);
+        }
+        if spec.output.measurement != Measurement::Contact {
+            let field = if top.opt("observer").is_some_and(|o| o.has("measurement")) {
+                "observer.measurement"
+            } else {
+                "readings.measurement"
+            };
+            return Err(Error::invalid(
+                field,
+                "force_direction needs a disk finger: a line finger's readings are a position on the line, and \
+                 its contact force is along its normal",
+            ));
+        }
+        flat::validate(&spec)?;
+        if let Some(n) = top.opt("initial_estimate") {
+            let m = n.map_keys(&["s", "omega", "v_t"])?;
+            if m.opt("s").is_some() {
+                return Err(Error::invalid(
+                    "initial_estimate.s",
+                    "a line finger on a polygon touches a corner or lies flush, never at a point s of an edge: \
+                     give only omega and v_t",
+                ));
+            }
+            let omega = m.opt_num("omega")?.unwrap_or(0.0);
+            let (_, vf, _) = spec.motion.at(0.0);
+            let v_t = match (m.opt_num("v_t")?, &spec.finger) {
+                (Some(x), _) => x,
+                (None, crate::geometry::Finger::Line { normal }) => -normal.y * vf.x + normal.x * vf.y,
+                (None, _) => 0.0,
+            };
+            spec.estimate = Some((f64::NAN, omega, v_t));
         }
         Ok(ObserveProblem { spec })
     }

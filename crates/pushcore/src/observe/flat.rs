@@ -1,0 +1,668 @@
+//! The GHO problem on a flat pusher (a line finger on a polygon): a
+//! moving-horizon estimator through the simulator (beyond the paper).
+//!
+//! A line finger touches a polygon at a corner or flush along an edge,
+//! never at a point of an edge, so the edge models (32)/(43) do not exist
+//! there. The simulator's model of the push does: its state at a reading
+//! (a corner `k` with the object at `theta`, or edge `e` flush, the
+//! contact at `u` on the line, and the velocities `omega`, `v_t`) fixes
+//! the push from there, corners, flush landings, lift-off, breaks and
+//! regained contact included, and its output is the reading `u` (the
+//! corner's place on the line, or flush the centre of pressure).
+//!
+//! - **Start**: seeds on every corner (orientations spread over the range
+//!   where that corner alone touches the line) and every edge flush (or
+//!   only edge `i` and its corners, given `contact.edge`), with the
+//!   velocities of an object pushed along (`omega` 0, `v_t` the finger's,
+//!   and 0); each is simulated over the first [`HORIZON`] of readings, the
+//!   best [`SEED_FIT`] are fitted to them (Gauss-Newton through the
+//!   simulator) and the best fit is kept.
+//! - **Then**: the estimate at each reading is the simulator's prediction
+//!   from the last fitted state. Every [`REFIT_EVERY`] the state at the
+//!   reading [`HORIZON`] back is refitted to the readings since (starting
+//!   from the prediction there), and the prediction from it carries the
+//!   estimate on: at every reading the estimate uses only the readings up
+//!   to it (after the first horizon).
+//! - **Recovery**: a refit that leaves an RMS misfit above
+//!   [`RECOVER_RMS`] `track_tol` is followed by a new bank of seeds at the
+//!   window's start, velocities from the estimate's and the finger's; the
+//!   better fit is kept.
+//! - **Gaps**: readings flagged `valid: false` are instants without
+//!   contact. A prediction in contact there, or without contact at a
+//!   reading, misses by [`GAP_PENALTY`] `track_tol` in the fits.
+//!
+//! Misfits are in metres (the line's `u`) scaled by `track_tol`: with
+//! stated noise `sigma`, `track_tol` is at least 4 sigma, so the fits'
+//! thresholds follow the noise.
+
+use super::batch::{ObserveOutput, ObserveSpec};
+use super::gho::Estimate;
+use super::model::ObjectState;
+use crate::geometry::{Finger, ObjectShape, Polygon};
+use crate::mechanics::contact::contact_orientation;
+use crate::scenario::{default_method, ContactSpec, DynamicsPath, Scenario, StartFeature};
+use crate::simulate::{simulate_at, Feature, Trajectory};
+use crate::{rotate, Error, Result, Vec2};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The fitting horizon (s): a corner's orientation and spin show in how its
+/// place on the line moves, and 0.15 s of readings pin them (and, flush,
+/// the centre of pressure and the slide) while the model's prediction over
+/// it stays exact; a longer one costs simulation time in every refit.
+pub const HORIZON: f64 = 0.15;
+/// The refit period (s): a landing, a lift-off or a regained contact that
+/// the prediction misplaced is corrected within this time.
+pub const REFIT_EVERY: f64 = 0.05;
+/// Seed orientations across each corner's range (half of them on a known
+/// edge's side).
+pub const SEED_THETAS: usize = 6;
+/// The seeds with the smallest misfit over the first horizon that are
+/// fitted.
+pub const SEED_FIT: usize = 6;
+/// Gauss-Newton steps at most per fit; a fit stops once its RMS misfit is
+/// within [`FIT_DONE`] `track_tol`.
+const FIT_ITERATIONS: usize = 8;
+const FIT_DONE: f64 = 0.01;
+/// A refit whose RMS misfit stays above this many `track_tol` re-seeds
+/// (a correct fit's is far below: the simulator's accuracy on exact
+/// readings, sigma = track_tol / 4 on noisy ones) ...
+pub const RECOVER_RMS: f64 = 0.5;
+/// ... at most once per this time (s).
+const RECOVER_EVERY: f64 = 0.1;
+/// The misfit (in `track_tol`) of a prediction in contact at an instant
+/// without contact (`valid: false`), or without contact at a reading.
+pub const GAP_PENALTY: f64 = 10.0;
+/// Forward-difference steps of the fit's parameters: `u` (m), `theta`
+/// (rad), `omega` (rad/s), `v_t` (m/s); the simulator's own error is
+/// about 1e-9.
+const STEP_U: f64 = 1e-6;
+const STEP_THETA: f64 = 1e-6;
+const STEP_OMEGA: f64 = 1e-5;
+const STEP_VT: f64 = 1e-6;
+/// A corner's orientation is kept this far (rad) inside its range (at the
+/// ends an edge lies on the line: that is the flush start).
+const RANGE_MARGIN: f64 = 1e-9;
+
+/// The contact at a state's start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Contact {
+    /// Corner `k`, the object at `theta`; `u` is the corner's place.
+    Vertex { k: usize, theta: f64 },
+    /// Edge `e` flush; `u` is the centre of its contact segment.
+    Flush { e: usize },
+}
+
+/// The simulator's state at a reading.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct State {
+    c: Contact,
+    u: f64,
+    omega: f64,
+    v_t: f64,
+}
+
+impl State {
+    /// The fit's parameters: `(u, theta, omega, v_t)` on a corner, `(u,
+    /// v_t)` flush (the orientation is the edge's, `omega` 0).
+    fn params(&self) -> Vec<f64> {
+        match self.c {
+            Contact::Vertex { theta, .. } => vec![self.u, theta, self.omega, self.v_t],
+            Contact::Flush { .. } => vec![self.u, self.v_t],
+        }
+    }
+
+    fn with_params(&self, p: &[f64]) -> State {
+        match self.c {
+            Contact::Vertex { k, .. } => {
+                State { c: Contact::Vertex { k, theta: p[1] }, u: p[0], omega: p[2], v_t: p[3] }
+            }
+            Contact::Flush { e } => State { c: Contact::Flush { e }, u: p[0], omega: 0.0, v_t: p[1] },
+        }
+    }
+
+    fn steps(&self) -> &'static [f64] {
+        match self.c {
+            Contact::Vertex { .. } => &[STEP_U, STEP_THETA, STEP_OMEGA, STEP_VT],
+            Contact::Flush { .. } => &[STEP_U, STEP_VT],
+        }
+    }
+}
+
+/// A fitted state at timeline index `a`, its cost (squared misfits in
+/// `track_tol`) over the window it was fitted to, and the window's length.
+#[derive(Clone, Debug)]
+struct Fit {
+    a: usize,
+    st: State,
+    cost: f64,
+    m: usize,
+}
+
+impl Fit {
+    fn rms(&self) -> f64 {
+        (self.cost / self.m.max(1) as f64).sqrt()
+    }
+}
+
+/// The readings and the instants without contact, in time order.
+struct Timeline {
+    /// From the first reading (s).
+    t: Vec<f64>,
+    /// The reading; NaN at an instant without contact.
+    u: Vec<f64>,
+    /// The reading's index, `None` at an instant without contact.
+    reading: Vec<Option<usize>>,
+}
+
+impl Timeline {
+    fn new(spec: &ObserveSpec) -> Timeline {
+        let (t, u) = (spec.readings.t(), spec.readings.u());
+        let (t0, t_end) = (t[0], t[t.len() - 1]);
+        let mut rows: Vec<(f64, f64, Option<usize>)> =
+            t.iter().zip(u).enumerate().map(|(i, (&t, &u))| (t - t0, u, Some(i))).collect();
+        for &g in spec.readings.gaps() {
+            // (instants before the first reading or after the last say
+            // nothing about the stretch followed; one at a reading's time
+            // would contradict it)
+            if g > t0 && g < t_end && t.binary_search_by(|x| x.total_cmp(&g)).is_err() {
+                rows.push((g - t0, f64::NAN, None));
+            }
+        }
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        rows.dedup_by(|b, a| b.0 == a.0);
+        Timeline {
+            t: rows.iter().map(|r| r.0).collect(),
+            u: rows.iter().map(|r| r.1).collect(),
+            reading: rows.iter().map(|r| r.2).collect(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// The last index at or before time `x` (at least `from`).
+    fn index_at(&self, x: f64, from: usize) -> usize {
+        (self.t.partition_point(|&y| y <= x + 1e-12).saturating_sub(1)).max(from).min(self.len() - 1)
+    }
+}
+
+/// Whether the GHO problem is a line finger on a polygon (this module's).
+pub fn is_flat(spec: &ObserveSpec) -> bool {
+    matches!(spec.finger, Finger::Line { .. }) && matches!(spec.object.shape, ObjectShape::Polygon(_))
+}
+
+/// What [`observe_flat`] needs: the options, two readings or more, the
+/// edge (if given) one of the polygon's.
+pub fn validate(spec: &ObserveSpec) -> Result<()> {
+    spec.validate_options()?;
+    spec.readings.at_least(2)?;
+    let ObjectShape::Polygon(p) = &spec.object.shape else {
+        return Err(Error::invalid("object.type", "the flat-pusher observer is built for a polygon object"));
+    };
+    if let Some(e) = spec.edge {
+        if e >= p.edges.len() {
+            return Err(Error::invalid(
+                "contact.edge",
+                format!("must be < {} (the number of edges), got {e}", p.edges.len()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+struct Flat<'a> {
+    spec: &'a ObserveSpec,
+    tl: Timeline,
+    poly: &'a Polygon,
+    /// The line's tangent `(-n_y, n_x)`, along which `u` runs.
+    tan: Vec2,
+    tol: f64,
+    /// The simulator's steps so far (the cost).
+    steps: AtomicUsize,
+}
+
+/// The observer for a line finger on a polygon over all readings: a
+/// moving-horizon estimator through the simulator (module doc). Times
+/// from the first reading, the finger's centre at the origin there.
+pub fn observe_flat(spec: &ObserveSpec) -> Result<ObserveOutput> {
+    validate(spec)?;
+    let (Finger::Line { normal }, ObjectShape::Polygon(poly)) = (&spec.finger, &spec.object.shape) else {
+        return Err(Error::invalid("finger.type", "the flat-pusher observer needs a line finger on a polygon"));
+    };
+    let f = Flat { spec, tl: Timeline::new(spec), poly, tan: Vec2::new(-normal.y, normal.x), tol: spec.track_tol, steps: AtomicUsize::new(0) };
+    f.run()
+}
+
+impl Flat<'_> {
+    fn n_corners(&self) -> usize {
+        self.poly.vertices.len()
+    }
+
+    /// The orientation at which edge `e` lies flush on the line.
+    fn flush_theta(&self, e: usize) -> f64 {
+        contact_orientation(self.tan, self.poly.edges[e].e)
+    }
+
+    /// Corner `k`'s orientations `[lo, hi]` where it alone touches the line:
+    /// from edge `k` flush to edge `k - 1` flush (its exterior angle);
+    /// `None` for a reflex corner, which never touches alone.
+    fn corner_range(&self, k: usize) -> Option<(f64, f64)> {
+        let n = self.n_corners();
+        if !self.poly.convex_vertex[k] {
+            return None;
+        }
+        let lo = self.flush_theta(k);
+        let (a, b) = (self.poly.edges[(k + n - 1) % n].e, self.poly.edges[k].e);
+        let ext = (a.x * b.y - a.y * b.x).atan2(a.dot(&b));
+        (ext > 0.0).then_some((lo, lo + ext))
+    }
+
+    /// The push from timeline index `a` in state `st`, sampled at the
+    /// instants `a..=b`; `None` if the state is not a valid contact there
+    /// or the simulation fails.
+    fn simulate(&self, a: usize, st: &State, b: usize) -> Option<Trajectory> {
+        let spec = self.spec;
+        if b <= a {
+            return None;
+        }
+        let times: Vec<f64> = self.tl.t[a..=b].iter().map(|&x| (x - self.tl.t[a]).max(0.0)).collect();
+        let duration = times[times.len() - 1];
+        if !(duration > 0.0) || !st.params().iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let (_, vf, rest) = spec.motion.after(self.tl.t[a]);
+        let contact = match st.c {
+            Contact::Vertex { k, theta } => {
+                ContactSpec { edge: 0, s: 0.0, u: st.u, start: StartFeature::Vertex { vertex: k, theta } }
+            }
+            Contact::Flush { e } => ContactSpec { edge: e, s: 0.0, u: st.u, start: StartFeature::Flush },
+        };
+        let sc = Scenario {
+            finger: spec.finger.clone(),
+            object: (*spec.object).clone(),
+            support_friction: spec.support_friction,
+            contact_friction: spec.contact_friction,
+            gravity: spec.gravity,
+            contact,
+            object_velocity: Some((st.omega, st.v_t)),
+            finger_velocity: vf,
+            finger_motion: rest,
+            duration,
+            sample_rate: 100.0,
+            method: default_method(),
+            dynamics: DynamicsPath::Auto,
+            stop_on: Vec::new(),
+        };
+        let tr = simulate_at(&sc, &times).ok()?;
+        self.steps.fetch_add(tr.stats.n_steps, Ordering::Relaxed);
+        match tr {
+            tr if tr.status >= 0 && tr.len() == times.len() => Some(tr),
+            _ => None,
+        }
+    }
+
+    /// The misfits (in `track_tol`) of `tr` (from index `a`) at the instants
+    /// `a..=b`: the reading's, or [`GAP_PENALTY`] where the prediction and
+    /// the instant disagree on contact.
+    fn residuals(&self, a: usize, tr: &Trajectory, b: usize) -> Vec<f64> {
+        (a..=b)
+            .map(|i| {
+                let p = tr.u[i - a];
+                match (self.tl.reading[i].is_some(), p.is_finite()) {
+                    (true, true) => (p - self.tl.u[i]) / self.tol,
+                    (false, false) => 0.0,
+                    _ => GAP_PENALTY,
+                }
+            })
+            .collect()
+    }
+
+    fn cost(&self, a: usize, st: &State, b: usize) -> Option<f64> {
+        let tr = self.simulate(a, st, b)?;
+        Some(self.residuals(a, &tr, b).iter().map(|r| r * r).sum())
+    }
+
+    /// A corner's orientation kept inside its range.
+    fn clamped(&self, st: State) -> State {
+        match st.c {
+            Contact::Vertex { k, theta } => match self.corner_range(k) {
+                Some((lo, hi)) => {
+                    let th = theta.clamp(lo + RANGE_MARGIN, hi - RANGE_MARGIN);
+                    State { c: Contact::Vertex { k, theta: th }, ..st }
+                }
+                None => st,
+            },
+            Contact::Flush { .. } => st,
+        }
+    }
+
+    /// The state `st` at index `a` fitted to the instants `a..=b`:
+    /// Gauss-Newton with Levenberg damping on forward differences through
+    /// the simulator, each step taken only if it lowers the cost (so the
+    /// result is never worse than `st`). `None` if `st` does not simulate.
+    fn fit(&self, a: usize, st: State, b: usize) -> Option<Fit> {
+        let m = b - a + 1;
+        let st = self.clamped(st);
+        let tr = self.simulate(a, &st, b)?;
+        let mut r = self.residuals(a, &tr, b);
+        let mut c: f64 = r.iter().map(|x| x * x).sum();
+        let mut p = st.params();
+        let np = p.len();
+        let done = FIT_DONE * FIT_DONE * m as f64;
+        let mut lambda = 1e-3;
+        if m > np {
+            for _ in 0..FIT_ITERATIONS {
+                if c <= done {
+                    break;
+                }
+                // The Jacobian, column by column (a backward step where the
+                // forward one leaves the corner's range).
+                let mut jac: Vec<Vec<f64>> = Vec::with_capacity(np);
+                for (q, &h) in st.steps().iter().enumerate() {
+                    let mut col = None;
+                    for h in [h, -h] {
+                        let mut x = p.clone();
+                        x[q] += h;
+                        let s1 = st.with_params(&x);
+                        if self.clamped(s1) != s1 {
+                            continue;
+                        }
+                        if let Some(t1) = self.simulate(a, &s1, b) {
+                            let r1 = self.residuals(a, &t1, b);
+                            col = Some(r1.iter().zip(&r).map(|(y, z)| (y - z) / h).collect::<Vec<f64>>());
+                            break;
+                        }
+                    }
+                    jac.push(col.unwrap_or_else(|| vec![0.0; m]));
+                }
+                let mut jtj = nalgebra::DMatrix::<f64>::zeros(np, np);
+                let mut jtr = nalgebra::DVector::<f64>::zeros(np);
+                for i in 0..np {
+                    for j in 0..np {
+                        jtj[(i, j)] = jac[i].iter().zip(&jac[j]).map(|(x, y)| x * y).sum();
+                    }
+                    jtr[i] = jac[i].iter().zip(&r).map(|(x, y)| x * y).sum();
+                }
+                // Scaled to a unit diagonal (the parameters' units differ).
+                let d: Vec<f64> = (0..np).map(|i| jtj[(i, i)].sqrt().max(1e-300)).collect();
+                let mut improved = false;
+                for _ in 0..6 {
+                    let mut am = nalgebra::DMatrix::<f64>::zeros(np, np);
+                    let mut bv = nalgebra::DVector::<f64>::zeros(np);
+                    for i in 0..np {
+                        for j in 0..np {
+                            am[(i, j)] = jtj[(i, j)] / (d[i] * d[j]);
+                        }
+                        am[(i, i)] += lambda;
+                        bv[i] = -jtr[i] / d[i];
+                    }
+                    let Some(x) = am.lu().solve(&bv) else { break };
+                    let q: Vec<f64> = (0..np).map(|i| p[i] + x[i] / d[i]).collect();
+                    let s1 = self.clamped(st.with_params(&q));
+                    if let Some(t1) = self.simulate(a, &s1, b) {
+                        let r1 = self.residuals(a, &t1, b);
+                        let c1: f64 = r1.iter().map(|x| x * x).sum();
+                        if c1 < c {
+                            (p, r, c) = (s1.params(), r1, c1);
+                            lambda = (lambda * 0.1).max(1e-9);
+                            improved = true;
+                            break;
+                        }
+                    }
+                    lambda *= 10.0;
+                }
+                if !improved {
+                    break;
+                }
+            }
+        }
+        Some(Fit { a, st: st.with_params(&p), cost: c, m })
+    }
+
+    /// The seeds at index `a` (a reading): every corner's orientations and
+    /// every edge flush (on a known edge, that edge flush and its corners'
+    /// orientations on its side), each with every velocity `(omega, v_t)`.
+    fn seeds(&self, a: usize, velocities: &[(f64, f64)], edge: Option<usize>) -> Vec<State> {
+        let n = self.n_corners();
+        let u = self.tl.u[a];
+        let mut out = Vec::new();
+        for k in 0..n {
+            let Some((lo, hi)) = self.corner_range(k) else { continue };
+            // On a known edge e: corner e on its edge-e side (near lo),
+            // corner e + 1 on its edge-e side (near hi).
+            let (lo, hi, count) = match edge {
+                None => (lo, hi, SEED_THETAS),
+                Some(e) if k == e => (lo, 0.5 * (lo + hi), SEED_THETAS / 2),
+                Some(e) if k == (e + 1) % n => (0.5 * (lo + hi), hi, SEED_THETAS / 2),
+                Some(_) => continue,
+            };
+            for j in 0..count {
+                let theta = lo + (hi - lo) * (j as f64 + 0.5) / count as f64;
+                for &(omega, v_t) in velocities {
+                    out.push(State { c: Contact::Vertex { k, theta }, u, omega, v_t });
+                }
+            }
+        }
+        for e in 0..n {
+            if edge.is_some_and(|x| x != e) {
+                continue;
+            }
+            // The segment's centre such that the centroid's place on the
+            // line is the reading (a translating object's centre of
+            // pressure under uniform support pressure).
+            let mid = (self.poly.vertices[e] + self.poly.vertices[(e + 1) % n]) * 0.5;
+            let uc = u + self.tan.dot(&rotate(self.flush_theta(e), mid));
+            for &(_, v_t) in velocities {
+                out.push(State { c: Contact::Flush { e }, u: uc, omega: 0.0, v_t });
+            }
+        }
+        out
+    }
+
+    /// The bank at index `a` over the instants `a..=b`: every seed
+    /// simulated, the best [`SEED_FIT`] fitted, the best fit (ties: the
+    /// first seed).
+    fn bank(&self, a: usize, b: usize, velocities: &[(f64, f64)], edge: Option<usize>) -> Option<Fit> {
+        let seeds = self.seeds(a, velocities, edge);
+        let score = |st: &State| self.cost(a, st, b).unwrap_or(f64::INFINITY);
+        let costs: Vec<f64> = if self.spec.parallel {
+            seeds.par_iter().map(score).collect()
+        } else {
+            seeds.iter().map(score).collect()
+        };
+        let mut order: Vec<usize> = (0..seeds.len()).filter(|&i| costs[i].is_finite()).collect();
+        order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]).then(x.cmp(&y)));
+        order.truncate(SEED_FIT);
+        let fit = |&i: &usize| self.fit(a, seeds[i], b);
+        let fits: Vec<Option<Fit>> =
+            if self.spec.parallel { order.par_iter().map(fit).collect() } else { order.iter().map(fit).collect() };
+        fits.into_iter().flatten().reduce(|x, y| if y.cost < x.cost { y } else { x })
+    }
+
+    /// The state at sample `m` of `tr` (started at index `a`) in the fit's
+    /// parameters; `None` without contact there.
+    fn state_of(&self, tr: &Trajectory, m: usize) -> Option<State> {
+        let v = Vec2::new(tr.vx[m], tr.vy[m]);
+        let v_t = self.tan.dot(&v);
+        match tr.feature[m] {
+            Feature::Vertex(k) => Some(State { c: Contact::Vertex { k, theta: tr.theta[m] }, u: tr.u[m], omega: tr.omega[m], v_t }),
+            Feature::Flush(e) => {
+                let n = self.n_corners();
+                let mid = (self.poly.vertices[e] + self.poly.vertices[(e + 1) % n]) * 0.5;
+                let c = Vec2::new(tr.x[m], tr.y[m]) + rotate(tr.theta[m], mid);
+                let uc = self.tan.dot(&(c - Vec2::new(tr.finger_x[m], tr.finger_y[m])));
+                Some(State { c: Contact::Flush { e }, u: uc, omega: 0.0, v_t })
+            }
+            _ => None,
+        }
+    }
+
+    /// The default velocities of a seed at index `a`: `initial_estimate`'s,
+    /// or an object pushed along (`omega` 0, `v_t` the finger's, and 0).
+    fn velocities(&self, a: usize, extra: Option<(f64, f64)>) -> Vec<(f64, f64)> {
+        let (_, vf, _) = self.spec.motion.at(self.tl.t[a]);
+        let mut v = Vec::new();
+        if let Some(x) = extra {
+            v.push(x);
+        }
+        match self.spec.estimate {
+            Some((_, w, vt)) if extra.is_none() => v.push((w, vt)),
+            _ => {
+                let vft = self.tan.dot(&vf);
+                v.push((0.0, vft));
+                if vft.abs() > 1e-3 {
+                    v.push((0.0, 0.0));
+                }
+            }
+        }
+        v
+    }
+
+    fn run(&self) -> Result<ObserveOutput> {
+        let tl = &self.tl;
+        let n = tl.len();
+        let last = n - 1;
+        let b0 = tl.index_at(HORIZON, 1);
+        let mut fit = self
+            .bank(0, b0, &self.velocities(0, None), self.spec.edge)
+            .ok_or_else(|| Error::Numerical("no corner or flush start of the line finger simulates from the first reading".into()))?;
+        // The prediction from the fit, to `until`, re-simulated further
+        // when needed.
+        let reach = |x: f64| tl.index_at(x, 0);
+        let mut until = reach(tl.t[b0] + 2.0 * REFIT_EVERY).max(b0).min(last);
+        let mut tr = self.simulate(fit.a, &fit.st, until.max(fit.a + 1).min(last));
+        let mut est: Vec<(Estimate, ObjectState, Feature)> = Vec::with_capacity(n);
+        let mut next_refit = tl.t[b0] + REFIT_EVERY;
+        let mut last_recover = f64::NEG_INFINITY;
+        let mut prev_theta: Option<f64> = None;
+        for j in 0..n {
+            if j > b0 && tl.reading[j].is_some() && tl.t[j] >= next_refit - 1e-12 {
+                next_refit = tl.t[j] + REFIT_EVERY;
+                if let Some(f2) = self.refit(&fit, tr.as_ref(), j, &mut last_recover) {
+                    fit = f2;
+                    until = fit.a;
+                    tr = None;
+                }
+            }
+            if tr.as_ref().is_none_or(|_| j > until) {
+                until = reach(tl.t[j] + 2.0 * REFIT_EVERY).max(j).max(fit.a + 1).min(last);
+                tr = self.simulate(fit.a, &fit.st, until);
+            }
+            let sample = tr.as_ref().map(|p| (p, j - fit.a));
+            est.push(self.estimate_at(j, sample, &mut prev_theta, est.last().copied()));
+        }
+        // Only the readings are reported.
+        let mut out_est = Vec::with_capacity(self.spec.readings.len());
+        let mut states = Vec::with_capacity(self.spec.readings.len());
+        let mut features = Vec::with_capacity(self.spec.readings.len());
+        let mut gap_ok = true;
+        let window_from = tl.t[last] - self.spec.window;
+        for (i, (e, s, f)) in est.iter().enumerate() {
+            if tl.reading[i].is_some() {
+                out_est.push(*e);
+                states.push(*s);
+                features.push(*f);
+            } else if tl.t[i] >= window_from && e.u.is_finite() {
+                gap_ok = false;
+            }
+        }
+        let converged = gap_ok && self.tracks(&out_est);
+        let edge = features
+            .iter()
+            .find_map(|f| match f {
+                Feature::Flush(e) => Some(*e),
+                _ => None,
+            })
+            .or(self.spec.edge)
+            .or_else(|| features.iter().find_map(|f| if let Feature::Vertex(k) = f { Some(*k) } else { None }))
+            .unwrap_or(0);
+        Ok(ObserveOutput {
+            edge,
+            estimates: out_est,
+            features,
+            states,
+            converged,
+            hypotheses: Vec::new(),
+            n_ill_conditioned: 0,
+            n_steps: self.steps.load(Ordering::Relaxed),
+        })
+    }
+
+    /// The refit at reading `j`: the state at the instant [`HORIZON`] back
+    /// (the first in contact from there in the current prediction `tr`)
+    /// fitted to the instants since; a bank there if it stays off.
+    fn refit(&self, cur: &Fit, tr: Option<&Trajectory>, j: usize, last_recover: &mut f64) -> Option<Fit> {
+        let tl = &self.tl;
+        let a0 = tl.index_at(tl.t[j] - HORIZON, cur.a);
+        let mut start = None;
+        if let Some(tr) = tr {
+            for a in a0..j {
+                if a >= cur.a && a - cur.a < tr.len() {
+                    if let Some(st) = self.state_of(tr, a - cur.a) {
+                        start = Some((a, st));
+                        break;
+                    }
+                }
+            }
+        }
+        let fitted = start.and_then(|(a, st)| self.fit(a, st, j));
+        if fitted.as_ref().is_some_and(|f| f.rms() <= RECOVER_RMS) {
+            return fitted;
+        }
+        if tl.t[j] - *last_recover < RECOVER_EVERY {
+            return fitted;
+        }
+        *last_recover = tl.t[j];
+        // The bank at the first reading of the window.
+        let a = (a0..j).find(|&a| tl.reading[a].is_some())?;
+        let guess = fitted.as_ref().map(|f| (f.st.omega, f.st.v_t));
+        let again = self.bank(a, j, &self.velocities(a, guess), None);
+        match (fitted, again) {
+            (Some(f), Some(g)) => {
+                // (per instant: the two windows may start apart)
+                Some(if g.rms() < f.rms() { g } else { f })
+            }
+            (f, g) => f.or(g),
+        }
+    }
+
+    /// The estimate at index `j` from the prediction's sample (or the last
+    /// one held where the prediction ended); `theta` kept continuous.
+    fn estimate_at(
+        &self,
+        j: usize,
+        sample: Option<(&Trajectory, usize)>,
+        prev_theta: &mut Option<f64>,
+        last: Option<(Estimate, ObjectState, Feature)>,
+    ) -> (Estimate, ObjectState, Feature) {
+        let t = self.tl.t[j];
+        let Some((tr, m)) = sample.filter(|(tr, m)| *m < tr.len()) else {
+            let nan = Estimate { t, u: f64::NAN, s: f64::NAN, omega: f64::NAN, v_t: f64::NAN };
+            return last.map_or((nan, ObjectState::default(), Feature::None), |(e, s, f)| (Estimate { t, ..e }, s, f));
+        };
+        let start = self.tl.t[j] - tr.t[m];
+        let (pf, _, _) = self.spec.motion.at(start);
+        let u = tr.u[m];
+        let v = Vec2::new(tr.vx[m], tr.vy[m]);
+        let v_t = if u.is_finite() { self.tan.dot(&v) } else { f64::NAN };
+        let mut theta = tr.theta[m];
+        if let Some(p) = *prev_theta {
+            theta += (2.0 * std::f64::consts::PI) * ((p - theta) / (2.0 * std::f64::consts::PI)).round();
+        }
+        *prev_theta = Some(theta);
+        let e = Estimate { t, u, s: f64::NAN, omega: tr.omega[m], v_t };
+        let s = ObjectState { x: tr.x[m] + pf.x, y: tr.y[m] + pf.y, theta, vx: v.x, vy: v.y, omega: tr.omega[m] };
+        (e, s, tr.feature[m])
+    }
+
+    /// Converged: the estimate's `u` within `track_tol` of every reading of
+    /// the final `window` (at least two).
+    fn tracks(&self, est: &[Estimate]) -> bool {
+        let (t, u) = (self.spec.readings.t(), self.spec.readings.u());
+        let n = t.len();
+        let i0 = t.partition_point(|&x| x < t[n - 1] - self.spec.window);
+        i0 + 2 <= n && (i0..n).all(|i| (est[i].u - u[i]).abs() <= self.tol)
+    }
+}
