@@ -73,8 +73,18 @@ const RECOVER_EVERY: f64 = 0.1;
 /// The misfit (in `track_tol`) of a prediction in contact at an instant
 /// without contact (`valid: false`), or without contact at a reading.
 pub const GAP_PENALTY: f64 = 10.0;
+/// A flush fit whose RMS misfit is within this many `track_tol` of the
+/// best corner fit's is preferred to it.
+pub const FLUSH_SLACK: f64 = 0.05;
+/// A recovery looks first at the features this many steps from the
+/// estimate's around the outline (a corner's two edges and two
+/// neighbouring corners; an edge's two corners and two neighbouring edges).
+const NEIGHBOURS: usize = 2;
+/// The readings over this span (s) after a seed's reading give its
+/// contact's rate along the line.
+pub const SLOPE_SPAN: f64 = 0.03;
 /// Forward-difference steps of the fit's parameters: `u` (m), `theta`
-/// (rad), `omega` (rad/s), `v_t` (m/s); the simulator's own error is
+/// (rad), `omega` (rad/s), `slip` (m/s); the simulator's own error is
 /// about 1e-9.
 const STEP_U: f64 = 1e-6;
 const STEP_THETA: f64 = 1e-6;
@@ -99,25 +109,28 @@ struct State {
     c: Contact,
     u: f64,
     omega: f64,
-    v_t: f64,
+    /// The contact's velocity along the line relative to the finger's (m/s):
+    /// 0 while it rolls, the reading's rate on a corner. (With `v_t`
+    /// instead, a step in `omega` alone would make a rolling contact slip.)
+    slip: f64,
 }
 
 impl State {
-    /// The fit's parameters: `(u, theta, omega, v_t)` on a corner, `(u,
-    /// v_t)` flush (the orientation is the edge's, `omega` 0).
+    /// The fit's parameters: `(u, theta, omega, slip)` on a corner, `(u,
+    /// slip)` flush (the orientation is the edge's, `omega` 0).
     fn params(&self) -> Vec<f64> {
         match self.c {
-            Contact::Vertex { theta, .. } => vec![self.u, theta, self.omega, self.v_t],
-            Contact::Flush { .. } => vec![self.u, self.v_t],
+            Contact::Vertex { theta, .. } => vec![self.u, theta, self.omega, self.slip],
+            Contact::Flush { .. } => vec![self.u, self.slip],
         }
     }
 
     fn with_params(&self, p: &[f64]) -> State {
         match self.c {
             Contact::Vertex { k, .. } => {
-                State { c: Contact::Vertex { k, theta: p[1] }, u: p[0], omega: p[2], v_t: p[3] }
+                State { c: Contact::Vertex { k, theta: p[1] }, u: p[0], omega: p[2], slip: p[3] }
             }
-            Contact::Flush { e } => State { c: Contact::Flush { e }, u: p[0], omega: 0.0, v_t: p[1] },
+            Contact::Flush { e } => State { c: Contact::Flush { e }, u: p[0], omega: 0.0, slip: p[1] },
         }
     }
 
@@ -286,7 +299,7 @@ impl Flat<'_> {
             contact_friction: spec.contact_friction,
             gravity: spec.gravity,
             contact,
-            object_velocity: Some((st.omega, st.v_t)),
+            object_velocity: Some((st.omega, self.v_t(st, vf))),
             finger_velocity: vf,
             finger_motion: rest,
             duration,
@@ -421,41 +434,85 @@ impl Flat<'_> {
         Some(Fit { a, st: st.with_params(&p), cost: c, m })
     }
 
-    /// The seeds at index `a` (a reading): every corner's orientations and
-    /// every edge flush (on a known edge, that edge flush and its corners'
-    /// orientations on its side), each with every velocity `(omega, v_t)`.
-    fn seeds(&self, a: usize, velocities: &[(f64, f64)], edge: Option<usize>) -> Vec<State> {
+    /// The centroid's velocity along the line `v_t` of state `st`, the
+    /// finger at `vf`: a corner's velocity is `v + omega perp(r)`, `r` the
+    /// corner from the centroid.
+    fn v_t(&self, st: &State, vf: Vec2) -> f64 {
+        let turn = match st.c {
+            Contact::Vertex { k, theta } => st.omega * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k]))),
+            Contact::Flush { .. } => 0.0,
+        };
+        st.slip + self.tan.dot(&vf) - turn
+    }
+
+    /// `initial_estimate`'s `(omega, v_t)` as `(omega, slip)` on corner `k`
+    /// at `theta` (`usize::MAX`: flush, where `omega` is 0).
+    fn given_slip(&self, a: usize, k: usize, theta: f64) -> Option<(f64, f64)> {
+        let (_, w, v_t) = self.spec.estimate?;
+        let (_, vf, _) = self.spec.motion.at(self.tl.t[a]);
+        let rel = v_t - self.tan.dot(&vf);
+        Some(if k == usize::MAX {
+            (0.0, rel)
+        } else {
+            (w, rel + w * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k]))))
+        })
+    }
+
+    /// The seeds at index `a` (a reading) on the features `allowed` (corners
+    /// `k` as positions `2k`, edges `e` flush as `2e + 1`): every allowed
+    /// corner's orientations (on a known edge, only its half of the range
+    /// on that edge's side) and edge flush, each with every velocity
+    /// `(omega, slip)`.
+    fn seeds(&self, a: usize, velocities: &[(f64, f64)], allowed: &dyn Fn(usize) -> bool, start: bool) -> Vec<State> {
         let n = self.n_corners();
         let u = self.tl.u[a];
         let mut out = Vec::new();
         for k in 0..n {
+            if !allowed(2 * k) {
+                continue;
+            }
             let Some((lo, hi)) = self.corner_range(k) else { continue };
             // On a known edge e: corner e on its edge-e side (near lo),
             // corner e + 1 on its edge-e side (near hi).
-            let (lo, hi, count) = match edge {
-                None => (lo, hi, SEED_THETAS),
-                Some(e) if k == e => (lo, 0.5 * (lo + hi), SEED_THETAS / 2),
-                Some(e) if k == (e + 1) % n => (0.5 * (lo + hi), hi, SEED_THETAS / 2),
-                Some(_) => continue,
+            let (lo, hi, count) = match self.spec.edge {
+                Some(e) if start && k == e => (lo, 0.5 * (lo + hi), SEED_THETAS / 2),
+                Some(e) if start && k == (e + 1) % n => (0.5 * (lo + hi), hi, SEED_THETAS / 2),
+                _ => (lo, hi, SEED_THETAS),
             };
             for j in 0..count {
                 let theta = lo + (hi - lo) * (j as f64 + 0.5) / count as f64;
-                for &(omega, v_t) in velocities {
-                    out.push(State { c: Contact::Vertex { k, theta }, u, omega, v_t });
+                let mut vel = velocities.to_vec();
+                if let Some(w) = self.given_slip(a, k, theta).filter(|_| start) {
+                    vel.insert(0, w);
+                }
+                for &(omega, slip) in &vel {
+                    out.push(State { c: Contact::Vertex { k, theta }, u, omega, slip });
                 }
             }
         }
         for e in 0..n {
-            if edge.is_some_and(|x| x != e) {
+            if !allowed(2 * e + 1) {
                 continue;
             }
-            // The segment's centre such that the centroid's place on the
-            // line is the reading (a translating object's centre of
-            // pressure under uniform support pressure).
+            // The segment's centre such that the reading is the centre of
+            // pressure of an object translating flush: the support's
+            // friction acts at the centroid, so the moments about it of
+            // the finger's normal force N (at the centre of pressure) and
+            // its friction T (along the line, at the edge's height h)
+            // cancel: the centre of pressure lies T/N h from the
+            // centroid's place, |T/N| <= mu_c (0 and both cone edges).
             let mid = (self.poly.vertices[e] + self.poly.vertices[(e + 1) % n]) * 0.5;
             let uc = u + self.tan.dot(&rotate(self.flush_theta(e), mid));
-            for &(_, v_t) in velocities {
-                out.push(State { c: Contact::Flush { e }, u: uc, omega: 0.0, v_t });
+            let off = self.spec.contact_friction * self.poly.edges[e].h;
+            let offsets: &[f64] = if off > 0.0 { &[0.0, 1.0, -1.0] } else { &[0.0] };
+            let mut vel = velocities.to_vec();
+            if let Some(w) = self.given_slip(a, usize::MAX, 0.0).filter(|_| start) {
+                vel.insert(0, w);
+            }
+            for &k in offsets {
+                for &(_, slip) in &vel {
+                    out.push(State { c: Contact::Flush { e }, u: uc + k * off, omega: 0.0, slip });
+                }
             }
         }
         out
@@ -464,60 +521,122 @@ impl Flat<'_> {
     /// The bank at index `a` over the instants `a..=b`: every seed
     /// simulated, the best [`SEED_FIT`] fitted, the best fit (ties: the
     /// first seed).
-    fn bank(&self, a: usize, b: usize, velocities: &[(f64, f64)], edge: Option<usize>) -> Option<Fit> {
-        let seeds = self.seeds(a, velocities, edge);
+    fn bank(
+        &self,
+        a: usize,
+        b: usize,
+        velocities: &[(f64, f64)],
+        allowed: &dyn Fn(usize) -> bool,
+        start: bool,
+    ) -> Option<Fit> {
+        let seeds = self.seeds(a, velocities, allowed, start);
         let score = |st: &State| self.cost(a, st, b).unwrap_or(f64::INFINITY);
         let costs: Vec<f64> = if self.spec.parallel {
             seeds.par_iter().map(score).collect()
         } else {
             seeds.iter().map(score).collect()
         };
+        if std::env::var("FLATDBG").is_ok() {
+            for (st, c) in seeds.iter().zip(&costs) {
+                eprintln!("    seed {:?} cost {:.3e}", st, c);
+            }
+        }
         let mut order: Vec<usize> = (0..seeds.len()).filter(|&i| costs[i].is_finite()).collect();
         order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]).then(x.cmp(&y)));
+        // The best SEED_FIT, and the best flush and corner seeds among them
+        // (a corner sliding without turning explains a flush slide for a
+        // while: each kind gets its fit).
+        let flush = |i: &usize| matches!(seeds[*i].c, Contact::Flush { .. });
+        let best_flush = order.iter().copied().find(flush);
+        let best_corner = order.iter().copied().find(|i| !flush(i));
         order.truncate(SEED_FIT);
+        for b in [best_flush, best_corner].into_iter().flatten() {
+            if !order.contains(&b) {
+                order.push(b);
+            }
+        }
         let fit = |&i: &usize| self.fit(a, seeds[i], b);
         let fits: Vec<Option<Fit>> =
             if self.spec.parallel { order.par_iter().map(fit).collect() } else { order.iter().map(fit).collect() };
-        fits.into_iter().flatten().reduce(|x, y| if y.cost < x.cost { y } else { x })
+        if std::env::var("FLATDBG").is_ok() {
+            for f in fits.iter().flatten() {
+                eprintln!("    fit {:?} rms {:.3e}", f.st, f.rms());
+            }
+        }
+        let fits: Vec<Fit> = fits.into_iter().flatten().collect();
+        let best = fits.iter().reduce(|x, y| if y.cost < x.cost { y } else { x })?;
+        // A flush fit nearly as good is preferred to a corner: a corner that
+        // slides without turning (its force through the centroid) or rolls
+        // explains a flush push's readings, but it is a balance that lasts
+        // only while nothing disturbs it.
+        let flush = fits
+            .iter()
+            .filter(|f| matches!(f.st.c, Contact::Flush { .. }) && f.rms() <= best.rms() + FLUSH_SLACK)
+            .reduce(|x, y| if y.cost < x.cost { y } else { x });
+        Some(flush.unwrap_or(best).clone())
     }
 
     /// The state at sample `m` of `tr` (started at index `a`) in the fit's
     /// parameters; `None` without contact there.
-    fn state_of(&self, tr: &Trajectory, m: usize) -> Option<State> {
+    fn state_of(&self, tr: &Trajectory, a: usize, m: usize) -> Option<State> {
         let v = Vec2::new(tr.vx[m], tr.vy[m]);
-        let v_t = self.tan.dot(&v);
+        let (_, vf, _) = self.spec.motion.at(self.tl.t[a + m]);
+        let rel = self.tan.dot(&(v - vf));
         match tr.feature[m] {
-            Feature::Vertex(k) => Some(State { c: Contact::Vertex { k, theta: tr.theta[m] }, u: tr.u[m], omega: tr.omega[m], v_t }),
+            Feature::Vertex(k) => {
+                let theta = tr.theta[m];
+                let slip = rel + tr.omega[m] * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k])));
+                Some(State { c: Contact::Vertex { k, theta }, u: tr.u[m], omega: tr.omega[m], slip })
+            }
             Feature::Flush(e) => {
                 let n = self.n_corners();
                 let mid = (self.poly.vertices[e] + self.poly.vertices[(e + 1) % n]) * 0.5;
                 let c = Vec2::new(tr.x[m], tr.y[m]) + rotate(tr.theta[m], mid);
                 let uc = self.tan.dot(&(c - Vec2::new(tr.finger_x[m], tr.finger_y[m])));
-                Some(State { c: Contact::Flush { e }, u: uc, omega: 0.0, v_t })
+                Some(State { c: Contact::Flush { e }, u: uc, omega: 0.0, slip: rel })
             }
             _ => None,
         }
     }
 
-    /// The default velocities of a seed at index `a`: `initial_estimate`'s,
-    /// or an object pushed along (`omega` 0, `v_t` the finger's, and 0).
-    fn velocities(&self, a: usize, extra: Option<(f64, f64)>) -> Vec<(f64, f64)> {
-        let (_, vf, _) = self.spec.motion.at(self.tl.t[a]);
-        let mut v = Vec::new();
-        if let Some(x) = extra {
-            v.push(x);
+    /// The velocities `(omega, slip)` of the seeds at index `a`: those
+    /// given (the estimate's in a recovery), then an object not turning
+    /// whose contact moves along the line as the readings do (`slip = u'`,
+    /// the slope of a line fitted to the readings of the next
+    /// [`SLOPE_SPAN`]), and one pushed along (`slip` 0).
+    fn velocities(&self, a: usize, given: &[(f64, f64)]) -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = given.iter().copied().filter(|(w, x)| w.is_finite() && x.is_finite()).collect();
+        if let Some(slope) = self.slope(a) {
+            v.push((0.0, slope));
         }
-        match self.spec.estimate {
-            Some((_, w, vt)) if extra.is_none() => v.push((w, vt)),
-            _ => {
-                let vft = self.tan.dot(&vf);
-                v.push((0.0, vft));
-                if vft.abs() > 1e-3 {
-                    v.push((0.0, 0.0));
-                }
+        v.push((0.0, 0.0));
+        // (near-equal ones once)
+        let mut out: Vec<(f64, f64)> = Vec::new();
+        for x in v {
+            if !out.iter().any(|y| (x.0 - y.0).abs() < 1e-3 && (x.1 - y.1).abs() < 1e-4) {
+                out.push(x);
             }
         }
-        v
+        out
+    }
+
+    /// The least-squares slope `u'` (m/s) of the readings within
+    /// [`SLOPE_SPAN`] after index `a` (at least 3).
+    fn slope(&self, a: usize) -> Option<f64> {
+        let tl = &self.tl;
+        let pts: Vec<(f64, f64)> = (a..tl.len())
+            .take_while(|&i| tl.t[i] - tl.t[a] <= SLOPE_SPAN)
+            .filter(|&i| tl.reading[i].is_some())
+            .map(|i| (tl.t[i], tl.u[i]))
+            .collect();
+        if pts.len() < 3 {
+            return None;
+        }
+        let m = pts.len() as f64;
+        let (st, su) = pts.iter().fold((0.0, 0.0), |(x, y), p| (x + p.0, y + p.1));
+        let (tm, um) = (st / m, su / m);
+        let (num, den) = pts.iter().fold((0.0, 0.0), |(x, y), p| (x + (p.0 - tm) * (p.1 - um), y + (p.0 - tm).powi(2)));
+        (den > 0.0).then(|| num / den).filter(|x| x.is_finite())
     }
 
     fn run(&self) -> Result<ObserveOutput> {
@@ -525,8 +644,15 @@ impl Flat<'_> {
         let n = tl.len();
         let last = n - 1;
         let b0 = tl.index_at(HORIZON, 1);
+        // The first horizon's bank: every corner and edge, or the known
+        // edge and its corners.
+        let n_c = self.n_corners();
+        let allowed = |q: usize| match self.spec.edge {
+            None => true,
+            Some(e) => q == 2 * e + 1 || q == 2 * e || q == (2 * e + 2) % (2 * n_c),
+        };
         let mut fit = self
-            .bank(0, b0, &self.velocities(0, None), self.spec.edge)
+            .bank(0, b0, &self.velocities(0, &[]), &allowed, true)
             .ok_or_else(|| Error::Numerical("no corner or flush start of the line finger simulates from the first reading".into()))?;
         // The prediction from the fit, to `until`, re-simulated further
         // when needed.
@@ -600,7 +726,7 @@ impl Flat<'_> {
         if let Some(tr) = tr {
             for a in a0..j {
                 if a >= cur.a && a - cur.a < tr.len() {
-                    if let Some(st) = self.state_of(tr, a - cur.a) {
+                    if let Some(st) = self.state_of(tr, cur.a, a - cur.a) {
                         start = Some((a, st));
                         break;
                     }
@@ -608,6 +734,9 @@ impl Flat<'_> {
             }
         }
         let fitted = start.and_then(|(a, st)| self.fit(a, st, j));
+        if std::env::var("FLATDBG").is_ok() {
+            eprintln!("refit t={:.3} start={:?} fitted={:?}", tl.t[j], start, fitted.as_ref().map(|f| (f.st, f.rms())));
+        }
         if fitted.as_ref().is_some_and(|f| f.rms() <= RECOVER_RMS) {
             return fitted;
         }
@@ -617,8 +746,34 @@ impl Flat<'_> {
         *last_recover = tl.t[j];
         // The bank at the first reading of the window.
         let a = (a0..j).find(|&a| tl.reading[a].is_some())?;
-        let guess = fitted.as_ref().map(|f| (f.st.omega, f.st.v_t));
-        let again = self.bank(a, j, &self.velocities(a, guess), None);
+        // (the estimate's velocities before and after its refit)
+        let guess: Vec<(f64, f64)> =
+            [start.map(|(_, st)| st), fitted.as_ref().map(|f| f.st)].iter().flatten().map(|st| (st.omega, st.slip)).collect();
+        let vel = self.velocities(a, &guess);
+        // First the features next to the estimate's (corner k at 2k, edge
+        // e at 2e + 1 around the outline): the readings of a flush slide
+        // or a rolling contact are explained on every edge alike, and only
+        // the estimate's history tells them apart; then all.
+        let n2 = 2 * self.n_corners();
+        let here = match start.map_or(cur.st.c, |(_, st)| st.c) {
+            Contact::Vertex { k, .. } => 2 * k,
+            Contact::Flush { e } => 2 * e + 1,
+        };
+        let near = |q: usize| {
+            let d = (q + n2 - here) % n2;
+            d.min(n2 - d) <= NEIGHBOURS
+        };
+        let mut again = self.bank(a, j, &vel, &near, false);
+        if again.as_ref().is_none_or(|g| g.rms() > RECOVER_RMS) {
+            let all = self.bank(a, j, &vel, &|_| true, false);
+            again = match (again, all) {
+                (Some(x), Some(y)) => Some(if y.rms() < x.rms() { y } else { x }),
+                (x, y) => x.or(y),
+            };
+        }
+        if std::env::var("FLATDBG").is_ok() {
+            eprintln!("  bank t={:.3} -> {:?}", tl.t[a], again.as_ref().map(|f| (f.st, f.rms())));
+        }
         match (fitted, again) {
             (Some(f), Some(g)) => {
                 // (per instant: the two windows may start apart)
