@@ -90,6 +90,14 @@ const STEP_U: f64 = 1e-6;
 const STEP_THETA: f64 = 1e-6;
 const STEP_OMEGA: f64 = 1e-5;
 const STEP_VT: f64 = 1e-6;
+/// The trust region of one Gauss-Newton iteration: `u` (m), `theta`
+/// (rad), `omega` (rad/s), `slip` (m/s); and the damping tries per
+/// iteration (the damping grows tenfold each).
+const MAX_STEP_U: f64 = 5e-3;
+const MAX_STEP_THETA: f64 = 0.1;
+const MAX_STEP_OMEGA: f64 = 1.0;
+const MAX_STEP_SLIP: f64 = 0.02;
+const LM_TRIES: usize = 8;
 /// A corner's orientation is kept this far (rad) inside its range (at the
 /// ends an edge lies on the line: that is the flush start).
 const RANGE_MARGIN: f64 = 1e-9;
@@ -131,6 +139,14 @@ impl State {
                 State { c: Contact::Vertex { k, theta: p[1] }, u: p[0], omega: p[2], slip: p[3] }
             }
             Contact::Flush { e } => State { c: Contact::Flush { e }, u: p[0], omega: 0.0, slip: p[1] },
+        }
+    }
+
+    /// The largest step of each parameter in one Gauss-Newton iteration.
+    fn max_steps(&self) -> &'static [f64] {
+        match self.c {
+            Contact::Vertex { .. } => &[MAX_STEP_U, MAX_STEP_THETA, MAX_STEP_OMEGA, MAX_STEP_SLIP],
+            Contact::Flush { .. } => &[MAX_STEP_U, MAX_STEP_SLIP],
         }
     }
 
@@ -401,7 +417,7 @@ impl Flat<'_> {
                 // Scaled to a unit diagonal (the parameters' units differ).
                 let d: Vec<f64> = (0..np).map(|i| jtj[(i, i)].sqrt().max(1e-300)).collect();
                 let mut improved = false;
-                for _ in 0..6 {
+                for _ in 0..LM_TRIES {
                     let mut am = nalgebra::DMatrix::<f64>::zeros(np, np);
                     let mut bv = nalgebra::DVector::<f64>::zeros(np);
                     for i in 0..np {
@@ -412,8 +428,15 @@ impl Flat<'_> {
                         bv[i] = -jtr[i] / d[i];
                     }
                     let Some(x) = am.lu().solve(&bv) else { break };
-                    let q: Vec<f64> = (0..np).map(|i| p[i] + x[i] / d[i]).collect();
+                    // (a trust region: a parameter the readings hardly see
+                    // would otherwise take a huge step)
+                    let dx: Vec<f64> = (0..np).map(|i| x[i] / d[i]).collect();
+                    let over = dx.iter().zip(st.max_steps()).map(|(x, m)| x.abs() / m).fold(1.0, f64::max);
+                    let q: Vec<f64> = (0..np).map(|i| p[i] + dx[i] / over).collect();
                     let s1 = self.clamped(st.with_params(&q));
+                    if std::env::var("FLATDBG2").is_ok() {
+                        eprintln!("      try {:?} -> {:?} (c {c:.3e}, lambda {lambda:.1e}, jtr {:?})", q, self.cost(a, &s1, b), jtr.as_slice());
+                    }
                     if let Some(t1) = self.simulate(a, &s1, b) {
                         let r1 = self.residuals(a, &t1, b);
                         let c1: f64 = r1.iter().map(|x| x * x).sum();
