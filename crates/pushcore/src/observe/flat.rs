@@ -51,6 +51,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// the centre of pressure and the slide) while the model's prediction over
 /// it stays exact; a longer one costs simulation time in every refit.
 pub const HORIZON: f64 = 0.15;
+/// The horizon (s) on readings of stated noise: more readings average the
+/// noise out of the state (the fit forgets everything before its window).
+pub const NOISY_HORIZON: f64 = 0.3;
 /// The refit period (s): a landing, a lift-off or a regained contact that
 /// the prediction misplaced is corrected within this time.
 pub const REFIT_EVERY: f64 = 0.05;
@@ -250,6 +253,8 @@ struct Flat<'a> {
     tol: f64,
     /// The simulator's steps so far (the cost).
     steps: AtomicUsize,
+    /// [`HORIZON`], or [`NOISY_HORIZON`] with stated noise.
+    horizon: f64,
 }
 
 /// The observer for a line finger on a polygon over all readings: a
@@ -260,7 +265,9 @@ pub fn observe_flat(spec: &ObserveSpec) -> Result<ObserveOutput> {
     let (Finger::Line { normal }, ObjectShape::Polygon(poly)) = (&spec.finger, &spec.object.shape) else {
         return Err(Error::invalid("finger.type", "the flat-pusher observer needs a line finger on a polygon"));
     };
-    let f = Flat { spec, tl: Timeline::new(spec), poly, tan: Vec2::new(-normal.y, normal.x), tol: spec.track_tol, steps: AtomicUsize::new(0) };
+    let noisy = spec.readings.noise().is_some_and(|x| x > 0.0);
+    let horizon = if noisy { NOISY_HORIZON } else { HORIZON };
+    let f = Flat { spec, tl: Timeline::new(spec), poly, tan: Vec2::new(-normal.y, normal.x), tol: spec.track_tol, steps: AtomicUsize::new(0), horizon };
     f.run()
 }
 
@@ -358,7 +365,10 @@ impl Flat<'_> {
         match st.c {
             Contact::Vertex { k, theta } => match self.corner_range(k) {
                 Some((lo, hi)) => {
-                    let th = theta.clamp(lo + RANGE_MARGIN, hi - RANGE_MARGIN);
+                    // (on theta's own branch: the range is known mod 2 pi)
+                    let tau = 2.0 * std::f64::consts::PI;
+                    let shift = tau * ((theta - 0.5 * (lo + hi)) / tau).round();
+                    let th = theta.clamp(lo + shift + RANGE_MARGIN, hi + shift - RANGE_MARGIN);
                     State { c: Contact::Vertex { k, theta: th }, ..st }
                 }
                 None => st,
@@ -434,9 +444,6 @@ impl Flat<'_> {
                     let over = dx.iter().zip(st.max_steps()).map(|(x, m)| x.abs() / m).fold(1.0, f64::max);
                     let q: Vec<f64> = (0..np).map(|i| p[i] + dx[i] / over).collect();
                     let s1 = self.clamped(st.with_params(&q));
-                    if std::env::var("FLATDBG2").is_ok() {
-                        eprintln!("      try {:?} -> {:?} (c {c:.3e}, lambda {lambda:.1e}, jtr {:?})", q, self.cost(a, &s1, b), jtr.as_slice());
-                    }
                     if let Some(t1) = self.simulate(a, &s1, b) {
                         let r1 = self.residuals(a, &t1, b);
                         let c1: f64 = r1.iter().map(|x| x * x).sum();
@@ -559,10 +566,6 @@ impl Flat<'_> {
         } else {
             seeds.iter().map(score).collect()
         };
-        if std::env::var("FLATDBG").is_ok() {
-            for (st, c) in seeds.iter().zip(&costs) {
-                eprintln!("    seed {:?} cost {:.3e}", st, c);
-            }
         }
         let mut order: Vec<usize> = (0..seeds.len()).filter(|&i| costs[i].is_finite()).collect();
         order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]).then(x.cmp(&y)));
@@ -581,10 +584,6 @@ impl Flat<'_> {
         let fit = |&i: &usize| self.fit(a, seeds[i], b);
         let fits: Vec<Option<Fit>> =
             if self.spec.parallel { order.par_iter().map(fit).collect() } else { order.iter().map(fit).collect() };
-        if std::env::var("FLATDBG").is_ok() {
-            for f in fits.iter().flatten() {
-                eprintln!("    fit {:?} rms {:.3e}", f.st, f.rms());
-            }
         }
         let fits: Vec<Fit> = fits.into_iter().flatten().collect();
         let best = fits.iter().reduce(|x, y| if y.cost < x.cost { y } else { x })?;
@@ -666,7 +665,7 @@ impl Flat<'_> {
         let tl = &self.tl;
         let n = tl.len();
         let last = n - 1;
-        let b0 = tl.index_at(HORIZON, 1);
+        let b0 = tl.index_at(self.horizon, 1);
         // The first horizon's bank: every corner and edge, or the known
         // edge and its corners.
         let n_c = self.n_corners();
@@ -744,7 +743,7 @@ impl Flat<'_> {
     /// fitted to the instants since; a bank there if it stays off.
     fn refit(&self, cur: &Fit, tr: Option<&Trajectory>, j: usize, last_recover: &mut f64) -> Option<Fit> {
         let tl = &self.tl;
-        let a0 = tl.index_at(tl.t[j] - HORIZON, cur.a);
+        let a0 = tl.index_at(tl.t[j] - self.horizon, cur.a);
         let mut start = None;
         if let Some(tr) = tr {
             for a in a0..j {
@@ -757,9 +756,6 @@ impl Flat<'_> {
             }
         }
         let fitted = start.and_then(|(a, st)| self.fit(a, st, j));
-        if std::env::var("FLATDBG").is_ok() {
-            eprintln!("refit t={:.3} start={:?} fitted={:?}", tl.t[j], start, fitted.as_ref().map(|f| (f.st, f.rms())));
-        }
         if fitted.as_ref().is_some_and(|f| f.rms() <= RECOVER_RMS) {
             return fitted;
         }
@@ -793,9 +789,6 @@ impl Flat<'_> {
                 (Some(x), Some(y)) => Some(if y.rms() < x.rms() { y } else { x }),
                 (x, y) => x.or(y),
             };
-        }
-        if std::env::var("FLATDBG").is_ok() {
-            eprintln!("  bank t={:.3} -> {:?}", tl.t[a], again.as_ref().map(|f| (f.st, f.rms())));
         }
         match (fitted, again) {
             (Some(f), Some(g)) => {
@@ -842,5 +835,221 @@ impl Flat<'_> {
         let n = t.len();
         let i0 = t.partition_point(|&x| x < t[n - 1] - self.spec.window);
         i0 + 2 <= n && (i0..n).all(|i| (est[i].u - u[i]).abs() <= self.tol)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::finger::wrap_angle;
+    use crate::input::Value;
+    use crate::observe::problem::ObserveProblem;
+
+    /// `examples/flat_pusher_box.json`: a 6 x 4 cm box on its corner 0,
+    /// tilted by 0.35 rad, pushed from rest by a flat pusher (normal +y)
+    /// accelerating at 0.3 m/s^2; it turns and lands flush on edge 0 at
+    /// 0.33 s. `mu_c` and the finger's motion are set per test.
+    const BOX: &str = r#"{"finger": {"type": "line", "normal": [0.0, 1.0]},
+        "object": {"type": "polygon", "vertices": [[-0.03, -0.02], [0.03, -0.02], [0.03, 0.02], [-0.03, 0.02]], "mass": 0.2},
+        "support_friction": 0.3, "contact_friction": 0.2, "gravity": 9.81,
+        "contact": {"vertex": 0, "u": 0.0, "theta": 0.35},
+        "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 1.0, "acceleration": [0.0, 0.3]}],
+        "duration": 1.0, "sample_rate": 1000}"#;
+
+    /// The true push of `scenario` (with `extra` keys replaced) and the
+    /// observe problem of its readings (`valid: false` without contact),
+    /// `contact` and `observer` given as JSON (or null).
+    fn push(extra: &str, contact: &str, observer: &str) -> (Trajectory, Value) {
+        let (tr, p) = push_json(extra, contact, observer);
+        (tr, Value::from(&p))
+    }
+
+    fn push_json(extra: &str, contact: &str, observer: &str) -> (Trajectory, serde_json::Value) {
+        let mut v: serde_json::Value = serde_json::from_str(BOX).unwrap();
+        let e: serde_json::Value = serde_json::from_str(extra).unwrap();
+        for (k, x) in e.as_object().unwrap() {
+            v[k] = x.clone();
+        }
+        let sc = Scenario::from_json_str(&v.to_string()).unwrap();
+        let tr = crate::simulate::simulate(&sc).unwrap();
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        let mut p = v.clone();
+        let m = p.as_object_mut().unwrap();
+        for k in ["contact", "duration", "sample_rate"] {
+            m.remove(k);
+        }
+        let valid: Vec<bool> = tr.u.iter().map(|x| x.is_finite()).collect();
+        let u: Vec<f64> = tr.u.iter().map(|x| if x.is_finite() { *x } else { 0.0 }).collect();
+        m.insert("readings".into(), serde_json::json!({"t": tr.t, "u": u, "valid": valid}));
+        for (k, x) in [("contact", contact), ("observer", observer)] {
+            let x: serde_json::Value = serde_json::from_str(x).unwrap();
+            if !x.is_null() {
+                m.insert(k.into(), x);
+            }
+        }
+        (tr, p)
+    }
+
+    /// The worst world-pose error `(m, rad)` over the last 0.2 s of the
+    /// readings, a box's twin (turned by pi) counted as the same pose.
+    fn worst_late(tr: &Trajectory, out: &ObserveOutput) -> (f64, f64) {
+        let t_end = out.estimates.last().unwrap().t;
+        let mut worst = (0.0f64, 0.0f64);
+        for (e, st) in out.estimates.iter().zip(&out.states).filter(|(e, _)| e.t >= t_end - 0.2) {
+            let i = tr.t.partition_point(|&x| x < e.t - 1e-9);
+            let dp = (st.x - tr.x[i]).hypot(st.y - tr.y[i]);
+            let d = wrap_angle(st.theta - tr.theta[i]).abs();
+            worst = (worst.0.max(dp), worst.1.max(d.min(std::f64::consts::PI - d)));
+        }
+        worst
+    }
+
+    fn observe(p: &Value) -> ObserveOutput {
+        ObserveProblem::from_value(p).unwrap().observe().unwrap()
+    }
+
+    #[test]
+    fn a_box_from_a_tilted_corner_lands_flush_and_ends_within_a_millimetre_and_a_degree() {
+        for mu_c in [0.0, 0.2] {
+            let (tr, p) = push(&format!(r#"{{"contact_friction": {mu_c}}}"#), "null", "null");
+            let kinds: Vec<_> = tr.events.iter().map(|e| e.kind.as_str()).collect();
+            assert_eq!(kinds[0], "flush", "{kinds:?}");
+            let out = observe(&p);
+            assert!(out.converged);
+            // On the corner first, flush at the end (edge 0, or edge 2 of the
+            // twin turned by pi: the readings cannot tell them apart).
+            assert!(matches!(out.features[0], Feature::Vertex(0 | 2)), "{:?}", out.features[0]);
+            assert!(matches!(out.features.last(), Some(Feature::Flush(0 | 2))), "{:?}", out.features.last());
+            assert!(out.estimates.iter().all(|e| e.s.is_nan()));
+            let (dp, dth) = worst_late(&tr, &out);
+            assert!(dp < 1e-3 && dth < 1f64.to_radians(), "mu_c {mu_c}: {dp} m, {dth} rad");
+        }
+    }
+
+    #[test]
+    fn an_estimate_started_off_is_pulled_onto_the_readings() {
+        // The same push told a known edge 1 (wrong: the box lies on edge 0)
+        // starts off; the refits re-seed it onto the readings.
+        let (tr, p) = push("{}", r#"{"edge": 1}"#, "null");
+        let out = observe(&p);
+        let (dp, dth) = worst_late(&tr, &out);
+        assert!(dp < 1e-3 && dth < 1f64.to_radians(), "{dp} m, {dth} rad");
+    }
+
+    #[test]
+    fn a_push_with_lost_and_regained_contact_is_followed_through_the_gap() {
+        // The finger brakes at 0.4 s: the box slides on alone (contact
+        // break), and the finger catches it again at 0.58 s.
+        let motion = r#"{"support_friction": 0.1, "contact": {"vertex": 0, "u": 0.0, "theta": 0.3},
+            "finger_motion": [{"duration": 0.4, "acceleration": [0.0, 0.5]}, {"duration": 0.1, "acceleration": [0.0, -1.5]},
+                              {"duration": 0.6, "acceleration": [0.0, 1.0]}]}"#;
+        let (tr, p) = push(motion, "null", "null");
+        let kinds: Vec<_> = tr.events.iter().map(|e| e.kind.as_str()).collect();
+        assert!(kinds.contains(&"contact_break") && kinds.contains(&"contact"), "{kinds:?}");
+        let t_break = tr.events.iter().find(|e| e.kind.as_str() == "contact_break").unwrap().t;
+        let t_back = tr.events.iter().find(|e| e.kind.as_str() == "contact").unwrap().t;
+        let out = observe(&p);
+        // No readings inside the gap; the estimate on either side of it
+        // holds the pose.
+        assert!(out.estimates.iter().all(|e| e.t <= t_break + 1e-3 || e.t >= t_back - 1e-3));
+        let (dp, dth) = worst_late(&tr, &out);
+        assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "{dp} m, {dth} rad");
+        // Just after the contact is regained, within 1 mm too.
+        let k = out.estimates.iter().position(|e| e.t >= t_back).unwrap();
+        let i = tr.t.partition_point(|&x| x < out.estimates[k].t - 1e-9);
+        let dp = (out.states[k].x - tr.x[i]).hypot(out.states[k].y - tr.y[i]);
+        assert!(dp < 1e-3, "after the gap: {dp} m");
+        // The gap's instants are evidence: a prediction in contact there
+        // misses them by GAP_PENALTY.
+        let problem = ObserveProblem::from_value(&p).unwrap();
+        let tl = Timeline::new(&problem.spec);
+        assert!(tl.reading.iter().any(|r| r.is_none()));
+    }
+
+    #[test]
+    fn the_fit_pulls_a_perturbed_corner_state_to_the_truth() {
+        let (tr, p) = push("{}", "null", "null");
+        let problem = ObserveProblem::from_value(&p).unwrap();
+        let spec = &problem.spec;
+        let (Finger::Line { normal }, ObjectShape::Polygon(poly)) = (&spec.finger, &spec.object.shape) else {
+            panic!()
+        };
+        let f = Flat {
+            spec,
+            tl: Timeline::new(spec),
+            poly,
+            tan: Vec2::new(-normal.y, normal.x),
+            tol: spec.track_tol,
+            steps: AtomicUsize::new(0),
+            horizon: HORIZON,
+        };
+        // The truth at 0.1 s (on corner 0), perturbed by 20 mrad and 0.2 rad/s.
+        let a = 100;
+        let truth = f.state_of(&tr, 0, a).unwrap();
+        let Contact::Vertex { k: 0, theta } = truth.c else { panic!("{truth:?}") };
+        let off = State { c: Contact::Vertex { k: 0, theta: theta + 0.02 }, omega: truth.omega + 0.2, ..truth };
+        let b = tl_index(&f, 0.25);
+        let c0 = f.cost(a, &off, b).unwrap();
+        let fit = f.fit(a, off, b).unwrap();
+        let Contact::Vertex { theta: th1, .. } = fit.st.c else { panic!() };
+        assert!(fit.cost < 1e-6 * c0, "cost {c0} -> {}", fit.cost);
+        // (20 mrad -> 0.03 mrad, 0.2 -> 0.005 rad/s: the fit stops at an RMS
+        // misfit of FIT_DONE track_tol, 2e-7 m)
+        assert!(wrap_angle(th1 - theta).abs() < 1e-4 && (fit.st.omega - truth.omega).abs() < 1e-2, "{:?} vs {truth:?}", fit.st);
+        // The truth itself explains the readings to the simulator's
+        // accuracy (restarted from a sample: 1e-8 track_tol).
+        let r = f.fit(a, truth, b).unwrap();
+        assert!(r.rms() < 1e-6 && r.st == truth, "{r:?}");
+    }
+
+    fn tl_index(f: &Flat, t: f64) -> usize {
+        f.tl.index_at(t, 0)
+    }
+
+    #[test]
+    fn same_inputs_same_numbers_serial_or_parallel() {
+        let (_, p) = push(r#"{"contact_friction": 0.0}"#, "null", r#"{"parallel": true}"#);
+        let (_, q) = push(r#"{"contact_friction": 0.0}"#, "null", r#"{"parallel": false}"#);
+        let (a, b, c) = (observe(&p), observe(&p), observe(&q));
+        // (NaN != NaN: compare the bits)
+        let bits = |o: &ObserveOutput| {
+            let e: Vec<[u64; 5]> =
+                o.estimates.iter().map(|e| [e.t, e.u, e.s, e.omega, e.v_t].map(f64::to_bits)).collect();
+            let s: Vec<[u64; 6]> =
+                o.states.iter().map(|s| [s.x, s.y, s.theta, s.vx, s.vy, s.omega].map(f64::to_bits)).collect();
+            (e, s, o.features.clone(), o.converged, o.edge, o.n_steps)
+        };
+        assert!(bits(&a) == bits(&b), "two runs differ");
+        assert!(bits(&a) == bits(&c), "serial and parallel differ");
+    }
+
+    #[test]
+    fn bad_problems_name_the_field() {
+        let (_, pj) = push_json("{}", "null", "null");
+        let p = Value::from(&pj);
+        let with = |k: &str, x: &str| {
+            let mut v = pj.clone();
+            v[k] = serde_json::from_str(x).unwrap();
+            match ObserveProblem::from_value(&Value::from(&v)).and_then(|p| p.observe()) {
+                Err(Error::Invalid { field, .. }) => field,
+                other => panic!("{k}: {x}: expected an input error, got {:?}", other.map(|o| o.converged)),
+            }
+        };
+        assert_eq!(with("contact", r#"{"edge": 4}"#), "contact.edge");
+        assert_eq!(with("contact", r#"{"vertex": 0}"#), "contact.vertex");
+        assert_eq!(with("initial_estimate", r#"{"s": 0.0}"#), "initial_estimate.s");
+        assert_eq!(with("observer", r#"{"measurement": "force_direction"}"#), "observer.measurement");
+        assert_eq!(with("observer", r#"{"track_tol": 0}"#), "observer.track_tol");
+        assert_eq!(with("readings", r#"{"t": [0.0], "u": [0.0]}"#), "readings");
+        // A stream follows one edge of a disk finger: refused.
+        let s = ObserveProblem::for_stream(&p, Some(&Value::Num(0.0)), None, None).and_then(|p| p.stream().map(|_| ()));
+        assert!(matches!(&s, Err(Error::Invalid { field, .. }) if field == "finger.type"), "{s:?}");
+    }
+
+    #[test]
+    fn the_line_default_tolerance_is_a_length() {
+        let (_, p) = push("{}", "null", "null");
+        let s = ObserveProblem::from_value(&p).unwrap().spec;
+        assert_eq!(s.track_tol, crate::observe::problem::TRACK_TOL * crate::observe::problem::LINE_SCALE);
     }
 }

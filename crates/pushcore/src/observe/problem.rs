@@ -328,7 +328,14 @@ impl ObserveProblem {
                  its contact force is along its normal",
             ));
         }
-        flat::validate(&spec)?;
+        // (the readings are counted where they are used: a stream needs one)
+        spec.validate_options()?;
+        if let Some(e) = spec.edge {
+            let n = spec.object.n_features();
+            if e >= n {
+                return Err(Error::invalid("contact.edge", format!("must be < {n} (the number of edges), got {e}")));
+            }
+        }
         if let Some(n) = top.opt("initial_estimate") {
             let m = n.map_keys(&["s", "omega", "v_t"])?;
             if m.opt("s").is_some() {
