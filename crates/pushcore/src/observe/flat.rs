@@ -566,7 +566,6 @@ impl Flat<'_> {
         } else {
             seeds.iter().map(score).collect()
         };
-        }
         let mut order: Vec<usize> = (0..seeds.len()).filter(|&i| costs[i].is_finite()).collect();
         order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]).then(x.cmp(&y)));
         // The best SEED_FIT, and the best flush and corner seeds among them
@@ -584,7 +583,6 @@ impl Flat<'_> {
         let fit = |&i: &usize| self.fit(a, seeds[i], b);
         let fits: Vec<Option<Fit>> =
             if self.spec.parallel { order.par_iter().map(fit).collect() } else { order.iter().map(fit).collect() };
-        }
         let fits: Vec<Fit> = fits.into_iter().flatten().collect();
         let best = fits.iter().reduce(|x, y| if y.cost < x.cost { y } else { x })?;
         // A flush fit nearly as good is preferred to a corner: a corner that
