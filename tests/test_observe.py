@@ -252,7 +252,7 @@ BAD = [
     (lambda p: p["readings"].update(t=[0.0, 0.0]), "readings"),
     (lambda p: p["readings"].update(u=[1.0]), "readings"),
     (lambda p: p["readings"]["u"].__setitem__(1, float("nan")), "readings"),
-    (lambda p: p.update(finger={"type": "line", "normal": [0, 1]}), "finger.type"),
+    (lambda p: p.update(finger={"type": "ellipse", "a": 0.02, "b": 0.01}), "finger.type"),
     (lambda p: p.update(object={"type": "ellipse", "a": 0.03, "b": 0.02}), "object.type"),
     (lambda p: p.update(contact={"edge": 9}), "contact.edge"),
     (lambda p: p.update(contact={"edge": 1, "s": 0.0}), "contact"),

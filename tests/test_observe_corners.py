@@ -1,8 +1,9 @@
 """The GHO observer through corners and lost contact: the estimate hands
 over to the simulator's model at a corner and when the readings stop, and
 a new bank takes over on the next edge; a push across two different
-corners ends within 1 mm and 1 degree; a line finger (flush) is refused
-with a clear message; `reproduce table1 --all-pushes` counts pushes that
+corners ends within 1 mm and 1 degree; the streaming observer refuses a
+line finger (flush) with a clear message (the batch observer follows it:
+test_observe_flat.py); `reproduce table1 --all-pushes` counts pushes that
 reach a corner."""
 
 import numpy as np
@@ -139,9 +140,10 @@ def test_lost_and_regained_contact_is_crossed_open_loop():
     assert set(est.edge[after]) == {3} and est.converged
 
 
-def test_a_flat_pusher_on_a_box_is_refused_with_a_clear_message():
-    # A line finger on a box lands flush: the GHO observer is built for the
-    # paper's disk-polygon system only.
+def test_a_flat_pusher_on_a_box_is_refused_by_the_stream_with_a_clear_message():
+    # A line finger on a box touches a corner or lies flush: the streaming
+    # observer follows one edge of the paper's disk-polygon system only;
+    # `observe` follows it with its own estimator.
     box = [[-0.02, -0.015], [0.02, -0.015], [0.02, 0.015], [-0.02, 0.015]]
     p = {
         "finger": {"type": "line", "normal": [0.0, 1.0]},
@@ -153,10 +155,9 @@ def test_a_flat_pusher_on_a_box_is_refused_with_a_clear_message():
         "contact": {"edge": 0},
     }
     with pytest.raises(ps.FieldError, match="finger.type") as e:
-        ps.observe(p)
-    assert "disk" in str(e.value)
-    with pytest.raises(ps.FieldError, match="finger.type"):
         ps.GHOObserver(p, edge=0)
+    assert "disk" in str(e.value)
+    assert ps.observe(p).final["feature"] == "flush"
 
 
 def test_all_pushes_rows_count_the_pushes_that_reach_a_corner(tmp_path, capsys):

@@ -362,6 +362,10 @@ impl Flat<'_> {
 
     /// A corner's orientation kept inside its range.
     fn clamped(&self, st: State) -> State {
+        if !st.params().iter().all(|x| x.is_finite()) {
+            // (simulate refuses it)
+            return st;
+        }
         match st.c {
             Contact::Vertex { k, theta } => match self.corner_range(k) {
                 Some((lo, hi)) => {
