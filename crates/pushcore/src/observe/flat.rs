@@ -267,7 +267,15 @@ pub fn observe_flat(spec: &ObserveSpec) -> Result<ObserveOutput> {
     };
     let noisy = spec.readings.noise().is_some_and(|x| x > 0.0);
     let horizon = if noisy { NOISY_HORIZON } else { HORIZON };
-    let f = Flat { spec, tl: Timeline::new(spec), poly, tan: Vec2::new(-normal.y, normal.x), tol: spec.track_tol, steps: AtomicUsize::new(0), horizon };
+    let f = Flat {
+        spec,
+        tl: Timeline::new(spec),
+        poly,
+        tan: Vec2::new(-normal.y, normal.x),
+        tol: spec.track_tol,
+        steps: AtomicUsize::new(0),
+        horizon,
+    };
     f.run()
 }
 
@@ -565,11 +573,8 @@ impl Flat<'_> {
     ) -> Option<Fit> {
         let seeds = self.seeds(a, velocities, allowed, start);
         let score = |st: &State| self.cost(a, st, b).unwrap_or(f64::INFINITY);
-        let costs: Vec<f64> = if self.spec.parallel {
-            seeds.par_iter().map(score).collect()
-        } else {
-            seeds.iter().map(score).collect()
-        };
+        let costs: Vec<f64> =
+            if self.spec.parallel { seeds.par_iter().map(score).collect() } else { seeds.iter().map(score).collect() };
         let mut order: Vec<usize> = (0..seeds.len()).filter(|&i| costs[i].is_finite()).collect();
         order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]).then(x.cmp(&y)));
         // The best SEED_FIT, and the best flush and corner seeds among them
@@ -675,9 +680,9 @@ impl Flat<'_> {
             None => true,
             Some(e) => q == 2 * e + 1 || q == 2 * e || q == (2 * e + 2) % (2 * n_c),
         };
-        let mut fit = self
-            .bank(0, b0, &self.velocities(0, &[]), &allowed, true)
-            .ok_or_else(|| Error::Numerical("no corner or flush start of the line finger simulates from the first reading".into()))?;
+        let mut fit = self.bank(0, b0, &self.velocities(0, &[]), &allowed, true).ok_or_else(|| {
+            Error::Numerical("no corner or flush start of the line finger simulates from the first reading".into())
+        })?;
         // The prediction from the fit, to `until`, re-simulated further
         // when needed.
         let reach = |x: f64| tl.index_at(x, 0);
@@ -768,8 +773,11 @@ impl Flat<'_> {
         // The bank at the first reading of the window.
         let a = (a0..j).find(|&a| tl.reading[a].is_some())?;
         // (the estimate's velocities before and after its refit)
-        let guess: Vec<(f64, f64)> =
-            [start.map(|(_, st)| st), fitted.as_ref().map(|f| f.st)].iter().flatten().map(|st| (st.omega, st.slip)).collect();
+        let guess: Vec<(f64, f64)> = [start.map(|(_, st)| st), fitted.as_ref().map(|f| f.st)]
+            .iter()
+            .flatten()
+            .map(|st| (st.omega, st.slip))
+            .collect();
         let vel = self.velocities(a, &guess);
         // First the features next to the estimate's (corner k at 2k, edge
         // e at 2e + 1 around the outline): the readings of a flush slide
@@ -997,7 +1005,11 @@ mod tests {
         assert!(fit.cost < 1e-6 * c0, "cost {c0} -> {}", fit.cost);
         // (20 mrad -> 0.03 mrad, 0.2 -> 0.005 rad/s: the fit stops at an RMS
         // misfit of FIT_DONE track_tol, 2e-7 m)
-        assert!(wrap_angle(th1 - theta).abs() < 1e-4 && (fit.st.omega - truth.omega).abs() < 1e-2, "{:?} vs {truth:?}", fit.st);
+        assert!(
+            wrap_angle(th1 - theta).abs() < 1e-4 && (fit.st.omega - truth.omega).abs() < 1e-2,
+            "{:?} vs {truth:?}",
+            fit.st
+        );
         // The truth itself explains the readings to the simulator's
         // accuracy (restarted from a sample: 1e-8 track_tol).
         let r = f.fit(a, truth, b).unwrap();
