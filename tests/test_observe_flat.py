@@ -130,12 +130,14 @@ def test_same_inputs_same_numbers_serial_or_parallel():
     assert list(a.feature) == list(c.feature)
 
 
-def test_the_cli_follows_a_flat_pusher(tmp_path):
+def test_the_cli_follows_a_flat_pusher(tmp_path, capsys):
     _, p = truth_and_problem(PUSH, {"vertex": 0, "u": 0.0, "theta": 0.35}, rate=500.0)
     f = tmp_path / "p.json"
     f.write_text(json.dumps(p))
     out = tmp_path / "o.json"
-    assert main(["observe", str(f), "-o", str(out)]) == 0
+    assert main(["observe", str(f), "-o", str(out), "--plot", str(tmp_path / "o.png")]) == 0
+    text = capsys.readouterr()
+    assert "final flush on edge" in text.out + text.err
     d = json.loads(out.read_text())
     assert d["feature"][0] == "vertex" and d["feature"][-1] == "flush" and d["final"]["converged"]
 

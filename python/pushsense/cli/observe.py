@@ -68,7 +68,11 @@ def run(args: argparse.Namespace) -> int:
         print_error(f"the estimate did not converge{': ' + message if message else ''}")
     verdict = "converged" if converged else "did not converge"
     feature = f["feature"]
-    where = {"edge": f"edge {f['edge']}", "vertex": f"vertex {f['vertex']}"}.get(feature, "without contact")
+    where = {
+        "edge": f"edge {f['edge']}",
+        "vertex": f"vertex {f['vertex']}",
+        "flush": f"flush on edge {f['edge']}",
+    }.get(feature, "without contact")
     summary(
         args,
         f"{verdict}, final {where}, s {f['s']:.6g} m, omega {f['omega']:.4g} rad/s, v_t {f['v_t']:.4g} m/s, "
