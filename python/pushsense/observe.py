@@ -104,8 +104,9 @@ class ObserveResult(Result):
     estimated contact), the object's world pose `x, y, theta` and centroid
     velocity `vx, vy` (with `omega`; the finger's centre at the origin at
     the first reading), and the feature in contact (`feature`: "edge",
-    "vertex" or "none"; `edge` -1 off an edge, `vertex` -1 off a corner;
-    `s` NaN off an edge, `u` and `v_t` NaN without contact); `final` is the
+    "vertex", "flush" (a line finger along a whole edge) or "none"; `edge`
+    -1 off an edge or flush, `vertex` -1 off a corner; `s` NaN off an edge,
+    `u` and `v_t` NaN without contact); `final` is the
     last of them with `converged`, `initial_edge` the edge the estimate
     started on (given or chosen). For an unknown edge, `hypotheses` says
     what became of each edge's hypothesis.
