@@ -4,29 +4,34 @@
 //! A line finger touches a polygon at a corner or flush along an edge,
 //! never at a point of an edge, so the edge models (32)/(43) do not exist
 //! there. The simulator's model of the push does: its state at a reading
-//! (a corner `k` with the object at `theta`, or edge `e` flush, the
-//! contact at `u` on the line, and the velocities `omega`, `v_t`) fixes
-//! the push from there, corners, flush landings, lift-off, breaks and
-//! regained contact included, and its output is the reading `u` (the
-//! corner's place on the line, or flush the centre of pressure).
+//! (a corner `k` with the object at `theta`, or edge `e` flush; the
+//! contact at `u` on the line; `omega` and the contact's slip along the
+//! line) fixes the push from there, corners, flush landings, lift-off,
+//! breaks and regained contact included, and its output is the reading `u`
+//! (the corner's place on the line, or flush the centre of pressure).
 //!
 //! - **Start**: seeds on every corner (orientations spread over the range
 //!   where that corner alone touches the line) and every edge flush (or
-//!   only edge `i` and its corners, given `contact.edge`), with the
-//!   velocities of an object pushed along (`omega` 0, `v_t` the finger's,
-//!   and 0); each is simulated over the first [`HORIZON`] of readings, the
-//!   best [`SEED_FIT`] are fitted to them (Gauss-Newton through the
-//!   simulator) and the best fit is kept.
+//!   only edge `i` flush and its corners tilted off it, given
+//!   `contact.edge`), with the velocities of an object not turning whose
+//!   contact moves as the first readings do, and of one pushed along
+//!   (`initial_estimate`'s too); each is simulated over the first
+//!   [`HORIZON`] of readings, the best [`SEED_FIT`] (and the best corner
+//!   and flush seeds) are fitted to them (Gauss-Newton through the
+//!   simulator) and the best fit is kept, a flush one if it is nearly as
+//!   good ([`FLUSH_SLACK`]).
 //! - **Then**: the estimate at each reading is the simulator's prediction
 //!   from the last fitted state. Every [`REFIT_EVERY`] the state at the
-//!   reading [`HORIZON`] back is refitted to the readings since (starting
-//!   from the prediction there), and the prediction from it carries the
-//!   estimate on: at every reading the estimate uses only the readings up
-//!   to it (after the first horizon).
+//!   reading [`HORIZON`] back ([`NOISY_HORIZON`] on readings of stated
+//!   noise) is refitted to the readings since (starting from the
+//!   prediction there), and the prediction from it carries the estimate on:
+//!   at every reading the estimate uses only the readings up to it (after
+//!   the first horizon).
 //! - **Recovery**: a refit that leaves an RMS misfit above
-//!   [`RECOVER_RMS`] `track_tol` is followed by a new bank of seeds at the
-//!   window's start, velocities from the estimate's and the finger's; the
-//!   better fit is kept.
+//!   [`RECOVER_RMS`] `track_tol` is followed by a new bank at the window's
+//!   start, first on the features next to the estimate's, then on all,
+//!   velocities from the estimate's and the readings; the better fit is
+//!   kept.
 //! - **Gaps**: readings flagged `valid: false` are instants without
 //!   contact. A prediction in contact there, or without contact at a
 //!   reading, misses by [`GAP_PENALTY`] `track_tol` in the fits.
@@ -686,8 +691,8 @@ impl Flat<'_> {
         // The prediction from the fit, to `until`, re-simulated further
         // when needed.
         let reach = |x: f64| tl.index_at(x, 0);
-        let mut until = reach(tl.t[b0] + 2.0 * REFIT_EVERY).max(b0).min(last);
-        let mut tr = self.simulate(fit.a, &fit.st, until.max(fit.a + 1).min(last));
+        let mut until = reach(tl.t[b0] + 2.0 * REFIT_EVERY).max(b0).max(fit.a + 1).min(last);
+        let mut tr = self.simulate(fit.a, &fit.st, until);
         let mut est: Vec<(Estimate, ObjectState, Feature)> = Vec::with_capacity(n);
         let mut next_refit = tl.t[b0] + REFIT_EVERY;
         let mut last_recover = f64::NEG_INFINITY;
@@ -701,7 +706,9 @@ impl Flat<'_> {
                     tr = None;
                 }
             }
-            if tr.as_ref().is_none_or(|_| j > until) {
+            // (a prediction that failed is not retried before the next fit:
+            // the last estimate is held)
+            if j > until {
                 until = reach(tl.t[j] + 2.0 * REFIT_EVERY).max(j).max(fit.a + 1).min(last);
                 tr = self.simulate(fit.a, &fit.st, until);
             }
