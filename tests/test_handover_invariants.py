@@ -382,6 +382,7 @@ def concave_pushes(draw):
         "finger": finger,
         "object": {"type": "polygon", "vertices": V, "mass": 0.1},
         "support_friction": draw(st.sampled_from([0.0, 0.3])),
+        "contact_friction": draw(st.sampled_from([0.0, 0.0, 0.2, 0.4, 1.0])),
         "contact": {"edge": 2, "s": s, "u": u},
         "finger_velocity": (0.02 * nF).tolist(),
         "finger_motion": motion,

@@ -48,6 +48,27 @@ fn coef(d: Vec2, ri: Vec2, e: Vec2, rj: Vec2, rho2: f64) -> f64 {
 /// Solves the rows of `pts` (one or two) for the contact forces (or
 /// impulses). `mu_c` scales a sliding law's `tau = sigma mu_c lambda`.
 pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
+    solve_with(pts, rho2, mu_c, false)
+}
+
+/// Below this Hadamard ratio `|det M| / prod |row_i|` (1 for orthogonal
+/// rows, 0 for dependent ones) a Delassus matrix of up to three rows is
+/// singular: its forces lie along a direction that moves nothing (a
+/// sliding force whose line passes through the other contact, as the
+/// cones' edges of a disk in a right-angled corner at `mu_c = 1` do).
+/// Roundoff leaves such a matrix at 1e-16; any real configuration
+/// ends far above 1e-10 (the forces would exceed the rows' right-hand
+/// sides by 1e10).
+pub const SINGULAR_RATIO: f64 = 1e-10;
+
+/// As [`solve`], but a singular matrix (see [`SINGULAR_RATIO`]) is an
+/// error instead of forces of the size of roundoff's inverse: a pair of
+/// contact laws whose forces are not determined is no candidate.
+pub fn solve_regular(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
+    solve_with(pts, rho2, mu_c, true)
+}
+
+fn solve_with(pts: &[Point], rho2: f64, mu_c: f64, regular: bool) -> Result<PointSolution> {
     // Unknowns: lambda_i along n_i (+ sigma mu_c t_i when sliding), then a
     // tau_i along t_i for each rolling point.
     let mut dirs = [(Vec2::zeros(), Vec2::zeros(), 0usize, false); 4];
@@ -93,6 +114,12 @@ pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
                 let tol = 1e-12 * svd.singular_values.max();
                 svd.solve(&b, tol).map_err(|e| Error::Numerical(format!("point contacts: {e}")))?
             } else {
+                if regular {
+                    let rows: f64 = (0..k).map(|i| m.row(i).norm()).product();
+                    if !(m.determinant().abs() > SINGULAR_RATIO * rows) {
+                        return Err(Error::Numerical("point contacts: singular Delassus matrix".into()));
+                    }
+                }
                 m.lu().solve(&b).ok_or_else(|| Error::Numerical("point contacts: singular Delassus matrix".into()))?
             };
             [s[0], s[1], s[2], s[3]]
@@ -120,6 +147,12 @@ pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
     }
 }
 
+/// A feasibility condition of two rolling contacts' forces whose rate
+/// along the unit null direction is below this is taken as independent of
+/// it (roundoff of a unit vector is 1e-16; a real rate this small would
+/// need forces 1e9 times the right-hand sides to matter).
+const NULL_EDGE: f64 = 1e-9;
+
 /// Two rolling contacts not on one line (their rows' right-hand sides in
 /// `pts`): the object moves with the finger, and the four forces (or
 /// impulses) `x = (lambda_0, lambda_1, tau_0, tau_1)` are statically
@@ -146,9 +179,14 @@ pub fn solve_rolling_pair(pts: &[Point; 2], rho2: f64, mu_c: f64) -> Result<(Poi
     let v_t = svd.v_t.ok_or_else(|| Error::Numerical("point contacts: no SVD".into()))?;
     let k = svd.singular_values.imin();
     let z = v_t.row(k).transpose();
-    // Each condition c + alpha d >= 0 bounds alpha on one side.
+    // Each condition c + alpha d >= 0 bounds alpha on one side. A
+    // condition along which the null direction does not move (|d| at
+    // roundoff of the unit `z`: a cone's edge along the line through both
+    // contacts, which a disk in a right-angled corner has at mu_c = 1)
+    // holds for every alpha or for none: c decides, to roundoff of `x0`.
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let mut infeasible = false;
+    let c_tol = 1e-12 * x0.norm();
     for i in 0..2 {
         let conds = [
             (x0[i], z[i]),
@@ -156,11 +194,11 @@ pub fn solve_rolling_pair(pts: &[Point; 2], rho2: f64, mu_c: f64) -> Result<(Poi
             (mu_c * x0[i] + x0[2 + i], mu_c * z[i] + z[2 + i]),
         ];
         for (c, d) in conds {
-            if d > 0.0 {
+            if d > NULL_EDGE {
                 lo = lo.max(-c / d);
-            } else if d < 0.0 {
+            } else if d < -NULL_EDGE {
                 hi = hi.min(-c / d);
-            } else if c < 0.0 {
+            } else if c < -c_tol {
                 infeasible = true;
             }
         }

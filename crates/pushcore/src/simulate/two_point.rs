@@ -40,6 +40,13 @@ pub(super) type Modes = [ContactMode; 2];
 /// push's own rates (a few 1/s), far below the integrator's step rates.
 const SECOND_BAUMGARTE: f64 = 20.0;
 
+/// A contact that starts sliding from zero slip must not have its slip
+/// accelerate against its friction force by more than this (m/s^2). Where
+/// the wedge ends the sliding that follows starts with zero slip
+/// acceleration, which grows as the time past that instant: the event is
+/// located to about 1e-12 s, which leaves some 1e-11 m/s^2 of either sign.
+const SLIP_DOT_TOL: f64 = 1e-9;
+
 /// This many hand-overs within `ACCUMULATION_WINDOW` (s) when a second
 /// contact touches mean an accumulation of impacts (touching, letting go
 /// and touching again ever faster) that no feature sequence resolves: the
@@ -206,7 +213,7 @@ impl Setup<'_> {
             let (sol, slack) = if modes == [ContactMode::Rolling; 2] {
                 points::solve_rolling_pair(&pts, rho2, mu_c)?
             } else {
-                (points::solve(&pts, rho2, mu_c)?, f64::INFINITY)
+                (points::solve_regular(&pts, rho2, mu_c)?, f64::INFINITY)
             };
             let vdot = sol.force - fr.0;
             let wdot = sol.moment - fr.1;
@@ -327,6 +334,38 @@ impl Run {
         self.y[VX] += dv.x;
         self.y[VY] += dv.y;
         self.y[OMEGA] += dw;
+        let (mut dv, mut sol) = (dv, sol);
+        // A contact that took no impulse and separates after it leaves at
+        // once: the second (the touch was grazing, the contact stays on the
+        // primary), or the primary (the second carries the contact on).
+        let pq = [p, q];
+        let leave = |y: &[f64; NSTATE], i: usize| {
+            let pt: &Point = &pq[i];
+            pt.n.dot(&(Vec2::new(y[VX], y[VY]) + perp(pt.r) * y[OMEGA] - vf))
+        };
+        let tol = 1e-12 * (1.0 + (v - vf).norm() + before[2].abs() * setup.radius);
+        let mut sep = [0, 1].map(|i| sol.lambda[i] == 0.0 && leave(&self.y, i) > tol);
+        if sep.iter().any(|&s| s) && (0..2).all(|i| leave(&self.y, i) <= FLUSH_SETTLE_SPEED) {
+            // It would leave slower than this: touching, letting go and
+            // touching again ever faster (an accumulation of impacts)
+            // has reached it; it lands with the other (normal impulses
+            // zero both normal velocities, the nearest velocities in the
+            // kinetic energy, so it only decreases), as a rocking flush
+            // edge lands.
+            let mut pts = pq;
+            for (i, pt) in pts.iter_mut().enumerate() {
+                (pt.bn, pt.law) = (-leave(&self.y, i), ContactMode::Frictionless);
+            }
+            let land = points::solve_regular(&pts, setup.rho2(), 0.0).map_err(|e| failed(t, e))?;
+            self.y[VX] += land.force.x;
+            self.y[VY] += land.force.y;
+            self.y[OMEGA] += land.moment;
+            dv += land.force;
+            for i in 0..2 {
+                sol.lambda[i] += land.lambda[i];
+            }
+            sep = [false; 2];
+        }
         let m = sc_mass(sc);
         let mut ev = setup.event(EventKind::SecondContact, t, &y0, pf, primary, primary);
         ev.state = setup.event(EventKind::SecondContact, t, &self.y, pf, primary, primary).state;
@@ -338,13 +377,6 @@ impl Run {
             tangential: (sol.tau[0] + sol.tau[1]) * m,
         });
         self.record(tr, sc, ev)?;
-        // A contact that took no impulse and separates after it leaves at
-        // once: the second (the touch was grazing, the contact stays on the
-        // primary), or the primary (the second carries the contact on).
-        let (v1, om1) = (Vec2::new(self.y[VX], self.y[VY]), self.y[OMEGA]);
-        let tol = 1e-12 * (1.0 + (v - vf).norm() + before[2].abs() * setup.radius);
-        let pq = [p, q];
-        let sep = [0, 1].map(|i| sol.lambda[i] == 0.0 && pq[i].n.dot(&(v1 + perp(pq[i].r) * om1 - vf)) > tol);
         if sep[1] {
             self.switch(sys, primary, Some(EV_SECOND))?;
             return self.settle(sys, tr, sc);
@@ -611,6 +643,21 @@ impl Run {
         pf: Vec2,
     ) -> std::result::Result<(), Halt> {
         let from = sys.feature;
+        // The free object starts from the contact's exact pose (a break at
+        // a piece's start comes without an event that put it there), moved
+        // off the finger along both normals if the second's gap, held to
+        // the integrator's accuracy only, is closed past zero (else the
+        // free object would touch again at once, without approaching).
+        self.project(sys);
+        if let Some(sec) = sys.second {
+            let q = sys.setup.second_geo(from, sec, &self.y);
+            if q.gap < 0.0 {
+                let n2 = q.fl.outward_normal();
+                let d = (sys.setup.primary_geo(from, &self.y).fl.outward_normal() + n2).normalize();
+                let shift = d * (-q.gap / n2.dot(&d));
+                (self.y[X], self.y[Y]) = (self.y[X] + shift.x, self.y[Y] + shift.y);
+            }
+        }
         self.stop_at_break(sys);
         let mut ev = sys.setup.event(EventKind::ContactBreak, self.t, &self.y, pf, from, Feature::None);
         ev.second = sys.second.map(|f| FeatureRef::of(f, sys.setup.polygon));
@@ -735,10 +782,16 @@ impl Setup<'_> {
         let mu_c = self.mu_c();
         let geo = [self.primary_geo(f, y), self.second_geo(f, second, y)];
         let v = Vec2::new(y[VX], y[VY]);
+        // Both slips zero: the object moves with the finger (both gaps
+        // closed leave one degree of freedom, and a rolling contact stops
+        // it), so one rolling contact with the other sliding is the wedge
+        // (both rolling) with one force on its cone's edge, which the
+        // wedge's feasible forces already hold (or rows that fix no force).
+        let stuck = self.two_point_slips(f, second, y, Vec2::zeros(), vf).iter().all(|s| s.abs() <= ZERO_SLIP);
         for &m0 in &cands[0] {
             for &m1 in &cands[1] {
                 let modes = [m0, m1];
-                if exclude == Some(modes) {
+                if exclude == Some(modes) || (stuck && (m0 == ContactMode::Rolling) != (m1 == ContactMode::Rolling)) {
                     continue;
                 }
                 // A pair whose rows are singular (no motion consistent with
@@ -761,7 +814,9 @@ impl Setup<'_> {
                     lam[j] >= -tol
                         && match modes[j] {
                             ContactMode::Rolling => tau[j].abs() <= mu_c * lam[j] + tol,
-                            ContactMode::Sliding { sigma } if t.dot(&w).abs() <= ZERO_SLIP => sigma * slip_dot <= tol,
+                            ContactMode::Sliding { sigma } if t.dot(&w).abs() <= ZERO_SLIP => {
+                                sigma * slip_dot <= SLIP_DOT_TOL
+                            }
                             _ => true,
                         }
                 });
@@ -810,7 +865,7 @@ fn coulomb_impact(
                     _ => continue,
                 }
             } else {
-                let Ok(sol) = points::solve(&q[..set.len()], rho2, mu_c) else { continue };
+                let Ok(sol) = points::solve_regular(&q[..set.len()], rho2, mu_c) else { continue };
                 sol
             };
             let (v1, om1) = (v + sol.force, omega + sol.moment);
