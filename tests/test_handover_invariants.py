@@ -461,6 +461,9 @@ def test_nonconvex_forces_push_and_impacts_dissipate(ps, sc):
 
         assert ke(after) <= ke(before) + 1e-12
         assert e["impulse_normal"] >= -1e-12
+        # Coulomb: the impulse (summed over the contacts) inside the cone
+        mu_c = sc.get("contact_friction", 0.0)
+        assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"]
     # every lift-off names the part that let go, and it lets go for good at once
     for e in tr.events:
         if e["kind"] == "lift_off":

@@ -102,19 +102,31 @@ def cone_interval(x0, z, mu_c):
     both friction cones (`|T| <= mu_c N`); `bad` when a constraint fails
     for every `a`."""
     lo, hi, bad = -math.inf, math.inf, False
+    # a condition the unit z leaves unchanged to roundoff (a cone's edge
+    # along the line through both contacts) holds for all a or none
+    c_tol = 1e-12 * float(np.linalg.norm(x0))
     for i in range(2):
         for c, d in (
             (x0[i], z[i]),
             (mu_c * x0[i] - x0[2 + i], mu_c * z[i] - z[2 + i]),
             (mu_c * x0[i] + x0[2 + i], mu_c * z[i] + z[2 + i]),
         ):
-            if d > 0:
+            if d > 1e-9:
                 lo = max(lo, -c / d)
-            elif d < 0:
+            elif d < -1e-9:
                 hi = min(hi, -c / d)
-            elif c < 0:
+            elif c < -c_tol:
                 bad = True
     return lo, hi, bad
+
+
+def solve_regular(M, rhs):
+    """Solves M x = rhs, raising LinAlgError for a matrix whose rows are
+    dependent to roundoff (|det M| / prod |row| < 1e-10): forces along a
+    direction that moves nothing are not determined."""
+    if abs(np.linalg.det(M)) <= 1e-10 * float(np.prod(np.linalg.norm(M, axis=1))):
+        raise np.linalg.LinAlgError("singular contact rows")
+    return np.linalg.solve(M, rhs)
 
 
 class HandoverModel:
@@ -409,7 +421,7 @@ class HandoverModel:
             slack = -1.0 if bad else min(hi - lo, 1e12)
             x = x0 + (min(max(0.0, lo), hi) if slack >= 0 else 0.0) * z
         else:
-            x = np.linalg.solve(M, rhs)
+            x = solve_regular(M, rhs)
         N, T = np.zeros(2), np.zeros(2)
         for val, (kind, i, sig) in zip(x, names):
             if kind == "N":
@@ -509,9 +521,14 @@ class HandoverModel:
         pushing, rolling inside the cone, sliding from zero slip slipping
         against its force; None if there is none."""
         f, vF, aF = self.motion.state(t, k)
+        # both slips zero: one rolling contact stops the one degree of
+        # freedom two closed gaps leave, so rolling with sliding is the
+        # wedge with a force on its cone's edge (held by both rolling)
+        rows0 = self.rows(feature, t, y, k)
+        stuck = all(abs(r["wt"]) <= 1e-10 for r in rows0)
         for m0 in cands[0]:
             for m1 in cands[1]:
-                if exclude == (m0, m1):
+                if exclude == (m0, m1) or (stuck and (m0 == "rolling") != (m1 == "rolling")):
                     continue
                 fe = dict(feature, mode=m0, mode2=m1)
                 try:
@@ -530,7 +547,9 @@ class HandoverModel:
                         ok &= abs(r["T"]) <= self.mu_c * N[j] + tol
                     elif abs(r["wt"]) <= 1e-10:
                         sig = 1.0 if md == "sliding+" else -1.0
-                        ok &= sig * self.slip_rate(r, A, al, aF, y[5]) <= tol
+                        # (the slip rate starts at zero where the wedge
+                        # ends, the event located to ~1e-12 s)
+                        ok &= sig * self.slip_rate(r, A, al, aF, y[5]) <= 1e-9
                 if ok:
                     return fe
         return None
@@ -605,6 +624,12 @@ class HandoverModel:
                 return y, fe, rest, True, True
         self.second_new = False
         self.cur_mode2 = mode_name(fe["mode2"])
+        if (fe["mode"], fe["mode2"]) == ("rolling", "rolling") and not rest:
+            # wedged: the block moves with the finger (its velocity the
+            # finger's to the slips' tolerance; set exactly)
+            f, vF, aF = self.motion.state(t, k)
+            y = y.copy()
+            y[3:5], y[5] = vF, 0.0
         return y, fe, rest, False, True
 
     # ------------------------------------------------------------------
@@ -853,7 +878,7 @@ class HandoverModel:
                     x = x0 + min(max(0.0, lo), hi) * z
                 else:
                     try:
-                        x = np.linalg.solve(M, rhs)
+                        x = solve_regular(M, rhs) if self.mu_c > 0 else np.linalg.solve(M, rhs)
                     except np.linalg.LinAlgError:
                         continue
                 N, T = {}, {}
@@ -878,6 +903,21 @@ class HandoverModel:
                     imp = self.mass * sum(N[i] * Gn[i][:2] + T[i] * Gt[i][:2] for i in act)
                     return zp, imp, act
         raise RuntimeError("two-point impact: no consistent Coulomb impulse")
+
+    def land_both(self, rows, act, zp, vF, tol):
+        """A contact left out of a second contact's impact that would leave
+        slower than 1e-7 m/s (an accumulation of touches and lift-offs has
+        come down to it) lands with the other: normal impulses zero both
+        normal velocities (the nearest velocities in kinetic energy).
+        Returns (zeta+, its impulse per unit mass, active)."""
+        Gn = np.array([r["G"] / r["scale"] for r in rows])
+        leave = Gn @ zp - Gn[:, :2] @ vF
+        sep = [i not in act and leave[i] > tol for i in (0, 1)]
+        if not any(sep) or np.any(leave > 1e-7):
+            return zp, np.zeros(2), act
+        M = Gn @ (self.W[:, None] * Gn.T)
+        Lam = np.linalg.solve(M, -leave)
+        return zp + self.W * (Gn.T @ Lam), Gn[:, :2].T @ Lam, (0, 1)
 
     def after_second_impact(self, te, y, cand, rows, act, zp, vF, k):
         """After a second contact's impact: a contact that took no impulse and
@@ -1316,6 +1356,14 @@ class HandoverModel:
             else:
                 j = what[1]
                 o = 1 - j
+                if what[0] == "slip2" and abs(rows[o]["wt"]) <= 1e-7 and not rest:
+                    # one slip stopped, the other's (nearly) too: the one
+                    # degree of freedom of two closed gaps has stopped, the
+                    # block moves with the finger (exactly)
+                    y = y.copy()
+                    y[3:5], y[5] = vF, 0.0
+                    rows = self.rows(feature, te, y, k)
+                    cands = [self.mode_cands(r) for r in rows]
                 if abs(rows[o]["wt"]) > 1e-10:
                     cands[o] = [modes[o]] + [m for m in cands[o] if m != modes[o]]
                 if what[0] == "cone2":
@@ -1404,6 +1452,9 @@ class HandoverModel:
         zeta = y[3:6].copy()
         if self.mu_c > 0 and kind == "second_contact":
             zp, imp, act = self.coulomb_impact_two(rows, zeta, vF)
+            tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
+            zp, dimp, act = self.land_both(rows, act, zp, vF, tol)
+            imp = imp + self.mass * dimp
             ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
             self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
             prim = {kk: v for kk, v in cand.items() if kk != "second"}
@@ -1435,6 +1486,9 @@ class HandoverModel:
         if kind == "second_contact":
             prim = {k: v for k, v in cand.items() if k != "second"}
             imp = sum(self.mass * L * r["G"][:2] for L, r in zip(Lam, rows))
+            tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
+            zp, dimp, act = self.land_both(rows, act, zp, vF, tol)
+            imp = imp + self.mass * dimp
             ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
             self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
             y = y.copy()

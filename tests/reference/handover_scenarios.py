@@ -409,6 +409,50 @@ HANDOVER["line-triangle-liftoff-friction-sliding"] = dict(
 # ... lost flush and regained flush
 HANDOVER["line-box-brake-friction"] = dict(copy.deepcopy(HANDOVER["line-box-brake"]), contact_friction=0.3)
 
+# the wedge (finger friction, both contacts sticking): a disk pushed into
+# the L's reflex corner (friction 0.4) touches edge 3, lets go of edge 2,
+# touches it again and slides into the corner until both contacts stick;
+# wedged, the block moves with the finger until the finger turns away and
+# both contacts let go (contact_break)
+HANDOVER["disk-L-wedge-friction"] = {
+    "finger": {"type": "disk", "radius": 0.005071248665809453},
+    "object": {"type": "polygon", "vertices": copy.deepcopy(L_SHAPE), "mass": 0.1},
+    "support_friction": 0.0,
+    "contact_friction": 0.4,
+    "gravity": 9.81,
+    "contact": {"edge": 2, "s": -0.006646302096776766 + 0.00140842767555966, "u": -HALF_PI},
+    "finger_velocity": [0.0, -0.02],
+    "finger_motion": [
+        {"duration": 0.3, "acceleration": [-0.7146014511000479, -0.5409292766718752]},
+        {"duration": 0.3, "acceleration": [0.8, 0.0]},
+    ],
+    "duration": 0.6,
+    "sample_rate": 100,
+}
+# ... an ellipse finger (friction 1.0) whose impact at edge 3 sticks both
+# contacts at once; wedged, it carries the block through the finger's
+# turn until no force within both cones holds it: both slide, and edge 3
+# lets go (lift_off)
+HANDOVER["ellipse-L-wedge-impact-friction"] = {
+    "finger": {"type": "ellipse", "a": 0.012, "b": 0.0078125, "angle": 1.0},
+    "object": {
+        "type": "polygon",
+        "vertices": [[0.0, 0.0], [0.06, 0.0], [0.06, 0.0234375], [0.0234375, 0.0234375], [0.0234375, 0.06], [0.0, 0.06]],
+        "mass": 0.1,
+    },
+    "support_friction": 0.3,
+    "contact_friction": 1.0,
+    "gravity": 9.81,
+    "contact": {"edge": 2, "s": -0.016265776699029125, "u": -HALF_PI},
+    "finger_velocity": [0.00809209501350934, -0.01828983319476526],
+    "finger_motion": [
+        {"duration": 0.3, "acceleration": [-0.4835663694659638, -0.7606993928757317]},
+        {"duration": 0.3, "acceleration": [0.8, 0.0]},
+    ],
+    "duration": 0.6,
+    "sample_rate": 100,
+}
+
 HANDOVER_NAMES = list(HANDOVER)
 
 

@@ -104,6 +104,24 @@ EXPECTED = {
         "contact_break",
         "end",
     ],
+    "disk-L-wedge-friction": [
+        "second_contact",
+        "lift_off",
+        "second_contact",
+        "mode_change",
+        "mode_change",
+        "contact_break",
+        "end",
+    ],
+    "ellipse-L-wedge-impact-friction": [
+        "mode_change",
+        "mode_change",
+        "second_contact",
+        "mode_change",
+        "mode_change",
+        "lift_off",
+        "end",
+    ],
 }
 
 
@@ -181,6 +199,25 @@ def test_mirror_symmetry(name):
     np.testing.assert_allclose(b["y"], a["y"], atol=1e-11)
     np.testing.assert_allclose(b["theta"] - b["theta"][0], -(a["theta"] - a["theta"][0]), atol=1e-10)
     np.testing.assert_allclose(b["omega"], -a["omega"], atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["disk-L-wedge-friction", "ellipse-L-wedge-impact-friction"])
+def test_wedged_block_moves_with_the_finger(name):
+    """Both contacts rolling: the block's velocity is the finger's, it does
+    not turn, and both forces push inside their cones; the wedge is entered
+    (by sliding into stick, or by the impact) and left again."""
+    sc, res = HANDOVER[name], run(name)
+    wedged = (res["mode"] == "rolling") & (res["second_mode"] == "rolling") & (res["second_feature"] != "none")
+    assert wedged.sum() > 5 and not wedged[-1]
+    t = res["t"][wedged]
+    v0 = np.asarray(sc["finger_velocity"], float)
+    t1, a1 = sc["finger_motion"][0]["duration"], np.asarray(sc["finger_motion"][0]["acceleration"], float)
+    a2 = np.asarray(sc["finger_motion"][1]["acceleration"], float)
+    vF = np.where((t <= t1)[:, None], v0 + t[:, None] * a1, v0 + t1 * a1 + (t - t1)[:, None] * a2)
+    np.testing.assert_allclose(res["vx"][wedged], vF[:, 0], atol=1e-9)
+    np.testing.assert_allclose(res["vy"][wedged], vF[:, 1], atol=1e-9)
+    np.testing.assert_allclose(res["omega"][wedged], 0.0, atol=1e-8)
+    assert np.all(res["normal_force"][wedged] > 0) and np.all(res["second_normal_force"][wedged] > 0)
 
 
 @pytest.mark.parametrize("pair", ["disk_polygon", "ellipse_polygon"])

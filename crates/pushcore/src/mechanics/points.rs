@@ -374,6 +374,82 @@ mod tests {
         assert!(width < 0.0);
     }
 
+    /// A disk of radius `r` (centre at `c`) in a right-angled corner: its
+    /// contacts on the floor below and on the wall to its left (the
+    /// finger's outward normals -y and -x), with the contact laws `laws`.
+    fn corner(c: Vec2, r: f64, laws: [ContactMode; 2]) -> [Point; 2] {
+        let (na, nb) = (Vec2::new(0.0, -1.0), Vec2::new(-1.0, 0.0));
+        let mk = |n: Vec2, law| Point { r: c + n * r, n, t: perp(n), law, bn: 0.0, bt: 0.0 };
+        [mk(na, laws[0]), mk(nb, laws[1])]
+    }
+
+    #[test]
+    fn singular_rows_give_no_forces() {
+        // mu_c = 1: the floor's sliding force n + t lies along the line
+        // through both contacts, so with the wall rolling every force passes
+        // through the wall's contact (no moment about it): the rows fix no
+        // force. Roundoff leaves the matrix at 1e-16 of regular.
+        let rho2 = 2e-4;
+        let roll = ContactMode::Rolling;
+        let mut pts = corner(Vec2::new(0.004, 0.003), 0.006, [ContactMode::Sliding { sigma: 1.0 }, roll]);
+        (pts[0].bn, pts[1].bn, pts[1].bt) = (0.3, -0.2, 0.5);
+        assert!(solve_regular(&pts, rho2, 1.0).is_err());
+        // Just off it (mu_c 0.9) the same rows are regular and both solves agree.
+        let a = solve_regular(&pts, rho2, 0.9).unwrap();
+        let b = solve(&pts, rho2, 0.9).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn a_disk_wedged_at_the_cones_edges_is_decided_by_the_forces_across_the_chord() {
+        // mu_c = 1 in a right-angled corner: the null direction (a squeeze
+        // along the chord) lies on both cones' edges. The force on the
+        // floor is a d + b e (d = n + t along the chord, e = n - t), on the
+        // wall a' d' + b' e'; e and e' are the same direction (1 1)/-sqrt 2, so
+        // force and moment fix b, b' and a - a'. Feasible exactly when
+        // b >= 0 and b' >= 0 (brute force over the family, independent of
+        // the null vector), whatever the roundoff in z.
+        let rho2 = 2e-4;
+        let mut seed = 3u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let (mut yes, mut no) = (0, 0);
+        for _ in 0..400 {
+            let c = Vec2::new(0.01 * rnd(), 0.01 * rnd());
+            let mut pts = corner(c, 0.006, [ContactMode::Rolling; 2]);
+            // The object's wanted acceleration (a, alpha = 0 wedged).
+            let a = Vec2::new(rnd(), rnd());
+            for p in pts.iter_mut() {
+                (p.bn, p.bt) = (p.n.dot(&a), p.t.dot(&a));
+            }
+            let (sol, width) = solve_rolling_pair(&pts, rho2, 1.0).unwrap();
+            // Brute force: the floor's normal force l0 scanned, its
+            // tangential force from the moment, the wall's from the total.
+            let d = pts[0].r - pts[1].r;
+            let feasible = (0..=20000).any(|i| {
+                let l0 = 10.0 * i as f64 / 20000.0;
+                let t0 = (-cross(pts[1].r, a) - l0 * cross(d, pts[0].n)) / cross(d, pts[0].t);
+                let f1 = a - pts[0].n * l0 - pts[0].t * t0;
+                let (l1, t1) = (f1.dot(&pts[1].n), f1.dot(&pts[1].t));
+                let tol = 1e-9;
+                l0 >= -tol && l1 >= -tol && t0.abs() <= l0 + tol && t1.abs() <= l1 + tol
+            });
+            assert_eq!(width >= 0.0, feasible, "a = {a:?}, width {width}");
+            if width >= 0.0 {
+                yes += 1;
+                assert!((sol.force - a).norm() < 1e-9 && sol.moment.abs() < 1e-6);
+                for i in 0..2 {
+                    assert!(sol.lambda[i] >= -1e-12 && sol.tau[i].abs() <= sol.lambda[i] + 1e-12);
+                }
+            } else {
+                no += 1;
+            }
+        }
+        assert!(yes > 50 && no > 50, "{yes} {no}");
+    }
+
     #[test]
     fn a_two_point_impact_never_pulls() {
         let rho2 = 2e-4;

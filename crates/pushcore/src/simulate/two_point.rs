@@ -47,6 +47,13 @@ const SECOND_BAUMGARTE: f64 = 20.0;
 /// located to about 1e-12 s, which leaves some 1e-11 m/s^2 of either sign.
 const SLIP_DOT_TOL: f64 = 1e-9;
 
+/// Where one sliding contact of a two-point contact stops slipping, the
+/// other's slip (m/s) below this means both have stopped: two closed gaps
+/// leave one degree of freedom, whose rate gives both slips, so the other's
+/// is left only by where the event was located (some 1e-11 m/s), far
+/// below this and far below a real slip.
+const STUCK_SLIP: f64 = 1e-7;
+
 /// This many hand-overs within `ACCUMULATION_WINDOW` (s) when a second
 /// contact touches mean an accumulation of impacts (touching, letting go
 /// and touching again ever faster) that no feature sequence resolves: the
@@ -464,6 +471,13 @@ impl Run {
         self.mode = Some(modes[0]);
         sys.slip_from2 =
             [0, 1].map(|j| if modes[j].is_sliding() && slips[j].abs() <= ZERO_SLIP { t } else { f64::NEG_INFINITY });
+        let mut r = r;
+        if modes == [ContactMode::Rolling; 2] && !at_rest(&self.y) {
+            // Wedged: the object moves with the finger (its velocity is the
+            // finger's to the slips' tolerance, ZERO_SLIP; set exactly).
+            (self.y[VX], self.y[VY], self.y[OMEGA]) = (vf.x, vf.y, 0.0);
+            r = setup.two_point_rates(f, sec, &self.y, vf, af, modes).map_err(|e| failed(t, e))?;
+        }
         sys.last = Some(CachedRates { t, y: self.y, ev: r });
         Ok(())
     }
@@ -485,7 +499,16 @@ impl Run {
         let Some(sec) = sys.second else { return Ok(()) };
         let j = if index == EV_MODE { 0 } else { 1 };
         let e = sys.rates(t, &self.y).map_err(|e| failed(t, e))?;
-        let slips = sys.setup.two_point_slips(sys.feature, sec, &self.y, pf, vf);
+        let mut slips = sys.setup.two_point_slips(sys.feature, sec, &self.y, pf, vf);
+        if sys.modes2[j].is_sliding() && slips[1 - j].abs() <= STUCK_SLIP && !at_rest(&self.y) {
+            // A sliding contact's slip reached zero and the other's is
+            // (nearly) zero too: the one degree of freedom that both closed
+            // gaps leave has stopped, and the object moves with the finger
+            // (set exactly, as a single contact's slip is removed).
+            (self.y[VX], self.y[VY], self.y[OMEGA]) = (vf.x, vf.y, 0.0);
+            sys.last = None;
+            slips = [0.0; 2];
+        }
         let mut cands = slips.map(|sl| sys.setup.mode_candidates(sl));
         // The other contact keeps its mode if it can, unless its slip
         // vanishes too (a disk wedged in a corner: both slips are one
@@ -1098,16 +1121,221 @@ mod tests {
     }
 
     #[test]
-    fn an_accumulation_of_impacts_in_a_wedge_stops_with_a_message() {
+    fn an_accumulation_of_impacts_lands_on_both_contacts() {
         // An ellipse finger with friction 0.4 meeting an L's second inner
         // edge: touch, lift-off, break and regained contact repeat ever
-        // faster (found by the random wedge pushes). The push stops there
-        // with status -1 instead of crawling toward the accumulation point.
-        let sc = Scenario::from_json_str(SC).unwrap();
-        let tr = simulate(&sc).unwrap();
-        assert_eq!(tr.status, -1);
-        assert!(tr.message.contains("accumulation of impacts"), "{}", tr.message);
-        assert!(tr.events.len() < 4 * ACCUMULATION_COUNT, "{}", tr.events.len());
+        // faster (found by the random wedge pushes) until the contact that
+        // would leave leaves slower than FLUSH_SETTLE_SPEED: both contacts
+        // then land and the two-point contact goes on to the duration.
+        for sc in [SC, JAM_31] {
+            let sc = Scenario::from_json_str(sc).unwrap();
+            let setup = Setup::new(&sc).unwrap();
+            let tr = simulate(&sc).unwrap();
+            assert_eq!(tr.status, 0, "{}", tr.message);
+            let seconds: Vec<_> = tr.events.iter().filter(|e| e.kind == EventKind::SecondContact).collect();
+            assert!(seconds.len() < 20, "{}", seconds.len());
+            // The last touch keeps both contacts (no lift-off at its instant),
+            // with both normal velocities zero after it.
+            let last = seconds.last().unwrap();
+            let k = tr.events.iter().position(|e| std::ptr::eq(e, *last)).unwrap();
+            assert!(tr.events.get(k + 1).is_none_or(|e| e.t > last.t), "{:?}", tr.events[k + 1].kind);
+            let mut y = [0.0; NSTATE];
+            (y[U], y[S]) = (sc.finger.param_from_u(last.u), last.s);
+            (y[X], y[Y], y[THETA], y[VX], y[VY], y[OMEGA]) =
+                (last.state[0], last.state[1], last.state[2], last.state[3], last.state[4], last.state[5]);
+            let (f, sec) = (last.from.feature, last.second.unwrap().feature);
+            let (_, vf, _) = setup.motion.at(last.t);
+            for c in [setup.primary_geo(f, &y), setup.second_geo(f, sec, &y)] {
+                let n = c.fl.outward_normal();
+                let vn = n.dot(&(Vec2::new(y[VX], y[VY]) + perp(c.r) * y[OMEGA] - vf));
+                assert!(vn.abs() < 1e-12, "normal velocity {vn}");
+            }
+            // Every impact dissipates (the finger's frame: it is driven).
+            let rho2 = setup.rho2();
+            for e in tr.events.iter().filter(|e| e.before.is_some()) {
+                let (_, vf, _) = setup.motion.at(e.t);
+                let b = e.before.unwrap();
+                let ke = |vx: f64, vy: f64, w: f64| (vx - vf.x).powi(2) + (vy - vf.y).powi(2) + rho2 * w * w;
+                assert!(ke(e.state[3], e.state[4], e.state[5]) <= ke(b[0], b[1], b[2]) * (1.0 + 1e-12), "{}", e.t);
+            }
+        }
     }
+
+    /// The largest margin to the conditions of two contacts' forces
+    /// (normal forces pushing, both inside their cones) that give the
+    /// total force `f` and moment `m` (per unit mass, the moment about the
+    /// centroid): by brute force over the first contact's normal force
+    /// (0 to `lmax`), its tangential force following from the moment and
+    /// the second contact's force from the total (independent of the
+    /// Delassus matrix and its null direction).
+    fn wedge_margin(p: &[Point; 2], f: Vec2, m: f64, mu: f64, lmax: f64) -> f64 {
+        let d = p[0].r - p[1].r;
+        let margin = |l0: f64| {
+            let t0 = (m - cross(p[1].r, f) - l0 * cross(d, p[0].n)) / cross(d, p[0].t);
+            let f1 = f - p[0].n * l0 - p[0].t * t0;
+            let (l1, t1) = (f1.dot(&p[1].n), f1.dot(&p[1].t));
+            l0.min(l1).min(mu * l0 - t0.abs()).min(mu * l1 - t1.abs())
+        };
+        // A grid, then a ternary search of its best cell (the margin, a
+        // minimum of affine functions and their negated absolute values,
+        // is concave in the normal force).
+        let n = 20_000;
+        let best =
+            (0..=n).max_by(|&a, &b| margin(lmax * a as f64 / n as f64).total_cmp(&margin(lmax * b as f64 / n as f64)));
+        let h = lmax / n as f64;
+        let c = lmax * best.unwrap_or(0) as f64 / n as f64;
+        let (mut lo, mut hi) = ((c - h).max(0.0), c + h);
+        for _ in 0..200 {
+            let (a, b) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if margin(a) < margin(b) {
+                lo = a;
+            } else {
+                hi = b;
+            }
+        }
+        margin(0.5 * (lo + hi)).max(margin(c))
+    }
+
+    /// The state at sample `k` (`u` the reading there: the finger's
+    /// parameter follows from it).
+    fn sample_state(sc: &Scenario, tr: &Trajectory, k: usize) -> [f64; NSTATE] {
+        let mut y = [0.0; NSTATE];
+        let u = sc.finger.param_from_u(tr.u[k]);
+        (y[U], y[S], y[THETA], y[X], y[Y]) = (u, tr.s[k], tr.theta[k], tr.x[k], tr.y[k]);
+        (y[VX], y[VY], y[OMEGA]) = (tr.vx[k], tr.vy[k], tr.omega[k]);
+        y
+    }
+
+    #[test]
+    fn wedged_disks_with_finger_friction_one_run_to_their_duration_and_move_with_the_finger() {
+        // A disk in a right-angled corner at mu_c = 1: the cones' edges meet
+        // along the line through both contacts (singular rows for a sliding
+        // force there), and the wedge's null direction lies on both cones.
+        for (json, wedge) in [(JAM_14, true), (JAM_71, true)] {
+            let sc = Scenario::from_json_str(json).unwrap();
+            let setup = Setup::new(&sc).unwrap();
+            let tr = simulate(&sc).unwrap();
+            assert_eq!(tr.status, 0, "{}", tr.message);
+            let m = sc.object.mass.mass;
+            let mut n_wedged = 0;
+            for k in 0..tr.len() {
+                let both = (tr.mode[k], tr.second_mode[k]) == (Mode::Rolling, Mode::Rolling);
+                if !both || tr.second_feature[k] == Feature::None || (tr.t[k] - 0.3).abs() < 1e-9 {
+                    continue;
+                }
+                n_wedged += 1;
+                let y = sample_state(&sc, &tr, k);
+                let (_, vf, af) = setup.motion.at(tr.t[k]);
+                // Wedged: the object moves with the finger, without turning.
+                assert!((Vec2::new(y[VX], y[VY]) - vf).norm() < 1e-9 && y[OMEGA].abs() < 1e-8, "sample {k}");
+                let (f, sec) = (tr.feature[k], tr.second_feature[k]);
+                let modes = [ContactMode::Rolling; 2];
+                let e = setup.two_point_rates(f, sec, &y, vf, af, modes).unwrap();
+                assert!(e.slack >= 0.0);
+                assert!((Vec2::new(e.r.dy[VX], e.r.dy[VY]) - af).norm() < 1e-9 && e.r.dy[OMEGA].abs() < 1e-7);
+                // The contact forces sum to the finger's acceleration plus
+                // the support friction, and lie in both cones.
+                let fr = setup.pushers[0].friction_terms(y[THETA], Vec2::new(y[VX], y[VY]), y[OMEGA]);
+                let (pts, _, _) = setup.two_points(f, sec, &y, vf, af, fr, modes);
+                let total = pts[0].n * e.la + pts[0].t * e.r.tau + pts[1].n * e.lb + pts[1].t * e.tb;
+                assert!((total - (af + fr.0)).norm() < 1e-9, "sample {k}: {total:?}");
+                let mu = sc.contact_friction;
+                assert!(e.la >= 0.0 && e.lb >= 0.0);
+                assert!(e.r.tau.abs() <= mu * e.la + 1e-12 && e.tb.abs() <= mu * e.lb + 1e-12);
+                assert!((tr.normal_force[k] - e.la * m).abs() < 1e-9 * m);
+                assert!((tr.second_normal_force[k] - e.lb * m).abs() < 1e-9 * m);
+                assert!((tr.tangential_force[k] - e.r.tau * m).abs() < 1e-9 * m);
+                // And some distribution is feasible by brute force too.
+                let need = af + fr.0;
+                let lmax = 20.0 * need.norm();
+                assert!(wedge_margin(&pts, need, setup.rho2() * fr.1, mu, lmax) >= -1e-4 * need.norm());
+            }
+            assert_eq!(n_wedged > 0, wedge);
+        }
+    }
+
+    #[test]
+    fn the_wedge_ends_where_no_force_within_both_cones_holds() {
+        // An ellipse finger (friction 1.0) whose impact at edge 3 sticks
+        // both contacts; the finger turns at 0.3 s and the wedge holds
+        // until its feasible forces run out (a mode change of both), then
+        // both slide and edge 3 lets go.
+        let sc = Scenario::from_json_str(JAM_ELLIPSE).unwrap();
+        let setup = Setup::new(&sc).unwrap();
+        let tr = simulate(&sc).unwrap();
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        use EventKind::*;
+        let kinds: Vec<_> = tr.events.iter().map(|e| e.kind).collect();
+        assert_eq!(kinds, [ModeChange, ModeChange, SecondContact, ModeChange, ModeChange, LiftOff, End]);
+        let touch = &tr.events[2];
+        let (_, vf, _) = setup.motion.at(touch.t);
+        // The impact sticks both contacts: the object takes the finger's velocity.
+        assert!((touch.state[3] - vf.x).abs() < 1e-12 && (touch.state[4] - vf.y).abs() < 1e-12);
+        assert!(touch.state[5].abs() < 1e-12);
+        let end = &tr.events[3];
+        assert_eq!(end.mode, Some(Mode::Sliding));
+        let mu = sc.contact_friction;
+        let (f, sec) = (Feature::Edge(2), Feature::Edge(3));
+        let modes = [ContactMode::Rolling; 2];
+        let margin = |y: &[f64; NSTATE], t: f64| {
+            let (_, vf, af) = setup.motion.at(t);
+            let fr = setup.pushers[0].friction_terms(y[THETA], Vec2::new(y[VX], y[VY]), y[OMEGA]);
+            let (pts, _, _) = setup.two_points(f, sec, y, vf, af, fr, modes);
+            let need = af + fr.0;
+            let e = setup.two_point_rates(f, sec, y, vf, af, modes).unwrap();
+            (wedge_margin(&pts, need, setup.rho2() * fr.1, mu, 20.0 * need.norm()) / need.norm(), e.slack)
+        };
+        // Wedged samples: feasible by brute force, with the interval open.
+        let mut n = 0;
+        for k in 0..tr.len() {
+            if tr.t[k] > touch.t && tr.t[k] < end.t && (tr.t[k] - 0.3).abs() > 1e-9 {
+                let (mg, slack) = margin(&sample_state(&sc, &tr, k), tr.t[k]);
+                assert!(mg > 0.0 && slack > 0.0, "sample {k}: {mg} {slack}");
+                n += 1;
+            }
+        }
+        assert!(n > 20, "{n}");
+        // The end is where no force within both cones is left: by brute
+        // force, a microsecond before it some sharing holds, one after none.
+        let times = [end.t - 1e-6, end.t + 1e-6];
+        let near = crate::simulate::simulate_at(&sc, &times).unwrap();
+        let (before, _) = margin(&sample_state(&sc, &near, 0), times[0]);
+        let (after, _) = margin(&sample_state(&sc, &near, 1), times[1]);
+        assert!(before > 0.0 && after < 0.0, "{before} {after}");
+        // Afterwards both contacts slide.
+        let k = tr.t.partition_point(|&t| t <= end.t);
+        assert_eq!((tr.mode[k], tr.second_mode[k]), (Mode::Sliding, Mode::Sliding));
+        // Mirror symmetry through the wedge: the same events, x mirrored.
+        let mut mj: serde_json::Value = serde_json::from_str(JAM_ELLIPSE).unwrap();
+        let v: Vec<[f64; 2]> = serde_json::from_value(mj["object"]["vertices"].clone()).unwrap();
+        mj["object"]["vertices"] = json!(v.iter().rev().map(|p| [-p[0], p[1]]).collect::<Vec<_>>());
+        mj["finger"]["angle"] = json!(-1.0);
+        mj["contact"] =
+            json!({"edge": 2, "s": 0.016265776699029125, "u": std::f64::consts::PI + std::f64::consts::FRAC_PI_2});
+        mj["finger_velocity"] = json!([-0.00809209501350934, -0.01828983319476526]);
+        mj["finger_motion"] = json!([{"duration": 0.3, "acceleration": [0.4835663694659638, -0.7606993928757317]},
+                                     {"duration": 0.3, "acceleration": [-0.8, 0.0]}]);
+        let b = simulate(&Scenario::from_json_str(&mj.to_string()).unwrap()).unwrap();
+        assert_eq!(b.status, 0, "{}", b.message);
+        // (mode changes of the two contacts at one instant may come in
+        // either order or as one)
+        let others = |tr: &Trajectory| -> Vec<(EventKind, f64)> {
+            tr.events.iter().filter(|e| e.kind != ModeChange).map(|e| (e.kind, e.t)).collect()
+        };
+        let (ea, eb) = (others(&tr), others(&b));
+        assert_eq!(ea.iter().map(|e| e.0).collect::<Vec<_>>(), eb.iter().map(|e| e.0).collect::<Vec<_>>());
+        for (p, q) in ea.iter().zip(&eb) {
+            assert!((p.1 - q.1).abs() < 1e-9, "{} {}", p.1, q.1);
+        }
+        for k in 0..tr.len() {
+            assert!((tr.x[k] + b.x[k]).abs() < 1e-9 && (tr.y[k] - b.y[k]).abs() < 1e-9, "sample {k}");
+        }
+    }
+
     const SC: &str = r#"{"finger": {"type": "ellipse", "a": 0.012, "b": 0.007209183903922518, "angle": 0.7994909924700546}, "object": {"type": "polygon", "vertices": [[0.0, 0.0], [0.06, 0.0], [0.06, 0.024192360245848338], [0.024192360245848338, 0.024192360245848338], [0.024192360245848338, 0.06], [0.0, 0.06]], "mass": 0.1}, "support_friction": 0.3, "contact": {"edge": 2, "s": -0.017459051880968884, "u": -1.4777546384357514}, "finger_velocity": [0.009601008571155948, -0.017544817879265377], "finger_motion": [{"duration": 0.3, "acceleration": [-0.24601382189222276, -0.8406133283976838]}, {"duration": 0.3, "acceleration": [-0.7816951316917033, 0.1701549913740134]}], "duration": 0.6, "sample_rate": 200, "contact_friction": 0.4}"#;
+    // Found by the random wedge pushes (tests/test_handover_invariants.py).
+    const JAM_14: &str = r#"{"finger": {"type": "disk", "radius": 0.00607765591287903}, "object": {"type": "polygon", "vertices": [[0.0, 0.0], [0.06, 0.0], [0.06, 0.02], [0.02, 0.02], [0.02, 0.06], [0.0, 0.06]], "mass": 0.1}, "support_friction": 0.0, "contact": {"edge": 2, "s": -0.005077655912879035, "u": -1.570893551133836}, "finger_velocity": [-1.944486775724154e-06, -0.01999999990547428], "finger_motion": [{"duration": 0.3, "acceleration": [-0.6225423364907997, -0.4720255276809854]}, {"duration": 0.3, "acceleration": [-0.773188128200191, 0.20537798910858274]}], "duration": 0.6, "sample_rate": 200, "contact_friction": 1.0}"#;
+    const JAM_71: &str = r#"{"finger": {"type": "disk", "radius": 0.008948008320200623}, "object": {"type": "polygon", "vertices": [[0.0, 0.0], [0.06, 0.0], [0.06, 0.024316794671191057], [0.024316794671191057, 0.024316794671191057], [0.024316794671191057, 0.06], [0.0, 0.06]], "mass": 0.1}, "support_friction": 0.0, "contact": {"edge": 2, "s": -0.01091848447165961, "u": -1.5692963267948965}, "finger_velocity": [2.9999988750003627e-05, -0.019999977500004217], "finger_motion": [{"duration": 0.3, "acceleration": [-0.22130480422817111, -0.20033218245552137]}], "duration": 0.3, "sample_rate": 200, "contact_friction": 1.0}"#;
+    const JAM_31: &str = r#"{"finger": {"type": "ellipse", "a": 0.012, "b": 0.008290771270891794, "angle": 0.021323491832818127}, "object": {"type": "polygon", "vertices": [[0.0, 0.0], [0.06, 0.0], [0.06, 0.021323491832818127], [0.021323491832818127, 0.021323491832818127], [0.021323491832818127, 0.06], [0.0, 0.06]], "mass": 0.1}, "support_friction": 0.3, "contact": {"edge": 2, "s": -0.011903169669977287, "u": -1.8707963267948964}, "finger_velocity": [-0.0027164987062746953, -0.019814657069422318], "finger_motion": [{"duration": 0.3, "acceleration": [-0.15956098738783184, -0.17999568560249737]}, {"duration": 0.3, "acceleration": [0.6279643896825702, 0.4956417307800032]}], "duration": 0.6, "sample_rate": 200, "contact_friction": 0.4}"#;
+    const JAM_ELLIPSE: &str = r#"{"finger": {"type": "ellipse", "a": 0.012, "b": 0.0078125, "angle": 1.0}, "object": {"type": "polygon", "vertices": [[0.0, 0.0], [0.06, 0.0], [0.06, 0.0234375], [0.0234375, 0.0234375], [0.0234375, 0.06], [0.0, 0.06]], "mass": 0.1}, "support_friction": 0.3, "contact_friction": 1.0, "contact": {"edge": 2, "s": -0.016265776699029125, "u": -1.5707963267948966}, "finger_velocity": [0.00809209501350934, -0.01828983319476526], "finger_motion": [{"duration": 0.3, "acceleration": [-0.4835663694659638, -0.7606993928757317]}, {"duration": 0.3, "acceleration": [0.8, 0.0]}], "duration": 0.6, "sample_rate": 200}"#;
 }
