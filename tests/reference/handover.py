@@ -548,8 +548,8 @@ class HandoverModel:
                     elif abs(r["wt"]) <= 1e-10:
                         sig = 1.0 if md == "sliding+" else -1.0
                         # (the slip rate starts at zero where the wedge
-                        # ends, the event located to ~1e-12 s)
-                        ok &= sig * self.slip_rate(r, A, al, aF, y[5]) <= 1e-9
+                        # ends; its event's location leaves ~1e-7 m/s^2)
+                        ok &= sig * self.slip_rate(r, A, al, aF, y[5]) <= 1e-6
                 if ok:
                     return fe
         return None

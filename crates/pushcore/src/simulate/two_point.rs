@@ -41,11 +41,13 @@ pub(super) type Modes = [ContactMode; 2];
 const SECOND_BAUMGARTE: f64 = 20.0;
 
 /// A contact that starts sliding from zero slip must not have its slip
-/// accelerate against its friction force by more than this (m/s^2). Where
-/// the wedge ends the sliding that follows starts with zero slip
-/// acceleration, which grows as the time past that instant: the event is
-/// located to about 1e-12 s, which leaves some 1e-11 m/s^2 of either sign.
-const SLIP_DOT_TOL: f64 = 1e-9;
+/// accelerate against its friction force by more than this (m/s^2, 1e-6
+/// of a push's accelerations). Where the wedge ends the sliding that
+/// follows starts with zero slip acceleration, which grows with the time
+/// past that instant; the event's location leaves up to some 1e-7 m/s^2
+/// of either sign (measured on the random wedge pushes). A wrong sign this
+/// small reverses at once, and the slip's event hands over again.
+const SLIP_DOT_TOL: f64 = 1e-6;
 
 /// Where one sliding contact of a two-point contact stops slipping, the
 /// other's slip (m/s) below this means both have stopped: two closed gaps
