@@ -382,6 +382,7 @@ def concave_pushes(draw):
         "finger": finger,
         "object": {"type": "polygon", "vertices": V, "mass": 0.1},
         "support_friction": draw(st.sampled_from([0.0, 0.3])),
+        "contact_friction": draw(st.sampled_from([0.0, 0.0, 0.2, 0.4, 1.0])),
         "contact": {"edge": 2, "s": s, "u": u},
         "finger_velocity": (0.02 * nF).tolist(),
         "finger_motion": motion,
@@ -460,6 +461,9 @@ def test_nonconvex_forces_push_and_impacts_dissipate(ps, sc):
 
         assert ke(after) <= ke(before) + 1e-12
         assert e["impulse_normal"] >= -1e-12
+        # Coulomb: the impulse (summed over the contacts) inside the cone
+        mu_c = sc.get("contact_friction", 0.0)
+        assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"]
     # every lift-off names the part that let go, and it lets go for good at once
     for e in tr.events:
         if e["kind"] == "lift_off":

@@ -48,6 +48,27 @@ fn coef(d: Vec2, ri: Vec2, e: Vec2, rj: Vec2, rho2: f64) -> f64 {
 /// Solves the rows of `pts` (one or two) for the contact forces (or
 /// impulses). `mu_c` scales a sliding law's `tau = sigma mu_c lambda`.
 pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
+    solve_with(pts, rho2, mu_c, false)
+}
+
+/// Below this Hadamard ratio `|det M| / prod |row_i|` (1 for orthogonal
+/// rows, 0 for dependent ones) a Delassus matrix of up to three rows is
+/// singular: its forces lie along a direction that moves nothing (a
+/// sliding force whose line passes through the other contact, as the
+/// cones' edges of a disk in a right-angled corner at `mu_c = 1` do).
+/// Roundoff leaves such a matrix at 1e-16; any real configuration
+/// ends far above 1e-10 (the forces would exceed the rows' right-hand
+/// sides by 1e10).
+pub const SINGULAR_RATIO: f64 = 1e-10;
+
+/// As [`solve`], but a singular matrix (see [`SINGULAR_RATIO`]) is an
+/// error instead of forces of the size of roundoff's inverse: a pair of
+/// contact laws whose forces are not determined is no candidate.
+pub fn solve_regular(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
+    solve_with(pts, rho2, mu_c, true)
+}
+
+fn solve_with(pts: &[Point], rho2: f64, mu_c: f64, regular: bool) -> Result<PointSolution> {
     // Unknowns: lambda_i along n_i (+ sigma mu_c t_i when sliding), then a
     // tau_i along t_i for each rolling point.
     let mut dirs = [(Vec2::zeros(), Vec2::zeros(), 0usize, false); 4];
@@ -93,6 +114,12 @@ pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
                 let tol = 1e-12 * svd.singular_values.max();
                 svd.solve(&b, tol).map_err(|e| Error::Numerical(format!("point contacts: {e}")))?
             } else {
+                if regular {
+                    let rows: f64 = (0..k).map(|i| m.row(i).norm()).product();
+                    if !(m.determinant().abs() > SINGULAR_RATIO * rows) {
+                        return Err(Error::Numerical("point contacts: singular Delassus matrix".into()));
+                    }
+                }
                 m.lu().solve(&b).ok_or_else(|| Error::Numerical("point contacts: singular Delassus matrix".into()))?
             };
             [s[0], s[1], s[2], s[3]]
@@ -120,6 +147,12 @@ pub fn solve(pts: &[Point], rho2: f64, mu_c: f64) -> Result<PointSolution> {
     }
 }
 
+/// A feasibility condition of two rolling contacts' forces whose rate
+/// along the unit null direction is below this is taken as independent of
+/// it (roundoff of a unit vector is 1e-16; a real rate this small would
+/// need forces 1e9 times the right-hand sides to matter).
+const NULL_EDGE: f64 = 1e-9;
+
 /// Two rolling contacts not on one line (their rows' right-hand sides in
 /// `pts`): the object moves with the finger, and the four forces (or
 /// impulses) `x = (lambda_0, lambda_1, tau_0, tau_1)` are statically
@@ -146,9 +179,14 @@ pub fn solve_rolling_pair(pts: &[Point; 2], rho2: f64, mu_c: f64) -> Result<(Poi
     let v_t = svd.v_t.ok_or_else(|| Error::Numerical("point contacts: no SVD".into()))?;
     let k = svd.singular_values.imin();
     let z = v_t.row(k).transpose();
-    // Each condition c + alpha d >= 0 bounds alpha on one side.
+    // Each condition c + alpha d >= 0 bounds alpha on one side. A
+    // condition along which the null direction does not move (|d| at
+    // roundoff of the unit `z`: a cone's edge along the line through both
+    // contacts, which a disk in a right-angled corner has at mu_c = 1)
+    // holds for every alpha or for none: c decides, to roundoff of `x0`.
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let mut infeasible = false;
+    let c_tol = 1e-12 * x0.norm();
     for i in 0..2 {
         let conds = [
             (x0[i], z[i]),
@@ -156,11 +194,11 @@ pub fn solve_rolling_pair(pts: &[Point; 2], rho2: f64, mu_c: f64) -> Result<(Poi
             (mu_c * x0[i] + x0[2 + i], mu_c * z[i] + z[2 + i]),
         ];
         for (c, d) in conds {
-            if d > 0.0 {
+            if d > NULL_EDGE {
                 lo = lo.max(-c / d);
-            } else if d < 0.0 {
+            } else if d < -NULL_EDGE {
                 hi = hi.min(-c / d);
-            } else if c < 0.0 {
+            } else if c < -c_tol {
                 infeasible = true;
             }
         }
@@ -334,6 +372,82 @@ mod tests {
         (a.bn, a.bt, b.bn, b.bt) = (na.dot(&side), a.t.dot(&side), nb.dot(&side), b.t.dot(&side));
         let (_, width) = solve_rolling_pair(&[a, b], rho2, 0.5).unwrap();
         assert!(width < 0.0);
+    }
+
+    /// A disk of radius `r` (centre at `c`) in a right-angled corner: its
+    /// contacts on the floor below and on the wall to its left (the
+    /// finger's outward normals -y and -x), with the contact laws `laws`.
+    fn corner(c: Vec2, r: f64, laws: [ContactMode; 2]) -> [Point; 2] {
+        let (na, nb) = (Vec2::new(0.0, -1.0), Vec2::new(-1.0, 0.0));
+        let mk = |n: Vec2, law| Point { r: c + n * r, n, t: perp(n), law, bn: 0.0, bt: 0.0 };
+        [mk(na, laws[0]), mk(nb, laws[1])]
+    }
+
+    #[test]
+    fn singular_rows_give_no_forces() {
+        // mu_c = 1: the floor's sliding force n + t lies along the line
+        // through both contacts, so with the wall rolling every force passes
+        // through the wall's contact (no moment about it): the rows fix no
+        // force. Roundoff leaves the matrix at 1e-16 of regular.
+        let rho2 = 2e-4;
+        let roll = ContactMode::Rolling;
+        let mut pts = corner(Vec2::new(0.004, 0.003), 0.006, [ContactMode::Sliding { sigma: 1.0 }, roll]);
+        (pts[0].bn, pts[1].bn, pts[1].bt) = (0.3, -0.2, 0.5);
+        assert!(solve_regular(&pts, rho2, 1.0).is_err());
+        // Just off it (mu_c 0.9) the same rows are regular and both solves agree.
+        let a = solve_regular(&pts, rho2, 0.9).unwrap();
+        let b = solve(&pts, rho2, 0.9).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn a_disk_wedged_at_the_cones_edges_is_decided_by_the_forces_across_the_chord() {
+        // mu_c = 1 in a right-angled corner: the null direction (a squeeze
+        // along the chord) lies on both cones' edges. The force on the
+        // floor is a d + b e (d = n + t along the chord, e = n - t), on the
+        // wall a' d' + b' e'; e and e' are the same direction (1 1)/-sqrt 2, so
+        // force and moment fix b, b' and a - a'. Feasible exactly when
+        // b >= 0 and b' >= 0 (brute force over the family, independent of
+        // the null vector), whatever the roundoff in z.
+        let rho2 = 2e-4;
+        let mut seed = 3u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let (mut yes, mut no) = (0, 0);
+        for _ in 0..400 {
+            let c = Vec2::new(0.01 * rnd(), 0.01 * rnd());
+            let mut pts = corner(c, 0.006, [ContactMode::Rolling; 2]);
+            // The object's wanted acceleration (a, alpha = 0 wedged).
+            let a = Vec2::new(rnd(), rnd());
+            for p in pts.iter_mut() {
+                (p.bn, p.bt) = (p.n.dot(&a), p.t.dot(&a));
+            }
+            let (sol, width) = solve_rolling_pair(&pts, rho2, 1.0).unwrap();
+            // Brute force: the floor's normal force l0 scanned, its
+            // tangential force from the moment, the wall's from the total.
+            let d = pts[0].r - pts[1].r;
+            let feasible = (0..=20000).any(|i| {
+                let l0 = 10.0 * i as f64 / 20000.0;
+                let t0 = (-cross(pts[1].r, a) - l0 * cross(d, pts[0].n)) / cross(d, pts[0].t);
+                let f1 = a - pts[0].n * l0 - pts[0].t * t0;
+                let (l1, t1) = (f1.dot(&pts[1].n), f1.dot(&pts[1].t));
+                let tol = 1e-9;
+                l0 >= -tol && l1 >= -tol && t0.abs() <= l0 + tol && t1.abs() <= l1 + tol
+            });
+            assert_eq!(width >= 0.0, feasible, "a = {a:?}, width {width}");
+            if width >= 0.0 {
+                yes += 1;
+                assert!((sol.force - a).norm() < 1e-9 && sol.moment.abs() < 1e-6);
+                for i in 0..2 {
+                    assert!(sol.lambda[i] >= -1e-12 && sol.tau[i].abs() <= sol.lambda[i] + 1e-12);
+                }
+            } else {
+                no += 1;
+            }
+        }
+        assert!(yes > 50 && no > 50, "{yes} {no}");
     }
 
     #[test]
