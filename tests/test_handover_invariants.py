@@ -461,9 +461,13 @@ def test_nonconvex_forces_push_and_impacts_dissipate(ps, sc):
 
         assert ke(after) <= ke(before) + 1e-12
         assert e["impulse_normal"] >= -1e-12
-        # Coulomb: the impulse (summed over the contacts) inside the cone
+        # Coulomb: the impulse (summed over the contacts, each in its own
+        # frame) inside the cone; an accumulation of impacts ends with a
+        # normal landing of both contacts below the settle speed (1e-7
+        # m/s), which may move the sum by up to m times that
         mu_c = sc.get("contact_friction", 0.0)
-        assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"]
+        land = m * 1e-7 * (1 + mu_c) if e["kind"] == "second_contact" else 0.0
+        assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"] + land
     # every lift-off names the part that let go, and it lets go for good at once
     for e in tr.events:
         if e["kind"] == "lift_off":
