@@ -10,8 +10,8 @@
 6.2): ellipse finger / ellipse object, line / ellipse and ellipse / polygon
 on a frictionless plane (the paper's 1000, 1000 and 200 tests), and ellipse
 / polygon with support friction 0.3 (the paper's 105). The generators and
-the verdict are documented in `pushcore::experiments::table3` and the
-README; the tests are generated and solved in Rust, in parallel, each from
+the verdict are documented in `pushcore::experiments::table3` and
+docs/reproductions.md; the tests are generated and solved in Rust, in parallel, each from
 its own random stream of the seed, so the figures do not depend on the
 number of cores or on the chunking used for the progress bar. With
 `--all-pushes` each row is run a second time keeping every push as drawn

@@ -1,6 +1,6 @@
 """`pushsense reproduce table1` and `table2`: the seed paper's GHO
 experiments (Section 6.1), run by the protocol in
-`crates/pushcore/src/observe/tables.rs` (documented in the README), printed
+`crates/pushcore/src/observe/tables.rs` (documented in docs/reproductions.md), printed
 beside the paper's figures and written as JSON."""
 
 from __future__ import annotations
