@@ -237,14 +237,7 @@ class HandoverModel:
         s = float((Rm.T @ (yO - X) - foot) @ tb)
         r = yO - X
         row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0, edge=i)
-        if self.mu_c > 0:
-            tn = _J(n)
-            w = V + om * _J(r) - vF
-            ndot = H[:2, :] @ zd
-            wt = float(tn @ w)
-            bt = -tn @ aF - om * om * (tn @ r) - (tn @ ndot) * (n @ w) + self.k * wt
-            row.update(Gt=np.array([tn[0], tn[1], _cross(r, tn)]), bt=bt, wt=wt)
-        return row
+        return self.with_slip(row, V, om, vF, aF, H, zd)
 
     def ellipse_row(self, X, th, V, om, f, vF, aF, Rm):
         """The row of the finger on an ellipse object: phi = max_psi G (the
@@ -263,7 +256,14 @@ class HandoverModel:
         # a line has no support point: the object's, dropped onto the line
         yF = X + r - phi * n if self.finger.kind == "line" else f + self.finger.support_point(n)
         row = dict(G=g, b=b, phi=phi, n=n, r=r, u=self.finger.u_of(yF - f), s=s, scale=1.0, edge=-1)
+        return self.with_slip(row, V, om, vF, aF, H, zd)
+
+    def with_slip(self, row, V, om, vF, aF, H, zd):
+        """`row` of a contact whose normal n turns with the gap's Hessian H,
+        with finger friction its tangential row: the slip w_t = t . w and its
+        rate's bias (Baumgarte k), t . w_dot = Gt . (A, alpha) + bt."""
         if self.mu_c > 0:
+            n, r = row["n"], row["r"]
             tn = _J(n)
             w = V + om * _J(r) - vF
             ndot = H[:2, :] @ zd

@@ -267,21 +267,25 @@ struct Flat<'a> {
 /// from the first reading, the finger's centre at the origin there.
 pub fn observe_flat(spec: &ObserveSpec) -> Result<ObserveOutput> {
     validate(spec)?;
-    let (Finger::Line { normal }, ObjectShape::Polygon(poly)) = (&spec.finger, &spec.object.shape) else {
-        return Err(Error::invalid("finger.type", "the flat-pusher observer needs a line finger on a polygon"));
-    };
-    let noisy = spec.readings.noise().is_some_and(|x| x > 0.0);
-    let horizon = if noisy { NOISY_HORIZON } else { HORIZON };
-    let f = Flat {
-        spec,
-        tl: Timeline::new(spec),
-        poly,
-        tan: Vec2::new(-normal.y, normal.x),
-        tol: spec.track_tol,
-        steps: AtomicUsize::new(0),
-        horizon,
-    };
-    f.run()
+    Flat::new(spec)?.run()
+}
+
+impl<'a> Flat<'a> {
+    fn new(spec: &'a ObserveSpec) -> Result<Flat<'a>> {
+        let (Finger::Line { normal }, ObjectShape::Polygon(poly)) = (&spec.finger, &spec.object.shape) else {
+            return Err(Error::invalid("finger.type", "the flat-pusher observer needs a line finger on a polygon"));
+        };
+        let noisy = spec.readings.noise().is_some_and(|x| x > 0.0);
+        Ok(Flat {
+            spec,
+            tl: Timeline::new(spec),
+            poly,
+            tan: Vec2::new(-normal.y, normal.x),
+            tol: spec.track_tol,
+            steps: AtomicUsize::new(0),
+            horizon: if noisy { NOISY_HORIZON } else { HORIZON },
+        })
+    }
 }
 
 impl Flat<'_> {
@@ -987,19 +991,8 @@ mod tests {
     fn the_fit_pulls_a_perturbed_corner_state_to_the_truth() {
         let (tr, p) = push("{}", "null", "null");
         let problem = ObserveProblem::from_value(&p).unwrap();
-        let spec = &problem.spec;
-        let (Finger::Line { normal }, ObjectShape::Polygon(poly)) = (&spec.finger, &spec.object.shape) else {
-            panic!()
-        };
-        let f = Flat {
-            spec,
-            tl: Timeline::new(spec),
-            poly,
-            tan: Vec2::new(-normal.y, normal.x),
-            tol: spec.track_tol,
-            steps: AtomicUsize::new(0),
-            horizon: HORIZON,
-        };
+        let f = Flat::new(&problem.spec).unwrap();
+        assert_eq!(f.horizon, HORIZON);
         // The truth at 0.1 s (on corner 0), perturbed by 20 mrad and 0.2 rad/s.
         let a = 100;
         let truth = f.state_of(&tr, 0, a).unwrap();
