@@ -383,6 +383,17 @@ impl Readings {
         self.u.push(u);
     }
 
+    /// Keeps the first reading (the time origin) and the last `n`.
+    pub fn trim_to_last(&mut self, n: usize) {
+        let len = self.t.len();
+        if len > n + 1 {
+            let cut = 1..len - n;
+            self.t.drain(cut.clone());
+            self.u.drain(cut.clone());
+            self.source.drain(cut);
+        }
+    }
+
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }

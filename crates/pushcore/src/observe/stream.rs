@@ -32,6 +32,9 @@ use crate::{Error, Result, Vec2};
 /// outlasts it has it extended, twice as far each time.
 const SPAN: f64 = 1.0;
 
+/// Readings a stream keeps beyond the first when no fit needs them.
+const KEPT: usize = 1024;
+
 /// One streamed estimate: in the readings' time, the object's world state
 /// (the finger's reference point at the origin at the first reading), and
 /// the feature in contact.
@@ -169,6 +172,13 @@ impl FollowStream {
             if matches!(self.phase, Phase::Edge { .. }) { self.on_edge(t, u)? } else { self.on_prediction(t, u)? };
         self.last = out;
         self.n_updates += 1;
+        // Only a hand-over's fit reads back (from the hand-over on): with
+        // none pending, the readings kept are the first (the time origin)
+        // and the last KEPT (the prediction's spacing), not the whole stream.
+        let pending = matches!(&self.phase, Phase::Sim(sim) if !sim.fitted);
+        if !pending && self.spec.readings.len() > 2 * KEPT {
+            self.spec.readings.trim_to_last(KEPT);
+        }
         Ok(out)
     }
 
@@ -398,6 +408,7 @@ mod tests {
         let mut s = ObserveProblem::for_stream(&v, None, Some(t0), Some(u0)).unwrap().follow_stream().unwrap();
         s.follow = follow;
         let out = keep[1..].iter().map(|&i| s.feed(tr.t[i], tr.u[i]).unwrap()).collect();
+        assert!(s.spec.readings.len() <= 2 * KEPT + 1);
         (tr, out, s.hand_overs)
     }
 
@@ -410,6 +421,23 @@ mod tests {
             worst = (worst.0.max(dp), worst.1.max(wrap_angle(e.state.theta - tr.theta[i]).abs()));
         }
         worst
+    }
+
+    #[test]
+    fn a_long_stream_keeps_a_bounded_window_of_readings() {
+        let (tr, _, _) = streamed(false);
+        let problem: serde_json::Value = serde_json::from_str(PUSH).unwrap();
+        let mut p = problem.as_object().unwrap().clone();
+        p.insert("contact".into(), serde_json::json!({"edge": 2}));
+        let v = crate::input::Value::from_json_str(&serde_json::Value::Object(p).to_string(), "problem").unwrap();
+        let mut s = ObserveProblem::for_stream(&v, None, Some(0.0), Some(tr.u[0])).unwrap().follow_stream().unwrap();
+        s.follow = false;
+        // 10 s of 2000 Hz readings of the first edge's contact
+        for i in 1..20_000 {
+            s.feed(i as f64 * 5e-4, tr.u[0]).unwrap();
+        }
+        let r = &s.spec.readings;
+        assert!(r.len() <= 2 * KEPT + 1 && r.t()[0] == 0.0 && *r.t().last().unwrap() == 19_999.0 * 5e-4);
     }
 
     #[test]
