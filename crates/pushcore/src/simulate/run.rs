@@ -51,7 +51,19 @@ pub(super) struct Run {
     pub(super) recent_handovers: Vec<f64>,
     /// The event whose function is zero where the current run starts.
     pub(super) entry_mask: Option<usize>,
+    /// A free run's start: the depth (free-gap units) at which a part other
+    /// than the one that let go starts, from the contact's drift (see
+    /// [`FREE_DRIFT`]); 0 in contact.
+    pub(super) free_offset: f64,
 }
+
+/// The deepest start of a free run (free-gap units, normalised by the
+/// finger's size for a curved finger) that is the drift of the contact it
+/// leaves, not a touch: a two-point contact's second gap, fixed by its
+/// touch event's root (to 1e-12 s), is a few 1e-9 off when the pose is
+/// re-derived from the other contact. The free run's touch event counts
+/// from there, or it would fire at once on a part that separates.
+pub(super) const FREE_DRIFT: f64 = 1e-7;
 
 impl Run {
     pub(super) fn new(y0: [f64; NSTATE], feature: Feature) -> Self {
@@ -67,6 +79,7 @@ impl Run {
             recent_changes: Vec::new(),
             recent_handovers: Vec::new(),
             entry_mask: None,
+            free_offset: 0.0,
         }
     }
 
@@ -86,6 +99,7 @@ impl Run {
             },
             slip_from: f64::NEG_INFINITY,
             entry_mask: self.entry_mask.map(|i| (i, self.t)),
+            free_offset: self.free_offset,
             rest_ref: None,
             last: None,
         }
@@ -290,6 +304,15 @@ impl Run {
             self.release(sys);
             self.stop_at_break(sys);
         }
+        self.free_offset = 0.0;
+        if to == Feature::None {
+            let (pf, _, _) = sys.piece.at(t);
+            let g = sys.setup.free_gap(&self.y, pf).0;
+            if (-FREE_DRIFT..0.0).contains(&g) {
+                self.free_offset = -g;
+            }
+        }
+        sys.free_offset = self.free_offset;
         self.feature = to;
         sys.feature = to;
         (self.second, sys.second) = (None, None);

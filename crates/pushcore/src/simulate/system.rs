@@ -39,6 +39,8 @@ pub(super) struct PushSystem<'a> {
     /// The event that a hand-over starts on (its function is zero there):
     /// inactive at that time.
     pub(super) entry_mask: Option<(usize, f64)>,
+    /// A free run's start depth ([`super::run::Run::free_offset`]).
+    pub(super) free_offset: f64,
     /// Free sliding: the velocity `(vx, vy, omega * radius)` where the run
     /// started. The rest event is the velocity's projection on it: it
     /// changes sign where friction stops the object (an explicit method
@@ -137,7 +139,7 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
         out[EV_BREAK] = match (self.feature, ev) {
             (Feature::None, _) => {
                 let (pf, _, _) = self.piece.at(t);
-                self.setup.free_gap(y, pf).0 + GAP_SLACK
+                self.setup.free_gap(y, pf).0 + GAP_SLACK + self.free_offset
             }
             // Resting contact with no push is not a break.
             (_, Some(e)) if at_rest(y) && e.r.lambda == 0.0 => 1.0,
@@ -169,8 +171,10 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
                 None => (-1.0, -1.0),
             };
             out[EV_END_VERTEX] = self.setup.two_point_margin(self.feature, sec, y);
-            // A third part touching (not followed: the push stops there).
-            out[EV_SECOND] = self.third_clearance(t, y, sec).0;
+            // A third part touching (not followed: the push stops there);
+            // without parts that could, no event (an event value is finite).
+            let third = self.third_clearance(t, y, sec).0;
+            out[EV_SECOND] = if third.is_finite() { third } else { 1.0 };
             // Each contact's mode: a rolling force reaching its cone's edge,
             // a sliding slip reaching zero.
             let (pf, vf, _) = self.piece.at(t);
