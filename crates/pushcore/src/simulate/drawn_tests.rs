@@ -1,6 +1,7 @@
 //! Free runs and two-point contacts on drawn pushes that once failed: a
 //! free run that starts with a part at its contact's drift depth, and a
-//! two-point contact with no third part that could touch.
+//! two-point contact with no third part that could touch; an object and a
+//! finger with friction stopping together.
 
 use super::*;
 use crate::geometry::finger::point_segment_distance;
@@ -36,7 +37,7 @@ fn deepest(sc: &Scenario, tr: &Trajectory) -> f64 {
                     .map(|i| (point_segment_distance(Vec2::zeros(), unit(c[i]), unit(c[(i + 1) % n])) - 1.0) * a.min(b))
                     .fold(f64::INFINITY, f64::min)
             }
-            Finger::Line { .. } => unreachable!(),
+            Finger::Line { normal } => c.iter().map(|q| normal.dot(q) / normal.norm()).fold(f64::INFINITY, f64::min),
         };
         worst = worst.min(g);
     }
@@ -78,4 +79,37 @@ fn a_two_point_contact_without_a_possible_third_part_runs_on() {
     assert!(tr.events.iter().any(|e| e.kind == EventKind::SecondContact));
     let d = deepest(&sc, &tr);
     assert!(d >= -1e-9, "the outline {d:e} m inside the finger");
+}
+
+/// Pushes from rest that brake the finger to its turn (then push again),
+/// finger friction 0.1 to 1, support friction 0.3 to 0.6: the object, held
+/// by the finger, stops with it, and the finger then pulls away. The mode
+/// flipped to and fro at their common stop (speeds ~1e-9: the friction's
+/// direction is undefined at rest) until the push stopped as "the contact
+/// mode chatters". A disk and a line finger on polygons, an ellipse finger
+/// on an ellipse.
+const BRAKE_DISK: &str = r#"{"finger": {"type": "disk", "radius": 0.013620289218205246}, "object": {"type": "polygon", "vertices": [[0.05457463534125438, 5.711009157480341e-05], [0.05193868507211935, 0.010201198548345376], [0.04429015503494048, 0.02803136844466175], [-0.04854823064678504, -0.020512263218297366], [-0.007220131787868183, -0.05292052740268334], [0.018660648196213214, -0.04851150464643723], [0.0394274279241486, -0.03252222526912297], [0.04964457728500569, -0.020272190733612996]], "mass": 0.5817656440567907}, "support_friction": 0.6, "contact_friction": 0.1, "gravity": 9.81, "contact": {"edge": 1, "s": 0.023129958888021992, "u": -0.11482463784671415}, "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 0.1, "acceleration": [-0.08350156097495896, -0.11618102537029318]}, {"duration": 0.023708203149326514, "acceleration": [0.7899037472213968, 1.0990432540960515]}, {"duration": 0.4, "acceleration": [-0.055368460447994816, -0.07703765573857552]}, {"duration": 0.21117600826859506, "acceleration": [-0.06371161783744758, -0.22348095846635135]}, {"duration": 0.3313870990651493, "acceleration": [-0.6563813087288853, -2.1287841712218434]}, {"duration": 0.18660300189713847, "acceleration": [0.06033533674430345, -0.04274303275290495]}], "duration": 1.2705676316897871, "sample_rate": 100}"#;
+const BRAKE_LINE: &str = r#"{"finger": {"type": "line", "normal": [-0.8727104345000796, -0.27470023940431987]}, "object": {"type": "polygon", "vertices": [[-0.049412654111884904, -0.0066885829951013045], [0.015143175084018488, -0.049668099323765896], [0.0347591648508436, -0.03688373350268414]], "mass": 0.9985089248672054}, "support_friction": 0.6, "contact_friction": 1.0, "gravity": 9.81, "contact": {"vertex": 0, "u": 0.004591770850117388, "theta": -1.8848473545424058}, "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 0.1, "acceleration": [-0.3089515557197824, -0.05284265436555282]}, {"duration": 0.07847849314417926, "acceleration": [1.2010711314248261, 0.20542957460907085]}, {"duration": 0.4, "acceleration": [-0.7247184613414647, -0.12395486106480914]}, {"duration": 0.1280153913743572, "acceleration": [-0.01958561651436551, -0.08736797302766766]}], "duration": 0.8222755368351512, "sample_rate": 100}"#;
+const BRAKE_ELLIPSES: &str = r#"{"finger": {"type": "ellipse", "a": 0.015, "b": 0.011001479939571889, "angle": -2.1574065501015482}, "object": {"type": "ellipse", "a": 0.029006070142216782, "b": 0.012428654218607157, "mass": 0.2}, "support_friction": 0.6, "contact_friction": 0.5, "gravity": 9.81, "contact": {"edge": 0, "s": -1.3754430849177421, "u": 1.3009873388161495}, "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 0.1, "acceleration": [-0.10345949415171084, 0.05949960808804856]}, {"duration": 0.055625724707651925, "acceleration": [0.5269868806737179, -0.3030704250462539]}, {"duration": 0.4, "acceleration": [-0.28235609738558703, 0.16238313625502576]}, {"duration": 0.29417797887769126, "acceleration": [0.4956072419364739, 0.10380303195524414]}], "duration": 0.9807761177585665, "sample_rate": 100}"#;
+
+#[test]
+fn an_object_and_a_finger_with_friction_stopping_together_go_on_from_rest() {
+    for v in [BRAKE_DISK, BRAKE_LINE, BRAKE_ELLIPSES] {
+        let (sc, tr) = run(v);
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        // The finger's turn: the first time its velocity reverses.
+        let brk = tr.events.iter().find(|e| e.kind == EventKind::ContactBreak).expect("a break");
+        let motion = crate::mechanics::FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
+        let (_, vf, _) = motion.at(brk.t);
+        assert!(vf.norm() < 1e-8, "the break at {} with the finger at {:e} m/s", brk.t, vf.norm());
+        assert_eq!(brk.state[3..], [0.0; 3], "the object at rest at the break");
+        assert!(
+            !tr.events.iter().any(|e| e.kind == EventKind::ModeChange && (brk.t - e.t).abs() < 1e-6),
+            "mode changes at the stop"
+        );
+        if matches!(sc.object.shape, ObjectShape::Polygon(_)) {
+            let d = deepest(&sc, &tr);
+            assert!(d >= -1e-9, "the outline {d:e} m inside the finger");
+        }
+    }
 }

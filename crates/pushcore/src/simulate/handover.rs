@@ -394,6 +394,17 @@ impl Run {
         af: Vec2,
     ) -> std::result::Result<(), Halt> {
         let t = self.t;
+        // The object and the finger both this close to rest (support
+        // friction would stop the object within CHATTER_STOP): they stop
+        // together (a finger braking to its turn), and the friction's
+        // direction, undefined at rest, would flip the mode to and fro. The
+        // push goes on from rest (its initial-motion problem: a mode, or a
+        // break if the finger pulls).
+        let (w, decel) = (self.y[OMEGA] * sys.setup.radius, sc.support_friction * sc.gravity);
+        let speed = (self.y[VX] * self.y[VX] + self.y[VY] * self.y[VY] + w * w).sqrt();
+        if decel > 0.0 && speed.max(vf.norm()) <= decel * CHATTER_STOP {
+            return self.restart_from_rest(sys, tr, sc, vf, af);
+        }
         let (pf, _, _) = sys.piece.at(t);
         let (new, rates) = match sys.mode {
             ContactMode::Rolling => {

@@ -48,6 +48,10 @@ const N_EVENTS: usize = 7;
 /// no mode is consistent: the run stops with a message instead of chattering.
 const CHATTER_WINDOW: f64 = 1e-9;
 const CHATTER_COUNT: usize = 4;
+/// Mode chatter with the object and the finger slower than support friction
+/// stops the object in this time (s) is their common stop, not a Painleve
+/// case: the push goes on from rest.
+const CHATTER_STOP: f64 = 1e-8;
 /// Feature hand-overs closer together than this (s), this many in a row,
 /// mean that neither feature is consistent (a grazing corner): the run
 /// stops with a message.
