@@ -147,6 +147,9 @@ impl Run {
             }
             (Feature::Vertex(k), EV_SECOND) if setup.is_line() => {
                 let (_, j) = setup.line_vertex_gap(&y, pf, k);
+                if let Some((a, b)) = setup.line_extremes(k, j) {
+                    return self.land_on_line(sys, tr, sc, (k, a, b), EventKind::SecondContact, from);
+                }
                 let i = if j == (k + 1) % nv {
                     k
                 } else if (j + 1) % nv == k {
@@ -320,6 +323,13 @@ impl Run {
             } else {
                 None
             };
+            if g <= tol {
+                if let Some((a, b)) = setup.line_extremes(k, j) {
+                    // Three or more corners on the line at once.
+                    self.mode = None;
+                    return self.land_on_line(sys, tr, sc, (k, a, b), EventKind::Contact, Feature::None);
+                }
+            }
             if let Some(i) = edge.filter(|_| g <= tol) {
                 self.y = setup.flush_landing(&self.y, pf, k, i);
                 to = Feature::Flush(i);

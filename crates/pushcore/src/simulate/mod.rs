@@ -139,6 +139,8 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
     check_sample_times(sc, sample_times)?;
     let setup = Setup::new(sc)?;
     let mut run = Run::new(setup.y0, setup.feature0);
+    // A two-point start: its second contact's mode is new, not a change.
+    (run.second, run.second_new) = (setup.second0, setup.second0.is_some());
     let mut tr = Trajectory::default();
     match run.push(sc, &setup, sample_times, &mut tr) {
         Ok(()) => {

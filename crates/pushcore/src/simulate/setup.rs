@@ -70,6 +70,11 @@ impl Geometry {
     }
 }
 
+/// Corners this close to a line through two others (relative to the
+/// object's radius) lie on it: 1e-12 is roundoff in the vertices'
+/// coordinates, far below any real step in an outline.
+pub(super) const COLLINEAR_TOL: f64 = 1e-12;
+
 /// What the push is set up with once: the dynamics of every feature, the
 /// finger's motion, the initial state and feature, the polygon's geometry.
 pub(super) struct Setup<'a> {
@@ -79,6 +84,9 @@ pub(super) struct Setup<'a> {
     pub(super) motion: FingerMotion,
     pub(super) y0: [f64; NSTATE],
     pub(super) feature0: Feature,
+    /// A two-point start's second contact (a line finger on the extremes
+    /// of three or more corners on its line, or on two corners of no edge).
+    pub(super) second0: Option<Feature>,
     pub(super) geo: Geometry,
     /// Each feature's parameter range (`None`: unbounded, an ellipse).
     pub(super) ranges: Vec<Option<(f64, f64)>>,
@@ -105,14 +113,17 @@ impl<'a> Setup<'a> {
             motion,
             y0: [0.0; NSTATE],
             feature0: Feature::Edge(sc.contact.edge),
+            second0: None,
             geo: Geometry::of(sc),
             ranges,
             radius: sc.object.radius(),
             polygon: matches!(sc.object.shape, ObjectShape::Polygon(_)),
         };
         let (y0, f0) = setup.initial()?;
+        let (y0, f0, second0) = setup.line_start(y0, f0);
         setup.y0 = y0;
         setup.feature0 = f0;
+        setup.second0 = second0;
         setup.check_clear_at_start()?;
         Ok(setup)
     }
@@ -192,6 +203,27 @@ impl<'a> Setup<'a> {
     pub(super) fn check_clear_at_start(&self) -> Result<()> {
         let (pf, _, _) = self.motion.at(0.0);
         let y = &self.y0;
+        if let (Feature::Vertex(a), Some(Feature::Vertex(b)), &Finger::Line { normal }) =
+            (self.feature0, self.second0, &self.sc.finger)
+        {
+            // A two-point start on a line finger: every corner off the
+            // contact's line must lie above it.
+            let pos = Vec2::new(y[X], y[Y]) - pf;
+            let field = if self.sc.contact.start == StartFeature::Flush { "contact" } else { "contact.theta" };
+            let below = (0..self.geo.vertices.len()).find(|&w| {
+                w != a
+                    && w != b
+                    && !self.on_contact_line(a, b, w)
+                    && normal.dot(&(pos + self.vertex_world(y, w))) <= 0.0
+            });
+            return match below {
+                Some(j) => Err(Error::invalid(
+                    field,
+                    format!("the object overlaps or touches the finger away from the contact (at edge or corner {j})"),
+                )),
+                None => Ok(()),
+            };
+        }
         let bad = match self.feature0 {
             Feature::Edge(i) if !self.geo.others.is_empty() && !self.geo.others[i].is_empty() => {
                 if let Some(j) = self.overlapping_edge(y, pf, &self.geo.others[i]) {
@@ -400,6 +432,111 @@ impl<'a> Setup<'a> {
             }
         }
         best
+    }
+
+    /// The corners on the body-frame line through corners `k` and `j` (a
+    /// line finger touching both touches all of them), ordered along the
+    /// line's direction that has the object on its left (as a CCW edge's).
+    pub(super) fn line_group(&self, k: usize, j: usize) -> Vec<usize> {
+        let v = &self.geo.vertices;
+        let mut d = (v[j] - v[k]).normalize();
+        if cross(d, -v[k]) < 0.0 {
+            d = -d;
+        }
+        let tol = COLLINEAR_TOL * self.radius;
+        let mut g: Vec<(f64, usize)> = (0..v.len())
+            .filter(|&w| w == k || w == j || cross(d, v[w] - v[k]).abs() <= tol)
+            .map(|w| (d.dot(&(v[w] - v[k])), w))
+            .collect();
+        g.sort_by(|a, b| a.0.total_cmp(&b.0));
+        g.into_iter().map(|(_, w)| w).collect()
+    }
+
+    /// A line finger on corner `k` whose line carries corner `j` too: with
+    /// three or more corners on that line, the contact is the two-point
+    /// contact of the extreme two (the finger's forces on all of them are
+    /// equivalent to non-negative forces at those two, and the rest touch
+    /// with no force of their own): the primary (`k` if it is an extreme,
+    /// else the extreme nearer `k`) and the second. `None` with two corners.
+    pub(super) fn line_extremes(&self, k: usize, j: usize) -> Option<(usize, usize)> {
+        let g = self.line_group(k, j);
+        let (a, b) = (*g.first()?, *g.last()?);
+        if g.len() <= 2 {
+            return None;
+        }
+        let v = &self.geo.vertices;
+        Some(if k == b || (k != a && (v[b] - v[k]).norm() < (v[a] - v[k]).norm()) { (b, a) } else { (a, b) })
+    }
+
+    /// A line finger's corner `k` (at `y[U]`) with corners `a` and `b` on
+    /// the line too (three or more corners, `a` the primary): the
+    /// orientation exactly the line's, the position keeping corner `k` where
+    /// it touches, `u` at corner `a`.
+    pub(super) fn line_landing(&self, y: &[f64; NSTATE], pf: Vec2, k: usize, (a, b): (usize, usize)) -> [f64; NSTATE] {
+        let v = &self.geo.vertices;
+        let mut d = (v[b] - v[a]).normalize();
+        if cross(d, -v[a]) < 0.0 {
+            d = -d;
+        }
+        let mut z = *y;
+        let fl = self.sc.finger.local(y[U]);
+        z[THETA] = y[THETA] + wrap_angle(contact_orientation(fl.d1, d) - y[THETA]);
+        let pos = pf + fl.p - self.vertex_world(&z, k);
+        (z[X], z[Y]) = (pos.x, pos.y);
+        z[U] += fl.d1.dot(&(self.vertex_world(&z, a) - self.vertex_world(&z, k)));
+        z
+    }
+
+    /// A line finger's start on corner `k` or flush on an edge (`f`, the
+    /// state `y`), when other corners touch the line too (a corner start
+    /// turned so that they do, or an edge whose line carries other
+    /// corners): the flush contact of the edge that the touching corners'
+    /// extremes bound, or the two-point contact of those extremes. The
+    /// state, the feature and the second contact.
+    pub(super) fn line_start(&self, y: [f64; NSTATE], f: Feature) -> ([f64; NSTATE], Feature, Option<Feature>) {
+        let (&Finger::Line { normal }, true) = (&self.sc.finger, self.polygon) else { return (y, f, None) };
+        let (pf, _, _) = self.motion.at(0.0);
+        let n = self.geo.vertices.len();
+        let (k, j) = match f {
+            Feature::Flush(i) => (i, (i + 1) % n),
+            Feature::Vertex(k) => {
+                let pos = Vec2::new(y[X], y[Y]) - pf;
+                let tol = COLLINEAR_TOL * self.radius;
+                let touching = (0..n).find(|&w| w != k && normal.dot(&(pos + self.vertex_world(&y, w))).abs() <= tol);
+                match touching {
+                    Some(j) => (k, j),
+                    None => return (y, f, None),
+                }
+            }
+            _ => return (y, f, None),
+        };
+        let g = self.line_group(k, j);
+        let (a, b) = (g[0], g[g.len() - 1]);
+        match f {
+            // An edge's own two corners: flush as given.
+            Feature::Flush(_) if g.len() == 2 => return (y, f, None),
+            // A corner start with its edge's other corner touching: flush.
+            _ if g.len() == 2 && (a + 1) % n == b => {
+                return (self.flush_landing(&y, pf, k, a), Feature::Flush(a), None)
+            }
+            _ => {}
+        }
+        // The named corner stays the primary if it is an extreme.
+        let ends = if matches!(f, Feature::Vertex(_)) && k == b { (b, a) } else { (a, b) };
+        (self.line_landing(&y, pf, k, ends), Feature::Vertex(ends.0), Some(Feature::Vertex(ends.1)))
+    }
+
+    /// Whether corner `w` lies on a line finger's two-point contact of
+    /// corners `a` and `b`: on their body-frame line, between them or at
+    /// either (such a corner touches and carries no force of its own).
+    pub(super) fn on_contact_line(&self, a: usize, b: usize, w: usize) -> bool {
+        let v = &self.geo.vertices;
+        let e = v[b] - v[a];
+        let len = e.norm();
+        let tol = COLLINEAR_TOL * self.radius;
+        let p = v[w] - v[a];
+        let along = e.dot(&p) / len;
+        cross(e, p).abs() <= tol * len && along >= -tol && along <= len + tol
     }
 
     /// A line finger's corner `k` (at `y[U]`) landing flush on edge `i`

@@ -96,10 +96,16 @@ impl<'a> PushSystem<'a> {
         let setup = self.setup;
         let none = (f64::INFINITY, usize::MAX);
         if let Finger::Line { normal } = setup.sc.finger {
-            let on = |f: Feature, w: usize| matches!(f, Feature::Vertex(k) if k == w);
+            // The corners on the contact's line between its two corners
+            // (them included) touch already, with no force of their own.
+            let on = match (self.feature, sec) {
+                (Feature::Vertex(a), Feature::Vertex(b)) => Some((a, b)),
+                _ => None,
+            };
+            let touching = |w: usize| on.is_some_and(|(a, b)| w == a || w == b || setup.on_contact_line(a, b, w));
             let pos = Vec2::new(y[X], y[Y]) - pf;
             return (0..setup.geo.vertices.len())
-                .filter(|&w| !on(self.feature, w) && !on(sec, w))
+                .filter(|&w| !touching(w))
                 .map(|w| (normal.dot(&(pos + setup.vertex_world(y, w))), w))
                 .fold(none, |a, b| if b.0 < a.0 { b } else { a });
         }

@@ -316,6 +316,49 @@ impl Run {
         touch: Feature,
         j: usize,
     ) -> std::result::Result<(), Halt> {
+        let from = sys.feature;
+        self.two_point_impact(sys, tr, sc, touch, j, EventKind::SecondContact, from)
+    }
+
+    /// A line finger's corner `k` reached the line that corners `a` (the
+    /// primary after) and `b` lie on, with three or more corners on it: the
+    /// plastic impact over all of them is the two extremes' (`a`, `b`), then
+    /// their two-point contact, the corners between touching without a force
+    /// of their own. An event `kind` from `from` (`second_contact` during a
+    /// contact, `contact` from none).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn land_on_line(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        (k, a, b): (usize, usize, usize),
+        kind: EventKind,
+        from: Feature,
+    ) -> std::result::Result<(), Halt> {
+        let setup = sys.setup;
+        // The orientation exactly the line's, `u` at corner `a`.
+        let (pf, _, _) = sys.piece.at(self.t);
+        self.y = setup.line_landing(&self.y, pf, k, (a, b));
+        (self.feature, sys.feature) = (Feature::Vertex(a), Feature::Vertex(a));
+        sys.last = None;
+        self.two_point_impact(sys, tr, sc, Feature::Vertex(b), b, kind, from)
+    }
+
+    /// The plastic impact of [`Run::second_contact`] (primary `sys.feature`,
+    /// `touch` the part that touched), reported as an event `kind` from
+    /// `from`.
+    #[allow(clippy::too_many_arguments)]
+    fn two_point_impact(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        touch: Feature,
+        j: usize,
+        kind: EventKind,
+        from: Feature,
+    ) -> std::result::Result<(), Halt> {
         let t = self.t;
         let n = self.recent_handovers.len();
         if n >= ACCUMULATION_COUNT && t - self.recent_handovers[n - ACCUMULATION_COUNT] <= ACCUMULATION_WINDOW {
@@ -376,8 +419,8 @@ impl Run {
             sep = [false; 2];
         }
         let m = sc_mass(sc);
-        let mut ev = setup.event(EventKind::SecondContact, t, &y0, pf, primary, primary);
-        ev.state = setup.event(EventKind::SecondContact, t, &self.y, pf, primary, primary).state;
+        let mut ev = setup.event(kind, t, &y0, pf, from, primary);
+        ev.state = setup.event(kind, t, &self.y, pf, primary, primary).state;
         (ev.feature, ev.second) = (Some(j), second);
         ev.before = Some(before);
         ev.impulse = Some(Impulse {
