@@ -191,6 +191,8 @@ fn check_sample_times(sc: &Scenario, sample_times: &[f64]) -> Result<()> {
 }
 
 #[cfg(test)]
+mod collinear_tests;
+#[cfg(test)]
 mod handover_tests;
 #[cfg(test)]
 mod rocking_tests;
