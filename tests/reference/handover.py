@@ -1416,6 +1416,15 @@ class HandoverModel:
             return self.settle(te, y, new, rest, k)
         if isinstance(what, tuple) and what[0] == "land":
             v, w = feature["vertex"], what[1]
+            on = self.on_line(y, f)
+            if len(on) > 2:
+                # three or more corners on the line at once: the line's
+                # forces on them are those of two non-negative forces at the
+                # outer two, the plastic impact theirs (the pivot, an outer
+                # one, stays the primary)
+                a, b = (on[-1], on[0]) if v == on[-1] else (on[0], on[-1])
+                cand = dict(feat("vertex", vertex=a, mode=feature["mode"]), second=feat("vertex", vertex=b))
+                return self.impact_to(te, y, feature, cand, "second_contact", k)
             if w not in ((v - 1) % self.nv, (v + 1) % self.nv):
                 if self.mu_c > 0:
                     raise ValueError("two-point contact with finger friction is not covered by the reference")
@@ -1428,6 +1437,15 @@ class HandoverModel:
             cand = self.touch_feature(y, f)
             return self.impact_to(te, y, feature, cand, "contact", k)
         raise RuntimeError(what)
+
+    def on_line(self, y, f, tol=1e-9):
+        """A line finger: the corners within tol * R of the line at pose y,
+        in the order of their positions along the line's tangent."""
+        R = _rot(y[2])
+        pts = [y[:2] + R @ self.P[w] - f for w in range(self.nv)]
+        on = [w for w in range(self.nv) if self.finger.n @ pts[w] < tol * self.shape.R]
+        tl = np.array([-self.finger.n[1], self.finger.n[0]])
+        return sorted(on, key=lambda w: tl @ pts[w])
 
     def touch_feature(self, y, f, tol=1e-9):
         if self.ell:

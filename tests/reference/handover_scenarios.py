@@ -310,6 +310,45 @@ HANDOVER = {
     ),
 }
 
+# an upside-down table (corners 0, 1, 4 and 5 on its bottom line): a line
+# finger pivots it on corner 0 until all four land at once, one plastic
+# impact on the outer two (0 and 5), then pushes it on those two; with
+# finger friction 0.2 the finger then turns and drags it sideways
+TABLE = [[-0.04, -0.02], [-0.025, -0.02], [-0.025, 0.0], [0.025, 0.0]]
+TABLE += [[0.025, -0.02], [0.04, -0.02], [0.04, 0.02], [-0.04, 0.02]]
+HANDOVER["line-table-pivot"] = _push(
+    {"type": "line", "normal": [0.0, 1.0]},
+    TABLE,
+    {"vertex": 0, "u": 0.0, "theta": 0.2},
+    [{"duration": 0.5, "acceleration": [0.0, 0.3]}],
+    0.5,
+    mu=0.3,
+)
+HANDOVER["line-table-pivot-friction"] = _push(
+    {"type": "line", "normal": [0.0, 1.0]},
+    TABLE,
+    {"vertex": 0, "u": 0.0, "theta": 0.2},
+    [{"duration": 0.35, "acceleration": [0.0, 0.3]}, {"duration": 0.3, "acceleration": [0.8, 0.3]}],
+    0.65,
+    mu=0.3,
+    contact_friction=0.2,
+)
+# a stool (feet 0, 1, 4, 5 on its bottom line, 10 cm tall) pivoting on foot
+# 0 until its feet land (finger friction 0.2): too tall to stay on them,
+# the landing lifts foot 0 (and 1 and 4 with it), the stool rocks onto
+# foot 5 and back, lands on its feet again and lifts off foot 5
+STOOL = [[-0.01, 0.0], [-0.007, 0.0], [-0.007, 0.085], [0.007, 0.085], [0.007, 0.0], [0.01, 0.0]]
+STOOL += [[0.01, 0.085], [0.02, 0.085], [0.02, 0.1], [-0.02, 0.1], [-0.02, 0.085], [-0.01, 0.085]]
+HANDOVER["line-stool-liftoff-friction"] = _push(
+    {"type": "line", "normal": [0.0, 1.0]},
+    STOOL,
+    {"vertex": 0, "u": 0.0, "theta": 0.05},
+    [{"duration": 0.3, "acceleration": [0.0, 2.0]}, {"duration": 0.2, "acceleration": [0.6, 2.0]}],
+    0.5,
+    mu=0.3,
+    contact_friction=0.2,
+)
+
 # an L whose concave corner's lower edge (4) is short, ending at a convex
 # corner (4) above a step down: an ellipse finger wedged in the corner
 # (edges 4 and 5) turns the object until its contact on edge 4 slides off

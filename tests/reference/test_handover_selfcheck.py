@@ -61,6 +61,9 @@ EXPECTED = {
     "ellipse-L-wedge": ["second_contact", "lift_off", "contact_break", "contact", "end"],
     "disk-U-corners": ["second_contact", "lift_off", "contact_break", "end"],
     "line-chevron": ["second_contact", "end"],
+    "line-table-pivot": ["second_contact", "end"],
+    "line-table-pivot-friction": ["second_contact", "mode_change", "mode_change", "mode_change", "end"],
+    "line-stool-liftoff-friction": ["second_contact", "lift_off", "second_contact", "lift_off", "end"],
     "disk-L-wedged-friction": ["second_contact", "lift_off", "second_contact", "mode_change", "mode_change", "end"],
     "disk-L-liftoff-friction": [
         "second_contact",
