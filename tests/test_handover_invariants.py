@@ -560,3 +560,131 @@ def test_bad_input_names_the_field(ps):
     _raises_naming(ps, dict(line, contact={"vertex": 4, "u": 0.0, "theta": 0.3}), "vertex")
     _raises_naming(ps, dict(sc, stop_on=["corner"]), "stop_on")
     _raises_naming(ps, dict(sc, stop_on=["vertex", "flushed"]), "stop_on")
+
+
+# ---------------------------------------------------------------------------
+# a flat pusher on several corners on one line (tables, U shapes, combs)
+# ---------------------------------------------------------------------------
+
+
+def comb(m, width, tooth, leg, back):
+    """An upside-down comb (CCW): m teeth of width `tooth` and length `leg`
+    spread over `width`, under a back `back` thick; the teeth's 2 m bottom
+    corners (4 j and 4 j + 1) lie on y = 0 (m = 2: a table, a U)."""
+    xs = [-width / 2 + j * (width - tooth) / (m - 1) for j in range(m)]
+    V = []
+    for j, x in enumerate(xs):
+        V += [[x, 0.0], [x + tooth, 0.0]]
+        if j < m - 1:
+            V += [[x + tooth, leg], [xs[j + 1], leg]]
+    V += [[xs[-1] + tooth, leg + back], [xs[0], leg + back]]
+    return V
+
+
+@st.composite
+def line_comb_pushes(draw):
+    """A line finger (its normal turned phi) under a comb of 2 to 4 teeth:
+    on an outer tooth's outer corner, tilted so that the teeth land, or
+    level on a tooth's bottom (flush on its edge or on one of its corners);
+    pushed along the normal and across, possibly turned; finger friction 0
+    or 0.2."""
+    m = draw(st.integers(2, 4))
+    width = draw(st.floats(0.04, 0.09))
+    tooth = draw(st.floats(0.004, 0.4 * width / m))
+    V = comb(m, width, tooth, draw(st.floats(0.005, 0.05)), draw(st.floats(0.005, 0.05)))
+    n = len(V)
+    phi = draw(st.floats(-0.4, 0.4))
+    nF = np.array([-math.sin(phi), math.cos(phi)])
+    u = draw(st.floats(-0.01, 0.01))
+    start = draw(st.sampled_from(["tilted", "flush", "level"]))
+    last = 4 * (m - 1) + 1  # the right outer corner
+    if start == "tilted":
+        tilt = draw(st.floats(0.03, 0.3))
+        left = draw(st.booleans())
+        contact = {"vertex": 0 if left else last, "u": u, "theta": phi + (tilt if left else -tilt)}
+    elif start == "flush":
+        contact = {"edge": 4 * draw(st.integers(0, m - 1)), "u": u}
+    else:
+        contact = {"vertex": 4 * draw(st.integers(0, m - 1)) + draw(st.integers(0, 1)), "u": u, "theta": phi}
+    mu_c = draw(st.sampled_from([0.0, 0.2]))
+    tan = np.array([-nF[1], nF[0]])
+    amp = draw(st.floats(0.2, 1.0))
+    ratio = draw(st.floats(-0.3, 0.3))
+    # (a push whose force lies exactly on the cone's edge, ratio = mu_c, is
+    # a borderline that a two-point contact of two corners with finger
+    # friction does not resolve: it stops, "the contact mode chatters")
+    assume(mu_c == 0 or abs(abs(ratio) - mu_c) > 1e-6)
+    acc = amp * nF + amp * ratio * tan
+    motion = [{"duration": 0.3, "acceleration": acc.tolist()}]
+    if draw(st.booleans()):  # then drag it across
+        motion.append({"duration": 0.2, "acceleration": (amp * nF + draw(st.floats(-1.5, 1.5)) * tan).tolist()})
+    return {
+        "finger": {"type": "line", "normal": nF.tolist()},
+        "object": {"type": "polygon", "vertices": V, "mass": 0.1},
+        "support_friction": draw(st.sampled_from([0.0, 0.3])),
+        "contact_friction": mu_c,
+        "contact": contact,
+        "finger_motion": motion,
+        "duration": sum(p["duration"] for p in motion),
+        "sample_rate": 200,
+    }
+
+
+def on_segment(P, a, b, tol=1e-9):
+    """The corners on the segment of corners a and b (body frame)."""
+    d = P[b] - P[a]
+    L = np.linalg.norm(d)
+    q = P - P[a]
+    cr = np.abs(d[0] * q[:, 1] - d[1] * q[:, 0]) / L
+    along = q @ d / L
+    return np.flatnonzero((cr < tol) & (along > -tol) & (along < L + tol))
+
+
+@SETTINGS
+@given(line_comb_pushes())
+def test_a_flat_pusher_on_collinear_corners_keeps_them_on_the_line(ps, sc):
+    tr = simulate(ps, sc)
+    P = centred(sc["object"]["vertices"])
+    n = len(P)
+    fi = sc["finger"]
+    mu_c = sc["contact_friction"]
+    fe, second = feature(tr), np.asarray(tr.second_feature).astype(str)
+    N, N2, T = (np.asarray(getattr(tr, k)) for k in ("normal_force", "second_normal_force", "tangential_force"))
+    for i in range(len(tr.t)):
+        f = np.array([tr.finger_x[i], tr.finger_y[i]])
+        W = world_corners(P, tr, i) - f
+        # nothing inside the finger (the whole outline)
+        assert outline_depth(fi, W) < 1e-9, (tr.t[i], fe[i], second[i])
+        # the active gaps are zero: the contact's corners and every corner
+        # on the segment between them
+        if second[i] == "vertex":
+            assert fe[i] == "vertex"
+            on = on_segment(P, int(tr.vertex[i]), int(tr.second_vertex[i]))
+        elif fe[i] == "flush":
+            e = int(tr.edge[i])
+            on = on_segment(P, e, (e + 1) % n)
+        elif fe[i] == "vertex":
+            on = [int(tr.vertex[i])]
+        else:
+            assert fe[i] == "none" and second[i] == "none"
+            on = []
+        assert len(on) == 0 or np.abs(level(fi, W[on])).max() < 1e-9, (tr.t[i], fe[i], second[i])
+        # the forces push and lie in the cone (flush: the sum's)
+        assert N[i] >= -1e-9 and N2[i] >= -1e-9
+        assert abs(T[i]) <= mu_c * N[i] + 1e-9
+    m, rho2 = sc["object"]["mass"], object_rho2(sc["object"])
+    for e in tr.events:
+        if e["kind"] not in IMPACTS + ("second_contact",):
+            continue
+        _, vF = finger_at(sc, e["t"])
+        b = e["before"]
+        before = np.array([b["vx"], b["vy"], b["omega"]])
+        after = np.array([e["vx"], e["vy"], e["omega"]])
+
+        def ke(z):
+            return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
+
+        assert ke(after) <= ke(before) + 1e-12
+        assert e["impulse_normal"] >= -1e-12
+        land = m * 1e-7 * (1 + mu_c) if e["kind"] == "second_contact" else 0.0
+        assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"] + land
