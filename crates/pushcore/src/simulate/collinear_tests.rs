@@ -247,3 +247,57 @@ fn the_contacts_line_holds_the_corners_between_its_extremes_and_no_others() {
     assert_eq!(setup.line_extremes(4, 1), Some((5, 0)));
     assert_eq!(setup.line_extremes(6, 7), None);
 }
+
+#[test]
+fn a_free_table_is_caught_on_all_four_feet_at_once() {
+    // Flush on its feet, the finger brakes harder than support friction can
+    // stop the table (it lets go), then comes back and catches it level: one
+    // plastic impact on the outer feet, a `contact` event naming the far one.
+    for mu_c in [0.0, 0.2] {
+        let motion =
+            json!([{"duration": 0.05, "acceleration": [0.0, -4.0]}, {"duration": 0.35, "acceleration": [0.0, 3.0]}]);
+        let mut v = push(&TABLE, json!({"edge": 0, "u": 0.0325}), mu_c, motion);
+        v["finger_velocity"] = json!([0.0, 0.1]);
+        let (sc, tr) = run(&v);
+        assert_eq!(kinds(&tr), [EventKind::ContactBreak, EventKind::Contact, EventKind::End]);
+        let c = &tr.events[1];
+        assert_eq!((c.from.feature, c.to.feature), (Feature::None, Feature::Vertex(0)));
+        assert_eq!(c.second.unwrap().feature, Feature::Vertex(5));
+        // The table slid straight (no turning): after the impact it moves
+        // with the finger along the normal, and the impulse is the mass
+        // times the closing speed.
+        let setup = Setup::new(&sc).unwrap();
+        let (_, vf, _) = setup.motion.at(c.t);
+        let b = c.before.unwrap();
+        assert!((c.state[4] - vf.y).abs() < 1e-12 && c.state[5].abs() < 1e-12 && (c.state[3] - b[0]).abs() < 1e-12);
+        let imp = c.impulse.unwrap();
+        assert!((imp.normal - 0.2 * (vf.y - b[1])).abs() < 1e-12 && imp.tangential.abs() < 1e-12, "{imp:?}");
+        let h = heights(&sc, &tr);
+        for (i, hk) in h.iter().enumerate() {
+            assert!(hk.iter().all(|&g| g >= -1e-9), "sample {i}: {hk:?}");
+            if tr.t[i] > c.t {
+                assert!([0, 1, 4, 5].iter().all(|&w| hk[w].abs() < 1e-9), "sample {i}: {hk:?}");
+                assert_eq!(tr.second_feature[i], Feature::Vertex(5));
+            }
+        }
+    }
+}
+
+#[test]
+fn a_corner_start_with_its_edge_level_on_the_line_starts_flush() {
+    // A box on corner 0, not turned: corner 1 touches too, the push starts
+    // flush on edge 0 and is the flush start's (u there is the edge's centre).
+    let boxv = [[-0.03, -0.02], [0.03, -0.02], [0.03, 0.02], [-0.03, 0.02]];
+    let motion = json!([{"duration": 0.3, "acceleration": [0.1, 0.3]}]);
+    for mu_c in [0.0, 0.2] {
+        let (_, a) = run(&push(&boxv, json!({"vertex": 0, "u": 0.03, "theta": 0.0}), mu_c, motion.clone()));
+        let (_, b) = run(&push(&boxv, json!({"edge": 0, "u": 0.0}), mu_c, motion.clone()));
+        assert_eq!(a.feature[0], Feature::Flush(0));
+        assert_eq!(kinds(&a), kinds(&b));
+        for k in 0..a.len() {
+            assert_eq!(a.feature[k], b.feature[k]);
+            assert!((a.x[k] - b.x[k]).abs() < 1e-12 && (a.y[k] - b.y[k]).abs() < 1e-12, "sample {k}");
+            assert!((a.u[k] - b.u[k]).abs() < 1e-12 && (a.normal_force[k] - b.normal_force[k]).abs() < 1e-12);
+        }
+    }
+}
