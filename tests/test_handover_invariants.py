@@ -592,7 +592,6 @@ def line_comb_pushes(draw):
     width = draw(st.floats(0.04, 0.09))
     tooth = draw(st.floats(0.004, 0.4 * width / m))
     V = comb(m, width, tooth, draw(st.floats(0.005, 0.05)), draw(st.floats(0.005, 0.05)))
-    n = len(V)
     phi = draw(st.floats(-0.4, 0.4))
     nF = np.array([-math.sin(phi), math.cos(phi)])
     u = draw(st.floats(-0.01, 0.01))
