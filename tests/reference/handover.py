@@ -1454,6 +1454,19 @@ class HandoverModel:
         if self.finger.kind == "line":
             g = info
             close = [v for v in range(self.nv) if g[v] - d < tol * self.shape.R]
+            if len(close) > 2:
+                # caught on three or more corners on the line at once: the
+                # outer two's two-point contact, the primary the outer one
+                # nearest the corner that touches first
+                tl = np.array([-self.finger.n[1], self.finger.n[0]])
+                R = _rot(y[2])
+                x = {w: tl @ (R @ self.P[w]) for w in close}
+                on = sorted(close, key=x.get)
+                first = int(np.argmin(g))
+                a, b = on[0], on[-1]
+                if abs(x[b] - x[first]) < abs(x[a] - x[first]):
+                    a, b = b, a
+                return dict(feat("vertex", vertex=a), second=feat("vertex", vertex=b))
             if len(close) == 2:
                 a, b = close
                 e = a if b == (a + 1) % self.nv else b
@@ -1471,7 +1484,8 @@ class HandoverModel:
         f, vF, aF = self.motion.state(te, k)
         rows = self.rows(cand, te, y, k)
         zeta = y[3:6].copy()
-        if self.mu_c > 0 and kind == "second_contact":
+        two = cand.get("second") is not None  # a second contact, or caught on two corners
+        if self.mu_c > 0 and two:
             zp, imp, act = self.coulomb_impact_two(rows, zeta, vF)
             tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
             zp, dimp, act = self.land_both(rows, act, zp, vF, tol)
@@ -1481,7 +1495,15 @@ class HandoverModel:
             prim = {kk: v for kk, v in cand.items() if kk != "second"}
             y = y.copy()
             y[3:6] = zp
-            ev = self.event_record(kind, te, y, prim, prim, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+            ev = self.event_record(
+                kind,
+                te,
+                y,
+                prim if kind == "second_contact" else frm,
+                prim,
+                before=zeta,
+                impulse=[float(imp[0]), float(imp[1])],
+            )
             ev["second"] = public(cand["second"])
             self.second_new = True
             to = dict(cand, mode2="resolve")
@@ -1504,7 +1526,7 @@ class HandoverModel:
                 return y, to, False, True
             return self.settle(te, y, to, False, k)
         zp, Lam, act = self.impact(rows, zeta, vF)
-        if kind == "second_contact":
+        if two:
             prim = {k: v for k, v in cand.items() if k != "second"}
             imp = sum(self.mass * L * r["G"][:2] for L, r in zip(Lam, rows))
             tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
@@ -1514,7 +1536,15 @@ class HandoverModel:
             self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
             y = y.copy()
             y[3:6] = zp
-            ev = self.event_record(kind, te, y, prim, prim, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+            ev = self.event_record(
+                kind,
+                te,
+                y,
+                prim if kind == "second_contact" else frm,
+                prim,
+                before=zeta,
+                impulse=[float(imp[0]), float(imp[1])],
+            )
             ev["second"] = public(cand["second"])
             ev["impulses"] = [float(self.mass * L * r["scale"]) for L, r in zip(Lam, rows)]
             self.second_new = True

@@ -64,6 +64,8 @@ EXPECTED = {
     "line-table-pivot": ["second_contact", "end"],
     "line-table-pivot-friction": ["second_contact", "mode_change", "mode_change", "mode_change", "end"],
     "line-stool-liftoff-friction": ["second_contact", "lift_off", "second_contact", "lift_off", "end"],
+    "line-table-catch": ["contact_break", "contact", "end"],
+    "line-table-catch-friction": ["contact_break", "contact", "mode_change", "end"],
     "disk-L-wedged-friction": ["second_contact", "lift_off", "second_contact", "mode_change", "mode_change", "end"],
     "disk-L-liftoff-friction": [
         "second_contact",
@@ -200,6 +202,8 @@ def test_events_contact_and_energy(name):
         "disk-ellipse-brake-friction",
         "ellipse-ellipse-brake-friction",
         "line-ellipse-brake-friction",
+        "line-table-pivot-friction",
+        "line-stool-liftoff-friction",
     ],
 )
 def test_mirror_symmetry(name):
