@@ -749,6 +749,21 @@ class HandoverModel:
             else:
                 X = yF - _rot(th) @ (foot + float(con["s"]) * tb)
                 feature = feat("edge", edge=i)
+        if fi.kind == "line" and not self.ell:
+            # other corners on the line: the outer two of all those on it
+            # (the named corner first if it is one of them, else the one
+            # at the larger u; an edge's two corners alone: flush on it)
+            on = self.on_line(np.array([X[0], X[1], th]), np.zeros(2), 1e-12)
+            if len(on) == 2 and feature["feature"] == "vertex":
+                a, b = on
+                feature = feat("flush", edge=a if b == (a + 1) % self.nv else b)
+                if (a - b) % self.nv not in (1, self.nv - 1):
+                    feature = dict(feat("vertex", vertex=on[-1]), second=feat("vertex", vertex=on[0]))
+            elif len(on) > 2:
+                a, b = on[-1], on[0]
+                if feature["feature"] == "vertex" and feature["vertex"] == on[0]:
+                    a, b = b, a
+                feature = dict(feat("vertex", vertex=a), second=feat("vertex", vertex=b))
         ov = self.sc.get("object_velocity") or {}
         om = float(ov.get("omega", 0.0))
         vt = float(ov.get("v_t", 0.0))
@@ -767,6 +782,8 @@ class HandoverModel:
             wt = self.rows(feature, 0.0, y, 0)[0]["wt"]
             mode = "resolve" if abs(wt) <= 1e-12 else ("sliding-" if wt > 0 else "sliding+")
             feature = dict(feature, mode=mode)
+            if feature.get("second") is not None:
+                feature["mode2"] = mode
         if self.penetration(X, th, np.zeros(2)) > 1e-12:
             raise ValueError("contact: another part of the object lies inside the finger")
         return y, feature
@@ -966,7 +983,8 @@ class HandoverModel:
         self.dissipated_impacts = []
         self.cur_mode = None
         self.cur_mode2 = "frictionless"
-        self.second_new = False
+        # a start on two corners: its second contact's mode is new
+        self.second_new = feature.get("second") is not None
         if self.mu_c > 0 and feature["mode"] != "resolve":
             self.cur_mode = mode_name(feature["mode"])
         elif self.mu_c > 0:

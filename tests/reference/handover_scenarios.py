@@ -364,6 +364,19 @@ HANDOVER["line-stool-liftoff-friction"] = _push(
     contact_friction=0.2,
 )
 
+# the stool started on its feet (flush on foot 0's edge, its line carrying
+# feet 4 and 5: the outer corners 0 and 5 carry it), pushed up, then dragged
+# along +x with finger friction 0.2: the drag's moment takes corner 5's
+# force to zero, it lifts off (4 and 1 with it) and the stool pivots on 0
+HANDOVER["line-stool-drag-friction"] = _push(
+    {"type": "line", "normal": [0.0, 1.0]},
+    STOOL,
+    {"edge": 0, "u": 0.0085},
+    [{"duration": 0.2, "acceleration": [0.0, 0.5]}, {"duration": 0.3, "acceleration": [0.3, 0.5]}],
+    0.5,
+    mu=0.3,
+    contact_friction=0.2,
+)
 # an L whose concave corner's lower edge (4) is short, ending at a convex
 # corner (4) above a step down: an ellipse finger wedged in the corner
 # (edges 4 and 5) turns the object until its contact on edge 4 slides off

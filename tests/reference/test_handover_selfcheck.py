@@ -64,6 +64,7 @@ EXPECTED = {
     "line-table-pivot": ["second_contact", "end"],
     "line-table-pivot-friction": ["second_contact", "mode_change", "mode_change", "mode_change", "end"],
     "line-stool-liftoff-friction": ["second_contact", "lift_off", "second_contact", "lift_off", "end"],
+    "line-stool-drag-friction": ["lift_off", "end"],
     "line-table-catch": ["contact_break", "contact", "end"],
     "line-table-catch-friction": ["contact_break", "contact", "mode_change", "end"],
     "disk-L-wedged-friction": ["second_contact", "lift_off", "second_contact", "mode_change", "mode_change", "end"],
