@@ -687,3 +687,20 @@ def test_a_flat_pusher_on_collinear_corners_keeps_them_on_the_line(ps, sc):
         assert e["impulse_normal"] >= -1e-12
         land = m * 1e-7 * (1 + mu_c) if e["kind"] == "second_contact" else 0.0
         assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"] + land
+
+
+@SETTINGS
+@given(line_comb_pushes())
+def test_a_flat_pusher_on_collinear_corners_mirror_symmetry(ps, sc):
+    a, b = simulate(ps, sc), simulate(ps, mirrored(sc))
+    ea = [e for e in a.events if e["kind"] != "mode_change"]
+    eb = [e for e in b.events if e["kind"] != "mode_change"]
+    assert [e["kind"] for e in ea] == [e["kind"] for e in eb]
+    for x, y in zip(ea, eb):
+        assert abs(x["t"] - y["t"]) < 1e-6
+    np.testing.assert_allclose(b.x, -np.asarray(a.x), atol=5e-7)
+    np.testing.assert_allclose(b.y, a.y, atol=5e-7)
+    np.testing.assert_allclose(b.theta, -np.asarray(a.theta), atol=2e-5)
+    # the finger's total force, whichever outer corner is named first
+    total = np.asarray(a.normal_force) + np.asarray(a.second_normal_force)
+    np.testing.assert_allclose(np.asarray(b.normal_force) + np.asarray(b.second_normal_force), total, atol=1e-6)
