@@ -749,6 +749,21 @@ class HandoverModel:
             else:
                 X = yF - _rot(th) @ (foot + float(con["s"]) * tb)
                 feature = feat("edge", edge=i)
+        if fi.kind == "line" and not self.ell:
+            # other corners on the line: the outer two of all those on it
+            # (the named corner first if it is one of them, else the one
+            # at the larger u; an edge's two corners alone: flush on it)
+            on = self.on_line(np.array([X[0], X[1], th]), np.zeros(2), 1e-12)
+            if len(on) == 2 and feature["feature"] == "vertex":
+                a, b = on
+                feature = feat("flush", edge=a if b == (a + 1) % self.nv else b)
+                if (a - b) % self.nv not in (1, self.nv - 1):
+                    feature = dict(feat("vertex", vertex=on[-1]), second=feat("vertex", vertex=on[0]))
+            elif len(on) > 2:
+                a, b = on[-1], on[0]
+                if feature["feature"] == "vertex" and feature["vertex"] == on[0]:
+                    a, b = b, a
+                feature = dict(feat("vertex", vertex=a), second=feat("vertex", vertex=b))
         ov = self.sc.get("object_velocity") or {}
         om = float(ov.get("omega", 0.0))
         vt = float(ov.get("v_t", 0.0))
@@ -767,6 +782,8 @@ class HandoverModel:
             wt = self.rows(feature, 0.0, y, 0)[0]["wt"]
             mode = "resolve" if abs(wt) <= 1e-12 else ("sliding-" if wt > 0 else "sliding+")
             feature = dict(feature, mode=mode)
+            if feature.get("second") is not None:
+                feature["mode2"] = mode
         if self.penetration(X, th, np.zeros(2)) > 1e-12:
             raise ValueError("contact: another part of the object lies inside the finger")
         return y, feature
@@ -966,7 +983,8 @@ class HandoverModel:
         self.dissipated_impacts = []
         self.cur_mode = None
         self.cur_mode2 = "frictionless"
-        self.second_new = False
+        # a start on two corners: its second contact's mode is new
+        self.second_new = feature.get("second") is not None
         if self.mu_c > 0 and feature["mode"] != "resolve":
             self.cur_mode = mode_name(feature["mode"])
         elif self.mu_c > 0:
@@ -1416,6 +1434,15 @@ class HandoverModel:
             return self.settle(te, y, new, rest, k)
         if isinstance(what, tuple) and what[0] == "land":
             v, w = feature["vertex"], what[1]
+            on = self.on_line(y, f)
+            if len(on) > 2:
+                # three or more corners on the line at once: the line's
+                # forces on them are those of two non-negative forces at the
+                # outer two, the plastic impact theirs (the pivot, an outer
+                # one, stays the primary)
+                a, b = (on[-1], on[0]) if v == on[-1] else (on[0], on[-1])
+                cand = dict(feat("vertex", vertex=a, mode=feature["mode"]), second=feat("vertex", vertex=b))
+                return self.impact_to(te, y, feature, cand, "second_contact", k)
             if w not in ((v - 1) % self.nv, (v + 1) % self.nv):
                 if self.mu_c > 0:
                     raise ValueError("two-point contact with finger friction is not covered by the reference")
@@ -1429,6 +1456,15 @@ class HandoverModel:
             return self.impact_to(te, y, feature, cand, "contact", k)
         raise RuntimeError(what)
 
+    def on_line(self, y, f, tol=1e-9):
+        """A line finger: the corners within tol * R of the line at pose y,
+        in the order of their positions along the line's tangent."""
+        R = _rot(y[2])
+        pts = [y[:2] + R @ self.P[w] - f for w in range(self.nv)]
+        on = [w for w in range(self.nv) if self.finger.n @ pts[w] < tol * self.shape.R]
+        tl = np.array([-self.finger.n[1], self.finger.n[0]])
+        return sorted(on, key=lambda w: tl @ pts[w])
+
     def touch_feature(self, y, f, tol=1e-9):
         if self.ell:
             return feat("edge", edge=-1)
@@ -1436,6 +1472,19 @@ class HandoverModel:
         if self.finger.kind == "line":
             g = info
             close = [v for v in range(self.nv) if g[v] - d < tol * self.shape.R]
+            if len(close) > 2:
+                # caught on three or more corners on the line at once: the
+                # outer two's two-point contact, the primary the outer one
+                # nearest the corner that touches first
+                tl = np.array([-self.finger.n[1], self.finger.n[0]])
+                R = _rot(y[2])
+                x = {w: tl @ (R @ self.P[w]) for w in close}
+                on = sorted(close, key=x.get)
+                first = int(np.argmin(g))
+                a, b = on[0], on[-1]
+                if abs(x[b] - x[first]) < abs(x[a] - x[first]):
+                    a, b = b, a
+                return dict(feat("vertex", vertex=a), second=feat("vertex", vertex=b))
             if len(close) == 2:
                 a, b = close
                 e = a if b == (a + 1) % self.nv else b
@@ -1453,7 +1502,8 @@ class HandoverModel:
         f, vF, aF = self.motion.state(te, k)
         rows = self.rows(cand, te, y, k)
         zeta = y[3:6].copy()
-        if self.mu_c > 0 and kind == "second_contact":
+        two = cand.get("second") is not None  # a second contact, or caught on two corners
+        if self.mu_c > 0 and two:
             zp, imp, act = self.coulomb_impact_two(rows, zeta, vF)
             tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
             zp, dimp, act = self.land_both(rows, act, zp, vF, tol)
@@ -1463,7 +1513,15 @@ class HandoverModel:
             prim = {kk: v for kk, v in cand.items() if kk != "second"}
             y = y.copy()
             y[3:6] = zp
-            ev = self.event_record(kind, te, y, prim, prim, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+            ev = self.event_record(
+                kind,
+                te,
+                y,
+                prim if kind == "second_contact" else frm,
+                prim,
+                before=zeta,
+                impulse=[float(imp[0]), float(imp[1])],
+            )
             ev["second"] = public(cand["second"])
             self.second_new = True
             to = dict(cand, mode2="resolve")
@@ -1486,7 +1544,7 @@ class HandoverModel:
                 return y, to, False, True
             return self.settle(te, y, to, False, k)
         zp, Lam, act = self.impact(rows, zeta, vF)
-        if kind == "second_contact":
+        if two:
             prim = {k: v for k, v in cand.items() if k != "second"}
             imp = sum(self.mass * L * r["G"][:2] for L, r in zip(Lam, rows))
             tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
@@ -1496,7 +1554,15 @@ class HandoverModel:
             self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
             y = y.copy()
             y[3:6] = zp
-            ev = self.event_record(kind, te, y, prim, prim, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+            ev = self.event_record(
+                kind,
+                te,
+                y,
+                prim if kind == "second_contact" else frm,
+                prim,
+                before=zeta,
+                impulse=[float(imp[0]), float(imp[1])],
+            )
             ev["second"] = public(cand["second"])
             ev["impulses"] = [float(self.mass * L * r["scale"]) for L, r in zip(Lam, rows)]
             self.second_new = True

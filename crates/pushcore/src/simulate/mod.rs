@@ -143,6 +143,8 @@ pub fn simulate_at(sc: &Scenario, sample_times: &[f64]) -> Result<Trajectory> {
     check_sample_times(sc, sample_times)?;
     let setup = Setup::new(sc)?;
     let mut run = Run::new(setup.y0, setup.feature0);
+    // A two-point start: its second contact's mode is new, not a change.
+    (run.second, run.second_new) = (setup.second0, setup.second0.is_some());
     let mut tr = Trajectory::default();
     match run.push(sc, &setup, sample_times, &mut tr) {
         Ok(()) => {
@@ -192,6 +194,8 @@ fn check_sample_times(sc: &Scenario, sample_times: &[f64]) -> Result<()> {
     Ok(())
 }
 
+#[cfg(test)]
+mod collinear_tests;
 #[cfg(test)]
 mod drawn_tests;
 #[cfg(test)]
