@@ -113,3 +113,30 @@ fn an_object_and_a_finger_with_friction_stopping_together_go_on_from_rest() {
         }
     }
 }
+
+/// A free non-convex pentagon spinning on a frictionless table, caught by a
+/// flat pusher: it rocks between corners 3 and 0, the ends of a hull edge
+/// across its notch (corner 4 is reflex), each plastic impact smaller,
+/// until both touch at once. That landing is their two-point contact (it
+/// was a run of ever closer single-corner impacts that stopped the push).
+const HULL_EDGE_CATCH: &str = r#"{"finger": {"type": "line", "normal": [0.5996576178903861, 0.7321986434176178]}, "object": {"type": "polygon", "vertices": [[-0.004228980720768018, 0.009165926727526594], [-0.015899723824246575, 0.0071599715622013], [-0.011842031375859562, -0.0005632139420089147], [-0.00974962019511611, -0.00954106721851693], [-0.009531436464186863, -0.00817900593008265]], "mass": 0.3216724276239908}, "support_friction": 0.0, "contact_friction": 0.1, "gravity": 9.81, "contact": {"vertex": 3, "u": -0.007088540066968321, "theta": -1.7797866738365489}, "finger_velocity": [-0.0009285749365980903, -0.0005053088988325292], "finger_motion": [{"duration": 0.1, "acceleration": [-0.8288627976213595, -0.6993888518425619]}, {"duration": 0.06265512117137262, "acceleration": [5.517299268850168, 4.65546000132542]}, {"duration": 0.4, "acceleration": [-1.5727059158810062, -1.3270386702727757]}, {"duration": 0.10683705983007415, "acceleration": [0.08800734665272335, 0.1994458343174239]}], "duration": 0.7977713996088005, "sample_rate": 100}"#;
+
+#[test]
+fn a_flat_pusher_catching_two_corners_of_no_edge_lands_on_both() {
+    let (sc, tr) = run(HULL_EDGE_CATCH);
+    assert_eq!(tr.status, 0, "{}", tr.message);
+    let landing =
+        tr.events.iter().find(|e| e.kind == EventKind::Contact && e.second.is_some()).expect("a catch on two corners");
+    let Some(before) = landing.before else { panic!("an impact") };
+    let after = &landing.state[3..];
+    // Plastic: the kinetic energy in the finger's frame (the finger is
+    // driven) drops, and the object turns no more (both corners on the line).
+    let motion = crate::mechanics::FingerMotion::new(sc.finger_velocity, &sc.finger_motion, sc.duration);
+    let (_, vf, _) = motion.at(landing.t);
+    let rho2 = sc.object.mass.rho * sc.object.mass.rho;
+    let ke = |v: &[f64]| (v[0] - vf.x).powi(2) + (v[1] - vf.y).powi(2) + rho2 * v[2] * v[2];
+    assert!(ke(after) < ke(&before), "{before:?} -> {after:?}");
+    assert!(after[2].abs() < 1e-12, "omega {} after the landing", after[2]);
+    let d = deepest(&sc, &tr);
+    assert!(d >= -1e-9, "the outline {d:e} m inside the finger");
+}

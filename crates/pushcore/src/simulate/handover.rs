@@ -329,6 +329,11 @@ impl Run {
                     self.mode = None;
                     return self.land_on_line(sys, tr, sc, (k, a, b), EventKind::Contact, Feature::None);
                 }
+                if edge.is_none() {
+                    // Two corners of no edge (a hull edge across a notch).
+                    self.mode = None;
+                    return self.land_on_line(sys, tr, sc, (k, k, j), EventKind::Contact, Feature::None);
+                }
             }
             if let Some(i) = edge.filter(|_| g <= tol) {
                 self.y = setup.flush_landing(&self.y, pf, k, i);
