@@ -345,6 +345,31 @@ def test_mirror_symmetry_through_hand_overs(ps, sc):
 # ---------------------------------------------------------------------------
 
 
+def check_two_point_impacts(sc, tr):
+    """Every impact (two-point ones too) dissipates in the finger's frame,
+    pushes, and its impulse (summed over the contacts, each in its own
+    frame) lies inside the Coulomb cone; an accumulation of impacts ends
+    with a normal landing of both contacts below the settle speed (1e-7
+    m/s), which may move the sum by up to m times that."""
+    mu_c = sc.get("contact_friction", 0.0)
+    m, rho2 = sc["object"]["mass"], object_rho2(sc["object"])
+    for e in tr.events:
+        if e["kind"] not in IMPACTS + ("second_contact",):
+            continue
+        _, vF = finger_at(sc, e["t"])
+        b = e["before"]
+        before = np.array([b["vx"], b["vy"], b["omega"]])
+        after = np.array([e["vx"], e["vy"], e["omega"]])
+
+        def ke(z):
+            return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
+
+        assert ke(after) <= ke(before) + 1e-12
+        assert e["impulse_normal"] >= -1e-12
+        land = m * 1e-7 * (1 + mu_c) if e["kind"] == "second_contact" else 0.0
+        assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"] + land
+
+
 @st.composite
 def concave_pushes(draw):
     """A disk or ellipse finger on edge 2 of an L (arm thickness w), near its
@@ -447,27 +472,7 @@ def test_nonconvex_forces_push_and_impacts_dissipate(ps, sc):
     assert np.all(np.asarray(tr.second_normal_force) >= -1e-9)
     assert np.all(np.asarray(tr.second_normal_force)[second == "none"] == 0)
     assert np.all(np.isnan(np.asarray(tr.second_u)) == (second == "none"))
-    m, rho2 = sc["object"]["mass"], object_rho2(sc["object"])
-    for e in tr.events:
-        if e["kind"] not in IMPACTS + ("second_contact",):
-            continue
-        _, vF = finger_at(sc, e["t"])
-        b = e["before"]
-        before = np.array([b["vx"], b["vy"], b["omega"]])
-        after = np.array([e["vx"], e["vy"], e["omega"]])
-
-        def ke(z):
-            return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
-
-        assert ke(after) <= ke(before) + 1e-12
-        assert e["impulse_normal"] >= -1e-12
-        # Coulomb: the impulse (summed over the contacts, each in its own
-        # frame) inside the cone; an accumulation of impacts ends with a
-        # normal landing of both contacts below the settle speed (1e-7
-        # m/s), which may move the sum by up to m times that
-        mu_c = sc.get("contact_friction", 0.0)
-        land = m * 1e-7 * (1 + mu_c) if e["kind"] == "second_contact" else 0.0
-        assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"] + land
+    check_two_point_impacts(sc, tr)
     # every lift-off names the part that let go, and it lets go for good at once
     for e in tr.events:
         if e["kind"] == "lift_off":
@@ -671,22 +676,7 @@ def test_a_flat_pusher_on_collinear_corners_keeps_them_on_the_line(ps, sc):
         # the forces push and lie in the cone (flush: the sum's)
         assert N[i] >= -1e-9 and N2[i] >= -1e-9
         assert abs(T[i]) <= mu_c * N[i] + 1e-9
-    m, rho2 = sc["object"]["mass"], object_rho2(sc["object"])
-    for e in tr.events:
-        if e["kind"] not in IMPACTS + ("second_contact",):
-            continue
-        _, vF = finger_at(sc, e["t"])
-        b = e["before"]
-        before = np.array([b["vx"], b["vy"], b["omega"]])
-        after = np.array([e["vx"], e["vy"], e["omega"]])
-
-        def ke(z):
-            return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
-
-        assert ke(after) <= ke(before) + 1e-12
-        assert e["impulse_normal"] >= -1e-12
-        land = m * 1e-7 * (1 + mu_c) if e["kind"] == "second_contact" else 0.0
-        assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"] + land
+    check_two_point_impacts(sc, tr)
 
 
 @SETTINGS

@@ -321,7 +321,8 @@ impl Run {
     }
 
     /// A line finger's corner `k` reached the line that corners `a` (the
-    /// primary after) and `b` lie on, with three or more corners on it: the
+    /// primary after) and `b` lie on, with three or more corners on it (or
+    /// two of no edge, `a` = `k`): the
     /// plastic impact over all of them is the two extremes' (`a`, `b`), then
     /// their two-point contact, the corners between touching without a force
     /// of their own. An event `kind` from `from` (`second_contact` during a
