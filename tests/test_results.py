@@ -175,7 +175,9 @@ def traj():
     # A run that ends in an event, so that events, status and message matter.
     fm = [{"duration": 0.4, "acceleration": [0.0, 0.25]}, {"duration": 0.4, "acceleration": [0.0, -1.0]}]
     tr = ps.simulate(scenario(finger_motion=fm, contact_friction=0.3, stop_on=["contact_break"]))
-    assert tr.status == 1 and len(tr.events) == 2 and len(tr) > 10
+    # The finger brakes to its turn at 0.5 s with the object against it: both
+    # stop together and the contact lets go there.
+    assert tr.status == 1 and [e["kind"] for e in tr.events] == ["contact_break"] and len(tr) > 10
     return tr
 
 

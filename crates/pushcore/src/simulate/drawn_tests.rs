@@ -140,3 +140,26 @@ fn a_flat_pusher_catching_two_corners_of_no_edge_lands_on_both() {
     let d = deepest(&sc, &tr);
     assert!(d >= -1e-9, "the outline {d:e} m inside the finger");
 }
+
+/// A push whose contact breaks at once (the finger pulls from t = 0): the
+/// sample at t = 0 is in contact at the break's instant, with no force
+/// (a unilateral contact never pulls; it recorded -0.05 N there).
+#[test]
+fn a_contact_that_breaks_at_once_records_no_pulling_force() {
+    let v = serde_json::json!({
+        "finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "polygon", "vertices": [[0, 0], [0.04, 0], [0.05, 0.03], [0.01, 0.05]], "mass": 0.1},
+        "support_friction": 0.3,
+        "contact_friction": 0.3,
+        "contact": {"edge": 0, "s": 0.004, "u": std::f64::consts::FRAC_PI_2},
+        "finger_motion": [{"duration": 0.2, "acceleration": [0.0, -0.5]}],
+        "duration": 0.2,
+        "sample_rate": 100
+    });
+    let (_, tr) = run(&v.to_string());
+    assert_eq!(tr.status, 0, "{}", tr.message);
+    assert_eq!(tr.events[0].kind, EventKind::ContactBreak);
+    assert_eq!(tr.events[0].t, 0.0);
+    assert_eq!((tr.normal_force[0], tr.tangential_force[0]), (0.0, 0.0));
+    assert!(tr.normal_force.iter().all(|&f| f >= 0.0));
+}

@@ -350,6 +350,10 @@ pub(super) fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: 
     let (pf, _, _) = sys.piece.at(t);
     let ev = sys.rates(t, y).ok();
     let (lambda, tau) = ev.map(|e| (e.r.lambda, e.r.tau)).unwrap_or((f64::NAN, f64::NAN));
+    // A pulling contact force exists only at the instant the contact breaks
+    // (a sample at t = 0 of a push that breaks at once): the contact takes
+    // no force there, it lets go.
+    let (lambda, tau) = if lambda < 0.0 { (0.0, 0.0) } else { (lambda, tau) };
     let (pos, th, drift) = setup.pose(f, y, pf);
     tr.stats.max_drift = tr.stats.max_drift.max(drift);
     let m = setup.sc.object.mass.mass;
@@ -378,7 +382,7 @@ pub(super) fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: 
             tr.second_vertex.push(sec.vertex_index());
             tr.second_u.push(setup.sc.finger.sensor_u(q.u));
             tr.second_s.push(if matches!(sec, Feature::Edge(_)) { q.s } else { f64::NAN });
-            tr.second_normal_force.push(ev.map_or(0.0, |e| e.lb * m));
+            tr.second_normal_force.push(ev.map_or(0.0, |e| e.lb.max(0.0) * m));
             tr.second_mode.push(Mode::of(sys.modes2[1]));
         }
         None => {
