@@ -63,13 +63,16 @@ def test_vertex_event_sits_on_the_vertex():
     assert ev["vertex"] == 1 and ev["s"] == pytest.approx(0.02, abs=1e-10)
 
 
-def test_contact_break_is_where_the_normal_force_vanishes():
+def test_braking_harder_than_friction_lets_go_at_once_with_no_force():
+    # The finger brakes at 4 m/s^2, harder than support friction (0.3 g)
+    # can slow the object: the contact lets go at t = 0, and its sample
+    # there carries no force (a unilateral contact never pulls).
     d = dict(CASES["contact_break"], stop_on=["contact_break"])
     ev = ps.simulate(d)["events"][0]
-    # Just before the event, sampled densely: the normal force goes to zero.
+    assert ev["kind"] == "contact_break" and ev["t"] == 0.0
     dense = ps.simulate(dict(d, sample_rate=20000, integrator=TIGHT))
-    assert dense.normal_force[-1] < 1e-4 * dense.normal_force.max()
     assert dense.t[-1] <= ev["t"] + 1e-9
+    assert dense.normal_force[-1] == 0.0 and dense.tangential_force[-1] == 0.0
 
 
 def test_pulling_away_breaks_contact_at_once():
