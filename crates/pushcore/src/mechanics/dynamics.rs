@@ -108,20 +108,21 @@ impl<'a> Pusher<'a> {
 
     /// State derivatives at `y` for finger velocity `vf` and acceleration `af`.
     /// At rest (`v = 0`, `omega = 0`) the friction direction is that of the
-    /// unknown accelerations, solved by [`initial_motion::solve`] (19)-(21).
+    /// unknown accelerations, solved by [`initial_motion::solve`] (19)-(21);
+    /// so is it while the object creeps ([`initial_motion::rest_friction`]).
     pub fn rates(&self, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode: ContactMode) -> Result<Rates> {
         let v = Vec2::new(y[VX], y[VY]);
         let omega = y[OMEGA];
-        let at_rest = v.norm() + omega.abs() * self.object.radius() == 0.0;
-        let r = if at_rest {
-            let fr = initial_motion::friction_at_rest(self, y, vf, af, mode)?;
-            self.rates_general(y, vf, af, Some(fr), mode)?
-        } else {
-            match (self.fast, mode) {
-                (Some(de), ContactMode::Frictionless) => self.rates_disk_polygon(de, y, vf, af),
-                (Some(de), ContactMode::Rolling) => self.rates_disk_polygon_rolling(de, y, vf, af),
-                _ => self.rates_general(y, vf, af, None, mode)?,
-            }
+        // At rest or creeping, the friction's direction is the fixed point's.
+        let len = self.object.radius();
+        let speed = v.norm() + omega.abs() * len;
+        let slow = speed == 0.0 || (speed < initial_motion::CREEP_SPEED && self.k > 0.0);
+        let rest = if slow { initial_motion::friction_at_rest(self, y, vf, af, mode)? } else { None };
+        let r = match (rest, self.fast, mode) {
+            (Some(fr), _, _) => self.rates_general(y, vf, af, Some(fr), mode)?,
+            (None, Some(de), ContactMode::Frictionless) => self.rates_disk_polygon(de, y, vf, af),
+            (None, Some(de), ContactMode::Rolling) => self.rates_disk_polygon_rolling(de, y, vf, af),
+            _ => self.rates_general(y, vf, af, None, mode)?,
         };
         if r.dy.iter().all(|x| x.is_finite()) && r.lambda.is_finite() && r.tau.is_finite() {
             Ok(r)

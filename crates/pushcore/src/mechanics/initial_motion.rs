@@ -22,6 +22,45 @@ use crate::{Error, Result, Vec2};
 /// leaves ~1e-16, which Newton cannot resolve against the friction terms.
 const LAMBDA_FLOOR: f64 = 1e-12;
 
+/// Below this speed (m/s, rotation counted at the object's radius) an object
+/// pushed far more gently than support friction decelerates it creeps: its
+/// velocity's direction is below what the integrator resolves (atol 1e-9),
+/// and relaxes onto the acceleration's at the rate `mu g / speed` (a stiff
+/// ODE: an explicit step turns round-off into a wrong friction direction).
+/// There the friction opposes the acceleration, as at rest. 1e-6 m/s leaves
+/// the direction's relaxation time `speed / (mu g)` below 1e-6 s, and the
+/// velocity a thousand times above the default atol once it is resolved.
+pub const CREEP_SPEED: f64 = 1e-6;
+/// A push creeps while the object's acceleration is below this fraction of
+/// the friction terms (`|a| < 1e-2 mu g` for a translating object): above
+/// it the explicit integration of the velocity's direction is stable from
+/// rest, and the velocity's friction is kept.
+pub const CREEP_RATIO: f64 = 1e-2;
+
+/// The support friction terms at a state with object velocity `(v,
+/// omega)` when they are not the velocity's: at rest, the initial motion's
+/// (zero if the object stays put); creeping ([`CREEP_SPEED`],
+/// [`CREEP_RATIO`]), the fixed point's at this state. `None`: the
+/// velocity's. `friction` and `rates` as for [`solve_with`].
+pub fn rest_friction<F, G>(len: f64, v: Vec2, omega: f64, friction: F, rates: G) -> Result<Option<(Vec2, f64)>>
+where
+    F: Fn(Vec2, f64) -> (Vec2, f64),
+    G: Fn((Vec2, f64)) -> Result<super::Rates>,
+{
+    let speed = v.norm() + omega.abs() * len;
+    if speed >= CREEP_SPEED {
+        return Ok(None);
+    }
+    let m = solve_with(len, &friction, rates)?;
+    let accel = m.v_dot.norm() + m.omega_dot.abs() * len;
+    if accel == 0.0 {
+        return Ok((speed == 0.0).then_some((Vec2::zeros(), 0.0)));
+    }
+    let fr = friction(m.v_dot, m.omega_dot);
+    let creeping = accel < CREEP_RATIO * (fr.0.norm() + fr.1.abs() * len);
+    Ok((speed == 0.0 || creeping).then_some(fr))
+}
+
 /// Accelerations at the start of motion and the normal force per unit mass.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InitialMotion {
@@ -30,15 +69,22 @@ pub struct InitialMotion {
     pub lambda: f64,
 }
 
-/// The friction terms `((mu g/A) R I1, (mu g/(A rho^2)) I2)` at the start of
-/// motion from rest, for [`Pusher::rates_general`].
-pub fn friction_at_rest(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode: ContactMode) -> Result<(Vec2, f64)> {
-    let m = solve(p, y, vf, af, mode)?;
-    let len = p.object.radius();
-    if m.v_dot.norm() + m.omega_dot.abs() * len == 0.0 {
-        return Ok((Vec2::zeros(), 0.0));
-    }
-    Ok(p.friction_terms(y[THETA], m.v_dot, m.omega_dot))
+/// The friction terms `((mu g/A) R I1, (mu g/(A rho^2)) I2)` at rest or
+/// creeping ([`rest_friction`]), for [`Pusher::rates_general`].
+pub fn friction_at_rest(
+    p: &Pusher,
+    y: &[f64; NSTATE],
+    vf: Vec2,
+    af: Vec2,
+    mode: ContactMode,
+) -> Result<Option<(Vec2, f64)>> {
+    rest_friction(
+        p.object.radius(),
+        Vec2::new(y[VX], y[VY]),
+        y[OMEGA],
+        |v, w| p.friction_terms(y[THETA], v, w),
+        |fr| p.rates_general(y, vf, af, Some(fr), mode),
+    )
 }
 
 /// The fixed point for the contact mode `mode` (the finger contact's force
@@ -60,11 +106,13 @@ where
     G: Fn((Vec2, f64)) -> Result<super::Rates>,
 {
     // G(q): accelerations when the friction acts against the field q.
-    let g = |q: [f64; 3]| -> Result<([f64; 3], f64)> {
+    // Also the size of the friction terms (m/s^2): G's round-off is
+    // relative to them, not to q, which is far smaller for a tiny push.
+    let g = |q: [f64; 3]| -> Result<([f64; 3], f64, f64)> {
         let (vq, wq) = (Vec2::new(q[0], q[1]), q[2] / len);
         let fr = if vq.norm() + wq.abs() * len == 0.0 { (Vec2::zeros(), 0.0) } else { friction(vq, wq) };
         let r = rates(fr)?;
-        Ok(([r.dy[VX], r.dy[VY], r.dy[OMEGA] * len], r.lambda))
+        Ok(([r.dy[VX], r.dy[VY], r.dy[OMEGA] * len], r.lambda, fr.0.norm() + fr.1.abs() * len))
     };
     // Frictionless start; q is scaled so that all three entries are m/s^2.
     let r0 = rates((Vec2::zeros(), 0.0))?;
@@ -76,13 +124,16 @@ where
         // the contact's tangent): nothing moves; the caller reads lambda.
         return Ok(InitialMotion { v_dot: Vec2::zeros(), omega_dot: 0.0, lambda: r0.lambda });
     }
-    let resid = |q: [f64; 3]| -> Result<([f64; 3], f64)> {
-        let (gq, lam) = g(q)?;
-        Ok(([q[0] - gq[0], q[1] - gq[1], q[2] - gq[2]], lam))
+    let resid = |q: [f64; 3]| -> Result<([f64; 3], f64, f64)> {
+        let (gq, lam, fsize) = g(q)?;
+        Ok(([q[0] - gq[0], q[1] - gq[1], q[2] - gq[2]], lam, fsize))
     };
-    let (mut f, mut lam) = resid(q)?;
+    let (mut f, mut lam, mut fsize) = resid(q)?;
+    // The residual's round-off floor: G sums terms of the size of q, lambda
+    // and the friction (mu g for a push far below it), each to ~1e-16.
+    let floor = |lam: f64, fsize: f64| scale.max(lam.abs()).max(fsize);
     for _ in 0..30 {
-        if norm(f) <= 1e-13 * scale {
+        if norm(f) <= 1e-13 * floor(lam, fsize) {
             return Ok(InitialMotion { v_dot: Vec2::new(q[0], q[1]), omega_dot: q[2] / len, lambda: lam });
         }
         // Central differences: G is smooth away from q = 0, which the
@@ -104,16 +155,16 @@ where
         let mut t = 1.0;
         loop {
             let qn = [q[0] + t * step[0], q[1] + t * step[1], q[2] + t * step[2]];
-            let (fn_, ln) = resid(qn)?;
+            let (fn_, ln, sn) = resid(qn)?;
             if norm(fn_) < norm(f) || t < 1e-6 {
-                (q, f, lam) = (qn, fn_, ln);
+                (q, f, lam, fsize) = (qn, fn_, ln, sn);
                 break;
             }
             t *= 0.5;
         }
     }
     // Stalled at the round-off floor of the friction integrals: accept it.
-    if norm(f) <= 1e-10 * scale {
+    if norm(f) <= 1e-10 * floor(lam, fsize) {
         return Ok(InitialMotion { v_dot: Vec2::new(q[0], q[1]), omega_dot: q[2] / len, lambda: lam });
     }
     Err(Error::Numerical(format!("initial motion from rest did not converge (residual {:.3e} m/s^2)", norm(f))))

@@ -299,9 +299,9 @@ impl<'a> Setup<'a> {
     }
 
     /// The support friction `(force, moment)` to evaluate the rates at `y`
-    /// with (`dyn_with` the rates given a friction): at rest the one of the
-    /// initial motion [`initial_motion::solve_with`] finds (none if the
-    /// object stays put), otherwise the one of the object's velocity.
+    /// with (`dyn_with` the rates given a friction): at rest or creeping the
+    /// one of the fixed point [`initial_motion::rest_friction`] finds (none
+    /// if the object stays put), otherwise the one of the object's velocity.
     #[inline]
     pub(super) fn support_friction(
         &self,
@@ -310,20 +310,21 @@ impl<'a> Setup<'a> {
     ) -> Result<(Vec2, f64)> {
         let p = &self.pushers[0];
         let th = y[THETA];
-        Ok(if at_rest(y) {
-            let m = initial_motion::solve_with(
+        let (v, w) = (Vec2::new(y[VX], y[VY]), y[OMEGA]);
+        let speed = v.norm() + w.abs() * self.radius;
+        let slow = at_rest(y) || (speed < initial_motion::CREEP_SPEED && self.sc.support_friction > 0.0);
+        let rest = if slow {
+            initial_motion::rest_friction(
                 self.radius,
+                v,
+                w,
                 |v, w| p.friction_terms(th, v, w),
                 |fr| dyn_with(fr).map(|e| e.r),
-            )?;
-            if m.v_dot.norm() + m.omega_dot.abs() * self.radius == 0.0 {
-                (Vec2::zeros(), 0.0)
-            } else {
-                p.friction_terms(th, m.v_dot, m.omega_dot)
-            }
+            )?
         } else {
-            p.friction_terms(th, Vec2::new(y[VX], y[VY]), y[OMEGA])
-        })
+            None
+        };
+        Ok(rest.unwrap_or_else(|| p.friction_terms(th, v, w)))
     }
 
     pub(super) fn point_rates(

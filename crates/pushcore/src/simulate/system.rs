@@ -210,6 +210,13 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
             }
         } else if t < self.armed_after {
             1.0
+        } else if ev.is_some_and(|e| {
+            let l2 = self.setup.radius * self.setup.radius;
+            y[VX] * e.r.dy[VX] + y[VY] * e.r.dy[VY] + y[OMEGA] * e.r.dy[OMEGA] * l2 > 0.0
+        }) {
+            // Speeding up: a push gentle enough to be still below REST_SPEED
+            // when the event is armed (1e-9 m/s^2 for 1e-3 s) is no stop.
+            1.0
         } else {
             let w = y[OMEGA] * self.setup.radius;
             (y[VX] * y[VX] + y[VY] * y[VY] + w * w).sqrt() - REST_SPEED
