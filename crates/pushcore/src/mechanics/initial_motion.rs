@@ -130,10 +130,15 @@ where
     };
     let (mut f, mut lam, mut fsize) = resid(q)?;
     // The residual's round-off floor: G sums terms of the size of q, lambda
-    // and the friction (mu g for a push far below it), each to ~1e-16.
+    // and the friction (mu g for a push far below it), each to ~1e-16. A
+    // push far below the friction (creeping) converges on that floor; the
+    // others on q's own scale, as they always did.
     let floor = |lam: f64, fsize: f64| scale.max(lam.abs()).max(fsize);
+    let converged = |f: [f64; 3], lam: f64, fsize: f64| {
+        norm(f) <= 1e-13 * scale || (scale < CREEP_RATIO * fsize && norm(f) <= 1e-13 * floor(lam, fsize))
+    };
     for _ in 0..30 {
-        if norm(f) <= 1e-13 * floor(lam, fsize) {
+        if converged(f, lam, fsize) {
             return Ok(InitialMotion { v_dot: Vec2::new(q[0], q[1]), omega_dot: q[2] / len, lambda: lam });
         }
         // Central differences: G is smooth away from q = 0, which the
