@@ -27,7 +27,7 @@
 
 use super::contact_friction::ContactMode;
 use super::idx::*;
-use super::initial_motion;
+use super::initial_motion::{self, Rest};
 use super::NSTATE;
 use crate::geometry::object::Feature;
 use crate::geometry::{Curve, Finger, Object, ObjectShape};
@@ -117,11 +117,16 @@ impl<'a> Pusher<'a> {
         let len = self.object.radius();
         let speed = v.norm() + omega.abs() * len;
         let slow = speed == 0.0 || (speed < initial_motion::CREEP_SPEED && self.k > 0.0);
-        let rest = if slow { initial_motion::friction_at_rest(self, y, vf, af, mode)? } else { None };
+        let rest = if slow { initial_motion::friction_at_rest(self, y, vf, af, mode)? } else { Rest::Moving };
         let r = match (rest, self.fast, mode) {
-            (Some(fr), _, _) => self.rates_general(y, vf, af, Some(fr), mode)?,
-            (None, Some(de), ContactMode::Frictionless) => self.rates_disk_polygon(de, y, vf, af),
-            (None, Some(de), ContactMode::Rolling) => self.rates_disk_polygon_rolling(de, y, vf, af),
+            (Rest::Friction(fr), _, _) => self.rates_general(y, vf, af, Some(fr), mode)?,
+            (Rest::Stays, _, _) => {
+                let mut r = self.rates_general(y, vf, af, Some((Vec2::zeros(), 0.0)), mode)?;
+                (r.dy[VX], r.dy[VY], r.dy[OMEGA], r.lambda, r.tau) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                r
+            }
+            (Rest::Moving, Some(de), ContactMode::Frictionless) => self.rates_disk_polygon(de, y, vf, af),
+            (Rest::Moving, Some(de), ContactMode::Rolling) => self.rates_disk_polygon_rolling(de, y, vf, af),
             _ => self.rates_general(y, vf, af, None, mode)?,
         };
         if r.dy.iter().all(|x| x.is_finite()) && r.lambda.is_finite() && r.tau.is_finite() {

@@ -20,7 +20,7 @@ use crate::{Error, Result, Vec2};
 /// A normal force per unit mass (m/s^2) below which the frictionless start
 /// is round-off, not a push: a finger moving along the contact's tangent
 /// leaves ~1e-16, which Newton cannot resolve against the friction terms.
-const LAMBDA_FLOOR: f64 = 1e-12;
+pub const LAMBDA_FLOOR: f64 = 1e-12;
 
 /// Below this speed (m/s, rotation counted at the object's radius) an object
 /// pushed far more gently than support friction decelerates it creeps: its
@@ -37,28 +37,45 @@ pub const CREEP_SPEED: f64 = 1e-6;
 /// rest, and the velocity's friction is kept.
 pub const CREEP_RATIO: f64 = 1e-2;
 
-/// The support friction terms at a state with object velocity `(v,
-/// omega)` when they are not the velocity's: at rest, the initial motion's
-/// (zero if the object stays put); creeping ([`CREEP_SPEED`],
-/// [`CREEP_RATIO`]), the fixed point's at this state. `None`: the
-/// velocity's. `friction` and `rates` as for [`solve_with`].
-pub fn rest_friction<F, G>(len: f64, v: Vec2, omega: f64, friction: F, rates: G) -> Result<Option<(Vec2, f64)>>
+/// The support friction at a state, for the rates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rest {
+    /// The velocity's friction (the object moves, and does not creep).
+    Moving,
+    /// These friction terms (at rest, or creeping): the fixed point's.
+    Friction((Vec2, f64)),
+    /// At rest with no push: the finger's normal force at rest is zero to
+    /// [`LAMBDA_FLOOR`] (a finger moving along the contact's tangent): the
+    /// object stays put and the contact carries no force.
+    Stays,
+}
+
+/// The support friction at a state with object velocity `(v, omega)` when
+/// it is not the velocity's: at rest, the initial motion's; creeping
+/// ([`CREEP_SPEED`], [`CREEP_RATIO`]), the fixed point's at this state.
+/// `friction` and `rates` as for [`solve_with`].
+pub fn rest_friction<F, G>(len: f64, v: Vec2, omega: f64, friction: F, rates: G) -> Result<Rest>
 where
     F: Fn(Vec2, f64) -> (Vec2, f64),
     G: Fn((Vec2, f64)) -> Result<super::Rates>,
 {
     let speed = v.norm() + omega.abs() * len;
     if speed >= CREEP_SPEED {
-        return Ok(None);
+        return Ok(Rest::Moving);
     }
     let m = solve_with(len, &friction, rates)?;
     let accel = m.v_dot.norm() + m.omega_dot.abs() * len;
     if accel == 0.0 {
-        return Ok((speed == 0.0).then_some((Vec2::zeros(), 0.0)));
+        return Ok(match speed == 0.0 {
+            false => Rest::Moving,
+            true if m.lambda.abs() <= LAMBDA_FLOOR => Rest::Stays,
+            // A pull: the contact breaks at once (the caller reads lambda).
+            true => Rest::Friction((Vec2::zeros(), 0.0)),
+        });
     }
     let fr = friction(m.v_dot, m.omega_dot);
     let creeping = accel < CREEP_RATIO * (fr.0.norm() + fr.1.abs() * len);
-    Ok((speed == 0.0 || creeping).then_some(fr))
+    Ok(if speed == 0.0 || creeping { Rest::Friction(fr) } else { Rest::Moving })
 }
 
 /// Accelerations at the start of motion and the normal force per unit mass.
@@ -71,13 +88,7 @@ pub struct InitialMotion {
 
 /// The friction terms `((mu g/A) R I1, (mu g/(A rho^2)) I2)` at rest or
 /// creeping ([`rest_friction`]), for [`Pusher::rates_general`].
-pub fn friction_at_rest(
-    p: &Pusher,
-    y: &[f64; NSTATE],
-    vf: Vec2,
-    af: Vec2,
-    mode: ContactMode,
-) -> Result<Option<(Vec2, f64)>> {
+pub fn friction_at_rest(p: &Pusher, y: &[f64; NSTATE], vf: Vec2, af: Vec2, mode: ContactMode) -> Result<Rest> {
     rest_friction(
         p.object.radius(),
         Vec2::new(y[VX], y[VY]),

@@ -53,6 +53,14 @@ impl Run {
                         .dot(&(sys.setup.vertex_world(&self.y, k) - sys.setup.vertex_world(&self.y, i)));
                 }
             }
+            // The corner left pulls too (a pull on the whole edge): the edge
+            // lets go at once, one break.
+            if corner_pulls(sys, &self.y, k, t).map_err(|e| failed(t, e))? {
+                self.y = y0;
+                self.stop_at_break(sys);
+                self.record(tr, sc, sys.setup.event(EventKind::ContactBreak, t, &self.y, pf, from, Feature::None))?;
+                return self.switch(sys, Feature::None, Some(EV_BREAK));
+            }
             // `u` on the flush edge before, the state at the corner's `u` after.
             let mut ev = sys.setup.event(EventKind::Vertex, t, &y0, pf, from, Feature::Vertex(k));
             ev.state = sys.setup.event(EventKind::Vertex, t, &self.y, pf, from, Feature::Vertex(k)).state;
@@ -169,6 +177,14 @@ impl Run {
                 let k = if index == EV_BREAK { (i + 1) % nv } else { i };
                 if k != i {
                     self.y[U] += sc.finger.local(y[U]).d1.dot(&(setup.vertex_world(&y, k) - setup.vertex_world(&y, i)));
+                }
+                if corner_pulls(sys, &self.y, k, t).map_err(|e| failed(t, e))? {
+                    // The corner left pulls too (a pull on the whole edge):
+                    // the edge lets go at once, one break.
+                    self.y = y;
+                    self.stop_at_break(sys);
+                    self.record(tr, sc, setup.event(EventKind::ContactBreak, t, &self.y, pf, from, Feature::None))?;
+                    return self.switch(sys, Feature::None, Some(EV_BREAK));
                 }
                 // The state after is the corner's pose, at the corner's own `u`.
                 let mut ev = setup.event(EventKind::Vertex, t, &y, pf, from, Feature::Vertex(k));
@@ -428,6 +444,17 @@ pub(super) fn sc_mass(sc: &Scenario) -> f64 {
     sc.object.mass.mass
 }
 
+/// A flush contact's corner `k` left alone (`y` at its `u`) at `t` would
+/// pull in the mode it would take.
+fn corner_pulls(sys: &mut PushSystem, y: &[f64; NSTATE], k: usize, t: f64) -> Result<bool> {
+    let (pf, vf, af) = sys.piece.at(t);
+    let from = sys.feature;
+    sys.feature = Feature::Vertex(k);
+    let corner = mode_for_state(sys, y, pf, vf, af);
+    (sys.feature, sys.last) = (from, None);
+    Ok(corner?.1.r.lambda < 0.0)
+}
+
 /// Rules 2-3 of the contact-friction mode choice at zero slip, for any
 /// contact feature (the edge's own rule for an edge).
 pub(super) fn resolve_mode(sys: &PushSystem, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<(ContactMode, Eval)> {
@@ -445,6 +472,9 @@ pub(super) fn resolve_mode(sys: &PushSystem, y: &[f64; NSTATE], vf: Vec2, af: Ve
         return Ok((ContactMode::Frictionless, setup.eval(f, y, vf, af, ContactMode::Frictionless)?));
     }
     let r = setup.eval(f, y, vf, af, ContactMode::Rolling)?;
+    if let Some(mode) = no_push_slide(&setup.sc.finger, y, af, &r.r) {
+        return Ok((mode, setup.eval(f, y, vf, af, mode)?));
+    }
     if r.r.lambda <= 0.0 || r.r.tau.abs() <= mu_c * r.r.lambda {
         return Ok((ContactMode::Rolling, r));
     }

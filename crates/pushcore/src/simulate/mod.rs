@@ -5,7 +5,7 @@ use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, ObjectShape};
 use crate::integrate::{integrate_segment, OdeSystem};
 use crate::mechanics::contact::contact_orientation;
-use crate::mechanics::contact_friction::{remove_slip, ContactMode, ZERO_SLIP};
+use crate::mechanics::contact_friction::{no_push_slide, remove_slip, ContactMode, ZERO_SLIP};
 use crate::mechanics::finger_motion::Piece;
 use crate::mechanics::idx::*;
 use crate::mechanics::points::{self, Point};
@@ -190,5 +190,7 @@ fn check_sample_times(sc: &Scenario, sample_times: &[f64]) -> Result<()> {
 
 #[cfg(test)]
 mod handover_tests;
+#[cfg(test)]
+mod rest_tests;
 #[cfg(test)]
 mod rocking_tests;

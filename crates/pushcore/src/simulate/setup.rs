@@ -307,24 +307,26 @@ impl<'a> Setup<'a> {
         &self,
         y: &[f64; NSTATE],
         dyn_with: &impl Fn((Vec2, f64)) -> Result<Eval>,
-    ) -> Result<(Vec2, f64)> {
+    ) -> Result<initial_motion::Rest> {
         let p = &self.pushers[0];
         let th = y[THETA];
         let (v, w) = (Vec2::new(y[VX], y[VY]), y[OMEGA]);
         let speed = v.norm() + w.abs() * self.radius;
         let slow = at_rest(y) || (speed < initial_motion::CREEP_SPEED && self.sc.support_friction > 0.0);
-        let rest = if slow {
-            initial_motion::rest_friction(
-                self.radius,
-                v,
-                w,
-                |v, w| p.friction_terms(th, v, w),
-                |fr| dyn_with(fr).map(|e| e.r),
-            )?
-        } else {
-            None
-        };
-        Ok(rest.unwrap_or_else(|| p.friction_terms(th, v, w)))
+        if !slow {
+            return Ok(initial_motion::Rest::Moving);
+        }
+        initial_motion::rest_friction(self.radius, v, w, |v, w| p.friction_terms(th, v, w), |fr| dyn_with(fr).map(|e| e.r))
+    }
+
+    /// The friction terms of [`Setup::support_friction`]'s answer (zero for
+    /// an object that stays put).
+    pub(super) fn friction_of(&self, y: &[f64; NSTATE], rest: initial_motion::Rest) -> (Vec2, f64) {
+        match rest {
+            initial_motion::Rest::Moving => self.pushers[0].friction_terms(y[THETA], Vec2::new(y[VX], y[VY]), y[OMEGA]),
+            initial_motion::Rest::Friction(fr) => fr,
+            initial_motion::Rest::Stays => (Vec2::zeros(), 0.0),
+        }
     }
 
     pub(super) fn point_rates(
@@ -353,7 +355,12 @@ impl<'a> Setup<'a> {
                 slack: f64::INFINITY,
             })
         };
-        let e = dyn_with(self.support_friction(y, &dyn_with)?)?;
+        let rest = self.support_friction(y, &dyn_with)?;
+        let mut e = dyn_with(self.friction_of(y, rest))?;
+        if rest == initial_motion::Rest::Stays {
+            (e.r.dy[VX], e.r.dy[VY], e.r.dy[OMEGA]) = (0.0, 0.0, 0.0);
+            (e.r.lambda, e.r.tau, e.la, e.lb) = (0.0, 0.0, 0.0, 0.0);
+        }
         if e.r.dy.iter().all(|x| x.is_finite()) && e.r.lambda.is_finite() && e.r.tau.is_finite() {
             Ok(e)
         } else {

@@ -232,7 +232,7 @@ impl Setup<'_> {
             let r = Rates { dy, lambda: sol.lambda[0], tau: sol.tau[0] };
             Ok(Eval { r, la: sol.lambda[0], lb: sol.lambda[1], tb: sol.tau[1], slack })
         };
-        let e = dyn_with(self.support_friction(y, &dyn_with)?)?;
+        let e = dyn_with(self.friction_of(y, self.support_friction(y, &dyn_with)?))?;
         if e.r.dy.iter().all(|x| x.is_finite()) && e.la.is_finite() && e.lb.is_finite() {
             Ok(e)
         } else {
