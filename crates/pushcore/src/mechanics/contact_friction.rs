@@ -22,7 +22,7 @@
 
 use super::dynamics::{Pusher, Rates};
 use super::NSTATE;
-use crate::geometry::{Curve, Finger};
+use crate::geometry::Curve;
 use crate::{Result, Vec2};
 
 /// How the finger's contact force is constrained.
@@ -55,9 +55,6 @@ impl Pusher<'_> {
             return Ok((ContactMode::Frictionless, self.rates(y, vf, af, ContactMode::Frictionless)?));
         }
         let r = self.rates(y, vf, af, ContactMode::Rolling)?;
-        if let Some(mode) = no_push_slide(self.finger, y, af, &r) {
-            return Ok((mode, self.rates(y, vf, af, mode)?));
-        }
         // lambda <= 0 means the push lets go: contact breaks in any mode.
         if r.lambda <= 0.0 || r.tau.abs() <= self.mu_c * r.lambda {
             return Ok((ContactMode::Rolling, r));
@@ -88,21 +85,6 @@ impl Pusher<'_> {
         let critical = (r + h) / self.rho2().sqrt();
         Some((self.mu_c - critical).abs() / critical.abs().max(f64::MIN_POSITIVE))
     }
-}
-
-/// An object at rest that the finger does not push (its rolling rates
-/// carry no force: [`super::initial_motion::Rest::Stays`]) while the finger
-/// accelerates along the contact: the finger slides along it, the slip
-/// growing as `-(t . a_F) t`, so the contact slides against that.
-pub fn no_push_slide(finger: &Finger, y: &[f64; NSTATE], af: Vec2, rolling: &Rates) -> Option<ContactMode> {
-    use super::idx::*;
-    let at_rest = y[VX] == 0.0 && y[VY] == 0.0 && y[OMEGA] == 0.0;
-    if !(at_rest && rolling.lambda == 0.0 && rolling.tau == 0.0) {
-        return None;
-    }
-    let d1 = finger.local(y[U]).d1;
-    let along = d1.dot(&af) / d1.norm();
-    (along != 0.0).then_some(ContactMode::Sliding { sigma: along.signum() })
 }
 
 /// Remove the slip from a state exactly: the object's velocity loses its

@@ -122,7 +122,8 @@ impl<'a> Pusher<'a> {
             (Rest::Friction(fr), _, _) => self.rates_general(y, vf, af, Some(fr), mode)?,
             (Rest::Stays, _, _) => {
                 let mut r = self.rates_general(y, vf, af, Some((Vec2::zeros(), 0.0)), mode)?;
-                (r.dy[VX], r.dy[VY], r.dy[OMEGA], r.lambda, r.tau) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                let lambda = if vf == Vec2::zeros() && af == Vec2::zeros() { 0.0 } else { initial_motion::NO_PUSH };
+                (r.dy[VX], r.dy[VY], r.dy[OMEGA], r.lambda, r.tau) = (0.0, 0.0, 0.0, lambda, 0.0);
                 r
             }
             (Rest::Moving, Some(de), ContactMode::Frictionless) => self.rates_disk_polygon(de, y, vf, af),

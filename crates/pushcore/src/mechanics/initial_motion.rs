@@ -37,6 +37,12 @@ pub const CREEP_SPEED: f64 = 1e-6;
 /// rest, and the velocity's friction is kept.
 pub const CREEP_RATIO: f64 = 1e-2;
 
+/// The normal force per unit mass (m/s^2) reported for [`Rest::Stays`]
+/// while the finger moves: the contact lets go at once (the finger moves on
+/// along or away from the object, which stays put), as a pull does. A
+/// finger that does not move at all leaves a resting contact (force 0).
+pub const NO_PUSH: f64 = -f64::MIN_POSITIVE;
+
 /// The support friction at a state, for the rates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Rest {
@@ -46,7 +52,7 @@ pub enum Rest {
     Friction((Vec2, f64)),
     /// At rest with no push: the finger's normal force at rest is zero to
     /// [`LAMBDA_FLOOR`] (a finger moving along the contact's tangent): the
-    /// object stays put and the contact carries no force.
+    /// object stays put; see [`NO_PUSH`].
     Stays,
 }
 

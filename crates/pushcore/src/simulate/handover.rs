@@ -472,9 +472,6 @@ pub(super) fn resolve_mode(sys: &PushSystem, y: &[f64; NSTATE], vf: Vec2, af: Ve
         return Ok((ContactMode::Frictionless, setup.eval(f, y, vf, af, ContactMode::Frictionless)?));
     }
     let r = setup.eval(f, y, vf, af, ContactMode::Rolling)?;
-    if let Some(mode) = no_push_slide(&setup.sc.finger, y, af, &r.r) {
-        return Ok((mode, setup.eval(f, y, vf, af, mode)?));
-    }
     if r.r.lambda <= 0.0 || r.r.tau.abs() <= mu_c * r.r.lambda {
         return Ok((ContactMode::Rolling, r));
     }

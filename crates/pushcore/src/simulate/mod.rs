@@ -5,7 +5,7 @@ use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, ObjectShape};
 use crate::integrate::{integrate_segment, OdeSystem};
 use crate::mechanics::contact::contact_orientation;
-use crate::mechanics::contact_friction::{no_push_slide, remove_slip, ContactMode, ZERO_SLIP};
+use crate::mechanics::contact_friction::{remove_slip, ContactMode, ZERO_SLIP};
 use crate::mechanics::finger_motion::Piece;
 use crate::mechanics::idx::*;
 use crate::mechanics::points::{self, Point};

@@ -277,33 +277,22 @@ fn every_gentle_or_hard_push_from_rest_runs_to_its_duration() {
             Dir::Tangential => side * FRAC_PI_2,
             Dir::Pulling => PI - side * 0.3,
         };
+        // Every fifth push starts with the finger moving into the object
+        // (2 cm/s) and a tiny acceleration.
+        let moving = case % 5 == 4 && dir != Dir::Pulling;
+        let (mag, vf) = if moving { (mag.min(1e-6), n * 0.02) } else { (mag, Vec2::zeros()) };
         let af = (n * beta.cos() + t * beta.sin()) * mag;
         let v = json!({
             "finger": fi, "object": ob, "support_friction": mu, "contact_friction": mu_c, "contact": contact,
+            "finger_velocity": [vf.x, vf.y],
             "finger_motion": [{"duration": 0.05, "acceleration": [af.x, af.y]}],
             "duration": 0.05, "sample_rate": 200
         });
         let Ok(sc) = Scenario::from_json_str(&v.to_string()) else { panic!("case {case}: {v}") };
-        let clock = std::time::Instant::now();
         let tr = match simulate(&sc) {
             Ok(tr) => tr,
             Err(e) => panic!("case {case}: {e}: {v}"),
         };
-        if std::env::var("REST_SWEEP_LIST").is_ok() {
-            let ks = kinds(&tr);
-            let bad = tr.status != 0
-                || (dir == Dir::Pulling && (ks[0] != EventKind::ContactBreak || tr.events[0].t != 0.0))
-                || (matches!(dir, Dir::Normal | Dir::Oblique)
-                    && (tr.events.iter().any(|e| e.kind == EventKind::ContactBreak && e.t < 1e-3)
-                        || !(tr.normal_force[0] > 0.0)));
-            let clear = (0..tr.len()).map(|k| clearance(&sc, &tr, k)).fold(f64::INFINITY, f64::min);
-            let secs = clock.elapsed().as_secs_f64();
-            if bad || clear < -1e-9 || secs > 0.5 {
-                eprint!("{secs:.2}s {} steps ", tr.stats.n_steps);
-                eprintln!("BAD {case} {dir:?} mag {mag:.2e} mu_c {mu_c} mu {mu} clear {clear:.2e} {} {:?} {v}", tr.message, &ks[..ks.len().min(4)]);
-            }
-            continue;
-        }
         assert_eq!(tr.status, 0, "case {case}: {}: {v}", tr.message);
         let ks = kinds(&tr);
         match dir {
@@ -314,6 +303,14 @@ fn every_gentle_or_hard_push_from_rest_runs_to_its_duration() {
             }
             // Pushing into the object: no break with a touch again right
             // after the start.
+            // Without support friction a finger moving with the object at
+            // a steady speed does not push it (a zero normal force, which may
+            // let go); with it, it must.
+            _ if moving && mu == 0.0 => {}
+            _ if moving => {
+                let early = tr.events.iter().position(|e| e.kind == EventKind::ContactBreak && e.t < 1e-3);
+                assert!(early.is_none(), "case {case}: a break at the start: {:?}: {v}", tr.events[0]);
+            }
             Dir::Normal | Dir::Oblique => {
                 let early = tr.events.iter().position(|e| e.kind == EventKind::ContactBreak && e.t < 1e-3);
                 assert!(early.is_none(), "case {case}: a break at the start: {:?}: {v}", tr.events[0]);
@@ -326,8 +323,8 @@ fn every_gentle_or_hard_push_from_rest_runs_to_its_duration() {
             worst_clear = worst_clear.min(c);
             assert!(c >= -1e-9, "case {case}, sample {k}: {c:e} m inside the finger: {v}");
         }
-        *counts.entry(format!("{dir:?}")).or_insert(0) += 1;
+        *counts.entry(format!("{dir:?}{}", if moving { " moving" } else { "" })).or_insert(0) += 1;
     }
-    assert!(counts.values().all(|&c| c >= 50), "{counts:?}");
+    assert!(counts.len() == 7 && counts.values().all(|&c| c >= 10), "{counts:?}");
     eprintln!("{counts:?}, worst clearance {worst_clear:e} m");
 }

@@ -316,7 +316,13 @@ impl<'a> Setup<'a> {
         if !slow {
             return Ok(initial_motion::Rest::Moving);
         }
-        initial_motion::rest_friction(self.radius, v, w, |v, w| p.friction_terms(th, v, w), |fr| dyn_with(fr).map(|e| e.r))
+        initial_motion::rest_friction(
+            self.radius,
+            v,
+            w,
+            |v, w| p.friction_terms(th, v, w),
+            |fr| dyn_with(fr).map(|e| e.r),
+        )
     }
 
     /// The friction terms of [`Setup::support_friction`]'s answer (zero for
@@ -359,7 +365,8 @@ impl<'a> Setup<'a> {
         let mut e = dyn_with(self.friction_of(y, rest))?;
         if rest == initial_motion::Rest::Stays {
             (e.r.dy[VX], e.r.dy[VY], e.r.dy[OMEGA]) = (0.0, 0.0, 0.0);
-            (e.r.lambda, e.r.tau, e.la, e.lb) = (0.0, 0.0, 0.0, 0.0);
+            let l = if vf == Vec2::zeros() && af == Vec2::zeros() { 0.0 } else { initial_motion::NO_PUSH };
+            (e.r.lambda, e.r.tau, e.la, e.lb) = (l, 0.0, l, if matches!(f, Feature::Flush(_)) { l } else { 0.0 });
         }
         if e.r.dy.iter().all(|x| x.is_finite()) && e.r.lambda.is_finite() && e.r.tau.is_finite() {
             Ok(e)
