@@ -16,12 +16,11 @@ import math
 from pathlib import Path
 
 import numpy as np
-import pytest
-from scipy.optimize import fsolve
-
 import pushsense as ps
+import pytest
 from reference.friction import brute_friction_integrals
 from reference.shapes import make_shape
+from scipy.optimize import fsolve
 
 EXAMPLE = json.loads((Path(__file__).parent.parent / "examples" / "disk_polygon.json").read_text())
 BOX = [[-0.02, -0.02], [0.02, -0.02], [0.02, 0.02], [-0.02, 0.02]]
