@@ -191,3 +191,38 @@ where
     }
     Err(Error::Numerical(format!("initial motion from rest did not converge (residual {:.3e} m/s^2)", norm(f))))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Finger;
+    use crate::mechanics::test_util::heptagon;
+    use crate::mechanics::{initial_state, ContactStart};
+
+    /// A push far below the friction (1e-9 .. 1e-3 m/s^2 against mu g =
+    /// 2.9 m/s^2) converges: q = G(q) to the friction terms' round-off
+    /// (q's own scale, 1e-13 a, lies below it), the contact pushing.
+    #[test]
+    fn a_push_far_below_the_friction_converges_on_the_friction_scale() {
+        let f = Finger::disk(0.01).unwrap();
+        let o = heptagon();
+        let len = o.radius();
+        for a in [1e-9, 1e-7, 1e-5, 1e-3] {
+            for edge in 0..7 {
+                let y = initial_state(&f, &o, &ContactStart::at_rest(edge, 0.002, 1.2)).unwrap();
+                let af = Vec2::new(1.2f64.cos(), 1.2f64.sin()) * a;
+                let p = Pusher::new(&f, &o, edge, 0.3, 9.81, true).unwrap();
+                let m = match solve(&p, &y, Vec2::zeros(), af, ContactMode::Frictionless) {
+                    Ok(m) => m,
+                    Err(e) => panic!("a {a}, edge {edge}: {e}"),
+                };
+                let fr = p.friction_terms(y[THETA], m.v_dot, m.omega_dot);
+                let r = p.rates_general(&y, Vec2::zeros(), af, Some(fr), ContactMode::Frictionless).unwrap();
+                let d = Vec2::new(r.dy[VX] - m.v_dot.x, r.dy[VY] - m.v_dot.y).norm()
+                    + (r.dy[OMEGA] - m.omega_dot).abs() * len;
+                assert!(d <= 1e-12, "a {a}, edge {edge}: residual {d:e}");
+                assert!(m.v_dot.norm() > 0.0 && m.lambda > 0.29 * 9.81, "a {a}, edge {edge}: {m:?}");
+            }
+        }
+    }
+}
