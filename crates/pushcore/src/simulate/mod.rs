@@ -201,4 +201,6 @@ mod drawn_tests;
 #[cfg(test)]
 mod handover_tests;
 #[cfg(test)]
+mod rest_tests;
+#[cfg(test)]
 mod rocking_tests;

@@ -331,31 +331,40 @@ impl<'a> Setup<'a> {
     }
 
     /// The support friction `(force, moment)` to evaluate the rates at `y`
-    /// with (`dyn_with` the rates given a friction): at rest the one of the
-    /// initial motion [`initial_motion::solve_with`] finds (none if the
-    /// object stays put), otherwise the one of the object's velocity.
+    /// with (`dyn_with` the rates given a friction): at rest or creeping the
+    /// one of the fixed point [`initial_motion::rest_friction`] finds (none
+    /// if the object stays put), otherwise the one of the object's velocity.
     #[inline]
     pub(super) fn support_friction(
         &self,
         y: &[f64; NSTATE],
         dyn_with: &impl Fn((Vec2, f64)) -> Result<Eval>,
-    ) -> Result<(Vec2, f64)> {
+    ) -> Result<initial_motion::Rest> {
         let p = &self.pushers[0];
         let th = y[THETA];
-        Ok(if at_rest(y) {
-            let m = initial_motion::solve_with(
-                self.radius,
-                |v, w| p.friction_terms(th, v, w),
-                |fr| dyn_with(fr).map(|e| e.r),
-            )?;
-            if m.v_dot.norm() + m.omega_dot.abs() * self.radius == 0.0 {
-                (Vec2::zeros(), 0.0)
-            } else {
-                p.friction_terms(th, m.v_dot, m.omega_dot)
-            }
-        } else {
-            p.friction_terms(th, Vec2::new(y[VX], y[VY]), y[OMEGA])
-        })
+        let (v, w) = (Vec2::new(y[VX], y[VY]), y[OMEGA]);
+        let speed = v.norm() + w.abs() * self.radius;
+        let slow = at_rest(y) || (speed < initial_motion::CREEP_SPEED && self.sc.support_friction > 0.0);
+        if !slow {
+            return Ok(initial_motion::Rest::Moving);
+        }
+        initial_motion::rest_friction(
+            self.radius,
+            v,
+            w,
+            |v, w| p.friction_terms(th, v, w),
+            |fr| dyn_with(fr).map(|e| e.r),
+        )
+    }
+
+    /// The friction terms of [`Setup::support_friction`]'s answer (zero for
+    /// an object that stays put).
+    pub(super) fn friction_of(&self, y: &[f64; NSTATE], rest: initial_motion::Rest) -> (Vec2, f64) {
+        match rest {
+            initial_motion::Rest::Moving => self.pushers[0].friction_terms(y[THETA], Vec2::new(y[VX], y[VY]), y[OMEGA]),
+            initial_motion::Rest::Friction(fr) => fr,
+            initial_motion::Rest::Stays => (Vec2::zeros(), 0.0),
+        }
     }
 
     pub(super) fn point_rates(
@@ -384,7 +393,13 @@ impl<'a> Setup<'a> {
                 slack: f64::INFINITY,
             })
         };
-        let e = dyn_with(self.support_friction(y, &dyn_with)?)?;
+        let rest = self.support_friction(y, &dyn_with)?;
+        let mut e = dyn_with(self.friction_of(y, rest))?;
+        if rest == initial_motion::Rest::Stays {
+            (e.r.dy[VX], e.r.dy[VY], e.r.dy[OMEGA]) = (0.0, 0.0, 0.0);
+            let l = if vf == Vec2::zeros() && af == Vec2::zeros() { 0.0 } else { initial_motion::NO_PUSH };
+            (e.r.lambda, e.r.tau, e.la, e.lb) = (l, 0.0, l, if matches!(f, Feature::Flush(_)) { l } else { 0.0 });
+        }
         if e.r.dy.iter().all(|x| x.is_finite()) && e.r.lambda.is_finite() && e.r.tau.is_finite() {
             Ok(e)
         } else {
