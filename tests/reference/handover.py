@@ -1487,8 +1487,12 @@ class HandoverModel:
                 return dict(feat("vertex", vertex=a), second=feat("vertex", vertex=b))
             if len(close) == 2:
                 a, b = close
-                e = a if b == (a + 1) % self.nv else b
-                return feat("flush", edge=e)
+                if b == (a + 1) % self.nv or a == (b + 1) % self.nv:
+                    return feat("flush", edge=a if b == (a + 1) % self.nv else b)
+                # two corners of no edge (a hull edge across a notch): their
+                # two-point contact, the primary the one that touches first
+                first = int(np.argmin(g))
+                return dict(feat("vertex", vertex=first), second=feat("vertex", vertex=b if first == a else a))
             return feat("vertex", vertex=int(np.argmin(g)))
         dist, tt = info
         i = int(np.argmin(dist))

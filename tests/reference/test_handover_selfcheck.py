@@ -67,6 +67,8 @@ EXPECTED = {
     "line-stool-drag-friction": ["lift_off", "end"],
     "line-table-catch": ["contact_break", "contact", "end"],
     "line-table-catch-friction": ["contact_break", "contact", "mode_change", "end"],
+    "line-notched-catch": ["contact_break", "contact", "end"],
+    "line-notched-catch-friction": ["contact_break", "contact", "mode_change", "end"],
     "disk-L-wedged-friction": ["second_contact", "lift_off", "second_contact", "mode_change", "mode_change", "end"],
     "disk-L-liftoff-friction": [
         "second_contact",
