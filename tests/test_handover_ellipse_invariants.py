@@ -20,7 +20,7 @@ from geom import finger_point, object_rho2, rot
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from reference.handover_scenarios import mirrored
-from test_handover_invariants import finger_at, level
+from test_handover_invariants import finger_at, finger_frame_energy, level, mirrored_events
 
 pytestmark = pytest.mark.handover
 
@@ -171,11 +171,7 @@ def test_impacts_dissipate_with_the_impulse_in_the_cone(ps, sc):
         b = e["before"]
         before = np.array([b["vx"], b["vy"], b["omega"]])
         after = np.array([e["vx"], e["vy"], e["omega"]])
-
-        def ke(z):
-            return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
-
-        assert ke(after) <= ke(before) + 1e-12
+        assert finger_frame_energy(m, rho2, vF, after) <= finger_frame_energy(m, rho2, vF, before) + 1e-12
         X, th = np.array([e["x"], e["y"]]), e["theta"]
         d, s = closest(sc, X, th, f)
         assert abs(d) < 1e-9
@@ -198,13 +194,7 @@ def test_impacts_dissipate_with_the_impulse_in_the_cone(ps, sc):
 @given(ellipse_pushes())
 def test_mirror_symmetry(ps, sc):
     a, b = simulate(ps, sc), simulate(ps, mirrored(sc))
-    ea = [e for e in a.events if e["kind"] != "mode_change"]
-    eb = [e for e in b.events if e["kind"] != "mode_change"]
-    assert [e["kind"] for e in ea] == [e["kind"] for e in eb]
-    for x, y in zip(ea, eb):
-        assert abs(x["t"] - y["t"]) < 1e-6
-    np.testing.assert_allclose(b.x, -np.asarray(a.x), atol=5e-7)
-    np.testing.assert_allclose(b.y, a.y, atol=5e-7)
+    mirrored_events(a, b)
     np.testing.assert_allclose(np.asarray(b.theta) - b.theta[0], -(np.asarray(a.theta) - a.theta[0]), atol=2e-5)
 
 

@@ -191,6 +191,26 @@ def index(d, key):
     return -1 if v is None else int(v)
 
 
+def finger_frame_energy(m, rho2, vF, z):
+    """Kinetic energy of the object's velocity z = (vx, vy, omega) in the
+    finger's frame (the finger is driven: impacts dissipate there)."""
+    return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
+
+
+def mirrored_events(a, b):
+    """The mirrored push b of a: the same event kinds (mode changes aside)
+    at the same times (1e-6 s), x mirrored and y the same (5e-7 m); the
+    pairs of events, for the feature checks of each caller."""
+    ea = [e for e in a.events if e["kind"] != "mode_change"]
+    eb = [e for e in b.events if e["kind"] != "mode_change"]
+    assert [e["kind"] for e in ea] == [e["kind"] for e in eb]
+    for x, y in zip(ea, eb):
+        assert abs(x["t"] - y["t"]) < 1e-6
+    np.testing.assert_allclose(b.x, -np.asarray(a.x), atol=5e-7)
+    np.testing.assert_allclose(b.y, a.y, atol=5e-7)
+    return list(zip(ea, eb))
+
+
 # ---------------------------------------------------------------------------
 # the laws
 # ---------------------------------------------------------------------------
@@ -272,10 +292,7 @@ def test_impacts_dissipate_and_push_along_the_normal(ps, sc):
         before = np.array([b["vx"], b["vy"], b["omega"]])
         after = np.array([e["vx"], e["vy"], e["omega"]])
 
-        def ke(z):
-            return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
-
-        assert ke(after) <= ke(before) + 1e-12
+        assert finger_frame_energy(m, rho2, vF, after) <= finger_frame_energy(m, rho2, vF, before) + 1e-12
         to = e["to"]
         Rm = rot(e["theta"])
         X = np.array([e["x"], e["y"]])
@@ -322,21 +339,16 @@ def test_impacts_dissipate_and_push_along_the_normal(ps, sc):
 def test_mirror_symmetry_through_hand_overs(ps, sc):
     a, b = simulate(ps, sc), simulate(ps, mirrored(sc))
     n = len(sc["object"]["vertices"])
-    ea = [e for e in a.events if e["kind"] != "mode_change"]
-    eb = [e for e in b.events if e["kind"] != "mode_change"]
-    assert [e["kind"] for e in ea] == [e["kind"] for e in eb]
-    for x, y in zip(ea, eb):
-        assert abs(x["t"] - y["t"]) < 1e-6
+    pairs = mirrored_events(a, b)
+    for x, y in pairs:
         assert y["to"]["feature"] == x["to"]["feature"]
         assert index(y["to"], "vertex") == mirror_vertex(n, index(x["to"], "vertex"))
         assert index(y["to"], "edge") == mirror_edge(n, index(x["to"], "edge"))
     t = np.asarray(a.t)
     keep = np.ones(len(t), bool)
-    for e in ea:
+    for e, _ in pairs:
         keep &= np.abs(t - e["t"]) > 2e-6
     assert np.array_equal(feature(a)[keep], feature(b)[keep])
-    np.testing.assert_allclose(b.x, -np.asarray(a.x), atol=5e-7)
-    np.testing.assert_allclose(b.y, a.y, atol=5e-7)
     np.testing.assert_allclose(np.asarray(b.theta) - b.theta[0], -(np.asarray(a.theta) - a.theta[0]), atol=2e-5)
 
 
@@ -361,10 +373,7 @@ def check_two_point_impacts(sc, tr):
         before = np.array([b["vx"], b["vy"], b["omega"]])
         after = np.array([e["vx"], e["vy"], e["omega"]])
 
-        def ke(z):
-            return 0.5 * m * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + rho2 * z[2] ** 2)
-
-        assert ke(after) <= ke(before) + 1e-12
+        assert finger_frame_energy(m, rho2, vF, after) <= finger_frame_energy(m, rho2, vF, before) + 1e-12
         assert e["impulse_normal"] >= -1e-12
         land = m * 1e-7 * (1 + mu_c) if e["kind"] == "second_contact" else 0.0
         assert abs(e["impulse_tangential"]) <= mu_c * e["impulse_normal"] + 1e-12 + 1e-9 * e["impulse"] + land
@@ -484,16 +493,10 @@ def test_nonconvex_forces_push_and_impacts_dissipate(ps, sc):
 def test_nonconvex_mirror_symmetry(ps, sc):
     a, b = simulate_concave(ps, sc), simulate(ps, mirrored(sc))
     n = len(sc["object"]["vertices"])
-    ea = [e for e in a.events if e["kind"] != "mode_change"]
-    eb = [e for e in b.events if e["kind"] != "mode_change"]
-    assert [e["kind"] for e in ea] == [e["kind"] for e in eb]
-    for x, y in zip(ea, eb):
-        assert abs(x["t"] - y["t"]) < 1e-6
+    for x, y in mirrored_events(a, b):
         if "second" in x:
             assert index(y["second"], "edge") == mirror_edge(n, index(x["second"], "edge"))
             assert index(y["second"], "vertex") == mirror_vertex(n, index(x["second"], "vertex"))
-    np.testing.assert_allclose(b.x, -np.asarray(a.x), atol=5e-7)
-    np.testing.assert_allclose(b.y, a.y, atol=5e-7)
     np.testing.assert_allclose(b.second_normal_force, a.second_normal_force, atol=1e-6)
 
 
@@ -683,13 +686,7 @@ def test_a_flat_pusher_on_collinear_corners_keeps_them_on_the_line(ps, sc):
 @given(line_comb_pushes())
 def test_a_flat_pusher_on_collinear_corners_mirror_symmetry(ps, sc):
     a, b = simulate(ps, sc), simulate(ps, mirrored(sc))
-    ea = [e for e in a.events if e["kind"] != "mode_change"]
-    eb = [e for e in b.events if e["kind"] != "mode_change"]
-    assert [e["kind"] for e in ea] == [e["kind"] for e in eb]
-    for x, y in zip(ea, eb):
-        assert abs(x["t"] - y["t"]) < 1e-6
-    np.testing.assert_allclose(b.x, -np.asarray(a.x), atol=5e-7)
-    np.testing.assert_allclose(b.y, a.y, atol=5e-7)
+    mirrored_events(a, b)
     np.testing.assert_allclose(b.theta, -np.asarray(a.theta), atol=2e-5)
     # the finger's total force, whichever outer corner is named first
     total = np.asarray(a.normal_force) + np.asarray(a.second_normal_force)
