@@ -114,9 +114,7 @@ impl<'a> Pusher<'a> {
         let v = Vec2::new(y[VX], y[VY]);
         let omega = y[OMEGA];
         // At rest or creeping, the friction's direction is the fixed point's.
-        let len = self.object.radius();
-        let speed = v.norm() + omega.abs() * len;
-        let slow = speed == 0.0 || (speed < initial_motion::CREEP_SPEED && self.k > 0.0);
+        let slow = initial_motion::may_creep(v, omega, self.object.radius(), self.k > 0.0);
         let rest = if slow { initial_motion::friction_at_rest(self, y, vf, af, mode)? } else { Rest::Moving };
         let r = match (rest, self.fast, mode) {
             (Rest::Friction(fr), _, _) => self.rates_general(y, vf, af, Some(fr), mode)?,

@@ -56,6 +56,15 @@ pub enum Rest {
     Stays,
 }
 
+/// Whether the object at velocity `(v, omega)` (`len` scales `omega`) is at
+/// rest or slow enough to creep ([`CREEP_SPEED`]; only under support
+/// friction): where [`rest_friction`] may give a friction that is not the
+/// velocity's. A speed test, cheap on the integrator's right-hand side.
+pub fn may_creep(v: Vec2, omega: f64, len: f64, friction: bool) -> bool {
+    let speed = v.norm() + omega.abs() * len;
+    speed == 0.0 || (friction && speed < CREEP_SPEED)
+}
+
 /// The support friction at a state with object velocity `(v, omega)` when
 /// it is not the velocity's: at rest, the initial motion's; creeping
 /// ([`CREEP_SPEED`], [`CREEP_RATIO`]), the fixed point's at this state.

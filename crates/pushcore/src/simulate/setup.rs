@@ -343,9 +343,7 @@ impl<'a> Setup<'a> {
         let p = &self.pushers[0];
         let th = y[THETA];
         let (v, w) = (Vec2::new(y[VX], y[VY]), y[OMEGA]);
-        let speed = v.norm() + w.abs() * self.radius;
-        let slow = at_rest(y) || (speed < initial_motion::CREEP_SPEED && self.sc.support_friction > 0.0);
-        if !slow {
+        if !initial_motion::may_creep(v, w, self.radius, self.sc.support_friction > 0.0) {
             return Ok(initial_motion::Rest::Moving);
         }
         initial_motion::rest_friction(
