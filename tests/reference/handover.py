@@ -1502,6 +1502,39 @@ class HandoverModel:
             return feat("vertex", vertex=(i + 1) % self.nv)
         return feat("edge", edge=i)
 
+    def finger_frame_ke(self, z, vF):
+        """Kinetic energy per unit mass of z = (vx, vy, omega) in the finger's frame."""
+        return 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
+
+    def two_point_landed(self, kind, te, y, frm, cand, to, rows, act, zeta, zp, imp, vF, k, impulses=None):
+        """After a two-point impact (velocity zp, impulse imp, contacts act
+        taking it): an accumulation that has died down lands on both, the
+        event is recorded (`second` the part that touched), and the
+        two-point contact `to` goes on."""
+        tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
+        zp, dimp, act = self.land_both(rows, act, zp, vF, tol)
+        imp = imp + self.mass * dimp
+        self.dissipated_impacts.append(self.mass * (self.finger_frame_ke(zeta, vF) - self.finger_frame_ke(zp, vF)))
+        prim = {kk: v for kk, v in cand.items() if kk != "second"}
+        y = y.copy()
+        y[3:6] = zp
+        ev = self.event_record(
+            kind,
+            te,
+            y,
+            prim if kind == "second_contact" else frm,
+            prim,
+            before=zeta,
+            impulse=[float(imp[0]), float(imp[1])],
+        )
+        ev["second"] = public(cand["second"])
+        if impulses is not None:
+            ev["impulses"] = impulses
+        self.second_new = True
+        if self.emit(ev):
+            return y, to, False, True
+        return self.after_second_impact(te, y, to, rows, act, zp, vF, k)
+
     def impact_to(self, te, y, frm, cand, kind, k):
         f, vF, aF = self.motion.state(te, k)
         rows = self.rows(cand, te, y, k)
@@ -1509,29 +1542,8 @@ class HandoverModel:
         two = cand.get("second") is not None  # a second contact, or caught on two corners
         if self.mu_c > 0 and two:
             zp, imp, act = self.coulomb_impact_two(rows, zeta, vF)
-            tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
-            zp, dimp, act = self.land_both(rows, act, zp, vF, tol)
-            imp = imp + self.mass * dimp
-            ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
-            self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
-            prim = {kk: v for kk, v in cand.items() if kk != "second"}
-            y = y.copy()
-            y[3:6] = zp
-            ev = self.event_record(
-                kind,
-                te,
-                y,
-                prim if kind == "second_contact" else frm,
-                prim,
-                before=zeta,
-                impulse=[float(imp[0]), float(imp[1])],
-            )
-            ev["second"] = public(cand["second"])
-            self.second_new = True
             to = dict(cand, mode2="resolve")
-            if self.emit(ev):
-                return y, to, False, True
-            return self.after_second_impact(te, y, to, rows, act, zp, vF, k)
+            return self.two_point_landed(kind, te, y, frm, cand, to, rows, act, zeta, zp, imp, vF, k)
         if self.mu_c > 0:
             if len(rows) == 2:
                 zp, imp, md, act = self.coulomb_impact_flush(rows, zeta, vF)
@@ -1539,8 +1551,7 @@ class HandoverModel:
             else:
                 zp, imp, md = self.coulomb_impact(rows[0], zeta, vF)
                 to = dict(cand, mode=md)
-            ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
-            self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
+            self.dissipated_impacts.append(self.mass * (self.finger_frame_ke(zeta, vF) - self.finger_frame_ke(zp, vF)))
             y = y.copy()
             y[3:6] = zp
             ev = self.event_record(kind, te, y, frm, to, before=zeta, impulse=[float(imp[0]), float(imp[1])])
@@ -1549,30 +1560,9 @@ class HandoverModel:
             return self.settle(te, y, to, False, k)
         zp, Lam, act = self.impact(rows, zeta, vF)
         if two:
-            prim = {k: v for k, v in cand.items() if k != "second"}
             imp = sum(self.mass * L * r["G"][:2] for L, r in zip(Lam, rows))
-            tol = 1e-12 * (1 + np.linalg.norm(zp[:2] - vF) + abs(zp[2]) * self.shape.R)
-            zp, dimp, act = self.land_both(rows, act, zp, vF, tol)
-            imp = imp + self.mass * dimp
-            ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
-            self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
-            y = y.copy()
-            y[3:6] = zp
-            ev = self.event_record(
-                kind,
-                te,
-                y,
-                prim if kind == "second_contact" else frm,
-                prim,
-                before=zeta,
-                impulse=[float(imp[0]), float(imp[1])],
-            )
-            ev["second"] = public(cand["second"])
-            ev["impulses"] = [float(self.mass * L * r["scale"]) for L, r in zip(Lam, rows)]
-            self.second_new = True
-            if self.emit(ev):
-                return y, cand, False, True
-            return self.after_second_impact(te, y, cand, rows, act, zp, vF, k)
+            impulses = [float(self.mass * L * r["scale"]) for L, r in zip(Lam, rows)]
+            return self.two_point_landed(kind, te, y, frm, cand, cand, rows, act, zeta, zp, imp, vF, k, impulses)
         if cand["feature"] == "flush" and len(act) == 1:
             to = feat("vertex", vertex=rows[act[0]]["vertex"])
         elif not act:
@@ -1580,8 +1570,7 @@ class HandoverModel:
         else:
             to = cand
         imp = sum(self.mass * L * r["G"][:2] for L, r in zip(Lam, rows))
-        ke = lambda z: 0.5 * ((z[0] - vF[0]) ** 2 + (z[1] - vF[1]) ** 2 + self.rho2 * z[2] ** 2)
-        self.dissipated_impacts.append(self.mass * (ke(zeta) - ke(zp)))
+        self.dissipated_impacts.append(self.mass * (self.finger_frame_ke(zeta, vF) - self.finger_frame_ke(zp, vF)))
         y = y.copy()
         y[3:6] = zp
         ev = self.event_record(kind, te, y, frm, to, before=zeta, impulse=[float(imp[0]), float(imp[1])])
