@@ -336,34 +336,23 @@ HANDOVER["line-table-pivot-friction"] = _push(
 # the table on corner 0 turned 1e-11 rad (its other feet 8e-13 m above the
 # line): the finger brakes harder than support friction can stop it, lets
 # go and catches it on all four feet at once (corner 0 first, within the
-# touch's tolerance), one plastic impact on the outer two
-for _mu_c, _name in ((0.0, "line-table-catch"), (0.2, "line-table-catch-friction")):
-    HANDOVER[_name] = _push(
-        {"type": "line", "normal": [0.0, 1.0]},
-        TABLE,
-        {"vertex": 0, "u": 0.0, "theta": 1e-11},
-        [{"duration": 0.05, "acceleration": [0.0, -4.0]}, {"duration": 0.35, "acceleration": [0.3, 3.0]}],
-        0.4,
-        mu=0.3,
-        finger_velocity=[0.0, 0.1],
-        contact_friction=_mu_c,
-    )
+# touch's tolerance), one plastic impact on the outer two. The same push of
 # a box with a notch in its bottom (corner 1 reflex: corners 0 and 2 end the
-# hull edge across it, no edge of their own), level, braked off and caught
-# on both corners at once: one plastic impact on the two, then their
-# two-point contact
+# hull edge across it, no edge of their own): caught on both corners at
+# once, one plastic impact on the two, then their two-point contact.
 NOTCHED = [[-0.03, -0.02], [0.0, -0.008], [0.03, -0.02], [0.03, 0.02], [-0.03, 0.02]]
-for _mu_c, _name in ((0.0, "line-notched-catch"), (0.2, "line-notched-catch-friction")):
-    HANDOVER[_name] = _push(
-        {"type": "line", "normal": [0.0, 1.0]},
-        NOTCHED,
-        {"vertex": 0, "u": 0.0, "theta": 1e-11},
-        [{"duration": 0.05, "acceleration": [0.0, -4.0]}, {"duration": 0.35, "acceleration": [0.3, 3.0]}],
-        0.4,
-        mu=0.3,
-        finger_velocity=[0.0, 0.1],
-        contact_friction=_mu_c,
-    )
+for _shape, _what in ((TABLE, "table"), (NOTCHED, "notched")):
+    for _mu_c, _suffix in ((0.0, ""), (0.2, "-friction")):
+        HANDOVER[f"line-{_what}-catch{_suffix}"] = _push(
+            {"type": "line", "normal": [0.0, 1.0]},
+            _shape,
+            {"vertex": 0, "u": 0.0, "theta": 1e-11},
+            [{"duration": 0.05, "acceleration": [0.0, -4.0]}, {"duration": 0.35, "acceleration": [0.3, 3.0]}],
+            0.4,
+            mu=0.3,
+            finger_velocity=[0.0, 0.1],
+            contact_friction=_mu_c,
+        )
 # a stool (feet 0, 1, 4, 5 on its bottom line, 10 cm tall) pivoting on foot
 # 0 until its feet land (finger friction 0.2): too tall to stay on them,
 # the landing lifts foot 0 (and 1 and 4 with it), the stool rocks onto
