@@ -20,6 +20,9 @@ impl Run {
         }
         self.project(sys);
         sys.last = None;
+        if sys.third.is_some() {
+            return self.settle_three(sys, tr, sc);
+        }
         if sys.second.is_some() {
             return self.settle_two(sys, tr, sc);
         }
@@ -386,6 +389,9 @@ impl Run {
         if sys.feature == Feature::None {
             return Ok(());
         }
+        if sys.third.is_some() {
+            return self.settle_three(sys, tr, sc);
+        }
         if sys.second.is_some() {
             return self.settle_two(sys, tr, sc);
         }
@@ -491,7 +497,7 @@ pub(super) fn resolve_mode(sys: &PushSystem, y: &[f64; NSTATE], vf: Vec2, af: Ve
     }
     if let Feature::Edge(_) = f {
         let (m, r) = sys.pusher().resolve_mode(y, vf, af)?;
-        return Ok((m, Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, slack: f64::INFINITY }));
+        return Ok((m, Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, lc: 0.0, slack: f64::INFINITY }));
     }
     let mu_c = setup.mu_c();
     if mu_c == 0.0 {
@@ -515,7 +521,7 @@ pub(super) fn mode_for_state(
 ) -> Result<(ContactMode, Eval)> {
     if let Feature::Edge(_) = sys.feature {
         let (m, r) = sys.pusher().mode_for_state(y, vf, af)?;
-        return Ok((m, Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, slack: f64::INFINITY }));
+        return Ok((m, Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, lc: 0.0, slack: f64::INFINITY }));
     }
     let slip = sys.setup.slip(sys.feature, y, pf, vf);
     if sys.setup.mu_c() > 0.0 && slip.abs() > ZERO_SLIP {

@@ -18,6 +18,7 @@ mod output;
 mod run;
 mod setup;
 mod system;
+mod three_point;
 mod touch;
 mod two_point;
 

@@ -234,6 +234,15 @@ pub struct Trajectory {
     pub second_s: Vec<f64>,
     pub second_normal_force: Vec<f64>,
     pub second_mode: Vec<Mode>,
+    /// A three-point contact's third contact (a curved finger touching the
+    /// object at three places): its feature (`None` without one), edge,
+    /// corner, `u` on the finger, `s` on its edge and normal force (N).
+    pub third_feature: Vec<Feature>,
+    pub third_edge: Vec<i64>,
+    pub third_vertex: Vec<i64>,
+    pub third_u: Vec<f64>,
+    pub third_s: Vec<f64>,
+    pub third_normal_force: Vec<f64>,
     pub events: Vec<Event>,
     /// 0: reached `duration`; 1: stopped by an event; -1: integration failed.
     pub status: i32,
@@ -294,7 +303,7 @@ impl Column<'_> {
 }
 
 /// Number of columns of a trajectory.
-pub const N_COLUMNS: usize = 24;
+pub const N_COLUMNS: usize = 30;
 
 impl Trajectory {
     /// The columns, one entry per sample, in the contract's order: the one
@@ -325,6 +334,12 @@ impl Trajectory {
             ("second_s", Column::Float(&self.second_s)),
             ("second_normal_force", Column::Float(&self.second_normal_force)),
             ("second_mode", Column::Mode(&self.second_mode)),
+            ("third_feature", Column::Feature(&self.third_feature)),
+            ("third_edge", Column::Int(&self.third_edge)),
+            ("third_vertex", Column::Int(&self.third_vertex)),
+            ("third_u", Column::Float(&self.third_u)),
+            ("third_s", Column::Float(&self.third_s)),
+            ("third_normal_force", Column::Float(&self.third_normal_force)),
         ]
     }
 
@@ -395,6 +410,25 @@ pub(super) fn push_sample(tr: &mut Trajectory, sys: &mut PushSystem, t: f64, y: 
             tr.second_mode.push(Mode::Frictionless);
         }
     }
+    match (sys.second, sys.third) {
+        (Some(_), Some(th)) => {
+            let q = setup.second_geo(f, th, y);
+            tr.third_feature.push(th);
+            tr.third_edge.push(th.edge_index(setup.polygon));
+            tr.third_vertex.push(th.vertex_index());
+            tr.third_u.push(setup.sc.finger.sensor_u(q.u));
+            tr.third_s.push(if matches!(th, Feature::Edge(_)) { q.s } else { f64::NAN });
+            tr.third_normal_force.push(ev.map_or(0.0, |e| e.lc.max(0.0) * m));
+        }
+        _ => {
+            tr.third_feature.push(Feature::None);
+            tr.third_edge.push(-1);
+            tr.third_vertex.push(-1);
+            tr.third_u.push(f64::NAN);
+            tr.third_s.push(f64::NAN);
+            tr.third_normal_force.push(0.0);
+        }
+    }
     Ok(())
 }
 
@@ -432,6 +466,12 @@ mod column_tests {
             second_s: f.clone(),
             second_normal_force: f.clone(),
             second_mode: vec![Mode::Frictionless; 3],
+            third_feature: vec![Feature::None; 3],
+            third_edge: vec![-1; 3],
+            third_vertex: vec![-1; 3],
+            third_u: f.clone(),
+            third_s: f.clone(),
+            third_normal_force: f.clone(),
             events: Vec::new(),
             status: 0,
             message: String::new(),

@@ -37,6 +37,8 @@ pub(super) struct Run {
     pub(super) feature: Feature,
     /// A two-point contact's second contact.
     pub(super) second: Option<Feature>,
+    /// A three-point contact's third contact.
+    pub(super) third: Option<Feature>,
     /// A two-point contact's modes at its two contacts.
     pub(super) modes2: [ContactMode; 2],
     /// The second contact was just made (its mode is new, not a change).
@@ -72,6 +74,7 @@ impl Run {
             y: y0,
             feature,
             second: None,
+            third: None,
             modes2: [ContactMode::Frictionless; 2],
             second_new: false,
             mode: None,
@@ -89,6 +92,7 @@ impl Run {
             piece,
             feature: self.feature,
             second: self.second,
+            third: self.third,
             modes2: self.modes2,
             slip_from2: [f64::NEG_INFINITY; 2],
             armed_after: 0.0,
@@ -136,6 +140,9 @@ impl Run {
     ) -> std::result::Result<(), Halt> {
         if sys.feature == Feature::None {
             return Ok(());
+        }
+        if sys.third.is_some() {
+            return self.settle_three(sys, tr, sc);
         }
         if sys.second.is_some() {
             // The finger's acceleration jumps: the modes are chosen afresh.
@@ -209,6 +216,7 @@ impl Run {
                     }
                 }
                 (_, EV_REST) => self.restart_from_rest(sys, tr, sc, vf, af)?,
+                _ if sys.third.is_some() => self.three_point_event(sys, tr, sc, index)?,
                 (Feature::None, EV_BREAK) => self.regain(sys, tr, sc)?,
                 (_, EV_MODE | EV_MODE2) if sys.second.is_some() => self.change_two_modes(sys, tr, sc, index)?,
                 (_, EV_MODE) => self.change_mode(sys, tr, sc, vf, af)?,
@@ -316,6 +324,7 @@ impl Run {
         self.feature = to;
         sys.feature = to;
         (self.second, sys.second) = (None, None);
+        (self.third, sys.third) = (None, None);
         sys.last = None;
         self.entry_mask = mask;
         sys.entry_mask = mask.map(|i| (i, t));

@@ -268,7 +268,7 @@ impl<'a> Setup<'a> {
         match f {
             Feature::Edge(i) => {
                 let r = self.pushers[i].rates(y, vf, af, mode)?;
-                Ok(Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, slack: f64::INFINITY })
+                Ok(Eval { r, la: r.lambda, lb: 0.0, tb: 0.0, lc: 0.0, slack: f64::INFINITY })
             }
             Feature::Vertex(_) | Feature::Flush(_) => self.point_rates(f, y, vf, af, mode),
             Feature::None => {
@@ -278,7 +278,14 @@ impl<'a> Setup<'a> {
                 let mut dy = [0.0; NSTATE];
                 (dy[THETA], dy[X], dy[Y]) = (w, v.x, v.y);
                 (dy[OMEGA], dy[VX], dy[VY]) = (-f2, -f1.x, -f1.y);
-                Ok(Eval { r: Rates { dy, lambda: 0.0, tau: 0.0 }, la: 0.0, lb: 0.0, tb: 0.0, slack: f64::INFINITY })
+                Ok(Eval {
+                    r: Rates { dy, lambda: 0.0, tau: 0.0 },
+                    la: 0.0,
+                    lb: 0.0,
+                    tb: 0.0,
+                    lc: 0.0,
+                    slack: f64::INFINITY,
+                })
             }
         }
     }
@@ -388,6 +395,7 @@ impl<'a> Setup<'a> {
                 la: sol.lambda[0],
                 lb: sol.lambda[1],
                 tb: 0.0,
+                lc: 0.0,
                 slack: f64::INFINITY,
             })
         };

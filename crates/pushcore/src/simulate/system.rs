@@ -14,6 +14,8 @@ pub(super) struct Eval {
     pub(super) la: f64,
     pub(super) lb: f64,
     pub(super) tb: f64,
+    /// A three-point contact's third normal force (0 otherwise).
+    pub(super) lc: f64,
     /// Two rolling contacts: the width of their feasible forces' interval
     /// (see [`points::solve_rolling_pair`]); infinite otherwise.
     pub(super) slack: f64,
@@ -26,6 +28,8 @@ pub(super) struct PushSystem<'a> {
     pub(super) feature: Feature,
     /// A two-point contact's second contact (an edge or a corner).
     pub(super) second: Option<Feature>,
+    /// A three-point contact's third contact (with `second` set too).
+    pub(super) third: Option<Feature>,
     /// A two-point contact's modes at its two contacts, and the times their
     /// sliding runs start from zero slip (their slip events inactive then).
     pub(super) modes2: [ContactMode; 2],
@@ -73,9 +77,10 @@ impl<'a> PushSystem<'a> {
             }
         }
         let (_, vf, af) = self.piece.at(t);
-        let ev = match self.second {
-            Some(sec) => self.setup.two_point_rates(self.feature, sec, y, vf, af, self.modes2)?,
-            None => self.setup.eval(self.feature, y, vf, af, self.mode)?,
+        let ev = match (self.second, self.third) {
+            (Some(sec), Some(th)) => self.setup.three_point_rates(self.feature, sec, th, y, vf, af)?,
+            (Some(sec), None) => self.setup.two_point_rates(self.feature, sec, y, vf, af, self.modes2)?,
+            _ => self.setup.eval(self.feature, y, vf, af, self.mode)?,
         };
         self.last = Some(CachedRates { t, y: *y, ev });
         Ok(ev)
@@ -163,7 +168,9 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
             (ContactMode::Sliding { sigma }, _) => -sigma * self.slip(t, y),
         };
         (out[EV_START_VERTEX], out[EV_END_VERTEX], out[EV_SECOND], out[EV_MODE2]) = (1.0, 1.0, 1.0, 1.0);
-        if let Some(sec) = self.second {
+        if let (Some(sec), Some(th)) = (self.second, self.third) {
+            self.three_point_events(y, sec, th, ev, out);
+        } else if let Some(sec) = self.second {
             // Two-point contact: the primary's and the second's normal
             // forces (lift-off), the contacts' margins to their ends.
             let rest = at_rest(y) && ev.is_some_and(|e| e.la == 0.0 && e.lb == 0.0);

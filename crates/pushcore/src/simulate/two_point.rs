@@ -127,7 +127,7 @@ impl Setup<'_> {
     /// its gap with the Baumgarte term (not the primary's, which the
     /// reported pose keeps closed).
     #[allow(clippy::too_many_arguments)]
-    fn contact_row(
+    pub(super) fn contact_row(
         &self,
         kind: Feature,
         c: &ContactGeo,
@@ -230,7 +230,7 @@ impl Setup<'_> {
             (dy[U], dy[S], dy[THETA], dy[X], dy[Y]) = (udot, sdot, y[OMEGA], y[VX], y[VY]);
             (dy[OMEGA], dy[VX], dy[VY]) = (wdot, vdot.x, vdot.y);
             let r = Rates { dy, lambda: sol.lambda[0], tau: sol.tau[0] };
-            Ok(Eval { r, la: sol.lambda[0], lb: sol.lambda[1], tb: sol.tau[1], slack })
+            Ok(Eval { r, la: sol.lambda[0], lb: sol.lambda[1], tb: sol.tau[1], lc: 0.0, slack })
         };
         let e = dyn_with(self.friction_of(y, self.support_friction(y, &dyn_with)?))?;
         if e.r.dy.iter().all(|x| x.is_finite()) && e.la.is_finite() && e.lb.is_finite() {
@@ -297,7 +297,7 @@ impl Setup<'_> {
 
 impl Setup<'_> {
     /// A contact's point for an impact (geometry only).
-    fn impact_point(c: &ContactGeo) -> Point {
+    pub(super) fn impact_point(c: &ContactGeo) -> Point {
         let n = c.fl.outward_normal();
         Point { r: c.r, n, t: perp(n), law: ContactMode::Frictionless, bn: 0.0, bt: 0.0 }
     }
@@ -442,6 +442,10 @@ impl Run {
             let m0 = self.mode.unwrap_or(ContactMode::Frictionless);
             self.modes2 = [m0, m0];
             return self.lift_off(sys, tr, sc, true);
+        }
+        if let Some(j) = self.third_at_touch(sys) {
+            // A third part touching at the same instant (a pocket the finger fits).
+            return self.third_touch(sys, tr, sc, j);
         }
         self.settle(sys, tr, sc)
     }
@@ -606,7 +610,16 @@ impl Run {
             EV_SECOND => {
                 let j = sys.second.map_or(usize::MAX, |sec| sys.third_clearance(t, &self.y, sec).1);
                 let what = if sys.setup.is_line() { format!("corner {j}") } else { format!("edge {j}") };
-                self.third_contact(sys, tr, sc, j, &format!("{what} touching the finger while two parts already do"))
+                if sys.setup.is_line() {
+                    return self.third_contact(
+                        sys,
+                        tr,
+                        sc,
+                        j,
+                        &format!("{what} touching the finger while two parts already do"),
+                    );
+                }
+                self.third_touch(sys, tr, sc, j)
             }
             _ => Err(failed(t, format!("internal: event {index} on a two-point contact"))),
         }
@@ -904,7 +917,7 @@ impl Setup<'_> {
 /// stick inside their cones or slide against the remaining slip, and after
 /// which a contact left out does not approach. The velocity jump and the
 /// impulses per unit mass.
-fn coulomb_impact(
+pub(super) fn coulomb_impact(
     pts: &[Point; 2],
     v: Vec2,
     omega: f64,
