@@ -1109,7 +1109,7 @@ mod tests {
     }
 
     #[test]
-    fn a_third_part_touching_a_two_point_contact_stops_the_push_naming_it() {
+    fn a_third_part_touching_a_two_point_contact_locks_it_naming_the_part() {
         // A long ellipse finger slides along the U's notch floor (edge 4) to
         // its left wall (edge 5) and turns the block there until its far end
         // meets the right wall (edge 3).
@@ -1127,15 +1127,16 @@ mod tests {
         });
         let sc = Scenario::from_json_str(&sc.to_string()).unwrap();
         let tr = simulate(&sc).unwrap();
-        assert_eq!(tr.status, -1);
-        assert!(tr.message.contains("third contact (edge 3"), "{}", tr.message);
+        // The three-point contact (three_point.rs) goes on to the duration.
+        assert_eq!(tr.status, 0, "{}", tr.message);
         let kinds: Vec<_> = tr.events.iter().map(|e| e.kind).collect();
-        assert_eq!(kinds, [EventKind::SecondContact, EventKind::SecondContact]);
+        assert_eq!(kinds, [EventKind::SecondContact, EventKind::SecondContact, EventKind::End]);
         let third = &tr.events[1];
         assert_eq!(third.second, Some(FeatureRef::of(Feature::Edge(3), true)));
-        // Up to there the outline stays outside the finger and both contacts closed.
+        // The outline stays outside the finger, the three contacts closed.
         let k = tr.len() - 1;
         assert_eq!((tr.feature[k], tr.second_feature[k]), (Feature::Edge(4), Feature::Edge(5)));
+        assert_eq!(tr.third_feature[k], Feature::Edge(3));
         for k in 0..tr.len() {
             assert!(ellipse_clearance(&sc, &tr, k) >= 1.0 - 1e-9 / 0.005, "sample {k}");
         }
