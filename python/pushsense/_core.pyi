@@ -57,7 +57,9 @@ class EventDict(TypedDict):
     """An event of a push."""
 
     t: float
-    kind: Literal["vertex", "edge", "flush", "contact_break", "contact", "second_contact", "mode_change", "end"]
+    kind: Literal[
+        "vertex", "edge", "flush", "contact_break", "contact", "second_contact", "lift_off", "mode_change", "end"
+    ]
     edge: NotRequired[int | None]
     vertex: NotRequired[int]
     feature: NotRequired[int]
@@ -77,6 +79,8 @@ class EventDict(TypedDict):
     impulse: NotRequired[float]
     impulse_normal: NotRequired[float]
     impulse_tangential: NotRequired[float]
+    # `second_contact`: the part that touched; `lift_off`: the part that let go
+    second: NotRequired[FeatureDict]
 
 class TrajectoryStats(TypedDict):
     """Integration counts and the largest pose drift (m)."""
@@ -106,6 +110,19 @@ class TrajectoryDict(TypedDict):
     normal_force: np.ndarray
     tangential_force: np.ndarray
     mode: list[str]
+    second_feature: list[str]
+    second_edge: np.ndarray
+    second_vertex: np.ndarray
+    second_u: np.ndarray
+    second_s: np.ndarray
+    second_normal_force: np.ndarray
+    second_mode: list[str]
+    third_feature: list[str]
+    third_edge: np.ndarray
+    third_vertex: np.ndarray
+    third_u: np.ndarray
+    third_s: np.ndarray
+    third_normal_force: np.ndarray
     events: list[EventDict]
     status: int
     message: str

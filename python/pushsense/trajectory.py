@@ -35,8 +35,9 @@ NAN = float("nan")
 #: Columns that files of earlier layouts lack, by group, and their values
 #: there: a file written before the contact's feature was recorded (such
 #: pushes ended at the first hand-over, so every sample lies on an edge),
-#: and one written before two-point contacts were followed (no second
-#: contact anywhere).
+#: one written before two-point contacts were followed (no second contact
+#: anywhere), and one written before three-point contacts were followed (no
+#: third contact anywhere).
 _EARLIER = (
     {"feature": "edge", "vertex": -1},
     {
@@ -47,6 +48,14 @@ _EARLIER = (
         "second_s": NAN,
         "second_normal_force": 0.0,
         "second_mode": "frictionless",
+    },
+    {
+        "third_feature": "none",
+        "third_edge": -1,
+        "third_vertex": -1,
+        "third_u": NAN,
+        "third_s": NAN,
+        "third_normal_force": 0.0,
     },
 )
 
@@ -83,13 +92,17 @@ class Trajectory(Result):
     (`ARRAYS`): `t, u, s, edge, vertex, feature, x, y, theta, vx, vy, omega,
     finger_x, finger_y, normal_force, tangential_force, mode`, then the
     second contact's `second_feature, second_edge, second_vertex, second_u,
-    second_s, second_normal_force, second_mode`. `feature` is the feature in contact
+    second_s, second_normal_force, second_mode`, and the third contact's
+    `third_feature, third_edge, third_vertex, third_u, third_s,
+    third_normal_force`. `feature` is the feature in contact
     (`"edge"`, `"vertex"`, `"flush"` or `"none"`); `edge` (for `edge` and
     `flush`) and `vertex` (for `vertex`) index it, -1 otherwise; `s` is NaN
     off an edge and `u` NaN without contact. A non-convex object touching
     the finger at a second place too has that contact in the `second_*`
     columns (`second_feature` `"none"` otherwise); `normal_force` is then the
-    first contact's alone.
+    first contact's alone. A curved finger touching it at a third place too
+    (the object locked in a pocket) has that contact in the `third_*`
+    columns.
 
     `events` is a list of dicts `{"t", "kind", ...}` with kinds `vertex`,
     `edge`, `flush`, `contact_break`, `contact`, `second_contact`,
@@ -131,6 +144,12 @@ class Trajectory(Result):
     second_s: np.ndarray
     second_normal_force: np.ndarray
     second_mode: np.ndarray
+    third_feature: np.ndarray
+    third_edge: np.ndarray
+    third_vertex: np.ndarray
+    third_u: np.ndarray
+    third_s: np.ndarray
+    third_normal_force: np.ndarray
 
     def __init__(
         self,
@@ -293,7 +312,7 @@ def _read_csv(p: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     for k in ARRAYS:
         if k in cols:
             arrays[k] = np.array(cols[k], dtype=str)
-        elif k not in _EARLIER:
+        elif not any(k in group for group in _EARLIER):
             raise field_error(f"trajectory.{k}", f"missing from the header of {p}")
     side = sidecar(p)
     if side.is_file():

@@ -434,6 +434,41 @@ impl Run {
         (c.is_finite() && c <= THIRD_AT_TOUCH * size).then_some(j)
     }
 
+    /// A curved finger's contact on `sys.feature` touched by `touch`: the
+    /// part (edge index) that touches the finger too at that instant, if any.
+    pub(super) fn third_with(&self, sys: &mut PushSystem, touch: Feature) -> Option<usize> {
+        let keep = sys.second;
+        sys.second = Some(touch);
+        let j = self.third_at_touch(sys);
+        sys.second = keep;
+        j
+    }
+
+    /// A second part (`touch`, edge `j`) and a third (edge `j3`) touched at
+    /// once: a `second_contact` event for the second (no impulse of its
+    /// own), then the impact of all three ([`Run::third_touch`]).
+    pub(super) fn touch_with_third(
+        &mut self,
+        sys: &mut PushSystem,
+        tr: &mut Trajectory,
+        sc: &Scenario,
+        (touch, j): (Feature, usize),
+        j3: usize,
+        from: Feature,
+    ) -> std::result::Result<(), Halt> {
+        let (pf, _, _) = sys.piece.at(self.t);
+        let primary = sys.feature;
+        let mut ev = sys.setup.event(EventKind::SecondContact, self.t, &self.y, pf, from, primary);
+        (ev.feature, ev.second) = (Some(j), Some(FeatureRef::of(touch, sys.setup.polygon)));
+        ev.before = Some([self.y[VX], self.y[VY], self.y[OMEGA]]);
+        ev.impulse = Some(Impulse { magnitude: 0.0, normal: 0.0, tangential: 0.0 });
+        self.record(tr, sc, ev)?;
+        self.switch(sys, primary, None)?;
+        (self.second, sys.second) = (Some(touch), Some(touch));
+        self.second_new = true;
+        self.third_touch(sys, tr, sc, j3)
+    }
+
     /// A third part (edge `j`'s interior or one of its corners) touched a
     /// curved finger's two-point contact: a plastic impact over the three
     /// contacts (an event `second_contact` naming it in `second`), then the

@@ -372,6 +372,10 @@ impl Run {
         let setup = sys.setup;
         let (pf, vf, _) = sys.piece.at(t);
         let primary = sys.feature;
+        if let Some(j3) = self.third_with(sys, touch).filter(|_| kind == EventKind::SecondContact) {
+            // A third part touches at the same instant: one impact of three.
+            return self.touch_with_third(sys, tr, sc, (touch, j), j3, from);
+        }
         let before = [self.y[VX], self.y[VY], self.y[OMEGA]];
         let y0 = self.y;
         let second = Some(FeatureRef::of(touch, setup.polygon));
