@@ -12,11 +12,10 @@ import os
 import sys
 
 import numpy as np
+import pushsense as ps
 import pytest
 from geom import polygon_props, rot
 from scipy.optimize import linprog
-
-import pushsense as ps
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
@@ -247,3 +246,30 @@ def test_random_pockets_run_to_their_duration_without_penetration(kind, mu):
     # (At finger friction 1 the long finger sticks on the floor and wall and
     # never turns far enough to reach the far wall.)
     assert n_three > 0 or (kind == "ellipse" and mu == 1.0)
+
+
+def test_the_lock_matches_the_independent_reference():
+    """The notch push (lock, then the right wall's lift-off) against the
+    reference's own formulation: the same events at the same times (1e-6 s),
+    the same contacts at every sample, the pose within 2e-5 rad and 5e-7 m,
+    the third force within 1e-6 N."""
+    from reference.handover import reference_simulate_handover
+
+    tr = ps.simulate(NOTCH)
+    ref = reference_simulate_handover(NOTCH)
+    assert ref["status"] == 0
+    kinds = [e["kind"] for e in tr.events]
+    assert kinds == [e["kind"] for e in ref["events"]] == ["second_contact", "second_contact", "lift_off", "end"]
+    for a, b in zip(tr.events, ref["events"]):
+        assert abs(a["t"] - b["t"]) < 1e-6
+        assert a.get("second") == b.get("second")
+    np.testing.assert_array_equal(tr.feature, ref["feature"])
+    np.testing.assert_array_equal(tr.second_feature, ref["second_feature"])
+    np.testing.assert_array_equal(tr.third_feature, ref["third_feature"])
+    np.testing.assert_array_equal(tr.third_edge, ref["third_edge"])
+    np.testing.assert_allclose(tr.theta, ref["theta"], atol=2e-5, rtol=0)
+    np.testing.assert_allclose(tr.x, ref["x"], atol=5e-7, rtol=0)
+    np.testing.assert_allclose(tr.y, ref["y"], atol=5e-7, rtol=0)
+    np.testing.assert_allclose(tr.third_normal_force, ref["third_normal_force"], atol=1e-6, rtol=0)
+    # The reference's impacts dissipate too.
+    assert min(ref["impact_dissipation"]) >= -1e-15

@@ -1,6 +1,7 @@
 """Reference simulator through hand-overs: corners, flush contact, free sliding
 and plastic impacts (polygon objects, and ellipse objects with any finger;
-finger friction at single, flush and two-point contacts).
+finger friction at single, flush and two-point contacts; an ellipse finger's
+frictionless three-point contact).
 
 Formulation (independent of pushsense and of the paper's closed forms)
 ---------------------------------------------------------------------
@@ -220,6 +221,9 @@ class HandoverModel:
                 out.append(self.edge_row(sec["edge"], X, th, V, om, f, vF, aF, Rm))
             else:
                 out.append(self.corner_row(sec["vertex"], X, th, V, om, f, vF, aF, Rm))
+        third = feature.get("third")
+        if third is not None:
+            out.append(self.edge_row(third["edge"], X, th, V, om, f, vF, aF, Rm))
         return out
 
     def edge_row(self, i, X, th, V, om, f, vF, aF, Rm):
@@ -378,7 +382,9 @@ class HandoverModel:
         acceleration field (fixed point)."""
         sec = feature.get("second")
         sec = None if sec is None else (sec["feature"], sec["edge"], sec["vertex"])
-        key = (t, y.tobytes(), feature["feature"], feature["edge"], feature["vertex"], feature["mode"], sec, k)
+        third = feature.get("third")
+        third = None if third is None else third["edge"]
+        key = (t, y.tobytes(), feature["feature"], feature["edge"], feature["vertex"], feature["mode"], sec, third, k)
         if key == self._akey:
             return self._aval
         self._akey = key
@@ -1055,6 +1061,17 @@ class HandoverModel:
         evs = []
         two = feature.get("second") is not None
         nrows = 2 if kind == "flush" or two else 1
+        if feature.get("third") is not None:
+            # three contacts (frictionless): their three forces, nothing else
+            # (the block keeps its pose relative to the finger)
+            for j in range(3):
+
+                def lam3(t, yy, j=j):
+                    return self.accelerations(feature, t, yy[:6], k)[2][j]
+
+                lam3.terminal, lam3.direction = True, -1
+                evs.append((("lambda", j), lam3))
+            return fun, evs
         for j in range(nrows):
 
             def lam_j(t, yy, j=j):
@@ -1307,6 +1324,20 @@ class HandoverModel:
                     if self.emit(ev):
                         return y, feature, rest, True
                 break
+            if feature.get("third") is not None:
+                if lam.max() < 0:
+                    new = feat("none")
+                    if self.emit(self.event_record("contact_break", t, y, feature, new)):
+                        return y, new, rest, True
+                    feature = new
+                    continue
+                # the contact that pulls hardest lets go
+                y, feature, rest, stop = self.three_point_lift(
+                    t, y, feature, int(np.argmin(lam)), rest, k, settle=False
+                )
+                if stop:
+                    return y, feature, rest, True
+                continue
             if feature.get("second") is not None:
                 prim = {k: v for k, v in feature.items() if k != "second"}
                 sec = feature["second"]
@@ -1347,6 +1378,8 @@ class HandoverModel:
             return self.settle(te, y, dict(feature, mode="sliding+" if what == "cone+" else "sliding-"), rest, k)
         if what == "zero_slip":
             return self.settle(te, y, dict(feature, mode="resolve"), rest, k)
+        if isinstance(what, tuple) and what[0] == "lambda" and feature.get("third") is not None:
+            return self.three_point_lift(te, y, feature, what[1], rest, k)
         if isinstance(what, tuple) and what[0] == "lambda" and feature.get("second") is not None:
             prim = {k: v for k, v in feature.items() if k != "second"}
             sec = feature["second"]
@@ -1397,8 +1430,11 @@ class HandoverModel:
             return self.settle(te, y, fe, rest, k)
         if isinstance(what, tuple) and what[0] == "end2":
             return self.two_point_hand_over(what[1], what[2], te, y, feature, rest, k)
+        if what == "third" and self.mu_c == 0 and self.finger.kind == "ellipse":
+            j = self.third_distance(y[:2], y[2], f, feature)[1]
+            return self.third_impact(te, y, feature, feat("edge", edge=j), k)
         if what == "third":
-            # a third contact: not followed, the push stops there (status -1)
+            # a third contact: not covered here, the push stops there (status -1)
             j = self.third_distance(y[:2], y[2], f, feature)[1]
             prim = {kk: v for kk, v in feature.items() if kk not in ("second", "mode2")}
             self.emit(self.event_record("second_contact", te, y, prim, prim, second=feat("edge", edge=j)))
@@ -1580,6 +1616,45 @@ class HandoverModel:
         return self.settle(te, y, to, False, k)
 
     # ------------------------------------------------------------------
+    # three-point contact (an ellipse finger, frictionless): the block is
+    # held by three gap rows (rank 3); the same unit-normal rows and
+    # Delassus solve as two points, a plastic impact over all three
+    # ------------------------------------------------------------------
+    def third_impact(self, te, y, feature, third, k):
+        f, vF, aF = self.motion.state(te, k)
+        cand = dict(feature, third=third)
+        rows = self.rows(cand, te, y, k)
+        zeta = y[3:6].copy()
+        zp, Lam, act = self.impact(rows, zeta, vF)
+        imp = sum(self.mass * L * r["G"][:2] for L, r in zip(Lam, rows))
+        self.dissipated_impacts.append(self.mass * (self.finger_frame_ke(zeta, vF) - self.finger_frame_ke(zp, vF)))
+        y = y.copy()
+        y[3:6] = zp
+        prim = {kk: v for kk, v in feature.items() if kk not in ("second", "third", "mode2")}
+        ev = self.event_record("second_contact", te, y, prim, prim, before=zeta, impulse=[float(imp[0]), float(imp[1])])
+        ev["second"] = public(third)
+        ev["impulses"] = [float(self.mass * L * r["scale"]) for L, r in zip(Lam, rows)]
+        if self.emit(ev):
+            return y, cand, False, True
+        if len(act) != 3:
+            raise ValueError("a three-point impact that leaves a contact is not covered by the reference")
+        return self.settle(te, y, cand, False, k)
+
+    def three_point_lift(self, te, y, feature, j, rest, k, settle=True):
+        """Contact j (0 primary, 1 second, 2 third) of a three-point contact
+        lets go; the other two go on as a two-point contact."""
+        parts = [{kk: v for kk, v in feature.items() if kk not in ("second", "third", "mode2")}]
+        parts += [feature["second"], feature["third"]]
+        keep = [parts[i] for i in range(3) if i != j]
+        new = dict(keep[0], mode="frictionless", second=keep[1])
+        ev = self.event_record("lift_off", te, y, parts[0], keep[0], second=parts[j])
+        if self.emit(ev):
+            return y, new, rest, True
+        if not settle:
+            return y, new, rest, False
+        return self.settle(te, y, new, rest, k)
+
+    # ------------------------------------------------------------------
     def record(self, t, y, feature, rest, k):
         f = self.motion.state(t, k)[0]
         kind = feature["feature"]
@@ -1615,6 +1690,11 @@ class HandoverModel:
             rec.update(second_feature=sec["feature"], second_edge=sec["edge"], second_vertex=sec["vertex"])
             rec.update(second_u=r2["u"], second_s=r2["s"], second_normal_force=float(N[1]))
             rec["second_mode"] = mode_name(feature.get("mode2", "frictionless"))
+        third = feature.get("third")
+        if third is None:
+            rec.update(third_feature="none", third_edge=-1, third_normal_force=0.0)
+        else:
+            rec.update(third_feature=third["feature"], third_edge=third["edge"], third_normal_force=float(N[2]))
         rec["penetration"] = self.penetration(y[:2], y[2], f)
         rec["kinetic_energy"] = 0.5 * self.mass * (y[3] ** 2 + y[4] ** 2 + self.rho2 * y[5] ** 2)
         rec["work_contact"] = self.mass * self.work[0]
@@ -1627,11 +1707,13 @@ class HandoverModel:
         for key in keys:
             vals = [r[key] for r in self.samples]
             res[key] = np.array(
-                vals, dtype=object if key in ("feature", "mode", "second_feature", "second_mode") else None
+                vals,
+                dtype=object if key in ("feature", "mode", "second_feature", "second_mode", "third_feature") else None,
             )
         res["feature"] = np.array([str(v) for v in res["feature"]])
         res["second_feature"] = np.array([str(v) for v in res["second_feature"]])
         res["second_mode"] = np.array([str(v) for v in res["second_mode"]])
+        res["third_feature"] = np.array([str(v) for v in res["third_feature"]])
         res["mode"] = np.array([str(v) for v in res["mode"]])
         if self.finger.kind != "line":
             for key in ("u", "second_u"):

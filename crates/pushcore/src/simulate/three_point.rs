@@ -666,6 +666,7 @@ impl Run {
         let geo = setup.three_geos(prim, sec, th, &self.y);
         let e = setup.three_point_rates(prim, sec, th, &self.y, vf, af).map_err(|e| failed(t, e))?;
         let lam = [e.la, e.lb, e.lc];
+        let mu_c = setup.mu_c();
         let mut order = [0usize, 1, 2];
         order.sort_by(|&a, &b| lam[a].total_cmp(&lam[b]));
         let pair_of = |i: usize| -> [usize; 2] {
@@ -688,20 +689,55 @@ impl Run {
         };
         // The event's contact if the others are consistent without it, else
         // the first (weakest first) whose removal is; none: the weakest.
-        let i = match gone {
-            Some(g) if consistent(g) => g,
-            _ => order.into_iter().find(|&i| consistent(i)).unwrap_or(gone.unwrap_or(order[0])),
+        // Contact `c` alone pushes in a consistent mode (as a single
+        // contact's rules choose it) while both others separate.
+        let alone = |c: usize| -> bool {
+            let mut yc = self.y;
+            (yc[U], yc[S]) = (geo[c].u, geo[c].s);
+            let slip = setup.slip(kinds[c], &yc, pf, vf);
+            let mode = if mu_c == 0.0 {
+                ContactMode::Frictionless
+            } else if slip.abs() > ZERO_SLIP {
+                ContactMode::Sliding { sigma: -slip.signum() }
+            } else {
+                match setup.eval(kinds[c], &yc, vf, af, ContactMode::Rolling) {
+                    Ok(r) if r.r.lambda > 0.0 && r.r.tau.abs() <= mu_c * r.r.lambda => ContactMode::Rolling,
+                    Ok(r) => ContactMode::Sliding { sigma: r.r.tau.signum() },
+                    Err(_) => return false,
+                }
+            };
+            let Ok(e) = setup.eval(kinds[c], &yc, vf, af, mode) else { return false };
+            e.r.lambda >= -1e-12 * (1.0 + e.r.lambda.abs())
+                && (0..3).filter(|&o| o != c).all(|o| setup.separates(kinds[o], &geo[o], &self.y, vf, af, &e))
         };
-        let keep = pair_of(i);
+        let pick = match gone {
+            Some(g) if consistent(g) => Some(g),
+            _ => order.into_iter().find(|&i| consistent(i)),
+        };
+        let keep: Vec<usize> = match pick {
+            Some(i) => pair_of(i).to_vec(),
+            // No pair: the strongest contact that alone is consistent, or,
+            // none pushing, a break.
+            None => match order.into_iter().rev().find(|&c| alone(c)) {
+                Some(c) => vec![c],
+                None if lam.iter().all(|&l| l <= 0.0) => vec![],
+                None => pair_of(gone.unwrap_or(order[0])).to_vec(),
+            },
+        };
         let y0 = self.y;
-        let to = kinds[keep[0]];
-        if keep[0] != 0 {
-            (self.y[U], self.y[S]) = (geo[keep[0]].u, geo[keep[0]].s);
+        let to = keep.first().map_or(Feature::None, |&k| kinds[k]);
+        if let Some(&k) = keep.first().filter(|&&k| k != 0) {
+            (self.y[U], self.y[S]) = (geo[k].u, geo[k].s);
         }
-        let mut ev = setup.event(EventKind::LiftOff, t, &y0, pf, prim, to);
-        ev.state = setup.event(EventKind::LiftOff, t, &self.y, pf, to, to).state;
-        ev.second = Some(FeatureRef::of(kinds[i], setup.polygon));
-        self.record(tr, sc, ev)?;
+        if !keep.is_empty() {
+            // A `lift_off` for each contact that lets go (a break is one event).
+            for i in (0..3).filter(|i| !keep.contains(i)) {
+                let mut ev = setup.event(EventKind::LiftOff, t, &y0, pf, prim, to);
+                ev.state = setup.event(EventKind::LiftOff, t, &self.y, pf, to, to).state;
+                ev.second = Some(FeatureRef::of(kinds[i], setup.polygon));
+                self.record(tr, sc, ev)?;
+            }
+        }
         self.y = y0;
         self.reduce_to(sys, tr, sc, &geo, kinds, &keep)
     }
