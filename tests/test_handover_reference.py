@@ -253,14 +253,15 @@ def test_pushes_cover_the_hand_overs():
 
 @pytest.mark.parametrize("mirror", [False, True])
 @pytest.mark.parametrize("name", THIRD_NAMES)
-def test_a_third_contact_stops_the_push_where_the_reference_finds_it(ps, name, mirror):
-    """A third part touching a two-point contact is not followed: the push
-    stops with status -1 at the touch, which the reference finds at the same
-    instant, on the same part; the samples before it agree."""
+def test_a_third_contact_locks_the_block_where_the_reference_finds_it(ps, name, mirror):
+    """A third part touching an elliptical finger's two-point contact locks
+    the block in the notch: both go on to the duration, the touch at the same
+    instant on the same part; the samples agree, the third contact's too."""
     sc = mirrored(THIRD[name]) if mirror else THIRD[name]
     ref, traj = reference_simulate_handover(sc), ps.simulate(copy.deepcopy(sc))
-    assert ref["status"] == -1 and traj.status == -1
-    assert "third contact" in traj.message, traj.message
+    assert ref["status"] == 0 and traj.status == 0, traj.message
+    assert np.array_equal(np.asarray(traj.third_feature).astype(str), ref["third_feature"])
+    assert (ref["third_feature"] == "edge").any()
     got, want = _events(traj.events), _events(ref["events"])
     assert [e["kind"] for e in got] == [e["kind"] for e in want]
     for g, w in zip(got, want):

@@ -601,10 +601,10 @@ def reference(name):
     return reference_simulate_handover(HANDOVER[name])
 
 
-# third contacts (not followed: the push stops there with status -1, at the
-# instant the reference finds the touch): a long ellipse finger in the U's
-# notch slides along its floor (edge 4) to the left wall (edge 5), wedges
-# there and turns the block until its far end reaches the right wall (edge 3)
+# third contacts (the block locked in the notch from the instant the
+# reference finds the touch): a long ellipse finger in the U's notch slides
+# along its floor (edge 4) to the left wall (edge 5), wedges there and turns
+# the block until its far end reaches the right wall (edge 3)
 THIRD = {
     "ellipse-U-third": _push(
         {"type": "ellipse", "a": 0.016, "b": 0.005, "angle": 1.1},
