@@ -273,3 +273,38 @@ def test_the_lock_matches_the_independent_reference():
     np.testing.assert_allclose(tr.third_normal_force, ref["third_normal_force"], atol=1e-6, rtol=0)
     # The reference's impacts dissipate too.
     assert min(ref["impact_dissipation"]) >= -1e-15
+
+
+def cone_edges(sc, tr, k, mu):
+    """The three contacts' cone-edge columns (n +- mu t, r x (n +- mu t)) at sample k."""
+    A, rs = lock_columns(sc, tr, k, [4, 5, 3])
+    ts_ = [np.array([-n[1], n[0]]) for n in A[:2].T]
+    tcols = np.array([[t[0], t[1], r[0] * t[1] - r[1] * t[0]] for t, r in zip(ts_, rs)]).T
+    return np.hstack([A + mu * tcols, A - mu * tcols])
+
+
+def test_with_finger_friction_the_lock_ends_where_no_forces_inside_the_cones_are_left():
+    """The finger turns up hard at 0.5 s: the lock holds while some forces
+    inside the three cones give the block the finger's acceleration (linprog
+    on the locked geometry), and ends, the right wall lifting off and the
+    others sliding, where none are left (1 us before: feasible; after: not)."""
+    sc = copy.deepcopy(NOTCH)
+    sc["contact_friction"] = 0.2
+    sc["finger_motion"][1]["acceleration"] = [0.0, 1.5]
+    tr = ps.simulate(sc)
+    assert tr.status == 0, tr.message
+    (lift,) = [e for e in tr.events if e["kind"] == "lift_off"]
+    assert lift["second"] == {"feature": "edge", "edge": 3, "vertex": -1}
+    k = np.where(tr.third_feature != "none")[0][-1]
+    assert tr.t[k] < lift["t"] < tr.t[k + 1] and tr.third_feature[k + 1] == "none"
+    edges = cone_edges(sc, tr, k, 0.2)
+
+    def feasible(t):
+        b = need(sc, finger_at(sc, t)[1], accel_at(sc, t))
+        res = linprog(np.zeros(6), A_eq=edges, b_eq=b, bounds=[(0, None)] * 6, method="highs")
+        return res.status == 0
+
+    assert feasible(lift["t"] - 1e-6) and not feasible(lift["t"] + 1e-6)
+    after = np.arange(len(tr)) > k
+    assert (tr.mode[after] == "sliding").all() and (tr.second_mode[after] == "sliding").all()
+    check_two_point_impacts(sc, tr)
