@@ -169,7 +169,7 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
         };
         (out[EV_START_VERTEX], out[EV_END_VERTEX], out[EV_SECOND], out[EV_MODE2]) = (1.0, 1.0, 1.0, 1.0);
         if let (Some(sec), Some(th)) = (self.second, self.third) {
-            self.three_point_events(y, sec, th, ev, out);
+            self.three_point_events(t, y, sec, th, ev, out);
         } else if let Some(sec) = self.second {
             // Two-point contact: the primary's and the second's normal
             // forces (lift-off), the contacts' margins to their ends.
@@ -238,6 +238,11 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
             let w = y[OMEGA] * self.setup.radius;
             (y[VX] * y[VX] + y[VY] * y[VY] + w * w).sqrt() - REST_SPEED
         };
+        if self.third.is_some() && ev.is_some_and(|e| self.setup.mu_c() > 0.0 || e.slack == f64::INFINITY) {
+            // Locked: the object's velocity is the finger's exactly, and it
+            // stops where the finger does (no rest of its own to detect).
+            out[EV_REST] = 1.0;
+        }
         if let Some((i, tm)) = self.entry_mask {
             if t <= tm {
                 out[i] = 1.0;

@@ -386,6 +386,7 @@ impl PushSystem<'_> {
     /// about its centre keeps every part's distance from it).
     pub(super) fn three_point_events(
         &self,
+        t: f64,
         y: &[f64; NSTATE],
         sec: Feature,
         th: Feature,
@@ -394,6 +395,13 @@ impl PushSystem<'_> {
     ) {
         for o in out.iter_mut().take(N_EVENTS) {
             *o = 1.0;
+        }
+        let (_, vf, _) = self.piece.at(t);
+        if self.piece.t1 - t <= crate::integrate::TIME_EQ_REL * self.piece.t1.abs() && vf.norm() <= REST_SPEED {
+            // The finger stops where its piece ends, the locked object with
+            // it: the friction's direction, undefined at rest, may flip the
+            // forces there; the next piece decides from rest.
+            return;
         }
         out[EV_END_VERTEX] = self.setup.three_point_margin(self.feature, sec, th, y);
         let Some(e) = ev else {
@@ -590,11 +598,16 @@ impl Run {
         let f = sys.feature;
         let mu_c = setup.mu_c();
         let mut e = setup.three_point_rates(f, sec, th, &self.y, vf, af).map_err(|e| failed(t, e))?;
-        if (mu_c > 0.0 || e.slack == f64::INFINITY) && !at_rest(&self.y) {
+        if mu_c > 0.0 || e.slack == f64::INFINITY {
             // Locked: the object moves with the finger (its relative velocity
-            // is zero to the impact's and the events' accuracy; set exactly).
-            (self.y[VX], self.y[VY], self.y[OMEGA]) = (vf.x, vf.y, 0.0);
-            e = setup.three_point_rates(f, sec, th, &self.y, vf, af).map_err(|e| failed(t, e))?;
+            // is zero to the impact's and the events' accuracy; set exactly),
+            // and rests where the finger does (a finger stopped to roundoff,
+            // below REST_SPEED, is at rest: the lock's rest has no event).
+            let v = if vf.norm() <= REST_SPEED { Vec2::zeros() } else { vf };
+            if [self.y[VX], self.y[VY], self.y[OMEGA]] != [v.x, v.y, 0.0] {
+                (self.y[VX], self.y[VY], self.y[OMEGA]) = (v.x, v.y, 0.0);
+                e = setup.three_point_rates(f, sec, th, &self.y, vf, af).map_err(|e| failed(t, e))?;
+            }
         }
         let lam = [e.la, e.lb, e.lc];
         let tol = 1e-12 * (1.0 + lam.iter().map(|l| l.abs()).sum::<f64>());
@@ -1079,6 +1092,44 @@ mod tests {
         let tr = simulate(&sc).unwrap();
         assert_eq!(tr.status, 0, "{}", tr.message);
         check_dissipation(&sc, &tr);
+    }
+
+    #[test]
+    fn the_locked_block_rests_with_the_finger_and_starts_again_with_it() {
+        // The finger brakes to rest at 0.7 s (gentler than support friction:
+        // the contacts keep pushing), waits 0.1 s and pushes on.
+        for mu_c in [0.0, 0.2] {
+            let mut sc = notch(false, None, mu_c);
+            sc.finger_motion = [(0.5, [-0.3, 0.0]), (0.2, [0.85, 0.0]), (0.1, [0.0, 0.0]), (0.2, [-0.3, 0.0])]
+                .map(|(d, a)| crate::scenario::MotionPiece { duration: d, acceleration: Vec2::new(a[0], a[1]) })
+                .to_vec();
+            sc.duration = 1.0;
+            let setup = Setup::new(&sc).unwrap();
+            let tr = simulate(&sc).unwrap();
+            assert_eq!(tr.status, 0, "{}", tr.message);
+            // (with finger friction: mode changes before the lock)
+            let ev: Vec<_> = tr.events.iter().filter(|e| e.kind != EventKind::ModeChange).collect();
+            let kinds: Vec<_> = ev.iter().map(|e| e.kind).collect();
+            assert_eq!(kinds, [EventKind::SecondContact, EventKind::SecondContact, EventKind::End], "{mu_c}");
+            assert!(tr.events.iter().all(|e| e.t <= ev[1].t || e.kind == EventKind::End), "{mu_c}");
+            let k0 = tr.t.partition_point(|&t| t <= ev[1].t);
+            for k in k0..tr.len() {
+                assert_eq!(tr.third_feature[k], Feature::Edge(3), "sample {k}");
+                let (_, vf, _) = setup.motion.at(tr.t[k]);
+                assert!(tr.omega[k] == 0.0 && (tr.vx[k] - vf.x).abs() < 1e-15 && (tr.vy[k] - vf.y).abs() < 1e-15);
+                let f = [tr.normal_force[k], tr.second_normal_force[k], tr.third_normal_force[k]];
+                if (tr.t[k] - 0.7).abs() < 1e-9 {
+                    // Piece 2's end: the finger stopped to roundoff, still braking.
+                    continue;
+                }
+                if tr.t[k] > 0.7 && tr.t[k] <= 0.8 + 1e-9 {
+                    // At rest with the finger: no push, no force.
+                    assert!(tr.vx[k] == 0.0 && tr.vy[k] == 0.0 && f.iter().all(|&x| x == 0.0), "sample {k}: {f:?}");
+                } else {
+                    assert!(f.iter().all(|&x| x >= 0.0) && f.iter().sum::<f64>() > 0.1, "sample {k}: {f:?}");
+                }
+            }
+        }
     }
 
     #[test]
