@@ -205,25 +205,21 @@ def random_pocket(rng, kind, mu):
             lo, hi = (r, hi) if abs(d[0] * c[1] - d[1] * c[0]) > r else (lo, r)
         V = [[0, 0], P.tolist(), Q.tolist(), [cx + half, top], [2 * cx - P[0], 0], [0.08, 0], [0.08, 0.05], [0, 0.05]]
         n = np.array([-d[1], d[0]])
-        s_lo = None
+        # Start a third to a half of the way up the wall: s is measured along
+        # the edge from the foot of the centroid's perpendicular.
+        _, c, _ = polygon_props(V)
+        length = np.linalg.norm(Q - P)
+        s = float(rng.uniform(0.3, 0.6) * length - (c - P) @ d)
         sc = {
             "finger": {"type": "disk", "radius": float(r)},
             "object": {"type": "polygon", "mass": 0.2, "vertices": V},
             "support_friction": 0.3,
-            "contact": {"edge": 1, "s": 0.0, "u": float(np.arctan2(n[1], n[0]))},
+            "contact": {"edge": 1, "s": s, "u": float(np.arctan2(n[1], n[0]))},
             "finger_velocity": [float(rng.uniform(-0.01, 0.01)), 0.03],
             "finger_motion": [{"duration": 0.4, "acceleration": [0.0, float(rng.uniform(0.1, 0.5))]}],
             "duration": 0.4,
             "sample_rate": 200,
         }
-        # Start a third of the way up the wall (the edge's own s range).
-        try:
-            ps.simulate({**sc, "duration": 0.0})
-        except ps.FieldError as e:
-            s_lo = e
-        lo_hi = str(s_lo).split("in (")[1].split(")")[0].split(",") if s_lo else None
-        a, b = float(lo_hi[0]), float(lo_hi[1])
-        sc["contact"]["s"] = a + (b - a) * rng.uniform(0.3, 0.6)
     sc["contact_friction"] = mu
     return sc
 

@@ -1037,7 +1037,6 @@ mod tests {
             let three: Vec<usize> = (0..tr.len()).filter(|&k| tr.third_feature[k] != Feature::None).collect();
             assert!(three.len() > 50, "{}", three.len());
             let ObjectShape::Polygon(poly) = &sc.object.shape else { unreachable!() };
-            let mut centre = None;
             for k in 0..tr.len() {
                 let c = clearances(&sc, &tr, k);
                 assert!(c.iter().all(|&x| x >= -1e-9), "sample {k}: {c:?}");
@@ -1054,7 +1053,6 @@ mod tests {
                 let body = rotate(-tr.theta[k], pf - Vec2::new(tr.x[k], tr.y[k]));
                 let want = Vec2::new(0.04 * m, 0.02 - r) - poly.centroid;
                 assert!((body - want).norm() < 1e-9, "sample {k}: {body:?} {want:?}");
-                centre.get_or_insert(k);
             }
             // It turns (frictionless: nothing stops the turning about the centre).
             assert!(three.iter().any(|&k| tr.omega[k].abs() > 1e-3));
