@@ -304,3 +304,29 @@ def test_with_finger_friction_the_lock_ends_where_no_forces_inside_the_cones_are
     after = np.arange(len(tr)) > k
     assert (tr.mode[after] == "sliding").all() and (tr.second_mode[after] == "sliding").all()
     check_two_point_impacts(sc, tr)
+
+
+@pytest.mark.parametrize("suffix", [".json", ".csv"])
+def test_files_without_the_third_contact_columns_read_with_none(tmp_path, suffix):
+    """A file written before three-point contacts were followed (JSON, or a
+    CSV table) reads with no third contact anywhere."""
+    import json
+
+    tr = ps.simulate(NOTCH)
+    p = tmp_path / f"old{suffix}"
+    tr.save(p)
+    if suffix == ".json":
+        d = json.loads(p.read_text())
+        for k in [k for k in d if k.startswith("third_")]:
+            del d[k]
+        p.write_text(json.dumps(d))
+    else:
+        rows = [r.split(",") for r in p.read_text().splitlines()]
+        keep = [i for i, k in enumerate(rows[0]) if not k.startswith("third_")]
+        assert len(keep) == len(rows[0]) - 6
+        p.write_text("\n".join(",".join(r[i] for i in keep) for r in rows) + "\n")
+    back = ps.Trajectory.load(p)
+    assert (back.third_feature == "none").all() and np.isnan(back.third_u).all()
+    assert (back.third_normal_force == 0).all() and (back.third_edge == -1).all()
+    np.testing.assert_array_equal(back.second_feature, tr.second_feature)
+    np.testing.assert_array_equal(back.x, tr.x)
