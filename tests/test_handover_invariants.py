@@ -617,10 +617,6 @@ def line_comb_pushes(draw):
     tan = np.array([-nF[1], nF[0]])
     amp = draw(st.floats(0.2, 1.0))
     ratio = draw(st.floats(-0.3, 0.3))
-    # (a push whose force lies exactly on the cone's edge, ratio = mu_c, is
-    # a borderline that a two-point contact of two corners with finger
-    # friction does not resolve: it stops, "the contact mode chatters")
-    assume(mu_c == 0 or abs(abs(ratio) - mu_c) > 1e-6)
     acc = amp * nF + amp * ratio * tan
     motion = [{"duration": 0.3, "acceleration": acc.tolist()}]
     if draw(st.booleans()):  # then drag it across

@@ -15,7 +15,8 @@
 //! 3. otherwise it slides with the force on the cone edge on the side the
 //!    rolling force leaves it, `tau = sign(tau_rolling) mu_c lambda` (for a
 //!    single contact with positive contact inertia this is the only
-//!    consistent sliding direction; ties go to rolling).
+//!    consistent sliding direction; ties, a force on the cone's edge to
+//!    [`CONE_TOL`], go to rolling).
 //!
 //! Switches: rolling -> sliding when `|tau|` reaches `mu_c lambda`; sliding
 //! -> (rule 2-3) when the slip reaches zero. Both are located events.
@@ -48,6 +49,27 @@ impl ContactMode {
 /// default tolerances), a real slip is many orders larger.
 pub const ZERO_SLIP: f64 = 1e-10;
 
+/// A rolling force within this of its cone's edge, `|tau| <= mu_c lambda +
+/// CONE_TOL (1 + |lambda|)` (N/kg: 1e-12 of forces of order 1, roundoff
+/// some 1e-16), lies in the cone. On the edge itself (a push whose force
+/// ratio is exactly `mu_c`) rolling and sliding with zero slip
+/// acceleration are both consistent, and rolling is the choice: roundoff
+/// must not decide between them.
+pub const CONE_TOL: f64 = 1e-12;
+
+/// The cone's tolerance [`CONE_TOL`] for a normal force `lambda` (N/kg).
+pub fn cone_tol(lambda: f64) -> f64 {
+    CONE_TOL * (1.0 + lambda.abs())
+}
+
+/// A rolling run that starts with its force on the cone's edge (to
+/// [`CONE_TOL`]) slides only once the force leaves the cone by more than
+/// this, relative to the normal force as `CONE_TOL` is: the force stays on
+/// the edge to the integration's drift (and a two-point contact's to its
+/// second gap's stabilisation, some 1e-12 over a push), which must not
+/// make it flip. Far below any physical threshold.
+pub const CONE_HOLD: f64 = 1e-9;
+
 impl Pusher<'_> {
     /// Rules 2-3 at zero slip: the mode and its rates.
     pub fn resolve_mode(&self, y: &[f64; NSTATE], vf: Vec2, af: Vec2) -> Result<(ContactMode, Rates)> {
@@ -56,7 +78,7 @@ impl Pusher<'_> {
         }
         let r = self.rates(y, vf, af, ContactMode::Rolling)?;
         // lambda <= 0 means the push lets go: contact breaks in any mode.
-        if r.lambda <= 0.0 || r.tau.abs() <= self.mu_c * r.lambda {
+        if r.lambda <= 0.0 || r.tau.abs() <= self.mu_c * r.lambda + cone_tol(r.lambda) {
             return Ok((ContactMode::Rolling, r));
         }
         let mode = ContactMode::Sliding { sigma: r.tau.signum() };

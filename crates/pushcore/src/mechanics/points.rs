@@ -161,7 +161,8 @@ const NULL_EDGE: f64 = 1e-9;
 /// `|tau_i| <= mu_c lambda_i`) are an interval of `x0 + alpha z`, `x0` the
 /// least-norm solution; the one nearest `x0` is taken. Also returns the
 /// interval's width (N/kg, or m/s for impulses; negative: none is feasible,
-/// and the least-norm solution comes back).
+/// and the one nearest feasible comes back: the middle of the empty
+/// interval where its two ends cross, else the least-norm solution).
 pub fn solve_rolling_pair(pts: &[Point; 2], rho2: f64, mu_c: f64) -> Result<(PointSolution, f64)> {
     let cols = [(pts[0].n, pts[0].r), (pts[1].n, pts[1].r), (pts[0].t, pts[0].r), (pts[1].t, pts[1].r)];
     let rhs = [pts[0].bn, pts[1].bn, pts[0].bt, pts[1].bt];
@@ -213,6 +214,11 @@ pub fn solve_rolling_pair(pts: &[Point; 2], rho2: f64, mu_c: f64) -> Result<(Poi
         out.force += f;
         out.moment += cross(r, f) / rho2;
     }
+    // An empty interval whose two ends cross (forces on both cones' edges,
+    // the interval empty by roundoff, say): the forces in its middle, where
+    // the two conditions that cross are violated by half its width. (The
+    // total force and moment do not depend on alpha: `z` moves nothing.)
+    let x = if width < 0.0 && !infeasible && lo.is_finite() && hi.is_finite() { x0 + z * (0.5 * (lo + hi)) } else { x };
     out.lambda = [x[0], x[1]];
     out.tau = [x[2], x[3]];
     if out.force.iter().all(|v| v.is_finite()) && out.moment.is_finite() && width.is_finite() {

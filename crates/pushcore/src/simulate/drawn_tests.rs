@@ -1,7 +1,8 @@
 //! Free runs and two-point contacts on drawn pushes that once failed: a
 //! free run that starts with a part at its contact's drift depth, and a
 //! two-point contact with no third part that could touch; an object and a
-//! finger with friction stopping together.
+//! finger with friction stopping together (on one contact and on two); a
+//! disk with friction bouncing in a reflex corner until it wedges.
 
 use super::*;
 use crate::geometry::finger::point_segment_distance;
@@ -162,4 +163,135 @@ fn a_contact_that_breaks_at_once_records_no_pulling_force() {
     assert_eq!(tr.events[0].t, 0.0);
     assert_eq!((tr.normal_force[0], tr.tangential_force[0]), (0.0, 0.0));
     assert!(tr.normal_force.iter().all(|&f| f >= 0.0));
+}
+
+/// A disk finger (friction 1.0) in a reflex corner of a 4-gon (between
+/// edges 2 and 3) bounces between the two edges: each touch is a plastic
+/// impact that sticks the edge it lands on while the other lets go, ever
+/// smaller. Its landing below the settle speed was normal at both edges
+/// and left a slip of 1e-7 m/s, which no pair of modes carried on: one edge
+/// let go, the other slid to rest, rolled, and the bouncing started again
+/// until the push stopped ("hands over back and forth"). The bouncing's
+/// limit sticks both: the object then moves with the finger (wedged).
+const NOTCH_BOUNCE: &str = r#"{"finger": {"type": "disk", "radius": 0.02567933610696222}, "object": {"type": "polygon", "vertices": [[0.010986903783035955, 0.010229906810684058], [-0.020353224359902777, 0.0002939887883169096], [0.006010502664050027, -0.013849372884483277], [0.0060562043196253496, -0.004929311053466001]], "mass": 0.2793884112414323}, "support_friction": 0.3, "contact_friction": 1.0, "gravity": 9.81, "contact": {"edge": 3, "s": 0.006074741966580021, "u": 0.5008178176962117}, "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 0.1, "acceleration": [0.09822997812955016, 0.030064459792763325]}, {"duration": 0.02956458100780336, "acceleration": [-0.5091402674766797, -0.15582846898572858]}, {"duration": 0.4, "acceleration": [0.29027230521179126, 0.08884131112686615]}, {"duration": 0.22177360544106628, "acceleration": [0.2655473133110656, -0.3070981761116011]}, {"duration": 0.08053425006854092, "acceleration": [0.13611784411385672, -0.357054487305767]}], "duration": 1.028653365811962, "sample_rate": 100}"#;
+
+/// The finger's velocity at `t` (independent of the simulator's pieces).
+fn finger_velocity(sc: &Scenario, t: f64) -> Vec2 {
+    let mut v = sc.finger_velocity;
+    let mut t0 = 0.0;
+    for p in &sc.finger_motion {
+        v += p.acceleration * (t - t0).clamp(0.0, p.duration);
+        t0 += p.duration;
+    }
+    v
+}
+
+/// Every impact dissipates the kinetic energy in the finger's frame (the
+/// finger is driven), and its summed impulse pushes and lies in the cone
+/// (a landing below the settle speed, 1e-7 m/s, may move it by up to the
+/// mass times that, at both contacts).
+fn check_impacts(sc: &Scenario, tr: &Trajectory) {
+    let (m, rho2) = (sc.object.mass.mass, sc.object.mass.rho * sc.object.mass.rho);
+    for e in tr.events.iter().filter(|e| e.before.is_some()) {
+        let (b, a, vf) = (e.before.unwrap(), &e.state[3..], finger_velocity(sc, e.t));
+        let ke = |v: &[f64]| (v[0] - vf.x).powi(2) + (v[1] - vf.y).powi(2) + rho2 * v[2] * v[2];
+        assert!(ke(a) <= ke(&b) * (1.0 + 1e-12), "{}: {b:?} -> {a:?}", e.t);
+        let p = e.impulse.unwrap();
+        let land = m * FLUSH_SETTLE_SPEED * (1.0 + sc.contact_friction);
+        assert!(p.normal >= -1e-12, "{}: {p:?}", e.t);
+        assert!(p.tangential.abs() <= sc.contact_friction * p.normal + 1e-12 + land, "{}: {p:?}", e.t);
+    }
+}
+
+#[test]
+fn a_disk_bouncing_in_a_reflex_corner_with_finger_friction_lands_wedged() {
+    let (sc, tr) = run(NOTCH_BOUNCE);
+    assert_eq!(tr.status, 0, "{}", tr.message);
+    use EventKind::*;
+    // The bouncing: second contacts with a lift-off of the other edge at
+    // the same instant, then one without (the landing on both).
+    let k = tr
+        .events
+        .iter()
+        .position(|e| e.kind == SecondContact && tr.events.iter().all(|o| o.kind != LiftOff || o.t != e.t));
+    let land = &tr.events[k.expect("a landing on both edges")];
+    let bounces = tr.events[..k.unwrap()].iter().filter(|e| e.kind == SecondContact).count();
+    assert!(bounces >= 20, "{bounces} bounces");
+    // Both stick: the object takes the finger's velocity, without turning.
+    let vf = finger_velocity(&sc, land.t);
+    let (dv, w) = (Vec2::new(land.state[3], land.state[4]) - vf, land.state[5]);
+    assert!(dv.norm() <= 1e-15 && w == 0.0, "at {}: {dv:?} {w}", land.t);
+    // The wedge holds (both rolling, the forces in both cones) until it
+    // ends in a mode change, then both slide and edge 2 lets go.
+    let next = &tr.events[k.unwrap() + 1];
+    assert_eq!((next.kind, next.mode), (ModeChange, Some(Mode::Sliding)));
+    let mu = sc.contact_friction;
+    let mut wedged = 0;
+    for i in 0..tr.len() {
+        if tr.t[i] > land.t && tr.t[i] < next.t {
+            assert_eq!((tr.mode[i], tr.second_mode[i]), (Mode::Rolling, Mode::Rolling), "sample {i}");
+            let v = finger_velocity(&sc, tr.t[i]);
+            assert!((tr.vx[i] - v.x).abs() < 1e-12 && (tr.vy[i] - v.y).abs() < 1e-12 && tr.omega[i].abs() < 1e-9);
+            assert!(tr.normal_force[i] > 0.0 && tr.second_normal_force[i] > 0.0);
+            assert!(tr.tangential_force[i].abs() <= mu * tr.normal_force[i] + 1e-12);
+            wedged += 1;
+        }
+    }
+    assert!(wedged > 10, "{wedged} wedged samples");
+    check_impacts(&sc, &tr);
+    let d = deepest(&sc, &tr);
+    assert!(d >= -1e-9, "the outline {d:e} m inside the finger");
+}
+
+/// An ellipse finger (friction 0.1) in a 9-gon's reflex corner (between
+/// edges 6 and 7): the object bounces between the edges, lands on both
+/// sliding, and is pushed on by the finger until the finger, braking,
+/// stops; the object stops with it (the two-point contact's one degree of
+/// freedom, and both slips, reach zero at the finger's stop) and the
+/// finger then pulls away. Both slips zero at speeds of 1e-9 m/s, where
+/// support friction's direction is undefined, left no consistent modes:
+/// the push stopped ("the contact mode chatters").
+const NOTCH_STOP: &str = r#"{"finger": {"type": "ellipse", "a": 0.015, "b": 0.005132723839004544, "angle": 1.3705807639892083}, "object": {"type": "polygon", "vertices": [[0.023072226842234422, 0.005292947671385374], [0.015244821176686246, 0.016846063937027315], [0.01584919747610046, 0.043427466131313076], [0.00017034943200318974, 0.024870085566580213], [-0.016764369642520652, 0.023367376957247065], [-0.03795539866522078, -0.028473666515851495], [0.00501136202574128, -0.03449596773056055], [0.006405679232556049, -0.018801379206951473], [0.024894330678000495, -0.006137997605643196]], "mass": 0.6949507068412322}, "support_friction": 0.1, "contact_friction": 0.1, "gravity": 9.81, "contact": {"edge": 6, "s": -0.01857345863233839, "u": 1.5796279694355952}, "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 0.1, "acceleration": [0.0873053777526611, -0.10288421241603063]}, {"duration": 0.053596450730479805, "acceleration": [-0.6943198582041227, 0.8182147951815474]}, {"duration": 0.4, "acceleration": [0.09480365971028776, -0.11172049322188553]}], "duration": 0.8000239856533591, "sample_rate": 100}"#;
+
+#[test]
+fn an_object_on_two_contacts_and_a_finger_stopping_together_go_on_from_rest() {
+    let (sc, tr) = run(NOTCH_STOP);
+    assert_eq!(tr.status, 0, "{}", tr.message);
+    // The finger's three pieces accelerate along one line: it stops where
+    // its velocity along that line reverses (the brake's, then the last
+    // piece's).
+    let a = sc.finger_motion[0].acceleration.normalize();
+    let (mut t0, mut v, mut stops) = (0.0, sc.finger_velocity.dot(&a), vec![]);
+    for p in &sc.finger_motion {
+        let ap = p.acceleration.dot(&a);
+        assert!(cross(a, p.acceleration).abs() < 1e-12 * p.acceleration.norm());
+        if v * (v + ap * p.duration) < 0.0 {
+            stops.push(t0 - v / ap);
+        }
+        (t0, v) = (t0 + p.duration, v + ap * p.duration);
+    }
+    let brk = tr.events.iter().find(|e| e.kind == EventKind::ContactBreak && e.t > 0.0).expect("a break");
+    assert!(brk.second.is_some(), "both contacts let go");
+    assert_eq!(stops.len(), 2);
+    assert!((brk.t - stops[1]).abs() < 1e-8, "the break at {} s, the finger's stop at {} s", brk.t, stops[1]);
+    assert_eq!(brk.state[3..], [0.0; 3], "the object at rest at the break");
+    // At rest, the finger then accelerates away from both contacts (its
+    // acceleration along each finger normal into the object is negative).
+    let setup = Setup::new(&sc).unwrap();
+    let mut y = [0.0; NSTATE];
+    (y[U], y[S]) = (sc.finger.param_from_u(brk.u), brk.s);
+    (y[X], y[Y], y[THETA]) = (brk.state[0], brk.state[1], brk.state[2]);
+    let (f, sec) = (brk.from.feature, brk.second.unwrap().feature);
+    let (_, _, af) = setup.motion.at(brk.t + 1e-9);
+    for c in [setup.primary_geo(f, &y), setup.second_geo(f, sec, &y)] {
+        assert!(c.fl.outward_normal().dot(&af) < 0.0, "{:?} pulls", c.fl.outward_normal());
+    }
+    // The object stays where it stopped.
+    for i in (0..tr.len()).filter(|&i| tr.t[i] > brk.t) {
+        assert_eq!([tr.vx[i], tr.vy[i], tr.omega[i]], [0.0; 3]);
+        assert_eq!([tr.x[i], tr.y[i], tr.theta[i]], brk.state[..3]);
+    }
+    check_impacts(&sc, &tr);
+    let d = deepest(&sc, &tr);
+    assert!(d >= -1e-9, "the outline {d:e} m inside the finger");
 }

@@ -425,6 +425,13 @@ impl Run {
         af: Vec2,
     ) -> std::result::Result<(), Halt> {
         let t = self.t;
+        // A rolling force that rides on its cone's edge rolls on.
+        if sys.mode == ContactMode::Rolling && sys.cone_offset[0] == 0.0 {
+            if let Some(hold) = rides_cone_edge(sys, t, &self.y, 0).map_err(|e| failed(t, e))? {
+                sys.cone_offset[0] = hold;
+                return Ok(());
+            }
+        }
         // The object and the finger both this close to rest (support
         // friction would stop the object within CHATTER_STOP): they stop
         // together (a finger braking to its turn), and the friction's
@@ -466,6 +473,53 @@ impl Run {
     }
 }
 
+/// A rolling force whose margin to its cone's edge reached zero (the mode
+/// event's function: `mu_c lambda - |tau|` of contact `c`, 0 a single
+/// contact or a two-point contact's first, 1 its second; a wedge's slack)
+/// rides on the edge instead of leaving the cone when that margin, at its
+/// present rate, would stay within [`CONE_HOLD`] of zero for `RIDE_TIME`:
+/// a push whose force ratio is exactly `mu_c` keeps its force on the edge
+/// (rolling and sliding without slip acceleration both hold there, and
+/// rolling is the choice), and roundoff, the integration's drift or a
+/// decaying transient must not make it slide. It then rolls on until the
+/// margin falls below `-CONE_HOLD` (the offset returned, N/kg). The rate is
+/// a difference quotient along the motion over `RIDE_STEP` (roundoff of the
+/// margin, some 1e-15, makes it good to 1e-8 N/kg/s).
+pub(super) fn rides_cone_edge(sys: &PushSystem, t: f64, y: &[f64; NSTATE], c: usize) -> Result<Option<f64>> {
+    const RIDE_STEP: f64 = 1e-7;
+    const RIDE_TIME: f64 = 1e-3;
+    let setup = sys.setup;
+    let mu_c = setup.mu_c();
+    let margin = |t: f64, y: &[f64; NSTATE]| -> Result<(f64, f64, [f64; NSTATE])> {
+        let (_, vf, af) = sys.piece.at(t);
+        Ok(match sys.second {
+            Some(sec) => {
+                let e = setup.two_point_rates(sys.feature, sec, y, vf, af, sys.modes2)?;
+                let m = if sys.modes2 == [ContactMode::Rolling; 2] {
+                    e.slack
+                } else if c == 0 {
+                    mu_c * e.la - e.r.tau.abs()
+                } else {
+                    mu_c * e.lb - e.tb.abs()
+                };
+                (m, 1.0 + e.la.abs() + e.lb.abs(), e.r.dy)
+            }
+            None => {
+                let e = setup.eval(sys.feature, y, vf, af, sys.mode)?;
+                (mu_c * e.r.lambda - e.r.tau.abs(), 1.0 + e.r.lambda.abs(), e.r.dy)
+            }
+        })
+    };
+    let (m0, scale, dy) = margin(t, y)?;
+    let mut y1 = *y;
+    for (a, d) in y1.iter_mut().zip(dy) {
+        *a += RIDE_STEP * d;
+    }
+    let (m1, _, _) = margin(t + RIDE_STEP, &y1)?;
+    let hold = CONE_HOLD * scale;
+    Ok((m0 + (m1 - m0) / RIDE_STEP * RIDE_TIME >= -hold).then_some(hold))
+}
+
 pub(super) fn sc_mass(sc: &Scenario) -> f64 {
     sc.object.mass.mass
 }
@@ -498,7 +552,7 @@ pub(super) fn resolve_mode(sys: &PushSystem, y: &[f64; NSTATE], vf: Vec2, af: Ve
         return Ok((ContactMode::Frictionless, setup.eval(f, y, vf, af, ContactMode::Frictionless)?));
     }
     let r = setup.eval(f, y, vf, af, ContactMode::Rolling)?;
-    if r.r.lambda <= 0.0 || r.r.tau.abs() <= mu_c * r.r.lambda {
+    if r.r.lambda <= 0.0 || r.r.tau.abs() <= mu_c * r.r.lambda + cone_tol(r.r.lambda) {
         return Ok((ContactMode::Rolling, r));
     }
     let mode = ContactMode::Sliding { sigma: r.r.tau.signum() };
@@ -540,6 +594,7 @@ pub(super) fn set_mode(
 ) {
     sys.mode = mode;
     sys.last = rates.map(|ev| CachedRates { t, y: *y, ev });
+    sys.cone_offset = [0.0; 2];
     let (pf, _, _) = sys.piece.at(t);
     let slip = sys.setup.slip(sys.feature, y, pf, vf);
     sys.slip_from = if mode.is_sliding() && slip.abs() <= ZERO_SLIP { t } else { f64::NEG_INFINITY };

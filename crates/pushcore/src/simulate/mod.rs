@@ -5,7 +5,7 @@ use crate::geometry::finger::wrap_angle;
 use crate::geometry::{Curve, Finger, ObjectShape};
 use crate::integrate::{integrate_segment, OdeSystem};
 use crate::mechanics::contact::contact_orientation;
-use crate::mechanics::contact_friction::{remove_slip, ContactMode, ZERO_SLIP};
+use crate::mechanics::contact_friction::{cone_tol, remove_slip, ContactMode, CONE_HOLD, ZERO_SLIP};
 use crate::mechanics::finger_motion::Piece;
 use crate::mechanics::idx::*;
 use crate::mechanics::points::{self, Point};
@@ -196,6 +196,8 @@ fn check_sample_times(sc: &Scenario, sample_times: &[f64]) -> Result<()> {
 
 #[cfg(test)]
 mod collinear_tests;
+#[cfg(test)]
+mod cone_edge_tests;
 #[cfg(test)]
 mod drawn_tests;
 #[cfg(test)]

@@ -91,6 +91,7 @@ impl Run {
             second: self.second,
             modes2: self.modes2,
             slip_from2: [f64::NEG_INFINITY; 2],
+            cone_offset: [0.0; 2],
             armed_after: 0.0,
             mode: if self.feature == Feature::None {
                 ContactMode::Frictionless

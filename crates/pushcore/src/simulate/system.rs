@@ -30,6 +30,12 @@ pub(super) struct PushSystem<'a> {
     /// sliding runs start from zero slip (their slip events inactive then).
     pub(super) modes2: [ContactMode; 2],
     pub(super) slip_from2: [f64; 2],
+    /// Added to the rolling events (the single contact's or the first's,
+    /// then the second's; a wedge's slack is the first's): a rolling force
+    /// that rides on its cone's edge (see [`rides_cone_edge`]) slides only
+    /// once it leaves the cone by [`CONE_HOLD`] (of its normal force), not
+    /// on roundoff or drift. 0 otherwise (reset with every mode choice).
+    pub(super) cone_offset: [f64; 2],
     /// The rest event is inactive before this time.
     pub(super) armed_after: f64,
     pub(super) mode: ContactMode,
@@ -158,7 +164,7 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
             (ContactMode::Frictionless, _) | (_, None) => 1.0,
             // Resting contact with no push: no force, no cone to leave.
             (ContactMode::Rolling, Some(e)) if e.r.lambda == 0.0 && e.r.tau == 0.0 => 1.0,
-            (ContactMode::Rolling, Some(e)) => mu_c * e.r.lambda - e.r.tau.abs(),
+            (ContactMode::Rolling, Some(e)) => mu_c * e.r.lambda - e.r.tau.abs() + self.cone_offset[0],
             (ContactMode::Sliding { .. }, _) if t <= self.slip_from => 1.0,
             (ContactMode::Sliding { sigma }, _) => -sigma * self.slip(t, y),
         };
@@ -190,7 +196,7 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
                     (ContactMode::Frictionless, _) | (_, None) => 1.0,
                     (ContactMode::Rolling, Some(e)) if jammed => {
                         if j == 0 {
-                            e.slack
+                            e.slack + self.cone_offset[0]
                         } else {
                             1.0
                         }
@@ -200,7 +206,7 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
                         if l == 0.0 && tau == 0.0 {
                             1.0
                         } else {
-                            mu_c * l - tau.abs()
+                            mu_c * l - tau.abs() + self.cone_offset[j]
                         }
                     }
                     (ContactMode::Sliding { .. }, _) if t <= self.slip_from2[j] => 1.0,

@@ -401,21 +401,45 @@ impl Run {
         if sep.iter().any(|&s| s) && (0..2).all(|i| leave(&self.y, i) <= FLUSH_SETTLE_SPEED) {
             // It would leave slower than this: touching, letting go and
             // touching again ever faster (an accumulation of impacts)
-            // has reached it; it lands with the other (normal impulses
-            // zero both normal velocities, the nearest velocities in the
-            // kinetic energy, so it only decreases), as a rocking flush
-            // edge lands.
+            // has reached it; it lands with the other, as a rocking flush
+            // edge lands. The landing is the accumulation's limit: both
+            // normal velocities zero, and with finger friction, where the
+            // contact that took the impulse sticks (each impact of the
+            // accumulation sticks the contact it lands on, which then
+            // rolls), its slip zero too, so both stick: the object moves
+            // with the finger. Both land by impulses that zero those
+            // velocities, the nearest in the kinetic energy (which only
+            // decreases); the normal ones alone where it slides.
+            let carry = if sep[0] { 1 } else { 0 };
+            let w = |y: &[f64; NSTATE], pt: &Point| Vec2::new(y[VX], y[VY]) + perp(pt.r) * y[OMEGA] - vf;
+            let stuck = setup.mu_c() > 0.0 && pq[carry].t.dot(&w(&self.y, &pq[carry])).abs() <= ZERO_SLIP;
             let mut pts = pq;
-            for (i, pt) in pts.iter_mut().enumerate() {
-                (pt.bn, pt.law) = (-leave(&self.y, i), ContactMode::Frictionless);
+            for pt in pts.iter_mut() {
+                let wi = w(&self.y, pt);
+                (pt.bn, pt.bt) = (-pt.n.dot(&wi), -pt.t.dot(&wi));
+                pt.law = if stuck { ContactMode::Rolling } else { ContactMode::Frictionless };
             }
-            let land = points::solve_regular(&pts, setup.rho2(), 0.0).map_err(|e| failed(t, e))?;
-            self.y[VX] += land.force.x;
-            self.y[VY] += land.force.y;
-            self.y[OMEGA] += land.moment;
-            dv += land.force;
+            let land = if stuck {
+                // (Least-norm impulses: the landing stands for the rest of
+                // the accumulation, not for one impact's sharing.)
+                points::solve_rolling_pair(&pts, setup.rho2(), setup.mu_c()).map(|(sol, _)| sol)
+            } else {
+                points::solve_regular(&pts, setup.rho2(), 0.0)
+            }
+            .map_err(|e| failed(t, e))?;
+            if stuck {
+                // Set exactly (the impulses reach it to roundoff).
+                dv += vf - Vec2::new(self.y[VX], self.y[VY]);
+                (self.y[VX], self.y[VY], self.y[OMEGA]) = (vf.x, vf.y, 0.0);
+            } else {
+                self.y[VX] += land.force.x;
+                self.y[VY] += land.force.y;
+                self.y[OMEGA] += land.moment;
+                dv += land.force;
+            }
             for i in 0..2 {
                 sol.lambda[i] += land.lambda[i];
+                sol.tau[i] += land.tau[i];
             }
             sep = [false; 2];
         }
@@ -524,6 +548,7 @@ impl Run {
             (self.y[VX], self.y[VY], self.y[OMEGA]) = (vf.x, vf.y, 0.0);
             r = setup.two_point_rates(f, sec, &self.y, vf, af, modes).map_err(|e| failed(t, e))?;
         }
+        sys.cone_offset = [0.0; 2];
         sys.last = Some(CachedRates { t, y: self.y, ev: r });
         Ok(())
     }
@@ -541,9 +566,29 @@ impl Run {
         index: usize,
     ) -> std::result::Result<(), Halt> {
         let t = self.t;
-        let (pf, vf, _) = sys.piece.at(t);
+        let (pf, vf, af) = sys.piece.at(t);
         let Some(sec) = sys.second else { return Ok(()) };
         let j = if index == EV_MODE { 0 } else { 1 };
+        // A rolling force (a wedge's) that reached its cone's edge and stays
+        // on it rolls on (see `rides_cone_edge`).
+        if sys.modes2[j] == ContactMode::Rolling && sys.cone_offset[j] == 0.0 {
+            if let Some(hold) = rides_cone_edge(sys, t, &self.y, j).map_err(|e| failed(t, e))? {
+                sys.cone_offset[j] = hold;
+                return Ok(());
+            }
+        }
+        self.recent_changes.push(t);
+        let n = self.recent_changes.len();
+        if n >= CHATTER_COUNT && t - self.recent_changes[n - CHATTER_COUNT] <= CHATTER_WINDOW {
+            return Err(Halt::Chatter { t });
+        }
+        // The object and the finger stop together (as for one contact, see
+        // `Run::change_mode`): the push goes on from rest.
+        let (w, decel) = (self.y[OMEGA] * sys.setup.radius, sc.support_friction * sc.gravity);
+        let speed = (self.y[VX] * self.y[VX] + self.y[VY] * self.y[VY] + w * w).sqrt();
+        if decel > 0.0 && speed.max(vf.norm()) <= decel * CHATTER_STOP {
+            return self.restart_from_rest(sys, tr, sc, vf, af);
+        }
         let e = sys.rates(t, &self.y).map_err(|e| failed(t, e))?;
         let mut slips = sys.setup.two_point_slips(sys.feature, sec, &self.y, pf, vf);
         if sys.modes2[j].is_sliding() && slips[1 - j].abs() <= STUCK_SLIP && !at_rest(&self.y) {
@@ -577,11 +622,6 @@ impl Run {
             ContactMode::Sliding { sigma } => vec![ContactMode::Rolling, ContactMode::Sliding { sigma: -sigma }],
             m => vec![m],
         };
-        self.recent_changes.push(t);
-        let n = self.recent_changes.len();
-        if n >= CHATTER_COUNT && t - self.recent_changes[n - CHATTER_COUNT] <= CHATTER_WINDOW {
-            return Err(Halt::Chatter { t });
-        }
         self.settle_two_from(sys, tr, sc, Some(cands), jammed.then_some([ContactMode::Rolling; 2]))
     }
 
@@ -812,7 +852,7 @@ impl Setup<'_> {
             ContactMode::Sliding { sigma: -slip.signum() }
         } else {
             let r = self.eval(kind, &yc, vf, af, ContactMode::Rolling)?;
-            if r.r.lambda > 0.0 && r.r.tau.abs() <= mu_c * r.r.lambda {
+            if r.r.lambda > 0.0 && r.r.tau.abs() <= mu_c * r.r.lambda + cone_tol(r.r.lambda) {
                 ContactMode::Rolling
             } else {
                 ContactMode::Sliding { sigma: r.r.tau.signum() }
@@ -866,13 +906,14 @@ impl Setup<'_> {
                 // A pair whose rows are singular (no motion consistent with
                 // those laws) is not a candidate.
                 let Ok(e) = self.two_point_rates(f, second, y, vf, af, modes) else { continue };
-                if e.slack < 0.0 {
+                // (A wedge on its cones' edges to their tolerance holds.)
+                if e.slack < -pair_cone_tol(&e) {
                     continue;
                 }
                 let (lam, tau) = ([e.la, e.lb], [e.r.tau, e.tb]);
                 // Tolerances: 1e-12 of the force scale (the forces are O(1)
                 // N/kg), far below any physical threshold.
-                let tol = 1e-12 * (1.0 + lam[0].abs() + lam[1].abs());
+                let tol = pair_cone_tol(&e);
                 let ok = (0..2).all(|j| {
                     let c = &geo[j];
                     let t = c.fl.d1 / c.fl.d1.norm();
@@ -896,6 +937,14 @@ impl Setup<'_> {
         }
         Ok(None)
     }
+}
+
+/// The cones' tolerance of a two-point contact's forces (see
+/// [`CONE_TOL`](crate::mechanics::contact_friction::CONE_TOL)), of the sum
+/// of its normal forces: a force this close to its cone's edge (a wedge's
+/// slack this close to zero) lies in the cone.
+fn pair_cone_tol(e: &Eval) -> f64 {
+    cone_tol(e.la.abs() + e.lb.abs())
 }
 
 /// A plastic impact with finger friction at two points: the first of the
