@@ -45,10 +45,26 @@ fn flush_box(ax: f64, v0: [f64; 2]) -> Scenario {
 /// Rolling at every sample from `from` on, the object moving with the
 /// finger, and the finger's force (per unit mass the finger's
 /// acceleration, no support friction) on the cone's edge: normal 0.5 and
-/// tangential 0.2 times that.
+/// tangential 0.2 times that. No corner below the finger's line at any
+/// sample, and every impact dissipates (the finger's frame).
 fn rolls_with_the_finger(sc: &Scenario, tr: &Trajectory, from: f64) {
     let m = sc.object.mass.mass;
     let setup = Setup::new(sc).unwrap();
+    let ObjectShape::Polygon(p) = &sc.object.shape else { panic!("a polygon") };
+    for k in 0..tr.len() {
+        let rel = Vec2::new(tr.x[k] - tr.finger_x[k], tr.y[k] - tr.finger_y[k]);
+        let low = p.vertices.iter().map(|v| (rel + rotate(tr.theta[k], *v)).y).fold(f64::INFINITY, f64::min);
+        assert!(low >= -1e-9, "sample {k}: a corner {low:e} m below the line");
+    }
+    let rho2 = sc.object.mass.rho * sc.object.mass.rho;
+    for e in tr.events.iter().filter(|e| e.before.is_some()) {
+        let (b, a) = (e.before.unwrap(), &e.state[3..]);
+        let (_, vf, _) = setup.motion.at(e.t);
+        let ke = |v: &[f64]| (v[0] - vf.x).powi(2) + (v[1] - vf.y).powi(2) + rho2 * v[2] * v[2];
+        assert!(ke(a) <= ke(&b), "{}: {b:?} -> {a:?}", e.t);
+        let j = e.impulse.unwrap();
+        assert!(j.normal >= 0.0 && j.tangential.abs() <= 0.2 * j.normal + 1e-12, "{j:?}");
+    }
     let mut n = 0;
     for k in (0..tr.len()).filter(|&k| tr.t[k] > from) {
         assert_eq!(tr.mode[k], Mode::Rolling, "sample {k}");
