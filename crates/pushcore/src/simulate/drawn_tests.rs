@@ -295,3 +295,38 @@ fn an_object_on_two_contacts_and_a_finger_stopping_together_go_on_from_rest() {
     let d = deepest(&sc, &tr);
     assert!(d >= -1e-9, "the outline {d:e} m inside the finger");
 }
+
+/// Finger friction 1.0 on a corner (a line finger; a disk): rolling leaves
+/// its cone and the sliding it would take has a negative normal-force
+/// coefficient (-0.254, -0.054: Painleve). Without a contact force the
+/// object moves away from the finger, so letting go is the consistent
+/// motion: the contact breaks there (it stopped with "the contact mode
+/// chatters"), with no run of mode changes reported at that instant.
+const PAINLEVE_LINE: &str = r#"{"finger": {"type": "line", "normal": [0.8741931504347584, -0.9459727978376173]}, "object": {"type": "polygon", "vertices": [[0.04867443279480264, 0.009833673500079819], [0.026599472950967734, 0.021637472724003865], [-0.002626748624293215, 0.038208553943580595], [0.03425757972392376, -0.022829045370426602]], "mass": 0.9634183735786384}, "support_friction": 0.6, "contact_friction": 1.0, "gravity": 9.81, "contact": {"vertex": 2, "u": 0.006420977854245349, "theta": 0.273895915609343}, "finger_velocity": [0.08358760349863995, 0.09950659371154834], "finger_motion": [{"duration": 0.13350320879872235, "acceleration": [0.33135740968202304, 0.11187186352738923]}, {"duration": 0.13017976685319824, "acceleration": [-0.0058389655570691736, -0.01698019992805903]}], "duration": 0.320372783045881, "sample_rate": 100}"#;
+const PAINLEVE_DISK: &str = r#"{"finger": {"type": "disk", "radius": 0.013206730676549136}, "object": {"type": "polygon", "vertices": [[-0.0016988132887331526, -0.015237741601372234], [0.013804862511524244, -0.02469550506315158], [0.0372641759727431, -0.015655201481713742]], "mass": 0.07429611452407862}, "support_friction": 0.6, "contact_friction": 1.0, "gravity": 9.81, "contact": {"vertex": 2, "u": -0.8026216160076491, "theta": 1.8167926225813495}, "finger_velocity": [0.016138453971485025, -0.007970499781914187], "finger_motion": [{"duration": 0.1, "acceleration": [-0.24739231433152567, -0.026273355638188788]}, {"duration": 0.0782681830030387, "acceleration": [0.8958130782610859, 0.09513640572905589]}, {"duration": 0.4, "acceleration": [-0.5705866130017775, -0.060596971439039304]}, {"duration": 0.12748123241307785, "acceleration": [4.796495369564368, 1.096905297686468]}, {"duration": 0.0916576390983791, "acceleration": [0.009687011386593258, 0.0043764566886215234]}], "duration": 0.8575200339060585, "sample_rate": 100}"#;
+
+#[test]
+fn a_painleve_corner_whose_object_would_move_away_lets_go() {
+    for (json, t_break) in [(PAINLEVE_LINE, 0.006939), (PAINLEVE_DISK, 0.311779)] {
+        let (sc, tr) = run(json);
+        assert_eq!(tr.status, 0, "{}", tr.message);
+        let k = tr.events.iter().position(|e| (e.t - t_break).abs() < 1e-6).expect("an event at the stop");
+        assert_eq!(tr.events[k].kind, EventKind::ContactBreak);
+        assert!(k == 0 || tr.events[k - 1].t < t_break - 1e-6, "{:?}", tr.events[k - 1].kind);
+        assert!(deepest(&sc, &tr) >= -1e-9);
+        // After the break the gap opens.
+        let i = tr.t.iter().position(|&t| t > t_break).unwrap();
+        assert_eq!(tr.feature[i], Feature::None);
+        if let Finger::Line { normal } = sc.finger {
+            let ObjectShape::Polygon(p) = &sc.object.shape else { panic!("a polygon") };
+            let gap = |k: usize| {
+                let d = Vec2::new(tr.x[k] - tr.finger_x[k], tr.y[k] - tr.finger_y[k]);
+                p.vertices
+                    .iter()
+                    .map(|v| normal.dot(&(d + rotate(tr.theta[k], *v))) / normal.norm())
+                    .fold(f64::INFINITY, f64::min)
+            };
+            assert!(gap(i) > 0.0 && gap(i + 1) > gap(i), "{} {}", gap(i), gap(i + 1));
+        }
+    }
+}

@@ -470,6 +470,24 @@ impl Run {
         self.recent_changes.push(t);
         let n = self.recent_changes.len();
         if n >= CHATTER_COUNT && t - self.recent_changes[n - CHATTER_COUNT] <= CHATTER_WINDOW {
+            // Neither rolling nor sliding is consistent (Painleve). If the
+            // object without a contact force moves away from the finger
+            // (the frictionless force, whose coefficient is positive, would
+            // pull), letting go is: the contact breaks here, within
+            // CHATTER_WINDOW of where the modes ran out (the run of mode
+            // changes that found none is not reported).
+            let free = sys.setup.eval(sys.feature, &self.y, vf, af, ContactMode::Frictionless);
+            let single = sys.second.is_none() && matches!(sys.feature, Feature::Edge(_) | Feature::Vertex(_));
+            if single && free.is_ok_and(|e| e.r.lambda < 0.0) {
+                let t0 = self.recent_changes[n - CHATTER_COUNT];
+                while tr.events.last().is_some_and(|e| e.kind == EventKind::ModeChange && e.t >= t0) {
+                    tr.events.pop();
+                }
+                let from = sys.feature;
+                self.stop_at_break(sys);
+                self.record(tr, sc, sys.setup.event(EventKind::ContactBreak, t, &self.y, pf, from, Feature::None))?;
+                return self.switch(sys, Feature::None, Some(EV_BREAK));
+            }
             return Err(Halt::Chatter { t });
         }
         self.mode_event(sys, tr, sc, t, new)?;
