@@ -634,7 +634,7 @@ impl Run {
 
     /// An event of a three-point contact: a normal force reached zero, or
     /// the feasible forces ran out (one contact lets go), or a contact
-    /// reached the end of its edge or corner (not followed).
+    /// reached the end of its edge or corner (not possible: see below).
     pub(super) fn three_point_event(
         &mut self,
         sys: &mut PushSystem,
@@ -647,11 +647,12 @@ impl Run {
         let t = self.t;
         let rank3 = sys.setup.mu_c() == 0.0 && sys.rates(t, &self.y).map_err(|e| failed(t, e))?.slack == f64::INFINITY;
         match index {
-            EV_END_VERTEX => Err(failed(
-                t,
-                "a three-point contact's contact reached the end of its edge or corner, which this simulator \
-                 does not follow",
-            )),
+            // Each contact stays at its point of the object (locked, or a
+            // disk's turning about its centre): a margin reaching zero is
+            // the integration's drift.
+            EV_END_VERTEX => {
+                Err(failed(t, "internal: a three-point contact's contact reached the end of its edge or corner"))
+            }
             EV_BREAK if rank3 => self.leave_three(sys, tr, sc, Some(0)),
             EV_START_VERTEX if rank3 => self.leave_three(sys, tr, sc, Some(1)),
             EV_MODE2 if rank3 => self.leave_three(sys, tr, sc, Some(2)),
