@@ -2,7 +2,8 @@
 //! free run that starts with a part at its contact's drift depth, and a
 //! two-point contact with no third part that could touch; an object and a
 //! finger with friction stopping together (on one contact and on two); a
-//! disk with friction bouncing in a reflex corner until it wedges.
+//! disk with friction bouncing in a reflex corner until it wedges; a
+//! Painleve corner that lets go; a grazing lift-off.
 
 use super::*;
 use crate::geometry::finger::point_segment_distance;
@@ -329,4 +330,24 @@ fn a_painleve_corner_whose_object_would_move_away_lets_go() {
             assert!(gap(i) > 0.0 && gap(i + 1) > gap(i), "{} {}", gap(i), gap(i + 1));
         }
     }
+}
+
+/// An ellipse finger, finger friction 0.1, in a reflex corner (edges 4 and
+/// 3) as the finger turns: with both sliding, edge 3's force passes zero
+/// (-7e-8 N/kg) and it lifts off with its gap opening at some 1e-8 m/s^2.
+/// Its clearance's roundoff made it touch again at the next step, let go,
+/// touch, until "the contact hands over back and forth"; now it counts as
+/// touching from 1e-12 of the finger's size (LIFT_SLACK) and the contact on
+/// edge 4 breaks 2.7 us later, the finger pulling away.
+const GRAZING_LIFT: &str = r#"{"finger": {"type": "ellipse", "a": 0.015, "b": 0.009296978445652667, "angle": -0.779391156330973}, "object": {"type": "polygon", "vertices": [[0.02004825829478319, 0.004264579164237598], [0.0037073686520262194, 0.010858978665866287], [-0.002162441330419236, 0.008089694277087098], [-0.006765146966534655, 0.006852562961559263], [-0.00640446297907305, 0.0029598907169068062], [-0.010516594453691502, -0.001728510273792193], [-0.017037536976779948, -0.010324974829569901], [0.0007641449108369943, -0.020542374380404776], [0.0149038262267305, -0.00861987401284149], [0.011363597318300498, -0.011490529469235443]], "mass": 0.713701410205468}, "support_friction": 0.3, "contact_friction": 0.1, "contact": {"edge": 4, "s": 0.004343719805021067, "u": -1.2745373459087252}, "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 0.1, "acceleration": [0.18102577245576346, -0.3284231561938742]}, {"duration": 0.06084030819346953, "acceleration": [-1.0520716528496834, 1.9087044241473046]}, {"duration": 0.4, "acceleration": [0.4709238921927865, -0.8543662535059914]}, {"duration": 0.35508167775239846, "acceleration": [-0.053308352617332334, -0.041636875505084325]}], "duration": 1.208249680106906, "sample_rate": 100}"#;
+
+#[test]
+fn a_grazing_lift_off_does_not_touch_again_on_roundoff() {
+    let (sc, tr) = run(GRAZING_LIFT);
+    assert_eq!(tr.status, 0, "{}", tr.message);
+    assert!(deepest(&sc, &tr) >= -1e-9);
+    let k = tr.events.iter().position(|e| e.kind == EventKind::LiftOff && (e.t - 0.117203932).abs() < 1e-8).unwrap();
+    let next = &tr.events[k + 1];
+    assert_eq!(next.kind, EventKind::ContactBreak);
+    assert!(next.t - tr.events[k].t > 1e-6, "{}", next.t - tr.events[k].t);
 }

@@ -57,6 +57,9 @@ pub(super) struct Run {
     /// than the one that let go starts, from the contact's drift (see
     /// [`FREE_DRIFT`]); 0 in contact.
     pub(super) free_offset: f64,
+    /// After a lift-off, the part that let go touches again from this
+    /// clearance below zero ([`LIFT_SLACK`]); 0 otherwise.
+    pub(super) lift_slack: f64,
 }
 
 /// The deepest start of a free run (free-gap units, normalised by the
@@ -66,6 +69,15 @@ pub(super) struct Run {
 /// re-derived from the other contact. The free run's touch event counts
 /// from there, or it would fire at once on a part that separates.
 pub(super) const FREE_DRIFT: f64 = 1e-7;
+
+/// The clearance (relative to the finger's size) below zero from which the
+/// part that let go at a grazing lift-off (its force through zero, its gap
+/// not opening at first order) counts as touching again. With the gap
+/// opening at some 1e-8 m/s^2, the clearance's roundoff (some 1e-16) would
+/// otherwise make it touch at the next step, let go, and so on without end;
+/// 1e-12 of the finger's size is far below the 1e-9 m to which nothing is
+/// inside it. An impact's lift-off (the gap opening at a speed) has none.
+pub(super) const LIFT_SLACK: f64 = 1e-12;
 
 impl Run {
     pub(super) fn new(y0: [f64; NSTATE], feature: Feature) -> Self {
@@ -83,6 +95,7 @@ impl Run {
             recent_handovers: Vec::new(),
             entry_mask: None,
             free_offset: 0.0,
+            lift_slack: 0.0,
         }
     }
 
@@ -105,6 +118,7 @@ impl Run {
             slip_from: f64::NEG_INFINITY,
             entry_mask: self.entry_mask.map(|i| (i, self.t)),
             free_offset: self.free_offset,
+            lift_slack: self.lift_slack,
             rest_ref: None,
             last: None,
         }
@@ -314,6 +328,7 @@ impl Run {
             self.stop_at_break(sys);
         }
         self.free_offset = 0.0;
+        (self.lift_slack, sys.lift_slack) = (0.0, 0.0);
         if to == Feature::None {
             let (pf, _, _) = sys.piece.at(t);
             let g = sys.setup.free_gap(&self.y, pf).0;

@@ -437,6 +437,17 @@ impl<'a> Setup<'a> {
         (cross(self.geo.normals[(k + nv - 1) % nv], m), cross(m, self.geo.normals[k]))
     }
 
+    /// The size that the clearances of a second part are measured against:
+    /// a disk's radius (its clearance in metres), 1 for an ellipse (its
+    /// unit-disk frame), the object's size for a line (metres).
+    pub(super) fn clearance_unit(&self) -> f64 {
+        match self.sc.finger {
+            Finger::Disk { radius } => radius,
+            Finger::Ellipse { .. } => 1.0,
+            Finger::Line { .. } => self.radius,
+        }
+    }
+
     /// A line finger on corner `k`: the smallest height above the line of
     /// the other corners, and the corner attaining it.
     pub(super) fn line_vertex_gap(&self, y: &[f64; NSTATE], pf: Vec2, k: usize) -> (f64, usize) {

@@ -51,6 +51,9 @@ pub(super) struct PushSystem<'a> {
     pub(super) entry_mask: Option<(usize, f64)>,
     /// A free run's start depth ([`super::run::Run::free_offset`]).
     pub(super) free_offset: f64,
+    /// After a lift-off, the single contact's touch event counts from this
+    /// clearance below zero (in the clearance's units; [`LIFT_SLACK`]).
+    pub(super) lift_slack: f64,
     /// Free sliding: the velocity `(vx, vy, omega * radius)` where the run
     /// started. The rest event is the velocity's projection on it: it
     /// changes sign where friction stops the object (an explicit method
@@ -268,18 +271,18 @@ impl PushSystem<'_> {
                 out[EV_END_VERTEX] = if hi.is_finite() { hi - y[S] } else { 1.0 };
                 let others = &self.setup.geo.others[i.min(self.setup.geo.others.len().saturating_sub(1))];
                 if !others.is_empty() {
-                    out[EV_SECOND] = self.second_clearance(t, y, others).0;
+                    out[EV_SECOND] = self.second_clearance(t, y, others).0 + self.lift_slack;
                 }
             }
             Feature::Vertex(k) => {
                 let (pf, _, _) = self.piece.at(t);
                 if self.setup.is_line() {
-                    out[EV_SECOND] = self.setup.line_vertex_gap(y, pf, k).0;
+                    out[EV_SECOND] = self.setup.line_vertex_gap(y, pf, k).0 + self.lift_slack;
                 } else {
                     (out[EV_START_VERTEX], out[EV_END_VERTEX]) = self.setup.cone_sides(y, k);
                     let others = &self.setup.geo.vertex_others[k];
                     if !others.is_empty() {
-                        out[EV_SECOND] = self.second_clearance(t, y, others).0;
+                        out[EV_SECOND] = self.second_clearance(t, y, others).0 + self.lift_slack;
                     }
                 }
             }

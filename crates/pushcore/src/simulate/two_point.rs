@@ -805,6 +805,14 @@ impl Run {
         let (pf, _, _) = sys.piece.at(t);
         let (prim, Some(sec)) = (sys.feature, sys.second) else { return Ok(()) };
         let y0 = self.y;
+        // The part that lets go: how fast its gap opens (none after its
+        // force passed zero: a grazing lift-off; an impact's: some speed).
+        let g = if primary { setup.primary_geo(prim, &y0) } else { setup.second_geo(prim, sec, &y0) };
+        let (_, vf, _) = sys.piece.at(t);
+        let pt = Setup::impact_point(&g);
+        let v = Vec2::new(y0[VX], y0[VY]);
+        let leave = pt.n.dot(&(v + perp(pt.r) * y0[OMEGA] - vf));
+        let grazing = leave <= 1e-12 * (1.0 + (v - vf).norm() + y0[OMEGA].abs() * setup.radius);
         let (keep, gone) = if primary {
             let q = setup.second_geo(prim, sec, &self.y);
             (self.y[U], self.y[S]) = (q.u, q.s);
@@ -821,6 +829,10 @@ impl Run {
         self.record(tr, sc, ev)?;
         // The part that let go starts at zero clearance.
         self.switch(sys, keep, Some(EV_SECOND))?;
+        if grazing {
+            self.lift_slack = LIFT_SLACK * setup.clearance_unit();
+            sys.lift_slack = self.lift_slack;
+        }
         self.settle(sys, tr, sc)
     }
 }
