@@ -29,6 +29,24 @@ pub struct Point {
     pub bt: f64,
 }
 
+impl Point {
+    /// The contact point's velocity along its normal relative to the
+    /// finger (`v`, `omega` the object's, `vf` the finger's): > 0 separating.
+    #[inline]
+    pub fn normal_speed(&self, v: Vec2, omega: f64, vf: Vec2) -> f64 {
+        self.n.dot(&(v + perp(self.r) * omega - vf))
+    }
+}
+
+/// The roundoff of a normal speed at an impact or a lift-off: 1e-12 of the
+/// speeds involved (`v_rel` the object's velocity relative to the finger,
+/// `omega` its turning, `len` the object's size). A contact leaving slower
+/// than this does not separate.
+#[inline]
+pub fn speed_roundoff(v_rel: Vec2, omega: f64, len: f64) -> f64 {
+    1e-12 * (1.0 + v_rel.norm() + omega.abs() * len)
+}
+
 /// The solution at up to two contacts.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PointSolution {

@@ -271,7 +271,7 @@ impl Run {
             let single = (sol.lambda[0] > 0.0) != (sol.lambda[1] > 0.0);
             // The corner that leaves the line, and how fast.
             let o = if sol.lambda[0] > 0.0 { &pts[1] } else { &pts[0] };
-            let leave = o.n.dot(&(Vec2::new(self.y[VX], self.y[VY]) + perp(o.r) * self.y[OMEGA] - vf));
+            let leave = o.normal_speed(Vec2::new(self.y[VX], self.y[VY]), self.y[OMEGA], vf);
             if single && leave <= FLUSH_SETTLE_SPEED {
                 // Rocking between the edge's corners that has died down to
                 // this speed lands flush (no endless run of ever smaller

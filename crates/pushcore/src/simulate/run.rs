@@ -53,13 +53,12 @@ pub(super) struct Run {
     pub(super) recent_handovers: Vec<f64>,
     /// The event whose function is zero where the current run starts.
     pub(super) entry_mask: Option<usize>,
-    /// A free run's start: the depth (free-gap units) at which a part other
-    /// than the one that let go starts, from the contact's drift (see
-    /// [`FREE_DRIFT`]); 0 in contact.
-    pub(super) free_offset: f64,
-    /// After a lift-off, the part that let go touches again from this
-    /// clearance below zero ([`LIFT_SLACK`]); 0 otherwise.
-    pub(super) lift_slack: f64,
+    /// The depth (in its event's units) from which the feature's touch
+    /// event counts: a free run's start, when a part other than the one
+    /// that let go starts at its contact's drift depth ([`FREE_DRIFT`]); a
+    /// single contact's second-part touch after a grazing lift-off
+    /// ([`LIFT_SLACK`]); 0 otherwise.
+    pub(super) touch_offset: f64,
 }
 
 /// The deepest start of a free run (free-gap units, normalised by the
@@ -94,8 +93,7 @@ impl Run {
             recent_changes: Vec::new(),
             recent_handovers: Vec::new(),
             entry_mask: None,
-            free_offset: 0.0,
-            lift_slack: 0.0,
+            touch_offset: 0.0,
         }
     }
 
@@ -117,8 +115,7 @@ impl Run {
             },
             slip_from: f64::NEG_INFINITY,
             entry_mask: self.entry_mask.map(|i| (i, self.t)),
-            free_offset: self.free_offset,
-            lift_slack: self.lift_slack,
+            touch_offset: self.touch_offset,
             rest_ref: None,
             last: None,
         }
@@ -327,16 +324,15 @@ impl Run {
             self.release(sys);
             self.stop_at_break(sys);
         }
-        self.free_offset = 0.0;
-        (self.lift_slack, sys.lift_slack) = (0.0, 0.0);
+        self.touch_offset = 0.0;
         if to == Feature::None {
             let (pf, _, _) = sys.piece.at(t);
             let g = sys.setup.free_gap(&self.y, pf).0;
             if (-FREE_DRIFT..0.0).contains(&g) {
-                self.free_offset = -g;
+                self.touch_offset = -g;
             }
         }
-        sys.free_offset = self.free_offset;
+        sys.touch_offset = self.touch_offset;
         self.feature = to;
         sys.feature = to;
         (self.second, sys.second) = (None, None);
@@ -360,7 +356,7 @@ impl Run {
         let (_, vf, _) = sys.piece.at(self.t);
         for p in &pts[..count] {
             let v = Vec2::new(self.y[VX], self.y[VY]);
-            let wn = p.n.dot(&(v + perp(p.r) * self.y[OMEGA] - vf));
+            let wn = p.normal_speed(v, self.y[OMEGA], vf);
             if wn < 0.0 {
                 (self.y[VX], self.y[VY]) = (v.x - wn * p.n.x, v.y - wn * p.n.y);
             }

@@ -49,11 +49,9 @@ pub(super) struct PushSystem<'a> {
     /// The event that a hand-over starts on (its function is zero there):
     /// inactive at that time.
     pub(super) entry_mask: Option<(usize, f64)>,
-    /// A free run's start depth ([`super::run::Run::free_offset`]).
-    pub(super) free_offset: f64,
-    /// After a lift-off, the single contact's touch event counts from this
-    /// clearance below zero (in the clearance's units; [`LIFT_SLACK`]).
-    pub(super) lift_slack: f64,
+    /// The depth from which the touch event counts
+    /// ([`super::run::Run::touch_offset`]).
+    pub(super) touch_offset: f64,
     /// Free sliding: the velocity `(vx, vy, omega * radius)` where the run
     /// started. The rest event is the velocity's projection on it: it
     /// changes sign where friction stops the object (an explicit method
@@ -159,7 +157,7 @@ impl OdeSystem<NSTATE> for PushSystem<'_> {
         out[EV_BREAK] = match (self.feature, ev) {
             (Feature::None, _) => {
                 let (pf, _, _) = self.piece.at(t);
-                self.setup.free_gap(y, pf).0 + GAP_SLACK + self.free_offset
+                self.setup.free_gap(y, pf).0 + GAP_SLACK + self.touch_offset
             }
             // Resting contact with no push is not a break.
             (_, Some(e)) if at_rest(y) && e.r.lambda == 0.0 => 1.0,
@@ -271,18 +269,18 @@ impl PushSystem<'_> {
                 out[EV_END_VERTEX] = if hi.is_finite() { hi - y[S] } else { 1.0 };
                 let others = &self.setup.geo.others[i.min(self.setup.geo.others.len().saturating_sub(1))];
                 if !others.is_empty() {
-                    out[EV_SECOND] = self.second_clearance(t, y, others).0 + self.lift_slack;
+                    out[EV_SECOND] = self.second_clearance(t, y, others).0 + self.touch_offset;
                 }
             }
             Feature::Vertex(k) => {
                 let (pf, _, _) = self.piece.at(t);
                 if self.setup.is_line() {
-                    out[EV_SECOND] = self.setup.line_vertex_gap(y, pf, k).0 + self.lift_slack;
+                    out[EV_SECOND] = self.setup.line_vertex_gap(y, pf, k).0 + self.touch_offset;
                 } else {
                     (out[EV_START_VERTEX], out[EV_END_VERTEX]) = self.setup.cone_sides(y, k);
                     let others = &self.setup.geo.vertex_others[k];
                     if !others.is_empty() {
-                        out[EV_SECOND] = self.second_clearance(t, y, others).0 + self.lift_slack;
+                        out[EV_SECOND] = self.second_clearance(t, y, others).0 + self.touch_offset;
                     }
                 }
             }

@@ -301,8 +301,8 @@ fn frictionless_impact3(
     vf: Vec2,
     rho2: f64,
 ) -> Result<(Vec2, f64, [f64; 3], [f64; 3])> {
-    let vn = |p: &Point, v: Vec2, om: f64| p.n.dot(&(v + perp(p.r) * om - vf));
-    let scale = 1e-12 * (1.0 + (v - vf).norm() + omega.abs() * rho2.sqrt());
+    let vn = |p: &Point, v: Vec2, om: f64| p.normal_speed(v, om, vf);
+    let scale = points::speed_roundoff(v - vf, omega, rho2.sqrt());
     let sets: [&[usize]; 8] = [&[0, 1, 2], &[0, 1], &[0, 2], &[1, 2], &[0], &[1], &[2], &[]];
     for set in sets {
         let mut q: Vec<Point> = set.iter().map(|&i| Point { bn: -vn(&pts[i], v, omega), ..pts[i] }).collect();
@@ -361,8 +361,8 @@ fn coulomb_impact3(
         let tau = [0, 1, 2].map(|i| mu_c * (c[2 * i] - c[2 * i + 1]));
         return Ok((dv, -omega, lam, tau));
     }
-    let vn = |p: &Point, v: Vec2, om: f64| p.n.dot(&(v + perp(p.r) * om - vf));
-    let scale = 1e-12 * (1.0 + (v - vf).norm() + omega.abs() * rho);
+    let vn = |p: &Point, v: Vec2, om: f64| p.normal_speed(v, om, vf);
+    let scale = points::speed_roundoff(v - vf, omega, rho);
     for (a, b, o) in [(0, 1, 2), (0, 2, 1), (1, 2, 0)] {
         let Ok((dv, dw, sol)) = super::two_point::coulomb_impact(&[pts[a], pts[b]], v, omega, vf, rho2, mu_c) else {
             continue;
@@ -528,11 +528,10 @@ impl Run {
         self.record(tr, sc, ev)?;
         // A contact that took no impulse and separates after it leaves at
         // once (as at a two-point impact).
-        let tol = 1e-12 * (1.0 + (v - vf).norm() + before[2].abs() * setup.radius);
+        let tol = points::speed_roundoff(v - vf, before[2], setup.radius);
         let w = Vec2::new(self.y[VX], self.y[VY]);
-        let keep: Vec<usize> = (0..3)
-            .filter(|&i| lam[i] > 0.0 || pts[i].n.dot(&(w + perp(pts[i].r) * self.y[OMEGA] - vf)) <= tol)
-            .collect();
+        let keep: Vec<usize> =
+            (0..3).filter(|&i| lam[i] > 0.0 || pts[i].normal_speed(w, self.y[OMEGA], vf) <= tol).collect();
         let kinds = [prim, sec, th];
         if keep.len() == 3 {
             self.switch(sys, prim, None)?;

@@ -398,9 +398,9 @@ impl Run {
         let pq = [p, q];
         let leave = |y: &[f64; NSTATE], i: usize| {
             let pt: &Point = &pq[i];
-            pt.n.dot(&(Vec2::new(y[VX], y[VY]) + perp(pt.r) * y[OMEGA] - vf))
+            pt.normal_speed(Vec2::new(y[VX], y[VY]), y[OMEGA], vf)
         };
-        let tol = 1e-12 * (1.0 + (v - vf).norm() + before[2].abs() * setup.radius);
+        let tol = points::speed_roundoff(v - vf, before[2], setup.radius);
         let mut sep = [0, 1].map(|i| sol.lambda[i] == 0.0 && leave(&self.y, i) > tol);
         if sep.iter().any(|&s| s) && (0..2).all(|i| leave(&self.y, i) <= FLUSH_SETTLE_SPEED) {
             // It would leave slower than this: touching, letting go and
@@ -811,8 +811,8 @@ impl Run {
         let (_, vf, _) = sys.piece.at(t);
         let pt = Setup::impact_point(&g);
         let v = Vec2::new(y0[VX], y0[VY]);
-        let leave = pt.n.dot(&(v + perp(pt.r) * y0[OMEGA] - vf));
-        let grazing = leave <= 1e-12 * (1.0 + (v - vf).norm() + y0[OMEGA].abs() * setup.radius);
+        let leave = pt.normal_speed(v, y0[OMEGA], vf);
+        let grazing = leave <= points::speed_roundoff(v - vf, y0[OMEGA], setup.radius);
         let (keep, gone) = if primary {
             let q = setup.second_geo(prim, sec, &self.y);
             (self.y[U], self.y[S]) = (q.u, q.s);
@@ -830,8 +830,8 @@ impl Run {
         // The part that let go starts at zero clearance.
         self.switch(sys, keep, Some(EV_SECOND))?;
         if grazing {
-            self.lift_slack = LIFT_SLACK * setup.clearance_unit();
-            sys.lift_slack = self.lift_slack;
+            self.touch_offset = LIFT_SLACK * setup.clearance_unit();
+            sys.touch_offset = self.touch_offset;
         }
         self.settle(sys, tr, sc)
     }
@@ -992,7 +992,7 @@ pub(super) fn coulomb_impact(
 ) -> Result<(Vec2, f64, points::PointSolution)> {
     let w = |p: &Point, v: Vec2, om: f64| v + perp(p.r) * om - vf;
     let laws = [ContactMode::Rolling, ContactMode::Sliding { sigma: 1.0 }, ContactMode::Sliding { sigma: -1.0 }];
-    let scale = 1e-12 * (1.0 + (v - vf).norm() + omega.abs() * rho2.sqrt());
+    let scale = points::speed_roundoff(v - vf, omega, rho2.sqrt());
     for set in [&[0usize, 1][..], &[0][..], &[1][..]] {
         for combo in 0..laws.len().pow(set.len() as u32) {
             let mut q = [pts[0]; 2];
