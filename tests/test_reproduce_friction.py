@@ -69,3 +69,40 @@ def test_a_tiny_gho_run_gives_its_table_and_target(tmp_path):
     assert "GHO, known edge" in text and "| 0.213 | three_bridge |" in text and "GHO target" in text
     plot_friction(res, tmp_path / "g.png")
     assert (tmp_path / "g.png").stat().st_size > 1000
+
+
+def test_a_cell_run_on_some_rows_reads_not_run_and_is_not_pooled_in_the_plot(tmp_path):
+    # Cells of separate runs merged into one result: the contact variant at
+    # mu_c 0.1 was run on one row only.
+    def row(k, n=10):
+        return {"tests": n, "successes": k, "ratio": k / n, "strict_successes": k, "strict_ratio": k / n}
+
+    def cell(mu, variant, rows):
+        n = sum(r["tests"] for r in rows.values())
+        k = sum(r["successes"] for r in rows.values())
+        return {"mu_c": mu, "variant": variant, "rows": rows, "pooled": {"tests": n, "successes": k, "ratio": k / n}}
+
+    both = ["disk-ellipse", "disk-polygon"]
+    res = {
+        "settings": {
+            "tests_per_row": 10,
+            "seed": 0,
+            "rate_hz": 2000.0,
+            "rows": both,
+            "gho_rows": [],
+            "variants": ["contact", "force_direction"],
+        },
+        "wall_s": 1.0,
+        "cells": [
+            cell(0.0, "contact", {k: row(9) for k in both}),
+            cell(0.1, "contact", {"disk-polygon": row(1)}),
+            cell(0.1, "force_direction", {k: row(9) for k in both}),
+        ],
+        "gho_cells": [],
+        "target": {"mu_c": 0.213, "variants": ["force_direction"], "pooled_at_least": 0.9, "met": None, "note": "-"},
+        "gho_target": {"by_variant": {}},
+    }
+    text = format_friction(res)
+    assert "| 0.1 | contact | not run | 1/10 10% (strict 10%) | **1/10 10.0%** |" in text
+    plot_friction(res, tmp_path / "p.png")
+    assert (tmp_path / "p.png").stat().st_size > 1000

@@ -347,7 +347,7 @@ def format_friction(result: dict) -> str:
             "|---|---|" + "---|" * (len(rows) + 1),
         ]
     for c in result["cells"]:
-        cells = [_cell(c["rows"][k]) for k in rows]
+        cells = [_cell(c["rows"][k]) if k in c["rows"] else "not run" for k in rows]
         p = c["pooled"]
         pooled = f"**{p['successes']}/{p['tests']} {100 * p['ratio']:.1f}%**"
         lines.append(f"| {c['mu_c']:g} | {c['variant']} | " + " | ".join(cells) + f" | {pooled} |")
@@ -414,10 +414,21 @@ def plot_friction(result: dict, path) -> None:
     for ax, (name, cells, rows, target) in zip(axes[0], panels):
         for v in st["variants"]:
             cs = sorted((c for c in cells if c["variant"] == v), key=lambda c: c["mu_c"])
-            xs = [c["mu_c"] for c in cs]
             for k in rows:
-                ax.plot(xs, [c["rows"][k]["ratio"] for c in cs], color=colours[v], lw=0.7, alpha=0.45)
-            ax.plot(xs, [c["pooled"]["ratio"] for c in cs], color=colours[v], lw=2.2, marker="o", label=f"{v}, pooled")
+                rs = [c for c in cs if k in c["rows"]]
+                ax.plot(
+                    [c["mu_c"] for c in rs], [c["rows"][k]["ratio"] for c in rs], color=colours[v], lw=0.7, alpha=0.45
+                )
+            # pooled only where every row was run (a cell may hold some rows)
+            full = [c for c in cs if all(k in c["rows"] for k in rows)]
+            ax.plot(
+                [c["mu_c"] for c in full],
+                [c["pooled"]["ratio"] for c in full],
+                color=colours[v],
+                lw=2.2,
+                marker="o",
+                label=f"{v}, pooled",
+            )
         ax.axhline(target["pooled_at_least"], color="k", ls=":", lw=1.0)
         ax.axvline(target["mu_c"], color="k", ls=":", lw=0.6)
         ax.set_xlabel("contact friction mu_c")
