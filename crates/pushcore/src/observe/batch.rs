@@ -175,8 +175,8 @@ impl ObserveSpec {
     /// disk finger and a polygon object, and the edge (if given) one of its
     /// edges ([`DiskPolygon::new`] checks those).
     pub fn validate(&self) -> Result<()> {
-        if super::flat::is_flat(self) {
-            return super::flat::validate(self);
+        if super::mhe::applies(self) {
+            return super::mhe::validate(self);
         }
         self.validate_options()?;
         self.readings.at_least(2)?;
@@ -303,9 +303,9 @@ pub(super) fn converged(spec: &ObserveSpec, edge: usize, est: &[Estimate]) -> Re
 /// # Ok::<(), pushcore::Error>(())
 /// ```
 pub fn observe(spec: &ObserveSpec) -> Result<ObserveOutput> {
-    if super::flat::is_flat(spec) {
-        // A line finger on a polygon: corners and flush contact only.
-        return super::flat::observe_flat(spec);
+    if super::mhe::applies(spec) {
+        // Beyond a disk on a polygon: the moving-horizon estimator.
+        return super::mhe::observe_mhe(spec);
     }
     spec.validate()?;
     let edge = match spec.edge {

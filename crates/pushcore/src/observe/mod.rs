@@ -3,11 +3,11 @@
 //! parser ([`problem`]), which holds every default.
 
 pub mod batch;
-pub mod flat;
 pub mod gho;
 pub mod hybrid;
 pub mod jet;
 pub mod measurement;
+pub mod mhe;
 pub mod model;
 pub mod problem;
 pub mod stream;

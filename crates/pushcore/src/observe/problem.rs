@@ -24,12 +24,12 @@
 //! and the default gain is [`NOISY_ZETA`] unless `zeta` is given.
 
 use super::batch::{observe, ObserveOutput, ObserveSpec};
-use super::flat;
 use super::gho::{Gho, GhoConfig};
 use super::measurement::OutputMap;
+use super::mhe;
 use super::model::ObserverModel;
 use super::stream::FollowStream;
-use crate::geometry::{Curve, ObjectShape};
+use crate::geometry::{Curve, Finger, ObjectShape};
 use crate::input::{Node, Value};
 use crate::mechanics::FingerMotion;
 use crate::readings::{Measurement, Readings};
@@ -287,8 +287,8 @@ impl ObserveProblem {
             output: OutputMap { measurement, contact_friction: sc.contact_friction },
             seed_prior: 0.0,
         };
-        if flat::is_flat(&spec) {
-            return ObserveProblem::flat(top, spec, given("track_tol"), noise);
+        if mhe::applies(&spec) {
+            return ObserveProblem::mhe(top, spec, given("track_tol"), noise);
         }
         // The system on the known edge (or edge 0): a disk finger, a
         // polygon object, an edge of it.
@@ -308,13 +308,17 @@ impl ObserveProblem {
         Ok(ObserveProblem { spec })
     }
 
-    /// A line finger on a polygon ([`flat`]): `u` in metres, so the
-    /// default `track_tol` is [`TRACK_TOL`] at a 1 cm fingertip's radius
-    /// ([`LINE_SCALE`]); its readings must be the contact; the edge, if
-    /// given, one of the polygon's; `initial_estimate` gives the seeds'
-    /// velocities `omega` and `v_t` (a line finger has no edge contact `s`).
-    fn flat(top: &Node, mut spec: ObserveSpec, track_tol_given: bool, noise: f64) -> Result<ObserveProblem> {
-        if !track_tol_given {
+    /// Every pair but a disk on a polygon ([`mhe`]): on a line finger `u` is
+    /// in metres, so the default `track_tol` is [`TRACK_TOL`] at a 1 cm
+    /// fingertip's radius ([`LINE_SCALE`]); on a curved one it is an angle
+    /// (the default stands). The readings must be the contact; the edge, if
+    /// given, one of the object's; `initial_estimate` gives the seeds'
+    /// velocities `omega` and `v_t`, and `s` on a point contact (a line
+    /// finger on a polygon has none: it touches a corner or lies flush).
+    fn mhe(top: &Node, mut spec: ObserveSpec, track_tol_given: bool, noise: f64) -> Result<ObserveProblem> {
+        let line = matches!(spec.finger, Finger::Line { .. });
+        let polygon = matches!(spec.object.shape, ObjectShape::Polygon(_));
+        if !track_tol_given && line {
             spec.track_tol = (TRACK_TOL * LINE_SCALE).max(NOISE_TRACK_FACTOR * noise);
         }
         if spec.output.measurement != Measurement::Contact {
@@ -325,35 +329,32 @@ impl ObserveProblem {
             };
             return Err(Error::invalid(
                 field,
-                "force_direction needs a disk finger: a line finger's readings are a position on the line, and \
-                 its contact force is along its normal",
+                "force_direction needs a disk finger on a polygon: beyond it the readings must be the contact's \
+                 place on the finger",
             ));
         }
         // (the readings are counted where they are used: a stream needs one)
         spec.validate_options()?;
-        if let Some(e) = spec.edge {
-            let n = spec.object.n_features();
-            if e >= n {
-                return Err(Error::invalid("contact.edge", format!("must be < {n} (the number of edges), got {e}")));
-            }
-        }
+        mhe::validate_edge(&spec)?;
         if let Some(n) = top.opt("initial_estimate") {
             let m = n.map_keys(&["s", "omega", "v_t"])?;
-            if m.opt("s").is_some() {
+            if line && polygon && m.opt("s").is_some() {
                 return Err(Error::invalid(
                     "initial_estimate.s",
                     "a line finger on a polygon touches a corner or lies flush, never at a point s of an edge: \
                      give only omega and v_t",
                 ));
             }
+            let s = m.opt_num("s")?.unwrap_or(f64::NAN);
             let omega = m.opt_num("omega")?.unwrap_or(0.0);
             let (_, vf, _) = spec.motion.at(0.0);
             let v_t = match (m.opt_num("v_t")?, &spec.finger) {
                 (Some(x), _) => x,
-                (None, crate::geometry::Finger::Line { normal }) => -normal.y * vf.x + normal.x * vf.y,
-                (None, _) => 0.0,
+                (None, Finger::Line { normal }) => -normal.y * vf.x + normal.x * vf.y,
+                // (along the finger's tangent at the first reading)
+                (None, f) => f.local(f.param_from_u(spec.readings.u()[0])).d1.normalize().dot(&vf),
             };
-            spec.estimate = Some((f64::NAN, omega, v_t));
+            spec.estimate = Some((s, omega, v_t));
         }
         Ok(ObserveProblem { spec })
     }
@@ -371,6 +372,14 @@ impl ObserveProblem {
     /// A streaming observer on the known edge from the first reading, in
     /// the readings' time ([`Gho::feed`]).
     pub fn stream(&self) -> Result<Gho> {
+        if mhe::applies(&self.spec) {
+            let field = if matches!(self.spec.finger, Finger::Disk { .. }) { "object.type" } else { "finger.type" };
+            return Err(Error::invalid(
+                field,
+                "the streaming observer follows a disk finger on a polygon; for this finger and object use \
+                 pushsense.observe (ps.observe), the batch observer",
+            ));
+        }
         let Some(edge) = self.spec.edge else {
             return Err(Error::invalid(
                 "contact.edge",

@@ -1,25 +1,32 @@
-//! The GHO problem on a flat pusher (a line finger on a polygon): a
-//! moving-horizon estimator through the simulator (beyond the paper).
+//! The GHO problem beyond the disk on a polygon: a moving-horizon
+//! estimator through the simulator (beyond the paper), for every finger
+//! and object the simulator pushes except a disk on a polygon (which has
+//! the edge models (32)/(43), [`super::model`]).
 //!
-//! A line finger touches a polygon at a corner or flush along an edge,
-//! never at a point of an edge, so the edge models (32)/(43) do not exist
-//! there. The simulator's model of the push does: its state at a reading
-//! (a corner `k` with the object at `theta`, or edge `e` flush; the
-//! contact at `u` on the line; `omega` and the contact's slip along the
-//! line) fixes the push from there, corners, flush landings, lift-off,
-//! breaks and regained contact included, and its output is the reading `u`
-//! (the corner's place on the line, or flush the centre of pressure).
+//! A line finger touches a polygon at a corner or flush along an edge; a
+//! curved finger (an ellipse) touches a polygon at a corner or at a point
+//! of an edge; any finger touches an ellipse object at a point of its
+//! boundary. The edge models do not exist there, but the simulator's model
+//! of the push does: its state at a reading (a corner `k` with the object
+//! at `theta`, an edge `e` flush, or a point contact at `s` on edge `e` or
+//! on the ellipse, the orientation following from `u` and `s`; the contact
+//! at `u` on the finger; `omega` and the contact's slip along the finger)
+//! fixes the push from there, corners, edge hand-overs, flush landings,
+//! lift-off, breaks and regained contact included, and its output is the
+//! reading `u` (the contact's place on the finger: an angle on a curved
+//! finger, a length on a line; flush, the centre of pressure).
 //!
 //! - **Start**: seeds on every corner (orientations spread over the range
-//!   where that corner alone touches the line) and every edge flush (or
-//!   only edge `i` flush and its corners tilted off it, given
-//!   `contact.edge`), with the velocities of an object not turning whose
-//!   contact moves as the first readings do, and of one pushed along
-//!   (`initial_estimate`'s too); each is simulated over the first
-//!   [`HORIZON`] of readings, the best [`SEED_FIT`] (and the best corner
-//!   and flush seeds) are fitted to them (Gauss-Newton through the
-//!   simulator) and the best fit is kept, a flush one if it is nearly as
-//!   good ([`FLUSH_SLACK`]).
+//!   where that corner alone touches the finger at the reading), every
+//!   edge flush (a line finger) or at points spread along it (a curved
+//!   finger), and around an ellipse's boundary (or only edge `i` and its
+//!   corners tilted towards it, given `contact.edge`), with the velocities
+//!   of an object not turning whose contact moves as the first readings
+//!   do, and of one pushed along (`initial_estimate`'s too, and its `s` on
+//!   a point contact); each is simulated over the first [`HORIZON`] of
+//!   readings, the best [`SEED_FIT`] (and the best corner and other seeds)
+//!   are fitted to them (Gauss-Newton through the simulator) and the best
+//!   fit is kept, a flush one if it is nearly as good ([`FLUSH_SLACK`]).
 //! - **Then**: the estimate at each reading is the simulator's prediction
 //!   from the last fitted state. Every [`REFIT_EVERY`] the state at the
 //!   reading [`HORIZON`] back ([`NOISY_HORIZON`] on readings of stated
@@ -36,14 +43,16 @@
 //!   contact. A prediction in contact there, or without contact at a
 //!   reading, misses by [`GAP_PENALTY`] `track_tol` in the fits.
 //!
-//! Misfits are in metres (the line's `u`) scaled by `track_tol`: with
-//! stated noise `sigma`, `track_tol` is at least 4 sigma, so the fits'
-//! thresholds follow the noise.
+//! Misfits are in the reading's unit (metres on a line, radians wrapped to
+//! (-pi, pi] on a curved finger) scaled by `track_tol`: with stated noise
+//! `sigma`, `track_tol` is at least 4 sigma, so the fits' thresholds follow
+//! the noise.
 
 use super::batch::{ObserveOutput, ObserveSpec};
 use super::gho::Estimate;
 use super::model::ObjectState;
-use crate::geometry::{Finger, ObjectShape, Polygon};
+use crate::geometry::finger::wrap_angle;
+use crate::geometry::{Curve, Finger, Object, ObjectShape, Polygon};
 use crate::mechanics::contact::contact_orientation;
 use crate::scenario::{default_method, ContactSpec, DynamicsPath, Scenario, StartFeature};
 use crate::simulate::{simulate_at, Feature, Trajectory};
@@ -52,7 +61,7 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The fitting horizon (s): a corner's orientation and spin show in how its
-/// place on the line moves, and 0.15 s of readings pin them (and, flush,
+/// place on the finger moves, and 0.15 s of readings pin them (and, flush,
 /// the centre of pressure and the slide) while the model's prediction over
 /// it stays exact; a longer one costs simulation time in every refit.
 pub const HORIZON: f64 = 0.15;
@@ -65,6 +74,11 @@ pub const REFIT_EVERY: f64 = 0.05;
 /// Seed orientations across each corner's range (half of them on a known
 /// edge's side).
 pub const SEED_THETAS: usize = 6;
+/// Seed points `s` along each edge touched by a curved finger.
+pub const SEED_S: usize = 6;
+/// Seed points `s` around half an ellipse's boundary (`s` and `s + pi` are
+/// the same pose: the ellipse turned by pi about its centre).
+pub const SEED_S_ELLIPSE: usize = 12;
 /// The seeds with the smallest misfit over the first horizon that are
 /// fitted.
 pub const SEED_FIT: usize = 6;
@@ -89,12 +103,14 @@ pub const FLUSH_SLACK: f64 = 0.05;
 /// neighbouring corners; an edge's two corners and two neighbouring edges).
 const NEIGHBOURS: usize = 2;
 /// The readings over this span (s) after a seed's reading give its
-/// contact's rate along the line.
+/// contact's rate along the finger.
 pub const SLOPE_SPAN: f64 = 0.03;
-/// Forward-difference steps of the fit's parameters: `u` (m), `theta`
-/// (rad), `omega` (rad/s), `slip` (m/s); the simulator's own error is
+/// Forward-difference steps of the fit's parameters: `u` (m on a line, rad
+/// on a curved finger), `theta` (rad), `s` (m on an edge, rad on an
+/// ellipse), `omega` (rad/s), `slip` (m/s); the simulator's own error is
 /// about 1e-9.
 const STEP_U: f64 = 1e-6;
+const STEP_S: f64 = 1e-6;
 const STEP_THETA: f64 = 1e-6;
 const STEP_OMEGA: f64 = 1e-5;
 const STEP_VT: f64 = 1e-6;
@@ -102,12 +118,17 @@ const STEP_VT: f64 = 1e-6;
 /// (rad), `omega` (rad/s), `slip` (m/s); and the damping tries per
 /// iteration (the damping grows tenfold each).
 const MAX_STEP_U: f64 = 5e-3;
+/// (`u` on a curved finger (rad); `s` on an edge (m) and on an ellipse (rad))
+const MAX_STEP_U_ANGLE: f64 = 0.05;
+const MAX_STEP_S_EDGE: f64 = 5e-3;
+const MAX_STEP_S_ANGLE: f64 = 0.1;
 const MAX_STEP_THETA: f64 = 0.1;
 const MAX_STEP_OMEGA: f64 = 1.0;
 const MAX_STEP_SLIP: f64 = 0.02;
 const LM_TRIES: usize = 8;
 /// A corner's orientation is kept this far (rad) inside its range (at the
-/// ends an edge lies on the line: that is the flush start).
+/// ends an edge lies on the finger: a flush or an edge start), and a point
+/// contact's `s` this far (m) inside its edge.
 const RANGE_MARGIN: f64 = 1e-9;
 
 /// The contact at a state's start.
@@ -115,8 +136,12 @@ const RANGE_MARGIN: f64 = 1e-9;
 enum Contact {
     /// Corner `k`, the object at `theta`; `u` is the corner's place.
     Vertex { k: usize, theta: f64 },
-    /// Edge `e` flush; `u` is the centre of its contact segment.
+    /// Edge `e` flush (a line finger); `u` is the centre of its contact
+    /// segment.
     Flush { e: usize },
+    /// A point at `s` of edge `e` (0 on an ellipse); the orientation
+    /// follows from `u` and `s` (opposite normals).
+    Point { e: usize, s: f64 },
 }
 
 /// The simulator's state at a reading.
@@ -125,19 +150,22 @@ struct State {
     c: Contact,
     u: f64,
     omega: f64,
-    /// The contact's velocity along the line relative to the finger's (m/s):
-    /// 0 while it rolls, the reading's rate on a corner. (With `v_t`
+    /// The contact's velocity along the finger's tangent relative to the
+    /// finger's (m/s): 0 while it rolls, the contact's rate along the
+    /// finger on a corner. (With `v_t`
     /// instead, a step in `omega` alone would make a rolling contact slip.)
     slip: f64,
 }
 
 impl State {
     /// The fit's parameters: `(u, theta, omega, slip)` on a corner, `(u,
-    /// slip)` flush (the orientation is the edge's, `omega` 0).
+    /// slip)` flush (the orientation is the edge's, `omega` 0), `(u, s,
+    /// omega, slip)` on a point contact.
     fn params(&self) -> Vec<f64> {
         match self.c {
             Contact::Vertex { theta, .. } => vec![self.u, theta, self.omega, self.slip],
             Contact::Flush { .. } => vec![self.u, self.slip],
+            Contact::Point { s, .. } => vec![self.u, s, self.omega, self.slip],
         }
     }
 
@@ -147,14 +175,20 @@ impl State {
                 State { c: Contact::Vertex { k, theta: p[1] }, u: p[0], omega: p[2], slip: p[3] }
             }
             Contact::Flush { e } => State { c: Contact::Flush { e }, u: p[0], omega: 0.0, slip: p[1] },
+            Contact::Point { e, .. } => State { c: Contact::Point { e, s: p[1] }, u: p[0], omega: p[2], slip: p[3] },
         }
     }
 
-    /// The largest step of each parameter in one Gauss-Newton iteration.
-    fn max_steps(&self) -> &'static [f64] {
+    /// The largest step of each parameter in one Gauss-Newton iteration
+    /// (`curved`: `u` is an angle; `ellipse`: so is `s`).
+    fn max_steps(&self, curved: bool, ellipse: bool) -> [f64; 4] {
+        let mu = if curved { MAX_STEP_U_ANGLE } else { MAX_STEP_U };
         match self.c {
-            Contact::Vertex { .. } => &[MAX_STEP_U, MAX_STEP_THETA, MAX_STEP_OMEGA, MAX_STEP_SLIP],
-            Contact::Flush { .. } => &[MAX_STEP_U, MAX_STEP_SLIP],
+            Contact::Vertex { .. } => [mu, MAX_STEP_THETA, MAX_STEP_OMEGA, MAX_STEP_SLIP],
+            Contact::Flush { .. } => [mu, MAX_STEP_SLIP, 0.0, 0.0],
+            Contact::Point { .. } => {
+                [mu, if ellipse { MAX_STEP_S_ANGLE } else { MAX_STEP_S_EDGE }, MAX_STEP_OMEGA, MAX_STEP_SLIP]
+            }
         }
     }
 
@@ -162,6 +196,7 @@ impl State {
         match self.c {
             Contact::Vertex { .. } => &[STEP_U, STEP_THETA, STEP_OMEGA, STEP_VT],
             Contact::Flush { .. } => &[STEP_U, STEP_VT],
+            Contact::Point { .. } => &[STEP_U, STEP_S, STEP_OMEGA, STEP_VT],
         }
     }
 }
@@ -225,36 +260,44 @@ impl Timeline {
     }
 }
 
-/// Whether the GHO problem is a line finger on a polygon (this module's).
-pub fn is_flat(spec: &ObserveSpec) -> bool {
-    matches!(spec.finger, Finger::Line { .. }) && matches!(spec.object.shape, ObjectShape::Polygon(_))
+/// Whether the GHO problem is this module's: every finger and object but a
+/// disk finger on a polygon (the edge models' GHO).
+pub fn applies(spec: &ObserveSpec) -> bool {
+    !(matches!(spec.finger, Finger::Disk { .. }) && matches!(spec.object.shape, ObjectShape::Polygon(_)))
 }
 
-/// What [`observe_flat`] needs: the options, two readings or more, the
-/// edge (if given) one of the polygon's.
+/// What [`observe_mhe`] needs: the options, two readings or more, the
+/// edge (if given) one of the object's (an ellipse's only is 0).
 pub fn validate(spec: &ObserveSpec) -> Result<()> {
     spec.validate_options()?;
     spec.readings.at_least(2)?;
-    let ObjectShape::Polygon(p) = &spec.object.shape else {
-        return Err(Error::invalid("object.type", "the flat-pusher observer is built for a polygon object"));
-    };
+    validate_edge(spec)
+}
+
+/// The known edge, if given, one of the object's.
+pub fn validate_edge(spec: &ObserveSpec) -> Result<()> {
     if let Some(e) = spec.edge {
-        if e >= p.edges.len() {
-            return Err(Error::invalid(
-                "contact.edge",
-                format!("must be < {} (the number of edges), got {e}", p.edges.len()),
-            ));
+        let n = spec.object.n_features();
+        if e >= n {
+            let what = match spec.object.shape {
+                ObjectShape::Polygon(_) => "the number of edges",
+                ObjectShape::Ellipse { .. } => "an ellipse has one boundary feature, 0",
+            };
+            return Err(Error::invalid("contact.edge", format!("must be < {n} ({what}), got {e}")));
         }
     }
     Ok(())
 }
 
-struct Flat<'a> {
+struct Mhe<'a> {
     spec: &'a ObserveSpec,
     tl: Timeline,
-    poly: &'a Polygon,
-    /// The line's tangent `(-n_y, n_x)`, along which `u` runs.
-    tan: Vec2,
+    obj: &'a Object,
+    /// The polygon; `None` for an ellipse.
+    poly: Option<&'a Polygon>,
+    /// A line finger's tangent `(-n_y, n_x)`, along which `u` runs; `None`
+    /// on a curved finger (`u` an angle).
+    line: Option<Vec2>,
     tol: f64,
     /// The simulator's steps so far (the cost).
     steps: AtomicUsize,
@@ -262,25 +305,35 @@ struct Flat<'a> {
     horizon: f64,
 }
 
-/// The observer for a line finger on a polygon over all readings: a
+/// The observer beyond the disk on a polygon over all readings: a
 /// moving-horizon estimator through the simulator (module doc). Times
 /// from the first reading, the finger's centre at the origin there.
-pub fn observe_flat(spec: &ObserveSpec) -> Result<ObserveOutput> {
+pub fn observe_mhe(spec: &ObserveSpec) -> Result<ObserveOutput> {
     validate(spec)?;
-    Flat::new(spec)?.run()
+    Mhe::new(spec)?.run()
 }
 
-impl<'a> Flat<'a> {
-    fn new(spec: &'a ObserveSpec) -> Result<Flat<'a>> {
-        let (Finger::Line { normal }, ObjectShape::Polygon(poly)) = (&spec.finger, &spec.object.shape) else {
-            return Err(Error::invalid("finger.type", "the flat-pusher observer needs a line finger on a polygon"));
-        };
+impl<'a> Mhe<'a> {
+    fn new(spec: &'a ObserveSpec) -> Result<Mhe<'a>> {
+        if !applies(spec) {
+            return Err(Error::invalid(
+                "finger.type",
+                "a disk finger on a polygon is observed by the edge models' GHO, not the moving-horizon estimator",
+            ));
+        }
         let noisy = spec.readings.noise().is_some_and(|x| x > 0.0);
-        Ok(Flat {
+        Ok(Mhe {
             spec,
             tl: Timeline::new(spec),
-            poly,
-            tan: Vec2::new(-normal.y, normal.x),
+            obj: &spec.object,
+            poly: match &spec.object.shape {
+                ObjectShape::Polygon(p) => Some(p),
+                ObjectShape::Ellipse { .. } => None,
+            },
+            line: match spec.finger {
+                Finger::Line { normal } => Some(Vec2::new(-normal.y, normal.x)),
+                _ => None,
+            },
             tol: spec.track_tol,
             steps: AtomicUsize::new(0),
             horizon: if noisy { NOISY_HORIZON } else { HORIZON },
@@ -288,26 +341,73 @@ impl<'a> Flat<'a> {
     }
 }
 
-impl Flat<'_> {
+impl Mhe<'_> {
     fn n_corners(&self) -> usize {
-        self.poly.vertices.len()
+        self.poly.map_or(0, |p| p.vertices.len())
     }
 
-    /// The orientation at which edge `e` lies flush on the line.
-    fn flush_theta(&self, e: usize) -> f64 {
-        contact_orientation(self.tan, self.poly.edges[e].e)
+    /// The polygon (only called on corners and edges of one).
+    fn poly(&self) -> &Polygon {
+        self.poly.expect("a polygon object")
     }
 
-    /// Corner `k`'s orientations `[lo, hi]` where it alone touches the line:
-    /// from edge `k` flush to edge `k - 1` flush (its exterior angle);
-    /// `None` for a reflex corner, which never touches alone.
-    fn corner_range(&self, k: usize) -> Option<(f64, f64)> {
+    /// The finger's unit tangent at the reading `u` (a line's everywhere).
+    fn tangent(&self, u: f64) -> Vec2 {
+        match self.line {
+            Some(t) => t,
+            None => {
+                let f = &self.spec.finger;
+                f.local(f.param_from_u(u)).d1.normalize()
+            }
+        }
+    }
+
+    /// A prediction's `p` minus a reading's `u` (wrapped on a curved
+    /// finger, where both are angles).
+    fn diff(&self, p: f64, u: f64) -> f64 {
+        if self.line.is_some() {
+            p - u
+        } else {
+            wrap_angle(p - u)
+        }
+    }
+
+    /// A point contact's orientation and its contact point from the
+    /// centroid (object frame turned to the world's): opposite normals (6).
+    fn point_pose(&self, e: usize, s: f64, u: f64) -> (f64, Vec2) {
+        let f = &self.spec.finger;
+        let bl = self.obj.feature(e).expect("an edge of the object").local(s);
+        let theta = wrap_angle(contact_orientation(f.local(f.param_from_u(u)).d1, bl.d1));
+        (theta, rotate(theta, bl.p))
+    }
+
+    /// The contact point from the centroid of state `st` (world axes);
+    /// zero flush (the slip's turning term is absent there).
+    fn lever(&self, st: &State) -> Option<Vec2> {
+        match st.c {
+            Contact::Vertex { k, theta } => Some(rotate(theta, self.poly().vertices[k])),
+            Contact::Flush { .. } => None,
+            Contact::Point { e, s } => Some(self.point_pose(e, s, st.u).1),
+        }
+    }
+
+    /// The orientation at which edge `e` lies flush on the finger at `u`.
+    fn flush_theta(&self, e: usize, u: f64) -> f64 {
+        contact_orientation(self.tangent(u), self.poly().edges[e].e)
+    }
+
+    /// Corner `k`'s orientations `[lo, hi]` where it alone touches the
+    /// finger at `u`: from edge `k` tangent there to edge `k - 1` tangent
+    /// (its exterior angle); `None` for a reflex corner, which never
+    /// touches alone.
+    fn corner_range(&self, k: usize, u: f64) -> Option<(f64, f64)> {
         let n = self.n_corners();
-        if !self.poly.convex_vertex[k] {
+        let poly = self.poly();
+        if !poly.convex_vertex[k] {
             return None;
         }
-        let lo = self.flush_theta(k);
-        let (a, b) = (self.poly.edges[(k + n - 1) % n].e, self.poly.edges[k].e);
+        let lo = self.flush_theta(k, u);
+        let (a, b) = (poly.edges[(k + n - 1) % n].e, poly.edges[k].e);
         let ext = (a.x * b.y - a.y * b.x).atan2(a.dot(&b));
         (ext > 0.0).then_some((lo, lo + ext))
     }
@@ -331,6 +431,7 @@ impl Flat<'_> {
                 ContactSpec { edge: 0, s: 0.0, u: st.u, start: StartFeature::Vertex { vertex: k, theta } }
             }
             Contact::Flush { e } => ContactSpec { edge: e, s: 0.0, u: st.u, start: StartFeature::Flush },
+            Contact::Point { e, s } => ContactSpec::edge(e, s, st.u),
         };
         let sc = Scenario {
             finger: spec.finger.clone(),
@@ -364,7 +465,7 @@ impl Flat<'_> {
             .map(|i| {
                 let p = tr.u[i - a];
                 match (self.tl.reading[i].is_some(), p.is_finite()) {
-                    (true, true) => (p - self.tl.u[i]) / self.tol,
+                    (true, true) => self.diff(p, self.tl.u[i]) / self.tol,
                     (false, false) => 0.0,
                     _ => GAP_PENALTY,
                 }
@@ -377,14 +478,15 @@ impl Flat<'_> {
         Some(self.residuals(a, &tr, b).iter().map(|r| r * r).sum())
     }
 
-    /// A corner's orientation kept inside its range.
+    /// A corner's orientation kept inside its range at `u`, a point's `s`
+    /// inside its edge.
     fn clamped(&self, st: State) -> State {
         if !st.params().iter().all(|x| x.is_finite()) {
             // (simulate refuses it)
             return st;
         }
         match st.c {
-            Contact::Vertex { k, theta } => match self.corner_range(k) {
+            Contact::Vertex { k, theta } => match self.corner_range(k, st.u) {
                 Some((lo, hi)) => {
                     // (on theta's own branch: the range is known mod 2 pi)
                     let tau = 2.0 * std::f64::consts::PI;
@@ -395,6 +497,14 @@ impl Flat<'_> {
                 None => st,
             },
             Contact::Flush { .. } => st,
+            Contact::Point { e, s } => match self.poly {
+                Some(p) => {
+                    let ed = &p.edges[e];
+                    let s = s.clamp(ed.s_lo + RANGE_MARGIN, ed.s_hi - RANGE_MARGIN);
+                    State { c: Contact::Point { e, s }, ..st }
+                }
+                None => st,
+            },
         }
     }
 
@@ -462,7 +572,11 @@ impl Flat<'_> {
                     // (a trust region: a parameter the readings hardly see
                     // would otherwise take a huge step)
                     let dx: Vec<f64> = (0..np).map(|i| x[i] / d[i]).collect();
-                    let over = dx.iter().zip(st.max_steps()).map(|(x, m)| x.abs() / m).fold(1.0, f64::max);
+                    let over = dx
+                        .iter()
+                        .zip(&st.max_steps(self.line.is_none(), self.poly.is_none()))
+                        .map(|(x, m)| x.abs() / m)
+                        .fold(1.0, f64::max);
                     let q: Vec<f64> = (0..np).map(|i| p[i] + dx[i] / over).collect();
                     let s1 = self.clamped(st.with_params(&q));
                     if let Some(t1) = self.simulate(a, &s1, b) {
@@ -485,34 +599,36 @@ impl Flat<'_> {
         Some(Fit { a, st: st.with_params(&p), cost: c, m })
     }
 
-    /// The centroid's velocity along the line `v_t` of state `st`, the
-    /// finger at `vf`: a corner's velocity is `v + omega perp(r)`, `r` the
-    /// corner from the centroid.
+    /// The centroid's velocity along the finger's tangent `T` at `u`, `v_t`,
+    /// of state `st`, the finger at `vf`: the contact point's velocity is
+    /// `v + omega perp(r)`, `r` the contact point from the centroid.
     fn v_t(&self, st: &State, vf: Vec2) -> f64 {
-        let turn = match st.c {
-            Contact::Vertex { k, theta } => st.omega * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k]))),
-            Contact::Flush { .. } => 0.0,
-        };
-        st.slip + self.tan.dot(&vf) - turn
+        let tan = self.tangent(st.u);
+        let turn = self.lever(st).map_or(0.0, |r| st.omega * tan.dot(&crate::perp(r)));
+        st.slip + tan.dot(&vf) - turn
     }
 
-    /// `initial_estimate`'s `(omega, v_t)` as `(omega, slip)` on corner `k`
-    /// at `theta` (`usize::MAX`: flush, where `omega` is 0).
-    fn given_slip(&self, a: usize, k: usize, theta: f64) -> Option<(f64, f64)> {
+    /// `initial_estimate`'s `(omega, v_t)` as `(omega, slip)` on the contact
+    /// `c` at `u` (flush, `omega` is 0).
+    fn given_slip(&self, a: usize, c: Contact, u: f64) -> Option<(f64, f64)> {
         let (_, w, v_t) = self.spec.estimate?;
         let (_, vf, _) = self.spec.motion.at(self.tl.t[a]);
-        let rel = v_t - self.tan.dot(&vf);
-        Some(if k == usize::MAX {
-            (0.0, rel)
-        } else {
-            (w, rel + w * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k]))))
+        let tan = self.tangent(u);
+        let rel = v_t - tan.dot(&vf);
+        let st = State { c, u, omega: w, slip: 0.0 };
+        Some(match self.lever(&st) {
+            None => (0.0, rel),
+            Some(r) => (w, rel + w * tan.dot(&crate::perp(r))),
         })
     }
 
     /// The seeds at index `a` (a reading) on the features `allowed` (corners
-    /// `k` as positions `2k`, edges `e` flush as `2e + 1`): every allowed
-    /// corner's orientations (on a known edge, only its half of the range
-    /// on that edge's side) and edge flush, each with every velocity
+    /// `k` as positions `2k`, edges `e` as `2e + 1`, an ellipse's boundary
+    /// as 1): every allowed corner's orientations (on a known edge, only its
+    /// half of the range on that edge's side), each edge flush (a line
+    /// finger) or at [`SEED_S`] points along it (a curved finger), and
+    /// [`SEED_S_ELLIPSE`] points around half an ellipse (and
+    /// `initial_estimate`'s `s` where it lies), each with every velocity
     /// `(omega, slip)`.
     fn seeds(&self, a: usize, velocities: &[(f64, f64)], allowed: &dyn Fn(usize) -> bool, start: bool) -> Vec<State> {
         let n = self.n_corners();
@@ -522,7 +638,7 @@ impl Flat<'_> {
             if !allowed(2 * k) {
                 continue;
             }
-            let Some((lo, hi)) = self.corner_range(k) else { continue };
+            let Some((lo, hi)) = self.corner_range(k, u) else { continue };
             // On a known edge e: corner e on its edge-e side (near lo),
             // corner e + 1 on its edge-e side (near hi).
             let (lo, hi, count) = match self.spec.edge {
@@ -533,7 +649,7 @@ impl Flat<'_> {
             for j in 0..count {
                 let theta = lo + (hi - lo) * (j as f64 + 0.5) / count as f64;
                 let mut vel = velocities.to_vec();
-                if let Some(w) = self.given_slip(a, k, theta).filter(|_| start) {
+                if let Some(w) = self.given_slip(a, Contact::Vertex { k, theta }, u).filter(|_| start) {
                     vel.insert(0, w);
                 }
                 for &(omega, slip) in &vel {
@@ -541,8 +657,29 @@ impl Flat<'_> {
                 }
             }
         }
+        let given_s = self.spec.estimate.map(|x| x.0).filter(|x| x.is_finite() && start);
+        if self.poly.is_none() {
+            if allowed(1) {
+                let tau = std::f64::consts::PI;
+                let spread = (0..SEED_S_ELLIPSE).map(|j| tau * j as f64 / SEED_S_ELLIPSE as f64);
+                for s in given_s.into_iter().chain(spread) {
+                    out.extend(self.point_seeds(a, 0, s, u, velocities, start));
+                }
+            }
+            return out;
+        }
+        let poly = self.poly();
         for e in 0..n {
             if !allowed(2 * e + 1) {
+                continue;
+            }
+            if self.line.is_none() {
+                let ed = &poly.edges[e];
+                let inside = given_s.filter(|&s| s > ed.s_lo && s < ed.s_hi);
+                let spread = (0..SEED_S).map(|j| ed.s_lo + (ed.s_hi - ed.s_lo) * (j as f64 + 0.5) / SEED_S as f64);
+                for s in inside.into_iter().chain(spread) {
+                    out.extend(self.point_seeds(a, e, s, u, velocities, start));
+                }
                 continue;
             }
             // The segment's centre such that the reading is the centre of
@@ -552,12 +689,12 @@ impl Flat<'_> {
             // its friction T (along the line, at the edge's height h)
             // cancel: the centre of pressure lies T/N h from the
             // centroid's place, |T/N| <= mu_c (0 and both cone edges).
-            let mid = (self.poly.vertices[e] + self.poly.vertices[(e + 1) % n]) * 0.5;
-            let uc = u + self.tan.dot(&rotate(self.flush_theta(e), mid));
-            let off = self.spec.contact_friction * self.poly.edges[e].h;
+            let mid = (poly.vertices[e] + poly.vertices[(e + 1) % n]) * 0.5;
+            let uc = u + self.tangent(u).dot(&rotate(self.flush_theta(e, u), mid));
+            let off = self.spec.contact_friction * poly.edges[e].h;
             let offsets: &[f64] = if off > 0.0 { &[0.0, 1.0, -1.0] } else { &[0.0] };
             let mut vel = velocities.to_vec();
-            if let Some(w) = self.given_slip(a, usize::MAX, 0.0).filter(|_| start) {
+            if let Some(w) = self.given_slip(a, Contact::Flush { e }, u).filter(|_| start) {
                 vel.insert(0, w);
             }
             for &k in offsets {
@@ -567,6 +704,17 @@ impl Flat<'_> {
             }
         }
         out
+    }
+
+    /// The seeds on a point contact at `s` of edge `e` (0: the ellipse) at
+    /// the reading `u`, one per velocity (`initial_estimate`'s first).
+    fn point_seeds(&self, a: usize, e: usize, s: f64, u: f64, velocities: &[(f64, f64)], start: bool) -> Vec<State> {
+        let c = Contact::Point { e, s };
+        let mut vel = velocities.to_vec();
+        if let Some(w) = self.given_slip(a, c, u).filter(|_| start) {
+            vel.insert(0, w);
+        }
+        vel.iter().map(|&(omega, slip)| State { c, u, omega, slip }).collect()
     }
 
     /// The bank at index `a` over the instants `a..=b`: every seed
@@ -586,10 +734,10 @@ impl Flat<'_> {
             if self.spec.parallel { seeds.par_iter().map(score).collect() } else { seeds.iter().map(score).collect() };
         let mut order: Vec<usize> = (0..seeds.len()).filter(|&i| costs[i].is_finite()).collect();
         order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]).then(x.cmp(&y)));
-        // The best SEED_FIT, and the best flush and corner seeds among them
-        // (a corner sliding without turning explains a flush slide for a
-        // while: each kind gets its fit).
-        let flush = |i: &usize| matches!(seeds[*i].c, Contact::Flush { .. });
+        // The best SEED_FIT, and the best corner and other (flush or point)
+        // seeds among them (a corner sliding without turning explains a
+        // flush slide for a while: each kind gets its fit).
+        let flush = |i: &usize| !matches!(seeds[*i].c, Contact::Vertex { .. });
         let best_flush = order.iter().copied().find(flush);
         let best_corner = order.iter().copied().find(|i| !flush(i));
         order.truncate(SEED_FIT);
@@ -619,22 +767,44 @@ impl Flat<'_> {
     fn state_of(&self, tr: &Trajectory, a: usize, m: usize) -> Option<State> {
         let v = Vec2::new(tr.vx[m], tr.vy[m]);
         let (_, vf, _) = self.spec.motion.at(self.tl.t[a + m]);
-        let rel = self.tan.dot(&(v - vf));
+        if self.line.is_none() && tr.second_feature[m] != Feature::None {
+            // (a curved finger touching at two places: no single-contact
+            // start there)
+            return None;
+        }
+        let tan = self.tangent(tr.u[m]);
+        let rel = tan.dot(&(v - vf));
         match tr.feature[m] {
             Feature::Vertex(k) => {
                 let theta = tr.theta[m];
-                let slip = rel + tr.omega[m] * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k])));
+                let slip = rel + tr.omega[m] * tan.dot(&crate::perp(rotate(theta, self.poly().vertices[k])));
                 Some(State { c: Contact::Vertex { k, theta }, u: tr.u[m], omega: tr.omega[m], slip })
             }
             Feature::Flush(e) => {
+                let poly = self.poly();
                 let n = self.n_corners();
-                let mid = (self.poly.vertices[e] + self.poly.vertices[(e + 1) % n]) * 0.5;
+                let mid = (poly.vertices[e] + poly.vertices[(e + 1) % n]) * 0.5;
                 let c = Vec2::new(tr.x[m], tr.y[m]) + rotate(tr.theta[m], mid);
-                let uc = self.tan.dot(&(c - Vec2::new(tr.finger_x[m], tr.finger_y[m])));
+                let uc = tan.dot(&(c - Vec2::new(tr.finger_x[m], tr.finger_y[m])));
                 Some(State { c: Contact::Flush { e }, u: uc, omega: 0.0, slip: rel })
+            }
+            Feature::Edge(e) if self.line.is_none() || self.poly.is_none() => {
+                let s = tr.s[m];
+                let r = rotate(tr.theta[m], self.obj.feature(e).ok()?.local(s).p);
+                let slip = rel + tr.omega[m] * tan.dot(&crate::perp(r));
+                Some(State { c: Contact::Point { e, s }, u: tr.u[m], omega: tr.omega[m], slip })
             }
             _ => None,
         }
+    }
+
+    /// The contact's arc length along the finger per unit of `u` at `u`
+    /// (1 on a line; a disk's radius): turns the readings' rate into the
+    /// contact's speed along the finger.
+    fn arc_rate(&self, u: f64) -> f64 {
+        let f = &self.spec.finger;
+        let h = 1e-6;
+        (f.local(f.param_from_u(u + h)).p - f.local(f.param_from_u(u - h)).p).norm() / (2.0 * h)
     }
 
     /// The velocities `(omega, slip)` of the seeds at index `a`: those
@@ -645,7 +815,8 @@ impl Flat<'_> {
     fn velocities(&self, a: usize, given: &[(f64, f64)]) -> Vec<(f64, f64)> {
         let mut v: Vec<(f64, f64)> = given.iter().copied().filter(|(w, x)| w.is_finite() && x.is_finite()).collect();
         if let Some(slope) = self.slope(a) {
-            v.push((0.0, slope));
+            let rate = if self.line.is_some() { slope } else { slope * self.arc_rate(self.tl.u[a]) };
+            v.push((0.0, rate));
         }
         v.push((0.0, 0.0));
         // (near-equal ones once)
@@ -658,14 +829,15 @@ impl Flat<'_> {
         out
     }
 
-    /// The least-squares slope `u'` (m/s) of the readings within
-    /// [`SLOPE_SPAN`] after index `a` (at least 3).
+    /// The least-squares slope `u'` (m/s on a line, rad/s unwrapped on a
+    /// curved finger) of the readings within [`SLOPE_SPAN`] after index `a`
+    /// (at least 3).
     fn slope(&self, a: usize) -> Option<f64> {
         let tl = &self.tl;
         let pts: Vec<(f64, f64)> = (a..tl.len())
             .take_while(|&i| tl.t[i] - tl.t[a] <= SLOPE_SPAN)
             .filter(|&i| tl.reading[i].is_some())
-            .map(|i| (tl.t[i], tl.u[i]))
+            .map(|i| (tl.t[i], if self.line.is_some() { tl.u[i] } else { tl.u[a] + wrap_angle(tl.u[i] - tl.u[a]) }))
             .collect();
         if pts.len() < 3 {
             return None;
@@ -683,14 +855,14 @@ impl Flat<'_> {
         let last = n - 1;
         let b0 = tl.index_at(self.horizon, 1);
         // The first horizon's bank: every corner and edge, or the known
-        // edge and its corners.
+        // edge and its corners (an ellipse's one boundary: all).
         let n_c = self.n_corners();
         let allowed = |q: usize| match self.spec.edge {
-            None => true,
-            Some(e) => q == 2 * e + 1 || q == 2 * e || q == (2 * e + 2) % (2 * n_c),
+            Some(e) if n_c > 0 => q == 2 * e + 1 || q == 2 * e || q == (2 * e + 2) % (2 * n_c),
+            _ => true,
         };
         let mut fit = self.bank(0, b0, &self.velocities(0, &[]), &allowed, true).ok_or_else(|| {
-            Error::Numerical("no corner or flush start of the line finger simulates from the first reading".into())
+            Error::Numerical("no start of the finger on the object simulates from the first reading".into())
         })?;
         // The prediction from the fit, to `until`, re-simulated further
         // when needed.
@@ -738,7 +910,7 @@ impl Flat<'_> {
         let edge = features
             .iter()
             .find_map(|f| match f {
-                Feature::Flush(e) => Some(*e),
+                Feature::Flush(e) | Feature::Edge(e) => Some(*e),
                 _ => None,
             })
             .or(self.spec.edge)
@@ -797,9 +969,13 @@ impl Flat<'_> {
         let n2 = 2 * self.n_corners();
         let here = match start.map_or(cur.st.c, |(_, st)| st.c) {
             Contact::Vertex { k, .. } => 2 * k,
-            Contact::Flush { e } => 2 * e + 1,
+            Contact::Flush { e } | Contact::Point { e, .. } => 2 * e + 1,
         };
         let near = |q: usize| {
+            // (an ellipse: its one boundary)
+            if n2 == 0 {
+                return true;
+            }
             let d = (q + n2 - here) % n2;
             d.min(n2 - d) <= NEIGHBOURS
         };
@@ -838,13 +1014,15 @@ impl Flat<'_> {
         let (pf, _, _) = self.spec.motion.at(start);
         let u = tr.u[m];
         let v = Vec2::new(tr.vx[m], tr.vy[m]);
-        let v_t = if u.is_finite() { self.tan.dot(&v) } else { f64::NAN };
+        let v_t = if u.is_finite() { self.tangent(u).dot(&v) } else { f64::NAN };
         let mut theta = tr.theta[m];
         if let Some(p) = *prev_theta {
             theta += (2.0 * std::f64::consts::PI) * ((p - theta) / (2.0 * std::f64::consts::PI)).round();
         }
         *prev_theta = Some(theta);
-        let e = Estimate { t, u, s: f64::NAN, omega: tr.omega[m], v_t };
+        // (s on a point contact only: NaN on a corner, flush or off contact)
+        let s_pt = if matches!(tr.feature[m], Feature::Edge(_)) { tr.s[m] } else { f64::NAN };
+        let e = Estimate { t, u, s: s_pt, omega: tr.omega[m], v_t };
         let s = ObjectState { x: tr.x[m] + pf.x, y: tr.y[m] + pf.y, theta, vx: v.x, vy: v.y, omega: tr.omega[m] };
         (e, s, tr.feature[m])
     }
@@ -855,14 +1033,13 @@ impl Flat<'_> {
         let (t, u) = (self.spec.readings.t(), self.spec.readings.u());
         let n = t.len();
         let i0 = t.partition_point(|&x| x < t[n - 1] - self.spec.window);
-        i0 + 2 <= n && (i0..n).all(|i| (est[i].u - u[i]).abs() <= self.tol)
+        i0 + 2 <= n && (i0..n).all(|i| self.diff(est[i].u, u[i]).abs() <= self.tol)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::finger::wrap_angle;
     use crate::input::Value;
     use crate::observe::problem::ObserveProblem;
 
@@ -991,7 +1168,7 @@ mod tests {
     fn the_fit_pulls_a_perturbed_corner_state_to_the_truth() {
         let (tr, p) = push("{}", "null", "null");
         let problem = ObserveProblem::from_value(&p).unwrap();
-        let f = Flat::new(&problem.spec).unwrap();
+        let f = Mhe::new(&problem.spec).unwrap();
         assert_eq!(f.horizon, HORIZON);
         // The truth at 0.1 s (on corner 0), perturbed by 20 mrad and 0.2 rad/s.
         let a = 100;
@@ -1016,7 +1193,7 @@ mod tests {
         assert!(r.rms() < 1e-6 && r.st == truth, "{r:?}");
     }
 
-    fn tl_index(f: &Flat, t: f64) -> usize {
+    fn tl_index(f: &Mhe, t: f64) -> usize {
         f.tl.index_at(t, 0)
     }
 
