@@ -135,7 +135,8 @@ def problem(sc, tr, edge, sigma, rng):
         r["u"] = (u + rng.normal(0.0, sigma, len(u))).tolist()
         r["noise"] = sigma
     p["readings"] = r
-    p["contact"] = {"edge": edge}
+    if edge is not None:
+        p["contact"] = {"edge": edge}
     return p
 
 
@@ -167,6 +168,53 @@ def errors(est, tr, sym):
     return dp, dth
 
 
+def run_row(name, mu_c, sigma, tests, rng, draw_push, syms, verbose=False):
+    """One row: `tests` pushes from `draw_push(rng, mu_c)` (scenario,
+    truth, edge told or None), observed; `syms(sc)` the object's symmetric
+    turns. Prints the misses (or every test) and the row's figure."""
+    rows, wall, real = [], 0.0, 0.0
+    for k in range(tests):
+        sc, tr, edge = draw_push(rng, mu_c)
+        p = problem(sc, tr, edge, sigma, rng)
+        t0 = time.perf_counter()
+        est = ps.observe(p)
+        wall += time.perf_counter() - t0
+        real += tr.t[-1]
+        dp, dth = errors(est, tr, syms(sc))
+        end = est.t >= est.t[-1] - 0.2
+        ok = bool(dp[end].max() < 1e-3 and dth[end].max() < np.radians(1.0))
+        kinds = [e["kind"] for e in tr.events if e["kind"] not in ("end", "mode_change")]
+        obj = sc["object"]
+        rows.append(
+            {
+                "test": k,
+                "n": len(obj["vertices"]) if obj["type"] == "polygon" else 0,
+                "start": "vertex" if "vertex" in sc["contact"] else "point" if "s" in sc["contact"] else "flush",
+                "events": kinds,
+                "success": ok,
+                "converged": bool(est.final["converged"]),
+                "end_dp": float(dp[end].max()),
+                "end_dth": float(dth[end].max()),
+                "wall": wall,
+            }
+        )
+        if verbose or not ok:
+            q = rows[-1]
+            print(
+                f"  {name} {k:3d} n={q['n']} {q['start']:6s} {kinds} end={q['end_dp'] * 1e3:.3f}mm/"
+                f"{np.degrees(q['end_dth']):.3f}deg conv={q['converged']} {'ok' if ok else 'FAIL'}",
+                flush=True,
+            )
+    n_ok = sum(q["success"] for q in rows)
+    n_conv = sum(q["converged"] for q in rows)
+    print(
+        f"{name}: {n_ok}/{len(rows)} = {100 * n_ok / len(rows):.1f}% "
+        f"(converged {n_conv}; {real / wall:.1f}x real time)",
+        flush=True,
+    )
+    return {"successes": n_ok, "converged": n_conv, "real_time_factor": real / wall, "rows": rows}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tests", type=int, default=20)
@@ -182,46 +230,8 @@ def main(argv=None):
         name = names[r]
         mu_c, sigma = ROWS[name]
         rng = np.random.default_rng([a.seed, r])
-        rows, wall, real = [], 0.0, 0.0
-        for k in range(a.tests):
-            sc, tr, edge = draw(rng, mu_c)
-            p = problem(sc, tr, edge, sigma, rng)
-            t0 = time.perf_counter()
-            est = ps.observe(p)
-            wall += time.perf_counter() - t0
-            real += tr.t[-1]
-            dp, dth = errors(est, tr, symmetries(sc["object"]["vertices"]))
-            end = est.t >= est.t[-1] - 0.2
-            ok = bool(dp[end].max() < 1e-3 and dth[end].max() < np.radians(1.0))
-            kinds = [e["kind"] for e in tr.events if e["kind"] not in ("end", "mode_change")]
-            rows.append(
-                {
-                    "test": k,
-                    "n": len(sc["object"]["vertices"]),
-                    "start": "flush" if "edge" in sc["contact"] else "vertex",
-                    "events": kinds,
-                    "success": ok,
-                    "converged": bool(est.final["converged"]),
-                    "end_dp": float(dp[end].max()),
-                    "end_dth": float(dth[end].max()),
-                    "wall": wall,
-                }
-            )
-            if a.verbose or not ok:
-                q = rows[-1]
-                print(
-                    f"  {name} {k:3d} n={q['n']} {q['start']:6s} {kinds} end={q['end_dp'] * 1e3:.3f}mm/"
-                    f"{np.degrees(q['end_dth']):.3f}deg conv={q['converged']} {'ok' if ok else 'FAIL'}",
-                    flush=True,
-                )
-        n_ok = sum(q["success"] for q in rows)
-        n_conv = sum(q["converged"] for q in rows)
-        print(
-            f"{name}: {n_ok}/{len(rows)} = {100 * n_ok / len(rows):.1f}% "
-            f"(converged {n_conv}; {real / wall:.1f}x real time)",
-            flush=True,
-        )
-        results[name] = {"successes": n_ok, "converged": n_conv, "real_time_factor": real / wall, "rows": rows}
+        syms = lambda sc: symmetries(sc["object"]["vertices"])  # noqa: E731
+        results[name] = run_row(name, mu_c, sigma, a.tests, rng, draw, syms, a.verbose)
     if a.out:
         with open(a.out, "w") as f:
             json.dump({"tests": a.tests, "seed": a.seed, "results": results}, f, indent=1)

@@ -98,6 +98,26 @@ pub const GAP_PENALTY: f64 = 10.0;
 /// A flush fit whose RMS misfit is within this many `track_tol` of the
 /// best corner fit's is preferred to it.
 pub const FLUSH_SLACK: f64 = 0.05;
+/// Rival tracks (beyond a line on a polygon): the best fits of the first
+/// bank whose poses differ from the chosen one's (and each other's) by
+/// [`RIVAL_APART`] (m) or [`RIVAL_APART_THETA`] (1 degree) are carried
+/// along too, each refitted (at most [`RIVAL_ITERATIONS`]
+/// Gauss-Newton steps, never re-seeded), and the estimate reported is the
+/// track whose prediction has explained the readings best so far (the
+/// squared misfits forgotten over [`TRACK_MEMORY`] s): a slow push can
+/// leave two poses explaining its first horizon alike, which later
+/// readings tell apart. The reported track changes when another's score
+/// is below [`SWITCH`] times its own or [`SWITCH_GAP`] under it; a rival
+/// [`DROP_GAP`] above the reported one's and [`DROP`] times it is dropped.
+pub const RIVALS: usize = 3;
+const RIVAL_APART: f64 = 1e-3;
+const RIVAL_APART_THETA: f64 = 0.0175;
+const RIVAL_ITERATIONS: usize = 3;
+pub const TRACK_MEMORY: f64 = 0.3;
+const SWITCH: f64 = 0.1;
+const SWITCH_GAP: f64 = 25.0;
+const DROP: f64 = 100.0;
+const DROP_GAP: f64 = 100.0;
 /// A recovery looks first at the features this many steps from the
 /// estimate's around the outline (a corner's two edges and two
 /// neighbouring corners; an edge's two corners and two neighbouring edges).
@@ -215,6 +235,18 @@ impl Fit {
     fn rms(&self) -> f64 {
         (self.cost / self.m.max(1) as f64).sqrt()
     }
+}
+
+/// One track: its last fit, the prediction from it to index `until`, its
+/// last recovery's time, its score (the squared misfits of its prediction
+/// so far, forgotten over [`TRACK_MEMORY`]), and whether it is still run.
+struct Track {
+    fit: Fit,
+    tr: Option<Trajectory>,
+    until: usize,
+    last_recover: f64,
+    score: f64,
+    alive: bool,
 }
 
 /// The readings and the instants without contact, in time order.
@@ -513,6 +545,11 @@ impl Mhe<'_> {
     /// the simulator, each step taken only if it lowers the cost (so the
     /// result is never worse than `st`). `None` if `st` does not simulate.
     fn fit(&self, a: usize, st: State, b: usize) -> Option<Fit> {
+        self.fit_n(a, st, b, FIT_ITERATIONS)
+    }
+
+    /// [`Mhe::fit`] with at most `iterations` Gauss-Newton steps.
+    fn fit_n(&self, a: usize, st: State, b: usize, iterations: usize) -> Option<Fit> {
         let m = b - a + 1;
         let st = self.clamped(st);
         let tr = self.simulate(a, &st, b)?;
@@ -523,7 +560,7 @@ impl Mhe<'_> {
         let done = FIT_DONE * FIT_DONE * m as f64;
         let mut lambda = 1e-3;
         if m > np {
-            for _ in 0..FIT_ITERATIONS {
+            for _ in 0..iterations {
                 if c <= done {
                     break;
                 }
@@ -728,6 +765,18 @@ impl Mhe<'_> {
         allowed: &dyn Fn(usize) -> bool,
         start: bool,
     ) -> Option<Fit> {
+        self.bank_all(a, b, velocities, allowed, start).map(|x| x.0)
+    }
+
+    /// [`Mhe::bank`]'s choice and every fit it made.
+    fn bank_all(
+        &self,
+        a: usize,
+        b: usize,
+        velocities: &[(f64, f64)],
+        allowed: &dyn Fn(usize) -> bool,
+        start: bool,
+    ) -> Option<(Fit, Vec<Fit>)> {
         let seeds = self.seeds(a, velocities, allowed, start);
         let score = |st: &State| self.cost(a, st, b).unwrap_or(f64::INFINITY);
         let costs: Vec<f64> =
@@ -759,7 +808,37 @@ impl Mhe<'_> {
             .iter()
             .filter(|f| matches!(f.st.c, Contact::Flush { .. }) && f.rms() <= best.rms() + FLUSH_SLACK)
             .reduce(|x, y| if y.cost < x.cost { y } else { x });
-        Some(flush.unwrap_or(best).clone())
+        let chosen = flush.unwrap_or(best).clone();
+        Some((chosen, fits))
+    }
+
+    /// A state's pose at its start, the finger's centre at the origin: the
+    /// centroid and the orientation.
+    fn pose(&self, st: &State) -> (Vec2, f64) {
+        let f = &self.spec.finger;
+        let at = f.local(f.param_from_u(st.u)).p;
+        match st.c {
+            Contact::Vertex { k, theta } => (at - rotate(theta, self.poly().vertices[k]), theta),
+            Contact::Flush { e } => {
+                let poly = self.poly();
+                let mid = (poly.vertices[e] + poly.vertices[(e + 1) % poly.vertices.len()]) * 0.5;
+                let theta = self.flush_theta(e, st.u);
+                (at - rotate(theta, mid), theta)
+            }
+            Contact::Point { e, s } => {
+                let (theta, r) = self.point_pose(e, s, st.u);
+                (at - r, theta)
+            }
+        }
+    }
+
+    /// Whether two states' poses differ by [`RIVAL_APART`] (an ellipse
+    /// turned by pi is the same pose).
+    fn apart(&self, x: &State, y: &State) -> bool {
+        let ((p, a), (q, b)) = (self.pose(x), self.pose(y));
+        let d = wrap_angle(a - b).abs();
+        let d = if self.poly.is_none() { d.min(std::f64::consts::PI - d) } else { d };
+        (p - q).norm() > RIVAL_APART || d > RIVAL_APART_THETA
     }
 
     /// The state at sample `m` of `tr` (started at index `a`) in the fit's
@@ -861,34 +940,108 @@ impl Mhe<'_> {
             Some(e) if n_c > 0 => q == 2 * e + 1 || q == 2 * e || q == (2 * e + 2) % (2 * n_c),
             _ => true,
         };
-        let mut fit = self.bank(0, b0, &self.velocities(0, &[]), &allowed, true).ok_or_else(|| {
+        let (fit, fits) = self.bank_all(0, b0, &self.velocities(0, &[]), &allowed, true).ok_or_else(|| {
             Error::Numerical("no start of the finger on the object simulates from the first reading".into())
         })?;
-        // The prediction from the fit, to `until`, re-simulated further
-        // when needed.
-        let reach = |x: f64| tl.index_at(x, 0);
-        let mut until = reach(tl.t[b0] + 2.0 * REFIT_EVERY).max(b0).max(fit.a + 1).min(last);
-        let mut tr = self.simulate(fit.a, &fit.st, until);
-        let mut est: Vec<(Estimate, ObjectState, Feature)> = Vec::with_capacity(n);
-        let mut next_refit = tl.t[b0] + REFIT_EVERY;
-        let mut last_recover = f64::NEG_INFINITY;
-        let mut prev_theta: Option<f64> = None;
-        for j in 0..n {
-            if j > b0 && tl.reading[j].is_some() && tl.t[j] >= next_refit - 1e-12 {
-                next_refit = tl.t[j] + REFIT_EVERY;
-                if let Some(f2) = self.refit(&fit, tr.as_ref(), j, &mut last_recover) {
-                    fit = f2;
-                    until = fit.a;
-                    tr = None;
+        // The rivals (none for a line on a polygon, whose estimator predates
+        // them), best first.
+        let mut starts = vec![fit];
+        if !(self.line.is_some() && self.poly.is_some()) {
+            let mut rest: Vec<&Fit> = fits.iter().collect();
+            rest.sort_by(|x, y| x.cost.total_cmp(&y.cost));
+            for f in rest {
+                if starts.len() > RIVALS {
+                    break;
+                }
+                if starts.iter().all(|g| self.apart(&g.st, &f.st)) {
+                    starts.push(f.clone());
                 }
             }
-            // (a prediction that failed is not retried before the next fit:
-            // the last estimate is held)
-            if j > until {
-                until = reach(tl.t[j] + 2.0 * REFIT_EVERY).max(j).max(fit.a + 1).min(last);
-                tr = self.simulate(fit.a, &fit.st, until);
+        }
+        if std::env::var("MHE_DEBUG").is_ok() {
+            let mut fs: Vec<&Fit> = fits.iter().collect();
+            fs.sort_by(|x, y| x.cost.total_cmp(&y.cost));
+            for f in fs {
+                eprintln!("fit {:?} rms {:.3e} pose {:?}", f.st, f.rms(), self.pose(&f.st));
             }
-            let sample = tr.as_ref().map(|p| (p, j - fit.a));
+            for f in &starts {
+                eprintln!("start {:?}", f.st);
+            }
+        }
+        // The prediction from each track's fit, to `until`, re-simulated
+        // further when needed.
+        let reach = |x: f64| tl.index_at(x, 0);
+        let mut tracks: Vec<Track> = starts
+            .into_iter()
+            .map(|fit| {
+                let until = reach(tl.t[b0] + 2.0 * REFIT_EVERY).max(b0).max(fit.a + 1).min(last);
+                let tr = self.simulate(fit.a, &fit.st, until);
+                Track { fit, tr, until, last_recover: f64::NEG_INFINITY, score: 0.0, alive: true }
+            })
+            .collect();
+        let mut cur = 0;
+        let mut est: Vec<(Estimate, ObjectState, Feature)> = Vec::with_capacity(n);
+        let mut next_refit = tl.t[b0] + REFIT_EVERY;
+        let mut prev_theta: Option<f64> = None;
+        for j in 0..n {
+            let refit = j > b0 && tl.reading[j].is_some() && tl.t[j] >= next_refit - 1e-12;
+            if refit {
+                next_refit = tl.t[j] + REFIT_EVERY;
+            }
+            let step = |(q, k): (&mut Track, usize)| {
+                if !q.alive {
+                    return;
+                }
+                let rival = k != cur;
+                if refit {
+                    if let Some(f2) = self.refit(&q.fit, q.tr.as_ref(), j, &mut q.last_recover, rival) {
+                        q.fit = f2;
+                        q.until = q.fit.a;
+                        q.tr = None;
+                    }
+                }
+                // (a prediction that failed is not retried before the next
+                // fit: the last estimate is held)
+                if j > q.until {
+                    q.until = reach(tl.t[j] + 2.0 * REFIT_EVERY).max(j).max(q.fit.a + 1).min(last);
+                    q.tr = self.simulate(q.fit.a, &q.fit.st, q.until);
+                }
+                if j > 0 {
+                    let dt = tl.t[j] - tl.t[j - 1];
+                    q.score = q.score * (-dt / TRACK_MEMORY).exp() + self.misfit(q, j).powi(2);
+                }
+            };
+            let nt = tracks.len();
+            if self.spec.parallel && nt > 1 {
+                tracks.par_iter_mut().zip(0..nt).for_each(step);
+            } else {
+                tracks.iter_mut().zip(0..nt).for_each(step);
+            }
+            if tracks.len() > 1 {
+                // (ties: the lower index)
+                let best = (0..tracks.len())
+                    .filter(|&k| tracks[k].alive)
+                    .min_by(|&x, &y| tracks[x].score.total_cmp(&tracks[y].score).then(x.cmp(&y)))
+                    .unwrap_or(cur);
+                let (sb, sc) = (tracks[best].score, tracks[cur].score);
+                if best != cur && (sb < SWITCH * sc || sc - sb > SWITCH_GAP) {
+                    cur = best;
+                }
+                let s0 = tracks[cur].score;
+                for (k, q) in tracks.iter_mut().enumerate() {
+                    if k != cur && q.alive && q.score > DROP * s0 && q.score - s0 > DROP_GAP {
+                        q.alive = false;
+                        q.tr = None;
+                    }
+                }
+            }
+            if std::env::var("MHE_DEBUG").is_ok() && refit {
+                let sc: Vec<String> =
+                    tracks.iter().map(|q| format!("{:.3e}{}", q.score, if q.alive { "" } else { "x" })).collect();
+                eprintln!("t {:.3} cur {cur} scores {sc:?}", tl.t[j]);
+            }
+            let q = &tracks[cur];
+            let sample = q.tr.as_ref().map(|p| (p, j - q.fit.a));
             est.push(self.estimate_at(j, sample, &mut prev_theta, est.last().copied()));
         }
         // Only the readings are reported.
@@ -931,7 +1084,7 @@ impl Mhe<'_> {
     /// The refit at reading `j`: the state at the instant [`HORIZON`] back
     /// (the first in contact from there in the current prediction `tr`)
     /// fitted to the instants since; a bank there if it stays off.
-    fn refit(&self, cur: &Fit, tr: Option<&Trajectory>, j: usize, last_recover: &mut f64) -> Option<Fit> {
+    fn refit(&self, cur: &Fit, tr: Option<&Trajectory>, j: usize, last_recover: &mut f64, rival: bool) -> Option<Fit> {
         let tl = &self.tl;
         let a0 = tl.index_at(tl.t[j] - self.horizon, cur.a);
         let mut start = None;
@@ -945,8 +1098,9 @@ impl Mhe<'_> {
                 }
             }
         }
-        let fitted = start.and_then(|(a, st)| self.fit(a, st, j));
-        if fitted.as_ref().is_some_and(|f| f.rms() <= RECOVER_RMS) {
+        let iterations = if rival { RIVAL_ITERATIONS } else { FIT_ITERATIONS };
+        let fitted = start.and_then(|(a, st)| self.fit_n(a, st, j, iterations));
+        if rival || fitted.as_ref().is_some_and(|f| f.rms() <= RECOVER_RMS) {
             return fitted;
         }
         if tl.t[j] - *last_recover < RECOVER_EVERY {
@@ -1025,6 +1179,21 @@ impl Mhe<'_> {
         let e = Estimate { t, u, s: s_pt, omega: tr.omega[m], v_t };
         let s = ObjectState { x: tr.x[m] + pf.x, y: tr.y[m] + pf.y, theta, vx: v.x, vy: v.y, omega: tr.omega[m] };
         (e, s, tr.feature[m])
+    }
+
+    /// A track's misfit (in `track_tol`) at index `j`: its prediction's
+    /// against the reading, [`GAP_PENALTY`] where they disagree on contact
+    /// or the prediction failed.
+    fn misfit(&self, q: &Track, j: usize) -> f64 {
+        let p = match &q.tr {
+            Some(tr) if j >= q.fit.a && j - q.fit.a < tr.len() => tr.u[j - q.fit.a],
+            _ => return GAP_PENALTY,
+        };
+        match (self.tl.reading[j].is_some(), p.is_finite()) {
+            (true, true) => self.diff(p, self.tl.u[j]) / self.tol,
+            (false, false) => 0.0,
+            _ => GAP_PENALTY,
+        }
     }
 
     /// Converged: the estimate's `u` within `track_tol` of every reading of
