@@ -149,7 +149,7 @@ BAD = [
     (lambda p: p.update(observer={"measurement": "force_direction"}), "observer.measurement"),
     (lambda p: p["readings"].update(measurement="force_direction"), "readings.measurement"),
     (lambda p: p.update(observer={"track_tol": -1}), "observer.track_tol"),
-    (lambda p: p.update(finger={"type": "ellipse", "a": 0.02, "b": 0.01}), "finger.type"),
+    (lambda p: p.update(object={"type": "ellipse", "a": 0.03, "b": 0.02}, contact={"edge": 1}), "contact.edge"),
 ]
 
 
@@ -161,15 +161,11 @@ def test_bad_problems_name_the_field(change, field):
         ps.observe(p)
 
 
-def test_the_stream_and_an_ellipse_object_stay_refused():
+def test_the_stream_stays_refused():
     _, p = truth_and_problem(PUSH, {"vertex": 0, "u": 0.0, "theta": 0.35}, rate=100.0)
     # The streaming observer follows one edge of a disk finger.
-    with pytest.raises(ps.FieldError, match="finger.type"):
+    with pytest.raises(ps.FieldError, match="finger.type.*observe"):
         ps.GHOObserver(p, edge=0)
-    # A line finger on an ellipse makes an edge contact of a curve, which
-    # the disk-polygon models do not cover.
-    with pytest.raises(ps.FieldError, match="finger.type"):
-        ps.observe({**p, "object": {"type": "ellipse", "a": 0.03, "b": 0.02}})
 
 
 def test_initial_estimate_gives_the_seeds_velocities():

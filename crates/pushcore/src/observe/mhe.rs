@@ -958,16 +958,6 @@ impl Mhe<'_> {
                 }
             }
         }
-        if std::env::var("MHE_DEBUG").is_ok() {
-            let mut fs: Vec<&Fit> = fits.iter().collect();
-            fs.sort_by(|x, y| x.cost.total_cmp(&y.cost));
-            for f in fs {
-                eprintln!("fit {:?} rms {:.3e} pose {:?}", f.st, f.rms(), self.pose(&f.st));
-            }
-            for f in &starts {
-                eprintln!("start {:?}", f.st);
-            }
-        }
         // The prediction from each track's fit, to `until`, re-simulated
         // further when needed.
         let reach = |x: f64| tl.index_at(x, 0);
@@ -1034,11 +1024,6 @@ impl Mhe<'_> {
                         q.tr = None;
                     }
                 }
-            }
-            if std::env::var("MHE_DEBUG").is_ok() && refit {
-                let sc: Vec<String> =
-                    tracks.iter().map(|q| format!("{:.3e}{}", q.score, if q.alive { "" } else { "x" })).collect();
-                eprintln!("t {:.3} cur {cur} scores {sc:?}", tl.t[j]);
             }
             let q = &tracks[cur];
             let sample = q.tr.as_ref().map(|p| (p, j - q.fit.a));
@@ -1232,7 +1217,11 @@ mod tests {
     }
 
     fn push_json(extra: &str, contact: &str, observer: &str) -> (Trajectory, serde_json::Value) {
-        let mut v: serde_json::Value = serde_json::from_str(BOX).unwrap();
+        push_json_on(BOX, extra, contact, observer)
+    }
+
+    fn push_json_on(base: &str, extra: &str, contact: &str, observer: &str) -> (Trajectory, serde_json::Value) {
+        let mut v: serde_json::Value = serde_json::from_str(base).unwrap();
         let e: serde_json::Value = serde_json::from_str(extra).unwrap();
         for (k, x) in e.as_object().unwrap() {
             v[k] = x.clone();
@@ -1411,5 +1400,146 @@ mod tests {
         let (_, p) = push("{}", "null", "null");
         let s = ObserveProblem::from_value(&p).unwrap().spec;
         assert_eq!(s.track_tol, crate::observe::problem::TRACK_TOL * crate::observe::problem::LINE_SCALE);
+    }
+
+    /// An ellipse finger (2 x 0.8 cm half-axes) on the box, pushed along +y.
+    const ELLIPSE_ON_BOX: &str = r#"{"finger": {"type": "ellipse", "a": 0.02, "b": 0.008, "angle": 0.0},
+        "object": {"type": "polygon", "vertices": [[-0.03, -0.02], [0.03, -0.02], [0.03, 0.02], [-0.03, 0.02]], "mass": 0.2},
+        "support_friction": 0.3, "contact_friction": 0.0, "gravity": 9.81,
+        "contact": {"vertex": 0, "u": 1.5707963267948966, "theta": 0.35},
+        "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 1.0, "acceleration": [0.0, 0.3]}],
+        "duration": 1.0, "sample_rate": 1000}"#;
+
+    /// A disk finger on a 4 x 2.5 cm ellipse; finger and contact set per
+    /// test.
+    const ON_ELLIPSE: &str = r#"{"finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "ellipse", "a": 0.04, "b": 0.025, "mass": 0.1},
+        "support_friction": 0.2, "contact_friction": 0.0, "gravity": 9.81,
+        "contact": {"s": -2.0, "u": 1.5707963267948966},
+        "finger_velocity": [0.0, 0.0],
+        "finger_motion": [{"duration": 0.5, "acceleration": [0.1, 0.4]}, {"duration": 0.6, "acceleration": [-0.2, 0.3]}],
+        "duration": 1.0, "sample_rate": 1000}"#;
+
+    fn kinds(tr: &Trajectory) -> Vec<&str> {
+        tr.events.iter().map(|e| e.kind.as_str()).collect()
+    }
+
+    #[test]
+    fn an_ellipse_finger_on_a_box_is_followed_from_a_corner_onto_an_edge() {
+        for mu_c in [0.0, 0.2] {
+            let (tr, p) = push_json_on(ELLIPSE_ON_BOX, &format!(r#"{{"contact_friction": {mu_c}}}"#), "null", "null");
+            assert_eq!(kinds(&tr)[0], "edge", "{:?}", kinds(&tr));
+            let out = observe(&Value::from(&p));
+            let (dp, dth) = worst_late(&tr, &out);
+            assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "mu_c {mu_c}: {dp} m, {dth} rad");
+            // A corner first, a point of an edge (s real) after the landing.
+            assert!(matches!(out.features[0], Feature::Vertex(_)), "{:?}", out.features[0]);
+            assert!(out.estimates[0].s.is_nan());
+            let k = out.features.iter().position(|f| matches!(f, Feature::Edge(_))).expect("an edge contact");
+            assert!(out.estimates[k..]
+                .iter()
+                .zip(&out.features[k..])
+                .all(|(e, f)| { !matches!(f, Feature::Edge(_)) || e.s.is_finite() }));
+            // u is an angle: the default tolerance is the disk GHO's.
+            let spec = ObserveProblem::from_value(&Value::from(&p)).unwrap().spec;
+            assert_eq!(spec.track_tol, crate::observe::problem::TRACK_TOL);
+        }
+    }
+
+    #[test]
+    fn an_ellipse_finger_told_the_edge_starts_on_it_at_a_point() {
+        // A point start on edge 0, the edge given.
+        let extra = r#"{"contact": {"edge": 0, "s": 0.01, "u": 1.5707963267948966}}"#;
+        let (tr, p) = push_json_on(ELLIPSE_ON_BOX, extra, r#"{"edge": 0}"#, "null");
+        let out = observe(&Value::from(&p));
+        assert_eq!(out.features[0], Feature::Edge(0));
+        let (dp, dth) = worst_late(&tr, &out);
+        assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "{dp} m, {dth} rad");
+        // (s: the contact's place on the edge, real; the truth's at the end)
+        let (e, n) = (out.estimates.last().unwrap(), tr.len() - 1);
+        assert!(tr.feature[n] == Feature::Edge(0) && (e.s - tr.s[n]).abs() < 1e-3, "s {} vs {}", e.s, tr.s[n]);
+    }
+
+    /// The fingers on the ellipse: a disk, an ellipse at an angle, a line.
+    const FINGERS: [&str; 3] = [
+        r#"{"type": "disk", "radius": 0.01}"#,
+        r#"{"type": "ellipse", "a": 0.015, "b": 0.006, "angle": 0.4}"#,
+        r#"{"type": "line", "normal": [0.0, 1.0]}"#,
+    ];
+
+    #[test]
+    fn every_finger_on_an_ellipse_ends_within_a_millimetre_and_a_degree() {
+        for (i, f) in FINGERS.iter().enumerate() {
+            let u = if i == 2 { "0.003" } else { "1.5707963267948966" };
+            let extra = format!(r#"{{"finger": {f}, "contact": {{"s": -2.0, "u": {u}}}, "contact_friction": 0.2}}"#);
+            let (tr, p) = push_json_on(ON_ELLIPSE, &extra, "null", "null");
+            let out = observe(&Value::from(&p));
+            let (dp, dth) = worst_late(&tr, &out);
+            assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "{f}: {dp} m, {dth} rad");
+            // A point of the ellipse throughout, s real.
+            assert!(out.features.iter().all(|f| *f == Feature::Edge(0)));
+            assert!(out.estimates.iter().all(|e| e.s.is_finite() && e.u.is_finite()));
+        }
+    }
+
+    #[test]
+    fn a_curved_finger_on_an_ellipse_is_followed_through_lost_and_regained_contact() {
+        // The disk brakes at 0.4 s; the ellipse slides on alone and is
+        // caught again.
+        let extra = r#"{"support_friction": 0.1, "contact": {"s": -1.8, "u": 1.5707963267948966},
+            "finger_motion": [{"duration": 0.4, "acceleration": [0.0, 0.5]}, {"duration": 0.1, "acceleration": [0.0, -1.5]},
+                              {"duration": 0.6, "acceleration": [0.0, 1.0]}]}"#;
+        let (tr, p) = push_json_on(ON_ELLIPSE, extra, "null", "null");
+        let k = kinds(&tr);
+        assert!(k.contains(&"contact_break") && k.contains(&"contact"), "{k:?}");
+        let t_back = tr.events.iter().find(|e| e.kind.as_str() == "contact").unwrap().t;
+        let out = observe(&Value::from(&p));
+        let (dp, dth) = worst_late(&tr, &out);
+        assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "{dp} m, {dth} rad");
+        let j = out.estimates.iter().position(|e| e.t >= t_back).unwrap();
+        let i = tr.t.partition_point(|&x| x < out.estimates[j].t - 1e-9);
+        let dp = (out.states[j].x - tr.x[i]).hypot(out.states[j].y - tr.y[i]);
+        assert!(dp < 1e-3, "after the gap: {dp} m");
+    }
+
+    #[test]
+    fn curved_pairs_same_numbers_serial_or_parallel_and_bad_input_names_the_field() {
+        let extra = format!(r#"{{"finger": {}, "sample_rate": 400}}"#, FINGERS[1]);
+        let (_, pj) = push_json_on(ON_ELLIPSE, &extra, "null", "null");
+        let mut q = pj.clone();
+        q["observer"] = serde_json::json!({"parallel": false});
+        let (a, b) = (observe(&Value::from(&pj)), observe(&Value::from(&q)));
+        let bits = |o: &ObserveOutput| {
+            let e: Vec<[u64; 5]> =
+                o.estimates.iter().map(|e| [e.t, e.u, e.s, e.omega, e.v_t].map(f64::to_bits)).collect();
+            let s: Vec<[u64; 3]> = o.states.iter().map(|s| [s.x, s.y, s.theta].map(f64::to_bits)).collect();
+            (e, s, o.features.clone(), o.n_steps)
+        };
+        assert!(bits(&a) == bits(&b), "serial and parallel differ");
+        let with = |k: &str, x: &str| {
+            let mut v = pj.clone();
+            v[k] = serde_json::from_str(x).unwrap();
+            match ObserveProblem::from_value(&Value::from(&v)).and_then(|p| p.observe()) {
+                Err(Error::Invalid { field, .. }) => field,
+                other => panic!("{k}: {x}: expected an input error, got {:?}", other.map(|o| o.converged)),
+            }
+        };
+        assert_eq!(with("contact", r#"{"edge": 1}"#), "contact.edge");
+        assert_eq!(with("observer", r#"{"measurement": "force_direction"}"#), "observer.measurement");
+        assert_eq!(with("initial_estimate", r#"{"s": "a"}"#), "initial_estimate.s");
+        // initial_estimate's s is a point contact's: taken.
+        let mut v = pj.clone();
+        v["initial_estimate"] = serde_json::json!({"s": 1.0, "omega": 0.0});
+        assert!(ObserveProblem::from_value(&Value::from(&v)).unwrap().spec.estimate.unwrap().0 == 1.0);
+        // The stream follows a disk on a polygon only.
+        let p = Value::from(&pj);
+        let s = ObserveProblem::for_stream(&p, Some(&Value::Num(0.0)), None, None).and_then(|p| p.stream().map(|_| ()));
+        assert!(
+            matches!(&s, Err(Error::Invalid { field, message }) if field == "finger.type" && message.contains("observe"))
+        );
+        let mut d = pj.clone();
+        d["finger"] = serde_json::from_str(FINGERS[0]).unwrap();
+        let s = ObserveProblem::for_stream(&Value::from(&d), None, None, None).and_then(|p| p.stream().map(|_| ()));
+        assert!(matches!(&s, Err(Error::Invalid { field, .. }) if field == "object.type"), "{s:?}");
     }
 }

@@ -546,11 +546,15 @@ mod tests {
             (r#"{"readings": {"t": [0.5, 0.6], "u": [1.5, 1.5], "valid": [true]}}"#, "readings.valid"),
             (r#"{"readings": {"t": [0.5, 0.6], "u": [1.5, 1.5], "noise": -1}}"#, "readings.noise"),
             (r#"{"readings": [{"t": 0.5, "u": 1.5}, {"t": 0.6}]}"#, "readings[1].u"),
-            (r#"{"finger": {"type": "ellipse", "a": 0.02, "b": 0.01}}"#, "finger.type"),
-            // (a line finger on a polygon is observed: observe::flat)
+            // (every other finger and object is observed: observe::mhe)
+            (r#"{"finger": {"type": "ellipse", "a": 0.02, "b": 0.01}, "contact": {"edge": 6}}"#, "contact.edge"),
             (r#"{"finger": {"type": "line", "normal": [0, 1]}, "initial_estimate": {"s": 0}}"#, "initial_estimate.s"),
             (r#"{"finger": {"type": "line", "normal": [0, 1]}, "contact": {"edge": 6}}"#, "contact.edge"),
-            (r#"{"object": {"type": "ellipse", "a": 0.03, "b": 0.02}}"#, "object.type"),
+            (r#"{"object": {"type": "ellipse", "a": 0.03, "b": 0.02}, "contact": {"edge": 1}}"#, "contact.edge"),
+            (
+                r#"{"object": {"type": "ellipse", "a": 0.03, "b": 0.02}, "observer": {"measurement": "force_direction"}}"#,
+                "observer.measurement",
+            ),
             (r#"{"object": null}"#, "object"),
             (r#"{"contact": {"edge": 9}}"#, "contact.edge"),
             (r#"{"contact": {"edge": -1}}"#, "contact.edge"),
