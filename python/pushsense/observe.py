@@ -105,7 +105,9 @@ class ObserveResult(Result):
     velocity `vx, vy` (with `omega`; the finger's centre at the origin at
     the first reading), and the feature in contact (`feature`: "edge",
     "vertex", "flush" (a line finger along a whole edge) or "none"; `edge`
-    -1 off an edge or flush, `vertex` -1 off a corner; `s` NaN off an edge,
+    -1 off an edge or flush and on an ellipse (whose boundary is its one
+    "edge", `s` the parametric angle), `vertex` -1 off a corner; `s` NaN
+    off an edge (a corner, flush, no contact),
     `u` and `v_t` NaN without contact); `final` is the
     last of them with `converged`, `initial_edge` the edge the estimate
     started on (given or chosen). For an unknown edge, `hypotheses` says

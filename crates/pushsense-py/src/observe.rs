@@ -66,9 +66,11 @@ fn observed_dict<'py>(py: Python<'py>, p: &ObserveProblem, out: &ObserveOutput) 
     d.set_item("edge", out.edge)?;
     // The feature in contact at each estimate (corners and lost contact
     // followed by the simulator's model).
-    let fcol = |f: fn(&Feature) -> i64| PyArray1::from_vec(py, out.features.iter().map(f).collect());
-    d.set_item("edges", fcol(|f| f.edge_index(true)))?;
-    d.set_item("vertices", fcol(|f| f.vertex_index()))?;
+    let fcol = |f: &dyn Fn(&Feature) -> i64| PyArray1::from_vec(py, out.features.iter().map(f).collect());
+    // (-1 on an ellipse, as in a simulated trajectory)
+    let polygon = matches!(p.spec.object.shape, pushcore::geometry::ObjectShape::Polygon(_));
+    d.set_item("edges", fcol(&|f| f.edge_index(polygon)))?;
+    d.set_item("vertices", fcol(&|f| f.vertex_index()))?;
     d.set_item("features", out.features.iter().map(|f| f.as_str()).collect::<Vec<_>>())?;
     d.set_item("converged", out.converged)?;
     d.set_item("status", if out.converged { 0 } else { 1 })?;

@@ -69,13 +69,13 @@ def run(args: argparse.Namespace) -> int:
     verdict = "converged" if converged else "did not converge"
     feature = f["feature"]
     where = {
-        "edge": f"edge {f['edge']}",
+        "edge": f"edge {f['edge']}" if f["edge"] >= 0 else "the ellipse's boundary",
         "vertex": f"vertex {f['vertex']}",
         "flush": f"flush on edge {f['edge']}",
     }.get(feature, "without contact")
     summary(
         args,
-        f"{verdict}, final {where}, s {f['s']:.6g} m, omega {f['omega']:.4g} rad/s, v_t {f['v_t']:.4g} m/s, "
+        f"{verdict}, final {where}, s {f['s']:.6g}, omega {f['omega']:.4g} rad/s, v_t {f['v_t']:.4g} m/s, "
         f"pose x {f['x']:.6g} m, y {f['y']:.6g} m, theta {f['theta']:.6g} rad, {len(res.t)} estimates",
         wrote(args.output, args.plot),
     )

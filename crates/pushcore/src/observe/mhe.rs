@@ -108,7 +108,10 @@ pub const FLUSH_SLACK: f64 = 0.05;
 /// leave two poses explaining its first horizon alike, which later
 /// readings tell apart. The reported track changes when another's score
 /// is below [`SWITCH`] times its own or [`SWITCH_GAP`] under it; a rival
-/// [`DROP_GAP`] above the reported one's and [`DROP`] times it is dropped.
+/// [`DROP`] times the reported one's and [`SWITCH_GAP`] above it, or
+/// [`DROP_GAP`] above it (noisy readings: every score then has the noise's
+/// share), is dropped. (Scores in `track_tol^2`: over the memory at 2000 Hz
+/// the gaps are RMS misfits of about 0.2 and 0.4 `track_tol`.)
 pub const RIVALS: usize = 3;
 const RIVAL_APART: f64 = 1e-3;
 const RIVAL_APART_THETA: f64 = 0.0175;
@@ -1019,7 +1022,8 @@ impl Mhe<'_> {
                 }
                 let s0 = tracks[cur].score;
                 for (k, q) in tracks.iter_mut().enumerate() {
-                    if k != cur && q.alive && q.score > DROP * s0 && q.score - s0 > DROP_GAP {
+                    let worse = q.score - s0;
+                    if k != cur && q.alive && ((q.score > DROP * s0 && worse > SWITCH_GAP) || worse > DROP_GAP) {
                         q.alive = false;
                         q.tr = None;
                     }
