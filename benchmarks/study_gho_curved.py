@@ -24,6 +24,7 @@ degree over the last 0.2 s of the readings (an ellipse turned by pi, or a
 symmetric polygon's twin, counts as the same pose).
 
     python3 benchmarks/study_gho_curved.py --pair ellipse-polygon --tests 100 [--seed 0] [--rows all] [-o OUT.json]
+    python3 benchmarks/study_gho_curved.py --explain OUT.json   # the misses' truths: features, rolling, u's span
 """
 
 import argparse
@@ -32,7 +33,7 @@ import sys
 
 import numpy as np
 import pushsense as ps
-from study_gho_flat import DURATION, RATE, ROWS, polygon, run_row, symmetries, unit
+from study_gho_flat import DURATION, RATE, ROWS, polygon, problem, run_row, symmetries, unit
 
 NOISE_ANGLE = np.radians(0.5)
 PAIRS = ("ellipse-polygon", "disk-ellipse", "line-ellipse", "ellipse-ellipse")
@@ -131,8 +132,45 @@ def syms(sc):
     return [0.0, np.pi] if o["type"] == "ellipse" else symmetries(o["vertices"])
 
 
+def traits(tr):
+    """What a push's truth shows: its features in order, the share of the
+    time in contact that the contact rolls, and how far `u` moves (the
+    readings' span)."""
+    feats = [f for k, f in enumerate(tr.feature) if k == 0 or f != tr.feature[k - 1]]
+    on = np.isfinite(tr.u)
+    rolling = float(np.mean(np.asarray(tr.mode)[on] == "rolling")) if on.any() else 0.0
+    u = tr.u[on]
+    span = float(np.ptp(np.unwrap(u))) if len(u) else 0.0
+    return {"features": feats, "rolling": rolling, "u_span": span}
+
+
+def explain(path):
+    """The traits of the misses of a results file, its pushes drawn again."""
+    d = json.load(open(path))
+    names = list(ROWS)
+    scale = 1.0 if d["pair"].startswith("line") else NOISE_ANGLE / ROWS[names[2]][1]
+    draw = drawer(d["pair"])
+    for name, res in d["results"].items():
+        r = names.index(name)
+        mu_c, sigma = ROWS[name]
+        rng = np.random.default_rng([d["seed"], r, PAIRS.index(d["pair"])])
+        for q in res["rows"]:
+            sc, tr, edge = draw(rng, mu_c)
+            problem(sc, tr, edge, sigma * scale, rng)
+            if not q["success"]:
+                t = traits(tr)
+                print(
+                    f"{name} {q['test']:3d} {q['start']:6s} {'->'.join(t['features'])} rolling {t['rolling']:.2f} "
+                    f"u span {t['u_span']:.3g} end {q['end_dp'] * 1e3:.2f} mm/{np.degrees(q['end_dth']):.2f} deg "
+                    f"conv={q['converged']}"
+                )
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    if argv is None and len(sys.argv) == 3 and sys.argv[1] == "--explain":
+        explain(sys.argv[2])
+        return 0
     ap.add_argument("--pair", choices=PAIRS, required=True)
     ap.add_argument("--tests", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
