@@ -113,14 +113,14 @@ pub const FLUSH_SLACK: f64 = 0.05;
 /// share), is dropped. (Scores in `track_tol^2`: over the memory at 2000 Hz
 /// the gaps are RMS misfits of about 0.2 and 0.4 `track_tol`.)
 pub const RIVALS: usize = 3;
-const RIVAL_APART: f64 = 1e-3;
-const RIVAL_APART_THETA: f64 = 0.0175;
-const RIVAL_ITERATIONS: usize = 3;
+pub const RIVAL_APART: f64 = 1e-3;
+pub const RIVAL_APART_THETA: f64 = 0.0175;
+pub const RIVAL_ITERATIONS: usize = 3;
 pub const TRACK_MEMORY: f64 = 0.3;
-const SWITCH: f64 = 0.1;
-const SWITCH_GAP: f64 = 25.0;
-const DROP: f64 = 100.0;
-const DROP_GAP: f64 = 100.0;
+pub const SWITCH: f64 = 0.1;
+pub const SWITCH_GAP: f64 = 25.0;
+pub const DROP: f64 = 100.0;
+pub const DROP_GAP: f64 = 100.0;
 /// A recovery looks first at the features this many steps from the
 /// estimate's around the outline (a corner's two edges and two
 /// neighbouring corners; an edge's two corners and two neighbouring edges).
