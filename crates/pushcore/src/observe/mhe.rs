@@ -1,25 +1,32 @@
-//! The GHO problem on a flat pusher (a line finger on a polygon): a
-//! moving-horizon estimator through the simulator (beyond the paper).
+//! The GHO problem beyond the disk on a polygon: a moving-horizon
+//! estimator through the simulator (beyond the paper), for every finger
+//! and object the simulator pushes except a disk on a polygon (which has
+//! the edge models (32)/(43), [`super::model`]).
 //!
-//! A line finger touches a polygon at a corner or flush along an edge,
-//! never at a point of an edge, so the edge models (32)/(43) do not exist
-//! there. The simulator's model of the push does: its state at a reading
-//! (a corner `k` with the object at `theta`, or edge `e` flush; the
-//! contact at `u` on the line; `omega` and the contact's slip along the
-//! line) fixes the push from there, corners, flush landings, lift-off,
-//! breaks and regained contact included, and its output is the reading `u`
-//! (the corner's place on the line, or flush the centre of pressure).
+//! A line finger touches a polygon at a corner or flush along an edge; a
+//! curved finger (an ellipse) touches a polygon at a corner or at a point
+//! of an edge; any finger touches an ellipse object at a point of its
+//! boundary. The edge models do not exist there, but the simulator's model
+//! of the push does: its state at a reading (a corner `k` with the object
+//! at `theta`, an edge `e` flush, or a point contact at `s` on edge `e` or
+//! on the ellipse, the orientation following from `u` and `s`; the contact
+//! at `u` on the finger; `omega` and the contact's slip along the finger)
+//! fixes the push from there, corners, edge hand-overs, flush landings,
+//! lift-off, breaks and regained contact included, and its output is the
+//! reading `u` (the contact's place on the finger: an angle on a curved
+//! finger, a length on a line; flush, the centre of pressure).
 //!
 //! - **Start**: seeds on every corner (orientations spread over the range
-//!   where that corner alone touches the line) and every edge flush (or
-//!   only edge `i` flush and its corners tilted off it, given
-//!   `contact.edge`), with the velocities of an object not turning whose
-//!   contact moves as the first readings do, and of one pushed along
-//!   (`initial_estimate`'s too); each is simulated over the first
-//!   [`HORIZON`] of readings, the best [`SEED_FIT`] (and the best corner
-//!   and flush seeds) are fitted to them (Gauss-Newton through the
-//!   simulator) and the best fit is kept, a flush one if it is nearly as
-//!   good ([`FLUSH_SLACK`]).
+//!   where that corner alone touches the finger at the reading), every
+//!   edge flush (a line finger) or at points spread along it (a curved
+//!   finger), and around an ellipse's boundary (or only edge `i` and its
+//!   corners tilted towards it, given `contact.edge`), with the velocities
+//!   of an object not turning whose contact moves as the first readings
+//!   do, and of one pushed along (`initial_estimate`'s too, and its `s` on
+//!   a point contact); each is simulated over the first [`HORIZON`] of
+//!   readings, the best [`SEED_FIT`] (and the best corner and other seeds)
+//!   are fitted to them (Gauss-Newton through the simulator) and the best
+//!   fit is kept, a flush one if it is nearly as good ([`FLUSH_SLACK`]).
 //! - **Then**: the estimate at each reading is the simulator's prediction
 //!   from the last fitted state. Every [`REFIT_EVERY`] the state at the
 //!   reading [`HORIZON`] back ([`NOISY_HORIZON`] on readings of stated
@@ -36,14 +43,16 @@
 //!   contact. A prediction in contact there, or without contact at a
 //!   reading, misses by [`GAP_PENALTY`] `track_tol` in the fits.
 //!
-//! Misfits are in metres (the line's `u`) scaled by `track_tol`: with
-//! stated noise `sigma`, `track_tol` is at least 4 sigma, so the fits'
-//! thresholds follow the noise.
+//! Misfits are in the reading's unit (metres on a line, radians wrapped to
+//! (-pi, pi] on a curved finger) scaled by `track_tol`: with stated noise
+//! `sigma`, `track_tol` is at least 4 sigma, so the fits' thresholds follow
+//! the noise.
 
 use super::batch::{ObserveOutput, ObserveSpec};
 use super::gho::Estimate;
 use super::model::ObjectState;
-use crate::geometry::{Finger, ObjectShape, Polygon};
+use crate::geometry::finger::wrap_angle;
+use crate::geometry::{Curve, Finger, Object, ObjectShape, Polygon};
 use crate::mechanics::contact::contact_orientation;
 use crate::scenario::{default_method, ContactSpec, DynamicsPath, Scenario, StartFeature};
 use crate::simulate::{simulate_at, Feature, Trajectory};
@@ -52,7 +61,7 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The fitting horizon (s): a corner's orientation and spin show in how its
-/// place on the line moves, and 0.15 s of readings pin them (and, flush,
+/// place on the finger moves, and 0.15 s of readings pin them (and, flush,
 /// the centre of pressure and the slide) while the model's prediction over
 /// it stays exact; a longer one costs simulation time in every refit.
 pub const HORIZON: f64 = 0.15;
@@ -65,6 +74,11 @@ pub const REFIT_EVERY: f64 = 0.05;
 /// Seed orientations across each corner's range (half of them on a known
 /// edge's side).
 pub const SEED_THETAS: usize = 6;
+/// Seed points `s` along each edge touched by a curved finger.
+pub const SEED_S: usize = 6;
+/// Seed points `s` around half an ellipse's boundary (`s` and `s + pi` are
+/// the same pose: the ellipse turned by pi about its centre).
+pub const SEED_S_ELLIPSE: usize = 12;
 /// The seeds with the smallest misfit over the first horizon that are
 /// fitted.
 pub const SEED_FIT: usize = 6;
@@ -84,17 +98,42 @@ pub const GAP_PENALTY: f64 = 10.0;
 /// A flush fit whose RMS misfit is within this many `track_tol` of the
 /// best corner fit's is preferred to it.
 pub const FLUSH_SLACK: f64 = 0.05;
+/// Rival tracks (beyond a line on a polygon): the best fits of the first
+/// bank whose poses differ from the chosen one's (and each other's) by
+/// [`RIVAL_APART`] (m) or [`RIVAL_APART_THETA`] (1 degree) are carried
+/// along too, each refitted (at most [`RIVAL_ITERATIONS`]
+/// Gauss-Newton steps, never re-seeded), and the estimate reported is the
+/// track whose prediction has explained the readings best so far (the
+/// squared misfits forgotten over [`TRACK_MEMORY`] s): a slow push can
+/// leave two poses explaining its first horizon alike, which later
+/// readings tell apart. The reported track changes when another's score
+/// is below [`SWITCH`] times its own or [`SWITCH_GAP`] under it; a rival
+/// [`DROP`] times the reported one's and [`SWITCH_GAP`] above it, or
+/// [`DROP_GAP`] above it (noisy readings: every score then has the noise's
+/// share), is dropped. (Scores in `track_tol^2`: over the memory at 2000 Hz
+/// the gaps are RMS misfits of about 0.2 and 0.4 `track_tol`.)
+pub const RIVALS: usize = 3;
+pub const RIVAL_APART: f64 = 1e-3;
+pub const RIVAL_APART_THETA: f64 = 0.0175;
+pub const RIVAL_ITERATIONS: usize = 3;
+pub const TRACK_MEMORY: f64 = 0.3;
+pub const SWITCH: f64 = 0.1;
+pub const SWITCH_GAP: f64 = 25.0;
+pub const DROP: f64 = 100.0;
+pub const DROP_GAP: f64 = 100.0;
 /// A recovery looks first at the features this many steps from the
 /// estimate's around the outline (a corner's two edges and two
 /// neighbouring corners; an edge's two corners and two neighbouring edges).
 const NEIGHBOURS: usize = 2;
 /// The readings over this span (s) after a seed's reading give its
-/// contact's rate along the line.
+/// contact's rate along the finger.
 pub const SLOPE_SPAN: f64 = 0.03;
-/// Forward-difference steps of the fit's parameters: `u` (m), `theta`
-/// (rad), `omega` (rad/s), `slip` (m/s); the simulator's own error is
+/// Forward-difference steps of the fit's parameters: `u` (m on a line, rad
+/// on a curved finger), `theta` (rad), `s` (m on an edge, rad on an
+/// ellipse), `omega` (rad/s), `slip` (m/s); the simulator's own error is
 /// about 1e-9.
 const STEP_U: f64 = 1e-6;
+const STEP_S: f64 = 1e-6;
 const STEP_THETA: f64 = 1e-6;
 const STEP_OMEGA: f64 = 1e-5;
 const STEP_VT: f64 = 1e-6;
@@ -102,12 +141,17 @@ const STEP_VT: f64 = 1e-6;
 /// (rad), `omega` (rad/s), `slip` (m/s); and the damping tries per
 /// iteration (the damping grows tenfold each).
 const MAX_STEP_U: f64 = 5e-3;
+/// (`u` on a curved finger (rad); `s` on an edge (m) and on an ellipse (rad))
+const MAX_STEP_U_ANGLE: f64 = 0.05;
+const MAX_STEP_S_EDGE: f64 = 5e-3;
+const MAX_STEP_S_ANGLE: f64 = 0.1;
 const MAX_STEP_THETA: f64 = 0.1;
 const MAX_STEP_OMEGA: f64 = 1.0;
 const MAX_STEP_SLIP: f64 = 0.02;
 const LM_TRIES: usize = 8;
 /// A corner's orientation is kept this far (rad) inside its range (at the
-/// ends an edge lies on the line: that is the flush start).
+/// ends an edge lies on the finger: a flush or an edge start), and a point
+/// contact's `s` this far (m) inside its edge.
 const RANGE_MARGIN: f64 = 1e-9;
 
 /// The contact at a state's start.
@@ -115,8 +159,12 @@ const RANGE_MARGIN: f64 = 1e-9;
 enum Contact {
     /// Corner `k`, the object at `theta`; `u` is the corner's place.
     Vertex { k: usize, theta: f64 },
-    /// Edge `e` flush; `u` is the centre of its contact segment.
+    /// Edge `e` flush (a line finger); `u` is the centre of its contact
+    /// segment.
     Flush { e: usize },
+    /// A point at `s` of edge `e` (0 on an ellipse); the orientation
+    /// follows from `u` and `s` (opposite normals).
+    Point { e: usize, s: f64 },
 }
 
 /// The simulator's state at a reading.
@@ -125,19 +173,22 @@ struct State {
     c: Contact,
     u: f64,
     omega: f64,
-    /// The contact's velocity along the line relative to the finger's (m/s):
-    /// 0 while it rolls, the reading's rate on a corner. (With `v_t`
+    /// The contact's velocity along the finger's tangent relative to the
+    /// finger's (m/s): 0 while it rolls, the contact's rate along the
+    /// finger on a corner. (With `v_t`
     /// instead, a step in `omega` alone would make a rolling contact slip.)
     slip: f64,
 }
 
 impl State {
     /// The fit's parameters: `(u, theta, omega, slip)` on a corner, `(u,
-    /// slip)` flush (the orientation is the edge's, `omega` 0).
+    /// slip)` flush (the orientation is the edge's, `omega` 0), `(u, s,
+    /// omega, slip)` on a point contact.
     fn params(&self) -> Vec<f64> {
         match self.c {
             Contact::Vertex { theta, .. } => vec![self.u, theta, self.omega, self.slip],
             Contact::Flush { .. } => vec![self.u, self.slip],
+            Contact::Point { s, .. } => vec![self.u, s, self.omega, self.slip],
         }
     }
 
@@ -147,14 +198,20 @@ impl State {
                 State { c: Contact::Vertex { k, theta: p[1] }, u: p[0], omega: p[2], slip: p[3] }
             }
             Contact::Flush { e } => State { c: Contact::Flush { e }, u: p[0], omega: 0.0, slip: p[1] },
+            Contact::Point { e, .. } => State { c: Contact::Point { e, s: p[1] }, u: p[0], omega: p[2], slip: p[3] },
         }
     }
 
-    /// The largest step of each parameter in one Gauss-Newton iteration.
-    fn max_steps(&self) -> &'static [f64] {
+    /// The largest step of each parameter in one Gauss-Newton iteration
+    /// (`curved`: `u` is an angle; `ellipse`: so is `s`).
+    fn max_steps(&self, curved: bool, ellipse: bool) -> [f64; 4] {
+        let mu = if curved { MAX_STEP_U_ANGLE } else { MAX_STEP_U };
         match self.c {
-            Contact::Vertex { .. } => &[MAX_STEP_U, MAX_STEP_THETA, MAX_STEP_OMEGA, MAX_STEP_SLIP],
-            Contact::Flush { .. } => &[MAX_STEP_U, MAX_STEP_SLIP],
+            Contact::Vertex { .. } => [mu, MAX_STEP_THETA, MAX_STEP_OMEGA, MAX_STEP_SLIP],
+            Contact::Flush { .. } => [mu, MAX_STEP_SLIP, 0.0, 0.0],
+            Contact::Point { .. } => {
+                [mu, if ellipse { MAX_STEP_S_ANGLE } else { MAX_STEP_S_EDGE }, MAX_STEP_OMEGA, MAX_STEP_SLIP]
+            }
         }
     }
 
@@ -162,6 +219,7 @@ impl State {
         match self.c {
             Contact::Vertex { .. } => &[STEP_U, STEP_THETA, STEP_OMEGA, STEP_VT],
             Contact::Flush { .. } => &[STEP_U, STEP_VT],
+            Contact::Point { .. } => &[STEP_U, STEP_S, STEP_OMEGA, STEP_VT],
         }
     }
 }
@@ -180,6 +238,18 @@ impl Fit {
     fn rms(&self) -> f64 {
         (self.cost / self.m.max(1) as f64).sqrt()
     }
+}
+
+/// One track: its last fit, the prediction from it to index `until`, its
+/// last recovery's time, its score (the squared misfits of its prediction
+/// so far, forgotten over [`TRACK_MEMORY`]), and whether it is still run.
+struct Track {
+    fit: Fit,
+    tr: Option<Trajectory>,
+    until: usize,
+    last_recover: f64,
+    score: f64,
+    alive: bool,
 }
 
 /// The readings and the instants without contact, in time order.
@@ -225,36 +295,44 @@ impl Timeline {
     }
 }
 
-/// Whether the GHO problem is a line finger on a polygon (this module's).
-pub fn is_flat(spec: &ObserveSpec) -> bool {
-    matches!(spec.finger, Finger::Line { .. }) && matches!(spec.object.shape, ObjectShape::Polygon(_))
+/// Whether the GHO problem is this module's: every finger and object but a
+/// disk finger on a polygon (the edge models' GHO).
+pub fn applies(spec: &ObserveSpec) -> bool {
+    !(matches!(spec.finger, Finger::Disk { .. }) && matches!(spec.object.shape, ObjectShape::Polygon(_)))
 }
 
-/// What [`observe_flat`] needs: the options, two readings or more, the
-/// edge (if given) one of the polygon's.
+/// What [`observe_mhe`] needs: the options, two readings or more, the
+/// edge (if given) one of the object's (an ellipse's only is 0).
 pub fn validate(spec: &ObserveSpec) -> Result<()> {
     spec.validate_options()?;
     spec.readings.at_least(2)?;
-    let ObjectShape::Polygon(p) = &spec.object.shape else {
-        return Err(Error::invalid("object.type", "the flat-pusher observer is built for a polygon object"));
-    };
+    validate_edge(spec)
+}
+
+/// The known edge, if given, one of the object's.
+pub fn validate_edge(spec: &ObserveSpec) -> Result<()> {
     if let Some(e) = spec.edge {
-        if e >= p.edges.len() {
-            return Err(Error::invalid(
-                "contact.edge",
-                format!("must be < {} (the number of edges), got {e}", p.edges.len()),
-            ));
+        let n = spec.object.n_features();
+        if e >= n {
+            let what = match spec.object.shape {
+                ObjectShape::Polygon(_) => "the number of edges",
+                ObjectShape::Ellipse { .. } => "an ellipse has one boundary feature, 0",
+            };
+            return Err(Error::invalid("contact.edge", format!("must be < {n} ({what}), got {e}")));
         }
     }
     Ok(())
 }
 
-struct Flat<'a> {
+struct Mhe<'a> {
     spec: &'a ObserveSpec,
     tl: Timeline,
-    poly: &'a Polygon,
-    /// The line's tangent `(-n_y, n_x)`, along which `u` runs.
-    tan: Vec2,
+    obj: &'a Object,
+    /// The polygon; `None` for an ellipse.
+    poly: Option<&'a Polygon>,
+    /// A line finger's tangent `(-n_y, n_x)`, along which `u` runs; `None`
+    /// on a curved finger (`u` an angle).
+    line: Option<Vec2>,
     tol: f64,
     /// The simulator's steps so far (the cost).
     steps: AtomicUsize,
@@ -262,25 +340,35 @@ struct Flat<'a> {
     horizon: f64,
 }
 
-/// The observer for a line finger on a polygon over all readings: a
+/// The observer beyond the disk on a polygon over all readings: a
 /// moving-horizon estimator through the simulator (module doc). Times
 /// from the first reading, the finger's centre at the origin there.
-pub fn observe_flat(spec: &ObserveSpec) -> Result<ObserveOutput> {
+pub fn observe_mhe(spec: &ObserveSpec) -> Result<ObserveOutput> {
     validate(spec)?;
-    Flat::new(spec)?.run()
+    Mhe::new(spec)?.run()
 }
 
-impl<'a> Flat<'a> {
-    fn new(spec: &'a ObserveSpec) -> Result<Flat<'a>> {
-        let (Finger::Line { normal }, ObjectShape::Polygon(poly)) = (&spec.finger, &spec.object.shape) else {
-            return Err(Error::invalid("finger.type", "the flat-pusher observer needs a line finger on a polygon"));
-        };
+impl<'a> Mhe<'a> {
+    fn new(spec: &'a ObserveSpec) -> Result<Mhe<'a>> {
+        if !applies(spec) {
+            return Err(Error::invalid(
+                "finger.type",
+                "a disk finger on a polygon is observed by the edge models' GHO, not the moving-horizon estimator",
+            ));
+        }
         let noisy = spec.readings.noise().is_some_and(|x| x > 0.0);
-        Ok(Flat {
+        Ok(Mhe {
             spec,
             tl: Timeline::new(spec),
-            poly,
-            tan: Vec2::new(-normal.y, normal.x),
+            obj: &spec.object,
+            poly: match &spec.object.shape {
+                ObjectShape::Polygon(p) => Some(p),
+                ObjectShape::Ellipse { .. } => None,
+            },
+            line: match spec.finger {
+                Finger::Line { normal } => Some(Vec2::new(-normal.y, normal.x)),
+                _ => None,
+            },
             tol: spec.track_tol,
             steps: AtomicUsize::new(0),
             horizon: if noisy { NOISY_HORIZON } else { HORIZON },
@@ -288,26 +376,73 @@ impl<'a> Flat<'a> {
     }
 }
 
-impl Flat<'_> {
+impl Mhe<'_> {
     fn n_corners(&self) -> usize {
-        self.poly.vertices.len()
+        self.poly.map_or(0, |p| p.vertices.len())
     }
 
-    /// The orientation at which edge `e` lies flush on the line.
-    fn flush_theta(&self, e: usize) -> f64 {
-        contact_orientation(self.tan, self.poly.edges[e].e)
+    /// The polygon (only called on corners and edges of one).
+    fn poly(&self) -> &Polygon {
+        self.poly.expect("a polygon object")
     }
 
-    /// Corner `k`'s orientations `[lo, hi]` where it alone touches the line:
-    /// from edge `k` flush to edge `k - 1` flush (its exterior angle);
-    /// `None` for a reflex corner, which never touches alone.
-    fn corner_range(&self, k: usize) -> Option<(f64, f64)> {
+    /// The finger's unit tangent at the reading `u` (a line's everywhere).
+    fn tangent(&self, u: f64) -> Vec2 {
+        match self.line {
+            Some(t) => t,
+            None => {
+                let f = &self.spec.finger;
+                f.local(f.param_from_u(u)).d1.normalize()
+            }
+        }
+    }
+
+    /// A prediction's `p` minus a reading's `u` (wrapped on a curved
+    /// finger, where both are angles).
+    fn diff(&self, p: f64, u: f64) -> f64 {
+        if self.line.is_some() {
+            p - u
+        } else {
+            wrap_angle(p - u)
+        }
+    }
+
+    /// A point contact's orientation and its contact point from the
+    /// centroid (object frame turned to the world's): opposite normals (6).
+    fn point_pose(&self, e: usize, s: f64, u: f64) -> (f64, Vec2) {
+        let f = &self.spec.finger;
+        let bl = self.obj.feature(e).expect("an edge of the object").local(s);
+        let theta = wrap_angle(contact_orientation(f.local(f.param_from_u(u)).d1, bl.d1));
+        (theta, rotate(theta, bl.p))
+    }
+
+    /// The contact point from the centroid of state `st` (world axes);
+    /// zero flush (the slip's turning term is absent there).
+    fn lever(&self, st: &State) -> Option<Vec2> {
+        match st.c {
+            Contact::Vertex { k, theta } => Some(rotate(theta, self.poly().vertices[k])),
+            Contact::Flush { .. } => None,
+            Contact::Point { e, s } => Some(self.point_pose(e, s, st.u).1),
+        }
+    }
+
+    /// The orientation at which edge `e` lies flush on the finger at `u`.
+    fn flush_theta(&self, e: usize, u: f64) -> f64 {
+        contact_orientation(self.tangent(u), self.poly().edges[e].e)
+    }
+
+    /// Corner `k`'s orientations `[lo, hi]` where it alone touches the
+    /// finger at `u`: from edge `k` tangent there to edge `k - 1` tangent
+    /// (its exterior angle); `None` for a reflex corner, which never
+    /// touches alone.
+    fn corner_range(&self, k: usize, u: f64) -> Option<(f64, f64)> {
         let n = self.n_corners();
-        if !self.poly.convex_vertex[k] {
+        let poly = self.poly();
+        if !poly.convex_vertex[k] {
             return None;
         }
-        let lo = self.flush_theta(k);
-        let (a, b) = (self.poly.edges[(k + n - 1) % n].e, self.poly.edges[k].e);
+        let lo = self.flush_theta(k, u);
+        let (a, b) = (poly.edges[(k + n - 1) % n].e, poly.edges[k].e);
         let ext = (a.x * b.y - a.y * b.x).atan2(a.dot(&b));
         (ext > 0.0).then_some((lo, lo + ext))
     }
@@ -331,6 +466,7 @@ impl Flat<'_> {
                 ContactSpec { edge: 0, s: 0.0, u: st.u, start: StartFeature::Vertex { vertex: k, theta } }
             }
             Contact::Flush { e } => ContactSpec { edge: e, s: 0.0, u: st.u, start: StartFeature::Flush },
+            Contact::Point { e, s } => ContactSpec::edge(e, s, st.u),
         };
         let sc = Scenario {
             finger: spec.finger.clone(),
@@ -364,7 +500,7 @@ impl Flat<'_> {
             .map(|i| {
                 let p = tr.u[i - a];
                 match (self.tl.reading[i].is_some(), p.is_finite()) {
-                    (true, true) => (p - self.tl.u[i]) / self.tol,
+                    (true, true) => self.diff(p, self.tl.u[i]) / self.tol,
                     (false, false) => 0.0,
                     _ => GAP_PENALTY,
                 }
@@ -377,14 +513,15 @@ impl Flat<'_> {
         Some(self.residuals(a, &tr, b).iter().map(|r| r * r).sum())
     }
 
-    /// A corner's orientation kept inside its range.
+    /// A corner's orientation kept inside its range at `u`, a point's `s`
+    /// inside its edge.
     fn clamped(&self, st: State) -> State {
         if !st.params().iter().all(|x| x.is_finite()) {
             // (simulate refuses it)
             return st;
         }
         match st.c {
-            Contact::Vertex { k, theta } => match self.corner_range(k) {
+            Contact::Vertex { k, theta } => match self.corner_range(k, st.u) {
                 Some((lo, hi)) => {
                     // (on theta's own branch: the range is known mod 2 pi)
                     let tau = 2.0 * std::f64::consts::PI;
@@ -395,6 +532,14 @@ impl Flat<'_> {
                 None => st,
             },
             Contact::Flush { .. } => st,
+            Contact::Point { e, s } => match self.poly {
+                Some(p) => {
+                    let ed = &p.edges[e];
+                    let s = s.clamp(ed.s_lo + RANGE_MARGIN, ed.s_hi - RANGE_MARGIN);
+                    State { c: Contact::Point { e, s }, ..st }
+                }
+                None => st,
+            },
         }
     }
 
@@ -403,6 +548,11 @@ impl Flat<'_> {
     /// the simulator, each step taken only if it lowers the cost (so the
     /// result is never worse than `st`). `None` if `st` does not simulate.
     fn fit(&self, a: usize, st: State, b: usize) -> Option<Fit> {
+        self.fit_n(a, st, b, FIT_ITERATIONS)
+    }
+
+    /// [`Mhe::fit`] with at most `iterations` Gauss-Newton steps.
+    fn fit_n(&self, a: usize, st: State, b: usize, iterations: usize) -> Option<Fit> {
         let m = b - a + 1;
         let st = self.clamped(st);
         let tr = self.simulate(a, &st, b)?;
@@ -413,7 +563,7 @@ impl Flat<'_> {
         let done = FIT_DONE * FIT_DONE * m as f64;
         let mut lambda = 1e-3;
         if m > np {
-            for _ in 0..FIT_ITERATIONS {
+            for _ in 0..iterations {
                 if c <= done {
                     break;
                 }
@@ -462,7 +612,11 @@ impl Flat<'_> {
                     // (a trust region: a parameter the readings hardly see
                     // would otherwise take a huge step)
                     let dx: Vec<f64> = (0..np).map(|i| x[i] / d[i]).collect();
-                    let over = dx.iter().zip(st.max_steps()).map(|(x, m)| x.abs() / m).fold(1.0, f64::max);
+                    let over = dx
+                        .iter()
+                        .zip(&st.max_steps(self.line.is_none(), self.poly.is_none()))
+                        .map(|(x, m)| x.abs() / m)
+                        .fold(1.0, f64::max);
                     let q: Vec<f64> = (0..np).map(|i| p[i] + dx[i] / over).collect();
                     let s1 = self.clamped(st.with_params(&q));
                     if let Some(t1) = self.simulate(a, &s1, b) {
@@ -485,34 +639,36 @@ impl Flat<'_> {
         Some(Fit { a, st: st.with_params(&p), cost: c, m })
     }
 
-    /// The centroid's velocity along the line `v_t` of state `st`, the
-    /// finger at `vf`: a corner's velocity is `v + omega perp(r)`, `r` the
-    /// corner from the centroid.
+    /// The centroid's velocity along the finger's tangent `T` at `u`, `v_t`,
+    /// of state `st`, the finger at `vf`: the contact point's velocity is
+    /// `v + omega perp(r)`, `r` the contact point from the centroid.
     fn v_t(&self, st: &State, vf: Vec2) -> f64 {
-        let turn = match st.c {
-            Contact::Vertex { k, theta } => st.omega * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k]))),
-            Contact::Flush { .. } => 0.0,
-        };
-        st.slip + self.tan.dot(&vf) - turn
+        let tan = self.tangent(st.u);
+        let turn = self.lever(st).map_or(0.0, |r| st.omega * tan.dot(&crate::perp(r)));
+        st.slip + tan.dot(&vf) - turn
     }
 
-    /// `initial_estimate`'s `(omega, v_t)` as `(omega, slip)` on corner `k`
-    /// at `theta` (`usize::MAX`: flush, where `omega` is 0).
-    fn given_slip(&self, a: usize, k: usize, theta: f64) -> Option<(f64, f64)> {
+    /// `initial_estimate`'s `(omega, v_t)` as `(omega, slip)` on the contact
+    /// `c` at `u` (flush, `omega` is 0).
+    fn given_slip(&self, a: usize, c: Contact, u: f64) -> Option<(f64, f64)> {
         let (_, w, v_t) = self.spec.estimate?;
         let (_, vf, _) = self.spec.motion.at(self.tl.t[a]);
-        let rel = v_t - self.tan.dot(&vf);
-        Some(if k == usize::MAX {
-            (0.0, rel)
-        } else {
-            (w, rel + w * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k]))))
+        let tan = self.tangent(u);
+        let rel = v_t - tan.dot(&vf);
+        let st = State { c, u, omega: w, slip: 0.0 };
+        Some(match self.lever(&st) {
+            None => (0.0, rel),
+            Some(r) => (w, rel + w * tan.dot(&crate::perp(r))),
         })
     }
 
     /// The seeds at index `a` (a reading) on the features `allowed` (corners
-    /// `k` as positions `2k`, edges `e` flush as `2e + 1`): every allowed
-    /// corner's orientations (on a known edge, only its half of the range
-    /// on that edge's side) and edge flush, each with every velocity
+    /// `k` as positions `2k`, edges `e` as `2e + 1`, an ellipse's boundary
+    /// as 1): every allowed corner's orientations (on a known edge, only its
+    /// half of the range on that edge's side), each edge flush (a line
+    /// finger) or at [`SEED_S`] points along it (a curved finger), and
+    /// [`SEED_S_ELLIPSE`] points around half an ellipse (and
+    /// `initial_estimate`'s `s` where it lies), each with every velocity
     /// `(omega, slip)`.
     fn seeds(&self, a: usize, velocities: &[(f64, f64)], allowed: &dyn Fn(usize) -> bool, start: bool) -> Vec<State> {
         let n = self.n_corners();
@@ -522,7 +678,7 @@ impl Flat<'_> {
             if !allowed(2 * k) {
                 continue;
             }
-            let Some((lo, hi)) = self.corner_range(k) else { continue };
+            let Some((lo, hi)) = self.corner_range(k, u) else { continue };
             // On a known edge e: corner e on its edge-e side (near lo),
             // corner e + 1 on its edge-e side (near hi).
             let (lo, hi, count) = match self.spec.edge {
@@ -533,7 +689,7 @@ impl Flat<'_> {
             for j in 0..count {
                 let theta = lo + (hi - lo) * (j as f64 + 0.5) / count as f64;
                 let mut vel = velocities.to_vec();
-                if let Some(w) = self.given_slip(a, k, theta).filter(|_| start) {
+                if let Some(w) = self.given_slip(a, Contact::Vertex { k, theta }, u).filter(|_| start) {
                     vel.insert(0, w);
                 }
                 for &(omega, slip) in &vel {
@@ -541,8 +697,29 @@ impl Flat<'_> {
                 }
             }
         }
+        let given_s = self.spec.estimate.map(|x| x.0).filter(|x| x.is_finite() && start);
+        if self.poly.is_none() {
+            if allowed(1) {
+                let tau = std::f64::consts::PI;
+                let spread = (0..SEED_S_ELLIPSE).map(|j| tau * j as f64 / SEED_S_ELLIPSE as f64);
+                for s in given_s.into_iter().chain(spread) {
+                    out.extend(self.point_seeds(a, 0, s, u, velocities, start));
+                }
+            }
+            return out;
+        }
+        let poly = self.poly();
         for e in 0..n {
             if !allowed(2 * e + 1) {
+                continue;
+            }
+            if self.line.is_none() {
+                let ed = &poly.edges[e];
+                let inside = given_s.filter(|&s| s > ed.s_lo && s < ed.s_hi);
+                let spread = (0..SEED_S).map(|j| ed.s_lo + (ed.s_hi - ed.s_lo) * (j as f64 + 0.5) / SEED_S as f64);
+                for s in inside.into_iter().chain(spread) {
+                    out.extend(self.point_seeds(a, e, s, u, velocities, start));
+                }
                 continue;
             }
             // The segment's centre such that the reading is the centre of
@@ -552,12 +729,12 @@ impl Flat<'_> {
             // its friction T (along the line, at the edge's height h)
             // cancel: the centre of pressure lies T/N h from the
             // centroid's place, |T/N| <= mu_c (0 and both cone edges).
-            let mid = (self.poly.vertices[e] + self.poly.vertices[(e + 1) % n]) * 0.5;
-            let uc = u + self.tan.dot(&rotate(self.flush_theta(e), mid));
-            let off = self.spec.contact_friction * self.poly.edges[e].h;
+            let mid = (poly.vertices[e] + poly.vertices[(e + 1) % n]) * 0.5;
+            let uc = u + self.tangent(u).dot(&rotate(self.flush_theta(e, u), mid));
+            let off = self.spec.contact_friction * poly.edges[e].h;
             let offsets: &[f64] = if off > 0.0 { &[0.0, 1.0, -1.0] } else { &[0.0] };
             let mut vel = velocities.to_vec();
-            if let Some(w) = self.given_slip(a, usize::MAX, 0.0).filter(|_| start) {
+            if let Some(w) = self.given_slip(a, Contact::Flush { e }, u).filter(|_| start) {
                 vel.insert(0, w);
             }
             for &k in offsets {
@@ -567,6 +744,17 @@ impl Flat<'_> {
             }
         }
         out
+    }
+
+    /// The seeds on a point contact at `s` of edge `e` (0: the ellipse) at
+    /// the reading `u`, one per velocity (`initial_estimate`'s first).
+    fn point_seeds(&self, a: usize, e: usize, s: f64, u: f64, velocities: &[(f64, f64)], start: bool) -> Vec<State> {
+        let c = Contact::Point { e, s };
+        let mut vel = velocities.to_vec();
+        if let Some(w) = self.given_slip(a, c, u).filter(|_| start) {
+            vel.insert(0, w);
+        }
+        vel.iter().map(|&(omega, slip)| State { c, u, omega, slip }).collect()
     }
 
     /// The bank at index `a` over the instants `a..=b`: every seed
@@ -580,16 +768,28 @@ impl Flat<'_> {
         allowed: &dyn Fn(usize) -> bool,
         start: bool,
     ) -> Option<Fit> {
+        self.bank_all(a, b, velocities, allowed, start).map(|x| x.0)
+    }
+
+    /// [`Mhe::bank`]'s choice and every fit it made.
+    fn bank_all(
+        &self,
+        a: usize,
+        b: usize,
+        velocities: &[(f64, f64)],
+        allowed: &dyn Fn(usize) -> bool,
+        start: bool,
+    ) -> Option<(Fit, Vec<Fit>)> {
         let seeds = self.seeds(a, velocities, allowed, start);
         let score = |st: &State| self.cost(a, st, b).unwrap_or(f64::INFINITY);
         let costs: Vec<f64> =
             if self.spec.parallel { seeds.par_iter().map(score).collect() } else { seeds.iter().map(score).collect() };
         let mut order: Vec<usize> = (0..seeds.len()).filter(|&i| costs[i].is_finite()).collect();
         order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]).then(x.cmp(&y)));
-        // The best SEED_FIT, and the best flush and corner seeds among them
-        // (a corner sliding without turning explains a flush slide for a
-        // while: each kind gets its fit).
-        let flush = |i: &usize| matches!(seeds[*i].c, Contact::Flush { .. });
+        // The best SEED_FIT, and the best corner and other (flush or point)
+        // seeds among them (a corner sliding without turning explains a
+        // flush slide for a while: each kind gets its fit).
+        let flush = |i: &usize| !matches!(seeds[*i].c, Contact::Vertex { .. });
         let best_flush = order.iter().copied().find(flush);
         let best_corner = order.iter().copied().find(|i| !flush(i));
         order.truncate(SEED_FIT);
@@ -611,7 +811,37 @@ impl Flat<'_> {
             .iter()
             .filter(|f| matches!(f.st.c, Contact::Flush { .. }) && f.rms() <= best.rms() + FLUSH_SLACK)
             .reduce(|x, y| if y.cost < x.cost { y } else { x });
-        Some(flush.unwrap_or(best).clone())
+        let chosen = flush.unwrap_or(best).clone();
+        Some((chosen, fits))
+    }
+
+    /// A state's pose at its start, the finger's centre at the origin: the
+    /// centroid and the orientation.
+    fn pose(&self, st: &State) -> (Vec2, f64) {
+        let f = &self.spec.finger;
+        let at = f.local(f.param_from_u(st.u)).p;
+        match st.c {
+            Contact::Vertex { k, theta } => (at - rotate(theta, self.poly().vertices[k]), theta),
+            Contact::Flush { e } => {
+                let poly = self.poly();
+                let mid = (poly.vertices[e] + poly.vertices[(e + 1) % poly.vertices.len()]) * 0.5;
+                let theta = self.flush_theta(e, st.u);
+                (at - rotate(theta, mid), theta)
+            }
+            Contact::Point { e, s } => {
+                let (theta, r) = self.point_pose(e, s, st.u);
+                (at - r, theta)
+            }
+        }
+    }
+
+    /// Whether two states' poses differ by [`RIVAL_APART`] (an ellipse
+    /// turned by pi is the same pose).
+    fn apart(&self, x: &State, y: &State) -> bool {
+        let ((p, a), (q, b)) = (self.pose(x), self.pose(y));
+        let d = wrap_angle(a - b).abs();
+        let d = if self.poly.is_none() { d.min(std::f64::consts::PI - d) } else { d };
+        (p - q).norm() > RIVAL_APART || d > RIVAL_APART_THETA
     }
 
     /// The state at sample `m` of `tr` (started at index `a`) in the fit's
@@ -619,22 +849,44 @@ impl Flat<'_> {
     fn state_of(&self, tr: &Trajectory, a: usize, m: usize) -> Option<State> {
         let v = Vec2::new(tr.vx[m], tr.vy[m]);
         let (_, vf, _) = self.spec.motion.at(self.tl.t[a + m]);
-        let rel = self.tan.dot(&(v - vf));
+        if self.line.is_none() && tr.second_feature[m] != Feature::None {
+            // (a curved finger touching at two places: no single-contact
+            // start there)
+            return None;
+        }
+        let tan = self.tangent(tr.u[m]);
+        let rel = tan.dot(&(v - vf));
         match tr.feature[m] {
             Feature::Vertex(k) => {
                 let theta = tr.theta[m];
-                let slip = rel + tr.omega[m] * self.tan.dot(&crate::perp(rotate(theta, self.poly.vertices[k])));
+                let slip = rel + tr.omega[m] * tan.dot(&crate::perp(rotate(theta, self.poly().vertices[k])));
                 Some(State { c: Contact::Vertex { k, theta }, u: tr.u[m], omega: tr.omega[m], slip })
             }
             Feature::Flush(e) => {
+                let poly = self.poly();
                 let n = self.n_corners();
-                let mid = (self.poly.vertices[e] + self.poly.vertices[(e + 1) % n]) * 0.5;
+                let mid = (poly.vertices[e] + poly.vertices[(e + 1) % n]) * 0.5;
                 let c = Vec2::new(tr.x[m], tr.y[m]) + rotate(tr.theta[m], mid);
-                let uc = self.tan.dot(&(c - Vec2::new(tr.finger_x[m], tr.finger_y[m])));
+                let uc = tan.dot(&(c - Vec2::new(tr.finger_x[m], tr.finger_y[m])));
                 Some(State { c: Contact::Flush { e }, u: uc, omega: 0.0, slip: rel })
+            }
+            Feature::Edge(e) if self.line.is_none() || self.poly.is_none() => {
+                let s = tr.s[m];
+                let r = rotate(tr.theta[m], self.obj.feature(e).ok()?.local(s).p);
+                let slip = rel + tr.omega[m] * tan.dot(&crate::perp(r));
+                Some(State { c: Contact::Point { e, s }, u: tr.u[m], omega: tr.omega[m], slip })
             }
             _ => None,
         }
+    }
+
+    /// The contact's arc length along the finger per unit of `u` at `u`
+    /// (1 on a line; a disk's radius): turns the readings' rate into the
+    /// contact's speed along the finger.
+    fn arc_rate(&self, u: f64) -> f64 {
+        let f = &self.spec.finger;
+        let h = 1e-6;
+        (f.local(f.param_from_u(u + h)).p - f.local(f.param_from_u(u - h)).p).norm() / (2.0 * h)
     }
 
     /// The velocities `(omega, slip)` of the seeds at index `a`: those
@@ -645,7 +897,8 @@ impl Flat<'_> {
     fn velocities(&self, a: usize, given: &[(f64, f64)]) -> Vec<(f64, f64)> {
         let mut v: Vec<(f64, f64)> = given.iter().copied().filter(|(w, x)| w.is_finite() && x.is_finite()).collect();
         if let Some(slope) = self.slope(a) {
-            v.push((0.0, slope));
+            let rate = if self.line.is_some() { slope } else { slope * self.arc_rate(self.tl.u[a]) };
+            v.push((0.0, rate));
         }
         v.push((0.0, 0.0));
         // (near-equal ones once)
@@ -658,14 +911,15 @@ impl Flat<'_> {
         out
     }
 
-    /// The least-squares slope `u'` (m/s) of the readings within
-    /// [`SLOPE_SPAN`] after index `a` (at least 3).
+    /// The least-squares slope `u'` (m/s on a line, rad/s unwrapped on a
+    /// curved finger) of the readings within [`SLOPE_SPAN`] after index `a`
+    /// (at least 3).
     fn slope(&self, a: usize) -> Option<f64> {
         let tl = &self.tl;
         let pts: Vec<(f64, f64)> = (a..tl.len())
             .take_while(|&i| tl.t[i] - tl.t[a] <= SLOPE_SPAN)
             .filter(|&i| tl.reading[i].is_some())
-            .map(|i| (tl.t[i], tl.u[i]))
+            .map(|i| (tl.t[i], if self.line.is_some() { tl.u[i] } else { tl.u[a] + wrap_angle(tl.u[i] - tl.u[a]) }))
             .collect();
         if pts.len() < 3 {
             return None;
@@ -683,40 +937,100 @@ impl Flat<'_> {
         let last = n - 1;
         let b0 = tl.index_at(self.horizon, 1);
         // The first horizon's bank: every corner and edge, or the known
-        // edge and its corners.
+        // edge and its corners (an ellipse's one boundary: all).
         let n_c = self.n_corners();
         let allowed = |q: usize| match self.spec.edge {
-            None => true,
-            Some(e) => q == 2 * e + 1 || q == 2 * e || q == (2 * e + 2) % (2 * n_c),
+            Some(e) if n_c > 0 => q == 2 * e + 1 || q == 2 * e || q == (2 * e + 2) % (2 * n_c),
+            _ => true,
         };
-        let mut fit = self.bank(0, b0, &self.velocities(0, &[]), &allowed, true).ok_or_else(|| {
-            Error::Numerical("no corner or flush start of the line finger simulates from the first reading".into())
+        let (fit, fits) = self.bank_all(0, b0, &self.velocities(0, &[]), &allowed, true).ok_or_else(|| {
+            Error::Numerical("no start of the finger on the object simulates from the first reading".into())
         })?;
-        // The prediction from the fit, to `until`, re-simulated further
-        // when needed.
-        let reach = |x: f64| tl.index_at(x, 0);
-        let mut until = reach(tl.t[b0] + 2.0 * REFIT_EVERY).max(b0).max(fit.a + 1).min(last);
-        let mut tr = self.simulate(fit.a, &fit.st, until);
-        let mut est: Vec<(Estimate, ObjectState, Feature)> = Vec::with_capacity(n);
-        let mut next_refit = tl.t[b0] + REFIT_EVERY;
-        let mut last_recover = f64::NEG_INFINITY;
-        let mut prev_theta: Option<f64> = None;
-        for j in 0..n {
-            if j > b0 && tl.reading[j].is_some() && tl.t[j] >= next_refit - 1e-12 {
-                next_refit = tl.t[j] + REFIT_EVERY;
-                if let Some(f2) = self.refit(&fit, tr.as_ref(), j, &mut last_recover) {
-                    fit = f2;
-                    until = fit.a;
-                    tr = None;
+        // The rivals (none for a line on a polygon, whose estimator predates
+        // them), best first.
+        let mut starts = vec![fit];
+        if !(self.line.is_some() && self.poly.is_some()) {
+            let mut rest: Vec<&Fit> = fits.iter().collect();
+            rest.sort_by(|x, y| x.cost.total_cmp(&y.cost));
+            for f in rest {
+                if starts.len() > RIVALS {
+                    break;
+                }
+                if starts.iter().all(|g| self.apart(&g.st, &f.st)) {
+                    starts.push(f.clone());
                 }
             }
-            // (a prediction that failed is not retried before the next fit:
-            // the last estimate is held)
-            if j > until {
-                until = reach(tl.t[j] + 2.0 * REFIT_EVERY).max(j).max(fit.a + 1).min(last);
-                tr = self.simulate(fit.a, &fit.st, until);
+        }
+        // The prediction from each track's fit, to `until`, re-simulated
+        // further when needed.
+        let reach = |x: f64| tl.index_at(x, 0);
+        let mut tracks: Vec<Track> = starts
+            .into_iter()
+            .map(|fit| {
+                let until = reach(tl.t[b0] + 2.0 * REFIT_EVERY).max(b0).max(fit.a + 1).min(last);
+                let tr = self.simulate(fit.a, &fit.st, until);
+                Track { fit, tr, until, last_recover: f64::NEG_INFINITY, score: 0.0, alive: true }
+            })
+            .collect();
+        let mut cur = 0;
+        let mut est: Vec<(Estimate, ObjectState, Feature)> = Vec::with_capacity(n);
+        let mut next_refit = tl.t[b0] + REFIT_EVERY;
+        let mut prev_theta: Option<f64> = None;
+        for j in 0..n {
+            let refit = j > b0 && tl.reading[j].is_some() && tl.t[j] >= next_refit - 1e-12;
+            if refit {
+                next_refit = tl.t[j] + REFIT_EVERY;
             }
-            let sample = tr.as_ref().map(|p| (p, j - fit.a));
+            let step = |(q, k): (&mut Track, usize)| {
+                if !q.alive {
+                    return;
+                }
+                let rival = k != cur;
+                if refit {
+                    if let Some(f2) = self.refit(&q.fit, q.tr.as_ref(), j, &mut q.last_recover, rival) {
+                        q.fit = f2;
+                        q.until = q.fit.a;
+                        q.tr = None;
+                    }
+                }
+                // (a prediction that failed is not retried before the next
+                // fit: the last estimate is held)
+                if j > q.until {
+                    q.until = reach(tl.t[j] + 2.0 * REFIT_EVERY).max(j).max(q.fit.a + 1).min(last);
+                    q.tr = self.simulate(q.fit.a, &q.fit.st, q.until);
+                }
+                if j > 0 {
+                    let dt = tl.t[j] - tl.t[j - 1];
+                    q.score = q.score * (-dt / TRACK_MEMORY).exp() + self.misfit(q, j).powi(2);
+                }
+            };
+            let nt = tracks.len();
+            if self.spec.parallel && nt > 1 {
+                tracks.par_iter_mut().zip(0..nt).for_each(step);
+            } else {
+                tracks.iter_mut().zip(0..nt).for_each(step);
+            }
+            if tracks.len() > 1 {
+                // (ties: the lower index)
+                let best = (0..tracks.len())
+                    .filter(|&k| tracks[k].alive)
+                    .min_by(|&x, &y| tracks[x].score.total_cmp(&tracks[y].score).then(x.cmp(&y)))
+                    .unwrap_or(cur);
+                let (sb, sc) = (tracks[best].score, tracks[cur].score);
+                if best != cur && (sb < SWITCH * sc || sc - sb > SWITCH_GAP) {
+                    cur = best;
+                }
+                let s0 = tracks[cur].score;
+                for (k, q) in tracks.iter_mut().enumerate() {
+                    let worse = q.score - s0;
+                    if k != cur && q.alive && ((q.score > DROP * s0 && worse > SWITCH_GAP) || worse > DROP_GAP) {
+                        q.alive = false;
+                        q.tr = None;
+                    }
+                }
+            }
+            let q = &tracks[cur];
+            let sample = q.tr.as_ref().map(|p| (p, j - q.fit.a));
             est.push(self.estimate_at(j, sample, &mut prev_theta, est.last().copied()));
         }
         // Only the readings are reported.
@@ -738,7 +1052,7 @@ impl Flat<'_> {
         let edge = features
             .iter()
             .find_map(|f| match f {
-                Feature::Flush(e) => Some(*e),
+                Feature::Flush(e) | Feature::Edge(e) => Some(*e),
                 _ => None,
             })
             .or(self.spec.edge)
@@ -759,7 +1073,7 @@ impl Flat<'_> {
     /// The refit at reading `j`: the state at the instant [`HORIZON`] back
     /// (the first in contact from there in the current prediction `tr`)
     /// fitted to the instants since; a bank there if it stays off.
-    fn refit(&self, cur: &Fit, tr: Option<&Trajectory>, j: usize, last_recover: &mut f64) -> Option<Fit> {
+    fn refit(&self, cur: &Fit, tr: Option<&Trajectory>, j: usize, last_recover: &mut f64, rival: bool) -> Option<Fit> {
         let tl = &self.tl;
         let a0 = tl.index_at(tl.t[j] - self.horizon, cur.a);
         let mut start = None;
@@ -773,8 +1087,9 @@ impl Flat<'_> {
                 }
             }
         }
-        let fitted = start.and_then(|(a, st)| self.fit(a, st, j));
-        if fitted.as_ref().is_some_and(|f| f.rms() <= RECOVER_RMS) {
+        let iterations = if rival { RIVAL_ITERATIONS } else { FIT_ITERATIONS };
+        let fitted = start.and_then(|(a, st)| self.fit_n(a, st, j, iterations));
+        if rival || fitted.as_ref().is_some_and(|f| f.rms() <= RECOVER_RMS) {
             return fitted;
         }
         if tl.t[j] - *last_recover < RECOVER_EVERY {
@@ -797,9 +1112,13 @@ impl Flat<'_> {
         let n2 = 2 * self.n_corners();
         let here = match start.map_or(cur.st.c, |(_, st)| st.c) {
             Contact::Vertex { k, .. } => 2 * k,
-            Contact::Flush { e } => 2 * e + 1,
+            Contact::Flush { e } | Contact::Point { e, .. } => 2 * e + 1,
         };
         let near = |q: usize| {
+            // (an ellipse: its one boundary)
+            if n2 == 0 {
+                return true;
+            }
             let d = (q + n2 - here) % n2;
             d.min(n2 - d) <= NEIGHBOURS
         };
@@ -838,15 +1157,32 @@ impl Flat<'_> {
         let (pf, _, _) = self.spec.motion.at(start);
         let u = tr.u[m];
         let v = Vec2::new(tr.vx[m], tr.vy[m]);
-        let v_t = if u.is_finite() { self.tan.dot(&v) } else { f64::NAN };
+        let v_t = if u.is_finite() { self.tangent(u).dot(&v) } else { f64::NAN };
         let mut theta = tr.theta[m];
         if let Some(p) = *prev_theta {
             theta += (2.0 * std::f64::consts::PI) * ((p - theta) / (2.0 * std::f64::consts::PI)).round();
         }
         *prev_theta = Some(theta);
-        let e = Estimate { t, u, s: f64::NAN, omega: tr.omega[m], v_t };
+        // (s on a point contact only: NaN on a corner, flush or off contact)
+        let s_pt = if matches!(tr.feature[m], Feature::Edge(_)) { tr.s[m] } else { f64::NAN };
+        let e = Estimate { t, u, s: s_pt, omega: tr.omega[m], v_t };
         let s = ObjectState { x: tr.x[m] + pf.x, y: tr.y[m] + pf.y, theta, vx: v.x, vy: v.y, omega: tr.omega[m] };
         (e, s, tr.feature[m])
+    }
+
+    /// A track's misfit (in `track_tol`) at index `j`: its prediction's
+    /// against the reading, [`GAP_PENALTY`] where they disagree on contact
+    /// or the prediction failed.
+    fn misfit(&self, q: &Track, j: usize) -> f64 {
+        let p = match &q.tr {
+            Some(tr) if j >= q.fit.a && j - q.fit.a < tr.len() => tr.u[j - q.fit.a],
+            _ => return GAP_PENALTY,
+        };
+        match (self.tl.reading[j].is_some(), p.is_finite()) {
+            (true, true) => self.diff(p, self.tl.u[j]) / self.tol,
+            (false, false) => 0.0,
+            _ => GAP_PENALTY,
+        }
     }
 
     /// Converged: the estimate's `u` within `track_tol` of every reading of
@@ -855,14 +1191,13 @@ impl Flat<'_> {
         let (t, u) = (self.spec.readings.t(), self.spec.readings.u());
         let n = t.len();
         let i0 = t.partition_point(|&x| x < t[n - 1] - self.spec.window);
-        i0 + 2 <= n && (i0..n).all(|i| (est[i].u - u[i]).abs() <= self.tol)
+        i0 + 2 <= n && (i0..n).all(|i| self.diff(est[i].u, u[i]).abs() <= self.tol)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::finger::wrap_angle;
     use crate::input::Value;
     use crate::observe::problem::ObserveProblem;
 
@@ -886,7 +1221,11 @@ mod tests {
     }
 
     fn push_json(extra: &str, contact: &str, observer: &str) -> (Trajectory, serde_json::Value) {
-        let mut v: serde_json::Value = serde_json::from_str(BOX).unwrap();
+        push_json_on(BOX, extra, contact, observer)
+    }
+
+    fn push_json_on(base: &str, extra: &str, contact: &str, observer: &str) -> (Trajectory, serde_json::Value) {
+        let mut v: serde_json::Value = serde_json::from_str(base).unwrap();
         let e: serde_json::Value = serde_json::from_str(extra).unwrap();
         for (k, x) in e.as_object().unwrap() {
             v[k] = x.clone();
@@ -991,7 +1330,7 @@ mod tests {
     fn the_fit_pulls_a_perturbed_corner_state_to_the_truth() {
         let (tr, p) = push("{}", "null", "null");
         let problem = ObserveProblem::from_value(&p).unwrap();
-        let f = Flat::new(&problem.spec).unwrap();
+        let f = Mhe::new(&problem.spec).unwrap();
         assert_eq!(f.horizon, HORIZON);
         // The truth at 0.1 s (on corner 0), perturbed by 20 mrad and 0.2 rad/s.
         let a = 100;
@@ -1016,7 +1355,7 @@ mod tests {
         assert!(r.rms() < 1e-6 && r.st == truth, "{r:?}");
     }
 
-    fn tl_index(f: &Flat, t: f64) -> usize {
+    fn tl_index(f: &Mhe, t: f64) -> usize {
         f.tl.index_at(t, 0)
     }
 
@@ -1065,5 +1404,146 @@ mod tests {
         let (_, p) = push("{}", "null", "null");
         let s = ObserveProblem::from_value(&p).unwrap().spec;
         assert_eq!(s.track_tol, crate::observe::problem::TRACK_TOL * crate::observe::problem::LINE_SCALE);
+    }
+
+    /// An ellipse finger (2 x 0.8 cm half-axes) on the box, pushed along +y.
+    const ELLIPSE_ON_BOX: &str = r#"{"finger": {"type": "ellipse", "a": 0.02, "b": 0.008, "angle": 0.0},
+        "object": {"type": "polygon", "vertices": [[-0.03, -0.02], [0.03, -0.02], [0.03, 0.02], [-0.03, 0.02]], "mass": 0.2},
+        "support_friction": 0.3, "contact_friction": 0.0, "gravity": 9.81,
+        "contact": {"vertex": 0, "u": 1.5707963267948966, "theta": 0.35},
+        "finger_velocity": [0.0, 0.0], "finger_motion": [{"duration": 1.0, "acceleration": [0.0, 0.3]}],
+        "duration": 1.0, "sample_rate": 1000}"#;
+
+    /// A disk finger on a 4 x 2.5 cm ellipse; finger and contact set per
+    /// test.
+    const ON_ELLIPSE: &str = r#"{"finger": {"type": "disk", "radius": 0.01},
+        "object": {"type": "ellipse", "a": 0.04, "b": 0.025, "mass": 0.1},
+        "support_friction": 0.2, "contact_friction": 0.0, "gravity": 9.81,
+        "contact": {"s": -2.0, "u": 1.5707963267948966},
+        "finger_velocity": [0.0, 0.0],
+        "finger_motion": [{"duration": 0.5, "acceleration": [0.1, 0.4]}, {"duration": 0.6, "acceleration": [-0.2, 0.3]}],
+        "duration": 1.0, "sample_rate": 1000}"#;
+
+    fn kinds(tr: &Trajectory) -> Vec<&str> {
+        tr.events.iter().map(|e| e.kind.as_str()).collect()
+    }
+
+    #[test]
+    fn an_ellipse_finger_on_a_box_is_followed_from_a_corner_onto_an_edge() {
+        for mu_c in [0.0, 0.2] {
+            let (tr, p) = push_json_on(ELLIPSE_ON_BOX, &format!(r#"{{"contact_friction": {mu_c}}}"#), "null", "null");
+            assert_eq!(kinds(&tr)[0], "edge", "{:?}", kinds(&tr));
+            let out = observe(&Value::from(&p));
+            let (dp, dth) = worst_late(&tr, &out);
+            assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "mu_c {mu_c}: {dp} m, {dth} rad");
+            // A corner first, a point of an edge (s real) after the landing.
+            assert!(matches!(out.features[0], Feature::Vertex(_)), "{:?}", out.features[0]);
+            assert!(out.estimates[0].s.is_nan());
+            let k = out.features.iter().position(|f| matches!(f, Feature::Edge(_))).expect("an edge contact");
+            assert!(out.estimates[k..]
+                .iter()
+                .zip(&out.features[k..])
+                .all(|(e, f)| { !matches!(f, Feature::Edge(_)) || e.s.is_finite() }));
+            // u is an angle: the default tolerance is the disk GHO's.
+            let spec = ObserveProblem::from_value(&Value::from(&p)).unwrap().spec;
+            assert_eq!(spec.track_tol, crate::observe::problem::TRACK_TOL);
+        }
+    }
+
+    #[test]
+    fn an_ellipse_finger_told_the_edge_starts_on_it_at_a_point() {
+        // A point start on edge 0, the edge given.
+        let extra = r#"{"contact": {"edge": 0, "s": 0.01, "u": 1.5707963267948966}}"#;
+        let (tr, p) = push_json_on(ELLIPSE_ON_BOX, extra, r#"{"edge": 0}"#, "null");
+        let out = observe(&Value::from(&p));
+        assert_eq!(out.features[0], Feature::Edge(0));
+        let (dp, dth) = worst_late(&tr, &out);
+        assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "{dp} m, {dth} rad");
+        // (s: the contact's place on the edge, real; the truth's at the end)
+        let (e, n) = (out.estimates.last().unwrap(), tr.len() - 1);
+        assert!(tr.feature[n] == Feature::Edge(0) && (e.s - tr.s[n]).abs() < 1e-3, "s {} vs {}", e.s, tr.s[n]);
+    }
+
+    /// The fingers on the ellipse: a disk, an ellipse at an angle, a line.
+    const FINGERS: [&str; 3] = [
+        r#"{"type": "disk", "radius": 0.01}"#,
+        r#"{"type": "ellipse", "a": 0.015, "b": 0.006, "angle": 0.4}"#,
+        r#"{"type": "line", "normal": [0.0, 1.0]}"#,
+    ];
+
+    #[test]
+    fn every_finger_on_an_ellipse_ends_within_a_millimetre_and_a_degree() {
+        for (i, f) in FINGERS.iter().enumerate() {
+            let u = if i == 2 { "0.003" } else { "1.5707963267948966" };
+            let extra = format!(r#"{{"finger": {f}, "contact": {{"s": -2.0, "u": {u}}}, "contact_friction": 0.2}}"#);
+            let (tr, p) = push_json_on(ON_ELLIPSE, &extra, "null", "null");
+            let out = observe(&Value::from(&p));
+            let (dp, dth) = worst_late(&tr, &out);
+            assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "{f}: {dp} m, {dth} rad");
+            // A point of the ellipse throughout, s real.
+            assert!(out.features.iter().all(|f| *f == Feature::Edge(0)));
+            assert!(out.estimates.iter().all(|e| e.s.is_finite() && e.u.is_finite()));
+        }
+    }
+
+    #[test]
+    fn a_curved_finger_on_an_ellipse_is_followed_through_lost_and_regained_contact() {
+        // The disk brakes at 0.4 s; the ellipse slides on alone and is
+        // caught again.
+        let extra = r#"{"support_friction": 0.1, "contact": {"s": -1.8, "u": 1.5707963267948966},
+            "finger_motion": [{"duration": 0.4, "acceleration": [0.0, 0.5]}, {"duration": 0.1, "acceleration": [0.0, -1.5]},
+                              {"duration": 0.6, "acceleration": [0.0, 1.0]}]}"#;
+        let (tr, p) = push_json_on(ON_ELLIPSE, extra, "null", "null");
+        let k = kinds(&tr);
+        assert!(k.contains(&"contact_break") && k.contains(&"contact"), "{k:?}");
+        let t_back = tr.events.iter().find(|e| e.kind.as_str() == "contact").unwrap().t;
+        let out = observe(&Value::from(&p));
+        let (dp, dth) = worst_late(&tr, &out);
+        assert!(out.converged && dp < 1e-3 && dth < 1f64.to_radians(), "{dp} m, {dth} rad");
+        let j = out.estimates.iter().position(|e| e.t >= t_back).unwrap();
+        let i = tr.t.partition_point(|&x| x < out.estimates[j].t - 1e-9);
+        let dp = (out.states[j].x - tr.x[i]).hypot(out.states[j].y - tr.y[i]);
+        assert!(dp < 1e-3, "after the gap: {dp} m");
+    }
+
+    #[test]
+    fn curved_pairs_same_numbers_serial_or_parallel_and_bad_input_names_the_field() {
+        let extra = format!(r#"{{"finger": {}, "sample_rate": 400}}"#, FINGERS[1]);
+        let (_, pj) = push_json_on(ON_ELLIPSE, &extra, "null", "null");
+        let mut q = pj.clone();
+        q["observer"] = serde_json::json!({"parallel": false});
+        let (a, b) = (observe(&Value::from(&pj)), observe(&Value::from(&q)));
+        let bits = |o: &ObserveOutput| {
+            let e: Vec<[u64; 5]> =
+                o.estimates.iter().map(|e| [e.t, e.u, e.s, e.omega, e.v_t].map(f64::to_bits)).collect();
+            let s: Vec<[u64; 3]> = o.states.iter().map(|s| [s.x, s.y, s.theta].map(f64::to_bits)).collect();
+            (e, s, o.features.clone(), o.n_steps)
+        };
+        assert!(bits(&a) == bits(&b), "serial and parallel differ");
+        let with = |k: &str, x: &str| {
+            let mut v = pj.clone();
+            v[k] = serde_json::from_str(x).unwrap();
+            match ObserveProblem::from_value(&Value::from(&v)).and_then(|p| p.observe()) {
+                Err(Error::Invalid { field, .. }) => field,
+                other => panic!("{k}: {x}: expected an input error, got {:?}", other.map(|o| o.converged)),
+            }
+        };
+        assert_eq!(with("contact", r#"{"edge": 1}"#), "contact.edge");
+        assert_eq!(with("observer", r#"{"measurement": "force_direction"}"#), "observer.measurement");
+        assert_eq!(with("initial_estimate", r#"{"s": "a"}"#), "initial_estimate.s");
+        // initial_estimate's s is a point contact's: taken.
+        let mut v = pj.clone();
+        v["initial_estimate"] = serde_json::json!({"s": 1.0, "omega": 0.0});
+        assert!(ObserveProblem::from_value(&Value::from(&v)).unwrap().spec.estimate.unwrap().0 == 1.0);
+        // The stream follows a disk on a polygon only.
+        let p = Value::from(&pj);
+        let s = ObserveProblem::for_stream(&p, Some(&Value::Num(0.0)), None, None).and_then(|p| p.stream().map(|_| ()));
+        assert!(
+            matches!(&s, Err(Error::Invalid { field, message }) if field == "finger.type" && message.contains("observe"))
+        );
+        let mut d = pj.clone();
+        d["finger"] = serde_json::from_str(FINGERS[0]).unwrap();
+        let s = ObserveProblem::for_stream(&Value::from(&d), None, None, None).and_then(|p| p.stream().map(|_| ()));
+        assert!(matches!(&s, Err(Error::Invalid { field, .. }) if field == "object.type"), "{s:?}");
     }
 }
