@@ -76,6 +76,8 @@ def test_a_flat_pusher_on_a_box_from_a_tilted_corner_lands_flush_within_a_millim
     f = est.final
     assert f["feature"] == "flush" and f["edge"] in (0, 2) and f["vertex"] == -1 and np.isnan(f["s"])
     assert np.isnan(est.s).all() and f["converged"]
+    # The message speaks of the line's length, not an angle.
+    assert est.message.startswith("converged: ") and " m of the readings" in est.message, est.message
     # The landing is where the truth's is (within one reading).
     k = np.argmax(est.feature == "flush")
     assert abs(est.t[k] - tr.events[0]["t"]) <= 1e-3

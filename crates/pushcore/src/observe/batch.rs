@@ -137,6 +137,17 @@ impl ObserveOutput {
 
     /// One line on the outcome: "converged on edge 2", or why not.
     pub fn message(&self, spec: &ObserveSpec) -> String {
+        if super::mhe::applies(spec) {
+            // The moving-horizon estimator: `u` is a length on a line finger.
+            let unit = if matches!(spec.finger, crate::geometry::Finger::Line { .. }) { "m" } else { "rad" };
+            let verdict = if self.converged { "converged" } else { "did not converge" };
+            return format!(
+                "{verdict}: the simulator's prediction {} within {} {unit} of the readings over the last {} s",
+                if self.converged { "stays" } else { "does not stay" },
+                spec.track_tol,
+                spec.window
+            );
+        }
         if self.converged {
             format!("converged on edge {}", self.edge)
         } else if !self.hypotheses.is_empty() && self.hypotheses.iter().all(|h| h.fate == Fate::OutOfRange) {
