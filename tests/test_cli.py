@@ -8,10 +8,10 @@ Most tests call `pushsense.cli.main` in-process (fast); a few run
 from __future__ import annotations
 
 import copy
+import importlib
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pushsense as ps
@@ -61,7 +61,7 @@ def forbid(monkeypatch):
         def boom(*a, **k):
             raise AssertionError(f"{module}.{name} ran")
 
-        monkeypatch.setattr(sys.modules[module], name, boom)
+        monkeypatch.setattr(importlib.import_module(module), name, boom)
 
     return _forbid
 
@@ -191,11 +191,9 @@ def test_bad_output_suffix_exits_2_before_running(name, capsys, tmp_path, locate
     base, target = RUNS[name]
     forbid(*target)
     bad = tmp_path / "out.txt"
-    t0 = time.perf_counter()
     code, out, err = cli(capsys, *base(locate_problem), "-o", bad)
     assert code == 2 and err.startswith("pushsense: output: unknown suffix '.txt'"), err
     assert ".json" in err and out == "" and not bad.exists()
-    assert time.perf_counter() - t0 < 5
     if name in DATA:  # the other data formats are accepted by the check
         assert ".csv" in err and ".npz" in err
     else:
