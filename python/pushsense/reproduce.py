@@ -1,7 +1,8 @@
 """Reruns of the seed paper's studies.
 
-    pushsense reproduce table1|table2 [--tests N] [--seed S] [--restarts K] [-o OUT.json]
-    pushsense reproduce table3 [--tests N] [--seed S] [--noise SIGMA] [--all-pushes [--rate HZ]] [-o OUT.json]
+    pushsense reproduce table1|table2 [--tests N] [--seed S] [--restarts K] [--radii LO HI]
+                                      [--all-pushes] [--noise DEG] [-o OUT.json]
+    pushsense reproduce table3 [--tests N] [--seed S] [--noise DEG] [--all-pushes [--rate HZ]] [-o OUT.json]
     pushsense reproduce noise [--tests N] [--seed S] [--rate HZ] [-o OUT.json] [--plot FILE]
 
 `table1`, `table2`: the GHO observer (Section 6.1), in `reproduce_gho`.
@@ -22,13 +23,14 @@ contact reported on their own.
 
 from __future__ import annotations
 
+import math
 import os
 import platform
 import time
 from collections.abc import Iterable
 
 from . import _core
-from .reproduce_gho import Progress
+from .reproduce_gho import Progress, check_noise_deg
 
 #: finger, object per row key.
 SHAPES = {
@@ -93,13 +95,17 @@ def table3(
     noise: float = 0.0,
     all_pushes: bool = False,
     rate: float = ALL_PUSHES_RATE,
+    noise_deg: float | None = None,
 ) -> dict:
     """Runs the Table 3 protocol. `tests`: tests per row (default: the
     paper's counts). `rows`: a subset of the row keys `ellipse-ellipse`,
     `line-ellipse`, `ellipse-polygon`, `polygon-friction`. `noise`: standard
     deviation of Gaussian noise added to the readings, in rad (times 1 cm on
     the line finger), declared to the observer; 0 (the paper's setting)
-    gives the simulator's exact readings. `all_pushes`: also run every row
+    gives the simulator's exact readings; `noise_deg`: the same in degrees
+    (`pushsense reproduce table3 --noise DEG`), instead of `noise`. The
+    noise is drawn after the push, from the test's stream, so the pushes
+    are the same at every level. `all_pushes`: also run every row
     keeping every push as drawn (followed through corners, breaks and
     regained contact), read at `rate` Hz (0: the paper's two readings at
     `T/2` and `T`), into `all_pushes_rows`, with the subsets of pushes that
@@ -108,6 +114,11 @@ def table3(
     unsuccessful test's problem, so that it can be rerun with `ps.locate`."""
     if tests is not None and (isinstance(tests, bool) or not isinstance(tests, int) or tests < 1):
         raise ValueError(f"tests: must be a positive integer, got {tests!r}")
+    if noise_deg is not None:
+        if noise:
+            raise ValueError("noise: give noise (rad) or noise_deg (degrees), not both")
+        noise_deg = check_noise_deg(noise_deg)
+        noise = math.radians(noise_deg)
     if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not (0 <= noise < float("inf")):
         raise ValueError(f"noise: must be a finite non-negative number, got {noise!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
@@ -184,6 +195,7 @@ def table3(
         "table": "Table 3 of Jia and Erdmann, 'Pose and Motion from Contact', Section 6.2",
         "seed": seed,
         "noise": noise,
+        "noise_deg": noise_deg if noise_deg is not None else math.degrees(noise),
         "tests_per_row": tests if tests is not None else "the paper's",
         "criterion": {
             "pose_m": _core.POSE_CRITERION,
@@ -249,7 +261,11 @@ def format_table3(result: dict) -> str:
     lines = [
         f"Table 3 (Jia and Erdmann, Section 6.2) reproduced: seed {result['seed']}, "
         f"{result['tests_per_row']} tests per row, "
-        + (f"reading noise {result['noise']:g} rad, " if result.get("noise") else "exact readings, ")
+        + (
+            f"reading noise {result['noise_deg']:g} degree ({result['noise']:.3g} rad), "
+            if result.get("noise")
+            else "exact readings, "
+        )
         + f"{result['seconds']:.1f} s",
         "",
         "| finger | object | support friction | paper: tests | successes | ratio "

@@ -6,6 +6,7 @@ beside the paper's figures and written as JSON."""
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
 
@@ -26,6 +27,22 @@ PAPER_TABLE2 = [
     ("rolling", 0.025, 500, 287, 0.574, 0.891, 35, 129, 49),
 ]
 PAPER_DUTY = tuple(_core.OBSERVE_DEFAULTS["paper_duty"])
+
+
+def gho_zeta(noise: float, bias: float = 0.0) -> float:
+    """The gain on readings with a sensor error, as `ps.observe` takes it
+    for readings of stated noise: `noisy_zeta` (3: a lower gain averages the
+    noise over a longer window), else the paper's `zeta` (10)."""
+    return _core.OBSERVE_DEFAULTS["noisy_zeta" if noise > 0 or bias != 0 else "zeta"]
+
+
+def check_noise_deg(noise_deg, field: str = "--noise") -> float:
+    """`noise_deg` as a float, or ValueError naming `field` unless it is a
+    finite non-negative number (degrees)."""
+    ok = not isinstance(noise_deg, bool) and isinstance(noise_deg, (int, float))
+    if not (ok and math.isfinite(noise_deg) and noise_deg >= 0):
+        raise ValueError(f"{field}: must be a finite non-negative number of degrees, got {noise_deg!r}")
+    return float(noise_deg)
 
 
 class Progress:
@@ -123,19 +140,28 @@ def reproduce(
     seed: int = 0,
     out: str | None = None,
     stream=None,
-    zeta: float = 10.0,
+    zeta: float | None = None,
     duty=PAPER_DUTY,
     restarts: int | None = None,
     progress: bool = True,
     radii: tuple[float, float] | None = None,
     all_pushes: bool = False,
+    noise_deg: float = 0.0,
 ) -> dict:
     """Runs Table 1 (known edge) or Table 2 (unknown edge) and prints it;
     `progress`: a progress bar per row on stderr; `stream`: where the
     table goes (default: stdout at the time of the call); `radii`: the
     paper-size protocol (see `run_row`); `all_pushes`: also the rows on
     every push, followed through corners and lost contact (see `run_row`),
-    printed after the paper-protocol rows."""
+    printed after the paper-protocol rows. `noise_deg`: Gaussian noise
+    (degrees) on every reading's `u`, drawn from a stream of its own (the
+    same pushes at every level) and stated to the observer as `ps.observe`
+    takes stated noise (tracking tolerance 4 sigma, gain `gho_zeta`); the
+    paper-protocol rows then judge the pose only (`s` within 1 mm, `u`
+    within 1 degree, for 0.2 s). `zeta`: the gain (None: `gho_zeta`)."""
+    noise_deg = check_noise_deg(noise_deg)
+    noise = math.radians(noise_deg)
+    zeta = gho_zeta(noise) if zeta is None else zeta
     if table not in ("table1", "table2"):
         raise ValueError(f"table: must be table1 or table2, got {table!r}")
     if tests < 1:
@@ -154,7 +180,9 @@ def reproduce(
     for k, row in enumerate(paper):
         model, a_f = row[0], row[1]
         prog = Progress(tests, f"{table} {model:>12} a_F {100 * a_f:.1f} cm/s^2") if progress else None
-        res = run_row(model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts, radii=radii)
+        res = run_row(
+            model, a_f, unknown, tests, seed * 10 + k, zeta, duty, prog, restarts=restarts, noise=noise, radii=radii
+        )
         rows.append({"model": model, "a_f": a_f, "paper": row, "ours": summarize(res), "tests": res})
     all_rows = []
     if all_pushes:
@@ -172,15 +200,16 @@ def reproduce(
                 duty,
                 prog,
                 restarts=restarts,
+                noise=noise,
                 radii=radii,
                 all_pushes=True,
             )
             all_rows.append({"model": model, "a_f": a_f, "ours": summarize(res), "tests": res})
     wall = time.perf_counter() - t0
     out_stream = sys.stdout if stream is None else stream
-    _print(table, rows, out_stream, wall, radii)
+    _print(table, rows, out_stream, wall, radii, noise_deg)
     if all_pushes:
-        _print_all(table, all_rows, out_stream)
+        _print_all(table, all_rows, out_stream, noise_deg)
     result = {
         "table": table,
         "tests_per_row": tests,
@@ -189,6 +218,8 @@ def reproduce(
         "duty_cycle": duty,
         "restarts": restarts,
         "radii": radii,
+        "noise_deg": noise_deg,
+        "noise_rad": noise,
         "wall_s": wall,
         "rows": rows,
         "all_pushes": all_rows if all_pushes else None,
@@ -200,11 +231,13 @@ def reproduce(
     return result
 
 
-def _print(table: str, rows: list[dict], stream, wall: float, radii=None) -> None:
+def _print(table: str, rows: list[dict], stream, wall: float, radii=None, noise_deg: float = 0.0) -> None:
     unknown = table == "table2"
     title = "Table 2: unknown contact edge" if unknown else "Table 1: known contact edge"
     if radii:
         title += f", polygon radii {100 * radii[0]:g}-{100 * radii[1]:g} cm"
+    if noise_deg:
+        title += f", reading noise {noise_deg:g} degree (success: s within 1 mm, u within 1 degree)"
     stream.write(f"\n{title} (paper | pushsense), {wall:.1f} s\n\n")
     head = "| type | a_F (cm/s^2) | tests | successes | ratio | avg time (s) |"
     if unknown:
@@ -225,11 +258,12 @@ def _print(table: str, rows: list[dict], stream, wall: float, radii=None) -> Non
     )
 
 
-def _print_all(table: str, rows: list[dict], stream) -> None:
+def _print_all(table: str, rows: list[dict], stream, noise_deg: float = 0.0) -> None:
     """The rows on every push (no redraws for corners or breaks; rolling
     rows redraw a push that slides on its first edge, as the paper's)."""
+    noisy = f", reading noise {noise_deg:g} degree" if noise_deg else ""
     stream.write(
-        f"\n{'Table 2' if table == 'table2' else 'Table 1'}, all pushes: every push followed to 2.2 s through corners "
+        f"\n{'Table 2' if table == 'table2' else 'Table 1'}, all pushes{noisy}: every push followed to 2.2 s through corners "
         "and lost contact; success: the world pose within 1 mm and 1 degree from some time on to the end, "
         "for at least 0.2 s\n\n"
     )

@@ -42,7 +42,7 @@ from collections.abc import Iterable, Sequence
 
 from . import _core
 from .reproduce import SHAPES, run_table3_row, verdict_counts
-from .reproduce_gho import PAPER_DUTY, PAPER_TABLE1, Progress, run_row, summarize
+from .reproduce_gho import PAPER_DUTY, PAPER_TABLE1, Progress, gho_zeta, run_row, summarize
 
 NOISES_DEG = (0.0, 0.1, 0.25, 0.5, 1.0)
 BIASES_DEG = (0.25, 0.5, 1.0)
@@ -54,12 +54,6 @@ GHO_ROWS = {f"{r[0]}-{r[1]:g}": (r[0], r[1]) for r in PAPER_TABLE1}
 GHO_RESTARTS = 4
 #: The issue's targets: (observer, sigma deg, bias deg, rate Hz, pooled ratio).
 TARGETS = (("locate", 0.5, 0.0, 2000.0, 0.90), ("gho", 0.5, 0.0, 2000.0, 0.80))
-
-
-def _gho_zeta(noise: float, bias: float) -> float:
-    # A lower gain averages the noise over a longer window (3 works at 0.5
-    # degree); 10 is the paper's on exact readings.
-    return 3.0 if noise > 0 or bias != 0 else 10.0
 
 
 def _numbers(field: str, values, finite_nonneg: bool) -> tuple[float, ...]:
@@ -173,7 +167,7 @@ def noise_study(
                 "seconds": time.perf_counter() - t0,
             }
             if name == "gho":
-                level["zeta"] = _gho_zeta(noise, bias)
+                level["zeta"] = gho_zeta(noise, bias)
             per_level.append(level)
         if name == "gho":
             row_info = [{"key": k, "model": GHO_ROWS[k][0], "a_f": GHO_ROWS[k][1]} for k in keys]
@@ -240,7 +234,7 @@ def _gho_row(
         False,
         tests,
         seed * 10 + list(GHO_ROWS).index(key),
-        _gho_zeta(noise, bias),
+        gho_zeta(noise, bias),
         PAPER_DUTY,
         bar,
         chunk,

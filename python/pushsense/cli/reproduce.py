@@ -111,6 +111,15 @@ def register(sub) -> None:
             help="also the rows on every random push, none redrawn for corners or breaks, followed to 2.2 s "
             "(success: the world pose within 1 mm and 1 degree to the end, for at least 0.2 s)",
         )
+        g.add_argument(
+            "--noise",
+            type=float,
+            default=0.0,
+            metavar="DEG",
+            help="Gaussian noise on every valid reading's u, standard deviation in degrees, stated to the "
+            "observer (gain 3, tracking tolerance 4 sigma); the same pushes as without it; the paper-protocol "
+            "rows then judge the pose (s within 1 mm, u within 1 degree); default 0, exact readings",
+        )
         g.add_argument("-o", "--output", help="write every test's result as JSON")
         add_quiet(g)
         g.set_defaults(run=run)
@@ -132,7 +141,9 @@ def register(sub) -> None:
         "--noise",
         type=float,
         default=0.0,
-        help="Gaussian noise on the readings, rad (x 1 cm on the line finger); default 0, exact readings",
+        metavar="DEG",
+        help="Gaussian noise on every reading's u, standard deviation in degrees (times 1 cm on the line "
+        "finger), stated to the observer; the same pushes as without it; default 0, exact readings",
     )
     t.add_argument("--rows", nargs="+", metavar="ROW", help="only these rows: " + " ".join(SHAPES))
     t.add_argument(
@@ -264,6 +275,7 @@ def _gho(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         radii=args.radii,
         all_pushes=args.all_pushes,
+        noise_deg=args.noise,
     )
     sys.stdout.flush()
     rows = [
@@ -286,7 +298,7 @@ def _table3(args: argparse.Namespace) -> int:
         parallel=not args.serial,
         progress=not args.quiet,
         rows=args.rows,
-        noise=args.noise,
+        noise_deg=args.noise,
         all_pushes=args.all_pushes,
         **({} if args.rate is None else {"rate": args.rate}),
     )
