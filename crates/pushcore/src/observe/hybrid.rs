@@ -53,6 +53,31 @@ pub const VERIFY_FACTOR: f64 = 10.0;
 /// one's is about sigma). Noise study, 0.5 degree, 200 a row: 89.5 ->
 /// 90.4% (0.35 the same, 0.75 90.2%).
 pub const NOISY_VERIFY_RMS: f64 = 0.5;
+/// Stated noise (a widened `track_tol`): the bank's closed-loop estimate,
+/// converged, still wanders with the noise (millimetres in `s` where `d chi`
+/// is poorly conditioned, often late in a push), while the simulator's
+/// open-loop prediction from it does not. So every [`HOLD_EVERY`] s (after
+/// [`STRICT`] on the first edge) the edge stretch proposes to hold its
+/// estimate: the prediction from it is taken when it explains the next
+/// [`HOLD_HORIZON`] s to an RMS misfit of [`NOISY_HOLD_RMS`] `track_tol`
+/// (1.2 sigma; a right one's is about sigma), and followed, on this edge
+/// or past corners, until its RMS misfit over the last [`FOLLOW_WINDOW`] s
+/// exceeds [`NOISY_VERIFY_RMS`] `track_tol` (2 sigma; one reading beyond
+/// [`FOLLOW`] `track_tol` is noise there), where a bank takes over from it.
+/// Table 1 all pushes at 0.5 degree, 100 Hz, 100 a row: 22 / 17 / 67 / 64%
+/// -> 71 / 68 / 74 / 72%; with a level of 0.25 (1 sigma) 60 / 54 / 74 /
+/// 72%; with 0.35 and a horizon of 0.3 s 62 / 68 / 64 / 64% (50 a row),
+/// and with the prediction fitted first ([`fit_start`]: 0.15 s of noisy
+/// readings move it) 60 / 62 / 60 / 54%.
+pub const HOLD_EVERY: f64 = 0.1;
+pub const HOLD_HORIZON: f64 = 0.5;
+pub const NOISY_HOLD_RMS: f64 = 0.3;
+/// A hold is proposed while at least this much (s) of the readings is left
+/// (the test then covers what is left).
+pub const HOLD_LEFT: f64 = 0.3;
+pub const FOLLOW_WINDOW: f64 = 0.1;
+/// ... at least this many readings in that window before it can drift.
+const FOLLOW_MIN: usize = 5;
 /// The edge stretch hands over to the simulator when its estimate would
 /// reach the edge's end within this time (s) or the next reading: the
 /// simulator, from a converged estimate, finds the corner itself, and a
@@ -397,6 +422,7 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
     let first_gate = 0.0;
     let strict_for = if spec.cfg.zeta > 0.0 { STRICT / spec.cfg.zeta } else { 0.0 };
     let (mut i, mut e_cur, mut seed, mut gate, mut carried) = (0usize, edge, spec.estimate, first_gate, false);
+    let noisy = spec.track_tol > TRACK_TOL;
     let mut reseeds = 0usize;
     loop {
         // An edge stretch from reading i.
@@ -446,6 +472,7 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
         let mut hold_until = f64::NEG_INFINITY;
         let mut next_slide_check = f64::NEG_INFINITY;
         let strict_until = if i == 0 { strict_for } else { 0.0 };
+        let mut next_hold = strict_until.max(gate);
         for (j, e) in r.estimates.iter().enumerate() {
             let next_t = if i + j + 1 < n { t[i + j + 1] } else { t[i + j] };
             if i + j + 1 < n && next_t - t[i + j] > gap {
@@ -477,7 +504,17 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
                 let slide = check && pusher.as_ref().is_some_and(|p| slides(p, spec, e_cur, e, &sub));
                 (!(s_next >= lo && s_next <= hi) || slide).then_some(None)
             };
-            let Some(corner) = proposal else { continue };
+            let Some(corner) = proposal else {
+                if noisy && e.t >= next_hold && t[n - 1] - t[i + j] >= HOLD_LEFT {
+                    next_hold = e.t + HOLD_EVERY;
+                    let (start, u0, st) = start_of(j, None);
+                    if let Some(tr) = hold(spec, i + j, start, u0, &st) {
+                        end = Some((j, tr));
+                        break;
+                    }
+                }
+                continue;
+            };
             match start_at(j, corner) {
                 Some(tr)
                     if accept(explains(spec, i + j, &tr), beats_edge(&sub, e_cur, j, *e, &tr), e.t < strict_until) =>
@@ -529,10 +566,16 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
             // STAY if the prediction stays on the edge.
             let mut next = None;
             let mut left = false;
+            // (stated noise) the prediction's squared misfit at each reading
+            let mut d2: Vec<f64> = Vec::new();
             for m in 0..tr.len() {
                 let idx = k + m;
                 let f = tr.feature[m];
                 left |= f != Feature::Edge(e_cur);
+                if noisy {
+                    let d = wrap_angle(tr.u[m] - u[idx]);
+                    d2.push(if d.is_finite() { d * d } else { (VERIFY_FACTOR * spec.track_tol).powi(2) });
+                }
                 if m > 0 && idx + 1 < n {
                     // The bank's model must hold there: a sliding contact stays
                     // with the simulator (the rolling model (43) does not slide).
@@ -545,8 +588,14 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
                         // explains the readings: a bank started there (near
                         // omega = 0, just after the landing's impact) corrects
                         // `s` by millimetres on micro-radians of innovation.
-                        let drift = wrap_angle(tr.u[m] - u[idx]).abs() > FOLLOW * spec.track_tol;
-                        if (left && drift) || (!left && tr.t[m] >= STAY) {
+                        let drift = if noisy {
+                            window_rms(t, k, &d2, FOLLOW_WINDOW) > NOISY_VERIFY_RMS * spec.track_tol
+                        } else {
+                            wrap_angle(tr.u[m] - u[idx]).abs() > FOLLOW * spec.track_tol
+                        };
+                        // (stated noise: a held prediction stays while it explains the readings)
+                        let stay_over = if noisy { drift } else { tr.t[m] >= STAY };
+                        if (left && drift) || (!left && stay_over) {
                             next = Some((idx, e2, m));
                             break;
                         }
@@ -604,6 +653,33 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
             }
         }
     }
+}
+
+/// The RMS of the last readings' squared misfits `d2` (one per reading from
+/// `k`) within `window` s of the last; infinite-free, 0 before
+/// [`FOLLOW_MIN`] readings.
+fn window_rms(t: &[f64], k: usize, d2: &[f64], window: f64) -> f64 {
+    let last = k + d2.len() - 1;
+    let from = t[k..=last].partition_point(|&x| x < t[last] - window);
+    let w = &d2[from..];
+    if w.len() < FOLLOW_MIN {
+        return 0.0;
+    }
+    (w.iter().sum::<f64>() / w.len() as f64).sqrt()
+}
+
+/// The hold of a converged edge estimate (stated noise, see [`HOLD_EVERY`]):
+/// the simulator's prediction from `(start, u, st)` at reading `k`, if it
+/// explains the next [`HOLD_HORIZON`] s to [`NOISY_HOLD_RMS`] `track_tol`
+/// in RMS.
+fn hold(spec: &ObserveSpec, k: usize, start: Start, u: f64, st: &ObjectState) -> Option<Trajectory> {
+    let (t, ur) = (spec.readings.t(), spec.readings.u());
+    // (the test over the horizon alone, then the prediction to the end)
+    let tr = simulate_for(spec, k, start, u, st, HOLD_HORIZON)?;
+    if !(misfit_rms(t, ur, k, &tr, HOLD_HORIZON) <= NOISY_HOLD_RMS * spec.track_tol) {
+        return None;
+    }
+    simulate_from(spec, k, start, u, st)
 }
 
 /// Recovery, scanned from reading `from` every [`RESEED_EVERY`] s: a small
@@ -818,7 +894,15 @@ fn predicted_tracks(spec: &ObserveSpec, est: &[Estimate]) -> bool {
     let n = t.len();
     let t_end = t[n - 1];
     let i0 = t.partition_point(|&x| x < t_end - spec.window);
-    i0 + 2 <= n && (i0..n).all(|i| wrap_angle(est[i].u - u[i]).abs() <= spec.track_tol)
+    if i0 + 2 > n {
+        return false;
+    }
+    if spec.track_tol > TRACK_TOL {
+        // Stated noise: the RMS misfit, as a held prediction is followed.
+        let ss: f64 = (i0..n).map(|i| wrap_angle(est[i].u - u[i]).powi(2)).sum();
+        return (ss / (n - i0) as f64).sqrt() <= NOISY_VERIFY_RMS * spec.track_tol;
+    }
+    (i0..n).all(|i| wrap_angle(est[i].u - u[i]).abs() <= spec.track_tol)
 }
 
 #[cfg(test)]
