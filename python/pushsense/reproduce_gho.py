@@ -263,9 +263,9 @@ def _print_all(table: str, rows: list[dict], stream, noise_deg: float = 0.0) -> 
     rows redraw a push that slides on its first edge, as the paper's)."""
     noisy = f", reading noise {noise_deg:g} degree" if noise_deg else ""
     stream.write(
-        f"\n{'Table 2' if table == 'table2' else 'Table 1'}, all pushes{noisy}: every push followed to 2.2 s through corners "
-        "and lost contact; success: the world pose within 1 mm and 1 degree from some time on to the end, "
-        "for at least 0.2 s\n\n"
+        f"\n{'Table 2' if table == 'table2' else 'Table 1'}, all pushes{noisy}: every push followed to 2.2 s "
+        "through corners and lost contact; success: the world pose within 1 mm and 1 degree from some time on "
+        "to the end, for at least 0.2 s\n\n"
     )
     head = "| type | a_F (cm/s^2) | tests | successes | ratio | reach a corner | successes there | ratio there |"
     stream.write(head + "\n|" + "---|" * (head.count("|") - 1) + "\n")

@@ -470,4 +470,34 @@ mod tests {
             assert_eq!((x.edge, x.n_vertices, x.redraws), (y.edge, y.n_vertices, y.redraws));
         }
     }
+
+    #[test]
+    fn a_noisy_push_through_a_corner_is_held_to_the_end() {
+        // Test 1 of Table 1's frictionless a_F 0 row, all pushes, 0.5 degree
+        // of noise: the contact reaches corner 4 at 0.45 s, lands back on
+        // edge 3 and reaches corner 3 at 1.2 s, where the readings end. The
+        // bank alone wandered 4-6 mm off after the corner and came back
+        // within 1 mm less than 0.2 s before the end (a failure); held, the
+        // prediction stays with the object.
+        let cfg = TableConfig {
+            model: ObserverModel::Frictionless,
+            a_f: 0.0,
+            unknown_edge: false,
+            zeta: super::super::problem::NOISY_ZETA,
+            duty: Some((0.1, 0.04)),
+            guard: true,
+            restarts: None,
+            rate: 100.0,
+            noise: 0.5f64.to_radians(),
+            bias: 0.0,
+            radii: None,
+            all_pushes: true,
+        };
+        let r = run_test(&cfg, 1).unwrap();
+        assert!(r.corner_time.is_some_and(|t| (t - 0.45).abs() < 0.011), "{:?}", r.corner_time);
+        assert_eq!(r.outcome, GhoOutcome::Success, "{r:?}");
+        // The same push exact: a success too (nothing of the hold is used).
+        let exact = run_test(&TableConfig { noise: 0.0, zeta: 10.0, ..cfg }, 1).unwrap();
+        assert_eq!(exact.outcome, GhoOutcome::Success, "{exact:?}");
+    }
 }
