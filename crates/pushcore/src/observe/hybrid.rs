@@ -67,7 +67,7 @@ pub const NOISY_VERIFY_RMS: f64 = 0.5;
 /// Table 1 all pushes at 0.5 degree, 100 Hz, 100 a row: 22 / 17 / 67 / 64%
 /// -> 71 / 68 / 74 / 72%; with a level of 0.25 (1 sigma) 60 / 54 / 74 /
 /// 72%; with 0.35 and a horizon of 0.3 s 62 / 68 / 64 / 64% (50 a row),
-/// and with the prediction fitted first ([`fit_start`]: 0.15 s of noisy
+/// and with the prediction fitted first (`fit_start`: 0.15 s of noisy
 /// readings move it) 60 / 62 / 60 / 54%.
 pub const HOLD_EVERY: f64 = 0.1;
 pub const HOLD_HORIZON: f64 = 0.5;
