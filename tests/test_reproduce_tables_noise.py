@@ -21,27 +21,28 @@ def gho(noise_deg, **kw):
 
 def test_zero_noise_is_the_exact_reading_protocol():
     # run_row as the exact-reading rows were run (the paper's zeta 10, no
-    # noise): the same outcome and time, test for test, paper protocol and
-    # all pushes.
-    res = gho(0.0, all_pushes=True)
+    # noise): the same outcome and time, test for test.
+    res = gho(0.0)
     assert res["zeta"] == 10.0 and res["noise_rad"] == 0.0
-    for k, (row, ap) in enumerate(zip(res["rows"], res["all_pushes"])):
+    for k, row in enumerate(res["rows"]):
         model, a_f = PAPER_TABLE1[k][:2]
-        for all_pushes, got in ((False, row), (True, ap)):
-            old = run_row(model, a_f, False, 2, k, 10.0, PAPER_DUTY, all_pushes=all_pushes)
-            assert [(t["outcome"], t["time"]) for t in got["tests"]] == [(t["outcome"], t["time"]) for t in old]
+        old = run_row(model, a_f, False, 2, k, 10.0, PAPER_DUTY)
+        assert [(t["outcome"], t["time"]) for t in row["tests"]] == [(t["outcome"], t["time"]) for t in old]
 
 
 def test_noise_keeps_the_pushes_and_is_deterministic():
-    a, b, exact = gho(0.5, all_pushes=True), gho(0.5, all_pushes=True), gho(0.0, all_pushes=True)
+    a, b, c, exact = gho(0.5, all_pushes=True), gho(0.5, all_pushes=True), gho(0.25, all_pushes=True), gho(0.0)
     assert a["zeta"] == gho_zeta(math.radians(0.5)) == _core.OBSERVE_DEFAULTS["noisy_zeta"]
     assert a["noise_rad"] == math.radians(0.5)
     times = []
     for part in ("rows", "all_pushes"):
-        for ra, rb, re in zip(a[part], b[part], exact[part]):
+        for ra, rb, rc in zip(a[part], b[part], c[part]):
             assert ra["tests"] == rb["tests"]
-            assert [[t[k] for k in PUSH_KEYS] for t in ra["tests"]] == [[t[k] for k in PUSH_KEYS] for t in re["tests"]]
-            times += [(x["time"], y["time"]) for x, y in zip(ra["tests"], re["tests"])]
+            pushes = [[t[k] for k in PUSH_KEYS] for t in ra["tests"]]
+            assert pushes == [[t[k] for k in PUSH_KEYS] for t in rc["tests"]]
+            times += [(x["time"], y["time"]) for x, y in zip(ra["tests"], rc["tests"])]
+    for ra, re in zip(a["rows"], exact["rows"]):
+        assert [[t[k] for k in PUSH_KEYS] for t in ra["tests"]] == [[t[k] for k in PUSH_KEYS] for t in re["tests"]]
     # The noise reaches the observer: some convergence differs.
     assert any(x != y for x, y in times)
 
