@@ -691,15 +691,15 @@ fn against_gaps(problem: &Problem, mut located: Located) -> Located {
         return located;
     }
     let through = problem.through();
-    let todo: Vec<usize> = (0..located.candidates.len()).filter(|&i| located.candidates[i].consistent).collect();
-    let checked = pmap(problem.options.parallel, &todo, |&i| {
+    let pending: Vec<usize> = (0..located.candidates.len()).filter(|&i| located.candidates[i].consistent).collect();
+    let checked = pmap(problem.options.parallel, &pending, |&i| {
         let c = &located.candidates[i];
         let mut sh = Shooter::new(&through);
         let ok = sh.misfits(c.edge.unwrap_or(0), c.s).is_ok();
         (ok, sh.sims, sh.rhs)
     });
     let mut ruled_out = 0;
-    for (&i, (ok, sims, rhs)) in todo.iter().zip(checked) {
+    for (&i, (ok, sims, rhs)) in pending.iter().zip(checked) {
         located.stats.simulations += sims;
         located.stats.rhs_evaluations += rhs;
         if !ok {
@@ -896,15 +896,15 @@ pub(crate) fn finish(
     if k >= 2 {
         let best = found.iter().map(Found::residual).fold(f64::INFINITY, f64::min);
         let cut = (100.0 * problem.options.accept(problem.readings.len())).max(10.0 * best);
-        let todo: Vec<usize> =
+        let pending: Vec<usize> =
             (0..found.len()).filter(|&i| found[i].residual() > tol && found[i].residual() <= cut).collect();
-        let refined = pmap(par, &todo, |&i| {
+        let refined = pmap(par, &pending, |&i| {
             let mut sh = Shooter::new(problem);
             let (s, r) = least_squares(&mut sh, found[i].feature, found[i].s, found[i].misfits.clone());
             (s, r, sh.sims, sh.rhs)
         });
-        stats.refined = todo.len();
-        for (&i, (s, r, sims, rhs)) in todo.iter().zip(refined) {
+        stats.refined = pending.len();
+        for (&i, (s, r, sims, rhs)) in pending.iter().zip(refined) {
             stats.simulations += sims;
             stats.rhs_evaluations += rhs;
             found[i].s = s;
