@@ -32,8 +32,7 @@ import json
 import sys
 
 import numpy as np
-import pushsense as ps
-from study_gho_flat import DURATION, RATE, ROWS, polygon, problem, run_row, symmetries, unit
+from study_gho_flat import ROWS, polygon, problem, push_from, run_row, symmetries, unit
 
 NOISE_ANGLE = np.radians(0.5)
 PAIRS = ("ellipse-polygon", "disk-ellipse", "line-ellipse", "ellipse-ellipse")
@@ -100,29 +99,9 @@ def drawer(pair):
                 contact, edge = {"s": float(rng.uniform(-np.pi, np.pi))}, None
             contact["u"] = u
             alpha = np.arctan2(normal[1], normal[0])
-            t1 = rng.uniform(0.3, 0.7)
-            pieces = []
-            for dur in (t1, DURATION + 0.1 - t1):
-                mag = float(np.exp(rng.uniform(np.log(0.02), np.log(0.5))))
-                d = alpha + rng.uniform(-np.pi / 3, np.pi / 3)
-                pieces.append({"duration": float(dur), "acceleration": [mag * c for c in unit(d)]})
-            sc = {
-                "finger": finger,
-                "object": obj,
-                "support_friction": float(rng.uniform(0.03, 0.3)),
-                "contact_friction": mu_c,
-                "contact": contact,
-                "finger_velocity": [0.0, 0.0],
-                "finger_motion": pieces,
-                "duration": DURATION,
-                "sample_rate": RATE,
-            }
-            try:
-                tr = ps.simulate(sc)
-            except ValueError:
-                continue
-            if tr.status == 0 and np.isfinite(tr.u).sum() > 0.5 * RATE * DURATION:
-                return sc, tr, edge
+            got = push_from(rng, finger, obj, contact, mu_c, alpha)
+            if got:
+                return (*got, edge)
 
     return draw
 

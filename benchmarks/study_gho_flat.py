@@ -101,29 +101,42 @@ def draw(rng, mu_c):
             # The edge facing the finger: the corner's nearer side.
             edge = k if f < 0.5 else (k - 1) % n
             contact = {"vertex": k, "u": float(rng.uniform(-0.01, 0.01)), "theta": float(theta)}
-        t1 = rng.uniform(0.3, 0.7)
-        pieces = []
-        for dur in (t1, DURATION + 0.1 - t1):
-            mag = float(np.exp(rng.uniform(np.log(0.02), np.log(0.5))))
-            d = alpha + rng.uniform(-np.pi / 3, np.pi / 3)
-            pieces.append({"duration": float(dur), "acceleration": [mag * c for c in unit(d)]})
-        sc = {
-            "finger": {"type": "line", "normal": normal.tolist()},
-            "object": {"type": "polygon", "vertices": verts, "mass": 0.1},
-            "support_friction": float(rng.uniform(0.03, 0.3)),
-            "contact_friction": mu_c,
-            "contact": contact,
-            "finger_velocity": [0.0, 0.0],
-            "finger_motion": pieces,
-            "duration": DURATION,
-            "sample_rate": RATE,
-        }
-        try:
-            tr = ps.simulate(sc)
-        except ValueError:
-            continue
-        if tr.status == 0 and np.isfinite(tr.u).sum() > 0.5 * RATE * DURATION:
-            return sc, tr, edge
+        finger = {"type": "line", "normal": normal.tolist()}
+        obj = {"type": "polygon", "vertices": verts, "mass": 0.1}
+        got = push_from(rng, finger, obj, contact, mu_c, alpha)
+        if got:
+            return (*got, edge)
+
+
+def push_from(rng, finger, obj, contact, mu_c, alpha):
+    """The push from `contact`: two pieces of finger acceleration within 60
+    degrees of the direction `alpha`, a random support friction; the
+    scenario and its truth, or None if it fails or loses contact for half
+    the push."""
+    t1 = rng.uniform(0.3, 0.7)
+    pieces = []
+    for dur in (t1, DURATION + 0.1 - t1):
+        mag = float(np.exp(rng.uniform(np.log(0.02), np.log(0.5))))
+        d = alpha + rng.uniform(-np.pi / 3, np.pi / 3)
+        pieces.append({"duration": float(dur), "acceleration": [mag * c for c in unit(d)]})
+    sc = {
+        "finger": finger,
+        "object": obj,
+        "support_friction": float(rng.uniform(0.03, 0.3)),
+        "contact_friction": mu_c,
+        "contact": contact,
+        "finger_velocity": [0.0, 0.0],
+        "finger_motion": pieces,
+        "duration": DURATION,
+        "sample_rate": RATE,
+    }
+    try:
+        tr = ps.simulate(sc)
+    except ValueError:
+        return None
+    if tr.status == 0 and np.isfinite(tr.u).sum() > 0.5 * RATE * DURATION:
+        return sc, tr
+    return None
 
 
 def problem(sc, tr, edge, sigma, rng):
