@@ -10,6 +10,7 @@ import numpy as np
 import pushsense as ps
 import pytest
 from pushsense.cli import main
+from test_observe_flat import truth_and_problem as readings_problem
 
 BOX = [[-0.03, -0.02], [0.03, -0.02], [0.03, 0.02], [-0.03, 0.02]]
 UP = np.pi / 2
@@ -38,18 +39,11 @@ FINGERS = {
 }
 
 
-def truth_and_problem(push, start, rate=1000.0, sigma=0.0, seed=0, **extra):
-    sc = {**push, "contact": start, "duration": 1.0, "sample_rate": rate}
-    tr = ps.simulate(sc)
+def truth_and_problem(push, start, rate=1000.0, **extra):
+    """The flat pusher tests' truth and problem, at 1000 Hz, the push run to its end."""
+    tr, p = readings_problem(push, start, rate=rate, **extra)
     assert tr.status == 0, tr.message
-    valid = np.isfinite(tr.u)
-    u = np.where(valid, tr.u, 0.0)
-    if sigma > 0:
-        u = u + np.random.default_rng(seed).normal(0.0, sigma, len(u))
-    readings = {"t": tr.t.tolist(), "u": u.tolist(), "valid": valid.tolist()}
-    if sigma > 0:
-        readings["noise"] = sigma
-    return tr, {**push, "readings": readings, **extra}
+    return tr, p
 
 
 def late_errors(est, tr):
