@@ -177,7 +177,7 @@ fn rebased(spec: &ObserveSpec, i: usize, edge: usize, seed: Option<(f64, f64, f6
         // (readings of stated noise, whose tolerance is widened: none; their
         // prediction is a noisy estimate's, and the prior cost 3 points of
         // the noise study's 88.5% at 0.5 degree, 50 a row)
-        seed_prior: if carried && seed.is_some() && spec.track_tol <= TRACK_TOL {
+        seed_prior: if carried && seed.is_some() && !widened(spec) {
             SEED_PRIOR * spec.track_tol * spec.track_tol
         } else {
             0.0
@@ -388,7 +388,7 @@ pub fn observe_through(spec: &ObserveSpec, edge: usize) -> Result<ObserveOutput>
     // (not on readings of stated noise, whose tolerance is widened: there
     // an unconverged estimate is common and the scan costs minutes at
     // 2000 Hz; nor with `zeta` 0, which asks for no correction)
-    if out.converged || spec.track_tol > TRACK_TOL || spec.cfg.zeta == 0.0 {
+    if out.converged || widened(spec) || spec.cfg.zeta == 0.0 {
         return Ok(out);
     }
     let again = through(spec, edge, true)?;
@@ -422,7 +422,7 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
     let first_gate = 0.0;
     let strict_for = if spec.cfg.zeta > 0.0 { STRICT / spec.cfg.zeta } else { 0.0 };
     let (mut i, mut e_cur, mut seed, mut gate, mut carried) = (0usize, edge, spec.estimate, first_gate, false);
-    let noisy = spec.track_tol > TRACK_TOL;
+    let noisy = widened(spec);
     let mut reseeds = 0usize;
     loop {
         // An edge stretch from reading i.
@@ -655,6 +655,13 @@ fn through(spec: &ObserveSpec, edge: usize, recover: bool) -> Result<ObserveOutp
     }
 }
 
+/// Whether `track_tol` is widened past the exact readings' default (by
+/// stated noise, 4 sigma, or by the user): the misfit tests are then RMS
+/// ones, and a converged estimate may be held.
+fn widened(spec: &ObserveSpec) -> bool {
+    spec.track_tol > TRACK_TOL
+}
+
 /// The RMS of the last readings' squared misfits `d2` (one per reading from
 /// `k`) within `window` s of the last; infinite-free, 0 before
 /// [`FOLLOW_MIN`] readings.
@@ -804,7 +811,7 @@ fn misfit_rms(t: &[f64], u: &[f64], k: usize, tr: &Trajectory, horizon: f64) -> 
 /// [`NOISY_VERIFY_RMS`] in RMS.
 fn explains(spec: &ObserveSpec, k: usize, tr: &Trajectory) -> bool {
     let (t, u) = (spec.readings.t(), spec.readings.u());
-    if spec.track_tol > TRACK_TOL {
+    if widened(spec) {
         // Widened for stated noise (track_tol 4 sigma): the RMS misfit.
         return misfit_rms(t, u, k, tr, VERIFY) <= NOISY_VERIFY_RMS * spec.track_tol;
     }
@@ -897,7 +904,7 @@ fn predicted_tracks(spec: &ObserveSpec, est: &[Estimate]) -> bool {
     if i0 + 2 > n {
         return false;
     }
-    if spec.track_tol > TRACK_TOL {
+    if widened(spec) {
         // Stated noise: the RMS misfit, as a held prediction is followed.
         let ss: f64 = (i0..n).map(|i| wrap_angle(est[i].u - u[i]).powi(2)).sum();
         return (ss / (n - i0) as f64).sqrt() <= NOISY_VERIFY_RMS * spec.track_tol;
