@@ -32,7 +32,7 @@ import json
 import sys
 
 import numpy as np
-from study_gho_flat import ROWS, polygon, problem, push_from, run_row, symmetries, unit
+from study_gho_flat import ROWS, picked, polygon, problem, push_from, run_row, study_options, symmetries, unit
 
 NOISE_ANGLE = np.radians(0.5)
 PAIRS = ("ellipse-polygon", "disk-ellipse", "line-ellipse", "ellipse-ellipse")
@@ -151,14 +151,10 @@ def main(argv=None):
         explain(sys.argv[2])
         return 0
     ap.add_argument("--pair", choices=PAIRS, required=True)
-    ap.add_argument("--tests", type=int, default=20)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--rows", default="all", help="all, or a comma-separated list of row numbers (0-3)")
-    ap.add_argument("-o", "--out")
-    ap.add_argument("-v", "--verbose", action="store_true")
+    study_options(ap)
     a = ap.parse_args(argv)
     names = list(ROWS)
-    pick = range(len(names)) if a.rows == "all" else [int(x) for x in a.rows.split(",")]
+    pick = picked(a.rows)
     # (a curved finger's readings are angles: the noise is 0.5 degree itself)
     scale = 1.0 if a.pair.startswith("line") else NOISE_ANGLE / ROWS[names[2]][1]
     draw = drawer(a.pair)

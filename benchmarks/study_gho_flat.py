@@ -228,16 +228,26 @@ def run_row(name, mu_c, sigma, tests, rng, draw_push, syms, verbose=False):
     return {"successes": n_ok, "converged": n_conv, "real_time_factor": real / wall, "rows": rows}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def study_options(ap):
+    """The options both studies take: tests a row, seed, rows, output, verbose."""
     ap.add_argument("--tests", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--rows", default="all", help="all, or a comma-separated list of row numbers (0-3)")
     ap.add_argument("-o", "--out")
     ap.add_argument("-v", "--verbose", action="store_true")
+
+
+def picked(rows):
+    """The row numbers `--rows` names."""
+    return range(len(ROWS)) if rows == "all" else [int(x) for x in rows.split(",")]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    study_options(ap)
     a = ap.parse_args(argv)
     names = list(ROWS)
-    pick = range(len(names)) if a.rows == "all" else [int(x) for x in a.rows.split(",")]
+    pick = picked(a.rows)
     results = {}
     for r in pick:
         name = names[r]
